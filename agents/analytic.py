@@ -5,8 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from frictiongym.envs.core.analytic import analytic_optimum
-from frictiongym.envs.core.params import DamperParams
-from frictiongym.envs.scenario import DEFAULT_CONTROL_RATE
+from frictiongym.envs.scenario import Scenario
 
 from .constant import ConstantAgent, command_unit
 
@@ -23,9 +22,9 @@ class AnalyticOptimumAgent(ConstantAgent):
 
     name = "analytic"
 
-    def __init__(self, params: DamperParams, control_rate: float = DEFAULT_CONTROL_RATE) -> None:
-        opt = analytic_optimum(params.replace(phase=0.0))
-        super().__init__(params, opt.command, control_rate)
+    def __init__(self, scenario: Scenario) -> None:
+        opt = analytic_optimum(scenario.params)
+        super().__init__(scenario, opt.command)
         self.optimum = opt
         self.clipped = opt.clipped
         self.spec = self.name

@@ -8,10 +8,9 @@ evaluation. ``state`` carries the memory of stateful laws between calls (``None`
 others), and ``episode_start`` (bool per row) resets it, exactly as for SB3's recurrent
 policies. Baselines are deterministic; ``deterministic`` is accepted for compatibility.
 
-A baseline is bound to one scenario: the :class:`~frictiongym.envs.core.params.DamperParams`
-it was built for (it needs the command range, mu, m, k, c ...) and the env's control rate
-(for tuning on the simulator). Build one from an env with
-:func:`frictiongym.agents.registry.make_agent` (``env=...``) or from parameters directly.
+A baseline is bound to one :class:`~frictiongym.envs.scenario.Scenario`, the one it is
+evaluated on (it needs the command range, mu, m, k, c ..., and tunes on exactly that env).
+Build one with :func:`frictiongym.agents.registry.make_agent` (``scenario`` or ``env=...``).
 """
 
 from __future__ import annotations
@@ -20,8 +19,7 @@ from abc import ABC, abstractmethod
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.params import DamperParams
-from frictiongym.envs.scenario import DEFAULT_CONTROL_RATE
+from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import SENSOR_NAMES, command_to_action
 
 
@@ -84,14 +82,18 @@ class CommandAgent(Agent):
 
     Subclasses implement :meth:`commands`; stateful ones also :meth:`initial_state`."""
 
-    def __init__(self, params: DamperParams, control_rate: float = DEFAULT_CONTROL_RATE) -> None:
-        if not isinstance(params, DamperParams):
-            raise ValueError(f"params must be a DamperParams, got {type(params).__name__}")
-        if not (isinstance(control_rate, (int, float)) and np.isfinite(control_rate) and control_rate > 0):
-            raise ValueError(f"control_rate must lie in (0, inf) Hz, got {control_rate!r}")
-        # the excitation phase is drawn per episode; an agent is bound to the rest of the scenario
-        self.params = params.replace(phase=0.0) if params.phase != 0.0 else params
-        self.control_rate = float(control_rate)
+    def __init__(self, scenario: Scenario) -> None:
+        if not isinstance(scenario, Scenario):
+            raise TypeError(f"a baseline is built for a frictiongym Scenario, got {type(scenario).__name__}")
+        if scenario.is_randomized:
+            raise ValueError(
+                f"{self.name} is bound to one scenario, but {scenario.label} is randomized per episode; "
+                "build it for each draw (Scenario.draws) instead"
+            )
+        self.scenario = scenario
+        # the excitation phase is drawn per episode (it is 0 in scenario.params)
+        self.params = scenario.params
+        self.control_rate = scenario.control_rate
         self.spec = self.name
 
     # ------------------------------------------------------------------ law

@@ -17,9 +17,8 @@ from typing import Any
 
 import numpy as np
 from frictiongym.envs.core.analytic import sticking_normal_force
-from frictiongym.envs.core.params import DamperParams
 from frictiongym.envs.core.steady_state import DEFAULT_MEASURE_CYCLES, DEFAULT_SETTLE_TIME, steady_state_batch
-from frictiongym.envs.scenario import DEFAULT_CONTROL_RATE
+from frictiongym.envs.scenario import Scenario
 
 from .cache import TuningCache
 from .constant import ConstantAgent
@@ -29,6 +28,8 @@ from .tuning import Axis, cached, zoom_search
 #: +-1 spacing, a resolution of 1/8192 of the command range (0.05 V or 0.03 N).
 SWEEP_POINTS = 33
 SWEEP_LEVELS = 3
+#: The cheap sweep of ``quick`` runs (tests, smoke runs): 17 points, two levels.
+QUICK_SWEEP = {"points": 17, "levels": 2}
 
 
 @dataclass(frozen=True)
@@ -48,7 +49,7 @@ class BestConstant:
 
 
 def find_best_constant(
-    params: DamperParams,
+    scenario: Scenario,
     settle_time: float = DEFAULT_SETTLE_TIME,
     measure_cycles: int = DEFAULT_MEASURE_CYCLES,
     points: int = SWEEP_POINTS,
@@ -57,7 +58,13 @@ def find_best_constant(
 ) -> BestConstant:
     """The constant command in ``[u_min, u_max]`` that maximizes the steady-state P_dis.
 
-    Cached per scenario (see :mod:`frictiongym.agents.cache`)."""
+    Cached per scenario (see :mod:`frictiongym.agents.cache`). A randomized scenario has no
+    one best constant: ValueError (take its draws, :meth:`Scenario.draws`)."""
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"find_best_constant needs a Scenario, got {type(scenario).__name__}")
+    if scenario.is_randomized:
+        raise ValueError(f"{scenario.label} is randomized per episode: it has a best constant per draw (Scenario.draws)")
+    params = scenario.params
     if not params.amplitude > 0:
         raise ValueError(f"amplitude must lie in (0, inf) N for a best constant, got {params.amplitude!r}")
     settings = {"settle_time": settle_time, "measure_cycles": measure_cycles, "points": points, "levels": levels}
@@ -79,7 +86,7 @@ def find_best_constant(
             evaluations=res.evaluations + 1,
         ).as_dict()
 
-    return BestConstant(**cached("best-constant", params, settings, compute, cache))
+    return BestConstant(**cached("best-constant", scenario, settings, compute, cache))
 
 
 class BestConstantAgent(ConstantAgent):
@@ -88,16 +95,9 @@ class BestConstantAgent(ConstantAgent):
 
     name = "best-constant"
 
-    def __init__(
-        self,
-        params: DamperParams,
-        control_rate: float = DEFAULT_CONTROL_RATE,
-        cache: TuningCache | None = None,
-        quick: bool = False,
-    ) -> None:
-        p = params.replace(phase=0.0) if params.phase != 0.0 else params
-        self.result = find_best_constant(p, cache=cache, **({"points": 17, "levels": 2} if quick else {}))
-        super().__init__(p, self.result.command, control_rate)
+    def __init__(self, scenario: Scenario, cache: TuningCache | None = None, quick: bool = False) -> None:
+        self.result = find_best_constant(scenario, cache=cache, **(QUICK_SWEEP if quick else {}))
+        super().__init__(scenario, self.result.command)
         self.spec = self.name
 
     def describe(self) -> dict[str, Any]:

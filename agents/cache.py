@@ -3,8 +3,10 @@
 Results live in memory for the process and, when a folder is given, on disk as one small JSON
 file per result, written atomically (temporary file + ``os.replace``) so that concurrent
 processes never read half a file. The key hashes everything the result depends on: the kind
-of result, the scenario's parameters (the excitation phase excluded: it is drawn per
-episode), the settings of the search and :data:`TUNING_VERSION`.
+of result, the scenario (:attr:`~frictiongym.envs.scenario.Scenario.key`: physics, control
+rate, observation options; its provenance ``env_id``/``name`` left out), the settings of the
+search, and the fingerprint of the code that produced it (:func:`code_fingerprint`: the source
+of the simulator, the envs and the agents), so a result from other code is never reused.
 
 The default cache (:func:`default_cache`) keeps results in memory only, or also under the
 folder named by the environment variable ``FRICTIONGYM_CACHE_DIR``.
@@ -12,27 +14,49 @@ folder named by the environment variable ``FRICTIONGYM_CACHE_DIR``.
 
 from __future__ import annotations
 
-import dataclasses
+import functools
 import hashlib
 import json
 import os
 from pathlib import Path
 from typing import Any
 
-from frictiongym.envs.core.params import DamperParams
-from frictiongym.eval.io import atomic_write_json
+from frictiongym.envs.io import atomic_write_json
+from frictiongym.envs.scenario import Scenario
 
-#: Bump when a tuning routine changes, so stale results on disk are not reused.
-TUNING_VERSION = 1
 #: Environment variable naming the default on-disk cache folder.
 CACHE_DIR_ENV = "FRICTIONGYM_CACHE_DIR"
+#: Packages whose source decides every cached result (simulator, envs, rollout, agents).
+FINGERPRINTED_PACKAGES = ("envs", "agents")
 
 
-def cache_key(kind: str, params: DamperParams, settings: dict[str, Any]) -> str:
-    """A hex digest of ``kind``, ``params`` (phase set to 0) and ``settings``."""
-    p = dataclasses.asdict(params.replace(phase=0.0) if params.phase != 0.0 else params)
+@functools.lru_cache(maxsize=1)
+def code_fingerprint() -> str:
+    """A hex digest of the source of :data:`FINGERPRINTED_PACKAGES` (every ``.py`` file, by path
+    and content), computed once per process."""
+    import importlib
+
+    h = hashlib.sha256()
+    for pkg in FINGERPRINTED_PACKAGES:
+        module = importlib.import_module(f"frictiongym.{pkg}")
+        base = Path(str(module.__file__)).resolve().parent
+        for path in sorted(base.rglob("*.py")):
+            h.update(f"{pkg}/{path.relative_to(base).as_posix()}".encode())
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def cache_key(kind: str, scenario: Scenario, settings: dict[str, Any], fingerprint: str | None = None) -> str:
+    """A hex digest of ``kind``, the scenario, ``settings`` and the code fingerprint."""
     blob = json.dumps(
-        {"kind": kind, "params": p, "settings": settings, "version": TUNING_VERSION}, sort_keys=True, default=repr
+        {
+            "kind": kind,
+            "scenario": scenario.physics_dict(),
+            "settings": settings,
+            "code": fingerprint if fingerprint is not None else code_fingerprint(),
+        },
+        sort_keys=True,
+        default=repr,
     )
     return hashlib.sha256(blob.encode()).hexdigest()
 
@@ -68,7 +92,7 @@ class TuningCache:
         self._memory[key] = dict(result)
         path = self._path(kind, key)
         if path is not None:
-            atomic_write_json(path, {"kind": kind, "key": key, "version": TUNING_VERSION, "result": result})
+            atomic_write_json(path, {"kind": kind, "key": key, "code": code_fingerprint(), "result": result})
 
     def clear(self) -> None:
         """Forget the in-memory results (files on disk stay)."""

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 from frictiongym.envs.core.params import DamperParams
-from frictiongym.envs.scenario import DEFAULT_CONTROL_RATE
+from frictiongym.envs.scenario import Scenario
 
 from .base import CommandAgent
 
@@ -24,8 +24,8 @@ class ConstantAgent(CommandAgent):
 
     name = "constant"
 
-    def __init__(self, params: DamperParams, command: float, control_rate: float = DEFAULT_CONTROL_RATE) -> None:
-        super().__init__(params, control_rate)
+    def __init__(self, scenario: Scenario, command: float) -> None:
+        super().__init__(scenario)
         p = self.params
         if not (
             isinstance(command, (int, float, np.floating)) and np.isfinite(command) and p.u_min <= command <= p.u_max

@@ -26,14 +26,13 @@ from dataclasses import replace
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.params import DamperParams
-from frictiongym.envs.scenario import DEFAULT_CONTROL_RATE
+from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import command_to_action, excitation_phase
 
 from .base import CommandAgent
 from .best_constant import find_best_constant
 from .cache import TuningCache
-from .tuning import TuningSetup, cached, cross_entropy_search, score_candidates
+from .tuning import TuningSetup, cached, cross_entropy_search, score_candidates, tuning_scenario
 
 #: Default number of harmonics K: 8 (17 coefficients). In a trial on the ideal preset at
 #: 80 Hz, K = 4 and 6 stayed ~1 % below the tuned clipped-optimal law, K = 8 and 12 beat it.
@@ -82,8 +81,7 @@ class OpenLoopAgent(CommandAgent):
 
     def __init__(
         self,
-        params: DamperParams,
-        control_rate: float = DEFAULT_CONTROL_RATE,
+        scenario: Scenario,
         harmonics: int = DEFAULT_HARMONICS,
         coefficients: Any = None,
         setup: TuningSetup | None = None,
@@ -91,14 +89,12 @@ class OpenLoopAgent(CommandAgent):
         generations: int = GENERATIONS,
         population: int = POPULATION,
     ) -> None:
-        super().__init__(params, control_rate)
+        super().__init__(scenario)
         if not (isinstance(harmonics, (int, np.integer)) and 0 <= harmonics <= 16):
             raise ValueError(f"open-loop harmonics must be an integer in [0, 16], got {harmonics!r}")
         self.tuned_power: float | None = None
         if coefficients is None:
-            result = optimize_schedule(
-                self.params, self.control_rate, int(harmonics), setup, cache, generations, population
-            )
+            result = optimize_schedule(scenario, int(harmonics), setup, cache, generations, population)
             coefficients = result["coefficients"]
             self.tuned_power = float(result["power"])
         c = np.asarray(coefficients, dtype=np.float64)
@@ -125,8 +121,7 @@ class OpenLoopAgent(CommandAgent):
 
 
 def optimize_schedule(
-    params: DamperParams,
-    control_rate: float = DEFAULT_CONTROL_RATE,
+    scenario: Scenario,
     harmonics: int = DEFAULT_HARMONICS,
     setup: TuningSetup | None = None,
     cache: TuningCache | None = None,
@@ -136,8 +131,8 @@ def optimize_schedule(
     """Fourier coefficients of the best schedule (cached): ``{"coefficients": [...], "power": W, "evaluations": n}``."""
     s = setup or TuningSetup()
     search_setup = replace(s, episodes=min(s.episodes, SEARCH_EPISODES))
+    params = scenario.params
     settings = {
-        "control_rate": float(control_rate),
         "harmonics": harmonics,
         "setup": s.as_dict(),
         "population": population,
@@ -154,19 +149,19 @@ def optimize_schedule(
         n = 2 * harmonics + 1
         constant = np.zeros(n)
         constant[0] = float(
-            command_to_action(find_best_constant(params, cache=cache).command, params.u_min, params.u_max)
+            command_to_action(find_best_constant(scenario, cache=cache).command, params.u_min, params.u_max)
         )
         starts = [constant] + [
-            fit_schedule(cls(params, control_rate, setup=s, cache=cache), harmonics, s)
+            fit_schedule(cls(scenario, setup=s, cache=cache), harmonics, s)
             for cls in (SwitchingAgent, ClippedOptimalAgent)
         ]
 
         def score(points: np.ndarray) -> np.ndarray:
             def policy_for_rows(rows: np.ndarray) -> Any:
-                agent = OpenLoopAgent(params, control_rate, coefficients=points[rows])
+                agent = OpenLoopAgent(scenario, coefficients=points[rows])
                 return lambda o, st, e: agent.predict(o, st, e, deterministic=True)
 
-            return score_candidates(params, control_rate, policy_for_rows, len(points), search_setup)
+            return score_candidates(scenario, policy_for_rows, len(points), search_setup)
 
         start_scores = score(np.array(starts))
         res = cross_entropy_search(
@@ -182,24 +177,24 @@ def optimize_schedule(
         )
         return {"coefficients": res.best.tolist(), "power": res.score, "evaluations": res.evaluations + len(starts)}
 
-    return cached(f"open-loop-{harmonics}", params, settings, compute, cache)
+    return cached(f"open-loop-{harmonics}", scenario, settings, compute, cache)
 
 
 def fit_schedule(agent: CommandAgent, harmonics: int, setup: TuningSetup | None = None) -> np.ndarray:
     """Least-squares K-harmonic coefficients of ``agent``'s steady-state actions against the
     excitation phase at which it chose them (one episode of ``setup``, transient skipped)."""
-    from frictiongym.eval.rollout import episode_steps, make_vector_env, run_episodes
+    from frictiongym.envs.rollout import episode_steps, run_episodes
 
     s = setup or TuningSetup()
     p = agent.params
-    venv = make_vector_env(1, params=p, control_rate=agent.control_rate, episode_duration=s.duration)
-    steps, skip = episode_steps(s.duration, s.transient, venv.config.control_rate)
+    venv = tuning_scenario(agent.scenario, s).make_vec(1)
+    steps, skip = episode_steps(s.duration, s.transient, agent.control_rate)
     r = run_episodes(
         venv, lambda o, st, e: agent.predict(o, st, e, deterministic=True), steps, skip, [s.seed], trace_rows=[0]
     )
     phase0 = venv.params[0].phase
     venv.close()
-    t_start = r.trace["time"][skip:, 0] - 1.0 / venv.config.control_rate  # the action is chosen at the step's start
+    t_start = r.trace["time"][skip:, 0] - 1.0 / agent.control_rate  # the action is chosen at the step's start
     actions = command_to_action(r.trace["u_cmd"][skip:, 0], p.u_min, p.u_max)
     basis = fourier_basis(p.omega * t_start + phase0, harmonics)
     coef, *_ = np.linalg.lstsq(basis, actions, rcond=None)

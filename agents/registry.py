@@ -26,8 +26,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from frictiongym.envs.core.params import DamperParams
-from frictiongym.envs.scenario import DEFAULT_CONTROL_RATE
+from frictiongym.envs.scenario import Scenario
 
 from .analytic import AnalyticOptimumAgent
 from .base import Agent
@@ -129,56 +128,52 @@ def parse_spec(spec: str) -> AgentSpec:
     return AgentSpec(text, name, arg.strip(), options)
 
 
-def scenario_of_env(env: Any) -> tuple[DamperParams, float]:
-    """``(params, control_rate)`` of a FrictionDamper env, its vector env, or a wrapper of either."""
+def scenario_of_env(env: Any) -> Scenario:
+    """The :class:`Scenario` of a FrictionDamper env, its vector env, or a wrapper of either."""
     base = getattr(env, "unwrapped", env)
-    params = getattr(base, "params", None)
-    if isinstance(params, list):
-        params = params[0]
-    config = getattr(base, "config", None)
-    if not isinstance(params, DamperParams) or config is None:
+    scenario = getattr(base, "scenario", None)
+    if not isinstance(scenario, Scenario):
         raise ValueError(
             f"cannot read the scenario of {type(base).__name__}: expected a frictiongym FrictionDamper env"
         )
-    return params, float(config.control_rate)
+    return scenario
 
 
 def make_agent(
     spec: str | AgentSpec,
-    params: DamperParams | None = None,
+    scenario: Scenario | None = None,
     *,
     env: Any = None,
-    control_rate: float | None = None,
     cache: TuningCache | None = None,
     setup: TuningSetup | None = None,
     quick: bool = False,
     device: str = "cpu",
 ) -> Agent:
-    """Build the agent of ``spec`` for a scenario given by ``params`` (and ``control_rate``) or
-    read from ``env``. ``quick`` uses the cheap tuning settings (:data:`QUICK_SETUP`)."""
+    """Build the agent of ``spec`` for ``scenario`` (or the scenario of ``env``): a baseline is
+    tuned on exactly that scenario. ``quick`` uses the cheap tuning settings (:data:`QUICK_SETUP`)."""
     s = parse_spec(spec) if isinstance(spec, str) else spec
     if s.name in ALGORITHMS:
         return SB3Agent(s.name, s.argument or "", device=device)
     if env is not None:
-        env_params, env_rate = scenario_of_env(env)
-        params = params or env_params
-        control_rate = control_rate or env_rate
-    if params is None:
-        raise ValueError(f"agent {s.text!r} needs the scenario: pass params or env")
-    rate = float(control_rate or DEFAULT_CONTROL_RATE)
+        env_scenario = scenario_of_env(env)
+        if scenario is not None and scenario != env_scenario:
+            raise ValueError("make_agent got both scenario and env, and they differ")
+        scenario = env_scenario
+    if scenario is None:
+        raise ValueError(f"agent {s.text!r} needs the scenario: pass scenario or env")
     tuning = setup or (QUICK_SETUP if quick else None)
     agent: Agent
     if s.name == "constant":
-        agent = ConstantAgent(params, s.options["command"], rate)
+        agent = ConstantAgent(scenario, s.options["command"])
     elif s.name == "analytic":
-        agent = AnalyticOptimumAgent(params, rate)
+        agent = AnalyticOptimumAgent(scenario)
     elif s.name == "best-constant":
-        agent = BestConstantAgent(params, rate, cache=cache, quick=quick)
+        agent = BestConstantAgent(scenario, cache=cache, quick=quick)
     elif s.name in TUNABLE:
-        agent = TUNABLE[s.name](params, rate, gains=s.options or None, setup=tuning, cache=cache)
+        agent = TUNABLE[s.name](scenario, gains=s.options or None, setup=tuning, cache=cache)
     else:
         kw = dict(QUICK_OPEN_LOOP) if quick else {}
         kw.update(s.options)
-        agent = OpenLoopAgent(params, rate, setup=tuning, cache=cache, **kw)
+        agent = OpenLoopAgent(scenario, setup=tuning, cache=cache, **kw)
     agent.spec = s.text
     return agent

@@ -18,7 +18,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 from frictiongym.envs.core.params import DamperParams
-from frictiongym.envs.scenario import DEFAULT_CONTROL_RATE
+from frictiongym.envs.scenario import Scenario
 
 from .base import CommandAgent
 from .cache import TuningCache
@@ -42,14 +42,13 @@ class TunableLaw(CommandAgent):
 
     def __init__(
         self,
-        params: DamperParams,
-        control_rate: float = DEFAULT_CONTROL_RATE,
+        scenario: Scenario,
         gains: Mapping[str, Any] | None = None,
         tune: bool = True,
         setup: TuningSetup | None = None,
         cache: TuningCache | None = None,
     ) -> None:
-        super().__init__(params, control_rate)
+        super().__init__(scenario)
         given = dict(gains or {})
         unknown = set(given) - set(self.gain_names)
         if unknown:
@@ -62,7 +61,7 @@ class TunableLaw(CommandAgent):
             values: dict[str, Any] = {**self.default_gains(self.params), **given}
             self.tuned = False
         else:
-            result = self.tuned_gains(self.params, self.control_rate, self.setup, cache)
+            result = self.tuned_gains(scenario, self.setup, cache)
             values = {k: result[k] for k in self.gain_names}
             self.tuned_power = float(result["power"])
             self.tuned = True
@@ -105,21 +104,21 @@ class TunableLaw(CommandAgent):
 
     # ------------------------------------------------------------------ tuning
     @classmethod
-    def candidate(cls, params: DamperParams, control_rate: float, gains: Mapping[str, Any]) -> TunableLaw:
+    def candidate(cls, scenario: Scenario, gains: Mapping[str, Any]) -> TunableLaw:
         """An untuned instance with the given (possibly per-row array) gains."""
-        return cls(params, control_rate, gains=gains, tune=False)
+        return cls(scenario, gains=gains, tune=False)
 
     @classmethod
-    def search(cls, params: DamperParams, control_rate: float, setup: TuningSetup) -> dict[str, Any]:
+    def search(cls, scenario: Scenario, setup: TuningSetup) -> dict[str, Any]:
         """Run the search (uncached): the best gains and their measured power ``power`` (W)."""
-        axes = cls.axes(params)
+        axes = cls.axes(scenario.params)
 
         def score(points: np.ndarray) -> np.ndarray:
             def policy_for_rows(rows: np.ndarray) -> Any:
-                agent = cls.candidate(params, control_rate, {ax.name: points[rows, i] for i, ax in enumerate(axes)})
+                agent = cls.candidate(scenario, {ax.name: points[rows, i] for i, ax in enumerate(axes)})
                 return lambda o, s, e: agent.predict(o, s, e, deterministic=True)
 
-            return score_candidates(params, control_rate, policy_for_rows, len(points), setup)
+            return score_candidates(scenario, policy_for_rows, len(points), setup)
 
         res = zoom_search(score, axes, setup.grid, setup.levels)
         out: dict[str, Any] = {ax.name: float(res.best[i]) for i, ax in enumerate(axes)}
@@ -129,15 +128,14 @@ class TunableLaw(CommandAgent):
     @classmethod
     def tuned_gains(
         cls,
-        params: DamperParams,
-        control_rate: float = DEFAULT_CONTROL_RATE,
+        scenario: Scenario,
         setup: TuningSetup | None = None,
         cache: TuningCache | None = None,
     ) -> dict[str, Any]:
         """The tuned gains for the scenario (cached): ``{gain: value, ..., "power": W, "evaluations": n}``."""
         s = setup or TuningSetup()
-        settings = {"control_rate": float(control_rate), "setup": s.as_dict(), **cls.search_settings()}
-        return cached(cls.name, params, settings, lambda: cls.search(params, control_rate, s), cache)
+        settings = {"setup": s.as_dict(), **cls.search_settings()}
+        return cached(cls.name, scenario, settings, lambda: cls.search(scenario, s), cache)
 
     @classmethod
     def search_settings(cls) -> dict[str, Any]:

@@ -1,7 +1,7 @@
 """Tuning of baseline gains on the simulator: batched scoring and two derivative-free searches.
 
 A candidate is scored by the mean steady-state contact dissipation it reaches in the native
-vector env (:func:`frictiongym.eval.rollout.run_episodes`, the same code path as the
+vector env (:func:`frictiongym.envs.rollout.run_episodes`, the same code path as the
 evaluation), over a few episodes with different excitation phases. All candidates of one
 search level run as rows of one vector env (one parallel kernel call per control step), and
 every candidate sees the same episode seeds (common random numbers), so comparisons between
@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.params import DamperParams
+from frictiongym.envs.scenario import Scenario
 
 from .cache import TuningCache, cache_key, default_cache
 
@@ -71,9 +71,14 @@ class TuningSetup:
 QUICK_SETUP = TuningSetup(episodes=2, duration=0.2, transient=0.1, grid=5, levels=2)
 
 
+def tuning_scenario(scenario: Scenario, setup: TuningSetup) -> Scenario:
+    """The env candidates are scored on: the evaluated scenario itself (observation options,
+    noise, start, control rate and all), with episodes of ``setup.duration``."""
+    return scenario.replace(episode_duration=setup.duration)
+
+
 def score_candidates(
-    params: DamperParams,
-    control_rate: float,
+    scenario: Scenario,
     policy_for_rows: PolicyFactory,
     n_candidates: int,
     setup: TuningSetup,
@@ -82,12 +87,12 @@ def score_candidates(
 
     ``policy_for_rows(candidate_index_of_each_row)`` returns the batched policy; row ``r`` of the
     vector env runs candidate ``r // episodes`` on episode seed ``setup.seed + r % episodes``."""
-    from frictiongym.eval.rollout import episode_steps, make_vector_env, run_episodes
+    from frictiongym.envs.rollout import episode_steps, run_episodes
 
     e = setup.episodes
     rows = np.repeat(np.arange(n_candidates), e)
-    venv = make_vector_env(rows.size, params=params, control_rate=control_rate, episode_duration=setup.duration)
-    steps, skip = episode_steps(setup.duration, setup.transient, venv.config.control_rate)
+    venv = tuning_scenario(scenario, setup).make_vec(rows.size)
+    steps, skip = episode_steps(setup.duration, setup.transient, scenario.control_rate)
     seeds = [setup.seed + r % e for r in range(rows.size)]
     result = run_episodes(venv, policy_for_rows(rows), steps, skip, seeds)
     venv.close()
@@ -201,14 +206,14 @@ def cross_entropy_search(
 
 def cached(
     kind: str,
-    params: DamperParams,
+    scenario: Scenario,
     settings: dict[str, Any],
     compute: Callable[[], dict[str, Any]],
     cache: TuningCache | None = None,
 ) -> dict[str, Any]:
-    """``compute()`` once per (kind, scenario, settings); later calls return the stored result."""
+    """``compute()`` once per (kind, scenario, settings, code); later calls return the stored result."""
     store = default_cache() if cache is None else cache
-    key = cache_key(kind, params, settings)
+    key = cache_key(kind, scenario, settings)
     hit = store.get(kind, key)
     if hit is not None:
         return hit

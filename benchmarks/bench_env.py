@@ -78,7 +78,7 @@ def kernel_rate(venv, steps: int, repeats: int) -> float:
         s[:] = s0  # same start (from rest) as the vector env's timed runs
         t = time.perf_counter()
         for _ in range(steps):
-            env_step_batch(p, s, u, inner.config.n_sub, out, led, obs)
+            env_step_batch(p, s, u, inner.scenario.n_sub, out, led, obs)
         return time.perf_counter() - t
 
     run()

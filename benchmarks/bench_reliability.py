@@ -100,7 +100,7 @@ def long_single(steps: int, check_every: int, seed: int = 0) -> dict[str, Any]:
     led = env.ledger
     return {
         "steps": done,
-        "simulated_time_s": done * env.config.control_period,
+        "simulated_time_s": done * env.scenario.control_period,
         "all_finite": finite,
         "max_ledger_drift": max_drift,
         "final_injected_energy_J": led["w_exc"],
@@ -141,7 +141,7 @@ def long_vector(num_envs: int, steps: int, check_every: int, seed: int = 0) -> d
         "num_envs": num_envs,
         "steps_per_env": done,
         "env_steps": num_envs * done,
-        "simulated_time_per_env_s": done * venv.config.control_period,
+        "simulated_time_per_env_s": done * venv.scenario.control_period,
         "all_finite": finite,
         "max_ledger_drift": max_drift,
         "env_steps_per_s": num_envs * done / wall,

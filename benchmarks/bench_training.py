@@ -83,12 +83,13 @@ def spread(values: list[float]) -> dict[str, Any]:
 
 def train_run(env_id: str, seed: int, out: Path, args: argparse.Namespace, name: str) -> tuple[Any, tuple[float, float]]:
     """The TrainResult of one run and the load average before and after it."""
+    from frictiongym.envs.scenario import Scenario
     from frictiongym.train.config import resolve_config
     from frictiongym.train.trainer import train
 
     config = resolve_config(
         "ppo",
-        env_id,
+        Scenario.from_env_id(env_id),
         seed=seed,
         timesteps=args.timesteps,
         eval_freq=args.eval_freq,
@@ -120,7 +121,7 @@ def time_to_ratio(evaluations: list[dict[str, float]], reference_w: float, ratio
 def bench_preset(env_id: str, key: str, args: argparse.Namespace, out: Path, cache: Any) -> dict[str, Any]:
     """Train one PPO per seed on ``env_id`` and evaluate it with every baseline."""
     from frictiongym.eval.defaults import DEFAULT_AGENTS
-    from frictiongym.eval.evaluate import Scenario, evaluate
+    from frictiongym.eval.evaluate import evaluate
     from frictiongym.train.trainer import thread_counts
 
     settings = eval_settings(args.quick)
@@ -129,7 +130,7 @@ def bench_preset(env_id: str, key: str, args: argparse.Namespace, out: Path, cac
         tr, load = train_run(env_id, seed, out, args, f"{key}_s{seed}")
         agents = [*DEFAULT_AGENTS, f"ppo:{tr.run.path}"] if key == "ideal" else ["best-constant", f"ppo:{tr.run.path}"]
         with thread_counts(tr.config):  # the run's numba threads (see TrainConfig.numba_threads)
-            ev = evaluate(agents, [Scenario(env_id)], settings, cache=cache).scenarios[0]
+            ev = evaluate(agents, [tr.config.scenario], settings, cache=cache).scenarios[0]
         by = {a.agent.split(":")[0]: a for a in ev.agents}
         ppo = by["ppo"]
         best_const = float(ev.best_constant["power"])
@@ -217,23 +218,22 @@ def bench_fps(args: argparse.Namespace) -> dict[str, Any]:
     DummyVecEnv of single envs, at the packaged n_envs and at 4x as many copies."""
     import gymnasium as gym
     from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv
+    from frictiongym.envs.scenario import Scenario
     from frictiongym.train.config import resolve_config
     from frictiongym.train.trainer import thread_counts
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    import frictiongym
-
-    base = resolve_config("ppo", IDEAL, seed=0, hyperparams_file=args.hyperparams)
+    base = resolve_config("ppo", Scenario.from_env_id(IDEAL), seed=0, hyperparams_file=args.hyperparams)
     frames = 16_384 if args.quick else 131_072
     reps = 1 if args.quick else 3
     out: dict[str, Any] = {"frames_per_measurement": frames, "torch_threads": base.torch_threads, "numba_threads": base.numba_threads}
     for n_envs in (base.n_envs, 4 * base.n_envs):
-        config = resolve_config("ppo", IDEAL, seed=0, n_envs=n_envs, hyperparams_file=args.hyperparams)
+        config = resolve_config("ppo", Scenario.from_env_id(IDEAL), seed=0, n_envs=n_envs, hyperparams_file=args.hyperparams)
         config.hyperparams["n_steps"] = max(1, int(config.hyperparams.get("n_steps", 256)) * base.n_envs // n_envs)
         native, dummy, env_native, env_dummy, loads = [], [], [], [], []
 
         def dummy_env(n: int = n_envs) -> Any:
-            return DummyVecEnv([lambda: gym.make(IDEAL, max_episode_steps=frictiongym.MAX_EPISODE_STEPS)] * n)
+            return DummyVecEnv([lambda: gym.make(IDEAL)] * n)
 
         with thread_counts(config):
             for _ in range(reps):

@@ -13,7 +13,7 @@ from gymnasium import spaces
 
 from .core.layout import N_OUT, S_FF, S_FN, S_TIME, S_U
 from .core.params import DamperParams
-from .scenario import build_config
+from .scenario import Scenario, scenario_from_env_kwargs
 from .spaces import OBS_BOUND, obs_size
 from .step_kernel import env_step, fill_obs, ledger_dict, new_ledger
 
@@ -71,8 +71,9 @@ class FrictionDamperEnv(gym.Env):
 
     ## Episode End
 
-    Never terminates. Truncation after ``max_episode_steps`` (500 steps = 0.25 s at 2 kHz for
-    the registered ids) or, if given, after ``episode_duration`` seconds.
+    Never terminates. Truncated after ``episode_duration`` seconds (default 0.25 s, i.e. 500
+    control steps at 2 kHz) on every id; the registered ids set no ``max_episode_steps`` of
+    their own (``gym.make(id, max_episode_steps=N)`` adds Gymnasium's TimeLimit on top).
 
     ## Arguments
 
@@ -81,7 +82,9 @@ class FrictionDamperEnv(gym.Env):
     ``control_rate`` (Hz, default 2000), ``episode_duration`` (s), ``reward_normalization``
     ("none" | "analytic"), ``full_state`` (bool), ``obs_noise`` (float), ``start``
     ("rest" | "random"), ``randomize`` (False, True for the Random ranges, or a dict of
-    ``name: (low, high)`` over frequency, amplitude, mu_c), ``render_mode``.
+    ``name: (low, high)`` over frequency, amplitude, mu_c), ``render_mode``; or
+    ``scenario`` (a :class:`~frictiongym.envs.scenario.Scenario`) alone. Admissible ranges are
+    in :mod:`frictiongym.envs.scenario`; bad values raise at construction.
 
     ```python
     import gymnasium as gym
@@ -99,14 +102,15 @@ class FrictionDamperEnv(gym.Env):
     metadata = {"render_modes": (["human"] if _HAS_MATPLOTLIB else []) + ["rgb_array"], "render_fps": 30}
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
-        self.config = build_config(**kwargs)
+        #: the scenario this env runs (every keyword argument, validated)
+        self.scenario: Scenario = scenario_from_env_kwargs(kwargs)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         self.render_mode = render_mode
-        n_obs = obs_size(self.config.full_state)
+        n_obs = obs_size(self.scenario.full_state)
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n_obs,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
-        self.params: DamperParams = self.config.base
+        self.params: DamperParams = self.scenario.params
         self._p = self.params.to_array()
         self._s = np.zeros(0)
         self._out = np.zeros(N_OUT)
@@ -116,15 +120,14 @@ class FrictionDamperEnv(gym.Env):
         self._u_min = self.params.u_min
         self._u_span = self.params.u_max - self.params.u_min
         self._steps = 0
-        self._n_sub = self.config.n_sub
-        # internal truncation only with episode_duration (else TimeLimit from the registration)
-        self._truncate_at = self.config.episode_steps if self.config.episode_steps is not None else math.inf
+        self._n_sub = self.scenario.n_sub
+        self._truncate_at = self.scenario.episode_steps
         self._renderer: Any = None
 
     # ------------------------------------------------------------------ API
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        self.params, self._s, self._reward_divisor = self.config.sample(self.np_random, options)
+        self.params, self._s, self._reward_divisor = self.scenario.episode(self.np_random, options)
         self._p = self.params.to_array()
         self._u_min = self.params.u_min
         self._u_span = self.params.u_max - self.params.u_min
@@ -174,7 +177,7 @@ class FrictionDamperEnv(gym.Env):
             self._renderer.record(self)
         if self.render_mode == "human":
             self.render()
-        obs = self._obs.copy() if self.config.obs_noise == 0.0 else self._observe()
+        obs = self._obs.copy() if self.scenario.obs_noise == 0.0 else self._observe()
         return obs, w_fric / t / self._reward_divisor, False, truncated, info
 
     @property
@@ -188,8 +191,8 @@ class FrictionDamperEnv(gym.Env):
         return self._s.copy()
 
     def _observe(self) -> np.ndarray:
-        if self.config.obs_noise > 0.0:
-            noisy = self._obs + self.np_random.normal(0.0, self.config.obs_noise, self._obs.shape)
+        if self.scenario.obs_noise > 0.0:
+            noisy = self._obs + self.np_random.normal(0.0, self.scenario.obs_noise, self._obs.shape)
             return np.clip(noisy, -OBS_BOUND, OBS_BOUND).astype(np.float32)
         return self._obs.copy()
 

@@ -15,40 +15,30 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
+from .scenario import Scenario
 from .vector import FrictionDamperVectorEnv
 
-#: Scalar info entries copied into every per-copy info dict.
-_SCALAR_INFO = ("p_dis", "p_inj", "p_visc", "f_n", "u_n")
+#: Scalar info entries copied into every per-copy info dict (every key of the vector env's info).
+_SCALAR_INFO = ("p_dis", "p_fric", "p_inj", "p_visc", "f_n", "u_n", "u_cmd", "f_fric", "time")
 
 
 class FrictionDamperSB3VecEnv(VecEnv):
-    """``VecEnv`` of ``num_envs`` copies; keyword arguments are those of the single env.
+    """``VecEnv`` of ``num_envs`` copies of one :class:`~frictiongym.envs.scenario.Scenario`.
 
-    ``max_episode_steps`` defaults to the registered 500 steps (0.25 s at 2 kHz).
-    ``env_id`` names the registered id to take defaults from (e.g. the Random id's ranges).
+    Give ``scenario=`` (a Scenario), or ``env_id`` and/or the single env's keyword arguments
+    (``Scenario.from_env_id(env_id, **kwargs)``). Episodes last the scenario's
+    ``episode_duration`` (or an optional shorter ``max_episode_steps``).
     """
 
     def __init__(self, num_envs: int, env_id: str | None = None, max_episode_steps: int | None = None, **kwargs: Any) -> None:
         if env_id is not None:
-            import gymnasium as gym
-
-            import frictiongym  # noqa: F401  (registers the ids)
-
-            spec = gym.spec(env_id)
-            if spec.entry_point != "frictiongym.envs.friction_damper:FrictionDamperEnv":
-                raise ValueError(f"env_id must be a frictiongym id, got {env_id!r}")
-            kwargs = {**spec.kwargs, **kwargs}
-            if max_episode_steps is None:
-                max_episode_steps = spec.max_episode_steps
-        elif max_episode_steps is None:
-            from frictiongym import MAX_EPISODE_STEPS
-
-            max_episode_steps = MAX_EPISODE_STEPS
-        self.env_id = env_id
-        self.kwargs = dict(kwargs)
+            if "scenario" in kwargs:
+                raise ValueError("pass either env_id (with keyword arguments) or scenario=, not both")
+            kwargs = {"scenario": Scenario.from_env_id(env_id, **kwargs)}
         self.venv = FrictionDamperVectorEnv(
             num_envs=num_envs, max_episode_steps=max_episode_steps, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs
         )
+        self.scenario: Scenario = self.venv.scenario
         super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
         self._actions: np.ndarray | None = None
         self._ever_reset = False
@@ -56,9 +46,20 @@ class FrictionDamperSB3VecEnv(VecEnv):
     # ------------------------------------------------------------------ VecEnv API
     def reset(self) -> VecEnvObs:
         seeds = list(self._seeds)
-        options = self._options[0] if self._options and self._options[0] else None
         seed_arg: Sequence[int | None] | None = seeds if any(s is not None for s in seeds) else None
-        obs, _ = self.venv.reset(seed=seed_arg, options=options)
+        # per-copy options (set_options(options, indices)): copies with equal options reset
+        # together, each copy exactly once and with its own seed
+        groups: dict[str, list[int]] = {}
+        for i, opt in enumerate(self._options):
+            groups.setdefault(repr(sorted((opt or {}).items())), []).append(i)
+        obs = None
+        for rows in groups.values():
+            opt = dict(self._options[rows[0]] or {})
+            if len(groups) > 1:
+                mask = np.zeros(self.num_envs, bool)
+                mask[rows] = True
+                opt["reset_mask"] = mask
+            obs, _ = self.venv.reset(seed=seed_arg, options=opt or None)
         self._reset_seeds()
         self._reset_options()
         self._ever_reset = True
@@ -74,7 +75,7 @@ class FrictionDamperSB3VecEnv(VecEnv):
         obs, rewards, terminated, truncated, info = self.venv.step(self._actions.reshape(self.num_envs, -1))
         self._actions = None
         dones = terminated | truncated
-        columns = [info[k].tolist() for k in _SCALAR_INFO]
+        columns = [np.asarray(info[k]).tolist() for k in _SCALAR_INFO]
         saturated = info["action_saturated"].tolist()
         infos: list[dict[str, Any]] = [
             {**dict(zip(_SCALAR_INFO, values, strict=True)), "action_saturated": sat}
@@ -90,8 +91,15 @@ class FrictionDamperSB3VecEnv(VecEnv):
     def close(self) -> None:
         self.venv.close()
 
+    def _checked_indices(self, indices: VecEnvIndices) -> list[int]:
+        idx = [int(i) for i in self._get_indices(indices)]
+        bad = [i for i in idx if not 0 <= i < self.num_envs]
+        if bad:
+            raise IndexError(f"indices must lie in [0, {self.num_envs}), got {bad}")
+        return idx
+
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
-        idx = self._get_indices(indices)
+        idx = self._checked_indices(indices)
         if attr_name == "params":
             return [self.venv.params[i] for i in idx]
         if attr_name == "render_mode":
@@ -100,15 +108,24 @@ class FrictionDamperSB3VecEnv(VecEnv):
         return [value for _ in idx]
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        self._checked_indices(indices)
         raise AttributeError(f"{type(self).__name__} shares one batched simulator; attribute {attr_name!r} cannot be set per copy")
 
     def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any) -> list[Any]:
-        idx = self._get_indices(indices)
+        """Methods of the shared vector env. ``reset`` acts on the copies named (its ``options``
+        given as a keyword); others are called once and their result repeated per index."""
+        idx = self._checked_indices(indices)
+        if method_name == "reset":
+            mask = np.zeros(self.num_envs, bool)
+            mask[idx] = True
+            opts = dict(method_kwargs.get("options") or {})
+            obs, _ = self.venv.reset(seed=method_kwargs.get("seed"), options={**opts, "reset_mask": mask})
+            return [(obs[i], {}) for i in idx]
         result = getattr(self.venv, method_name)(*method_args, **method_kwargs)
         return [result for _ in idx]
 
     def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
-        return [False for _ in self._get_indices(indices)]
+        return [False for _ in self._checked_indices(indices)]
 
     def get_images(self) -> Sequence[np.ndarray | None]:
         return [None for _ in range(self.num_envs)]

@@ -1,16 +1,48 @@
-"""Scenario configuration of the envs: base parameters, control timing, per-episode sampling.
+"""The scenario: the one object that defines an experiment on the damper, end to end.
 
-One :class:`ScenarioConfig` is built from the env's keyword arguments and shared by the single
-env and every copy of the vector env, so both sample episodes identically from the same
-seeded generator (``np_random``).
+A :class:`Scenario` is frozen, hashable and serializable (:meth:`Scenario.to_dict` /
+:meth:`Scenario.from_dict`, YAML or JSON files through :meth:`Scenario.from_file`). It holds
+the physics (a preset and the :class:`~frictiongym.envs.core.params.DamperParams` fields that
+differ from it), the control rate, the episode length, the observation and reward options and
+the per-episode randomization ranges. The single env, the vector env, the stable-baselines3
+adapter, baseline tuning, evaluation, training and ``compare`` are all built from it, so the
+same keywords give the same physics whichever way they arrive: ``gym.make`` and
+``gym.make_vec`` keywords, ``reset(options=...)``, the CLI's ``--env-kwargs``, a scenario file.
+
+Every path that builds physics goes through :func:`derive_params` (preset defaults, then the
+overrides, then the step size fitted to the control rate). ``sigma1`` left unset is derived
+from ``sigma0`` and ``mass`` on every path (Eq. 5 bristle damping ratio 1/2, see
+:func:`~frictiongym.envs.core.params.default_sigma1`), also when a reset option changes the
+mass.
+
+Admissible values (checked at construction, ``ValueError``/``TypeError`` naming the field):
+
+======================  ===================================  ==================================
+field                   meaning (unit)                       admissible
+======================  ===================================  ==================================
+preset                  ``"paper"`` or ``"ideal"``           one of the two
+overrides               DamperParams fields (SI)             see ``DamperParams``
+control_rate            actuator update rate (Hz)            [1, 1/dt] (at most one substep)
+episode_duration        episode length (s)                   (0, 3600], >= one control step
+reward_normalization    ``"none"`` or ``"analytic"``         one of the two
+full_state              add z and F_f to the observation     bool
+obs_noise               sensor noise std (scaled units)      [0, 10]
+start                   ``"rest"`` or ``"random"``           one of the two
+randomize               per-episode uniform ranges           keys frequency, amplitude, mu_c
+======================  ===================================  ==================================
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
+import hashlib
+import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -23,8 +55,13 @@ from .core.params import DamperParams, make_params
 DEFAULT_CONTROL_RATE = 2000.0
 #: Default episode length (s): 20 excitation periods at 80 Hz.
 DEFAULT_EPISODE_DURATION = 0.25
-#: Default episode length in control steps at the default control rate.
-DEFAULT_MAX_EPISODE_STEPS = int(round(DEFAULT_EPISODE_DURATION * DEFAULT_CONTROL_RATE))
+#: Lowest admissible control rate (Hz): below it one control step would hold 50,000+ substeps
+#: (one uninterruptible kernel call of seconds).
+MIN_CONTROL_RATE = 1.0
+#: Longest admissible episode (s).
+MAX_EPISODE_DURATION = 3600.0
+#: Largest admissible observation noise std (scaled units; the observation is clipped at +-10).
+MAX_OBS_NOISE = 10.0
 
 #: Ranges of the Random env (uniform per episode): frequency (Hz), amplitude (N), mu_c.
 #: mu_c 0.3-0.7 brackets the paper's mu ~ 0.5 (Section 4.4); 40-100 N brackets the paper's
@@ -35,11 +72,60 @@ DEFAULT_RANDOMIZATION: dict[str, tuple[float, float]] = {
     "mu_c": (0.3, 0.7),
 }
 
+PRESETS = ("paper", "ideal")
 REWARD_NORMALIZATIONS = ("none", "analytic")
 STARTS = ("rest", "random")
 #: Random start: |x0| <= 0.5 mm and |v0| <= 0.25 m/s (half the observation scales).
 RANDOM_START_X = 0.5e-3
 RANDOM_START_V = 0.25
+#: Largest admissible initial displacement (m) and velocity (m/s) of ``reset(options=...)``:
+#: 100x the observation scales, far beyond the device's stroke but safe for the integrator.
+MAX_X0 = 0.1
+MAX_V0 = 50.0
+#: Options ``reset(options=...)`` accepts.
+RESET_OPTIONS = ("frequency", "amplitude", "phase", "params", "x0", "v0")
+#: Keyword arguments of :meth:`Scenario.from_kwargs` (and so of the envs).
+SCENARIO_KWARGS = (
+    "preset",
+    "frequency",
+    "amplitude",
+    "friction_model",
+    "params",
+    "control_rate",
+    "episode_duration",
+    "reward_normalization",
+    "full_state",
+    "obs_noise",
+    "start",
+    "randomize",
+    "env_id",
+    "name",
+)
+
+
+# ---------------------------------------------------------------------------- checks
+def check_real(name: str, value: Any, lo: float = -math.inf, hi: float = math.inf, lo_open: bool = False) -> float:
+    """``value`` as a float if it is a real number (not a bool) in the range, else an error naming ``name``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
+    v = float(value)
+    bad_lo = v <= lo if lo_open else v < lo
+    if not math.isfinite(v) or bad_lo or v > hi:
+        left = "(" if lo_open else "["
+        raise ValueError(f"{name} must lie in {left}{lo:g}, {hi:g}], got {value!r}")
+    return v
+
+
+def check_bool(name: str, value: Any) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be a bool (True or False), got {type(value).__name__} {value!r}")
+    return bool(value)
+
+
+def check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
+    return value
 
 
 def _randomized_friction(base: DamperParams, mu_c: float) -> dict[str, float]:
@@ -48,60 +134,342 @@ def _randomized_friction(base: DamperParams, mu_c: float) -> dict[str, float]:
     return {"mu_c": mu_c, "mu_s": base.mu_s * ratio, "sigma0": base.sigma0 * ratio, "sigma1": base.sigma1 * math.sqrt(ratio)}
 
 
-@dataclass(frozen=True)
-class ScenarioConfig:
-    """Everything that defines the env's episodes (validated at construction)."""
+def substeps_per_control_step(dt: float, control_rate: float) -> int:
+    """Whole substeps of at most ``dt`` per control step of ``1/control_rate`` s."""
+    return max(1, int(math.ceil(1.0 / (control_rate * dt) - 1e-9)))
 
-    base: DamperParams
-    control_rate: float
-    n_sub: int
-    reward_normalization: str
-    full_state: bool
-    obs_noise: float
-    start: str
-    randomization: Mapping[str, tuple[float, float]] = field(default_factory=dict)
-    episode_steps: int | None = None  # internal truncation (None: left to TimeLimit)
+
+def derive_params(preset: str, overrides: Mapping[str, Any], control_rate: float) -> DamperParams:
+    """The one derivation of the physics: preset defaults, then ``overrides``, then ``dt``
+    shrunk (if needed) so that a whole number of substeps fills each control step."""
+    base = make_params(preset, **dict(overrides))
+    n_sub = substeps_per_control_step(base.dt, control_rate)
+    dt = 1.0 / (control_rate * n_sub)
+    return base.replace(dt=dt) if abs(dt - base.dt) > 1e-15 else base
+
+
+def _plain(value: Any) -> Any:
+    """JSON-able plain Python value (numpy scalars to floats)."""
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    return value
+
+
+# ---------------------------------------------------------------------------- scenario
+@dataclass(frozen=True)
+class Scenario:
+    """One experiment on the damper (see the module docstring for every field's range).
+
+    Build with :meth:`from_kwargs` (the env's keyword arguments), :meth:`from_env_id`,
+    :meth:`from_dict` or :meth:`from_file`; never by hand, so that the fields are validated
+    and normalized (``overrides`` and ``randomize`` as sorted tuples, hence hashable).
+
+    Attributes:
+        preset: ``"paper"`` (piezo stacks, voltage command) or ``"ideal"`` (force command).
+        overrides: ``(field, value)`` pairs of DamperParams fields that differ from the preset.
+        control_rate: actuator update rate (Hz).
+        episode_duration: episode length (s); the envs truncate after ``episode_steps``.
+        reward_normalization: ``"none"`` (reward in W) or ``"analytic"`` (divided by Eq. 16's P_max).
+        full_state: observation adds the bristle deflection and the friction force.
+        obs_noise: Gaussian sensor-noise std in scaled observation units.
+        start: ``"rest"`` or ``"random"`` initial state.
+        randomize: ``(name, low, high)`` uniform per-episode ranges (frequency Hz, amplitude N, mu_c).
+        env_id: the registered id it was made from (provenance: no effect on the physics).
+        name: a label for tables (provenance).
+    """
+
+    preset: str = "paper"
+    overrides: tuple[tuple[str, Any], ...] = ()
+    control_rate: float = DEFAULT_CONTROL_RATE
+    episode_duration: float = DEFAULT_EPISODE_DURATION
+    reward_normalization: str = "none"
+    full_state: bool = False
+    obs_noise: float = 0.0
+    start: str = "rest"
+    randomize: tuple[tuple[str, float, float], ...] = ()
+    env_id: str | None = field(default=None, compare=False)
+    name: str | None = field(default=None, compare=False)
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def from_kwargs(
+        cls,
+        preset: str = "paper",
+        frequency: float | None = None,
+        amplitude: float | None = None,
+        friction_model: str | None = None,
+        params: Mapping[str, Any] | DamperParams | None = None,
+        control_rate: float = DEFAULT_CONTROL_RATE,
+        episode_duration: float | None = None,
+        reward_normalization: str = "none",
+        full_state: bool = False,
+        obs_noise: float = 0.0,
+        start: str = "rest",
+        randomize: bool | Mapping[str, Any] | None = False,
+        env_id: str | None = None,
+        name: str | None = None,
+    ) -> Scenario:
+        """Validate the env's keyword arguments into a scenario.
+
+        ``params`` is a dict of DamperParams fields (or a whole DamperParams, whose every field
+        is then kept, but its phase); ``frequency``, ``amplitude`` and ``friction_model`` are merged into it
+        (the same field given twice with different values is an error, never silently dropped).
+        """
+        preset = check_choice("preset", preset, PRESETS)
+        if isinstance(params, DamperParams):
+            # every field but the phase, which each episode draws (reset option ``phase``)
+            over: dict[str, Any] = {
+                f.name: getattr(params, f.name) for f in dataclasses.fields(DamperParams) if f.name != "phase"
+            }
+            # a DamperParams brings its own actuator: the preset only names it
+            preset = "ideal" if params.actuator == "ideal" else "paper"
+        elif params is None:
+            over = {}
+        elif isinstance(params, Mapping):
+            over = {}
+            for k, v in params.items():
+                if not isinstance(k, str):
+                    raise TypeError(f"params keys must be DamperParams field names (str), got {k!r}")
+                over[k] = _plain(v)
+        else:
+            raise TypeError(f"params must be a dict of DamperParams fields (or a DamperParams), got {type(params).__name__}")
+        for key, value in (("frequency", frequency), ("amplitude", amplitude), ("friction_model", friction_model)):
+            if value is None:
+                continue
+            value = _plain(value)
+            if key in over and over[key] != value:
+                raise ValueError(f"{key} given twice with different values: {key}={value!r} and params[{key!r}]={over[key]!r}")
+            over[key] = value
+        if "phase" in over:
+            raise ValueError("params['phase'] is not a scenario field: each episode draws the phase; use reset(options={'phase': ...})")
+        for key, value in over.items():
+            if key in ("friction_model", "actuator"):
+                if not isinstance(value, str):
+                    raise TypeError(f"params[{key!r}] must be a str, got {type(value).__name__} {value!r}")
+            elif isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float)):
+                raise TypeError(f"params[{key!r}] must be a real number, got {type(value).__name__} {value!r}")
+        rate = check_real("control_rate", control_rate, MIN_CONTROL_RATE, math.inf)
+        duration = DEFAULT_EPISODE_DURATION if episode_duration is None else episode_duration
+        duration = check_real("episode_duration", duration, 0.0, MAX_EPISODE_DURATION, lo_open=True)
+        if randomize is True:
+            ranges: dict[str, tuple[float, float]] = dict(DEFAULT_RANDOMIZATION)
+        elif randomize is False or randomize is None:
+            ranges = {}
+        elif isinstance(randomize, Mapping):
+            ranges = {}
+            for k, pair in randomize.items():
+                if k not in DEFAULT_RANDOMIZATION:
+                    raise ValueError(f"randomize keys must be among {sorted(DEFAULT_RANDOMIZATION)}, got {k!r}")
+                if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
+                    raise ValueError(f"randomize[{k!r}] must be a (low, high) pair, got {pair!r}")
+                lo = check_real(f"randomize[{k!r}][0]", pair[0])
+                hi = check_real(f"randomize[{k!r}][1]", pair[1])
+                if lo > hi:
+                    raise ValueError(f"randomize[{k!r}] must have low <= high, got {(lo, hi)!r}")
+                ranges[k] = (lo, hi)
+        else:
+            raise TypeError(f"randomize must be a bool or a dict name -> (low, high), got {type(randomize).__name__}")
+        if env_id is not None and not isinstance(env_id, str):
+            raise TypeError(f"env_id must be a str, got {env_id!r}")
+        if name is not None and not isinstance(name, str):
+            raise TypeError(f"name must be a str, got {name!r}")
+        sc = cls(
+            preset=preset,
+            overrides=tuple(sorted(over.items())),
+            control_rate=rate,
+            episode_duration=duration,
+            reward_normalization=check_choice("reward_normalization", reward_normalization, REWARD_NORMALIZATIONS),
+            full_state=check_bool("full_state", full_state),
+            obs_noise=check_real("obs_noise", obs_noise, 0.0, MAX_OBS_NOISE),
+            start=check_choice("start", start, STARTS),
+            randomize=tuple((k, lo, hi) for k, (lo, hi) in sorted(ranges.items())),
+            env_id=env_id,
+            name=name,
+        )
+        sc._validate()
+        return sc
+
+    @classmethod
+    def from_env_id(cls, env_id: str, **kwargs: Any) -> Scenario:
+        """The scenario of a registered frictiongym id with keyword arguments on top."""
+        from .registration import registered_kwargs
+
+        return cls.from_kwargs(**{**registered_kwargs(env_id), **kwargs, "env_id": env_id})
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Scenario:
+        """A scenario from :meth:`to_dict`'s form: the env keyword arguments, optionally with
+        ``env_id`` (its registered keywords first) and ``name``. Unknown keys are an error."""
+        if not isinstance(data, Mapping):
+            raise TypeError(f"a scenario must be a mapping of env keyword arguments, got {type(data).__name__}")
+        unknown = sorted(set(data) - set(SCENARIO_KWARGS))
+        if unknown:
+            raise ValueError(f"unknown scenario key(s) {unknown}; the keys are {list(SCENARIO_KWARGS)}")
+        kw = dict(data)
+        env_id = kw.pop("env_id", None)
+        return cls.from_env_id(env_id, **kw) if env_id is not None else cls.from_kwargs(**kw)
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> Scenario:
+        """A scenario from a YAML (``.yml``/``.yaml``) or JSON file holding :meth:`to_dict`'s mapping."""
+        return cls.from_dict(load_mapping_file(path, "scenario file"))
+
+    # ------------------------------------------------------------------ serialization
+    def env_kwargs(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this scenario (``gym.make(id, **kw)`` or the envs)."""
+        return {
+            "preset": self.preset,
+            "params": dict(self.overrides),
+            "control_rate": self.control_rate,
+            "episode_duration": self.episode_duration,
+            "reward_normalization": self.reward_normalization,
+            "full_state": self.full_state,
+            "obs_noise": self.obs_noise,
+            "start": self.start,
+            "randomize": {k: [lo, hi] for k, lo, hi in self.randomize} or False,
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON/YAML-able form; :meth:`from_dict` inverts it exactly."""
+        d = self.env_kwargs()
+        if self.env_id is not None:
+            d["env_id"] = self.env_id
+        if self.name is not None:
+            d["name"] = self.name
+        return d
+
+    def physics_dict(self) -> dict[str, Any]:
+        """Every field that changes results (provenance ``env_id`` and ``name`` left out)."""
+        return self.env_kwargs()
+
+    @property
+    def key(self) -> str:
+        """A hex digest of :meth:`physics_dict` (equal scenarios have equal keys)."""
+        blob = json.dumps(self.physics_dict(), sort_keys=True, default=repr)
+        return hashlib.sha256(blob.encode()).hexdigest()
+
+    def replace(self, **kwargs: Any) -> Scenario:
+        """A validated copy with env keyword arguments changed (``params`` merges into the
+        overrides; ``params=None`` clears them)."""
+        kw = self.env_kwargs()
+        if "params" in kwargs:
+            new = kwargs.pop("params")
+            kw["params"] = {} if new is None else {**kw["params"], **dict(new)}
+        kw.update(kwargs)
+        kw.setdefault("env_id", self.env_id)
+        kw.setdefault("name", self.name)
+        return Scenario.from_kwargs(**kw)
+
+    # ------------------------------------------------------------------ derived values
+    @cached_property
+    def params(self) -> DamperParams:
+        """The scenario's physics (the episode phase 0; see :meth:`episode`)."""
+        return derive_params(self.preset, dict(self.overrides), self.control_rate)
+
+    @property
+    def n_sub(self) -> int:
+        """Kernel substeps per control step."""
+        return substeps_per_control_step(self.params.dt, self.control_rate)
 
     @property
     def control_period(self) -> float:
-        return self.n_sub * self.base.dt
+        """Duration of one control step (s)."""
+        return self.n_sub * self.params.dt
 
-    def sample(self, rng: np.random.Generator, options: Mapping[str, Any] | None = None) -> tuple[DamperParams, np.ndarray, float]:
-        """Parameters, initial state and reward divisor of a new episode."""
-        opts = dict(options or {})
-        unknown = set(opts) - {"frequency", "amplitude", "phase", "params", "x0", "v0"}
+    @property
+    def episode_steps(self) -> int:
+        """Control steps per episode (at least one)."""
+        return max(1, int(round(self.episode_duration * self.control_rate)))
+
+    @property
+    def is_randomized(self) -> bool:
+        return bool(self.randomize)
+
+    @property
+    def label(self) -> str:
+        """A short name for tables, e.g. ``ideal-80Hz`` or ``paper-100Hz-amplitude=60``."""
+        if self.name:
+            return self.name
+        over = dict(self.overrides)
+        parts = [self.preset + ("-random" if self.randomize else ""), f"{self.params.frequency:g}Hz"]
+        parts += [f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(over.items()) if k != "frequency"]
+        if self.control_rate != DEFAULT_CONTROL_RATE:
+            parts.append(f"rate={self.control_rate:g}Hz")
+        for name in ("reward_normalization", "full_state", "obs_noise", "start"):
+            value = getattr(self, name)
+            if value != getattr(Scenario, name):
+                parts.append(f"{name}={value}")
+        return "-".join(parts)
+
+    def _validate(self) -> None:
+        p = self.params  # validates the physics (ValueError naming the field)
+        if self.control_rate > (1.0 + 1e-9) / make_params(self.preset, **dict(self.overrides)).dt:
+            raise ValueError(f"control_rate must lie in [{MIN_CONTROL_RATE:g}, {1.0 / p.dt:g}] Hz (at most one per substep), got {self.control_rate!r}")
+        if self.episode_duration * self.control_rate < 1.0 - 1e-9:
+            raise ValueError(
+                f"episode_duration must be at least one control step ({1.0 / self.control_rate:g} s), got {self.episode_duration!r}"
+            )
+        for name, lo, hi in self.randomize:
+            for value in (lo, hi):  # fail now, not mid-episode: both ends must be valid physics
+                self.params_with(self._draw_changes(name, value))
+        if self.reward_normalization == "analytic" and not self.randomize:
+            self.reward_divisor(p)
+
+    # ------------------------------------------------------------------ episodes
+    def params_with(self, changes: Mapping[str, Any]) -> DamperParams:
+        """The scenario's physics with DamperParams ``changes`` on top, through :func:`derive_params`."""
+        changes = dict(changes)
+        if "dt" in changes:
+            raise ValueError("dt cannot change per episode; set it through the scenario's params")
+        return derive_params(self.preset, {**dict(self.overrides), **changes}, self.control_rate)
+
+    def _draw_changes(self, name: str, value: float) -> dict[str, float]:
+        return _randomized_friction(self.params, value) if name == "mu_c" else {name: value}
+
+    def episode(self, rng: np.random.Generator, options: Mapping[str, Any] | None = None) -> tuple[DamperParams, np.ndarray, float]:
+        """Parameters, initial state and reward divisor of a new episode drawn from ``rng``.
+
+        Draw order (fixed, so seeds reproduce): each randomized range in sorted name order,
+        the excitation phase, then x0 and v0 for ``start="random"``. ``options`` (see
+        :data:`RESET_OPTIONS`) override the draws."""
+        if options is None:
+            opts: dict[str, Any] = {}
+        elif isinstance(options, Mapping):
+            opts = dict(options)
+        else:
+            raise TypeError(f"reset options must be a dict, got {type(options).__name__}")
+        unknown = set(opts) - set(RESET_OPTIONS)
         if unknown:
-            raise ValueError(f"reset options must be among frequency, amplitude, phase, params, x0, v0; got {sorted(unknown)}")
+            raise ValueError(f"reset options must be among {', '.join(RESET_OPTIONS)}; got {sorted(unknown)}")
         changes: dict[str, Any] = {}
-        for name, (lo, hi) in self.randomization.items():
-            value = float(rng.uniform(lo, hi))
-            if name == "mu_c":
-                changes.update(_randomized_friction(self.base, value))
-            else:
-                changes[name] = value
-        changes["phase"] = float(rng.uniform(0.0, 2.0 * math.pi))
+        for name, lo, hi in self.randomize:
+            changes.update(self._draw_changes(name, float(rng.uniform(lo, hi))))
+        phase = float(rng.uniform(0.0, 2.0 * math.pi))
         if self.start == "random":
             x0 = float(rng.uniform(-RANDOM_START_X, RANDOM_START_X))
             v0 = float(rng.uniform(-RANDOM_START_V, RANDOM_START_V))
         else:
             x0 = v0 = 0.0
-        for name in ("frequency", "amplitude", "phase"):
+        for name in ("frequency", "amplitude"):
             if name in opts:
-                changes[name] = float(opts[name])
-        changes.update(dict(opts.get("params") or {}))
-        x0 = float(opts.get("x0", x0))
-        v0 = float(opts.get("v0", v0))
-        if set(changes) == {"phase"}:
-            # the common case (only the random phase changes): skip re-validating the base,
-            # which is what makes autoresets cheap in the vector env
-            params = copy.copy(self.base)
-            object.__setattr__(params, "phase", changes["phase"])
+                changes[name] = check_real(f"options[{name!r}]", opts[name])
+        if "phase" in opts:
+            phase = check_real("options['phase']", opts["phase"], -1e6, 1e6)
+        if "params" in opts:
+            extra = opts["params"]
+            if not isinstance(extra, Mapping):
+                raise TypeError(f"options['params'] must be a dict of DamperParams fields, got {type(extra).__name__}")
+            changes.update(extra)
+        x0 = check_real("options['x0']", opts["x0"], -MAX_X0, MAX_X0) if "x0" in opts else x0
+        v0 = check_real("options['v0']", opts["v0"], -MAX_V0, MAX_V0) if "v0" in opts else v0
+        if changes:
+            params = self.params_with({**changes, "phase": phase})
         else:
-            params = self.base.replace(**changes)
-        if params.dt != self.base.dt:
-            raise ValueError("dt cannot change per episode; set it through the env's params")
-        pa = params.to_array()
-        state = new_state(pa, x0=x0, v0=v0, u0=0.5 * (params.u_min + params.u_max))
+            # the common case (only the phase changes): skip re-deriving and re-validating,
+            # which is what makes autoresets cheap in the vector env
+            params = copy.copy(self.params)
+            object.__setattr__(params, "phase", phase)
+        state = new_state(params.to_array(), x0=x0, v0=v0, u0=0.5 * (params.u_min + params.u_max))
         return params, state, self.reward_divisor(params)
 
     def reward_divisor(self, params: DamperParams) -> float:
@@ -113,73 +481,74 @@ class ScenarioConfig:
             raise ValueError(f"the analytic optimum power is {power!r} W for this scenario; use reward_normalization='none'")
         return power
 
+    def draw(self, rng: np.random.Generator) -> Scenario:
+        """One fixed (non-randomized) scenario drawn from the randomization ranges."""
+        over = dict(self.overrides)
+        for name, lo, hi in self.randomize:
+            over.update(self._draw_changes(name, float(rng.uniform(lo, hi))))
+        return Scenario.from_kwargs(**{**self.env_kwargs(), "params": over, "randomize": False, "env_id": self.env_id})
 
-def build_config(
-    preset: str = "paper",
-    frequency: float | None = None,
-    amplitude: float | None = None,
-    friction_model: str | None = None,
-    params: Mapping[str, Any] | DamperParams | None = None,
-    control_rate: float = DEFAULT_CONTROL_RATE,
-    episode_duration: float | None = None,
-    reward_normalization: str = "none",
-    full_state: bool = False,
-    obs_noise: float = 0.0,
-    start: str = "rest",
-    randomize: bool | Mapping[str, tuple[float, float]] = False,
-) -> ScenarioConfig:
-    """Validate the env's keyword arguments (ValueError naming the bad one) into a config."""
-    if isinstance(params, DamperParams):
-        base = params
-    else:
-        if params is not None and not isinstance(params, Mapping):
-            raise ValueError(f"params must be a dict of DamperParams fields (or a DamperParams), got {params!r}")
-        overrides = dict(params or {})
-        for name, value in (("frequency", frequency), ("amplitude", amplitude), ("friction_model", friction_model)):
-            if value is not None:
-                overrides[name] = value
-        base = make_params(preset, **overrides)
-    if not (isinstance(control_rate, (int, float)) and math.isfinite(control_rate) and 0 < control_rate <= (1.0 + 1e-9) / base.dt):
-        raise ValueError(f"control_rate must lie in (0, {1.0 / base.dt:g}] Hz, got {control_rate!r}")
-    # Whole substeps per control step: shrink dt slightly if the rate does not divide 1/dt.
-    n_sub = max(1, int(math.ceil(1.0 / (control_rate * base.dt) - 1e-9)))
-    dt = 1.0 / (control_rate * n_sub)
-    if abs(dt - base.dt) > 1e-15:
-        base = base.replace(dt=dt)
-    if reward_normalization not in REWARD_NORMALIZATIONS:
-        raise ValueError(f"reward_normalization must be one of {REWARD_NORMALIZATIONS}, got {reward_normalization!r}")
-    if start not in STARTS:
-        raise ValueError(f"start must be one of {STARTS}, got {start!r}")
-    if not (isinstance(obs_noise, (int, float)) and math.isfinite(obs_noise) and obs_noise >= 0):
-        raise ValueError(f"obs_noise must lie in [0, inf) (std in scaled units), got {obs_noise!r}")
-    if randomize is True:
-        ranges: dict[str, tuple[float, float]] = dict(DEFAULT_RANDOMIZATION)
-    elif randomize is False or randomize is None:
-        ranges = {}
-    else:
-        ranges = {k: (float(v[0]), float(v[1])) for k, v in dict(randomize).items()}
-    for name, (lo, hi) in ranges.items():
-        if name not in DEFAULT_RANDOMIZATION:
-            raise ValueError(f"randomize keys must be among {sorted(DEFAULT_RANDOMIZATION)}, got {name!r}")
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
-            raise ValueError(f"randomize[{name!r}] must be a finite (low, high) pair with low <= high, got {(lo, hi)!r}")
-        # fail now, not mid-episode: both ends must give valid parameters
-        for value in (lo, hi):
-            base.replace(**(_randomized_friction(base, value) if name == "mu_c" else {name: value}))
-    steps = None
-    if episode_duration is not None:
-        if not (isinstance(episode_duration, (int, float)) and math.isfinite(episode_duration) and episode_duration > 0):
-            raise ValueError(f"episode_duration must lie in (0, inf) s, got {episode_duration!r}")
-        steps = max(1, int(round(episode_duration * control_rate)))
-    return ScenarioConfig(
-        base=base,
-        control_rate=float(control_rate),
-        n_sub=n_sub,
-        reward_normalization=reward_normalization,
-        full_state=bool(full_state),
-        obs_noise=float(obs_noise),
-        start=start,
-        randomization=ranges,
-        episode_steps=steps,
-    )
+    def draws(self, n: int, seed: int = 0) -> list[Scenario]:
+        """``n`` fixed scenarios drawn with ``numpy.random.default_rng(seed)`` (a non-randomized
+        scenario is its own single draw)."""
+        if not self.randomize:
+            return [self]
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"draws must be an integer >= 1, got {n!r}")
+        rng = np.random.default_rng(seed)
+        out = []
+        for i in range(int(n)):
+            d = self.draw(rng)
+            out.append(dataclasses.replace(d, name=f"{self.name or self.preset + '-random'}-draw{i}-{d.params.frequency:.4g}Hz"))
+        return out
+
+    # ------------------------------------------------------------------ envs
+    def make_env(self, render_mode: str | None = None) -> Any:
+        """The single env of this scenario."""
+        from .friction_damper import FrictionDamperEnv
+
+        return FrictionDamperEnv(render_mode=render_mode, scenario=self)
+
+    def make_vec(self, num_envs: int, **kwargs: Any) -> Any:
+        """The native vector env of this scenario (``kwargs``: ``autoreset_mode``, ``max_episode_steps``)."""
+        from .vector import FrictionDamperVectorEnv
+
+        return FrictionDamperVectorEnv(num_envs=num_envs, scenario=self, **kwargs)
+
+
+def scenario_from_env_kwargs(kwargs: Mapping[str, Any]) -> Scenario:
+    """The scenario of an env's constructor keywords: ``scenario=`` alone, or the keywords."""
+    kw = dict(kwargs)
+    given = kw.pop("scenario", None)
+    if given is None:
+        return Scenario.from_kwargs(**kw)
+    if not isinstance(given, Scenario):
+        raise TypeError(f"scenario must be a frictiongym Scenario, got {type(given).__name__}")
+    if kw:
+        # registered ids inject their own keywords; a scenario object already holds them all
+        raise ValueError(
+            f"pass either scenario= or keyword arguments, not both (got {sorted(kw)}); "
+            "use scenario.make_env() / scenario.make_vec(n), or gym.make(id, **scenario.env_kwargs())"
+        )
+    return given
+
+
+def load_mapping_file(path: str | Path, what: str) -> dict[str, Any]:
+    """A YAML or JSON file's top-level mapping; errors name the file."""
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"{what} {str(p)!r} does not exist")
+    text = p.read_text()
+    try:
+        if p.suffix.lower() == ".json":
+            data = json.loads(text)
+        else:
+            import yaml
+
+            data = yaml.safe_load(text)
+    except Exception as exc:  # yaml.YAMLError / json.JSONDecodeError
+        raise ValueError(f"{what} {str(p)!r} is not valid {'JSON' if p.suffix.lower() == '.json' else 'YAML'}: {str(exc).splitlines()[0]}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{what} {str(p)!r} must hold a mapping at the top level")
+    return data
 

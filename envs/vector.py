@@ -26,7 +26,7 @@ from .core.layout import (
     S_U,
 )
 from .core.params import DamperParams
-from .scenario import ScenarioConfig, build_config
+from .scenario import Scenario, scenario_from_env_kwargs
 from .spaces import OBS_BOUND, obs_size
 from .step_kernel import (
     L_D_FRIC,
@@ -54,9 +54,9 @@ class FrictionDamperVectorEnv(VectorEnv):
     below ``PARALLEL_MIN_ROWS`` copies, see :mod:`.step_kernel`). Copy ``i`` owns its own
     generator, seeded with ``seed + i`` by ``reset(seed=seed)`` (or ``seed[i]`` for a list),
     exactly as ``FrictionDamperEnv.reset(seed=seed + i)`` would be, so copy ``i`` reproduces the
-    single env step for step (observation noise, if any, is drawn from the vector env's own
-    generator instead). Truncation is counted here (``max_episode_steps``, or the config's
-    ``episode_duration``). ``autoreset_mode``: ``NEXT_STEP`` (Gymnasium's default: the step after
+    single env step for step (observation noise included: each copy draws it from its own
+    generator). Truncation is counted here: after the scenario's ``episode_duration``
+    (or an optional shorter ``max_episode_steps``). ``autoreset_mode``: ``NEXT_STEP`` (Gymnasium's default: the step after
     a truncation returns the reset observation with zero reward) or ``SAME_STEP`` (the reset
     observation comes in the same step, the last one in ``info["final_obs"]``; used by the
     stable-baselines3 adapter). ``info`` holds arrays of the single env's scalar entries;
@@ -84,38 +84,40 @@ class FrictionDamperVectorEnv(VectorEnv):
             raise ValueError("autoreset_mode must be NEXT_STEP or SAME_STEP")
         self.metadata = {**self.metadata, "autoreset_mode": mode}
         self.autoreset_mode = mode
-        self.config: ScenarioConfig = build_config(**kwargs)
+        self.scenario: Scenario = scenario_from_env_kwargs(kwargs)
         self.num_envs = int(num_envs)
         self.render_mode = None
-        limits = [v for v in (max_episode_steps, self.config.episode_steps) if v is not None]
-        self.max_episode_steps = min(limits) if limits else None
+        limits = [v for v in (max_episode_steps, self.scenario.episode_steps) if v is not None]
+        self.max_episode_steps = min(limits)
 
-        n_obs = obs_size(self.config.full_state)
+        n_obs = obs_size(self.scenario.full_state)
         self.single_observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n_obs,), np.float32)
         self.single_action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
 
         n = self.num_envs
-        self.params: list[DamperParams] = [self.config.base] * n
-        self._p = np.tile(self.config.base.to_array(), (n, 1)).reshape(n, N_PARAMS)
+        base = self.scenario.params
+        self.params: list[DamperParams] = [base] * n
+        self._p = np.tile(base.to_array(), (n, 1)).reshape(n, N_PARAMS)
         self._s = np.zeros((n, N_STATE))
         self._out = np.zeros((n, N_OUT))
         self._ledger = np.zeros((n, N_LEDGER))
         self._obs = np.zeros((n, n_obs), np.float32)
-        self._u_min = np.full(n, self.config.base.u_min)
-        self._u_span = np.full(n, self.config.base.u_max - self.config.base.u_min)
+        self._u_min = np.full(n, base.u_min)
+        self._u_span = np.full(n, base.u_max - base.u_min)
         self._divisor = np.ones(n)
         self._steps = np.zeros(n, np.int64)
         self._needs_reset = np.zeros(n, bool)
         self._rngs: list[np.random.Generator] = [seeding.np_random()[0] for _ in range(n)]
         self._all = np.ones(n, bool)
         self._started = False
+        self._last_obs = self._obs.copy()
         self._step_kernel = env_step_batch if n >= PARALLEL_MIN_ROWS else env_step_rows
 
     # ------------------------------------------------------------------ seeding / reset
     def _reset_copy(self, i: int, options: Mapping[str, Any] | None) -> None:
-        params, state, divisor = self.config.sample(self._rngs[i], options)
+        params, state, divisor = self.scenario.episode(self._rngs[i], options)
         self.params[i] = params
         self._p[i] = params.to_array()
         self._s[i] = state
@@ -132,15 +134,7 @@ class FrictionDamperVectorEnv(VectorEnv):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset all copies (or those in ``options["reset_mask"]``). ``seed`` may be an int
         (copy i gets ``seed + i``) or one seed (or None) per copy."""
-        super().reset(seed=seed if isinstance(seed, (int, np.integer)) else None)
-        if seed is None:
-            seeds: list[int | None] = [None] * self.num_envs
-        elif isinstance(seed, (int, np.integer)):
-            seeds = [int(seed) + i for i in range(self.num_envs)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"seed must be an int or a sequence of {self.num_envs} seeds, got {len(seeds)}")
+        seeds = self._seed_list(seed)
         opts = dict(options or {})
         mask = np.asarray(opts.pop("reset_mask", self._all), dtype=bool)
         if mask.shape != (self.num_envs,):
@@ -150,7 +144,28 @@ class FrictionDamperVectorEnv(VectorEnv):
                 self._rngs[i] = seeding.np_random(seeds[i])[0]
             self._reset_copy(int(i), opts)
         self._started = True
-        return self._observe(), {}
+        # only the copies reset now draw their reset observation's noise (as the single env)
+        obs = self._observe(np.flatnonzero(mask))
+        obs[~mask] = self._last_obs[~mask]
+        self._last_obs = obs
+        return obs.copy(), {}
+
+    def _seed_list(self, seed: Any) -> list[int | None]:
+        if seed is None:
+            return [None] * self.num_envs
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            if seed < 0:
+                raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+            return [int(seed) + i for i in range(self.num_envs)]
+        if isinstance(seed, (str, bytes, bool)) or not hasattr(seed, "__len__"):
+            raise TypeError(f"seed must be an int, None or a sequence of {self.num_envs} of them, got {seed!r}")
+        seeds = list(seed)
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"seed must be an int or a sequence of {self.num_envs} seeds, got {len(seeds)}")
+        for sd in seeds:
+            if sd is not None and (isinstance(sd, bool) or not isinstance(sd, (int, np.integer)) or sd < 0):
+                raise TypeError(f"every seed must be a non-negative int or None, got {sd!r}")
+        return [None if sd is None else int(sd) for sd in seeds]
 
     # ------------------------------------------------------------------ step
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
@@ -168,16 +183,13 @@ class FrictionDamperVectorEnv(VectorEnv):
         u = self._u_min + 0.5 * (clipped + 1.0) * self._u_span
 
         restarting = self._needs_reset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
-        self._step_kernel(self._p, self._s, u, self.config.n_sub, self._out, self._ledger, self._obs)
+        self._step_kernel(self._p, self._s, u, self.scenario.n_sub, self._out, self._ledger, self._obs)
         self._steps += 1
         out = self._out
         t = out[:, O_TIME]
         rewards = out[:, O_W_FRIC] / t / self._divisor
         terminated = np.zeros(self.num_envs, bool)
-        if self.max_episode_steps is None:
-            truncated = np.zeros(self.num_envs, bool)
-        else:
-            truncated = self._steps >= self.max_episode_steps
+        truncated = self._steps >= self.max_episode_steps
         info: dict[str, Any] = {
             "p_dis": out[:, O_D_FRIC] / t,
             "p_fric": out[:, O_W_FRIC] / t,
@@ -201,7 +213,8 @@ class FrictionDamperVectorEnv(VectorEnv):
                 rewards[restarting] = 0.0
                 truncated = truncated & ~restarting
             self._needs_reset = truncated | terminated
-            return self._observe(), rewards, terminated, truncated, info
+            self._last_obs = self._observe()
+            return self._last_obs.copy(), rewards, terminated, truncated, info
 
         done = truncated | terminated
         if done.any():
@@ -209,18 +222,29 @@ class FrictionDamperVectorEnv(VectorEnv):
             info["final_info"] = {}
             info["_final_obs"] = done
             idx = np.flatnonzero(done)
-            final = self._observe()
+            obs = self._observe()
             for i in idx:
-                info["final_obs"][i] = final[i]
+                info["final_obs"][i] = obs[i].copy()
                 self._reset_copy(int(i), None)
-        return self._observe(), rewards, terminated, truncated, info
+            # the reset copies' new observations (with their noise drawn after the reset)
+            obs[idx] = self._observe(idx)[idx]
+        else:
+            obs = self._observe()
+        self._last_obs = obs
+        return obs.copy(), rewards, terminated, truncated, info
 
     # ------------------------------------------------------------------ helpers
-    def _observe(self) -> np.ndarray:
-        if self.config.obs_noise > 0.0:
-            noisy = self._obs + self.np_random.normal(0.0, self.config.obs_noise, self._obs.shape)
-            return np.clip(noisy, -OBS_BOUND, OBS_BOUND).astype(np.float32)
-        return self._obs.copy()
+    def _observe(self, rows: Any = None) -> np.ndarray:
+        """The observations, with sensor noise drawn from each copy's own generator (in the
+        single env's order, so copy i reproduces ``FrictionDamperEnv`` seeded alike);
+        ``rows`` limits the draws to those copies (the others are left noise-free)."""
+        obs = self._obs.copy()
+        sd = self.scenario.obs_noise
+        if sd > 0.0:
+            for i in range(self.num_envs) if rows is None else rows:
+                noisy = self._obs[i] + self._rngs[i].normal(0.0, sd, self._obs.shape[1])
+                obs[i] = np.clip(noisy, -OBS_BOUND, OBS_BOUND)
+        return obs
 
     def ledger(self) -> dict[str, np.ndarray]:
         """Per-copy cumulative ledgers since each copy's reset (J)."""

@@ -14,5 +14,7 @@ DEFAULT_EPISODES = 2
 #: so 0.4 s = 32 periods at 80 Hz are measured.
 DEFAULT_EPISODE_DURATION = 0.5
 DEFAULT_TRANSIENT = 0.1
+#: Fixed draws that stand for a randomized scenario (the Random id) in an evaluation.
+DEFAULT_DRAWS = 8
 #: --quick: one seed of two short episodes, cheap tuning.
 QUICK_SETTINGS = {"seeds": (0,), "episodes": 2, "episode_duration": 0.25, "transient": 0.1}

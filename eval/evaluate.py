@@ -4,7 +4,7 @@ Every agent, a baseline or a trained model, is rolled out the same way: through 
 registered Gymnasium env's native vector env (``gymnasium.make_vec(id, num_envs=N,
 vectorization_mode="vector_entry_point")``), one copy per (seed, episode), from rest, for
 ``episode_duration`` seconds, with the first ``transient`` seconds not measured
-(:func:`frictiongym.eval.rollout.run_episodes`). Defaults: 0.5 s episodes, 0.1 s transient
+(:func:`frictiongym.envs.rollout.run_episodes`). Defaults: 0.5 s episodes, 0.1 s transient
 (at 80 Hz the start-up transient is over after 0.1 s to better than 0.1 % of the power, see
 :class:`~frictiongym.agents.tuning.TuningSetup`), so 0.4 s = 32 periods are measured.
 
@@ -36,28 +36,30 @@ from typing import Any
 
 import numpy as np
 from frictiongym.agents.base import Agent
-from frictiongym.agents.best_constant import find_best_constant
+from frictiongym.agents.best_constant import QUICK_SWEEP, find_best_constant
 from frictiongym.agents.cache import TuningCache
-from frictiongym.agents.registry import make_agent, parse_spec, scenario_of_env
+from frictiongym.agents.registry import make_agent, parse_spec
 from frictiongym.envs.core.analytic import analytic_optimum, sticking_normal_force
 from frictiongym.envs.core.params import DamperParams
 from frictiongym.envs.core.steady_state import steady_state_batch
+from frictiongym.envs.rollout import episode_steps, run_episodes
+from frictiongym.envs.scenario import Scenario
 
 from .defaults import (
     DEFAULT_AGENTS,
+    DEFAULT_DRAWS,
     DEFAULT_ENV_IDS,
     DEFAULT_EPISODE_DURATION,
     DEFAULT_EPISODES,
     DEFAULT_SEEDS,
     DEFAULT_TRANSIENT,
 )
-from .rollout import episode_steps, run_episodes
 from .statistics import CONFIDENCE, MeanCI, mean_ci
 
 #: Points of the constant-command sweep drawn in the Fig. 13 plot.
 SWEEP_POINTS = 17
 
-AgentLike = str | Agent | Callable[[DamperParams, float], Agent]
+AgentLike = str | Agent | Callable[[Scenario], Agent]
 
 
 def episode_seed(seed: int, episode: int) -> int:
@@ -77,6 +79,8 @@ class EvalSettings:
     deterministic: bool = True
     quick: bool = False  # cheap tuning of the baselines (tests, smoke runs)
     device: str = "cpu"  # torch device of SB3 models
+    draws: int = DEFAULT_DRAWS  # fixed draws that stand for a randomized scenario
+    draw_seed: int = 0  # seed of those draws
 
     def __post_init__(self) -> None:
         if not self.seeds or len(set(self.seeds)) != len(self.seeds):
@@ -86,6 +90,8 @@ class EvalSettings:
         episode_steps(self.episode_duration, self.transient, 1e6)  # validates both durations
         if not 0.0 < self.confidence < 1.0:
             raise ValueError(f"confidence must lie in (0, 1), got {self.confidence!r}")
+        if isinstance(self.draws, bool) or not isinstance(self.draws, int) or self.draws < 1:
+            raise ValueError(f"draws must be an integer >= 1, got {self.draws!r}")
 
     @property
     def n_episodes(self) -> int:
@@ -100,67 +106,9 @@ class EvalSettings:
             "confidence": self.confidence,
             "deterministic": self.deterministic,
             "quick": self.quick,
+            "draws": self.draws,
+            "draw_seed": self.draw_seed,
         }
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A registered env id with keyword arguments (``gymnasium.make_vec(env_id, **env_kwargs)``)."""
-
-    env_id: str
-    env_kwargs: Mapping[str, Any] = field(default_factory=dict)
-
-    def make_vec(self, num_envs: int, steps: int | None = None, episode_duration: float | None = None) -> Any:
-        """The native vector env with ``num_envs`` copies that do not truncate before ``steps``."""
-        import gymnasium as gym
-
-        import frictiongym  # noqa: F401 - registers the ids
-
-        if self.env_id not in gym.registry:
-            known = ", ".join(k for k in gym.registry if k.startswith("frictiongym/"))
-            raise ValueError(f"unknown env id {self.env_id!r}; registered frictiongym ids: {known}")
-        kw = dict(self.env_kwargs)
-        if episode_duration is not None:
-            kw["episode_duration"] = episode_duration
-        if steps is not None:
-            kw["max_episode_steps"] = steps
-        try:
-            return gym.make_vec(self.env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kw)
-        except TypeError as exc:  # an unknown keyword argument
-            raise ValueError(f"{self.env_id}: bad env keyword arguments {sorted(self.env_kwargs)}: {exc}") from exc
-
-    def resolve(self) -> tuple[DamperParams, float]:
-        """The scenario's base parameters and control rate (Hz), read from the env itself."""
-        venv = self.make_vec(1)
-        try:
-            return scenario_of_env(venv)
-        finally:
-            venv.close()
-
-    @property
-    def label(self) -> str:
-        """A short name, e.g. ``ideal-80Hz`` or ``paper-100Hz-amplitude=60``."""
-        import gymnasium as gym
-
-        import frictiongym  # noqa: F401
-
-        spec_kw = dict(gym.spec(self.env_id).kwargs) if self.env_id in gym.registry else {}
-        kw = {**spec_kw, **dict(self.env_kwargs)}
-        name = str(kw.pop("preset", self.env_id.split("/")[-1]))
-        if kw.pop("randomize", False):
-            name += "-random"
-        freq = kw.pop("frequency", None)
-        if freq is None:
-            params = kw.get("params")
-            freq = params.get("frequency") if isinstance(params, Mapping) else None
-        parts = [name, f"{float(freq):g}Hz" if freq is not None else "80Hz"]
-        for k in sorted(kw):
-            v = kw[k]
-            if isinstance(v, Mapping):
-                parts += [f"{kk}={vv}" for kk, vv in sorted(v.items()) if kk != "frequency"]
-            else:
-                parts.append(f"{k}={v}")
-        return "-".join(parts)
 
 
 def make_scenarios(
@@ -182,7 +130,18 @@ def make_scenarios(
             kw["amplitude"] = float(a)
         if pre is not None:
             kw["params"] = {**dict(kw.get("params") or {}), "preload": float(pre)}
-        out.append(Scenario(env_id, kw))
+        out.append(Scenario.from_env_id(env_id, **kw))
+    return out
+
+
+def expand_draws(scenarios: Sequence[Scenario], draws: int, seed: int = 0) -> list[tuple[str, Scenario]]:
+    """``(group, scenario)`` pairs: a fixed scenario stands for itself, a randomized one for
+    ``draws`` fixed scenarios drawn with ``seed`` (each gets its own references)."""
+    out: list[tuple[str, Scenario]] = []
+    for sc in scenarios:
+        if not isinstance(sc, Scenario):
+            raise TypeError(f"scenarios must be frictiongym Scenario objects, got {type(sc).__name__}")
+        out += [(sc.label, d) for d in sc.draws(draws, seed)]
     return out
 
 
@@ -235,13 +194,23 @@ class ScenarioResult:
     """The reference figures of one scenario and the results of every agent in it."""
 
     scenario: Scenario
-    label: str
-    params: DamperParams
-    control_rate: float
+    group: str  # the scenario as asked for (a randomized one's label for each of its draws)
     analytic: dict[str, Any]  # AnalyticOptimum fields
     best_constant: dict[str, Any]  # BestConstant fields
     sweep: dict[str, list[float]]  # constant-command steady states (Fig. 13)
     agents: list[AgentResult] = field(default_factory=list)
+
+    @property
+    def label(self) -> str:
+        return self.scenario.label
+
+    @property
+    def params(self) -> DamperParams:
+        return self.scenario.params
+
+    @property
+    def control_rate(self) -> float:
+        return self.scenario.control_rate
 
     @property
     def sticking_normal_force(self) -> float:
@@ -252,8 +221,8 @@ class ScenarioResult:
 
         return {
             "label": self.label,
-            "env_id": self.scenario.env_id,
-            "env_kwargs": _jsonable(dict(self.scenario.env_kwargs)),
+            "group": self.group,
+            "scenario": _jsonable(self.scenario.to_dict()),
             "params": _jsonable(dataclasses.asdict(self.params)),
             "control_rate_hz": self.control_rate,
             "sticking_normal_force_n": self.sticking_normal_force,
@@ -308,12 +277,17 @@ def evaluate_agent(
     ``reference_power`` = (analytic optimum, best constant) in W for the ratios; computed from
     the scenario if not given."""
     s = settings or EvalSettings()
-    params, rate = scenario.resolve()
+    if scenario.is_randomized:
+        raise ValueError(
+            f"{scenario.label} is randomized per episode, so no reference fits all its episodes; "
+            "evaluate its draws (Scenario.draws, or evaluate(), which expands them)"
+        )
+    params = scenario.params
     if reference_power is None:
-        reference_power = (analytic_optimum(params).power, find_best_constant(params).power)
-    steps, skip = episode_steps(s.episode_duration, s.transient, rate)
+        reference_power = (analytic_optimum(params).power, find_best_constant(scenario).power)
+    steps, skip = episode_steps(s.episode_duration, s.transient, scenario.control_rate)
     seeds = [episode_seed(sd, e) for sd in s.seeds for e in range(s.episodes)]
-    venv = scenario.make_vec(len(seeds), steps=steps, episode_duration=s.episode_duration)
+    venv = scenario.replace(episode_duration=s.episode_duration).make_vec(len(seeds))
     t0 = time.perf_counter()
     try:
         r = run_episodes(
@@ -353,14 +327,16 @@ def evaluate_agent(
     )
 
 
-def scenario_reference(scenario: Scenario, quick: bool = False, cache: TuningCache | None = None) -> ScenarioResult:
+def scenario_reference(
+    scenario: Scenario, quick: bool = False, cache: TuningCache | None = None, group: str | None = None
+) -> ScenarioResult:
     """The scenario's analytic optimum, best constant and constant sweep (no agents yet)."""
     import dataclasses
 
-    params, rate = scenario.resolve()
+    params = scenario.params
     if not params.amplitude > 0:
         raise ValueError(f"scenario {scenario.label}: amplitude must lie in (0, inf) N to evaluate dissipation")
-    best = find_best_constant(params, cache=cache, **({"points": 17, "levels": 2} if quick else {}))
+    best = find_best_constant(scenario, cache=cache, **(QUICK_SWEEP if quick else {}))
     n = 9 if quick else SWEEP_POINTS
     commands = np.linspace(params.u_min, params.u_max, n)
     ss = steady_state_batch(params, commands)
@@ -375,28 +351,22 @@ def scenario_reference(scenario: Scenario, quick: bool = False, cache: TuningCac
     }
     return ScenarioResult(
         scenario=scenario,
-        label=scenario.label,
-        params=params,
-        control_rate=rate,
+        group=group or scenario.label,
         analytic=dataclasses.asdict(analytic_optimum(params)),
         best_constant=best.as_dict(),
         sweep=sweep,
     )
 
 
-def build_agent(
-    agent: AgentLike, params: DamperParams, control_rate: float, settings: EvalSettings, cache: TuningCache | None
-) -> Agent:
+def build_agent(agent: AgentLike, scenario: Scenario, settings: EvalSettings, cache: TuningCache | None) -> Agent:
     """An agent for the scenario: a spec is built (and tuned) for it, a factory called, an
     :class:`Agent` instance used as it is."""
     if isinstance(agent, Agent):
         return agent
     if isinstance(agent, str):
-        return make_agent(
-            agent, params, control_rate=control_rate, cache=cache, quick=settings.quick, device=settings.device
-        )
+        return make_agent(agent, scenario, cache=cache, quick=settings.quick, device=settings.device)
     if callable(agent):
-        built = agent(params, control_rate)
+        built = agent(scenario)
         if not isinstance(built, Agent):
             raise ValueError(f"an agent factory must return a frictiongym Agent, got {type(built).__name__}")
         return built
@@ -409,14 +379,15 @@ def evaluate_scenario(
     settings: EvalSettings | None = None,
     cache: TuningCache | None = None,
     progress: Callable[[str], None] | None = None,
+    group: str | None = None,
 ) -> ScenarioResult:
-    """Every agent in one scenario; ``progress(label)`` is called after each agent."""
+    """Every agent in one (fixed) scenario; ``progress(label)`` is called after each agent."""
     s = settings or EvalSettings()
-    result = scenario_reference(scenario, s.quick, cache)
+    result = scenario_reference(scenario, s.quick, cache, group)
     refs = (float(result.analytic["power"]), float(result.best_constant["power"]))
     for a in agents:
         t0 = time.perf_counter()
-        agent = build_agent(a, result.params, result.control_rate, s, cache)
+        agent = build_agent(a, scenario, s, cache)
         setup = time.perf_counter() - t0
         res = evaluate_agent(agent, scenario, s, refs)
         res.setup_time = setup
@@ -427,13 +398,14 @@ def evaluate_scenario(
 
 
 def _scenario_job(
-    agents: list[str], scenario: Scenario, settings: EvalSettings, cache_dir: str | None, threads: int
+    agents: list[str], group: str, scenario: Scenario, settings: EvalSettings, cache_dir: str | None, threads: int
 ) -> ScenarioResult:
     """Worker-process entry: one scenario with its share of the cores."""
     import numba
 
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
-    return evaluate_scenario(agents, scenario, settings, TuningCache(cache_dir) if cache_dir else TuningCache())
+    cache = TuningCache(cache_dir) if cache_dir else TuningCache()
+    return evaluate_scenario(agents, scenario, settings, cache, group=group)
 
 
 def evaluate(
@@ -445,11 +417,12 @@ def evaluate(
     workers: int = 1,
 ) -> EvalResult:
     """Evaluate ``agents`` (specs such as ``"switching"`` or ``"ppo:runs/x"``, Agent instances,
-    or factories ``(params, control_rate) -> Agent``) in every scenario (default: the ideal and
-    the paper preset at 80 Hz). ``progress`` shows a tqdm bar on stderr; ``workers`` > 1 runs
-    scenarios in that many processes (specs only)."""
+    or factories ``scenario -> Agent``) in every scenario (default: the ideal and the paper
+    preset at 80 Hz). A randomized scenario is evaluated on ``settings.draws`` fixed draws, each
+    with its own references (:func:`expand_draws`). ``progress`` shows a tqdm bar on stderr;
+    ``workers`` > 1 runs scenarios in that many processes (specs only)."""
     s = settings or EvalSettings()
-    scen = list(scenarios) if scenarios is not None else make_scenarios()
+    scen = expand_draws(list(scenarios) if scenarios is not None else make_scenarios(), s.draws, s.draw_seed)
     if not scen:
         raise ValueError("evaluate needs at least one scenario")
     if not agents:
@@ -464,8 +437,8 @@ def evaluate(
     try:
         if workers == 1 or len(scen) == 1:
             results = [
-                evaluate_scenario(agents, sc, s, cache, (lambda _: bar.update(1)) if bar is not None else None)
-                for sc in scen
+                evaluate_scenario(agents, sc, s, cache, (lambda _: bar.update(1)) if bar is not None else None, group)
+                for group, sc in scen
             ]
         else:
             results = _evaluate_in_processes(list(agents), scen, s, cache, workers, bar)
@@ -476,7 +449,7 @@ def evaluate(
 
 
 def _evaluate_in_processes(
-    agents: list[AgentLike], scen: list[Scenario], s: EvalSettings, cache: TuningCache | None, workers: int, bar: Any
+    agents: list[AgentLike], scen: list[tuple[str, Scenario]], s: EvalSettings, cache: TuningCache | None, workers: int, bar: Any
 ) -> list[ScenarioResult]:
     import multiprocessing as mp
     import os
@@ -488,7 +461,7 @@ def _evaluate_in_processes(
     threads = max(1, (os.cpu_count() or 1) // n)
     cache_dir = str(cache.directory) if cache is not None and cache.directory is not None else None
     with ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("spawn")) as pool:
-        futures = [pool.submit(_scenario_job, list(agents), sc, s, cache_dir, threads) for sc in scen]  # type: ignore[arg-type]
+        futures = [pool.submit(_scenario_job, list(agents), g, sc, s, cache_dir, threads) for g, sc in scen]  # type: ignore[arg-type]
         results = []
         for f in futures:
             results.append(f.result())

@@ -26,9 +26,9 @@ from typing import Any
 
 import numpy as np
 from frictiongym.envs.core.analytic import analytic_power_at_normal_force
+from frictiongym.envs.io import atomic_write_bytes
 
 from .evaluate import EvalResult, ScenarioResult
-from .io import atomic_write_bytes
 
 #: Agents drawn in the loop and time-history plots (the first ones of the list).
 MAX_CURVES = 8
@@ -174,3 +174,24 @@ def write_figures(result: EvalResult, folder: str | Path) -> list[Path]:
         paths.append(friction_loops(s, out / f"loops_{name}.png"))
         paths.append(time_histories(s, out / f"time_{name}.png"))
     return paths
+
+
+def performance_profile_figure(profile: dict[str, Any], path: Path) -> Path:
+    """Performance profiles of a suite (Agarwal et al. 2021): for each agent, the fraction of
+    episodes (over every scenario) whose power ratio exceeds tau, with its 95 % bootstrap band."""
+    fig, axes = _new_figure(7.5, 4.2)
+    ax = axes[0]
+    taus = profile["tau"]
+    for name, curve in profile["profiles"].items():
+        (line,) = ax.plot(taus, curve, label=name, lw=1.5)
+        band = profile["cis"].get(name)
+        if band is not None:
+            ax.fill_between(taus, band[0], band[1], color=line.get_color(), alpha=0.15, lw=0)
+    ref = profile["reference"].replace("_", " ")
+    ax.set_xlabel(f"tau: episode power / {ref} of its scenario")
+    ax.set_ylabel("fraction of episodes with ratio > tau")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.set_title(f"Performance profile over the suite (ratio to the {ref})")
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    return _save(fig, path)

@@ -38,9 +38,9 @@ from frictiongym.envs.core.analytic import (
     optimal_friction_parameter,
 )
 from frictiongym.envs.core.params import DamperParams
+from frictiongym.envs.io import atomic_write_bytes, atomic_write_json, atomic_write_text
 
 from .calibration import fit_actuator_map, simulate_sweeps
-from .io import atomic_write_bytes, atomic_write_json, atomic_write_text
 from .paper_data import MeasuredTable
 
 #: The paper's constant voltages (V), -200 to +200 V by 50 V (Section 4.5).

@@ -16,8 +16,9 @@ import io
 from pathlib import Path
 from typing import Any
 
+from frictiongym.envs.io import atomic_write_json, atomic_write_text
+
 from .evaluate import AgentResult, EvalResult, ScenarioResult
-from .io import atomic_write_json, atomic_write_text
 
 SUMMARY_COLUMNS = (
     "scenario",
@@ -148,8 +149,11 @@ def format_table(result: EvalResult) -> str:
     return "\n".join(lines)
 
 
-def write_results(result: EvalResult, out_dir: str | Path, figures: bool = True) -> list[Path]:
-    """Write the CSV, JSON and (optionally) PNG files into ``out_dir``; returns their paths."""
+def write_results(result: EvalResult, out_dir: str | Path, figures: bool = True, suite: Any = None) -> list[Path]:
+    """Write the CSV, JSON and (optionally) PNG files into ``out_dir``; returns their paths.
+
+    With more than one scenario also ``suite.csv``/``suite.json`` (the rliable aggregates, see
+    :mod:`frictiongym.eval.aggregate`) and ``figures/performance_profile.png``."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise NotADirectoryError(f"--out {out} exists and is not a folder")
@@ -162,4 +166,47 @@ def write_results(result: EvalResult, out_dir: str | Path, figures: bool = True)
         from .figures import write_figures
 
         paths += write_figures(result, out / "figures")
+    if len(result.scenarios) > 1:
+        paths += write_suite_results(result, out, figures, suite)
+    return paths
+
+
+AGGREGATE_COLUMNS = (
+    "agent",
+    "reference",
+    "iqm",
+    "iqm_low",
+    "iqm_high",
+    "worst",
+    "worst_low",
+    "worst_high",
+    "worst_scenario",
+    "mean",
+    "n_scenarios",
+    "n_episodes",
+)
+
+
+def write_suite_results(result: EvalResult, out: Path, figures: bool, suite: Any = None) -> list[Path]:
+    """``suite.csv`` and ``suite.json`` (IQM and worst case per agent and reference), and the
+    performance profile figure; nothing (and no error) without rliable."""
+    from .aggregate import MissingStatistics, aggregate, performance_profile
+
+    try:
+        rows = aggregate(result, "best_constant")
+    except MissingStatistics:
+        return []
+    try:
+        rows += aggregate(result, "best_classical")
+    except ValueError:  # no classical law in some scenario: no such reference
+        pass
+    data = {"suite": suite.as_dict() if suite is not None else None, "aggregates": [r.as_dict() for r in rows]}
+    paths = [
+        atomic_write_text(out / "suite.csv", to_csv([r.as_dict() for r in rows], AGGREGATE_COLUMNS)),
+        atomic_write_json(out / "suite.json", data),
+    ]
+    if figures:
+        from .figures import performance_profile_figure
+
+        paths.append(performance_profile_figure(performance_profile(result), out / "figures" / "performance_profile.png"))
     return paths

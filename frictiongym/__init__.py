@@ -7,35 +7,28 @@ Importing the package registers the Gymnasium environments:
 * ``frictiongym/FrictionDamperRandom-v0``: frequency 30-120 Hz, amplitude and mu drawn per episode.
 
 Each has a native vector env (``gymnasium.make_vec(id, num_envs=N,
-vectorization_mode="vector_entry_point")``).
+vectorization_mode="vector_entry_point")``). Every experiment is a
+:class:`~frictiongym.envs.scenario.Scenario`.
 """
 
 from __future__ import annotations
 
-from gymnasium.envs.registration import register, registry
+from typing import Any
 
-__version__ = "0.1.0"
+from frictiongym.envs.registration import ENV_IDS, register_envs
 
-#: 0.25 s episodes at the default 2 kHz control rate.
-MAX_EPISODE_STEPS = 500
+__version__ = "0.2.0.dev0"
 
-ENV_IDS = (
-    "frictiongym/FrictionDamper-v0",
-    "frictiongym/FrictionDamperIdeal-v0",
-    "frictiongym/FrictionDamperRandom-v0",
-)
-_KWARGS = (
-    {"preset": "paper"},
-    {"preset": "ideal"},
-    {"preset": "ideal", "randomize": True},
-)
+register_envs()
 
-for _id, _kw in zip(ENV_IDS, _KWARGS, strict=True):
-    if _id not in registry:
-        register(
-            id=_id,
-            entry_point="frictiongym.envs.friction_damper:FrictionDamperEnv",
-            vector_entry_point="frictiongym.envs.vector:FrictionDamperVectorEnv",
-            max_episode_steps=MAX_EPISODE_STEPS,
-            kwargs=dict(_kw),
-        )
+
+def __getattr__(name: str) -> Any:
+    # Scenario is imported on first use: it pulls in numba, and ``import frictiongym`` (e.g.
+    # rl-zoo3's --gym-packages) only needs the registration
+    if name == "Scenario":
+        from frictiongym.envs.scenario import Scenario
+
+        return Scenario
+    raise AttributeError(f"module 'frictiongym' has no attribute {name!r}")
+
+__all__ = ["ENV_IDS", "Scenario", "__version__"]

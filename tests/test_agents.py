@@ -25,10 +25,18 @@ from frictiongym.agents.switching import SwitchingAgent
 from frictiongym.agents.tuning import QUICK_SETUP, Axis, TuningSetup, zoom_search
 from frictiongym.envs.core import DamperParams, ideal_params
 from frictiongym.envs.core.steady_state import steady_state_batch
+from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import OBS_INDEX, V_SCALE, X_SCALE, action_to_command
-from frictiongym.eval.evaluate import EvalSettings, Scenario, evaluate_agent
+from frictiongym.eval.evaluate import EvalSettings, evaluate_agent
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
+
+
+def S(p: DamperParams, control_rate: float = 2000.0) -> Scenario:
+    """The scenario of parameters ``p`` (every field kept) at ``control_rate``."""
+    return Scenario.from_kwargs(params=p, control_rate=control_rate)
+
+
 TINY = EvalSettings(seeds=(0,), episodes=2, episode_duration=0.2, transient=0.1)
 
 
@@ -55,13 +63,13 @@ def normal_force_of(agent: CommandAgent, actions: np.ndarray) -> np.ndarray:
 # ---------------------------------------------------------------------------- interface
 def untuned_agents(p: DamperParams) -> list[CommandAgent]:
     return [
-        ConstantAgent(p, 0.5 * (p.u_min + p.u_max)),
-        AnalyticOptimumAgent(p),
-        SwitchingAgent(p, tune=False),
-        ModulatedFrictionAgent(p, tune=False),
-        LyapunovAgent(p, tune=False),
-        ClippedOptimalAgent(p, tune=False),
-        OpenLoopAgent(p, coefficients=[0.1, 0.5, -0.2]),
+        ConstantAgent(S(p), 0.5 * (p.u_min + p.u_max)),
+        AnalyticOptimumAgent(S(p)),
+        SwitchingAgent(S(p), tune=False),
+        ModulatedFrictionAgent(S(p), tune=False),
+        LyapunovAgent(S(p), tune=False),
+        ClippedOptimalAgent(S(p), tune=False),
+        OpenLoopAgent(S(p), coefficients=[0.1, 0.5, -0.2]),
     ]
 
 
@@ -108,7 +116,7 @@ def test_analytic_agent_is_eq14_through_eq24(pad_force_loss: float) -> None:
     fn_opt = math.pi * a_opt / (4.0 * p.mu_c)  # a = 4 mu F_N / pi
     gain = p.k_e / (p.k_e + p.k_pzt) * p.g_pzt  # Eq. (23)
     u_opt = (fn_opt - (p.preload - pad_force_loss)) / gain  # Eq. (24), pads see F_N - loss
-    agent = AnalyticOptimumAgent(p)
+    agent = AnalyticOptimumAgent(S(p))
     assert p.u_min < u_opt < p.u_max
     assert agent.command == pytest.approx(u_opt, rel=1e-12)
     assert not agent.clipped and agent.warning is None
@@ -118,7 +126,7 @@ def test_analytic_agent_is_eq14_through_eq24(pad_force_loss: float) -> None:
 
 def test_analytic_agent_reports_clipping() -> None:
     p = DamperParams(amplitude=200.0)  # F_N,opt = 222 N: beyond the stacks' range
-    agent = AnalyticOptimumAgent(p)
+    agent = AnalyticOptimumAgent(S(p))
     assert agent.clipped
     assert agent.command == p.u_max
     assert agent.warning is not None and "clipped" in agent.warning and "222" in agent.warning
@@ -128,14 +136,14 @@ def test_analytic_agent_reports_clipping() -> None:
 def test_constant_agent_checks_its_range() -> None:
     p = ideal_params()
     with pytest.raises(ValueError, match=r"\[0, 200\] N"):
-        ConstantAgent(p, 250.0)
+        ConstantAgent(S(p), 250.0)
     with pytest.raises(ValueError, match=r"\[-200, 200\] V"):
-        ConstantAgent(DamperParams(), -300.0)
+        ConstantAgent(S(DamperParams()), -300.0)
 
 
 def test_best_constant_beats_every_constant_on_a_grid() -> None:
     p = ideal_params()
-    best = find_best_constant(p, points=17, levels=2, cache=TuningCache())
+    best = find_best_constant(S(p), points=17, levels=2, cache=TuningCache())
     grid = np.linspace(p.u_min, p.u_max, 13)
     powers = [s.p_dis for s in steady_state_batch(p, grid)]
     assert best.power >= max(powers)
@@ -147,19 +155,19 @@ def test_best_constant_is_cached_in_memory_and_on_disk(tmp_path, monkeypatch) ->
     import frictiongym.agents.best_constant as bc
 
     p = ideal_params(frequency=70.0)
-    first = find_best_constant(p, points=9, levels=1, cache=TuningCache(tmp_path))
+    first = find_best_constant(S(p), points=9, levels=1, cache=TuningCache(tmp_path))
     assert len(list(tmp_path.glob("best-constant-*.json"))) == 1
 
     def boom(*args, **kwargs):
         raise AssertionError("recomputed despite the cache")
 
     monkeypatch.setattr(bc, "steady_state_batch", boom)
-    again = find_best_constant(p, points=9, levels=1, cache=TuningCache(tmp_path))  # a new process, same folder
+    again = find_best_constant(S(p), points=9, levels=1, cache=TuningCache(tmp_path))  # a new process, same folder
     assert again == first
     # the excitation phase is not part of the scenario
-    assert find_best_constant(p.replace(phase=1.0), points=9, levels=1, cache=TuningCache(tmp_path)) == first
+    assert find_best_constant(S(p.replace(phase=1.0)), points=9, levels=1, cache=TuningCache(tmp_path)) == first
     with pytest.raises(AssertionError, match="recomputed"):
-        find_best_constant(p.replace(amplitude=60.0), points=9, levels=1, cache=TuningCache(tmp_path))
+        find_best_constant(S(p.replace(amplitude=60.0)), points=9, levels=1, cache=TuningCache(tmp_path))
 
 
 def test_zoom_search_finds_the_maximum_of_a_known_function() -> None:
@@ -175,7 +183,7 @@ def test_zoom_search_finds_the_maximum_of_a_known_function() -> None:
 # ---------------------------------------------------------------------------- feedback laws
 def test_switching_law_formula() -> None:
     p = ideal_params()
-    agent = SwitchingAgent(p, gains={"f_high": 150.0, "f_low": 20.0})
+    agent = SwitchingAgent(S(p), gains={"f_high": 150.0, "f_low": 20.0})
     x = np.array([1e-3, 1e-3, -1e-3, -1e-3])
     v = np.array([0.2, -0.2, 0.2, -0.2])
     a, _ = agent.predict(obs_of(x, v))
@@ -184,10 +192,9 @@ def test_switching_law_formula() -> None:
 
 def test_switching_beats_the_best_constant_off_resonance_at_80hz() -> None:
     # ideal preset, 80 Hz (resonance at 44 Hz): the untuned bang-bang law; the lead's prototype: ~2x
-    scenario = Scenario(IDEAL)
-    params, rate = scenario.resolve()
-    best = find_best_constant(params, points=17, levels=2, cache=TuningCache())
-    res = evaluate_agent(SwitchingAgent(params, rate, tune=False), scenario, TINY, reference_power=(1.0, best.power))
+    scenario = Scenario.from_env_id(IDEAL)
+    best = find_best_constant(scenario, points=17, levels=2, cache=TuningCache())
+    res = evaluate_agent(SwitchingAgent(scenario, tune=False), scenario, TINY, reference_power=(1.0, best.power))
     assert res.ratio_best_constant.mean > 1.8
 
 
@@ -196,37 +203,37 @@ def test_tuned_gain_is_at_least_the_untuned_one_on_the_tuning_episodes() -> None
 
     p = ideal_params()
     cache = TuningCache()
-    tuned = LyapunovAgent.tuned_gains(p, setup=QUICK_SETUP, cache=cache)
+    tuned = LyapunovAgent.tuned_gains(S(p), setup=QUICK_SETUP, cache=cache)
     assert set(tuned) == {"g", "power", "evaluations"}
 
     def untuned(rows):
-        agent = LyapunovAgent(p, tune=False)
+        agent = LyapunovAgent(S(p), tune=False)
         return lambda o, s, e: agent.predict(o, s, e)
 
     # the untuned gain is the middle point of the log-symmetric first grid: the search cannot do worse
-    assert tuned["power"] >= score_candidates(p, 2000.0, untuned, 1, QUICK_SETUP)[0] - 1e-9
-    assert LyapunovAgent.tuned_gains(p, setup=QUICK_SETUP, cache=cache) == tuned  # cached
-    assert LyapunovAgent(p, setup=QUICK_SETUP, cache=cache).gains["g"] == tuned["g"]
+    assert tuned["power"] >= score_candidates(S(p), untuned, 1, QUICK_SETUP)[0] - 1e-9
+    assert LyapunovAgent.tuned_gains(S(p), setup=QUICK_SETUP, cache=cache) == tuned  # cached
+    assert LyapunovAgent(S(p), setup=QUICK_SETUP, cache=cache).gains["g"] == tuned["g"]
 
 
 def test_lyapunov_law_is_velocity_proportional_and_sticks_when_unbounded() -> None:
     p = ideal_params()
-    agent = LyapunovAgent(p, gains={"g": 100.0})
+    agent = LyapunovAgent(S(p), gains={"g": 100.0})
     a, _ = agent.predict(obs_of(np.zeros(3), np.array([-0.5, 0.3, 5.0])))
     assert normal_force_of(agent, a) == pytest.approx([50.0, 30.0, 200.0], abs=1e-3)  # the last saturates
     # g -> inf is the bang-bang Lyapunov law "always F_N,max": 200 N > pi F/(4 mu) = 126 N sticks
-    scenario = Scenario(IDEAL)
-    res = evaluate_agent(LyapunovAgent(p, gains={"g": 1e9}), scenario, TINY, reference_power=(1.0, 1.0))
+    scenario = Scenario.from_env_id(IDEAL)
+    res = evaluate_agent(LyapunovAgent(S(p), gains={"g": 1e9}), scenario, TINY, reference_power=(1.0, 1.0))
     assert res.power.mean < 0.5  # W, against 18 W for the best constant
     with pytest.raises(ValueError, match="g must lie in"):
-        LyapunovAgent(p, gains={"g": -1.0})
+        LyapunovAgent(S(p), gains={"g": -1.0})
 
 
 def test_clipped_optimal_tracks_the_desired_force_where_friction_can() -> None:
     p = ideal_params()
     k_d, c_d = matched_gains(p)
     assert k_d == pytest.approx(p.mass * p.omega**2 - p.stiffness)
-    agent = ClippedOptimalAgent(p, gains={"k_d": 2e4, "c_d": 50.0})
+    agent = ClippedOptimalAgent(S(p), gains={"k_d": 2e4, "c_d": 50.0})
     x = np.array([1e-3, 1e-3, -1e-3])
     v = np.array([0.4, -0.1, 0.1])
     f_d = -(2e4 * x + 50.0 * v)  # [-40, -15, 15] N
@@ -239,15 +246,15 @@ def test_clipped_optimal_with_pure_stiffness_is_the_switching_law() -> None:
     p = ideal_params()
     rng = np.random.default_rng(3)
     obs = obs_of(rng.uniform(-2e-3, 2e-3, 64), rng.uniform(-1.0, 1.0, 64))
-    clipped = ClippedOptimalAgent(p, gains={"k_d": 1e12, "c_d": 0.0}).predict(obs)[0]
-    switching = SwitchingAgent(p, tune=False).predict(obs)[0]
+    clipped = ClippedOptimalAgent(S(p), gains={"k_d": 1e12, "c_d": 0.0}).predict(obs)[0]
+    switching = SwitchingAgent(S(p), tune=False).predict(obs)[0]
     np.testing.assert_array_equal(clipped, switching)
 
 
 def test_modulated_friction_follows_the_offset_free_amplitude() -> None:
     p = ideal_params()
     g = 5e4
-    agent = ModulatedFrictionAgent(p, gains={"g": g})
+    agent = ModulatedFrictionAgent(S(p), gains={"g": g})
     t = np.arange(0, 0.05, 1 / 2000.0)
     w = 2 * np.pi * 80.0
     amp, offset = 1.2e-3, 0.8e-3  # a motion held 0.8 mm off centre
@@ -271,7 +278,7 @@ def test_open_loop_schedule_and_fit() -> None:
     expected = np.clip(0.2 + 0.5 * np.cos(ph) - 0.3 * np.sin(ph) + 0.1 * np.cos(2 * ph), -1, 1)
     np.testing.assert_allclose(schedule_actions(c, ph), expected, atol=1e-12)
     # the K-harmonic fit of a constant agent is that constant
-    coef = fit_schedule(ConstantAgent(p, 50.0), 3, QUICK_SETUP)
+    coef = fit_schedule(ConstantAgent(S(p), 50.0), 3, QUICK_SETUP)
     assert coef[0] == pytest.approx(2 * 50.0 / 200.0 - 1, abs=1e-9)
     np.testing.assert_allclose(coef[1:], 0.0, atol=1e-9)
 
@@ -280,8 +287,8 @@ def test_optimized_open_loop_beats_the_best_constant() -> None:
     p = ideal_params()
     cache = TuningCache()
     tiny = TuningSetup(episodes=1, duration=0.15, transient=0.08, grid=3, levels=1)
-    agent = OpenLoopAgent(p, harmonics=4, setup=tiny, cache=cache, generations=2, population=8)
-    best = find_best_constant(p, cache=cache)
+    agent = OpenLoopAgent(S(p), harmonics=4, setup=tiny, cache=cache, generations=2, population=8)
+    best = find_best_constant(S(p), cache=cache)
     assert agent.tuned_power is not None and agent.tuned_power > 1.5 * best.power
     assert agent.coefficients.shape == (9,)
 
@@ -305,7 +312,7 @@ def test_registry_builds_every_baseline_from_an_env() -> None:
         assert agent.spec == spec
         assert agent.predict(np.zeros(7, np.float32))[0].shape == (1,)
     env.close()
-    assert make_agent("switching:f_high=180", ideal_params()).gains == {"f_high": 180.0, "f_low": 0.0}
+    assert make_agent("switching:f_high=180", S(ideal_params())).gains == {"f_high": 180.0, "f_low": 0.0}
 
 
 @pytest.mark.parametrize(
@@ -331,7 +338,7 @@ def test_bad_agent_spec_is_a_one_line_value_error(spec: str, match: str) -> None
 
 def test_constant_spec_out_of_range() -> None:
     with pytest.raises(ValueError, match=r"must lie in \[0, 200\] N"):
-        make_agent("constant:300", ideal_params())
+        make_agent("constant:300", S(ideal_params()))
 
 
 # ---------------------------------------------------------------------------- SB3 models
@@ -362,7 +369,7 @@ def test_sb3_loader_applies_the_saved_normalization(tmp_path) -> None:
     # the model file alone finds its statistics next to it
     assert make_agent(f"ppo:{run / 'model.zip'}").stats_path == run / "vecnormalize.pkl"
     # and it goes through the same evaluation as the baselines
-    res = evaluate_agent(agent, Scenario(IDEAL), TINY, reference_power=(1.0, 1.0))
+    res = evaluate_agent(agent, Scenario.from_env_id(IDEAL), TINY, reference_power=(1.0, 1.0))
     assert res.power.n == 2 and np.all(np.isfinite(res.p_dis)) and res.agent == f"ppo:{run}"
     with pytest.raises(ValueError, match="size 7"):
         agent.predict(np.zeros(9, np.float32))

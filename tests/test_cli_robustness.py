@@ -307,7 +307,7 @@ class _Boom(RuntimeError):
 
 
 def _fail_eval_write(monkeypatch: pytest.MonkeyPatch, target: Path) -> None:
-    from frictiongym.eval import io as eval_io
+    from frictiongym.envs import io as eval_io
 
     def boom(fd: int) -> None:  # the data is in the temporary file, the rename has not happened
         raise _Boom
@@ -355,7 +355,7 @@ if sys.argv[2] == "train":
             stall()
     atomic_write(target, slow)
 else:
-    import frictiongym.eval.io as io
+    import frictiongym.envs.io as io
     io.os.fsync = stall
     io.atomic_write_bytes(target, b"x" * 100000)
 """

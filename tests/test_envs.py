@@ -53,7 +53,7 @@ def test_sb3_check_env_has_no_warnings(env_id: str) -> None:
 def test_registered_ids_and_spaces() -> None:
     for env_id in IDS:
         spec = gym.spec(env_id)
-        assert spec.max_episode_steps == frictiongym.MAX_EPISODE_STEPS
+        assert spec.max_episode_steps is None  # the scenario's episode_duration truncates
         assert spec.vector_entry_point == "frictiongym.envs.vector:FrictionDamperVectorEnv"
         env = gym.make(env_id)
         assert env.action_space == gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
@@ -215,7 +215,7 @@ def test_bad_actions_raise_or_saturate() -> None:
 def test_reward_is_the_ledger_friction_power_and_the_ledger_closes() -> None:
     env = gym.make("frictiongym/FrictionDamper-v0", control_rate=1000.0)
     env.reset(seed=4)
-    dt = env.unwrapped.config.control_period
+    dt = env.unwrapped.scenario.control_period
     assert dt == pytest.approx(1e-3)
     total = 0.0
     rng = np.random.default_rng(0)
@@ -262,7 +262,7 @@ def test_make_accepts_every_documented_kwarg() -> None:
     p = env.unwrapped.params
     assert obs.shape == (9,) and p.frequency == 100.0 and p.friction_model == "coulomb"
     assert p.preload == 95.0 and 60.0 <= p.amplitude <= 80.0 and p.amp_bandwidth == 2000.0
-    assert env.unwrapped.config.n_sub * p.dt == pytest.approx(1 / 4000.0)
+    assert env.unwrapped.scenario.n_sub * p.dt == pytest.approx(1 / 4000.0)
     steps = 0
     while True:
         steps += 1

@@ -12,9 +12,10 @@ from frictiongym.agents.cache import TuningCache
 from frictiongym.agents.constant import ConstantAgent
 from frictiongym.agents.switching import SwitchingAgent
 from frictiongym.envs.core.steady_state import steady_state
-from frictiongym.eval.evaluate import EvalSettings, Scenario, episode_seed, evaluate, evaluate_agent, make_scenarios
+from frictiongym.envs.rollout import episode_steps
+from frictiongym.envs.scenario import Scenario
+from frictiongym.eval.evaluate import EvalSettings, episode_seed, evaluate, evaluate_agent, make_scenarios
 from frictiongym.eval.report import EPISODE_COLUMNS, SUMMARY_COLUMNS, format_table, write_results
-from frictiongym.eval.rollout import episode_steps
 from frictiongym.eval.statistics import mean_ci
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
@@ -81,11 +82,11 @@ def test_episode_seeds_are_distinct() -> None:
 
 # ---------------------------------------------------------------------------- rollouts
 def test_rollout_of_a_constant_matches_the_core_steady_state() -> None:
-    scenario = Scenario(IDEAL)
-    params, rate = scenario.resolve()
+    scenario = Scenario.from_env_id(IDEAL)
+    params = scenario.params
     # 0.35 s episodes, 0.1 s transient: 0.25 s = 20 whole periods at 80 Hz are measured
     settings = EvalSettings(seeds=(0, 1), episodes=1, episode_duration=0.35, transient=0.1)
-    res = evaluate_agent(ConstantAgent(params, 60.0, rate), scenario, settings, reference_power=(2.0, 4.0))
+    res = evaluate_agent(ConstantAgent(scenario, 60.0), scenario, settings, reference_power=(2.0, 4.0))
     ss = steady_state(params, 60.0)
     assert res.power.mean == pytest.approx(ss.p_dis, rel=2e-3)
     assert res.x_rms.mean() == pytest.approx(ss.x_rms, rel=5e-3)  # sampled at the control rate
@@ -99,19 +100,19 @@ def test_rollout_of_a_constant_matches_the_core_steady_state() -> None:
 def test_make_scenarios_is_the_product_and_labels_them() -> None:
     scen = make_scenarios([IDEAL, PAPER], frequencies=[60.0, 80.0], preloads=[100.0], env_kwargs={"amplitude": 70.0})
     assert len(scen) == 4
-    assert scen[0].env_kwargs == {"amplitude": 70.0, "frequency": 60.0, "params": {"preload": 100.0}}
+    assert dict(scen[0].overrides) == {"amplitude": 70.0, "frequency": 60.0, "preload": 100.0}
     labels = [s.label for s in scen]
-    assert labels[0].startswith("ideal-60Hz") and "amplitude=70.0" in labels[0] and "preload=100.0" in labels[0]
+    assert labels[0].startswith("ideal-60Hz") and "amplitude=70" in labels[0] and "preload=100" in labels[0]
     assert labels[2].startswith("paper-60Hz")
     assert len(set(labels)) == 4
     with pytest.raises(ValueError, match="unknown env id"):
-        Scenario("frictiongym/Nope-v0").resolve()
+        Scenario.from_env_id("frictiongym/Nope-v0")
 
 
 def test_evaluate_api_writes_every_file(tmp_path) -> None:
     settings = EvalSettings(seeds=(0,), episodes=2, episode_duration=0.15, transient=0.05, quick=True)
-    factory = lambda params, rate: SwitchingAgent(params, rate, tune=False)  # noqa: E731
-    result = evaluate(["constant:50", "analytic", factory], [Scenario(IDEAL)], settings, cache=TuningCache())
+    factory = lambda scenario: SwitchingAgent(scenario, tune=False)  # noqa: E731
+    result = evaluate(["constant:50", "analytic", factory], [Scenario.from_env_id(IDEAL)], settings, cache=TuningCache())
     (scenario,) = result.scenarios
     assert [a.agent for a in scenario.agents] == ["constant:50", "analytic", "switching"]
     assert scenario.agents[2].ratio_best_constant.mean > 1.5

@@ -133,7 +133,7 @@ actions = st.lists(st.floats(-1.0, 1.0, width=32), min_size=1, max_size=50)
 
 
 def _n_steps(env: FrictionDamperEnv) -> int:
-    return max(3, min(MAX_STEPS, SUBSTEP_BUDGET // env.config.n_sub))
+    return max(3, min(MAX_STEPS, SUBSTEP_BUDGET // env.scenario.n_sub))
 
 
 def _gross_energy(led: dict[str, float]) -> float:
@@ -158,7 +158,7 @@ def test_any_admissible_scenario_and_actions_stay_finite_and_close_the_ledger(
         assert all(math.isfinite(info[key]) for key in ("p_dis", "p_fric", "p_inj", "p_visc", "f_n", "u_n", "f_fric"))
         assert abs(led["residual"]) <= LEDGER_TARGET * _gross_energy(led), (k, led)
         # passivity of the contact, step by step: it may create energy only at round-off level
-        assert info["p_dis"] * env.config.control_period >= -PASSIVITY_ROUND_OFF * _gross_energy(led), (k, info)
+        assert info["p_dis"] * env.scenario.control_period >= -PASSIVITY_ROUND_OFF * _gross_energy(led), (k, info)
 
 
 @PROPERTY_SETTINGS

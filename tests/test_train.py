@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import torch
 import yaml
+from frictiongym.envs.scenario import Scenario
 from frictiongym.train import trainer
 from frictiongym.train.config import (
     ALGOS,
@@ -42,7 +43,7 @@ def tiny_config(tmp_path: Path, timesteps: int = 2 * ROLLOUT, **extra: object) -
     hp = write_tiny_hyperparams(tmp_path)
     kw: dict[str, object] = {"eval_freq": ROLLOUT, "eval_episodes": 2, "checkpoint_freq": ROLLOUT}
     kw.update(extra)
-    return resolve_config("ppo", ENV, env_kwargs=SHORT, timesteps=timesteps, seed=3, hyperparams_file=hp, **kw)
+    return resolve_config("ppo", Scenario.from_env_id(ENV, **SHORT), timesteps=timesteps, seed=3, hyperparams_file=hp, **kw)
 
 
 # ---------------------------------------------------------------------- hyperparameters
@@ -53,7 +54,7 @@ def test_packaged_hyperparams_cover_every_id_in_zoo_format(algo: str) -> None:
     for env_id in frictiongym.ENV_IDS:
         entry = data[env_id]
         assert {"n_envs", "n_timesteps", "policy", "normalize"} <= set(entry)
-        config = resolve_config(algo, env_id)
+        config = resolve_config(algo, Scenario.from_env_id(env_id))
         assert config.n_envs == entry["n_envs"] and config.total_timesteps == int(entry["n_timesteps"])
         kwargs = config.algo_kwargs()  # every zoo expression parses
         assert "n_envs" not in kwargs and "normalize" not in kwargs
@@ -62,8 +63,9 @@ def test_packaged_hyperparams_cover_every_id_in_zoo_format(algo: str) -> None:
 
 
 def test_command_line_overrides_the_file() -> None:
-    config = resolve_config("ppo", ENV, n_envs=3, timesteps=1234, seed=7, env_kwargs={"frequency": 90.0})
-    assert (config.n_envs, config.total_timesteps, config.seed, config.env_kwargs) == (3, 1234, 7, {"frequency": 90.0})
+    config = resolve_config("ppo", Scenario.from_env_id(ENV, frequency=90.0), n_envs=3, timesteps=1234, seed=7)
+    assert (config.n_envs, config.total_timesteps, config.seed) == (3, 1234, 7)
+    assert config.scenario.params.frequency == 90.0 and config.env_id == ENV
 
 
 def test_zoo_expressions_parse_without_eval() -> None:
@@ -89,17 +91,17 @@ def test_hyperparams_file_errors_name_the_problem(tmp_path: Path) -> None:
         load_hyperparams("ppo", ENV, path)
     path.write_text(yaml.safe_dump({ENV: {"n_timesteps": 10, "policy_kwargs": "dict(net_arch=os.system)"}}))
     with pytest.raises(ValueError, match="policy_kwargs"):
-        resolve_config("ppo", ENV, hyperparams_file=path)
+        resolve_config("ppo", Scenario.from_env_id(ENV), hyperparams_file=path)
     with pytest.raises(FileNotFoundError, match="does not exist"):
         load_hyperparams("ppo", ENV, tmp_path / "missing.yml")
     with pytest.raises(ValueError, match="--algo must be one of ppo, sac, td3"):
         load_hyperparams("a2c", ENV)
     with pytest.raises(ValueError, match="--env must be one of"):
-        resolve_config("ppo", "CartPole-v1")
+        resolve_config("ppo", Scenario.from_kwargs(env_id="CartPole-v1"))
 
 
 def test_config_round_trips_through_yaml(tmp_path: Path) -> None:
-    config = resolve_config("td3", ENV, env_kwargs={"randomize": {"frequency": (60.0, 90.0)}}, timesteps=10)
+    config = resolve_config("td3", Scenario.from_env_id(ENV, randomize={"frequency": (60.0, 90.0)}), timesteps=10)
     path = atomic_write_text(tmp_path / "config.yaml", config.to_yaml())
     again = TrainConfig.from_yaml(path)
     assert again.to_dict() == config.to_dict()
@@ -198,10 +200,10 @@ def test_reloaded_model_evaluates_with_identical_actions(tmp_path: Path) -> None
     np.testing.assert_array_equal(a_live, a_loaded)
     np.testing.assert_array_equal(a_loaded, a_again)
     # and the held-out evaluation of the reloaded model reproduces the last logged one
-    from frictiongym.eval.rollout import run_episodes
+    from frictiongym.envs.rollout import run_episodes
 
-    steps = trainer.episode_limit(config)
-    venv = trainer.eval_vector_env(config, config.eval_episodes, steps)
+    steps = config.scenario.episode_steps
+    venv = trainer.eval_vector_env(config, config.eval_episodes)
     seeds = [config.eval_seed + i for i in range(config.eval_episodes)]
     res = run_episodes(venv, lambda o, s, e: model.predict(norm.normalize_obs(o), deterministic=True), steps, steps // 2, seeds)
     assert float(np.mean(res.p_dis)) == pytest.approx(result.evaluations[-1]["p_dis_mean_w"], rel=1e-5)

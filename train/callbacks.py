@@ -4,7 +4,7 @@
   dissipated power (``P_dis``, W, averaged over all copies and the last rollout steps).
 * :class:`HeldOutEvalCallback`: every ``eval_freq`` frames, the deterministic policy runs on
   a separate vector env with fixed held-out seeds through the evaluation rollout
-  (:func:`frictiongym.eval.rollout.run_episodes`); the mean contact dissipation over the
+  (:func:`frictiongym.envs.rollout.run_episodes`); the mean contact dissipation over the
   second half of the episode (the first half is the start-up transient) goes to TensorBoard
   and ``evaluations.csv``, and the best model is kept as ``best_model.zip``.
 * :class:`CheckpointCallback`: every ``checkpoint_freq`` frames, at the start of a rollout,
@@ -128,7 +128,7 @@ class HeldOutEvalCallback(BaseCallback):
     def _init_callback(self) -> None:
         from .trainer import eval_vector_env
 
-        self._venv = eval_vector_env(self.config, self.config.eval_episodes, self.steps)
+        self._venv = eval_vector_env(self.config, self.config.eval_episodes)
         if self.run.evaluations.is_file():
             with self.run.evaluations.open() as f:
                 rows = list(csv.DictReader(f))
@@ -155,7 +155,7 @@ class HeldOutEvalCallback(BaseCallback):
 
     def evaluate(self) -> dict[str, float]:
         """Run the held-out episodes now; returns the row written to ``evaluations.csv``."""
-        from frictiongym.eval.rollout import run_episodes
+        from frictiongym.envs.rollout import run_episodes
 
         norm = vecnormalize_of(self.model)
 

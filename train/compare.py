@@ -115,9 +115,11 @@ def training_config(
         timesteps = timesteps or QUICK_TIMESTEPS
         n_envs = n_envs or QUICK_N_ENVS
     steps = timesteps
+    from frictiongym.envs.scenario import Scenario
+
     return resolve_config(
         "ppo",
-        SCENARIOS[scenario],
+        Scenario.from_env_id(SCENARIOS[scenario]),
         n_envs=n_envs,
         timesteps=steps,
         seed=seed,
@@ -149,7 +151,7 @@ def run_compare(
     from frictiongym.agents.cache import TuningCache
     from frictiongym.agents.registry import ALGORITHMS, make_agent, parse_spec
     from frictiongym.eval.defaults import DEFAULT_AGENTS, QUICK_SETTINGS
-    from frictiongym.eval.evaluate import EvalResult, EvalSettings, Scenario, evaluate
+    from frictiongym.eval.evaluate import EvalResult, EvalSettings, evaluate
     from frictiongym.eval.report import format_table, write_results
 
     if not scenarios:
@@ -177,7 +179,8 @@ def run_compare(
             print(f"frictiongym compare: evaluating {len(agents)} agents on {config.env_id}")
         # the same thread settings as training: the batched kernel runs in this process
         with thread_counts(config):
-            ev = evaluate(agents, [Scenario(config.env_id)], settings, cache=cache, progress=not quiet)
+            # evaluated on exactly the scenario it was trained on
+            ev = evaluate(agents, [config.scenario], settings, cache=cache, progress=not quiet)
         outcomes.append(ScenarioOutcome(scen, config.env_id, tr, ev.scenarios[0]))
     merged = EvalResult(settings=settings, scenarios=[o.evaluation for o in outcomes], wall_time=time.monotonic() - t0)
     files = write_results(merged, root / "eval", figures=figures)
@@ -238,12 +241,12 @@ def _fmt(value: float | None, spec: str = ".3f") -> str:
 
 def markdown_report(result: CompareResult, quick: bool) -> str:
     """``report.md``: headline, per-scenario tables, figures, training settings, reproduction."""
-    import frictiongym
+    from .config import _versions
 
     out = io.StringIO()
     w = out.write
     w("# frictiongym compare: PPO against the constant optimal normal force\n\n")
-    w(f"frictiongym {frictiongym.__version__}, {time.strftime('%Y-%m-%d %H:%M')}, total wall time {result.wall_s:.0f} s")
+    w(f"frictiongym {_versions()['frictiongym']}, {time.strftime('%Y-%m-%d %H:%M')}, total wall time {result.wall_s:.0f} s")
     w(" (**--quick smoke budget: the figures are not meaningful**)" if quick else "")
     w(".\n\n## Headline\n\n")
     w("| scenario | PPO P_dis (W) | / best constant | / analytic optimum | / best classical law | / open-loop schedule | training |\n")

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from frictiongym.envs.scenario import Scenario
 
 #: Algorithms ``frictiongym train`` knows (stable-baselines3 classes).
 ALGOS = ("ppo", "sac", "td3")
@@ -53,10 +54,10 @@ def check_algo(algo: str) -> str:
 
 def check_env_id(env_id: str) -> str:
     """``env_id`` if it is a registered frictiongym id, else a ValueError listing them."""
-    import frictiongym
+    from frictiongym.envs.registration import ENV_IDS
 
-    if env_id not in frictiongym.ENV_IDS:
-        raise ValueError(f"--env must be one of {', '.join(frictiongym.ENV_IDS)}, got {env_id!r}")
+    if env_id not in ENV_IDS:
+        raise ValueError(f"--env must be one of {', '.join(ENV_IDS)}, got {env_id!r}")
     return env_id
 
 
@@ -196,8 +197,8 @@ class TrainConfig:
     summed over all copies (``eval_freq=50_000`` evaluates every 50k frames)."""
 
     algo: str
-    env_id: str
-    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    #: what the run trains on (its ``env_id`` keys the zoo hyperparameters)
+    scenario: Scenario
     n_envs: int = 1
     total_timesteps: int = 100_000
     seed: int = 0
@@ -226,6 +227,8 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         check_algo(self.algo)
+        if not isinstance(self.scenario, Scenario):
+            raise TypeError(f"scenario must be a frictiongym Scenario, got {type(self.scenario).__name__}")
         check_env_id(self.env_id)
         for name in ("n_envs", "total_timesteps", "eval_episodes", "torch_threads", "numba_threads"):
             value = getattr(self, name)
@@ -237,8 +240,11 @@ class TrainConfig:
                 raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
         if self.device not in DEVICES:
             raise ValueError(f"--device must be one of {', '.join(DEVICES)}, got {self.device!r}")
-        if not isinstance(self.env_kwargs, dict):
-            raise ValueError(f"env_kwargs must be a mapping, got {self.env_kwargs!r}")
+
+    @property
+    def env_id(self) -> str:
+        """The registered id the scenario was made from (keys the zoo hyperparameter files)."""
+        return str(self.scenario.env_id)
 
     # ------------------------------------------------------------------ objects for SB3
     def algo_kwargs(self) -> dict[str, Any]:
@@ -267,19 +273,28 @@ class TrainConfig:
 
     # ------------------------------------------------------------------ (de)serialization
     def to_dict(self) -> dict[str, Any]:
-        """Plain YAML-safe data (tuples as lists)."""
-        return _plain(dataclasses.asdict(self))
+        """Plain YAML-safe data (tuples as lists; the scenario as :meth:`Scenario.to_dict`)."""
+        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        d["scenario"] = self.scenario.to_dict()
+        return _plain(d)
 
     def to_yaml(self) -> str:
         return yaml.safe_dump(self.to_dict(), sort_keys=False)
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> TrainConfig:
+        """The inverse of :meth:`to_dict`; a 0.1.0 config (``env_id`` and ``env_kwargs``) is read too."""
+        d = dict(data)
+        if "scenario" not in d and "env_id" in d:
+            d["scenario"] = {"env_id": d.pop("env_id"), **dict(d.pop("env_kwargs", None) or {})}
         names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(data) - names)
+        unknown = sorted(set(d) - names)
         if unknown:
             raise ValueError(f"config has unknown keys {unknown}; expected a subset of {sorted(names)}")
-        return cls(**dict(data))
+        if "scenario" not in d:
+            raise ValueError("config has no scenario")
+        d["scenario"] = Scenario.from_dict(d["scenario"])
+        return cls(**d)
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> TrainConfig:
@@ -300,15 +315,19 @@ def _plain(value: Any) -> Any:
 
 
 def _versions() -> dict[str, str]:
+    from importlib.metadata import PackageNotFoundError, version
+
     import gymnasium
     import numpy
     import stable_baselines3
     import torch
 
-    import frictiongym
-
+    try:
+        own = version("frictiongym")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        own = "unknown"
     return {
-        "frictiongym": str(frictiongym.__version__),
+        "frictiongym": own,
         "stable_baselines3": str(stable_baselines3.__version__),
         "torch": str(torch.__version__),
         "gymnasium": str(gymnasium.__version__),
@@ -318,8 +337,7 @@ def _versions() -> dict[str, str]:
 
 def resolve_config(
     algo: str,
-    env_id: str,
-    env_kwargs: Mapping[str, Any] | None = None,
+    scenario: Scenario,
     n_envs: int | None = None,
     timesteps: int | None = None,
     seed: int = 0,
@@ -327,11 +345,13 @@ def resolve_config(
     hyperparams_file: str | Path | None = None,
     **extra: Any,
 ) -> TrainConfig:
-    """The resolved config of a new run: zoo hyperparameters for ``env_id`` (packaged or from
-    ``hyperparams_file``) with the command line's overrides applied. ``extra`` sets the
-    remaining :class:`TrainConfig` fields (``eval_freq``, ``checkpoint_freq`` ...)."""
+    """The resolved config of a new run on ``scenario``: zoo hyperparameters for its ``env_id``
+    (packaged or from ``hyperparams_file``) with the command line's overrides applied. ``extra``
+    sets the remaining :class:`TrainConfig` fields (``eval_freq``, ``checkpoint_freq`` ...)."""
     check_algo(algo)
-    check_env_id(env_id)
+    if scenario.env_id is None:
+        raise ValueError("the scenario of a training run must come from a registered id (Scenario.from_env_id)")
+    env_id = check_env_id(scenario.env_id)
     hp = load_hyperparams(algo, env_id, hyperparams_file)
     zoo_envs = hp.pop("n_envs", 1)
     n_envs_value = int(zoo_envs) if n_envs is None else n_envs
@@ -347,13 +367,12 @@ def resolve_config(
     if normalize is not None:
         normalize = {k: (v if isinstance(v, (bool, int, float, str)) else str(v)) for k, v in normalize.items()}
     # validate the zoo expressions now: a bad file fails before any training starts
-    probe = TrainConfig(algo=algo, env_id=env_id, hyperparams=hp)
+    probe = TrainConfig(algo=algo, scenario=scenario, hyperparams=hp)
     probe.algo_kwargs()
     source = "packaged" if hyperparams_file is None else str(Path(hyperparams_file).resolve())
     return TrainConfig(
         algo=algo,
-        env_id=env_id,
-        env_kwargs=dict(env_kwargs or {}),
+        scenario=scenario,
         n_envs=int(n_envs_value),
         total_timesteps=int(timesteps),
         seed=int(seed),

@@ -58,36 +58,15 @@ class TrainResult:
 
 
 # ---------------------------------------------------------------------- envs
-def env_kwargs_of(config: TrainConfig) -> dict[str, Any]:
-    """The single env's keyword arguments: the registered id's, then the run's overrides."""
-    import gymnasium as gym
-
-    import frictiongym  # noqa: F401  (registers the ids)
-
-    return {**gym.spec(config.env_id).kwargs, **config.env_kwargs}
-
-
-def episode_limit(config: TrainConfig) -> int:
-    """Control steps of a training episode (registered limit, or a shorter ``episode_duration``)."""
-    import gymnasium as gym
-    from frictiongym.envs.scenario import build_config
-
-    spec = gym.spec(config.env_id)
-    limits = [v for v in (spec.max_episode_steps, build_config(**env_kwargs_of(config)).episode_steps) if v is not None]
-    return min(limits)
-
-
-def eval_vector_env(config: TrainConfig, num_envs: int, steps: int) -> Any:
-    """A native vector env of the run's scenario for held-out evaluation episodes of ``steps``."""
-    from frictiongym.envs.vector import FrictionDamperVectorEnv
-
-    return FrictionDamperVectorEnv(num_envs=num_envs, max_episode_steps=steps, **env_kwargs_of(config))
+def eval_vector_env(config: TrainConfig, num_envs: int) -> Any:
+    """A native vector env of the run's scenario for held-out evaluation episodes."""
+    return config.scenario.make_vec(num_envs)
 
 
 def make_training_env(config: TrainConfig, run: RunDir | None, vecnormalize_path: Path | None = None) -> VecEnv:
     """The wrapped training env. ``vecnormalize_path`` loads saved statistics (resume); with a
     ``run`` the monitor writes ``run/monitor.csv`` (appending when the statistics are loaded)."""
-    base = FrictionDamperSB3VecEnv(config.n_envs, env_id=config.env_id, **config.env_kwargs)
+    base = FrictionDamperSB3VecEnv(config.n_envs, scenario=config.scenario)
     monitor = VecMonitor(base)
     if run is not None:
         appending = vecnormalize_path is not None and run.monitor.is_file()
@@ -185,7 +164,7 @@ def resume(path: str | Path, timesteps: int | None = None, quiet: bool = False) 
 
 
 def _learn(model: BaseAlgorithm, config: TrainConfig, run: RunDir, quiet: bool, resumed: bool) -> TrainResult:
-    steps = episode_limit(config)
+    steps = config.scenario.episode_steps
     evaluator = HeldOutEvalCallback(config, run, steps=steps, transient_steps=steps // 2)
     checkpointer = CheckpointCallback(config, run)
     callbacks = [ProgressCallback(config.total_timesteps, disable=quiet), checkpointer]
@@ -255,7 +234,7 @@ def load_run(path: str | Path, best: bool = False, device: str = "cpu") -> tuple
     model = load_model(config.algo, model_path, device=device)
     norm = None
     if norm_path.is_file():
-        dummy = FrictionDamperSB3VecEnv(1, env_id=config.env_id, **config.env_kwargs)
+        dummy = FrictionDamperSB3VecEnv(1, scenario=config.scenario)
         norm = VecNormalize.load(str(norm_path), dummy)
         norm.training = False
         norm.norm_reward = False

@@ -42,7 +42,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--env",
         nargs="+",
-        default=list(DEFAULT_ENV_IDS),
+        default=None,
         metavar="ID",
         help=f"env ids (default: {' '.join(DEFAULT_ENV_IDS)})",
     )
@@ -52,6 +52,28 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         metavar="KEY=VALUE",
         help="keyword arguments of every env, e.g. amplitude=60 friction_model='coulomb'",
+    )
+    p.add_argument(
+        "--scenario",
+        nargs="+",
+        default=None,
+        metavar="FILE",
+        help="scenario files (YAML/JSON, Scenario.to_dict form) instead of --env; --env-kwargs apply on top",
+    )
+    p.add_argument(
+        "--suite",
+        default=None,
+        metavar="NAME|FILE",
+        help="a scenario suite: nominal, frequency, robustness, random, or a suite YAML file; prints the per-scenario "
+        "table and the suite aggregate (IQM and worst case with bootstrap CIs)",
+    )
+    p.add_argument(
+        "--draws",
+        type=int,
+        default=None,
+        metavar="N",
+        help="fixed draws evaluated for a randomized scenario such as the Random id, each with its own references "
+        "(default: 8)",
     )
     p.add_argument(
         "--frequency",
@@ -125,13 +147,15 @@ def run(args: argparse.Namespace) -> int:
     from frictiongym.agents.cache import TuningCache
     from frictiongym.agents.registry import parse_spec
     from frictiongym.eval.defaults import (
+        DEFAULT_DRAWS,
+        DEFAULT_ENV_IDS,
         DEFAULT_EPISODE_DURATION,
         DEFAULT_EPISODES,
         DEFAULT_SEEDS,
         DEFAULT_TRANSIENT,
         QUICK_SETTINGS,
     )
-    from frictiongym.eval.evaluate import EvalSettings, evaluate, make_scenarios
+    from frictiongym.eval.evaluate import EvalSettings, evaluate
     from frictiongym.eval.report import format_table, write_results
 
     for spec in args.agents:
@@ -159,17 +183,66 @@ def run(args: argparse.Namespace) -> int:
         transient=float(base["transient"]),
         quick=bool(args.quick),
         device=args.device,
+        draws=DEFAULT_DRAWS if args.draws is None else args.draws,
     )
-    env_kwargs = parse_key_values(args.env_kwargs, "--env-kwargs")
     for reserved in ("episode_duration", "max_episode_steps", "num_envs"):
-        if reserved in env_kwargs:
+        if reserved in parse_key_values(args.env_kwargs, "--env-kwargs"):
             raise ValueError(f"--env-kwargs cannot set {reserved}; use --episode-duration")
-    scenarios = make_scenarios(args.env, args.frequency, args.amplitude, args.preload, env_kwargs)
+    suite = None
+    if args.suite is not None:
+        from frictiongym.eval.suites import load_suite
+
+        if args.env is not None or args.scenario is not None or args.env_kwargs is not None:
+            raise ValueError("--suite brings its own scenarios; drop --env, --scenario and --env-kwargs")
+        suite = load_suite(args.suite)
+        scenarios = list(suite.scenarios)
+    else:
+        scenarios = scenarios_from_args(args, DEFAULT_ENV_IDS)
     cache = TuningCache(None if args.no_cache else args.cache_dir)
     result = evaluate(
         args.agents, scenarios, settings, cache=cache, progress=not args.no_progress, workers=args.workers
     )
     print(format_table(result))
-    paths = write_results(result, args.out, figures=not args.no_figures)
+    paths = write_results(result, args.out, figures=not args.no_figures, suite=suite)
+    if len(result.scenarios) > 1:
+        from frictiongym.eval.aggregate import MissingStatistics, aggregate, format_aggregate, ratio_table
+
+        print()
+        print(ratio_table(result))
+        try:
+            rows = aggregate(result, "best_constant")
+            try:
+                rows += aggregate(result, "best_classical")
+            except ValueError as exc:  # no classical law evaluated: that ratio has no reference
+                print(f"(no ratio to the best classical law: {exc})")
+            name = f"suite {suite.name} v{suite.version}" if suite is not None else "all scenarios"
+            print(f"\n{name}: {len(result.scenarios)} scenarios")
+            print(format_aggregate(rows))
+        except MissingStatistics as exc:
+            print(f"(suite statistics skipped: {exc})")
     print(f"wrote {len(paths)} files to {args.out}", file=sys.stderr)
     return 0
+
+
+def scenarios_from_args(args: argparse.Namespace, default_env_ids: tuple[str, ...]) -> list:
+    """The scenarios of --env/--scenario x --frequency x --amplitude x --preload, --env-kwargs on top."""
+    from .options import scenario_from_cli
+
+    bases = (
+        [scenario_from_cli(None, args.env_kwargs, f) for f in args.scenario]
+        if args.scenario is not None
+        else [scenario_from_cli(e, args.env_kwargs) for e in (args.env or default_env_ids)]
+    )
+    if args.scenario is not None and args.env is not None:
+        raise ValueError("give --env or --scenario, not both")
+    out = []
+    for base in bases:
+        for f in args.frequency or [None]:
+            for a in args.amplitude or [None]:
+                for pre in args.preload or [None]:
+                    params = {k: v for k, v in (("frequency", f), ("amplitude", a), ("preload", pre)) if v is not None}
+                    try:
+                        out.append(base.replace(params=params) if params else base)
+                    except TypeError as exc:
+                        raise ValueError(str(exc)) from None
+    return out

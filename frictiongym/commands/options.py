@@ -40,3 +40,23 @@ def scenario_overrides(args: argparse.Namespace) -> dict[str, Any]:
         if value is not None:
             kw[name] = value
     return kw
+
+
+def scenario_from_cli(env_id: str | None, env_kwargs: list[str] | None, scenario_file: str | None = None) -> Any:
+    """The :class:`~frictiongym.envs.scenario.Scenario` of ``--env ID --env-kwargs K=V ...`` or of
+    ``--scenario FILE`` (with ``--env-kwargs`` on top). Bad values: ``ValueError``, one line."""
+    from frictiongym.envs.scenario import Scenario
+
+    kwargs = parse_key_values(env_kwargs, "--env-kwargs")
+    for reserved in ("env_id", "name", "scenario"):
+        if reserved in kwargs:
+            raise ValueError(f"--env-kwargs cannot set {reserved}")
+    try:
+        if scenario_file is not None:
+            base = Scenario.from_file(scenario_file)
+            return base.replace(**kwargs) if kwargs else base
+        if env_id is None:
+            raise ValueError("give --env ID or --scenario FILE")
+        return Scenario.from_env_id(env_id, **kwargs)
+    except TypeError as exc:  # a keyword of the wrong type: still the user's input
+        raise ValueError(f"--env-kwargs: {exc}") from None

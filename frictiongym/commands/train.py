@@ -7,7 +7,7 @@ import math
 import sys
 from typing import TYPE_CHECKING
 
-from .options import parse_key_values
+from .options import scenario_from_cli
 
 if TYPE_CHECKING:
     from frictiongym.train.config import TrainConfig
@@ -47,6 +47,7 @@ def add_training_arguments(p: argparse.ArgumentParser, with_env: bool = True) ->
     if with_env:
         p.add_argument("--env", default="frictiongym/FrictionDamperIdeal-v0", metavar="ID", help="registered env id (default: %(default)s)")
         p.add_argument("--env-kwargs", nargs="*", default=None, metavar="KEY=VALUE", help="env keyword arguments, e.g. frequency=100 reward_normalization=analytic")
+        p.add_argument("--scenario", default=None, metavar="FILE", help="a scenario file (YAML/JSON, Scenario.to_dict form) instead of --env; --env-kwargs apply on top")
     p.add_argument("--n-envs", default=None, help="parallel env copies (default: the hyperparameter file's n_envs)")
     p.add_argument("--timesteps", default=None, help="training frames over all copies (default: the file's n_timesteps)")
     p.add_argument("--seed", default=0, help="random seed (default: 0)")
@@ -79,17 +80,18 @@ def config_from_args(args: argparse.Namespace, algo: str, env_id: str) -> TrainC
     from frictiongym.train.config import check_algo, check_env_id, resolve_config
 
     check_algo(algo)
-    check_env_id(env_id)
-    env_kwargs = parse_key_values(getattr(args, "env_kwargs", None), "--env-kwargs")
+    if getattr(args, "scenario", None) is None:
+        check_env_id(env_id)
+    scenario = scenario_from_cli(env_id, getattr(args, "env_kwargs", None), getattr(args, "scenario", None))
+    check_env_id(str(scenario.env_id))
     extra = {}
     for flag in ("eval_freq", "checkpoint_freq"):
         value = non_negative_int(getattr(args, flag, None), "--" + flag.replace("_", "-"))
         if value is not None:
             extra[flag] = value
-    config = resolve_config(
+    return resolve_config(
         algo,
-        env_id,
-        env_kwargs=env_kwargs,
+        scenario,
         n_envs=positive_int(args.n_envs, "--n-envs"),
         timesteps=positive_int(args.timesteps, "--timesteps"),
         seed=non_negative_int(args.seed, "--seed") or 0,
@@ -97,28 +99,16 @@ def config_from_args(args: argparse.Namespace, algo: str, env_id: str) -> TrainC
         hyperparams_file=args.hyperparams,
         **extra,
     )
-    check_env_kwargs(config)
-    return config
-
-
-def check_env_kwargs(config: TrainConfig) -> None:
-    """Build the scenario once so a bad --env-kwargs fails before training (ValueError)."""
-    from frictiongym.envs.scenario import build_config
-    from frictiongym.train.trainer import env_kwargs_of
-
-    kwargs = env_kwargs_of(config)
-    try:
-        build_config(**kwargs)
-    except TypeError as exc:
-        raise ValueError(f"--env-kwargs: {exc}") from None
 
 
 def run(args: argparse.Namespace) -> int:
     from frictiongym.train import trainer
 
     if args.resume is not None:
-        if args.hyperparams is not None or args.env_kwargs is not None or args.n_envs is not None:
-            raise ValueError("--resume continues a run with its own config; drop --hyperparams, --env-kwargs and --n-envs")
+        if args.hyperparams is not None or args.env_kwargs is not None or args.n_envs is not None or args.scenario is not None:
+            raise ValueError(
+                "--resume continues a run with its own config; drop --hyperparams, --env-kwargs, --scenario and --n-envs"
+            )
         result = trainer.resume(args.resume, timesteps=positive_int(args.timesteps, "--timesteps"), quiet=args.quiet)
     else:
         config = config_from_args(args, args.algo, args.env)

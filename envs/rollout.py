@@ -23,7 +23,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.layout import S_V, S_X
+
+from .core.layout import S_V, S_X
 
 Policy = Callable[[np.ndarray, Any, np.ndarray], tuple[np.ndarray, Any]]
 
@@ -148,13 +149,7 @@ def _run(
         f_fric_rms=np.sqrt(acc["ff2"] / m),
         f_n_mean=acc["fn"] / m,
         saturated_fraction=acc["sat"] / m,
-        measure_time=m / float(base.config.control_rate),
+        measure_time=m / float(base.scenario.control_rate),
         trace=trace,
     )
 
-
-def make_vector_env(num_envs: int, **env_kwargs: Any) -> Any:
-    """A ``FrictionDamperVectorEnv`` with ``num_envs`` copies (the env's keyword arguments)."""
-    from frictiongym.envs.vector import FrictionDamperVectorEnv
-
-    return FrictionDamperVectorEnv(num_envs=num_envs, **env_kwargs)

@@ -1,0 +1,180 @@
+"""Statistics across the scenarios of an evaluation (a suite), with ``rliable``.
+
+Per agent, each episode's steady-state power is divided by its own scenario's reference:
+
+* ``best_constant``: the best constant command found on the simulator for that scenario;
+* ``best_classical``: the best classical semi-active law evaluated in that scenario (the
+  highest mean power among switching, modulated, lyapunov, clipped-optimal ... that ran).
+
+The ratios form a (episodes x scenarios) matrix per agent. Following Agarwal et al., *Deep
+Reinforcement Learning at the Edge of the Statistical Precipice*, NeurIPS 2021, the suite is
+summarized by the **interquartile mean** (IQM) of all ratios and by the **worst case** (the
+smallest per-scenario mean ratio), each with a 95 % stratified-bootstrap interval
+(``rliable.library.get_interval_estimates``: episodes resampled within each scenario), and by a
+performance profile (the fraction of episodes whose ratio exceeds tau).
+
+``rliable`` is in the ``stats`` extra (and in ``train``); without it the aggregate says so in
+one line (:class:`MissingStatistics`).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from .evaluate import EvalResult, ScenarioResult
+
+#: Agents counted as "classical laws" for the best_classical reference.
+CLASSICAL_LAWS = ("switching", "modulated", "lyapunov", "clipped-optimal", "clipped-optimal-lugre")
+REFERENCES = ("best_constant", "best_classical")
+#: Bootstrap replications of the intervals.
+BOOTSTRAP_REPS = 2000
+
+
+class MissingStatistics(ImportError):
+    """rliable is not installed."""
+
+
+@dataclass(frozen=True)
+class Aggregate:
+    """One agent's suite statistics against one reference (ratios, dimensionless)."""
+
+    agent: str
+    reference: str
+    iqm: float
+    iqm_low: float
+    iqm_high: float
+    worst: float
+    worst_low: float
+    worst_high: float
+    worst_scenario: str
+    mean: float
+    n_scenarios: int
+    n_episodes: int
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def _classical_reference(s: ScenarioResult) -> float | None:
+    powers = [a.power.mean for a in s.agents if a.kind in CLASSICAL_LAWS]
+    return max(powers) if powers else None
+
+
+def ratio_matrices(result: EvalResult, reference: str) -> dict[str, np.ndarray]:
+    """Agent -> (episodes, scenarios) matrix of episode power / the scenario's reference.
+
+    Only agents present in every scenario are included; ``best_classical`` needs a classical
+    law in every scenario (ValueError otherwise: there is no valid reference)."""
+    if reference not in REFERENCES:
+        raise ValueError(f"reference must be one of {REFERENCES}, got {reference!r}")
+    scenarios = result.scenarios
+    refs = []
+    for s in scenarios:
+        ref = float(s.best_constant["power"]) if reference == "best_constant" else _classical_reference(s)
+        if ref is None:
+            raise ValueError(
+                f"no best classical law in {s.label}: evaluate at least one of {', '.join(CLASSICAL_LAWS)} for this ratio"
+            )
+        if not ref > 0:
+            raise ValueError(f"the {reference} reference of {s.label} is {ref!r} W; its ratios are undefined")
+        refs.append(ref)
+    names = [a.agent for a in scenarios[0].agents]
+    common = [n for n in names if all(any(a.agent == n for a in s.agents) for s in scenarios)]
+    out: dict[str, np.ndarray] = {}
+    for name in common:
+        cols = [next(a for a in s.agents if a.agent == name).p_dis / ref for s, ref in zip(scenarios, refs, strict=True)]
+        out[name] = np.stack(cols, axis=1)
+    return out
+
+
+def _rliable() -> Any:
+    try:
+        from rliable import library
+    except ImportError as exc:
+        raise MissingStatistics(
+            "the suite statistics (IQM, worst case, bootstrap CIs) need rliable: pip install 'frictiongym[stats]'"
+        ) from exc
+    return library
+
+
+def aggregate(result: EvalResult, reference: str = "best_constant", reps: int = BOOTSTRAP_REPS, seed: int = 0) -> list[Aggregate]:
+    """IQM and worst case (with 95 % stratified-bootstrap intervals) of each agent's ratios."""
+    library = _rliable()
+    matrices = ratio_matrices(result, reference)
+    labels = [s.label for s in result.scenarios]
+
+    def stats(x: np.ndarray) -> np.ndarray:
+        flat = np.sort(x.reshape(-1))
+        n = flat.size
+        lo, hi = int(np.floor(0.25 * n)), int(np.ceil(0.75 * n))
+        iqm = float(np.mean(flat[lo:hi])) if hi > lo else float(np.mean(flat))
+        return np.array([iqm, float(np.min(np.mean(x, axis=0)))])
+
+    with warnings.catch_warnings():
+        # arch, under rliable, warns that RandomState is deprecated; the seed still fixes the CIs
+        warnings.simplefilter("ignore", FutureWarning)
+        point, intervals = library.get_interval_estimates(
+            matrices, stats, reps=reps, random_state=np.random.RandomState(seed)
+        )
+    out = []
+    for name, x in matrices.items():
+        ci = np.asarray(intervals[name])
+        means = x.mean(axis=0)
+        out.append(
+            Aggregate(
+                agent=name,
+                reference=reference,
+                iqm=float(point[name][0]),
+                iqm_low=float(ci[0, 0]),
+                iqm_high=float(ci[1, 0]),
+                worst=float(point[name][1]),
+                worst_low=float(ci[0, 1]),
+                worst_high=float(ci[1, 1]),
+                worst_scenario=labels[int(np.argmin(means))],
+                mean=float(x.mean()),
+                n_scenarios=x.shape[1],
+                n_episodes=x.shape[0],
+            )
+        )
+    return out
+
+
+def performance_profile(result: EvalResult, reference: str = "best_constant", points: int = 101) -> dict[str, Any]:
+    """Fraction of episodes with ratio > tau for tau on a grid spanning every agent's ratios,
+    with 95 % bootstrap bands (``rliable.library.create_performance_profile``)."""
+    library = _rliable()
+    matrices = ratio_matrices(result, reference)
+    allv = np.concatenate([m.reshape(-1) for m in matrices.values()])
+    taus = np.linspace(max(0.0, float(allv.min()) * 0.95), float(allv.max()) * 1.02, points)
+    profiles, cis = library.create_performance_profile(matrices, taus, reps=BOOTSTRAP_REPS)
+    return {"tau": taus, "profiles": profiles, "cis": cis, "reference": reference}
+
+
+def format_aggregate(rows: list[Aggregate]) -> str:
+    """The suite table: one line per agent and reference."""
+    head = f"  {'agent':<28} {'ratio to':<15} {'IQM [95% CI]':>24} {'worst [95% CI]':>24}  worst scenario"
+    lines = [head, "  " + "-" * (len(head) - 2)]
+    for r in rows:
+        lines.append(
+            f"  {r.agent:<28} {r.reference:<15} {r.iqm:>7.3f} [{r.iqm_low:.3f}, {r.iqm_high:.3f}] "
+            f"{r.worst:>7.3f} [{r.worst_low:.3f}, {r.worst_high:.3f}]  {r.worst_scenario}"
+        )
+    return "\n".join(lines)
+
+
+def ratio_table(result: EvalResult) -> str:
+    """Per scenario (rows), each agent's mean ratio to the best constant (columns), plus the
+    best constant's power: the compact table of a suite."""
+    agents = [a.agent for a in result.scenarios[0].agents]
+    width = max(10, *(len(a) for a in agents))
+    head = f"  {'scenario':<34} {'best const (W)':>14} " + " ".join(f"{a:>{width}}" for a in agents)
+    lines = ["mean P_dis / best constant per scenario:", head, "  " + "-" * (len(head) - 2)]
+    for s in result.scenarios:
+        by = {a.agent: a for a in s.agents}
+        cells = " ".join(f"{by[a].ratio_best_constant.mean:>{width}.3f}" if a in by else f"{'-':>{width}}" for a in agents)
+        lines.append(f"  {s.label:<34} {float(s.best_constant['power']):>14.3f} {cells}")
+    return "\n".join(lines)

@@ -1,0 +1,142 @@
+"""Scenario suites: named, versioned lists of scenarios, kept as YAML data.
+
+A suite file (the packaged ones are in ``frictiongym/eval/suites/``; copy one to start your
+own) holds::
+
+    name: frequency            # a label for the reports
+    version: 1                 # bump when the scenarios change, so results stay comparable
+    description: ...
+    scenarios:                 # scenarios as Scenario.to_dict mappings (env_id, keywords, name)
+      - {env_id: frictiongym/FrictionDamperIdeal-v0, name: nominal}
+    sweeps:                    # one scenario per value (the product over several keys)
+      - base: {env_id: frictiongym/FrictionDamperIdeal-v0}
+        vary: {frequency: [20, 44, 80]}   # a Scenario keyword, or any DamperParams field
+    draws:                     # fixed seeded draws of a randomized scenario
+      - {scenario: {env_id: frictiongym/FrictionDamperRandom-v0}, n: 8, seed: 0}
+
+Every entry becomes a fixed (non-randomized) :class:`~frictiongym.envs.scenario.Scenario`,
+so each has its own references (best constant, tuned baselines).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from importlib import resources
+from itertools import product
+from pathlib import Path
+from typing import Any
+
+from frictiongym.envs.scenario import SCENARIO_KWARGS, Scenario, load_mapping_file
+
+SUITE_KEYS = ("name", "version", "description", "scenarios", "sweeps", "draws")
+
+
+@dataclass(frozen=True)
+class Suite:
+    """A named, versioned tuple of fixed scenarios."""
+
+    name: str
+    version: int
+    description: str
+    scenarios: tuple[Scenario, ...]
+    source: str  # the file it was read from
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "version": self.version,
+            "description": self.description,
+            "source": self.source,
+            "scenarios": [s.to_dict() for s in self.scenarios],
+        }
+
+
+def packaged_suites() -> dict[str, Path]:
+    """Name -> file of every suite shipped with the package."""
+    folder = resources.files("frictiongym.eval").joinpath("suites")
+    return {Path(str(f)).stem: Path(str(f)) for f in folder.iterdir() if str(f).endswith(".yml")}
+
+
+def load_suite(name_or_path: str | Path) -> Suite:
+    """A packaged suite by name (``nominal``, ``frequency``, ``robustness``, ``random``) or a
+    suite file by path. Errors name the file and the entry."""
+    packaged = packaged_suites()
+    key = str(name_or_path)
+    if key in packaged:
+        path = packaged[key]
+    else:
+        path = Path(name_or_path)
+        if not path.is_file():
+            raise ValueError(f"--suite {key!r} is neither a packaged suite ({', '.join(sorted(packaged))}) nor a file")
+    return suite_from_dict(load_mapping_file(path, "suite file"), str(path))
+
+
+def _entry(where: str, data: Any) -> Scenario:
+    try:
+        return Scenario.from_dict(data)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{where}: {exc}") from None
+
+
+def _with_value(base: Mapping[str, Any], key: str, value: Any) -> dict[str, Any]:
+    d = dict(base)
+    if key in SCENARIO_KWARGS:
+        d[key] = value
+    else:  # a DamperParams field
+        d["params"] = {**dict(d.get("params") or {}), key: value}
+    return d
+
+
+def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
+    """A :class:`Suite` from a suite file's mapping (see the module docstring)."""
+    unknown = sorted(set(data) - set(SUITE_KEYS))
+    if unknown:
+        raise ValueError(f"suite {source}: unknown key(s) {unknown}; the keys are {list(SUITE_KEYS)}")
+    name = data.get("name", Path(source).stem)
+    version = data.get("version", 1)
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"suite {source}: name must be a non-empty string")
+    if isinstance(version, bool) or not isinstance(version, int):
+        raise ValueError(f"suite {source}: version must be an integer, got {version!r}")
+    out: list[Scenario] = []
+    for i, entry in enumerate(_list(data, "scenarios", source)):
+        out.append(_entry(f"suite {source}, scenarios[{i}]", entry))
+    for i, sweep in enumerate(_list(data, "sweeps", source)):
+        where = f"suite {source}, sweeps[{i}]"
+        if not isinstance(sweep, Mapping) or set(sweep) != {"base", "vary"} or not isinstance(sweep["vary"], Mapping):
+            raise ValueError(f"{where}: a sweep is a mapping with keys base and vary (key -> list of values)")
+        keys = list(sweep["vary"])
+        values = [sweep["vary"][k] for k in keys]
+        if not keys or not all(isinstance(v, list) and v for v in values):
+            raise ValueError(f"{where}: vary must map each key to a non-empty list of values")
+        for combo in product(*values):
+            d = dict(sweep["base"])
+            for k, v in zip(keys, combo, strict=True):
+                d = _with_value(d, k, v)
+            out.append(_entry(where, d))
+    for i, spec in enumerate(_list(data, "draws", source)):
+        where = f"suite {source}, draws[{i}]"
+        if not isinstance(spec, Mapping) or not set(spec) <= {"scenario", "n", "seed"} or "scenario" not in spec:
+            raise ValueError(f"{where}: a draws entry is a mapping with keys scenario, n and seed")
+        sc = _entry(where, spec["scenario"])
+        if not sc.is_randomized:
+            raise ValueError(f"{where}: the scenario is not randomized; list it under scenarios")
+        try:
+            out += sc.draws(spec.get("n", 8), spec.get("seed", 0))
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{where}: {exc}") from None
+    if not out:
+        raise ValueError(f"suite {source}: no scenarios")
+    labels = [s.label for s in out]
+    dup = sorted({x for x in labels if labels.count(x) > 1})
+    if dup:
+        raise ValueError(f"suite {source}: scenario labels must be unique (give them names), repeated: {dup}")
+    return Suite(name=name, version=version, description=str(data.get("description", "")), scenarios=tuple(out), source=source)
+
+
+def _list(data: Mapping[str, Any], key: str, source: str) -> list[Any]:
+    value = data.get(key) or []
+    if not isinstance(value, list):
+        raise ValueError(f"suite {source}: {key} must be a list")
+    return value

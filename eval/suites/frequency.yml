@@ -1,0 +1,11 @@
+# frictiongym suite: one policy across the excitation frequency, through resonance.
+# The undamped resonance of Table 1 is sqrt(k/m)/(2 pi) = 44.1 Hz (ideal preset); the calibrated
+# paper preset (effective mass 0.556 kg) resonates at 28.2 Hz.
+name: frequency
+version: 1
+description: Ideal and paper presets from 20 to 200 Hz, including resonance near 44 Hz.
+sweeps:
+  - base: {env_id: frictiongym/FrictionDamperIdeal-v0}
+    vary: {frequency: [20, 30, 44, 60, 80, 100, 120, 160, 200]}
+  - base: {env_id: frictiongym/FrictionDamper-v0}
+    vary: {frequency: [20, 30, 44, 60, 80, 100, 120, 160, 200]}
