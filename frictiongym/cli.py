@@ -3,6 +3,11 @@
 Each subcommand module exposes ``register(subparsers)``, which adds its parser and sets
 ``func`` to a callable taking the parsed namespace and returning an exit code. Expected
 failures (bad input, missing files) are reported as one line on stderr with exit code 2.
+
+User errors and bugs are told apart: a ``ValueError``/``TypeError`` raised by frictiongym's own
+code (its checks of what the user gave) is a user error; one raised inside a library (numpy,
+torch ...) is an internal error and keeps its traceback (exit code 1). ``--debug`` shows the
+full traceback of any error.
 """
 
 from __future__ import annotations
@@ -11,8 +16,11 @@ import argparse
 import importlib
 import pickle
 import sys
+import traceback
 import zipfile
 from collections.abc import Sequence
+from pathlib import Path
+from types import TracebackType
 
 #: Modules that define subcommands, in the order ``--help`` lists them.
 COMMAND_MODULES = (
@@ -40,6 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Semi-active dry-friction damper: simulate, train, evaluate and reproduce the paper.",
     )
     parser.add_argument("--version", action="version", version=f"frictiongym {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the full traceback of any error")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name in COMMAND_MODULES:
         try:
@@ -52,9 +61,62 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _package_dirs() -> tuple[Path, ...]:
+    """The source folders of frictiongym's packages (the top-level folders map into frictiongym.*)."""
+    dirs = []
+    for name in ("frictiongym", "frictiongym.envs", "frictiongym.agents", "frictiongym.eval", "frictiongym.train"):
+        module = sys.modules.get(name)
+        if module is not None and getattr(module, "__file__", None):
+            dirs.append(Path(str(module.__file__)).resolve().parent)
+    return tuple(dirs)
+
+
+def raised_by_frictiongym(tb: TracebackType | None) -> bool:
+    """Whether an exception was raised by frictiongym's own checks: by its code, or by the
+    standard library called from it (``float('abc')``, a file that is not UTF-8, bad JSON),
+    and not inside a third-party library (numpy, torch ...), where it would be a bug."""
+    dirs = _package_dirs()
+    frames = []
+    while tb is not None:
+        frames.append(Path(tb.tb_frame.f_code.co_filename).resolve())
+        tb = tb.tb_next
+    ours = [i for i, f in enumerate(frames) if any(d == f.parent or d in f.parents for d in dirs)]
+    if not ours:
+        return False
+    below = frames[ours[-1] + 1 :]
+    return not any("site-packages" in f.parts or "dist-packages" in f.parts for f in below)
+
+
+#: Exceptions that mean "this file is damaged or not what it claims", wherever they are raised.
+FILE_FORMAT_ERRORS = (pickle.UnpicklingError, EOFError, zipfile.BadZipFile, UnicodeDecodeError)
+
+
+def damaged_file(exc: BaseException) -> bool:
+    """Whether ``exc`` or an exception it was raised from is a file-format error (a library
+    that re-raises a BadZipFile as ValueError still means: the user's file is damaged)."""
+    seen: set[int] = set()
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen:
+        if isinstance(e, FILE_FORMAT_ERRORS):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    try:
+        return _dispatch(args)
+    except Exception:
+        if args.debug:
+            traceback.print_exc()
+            return 1
+        raise
+
+
+def _dispatch(args: argparse.Namespace) -> int:
     try:
         return int(args.func(args) or 0)
     except ModuleNotFoundError as exc:
@@ -69,9 +131,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"frictiongym {args.command}: interrupted", file=sys.stderr)
         return 130
-    except (CommandError, ValueError, OSError) as exc:  # OSError: any file-system failure (exists, read-only, full...)
+    except (ValueError, TypeError) as exc:
+        if args.debug:
+            raise
+        if not raised_by_frictiongym(exc.__traceback__) and not damaged_file(exc):
+            traceback.print_exc()
+            print(f"frictiongym {args.command}: internal error (a bug, not your input): {_one_line(exc)}", file=sys.stderr)
+            return 1
         print(f"frictiongym {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except (CommandError, OSError) as exc:  # OSError: any file-system failure (exists, read-only, full...)
+        if args.debug:
+            raise
+        print(f"frictiongym {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except RuntimeError as exc:
+        if type(exc).__name__ != "TrainingDiverged" or args.debug:
+            raise
+        print(f"frictiongym {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 1
     except (pickle.UnpicklingError, EOFError, zipfile.BadZipFile) as exc:  # a corrupted model/statistics/checkpoint file
         print(f"frictiongym {args.command}: error: unreadable file ({type(exc).__name__}: {_one_line(exc)})", file=sys.stderr)
         return 2

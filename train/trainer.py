@@ -124,13 +124,47 @@ def train(
     quiet: bool = False,
 ) -> TrainResult:
     """Train a new run into ``out/name`` (default name from algo, env and seed)."""
-    run = RunDir.create(out, name or default_run_name(config.algo, config.env_id, config.seed))
-    atomic_write_text(run.config, config.to_yaml())
-    run.write_status("starting", 0)
-    with thread_counts(config):
-        env = make_training_env(config, run)
-        model = new_model(config, env, run)
-        return _learn(model, config, run, quiet, resumed=False)
+    # SIGTERM reads as Ctrl-C from before the folder exists, so no moment leaves it unaccounted for
+    with terminate_as_interrupt():
+        run = RunDir.create(out, name or default_run_name(config.algo, config.env_id, config.seed))
+        with _status_on_failure(run, 0, "while starting: no model yet"):
+            atomic_write_text(run.config, config.to_yaml())
+            run.write_status("starting", 0)
+            with thread_counts(config):
+                env = make_training_env(config, run)
+                model = new_model(config, env, run)
+                return _learn(model, config, run, quiet, resumed=False)
+
+
+class TrainingDiverged(RuntimeError):
+    """The policy's weights became NaN or infinite."""
+
+
+@contextmanager
+def _status_on_failure(run: RunDir, timesteps: int, when: str) -> Iterator[None]:
+    """A run that stops by an exception says so in ``status.json`` (never stuck at "starting")."""
+    try:
+        yield
+    except KeyboardInterrupt:
+        if run.read_status().get("state") in (None, "starting", "running"):
+            run.write_status("interrupted", timesteps, detail=f"interrupted {when}")
+        raise
+    except BaseException as exc:
+        if run.read_status().get("state") in (None, "starting", "running"):
+            run.write_status("failed", timesteps, error=f"{type(exc).__name__}: {' '.join(str(exc).split())}")
+        raise
+
+
+def check_finite_weights(model: BaseAlgorithm) -> None:
+    """Raise :class:`TrainingDiverged` if any policy parameter is NaN or infinite."""
+    import torch
+
+    bad = [name for name, p in model.policy.named_parameters() if not bool(torch.isfinite(p).all())]
+    if bad:
+        raise TrainingDiverged(
+            f"training diverged after {model.num_timesteps} frames: non-finite weights in {', '.join(bad[:4])}"
+            f"{' ...' if len(bad) > 4 else ''}; lower the learning rate (the last good checkpoint is kept)"
+        )
 
 
 def resume(path: str | Path, timesteps: int | None = None, quiet: bool = False) -> TrainResult:
@@ -149,8 +183,14 @@ def resume(path: str | Path, timesteps: int | None = None, quiet: bool = False) 
     steps = run.last_checkpoint()
     if steps is None:
         raise ValueError(f"--resume: run folder {str(run.path)!r} has no checkpoint in {run.checkpoints.name}/ to resume from")
+    norm_path = run.checkpoint_vecnormalize(steps)
+    if config.normalize is not None and not norm_path.is_file():
+        raise ValueError(
+            f"--resume: the run normalizes observations but {str(norm_path)!r} is missing; "
+            "resuming would restart the statistics from zero"
+        )
     with thread_counts(config):
-        env = make_training_env(config, run, vecnormalize_path=run.checkpoint_vecnormalize(steps))
+        env = make_training_env(config, run, vecnormalize_path=norm_path)
         model = load_model(config.algo, run.checkpoint_model(steps), env=env, device=config.device, tensorboard_log=str(run.tensorboard))
         if hasattr(model, "load_replay_buffer") and run.replay_buffer.is_file():
             model.load_replay_buffer(str(run.replay_buffer))
@@ -176,7 +216,7 @@ def _learn(model: BaseAlgorithm, config: TrainConfig, run: RunDir, quiet: bool, 
     t0 = time.monotonic()
     run.write_status("running", start_steps)
     if remaining > 0:
-        with terminate_as_interrupt():
+        with terminate_as_interrupt(), _status_on_failure(run, start_steps, "during training"):
             try:
                 model.learn(
                     remaining,
@@ -188,6 +228,11 @@ def _learn(model: BaseAlgorithm, config: TrainConfig, run: RunDir, quiet: bool, 
             except KeyboardInterrupt:
                 interrupted = True
     wall = time.monotonic() - t0
+    try:
+        check_finite_weights(model)
+    except TrainingDiverged as exc:
+        run.write_status("diverged", int(model.num_timesteps), error=str(exc))
+        raise
     with interrupts_deferred():
         done = int(model.num_timesteps)
         if config.eval_freq and not interrupted and (not evaluator.history or evaluator.history[-1]["timesteps"] < done):

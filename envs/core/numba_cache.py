@@ -18,6 +18,16 @@ Each recovery emits one :class:`RuntimeWarning`. Writes are untouched: numba alr
 a temporary file and renames it, so two processes compiling at once cannot tear a file. The
 guard is installed once, by importing :mod:`frictiongym.envs.core`, and leaves numba alone if
 its cache classes do not have the expected shape (another numba version).
+
+:func:`allow_uncached` covers a read-only install with a read-only HOME and no
+``NUMBA_CACHE_DIR``: there numba raises ``RuntimeError: cannot cache function ... no locator
+available`` while the package is being imported. The kernels then run uncached (compiled in
+every process) after one warning.
+
+:func:`fork_safe_threading` picks numba's fork-safe threading layer unless the user chose one
+(``NUMBA_THREADING_LAYER``): GNU OpenMP, numba's default where it is installed, kills a forked
+child (``SubprocVecEnv``, ``multiprocessing`` with fork) that steps the parallel kernel after the
+parent did.
 """
 
 from __future__ import annotations
@@ -73,4 +83,60 @@ def guard_numba_cache() -> bool:
     return True
 
 
-__all__ = ["guard_numba_cache"]
+def allow_uncached() -> bool:
+    """Let ``@njit(cache=True)`` fall back to no cache when numba finds no writable cache
+    location (idempotent; one warning per process). Returns True if the fallback is in place."""
+    try:
+        from numba.core import caching, dispatcher
+    except ImportError:  # pragma: no cover
+        return False
+    cls = getattr(dispatcher, "Dispatcher", None)
+    enable = getattr(cls, "enable_caching", None)
+    null = getattr(caching, "NullCache", None)
+    if not (callable(enable) and null is not None):
+        return False
+    if getattr(enable, _MARK, False):
+        return True
+    warned: list[bool] = []
+
+    @functools.wraps(enable)
+    def _enable_caching(self: Any) -> None:
+        try:
+            enable(self)
+        except RuntimeError as exc:
+            if "no locator available" not in str(exc):
+                raise
+            if not warned:
+                warned.append(True)
+                warnings.warn(
+                    "frictiongym: no writable numba cache location (read-only install and HOME; set "
+                    "NUMBA_CACHE_DIR to a writable folder to cache): the kernels compile in every process",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
+            self._cache = null()
+
+    setattr(_enable_caching, _MARK, True)
+    cls.enable_caching = _enable_caching  # type: ignore[union-attr]
+    return True
+
+
+#: The threading layer chosen when the user set none: fork-safe (TBB, Intel OpenMP or numba's
+#: own workqueue), never GNU OpenMP.
+DEFAULT_THREADING_LAYER = "forksafe"
+
+
+def fork_safe_threading() -> str:
+    """Select :data:`DEFAULT_THREADING_LAYER` unless ``NUMBA_THREADING_LAYER`` is set; returns
+    the layer setting in force. Must run before the first parallel kernel call."""
+    import os
+
+    import numba
+
+    if os.environ.get("NUMBA_THREADING_LAYER"):
+        return str(numba.config.THREADING_LAYER)
+    numba.config.THREADING_LAYER = DEFAULT_THREADING_LAYER
+    return DEFAULT_THREADING_LAYER
+
+
+__all__ = ["DEFAULT_THREADING_LAYER", "allow_uncached", "fork_safe_threading", "guard_numba_cache"]
