@@ -11,7 +11,10 @@ Grammar: ``NAME`` or ``NAME:ARGUMENT``.
 ``lyapunov``      F_N = g |v| (Lyapunov, regularized)  gain ``g`` (N s/m)
 ``clipped-optimal`` clipped power-matched linear force gains ``k_d`` (N/m), ``c_d`` (N s/m)
 ``open-loop``     optimized periodic schedule        ``harmonics``, ``coefficients``
-``ppo:PATH``      a trained SB3 model (also ``sac``, ``td3``, ``a2c``, ``ddpg``)
+``ppo:PATH``      a trained SB3 model (also ``sac``, ``td3``, ``a2c``, ``ddpg``; ``sb3:PATH``
+                  reads the algorithm from the run), see :mod:`.sb3_loader`
+``mod:Name``      user code, ``module.path:Name[:key=value,...]`` or ``file.py:Name[...]``,
+                  see :mod:`.adapters`
 ================  =====================================================================
 
 A law without arguments is tuned on the simulator for the scenario (cached); with
@@ -38,7 +41,7 @@ from .constant import ConstantAgent
 from .lyapunov import LyapunovAgent
 from .modulated import ModulatedFrictionAgent
 from .open_loop import OpenLoopAgent
-from .sb3_loader import ALGORITHMS, SB3Agent
+from .sb3_loader import ALGORITHMS, AUTO_ALGO, SB3Agent
 from .switching import SwitchingAgent
 from .tunable import TunableLaw
 from .tuning import QUICK_SETUP, TuningSetup
@@ -64,7 +67,7 @@ class AgentSpec:
 
 def known_names() -> str:
     """The accepted spec forms, for error messages."""
-    return ", ".join(["constant:U", *BASELINES[1:], *(f"{a}:PATH" for a in ALGORITHMS)])
+    return ", ".join(["constant:U", *BASELINES[1:], *(f"{a}:PATH" for a in (*ALGORITHMS, AUTO_ALGO)), "module:Name"])
 
 
 def _split_top_level(text: str) -> list[str]:
@@ -90,9 +93,14 @@ def parse_spec(spec: str) -> AgentSpec:
     text = spec.strip()
     name, sep, arg = text.partition(":")
     name = name.strip().lower()
-    if name not in BASELINES and name not in ALGORITHMS:
-        raise ValueError(f"unknown agent {text!r}; known: {known_names()}")
-    if name in ALGORITHMS:
+    if name not in BASELINES and name not in ALGORITHMS and name != AUTO_ALGO:
+        from .adapters import CUSTOM, split_code_spec
+
+        code = split_code_spec(text)
+        if code is None:
+            raise ValueError(f"unknown agent {text!r}; known: {known_names()}")
+        return AgentSpec(text, CUSTOM, f"{code[0]}:{code[1]}", code[2])
+    if name in ALGORITHMS or name == AUTO_ALGO:
         if not arg.strip():
             raise ValueError(f"agent {text!r} needs a path: {name}:PATH (a run folder or a model .zip)")
         return AgentSpec(text, name, arg.strip())
@@ -153,12 +161,18 @@ def make_agent(
     setup: TuningSetup | None = None,
     quick: bool = False,
     device: str = "cpu",
+    vecnormalize: str | None = None,
 ) -> Agent:
     """Build the agent of ``spec`` for a scenario given by ``params`` (and ``control_rate``) or
-    read from ``env``. ``quick`` uses the cheap tuning settings (:data:`QUICK_SETUP`)."""
+    read from ``env``. ``quick`` uses the cheap tuning settings (:data:`QUICK_SETUP`);
+    ``vecnormalize`` names the statistics of a trained model."""
     s = parse_spec(spec) if isinstance(spec, str) else spec
-    if s.name in ALGORITHMS:
-        return SB3Agent(s.name, s.argument or "", device=device)
+    if s.name in ALGORITHMS or s.name == AUTO_ALGO:
+        model = SB3Agent(s.name, s.argument or "", device=device, vecnormalize=vecnormalize)
+        scenario = params if params is not None else (scenario_of_env(env)[0] if env is not None else None)
+        if scenario is not None:
+            model.check_scenario(scenario)
+        return model
     if env is not None:
         env_params, env_rate = scenario_of_env(env)
         params = params or env_params
@@ -168,6 +182,11 @@ def make_agent(
     rate = float(control_rate or DEFAULT_CONTROL_RATE)
     tuning = setup or (QUICK_SETUP if quick else None)
     agent: Agent
+    if s.name == "custom":
+        from .adapters import make_code_agent
+
+        module, _, attr = (s.argument or "").rpartition(":")
+        return make_code_agent(s.text, module, attr, s.options, params, rate)
     if s.name == "constant":
         agent = ConstantAgent(params, s.options["command"], rate)
     elif s.name == "analytic":

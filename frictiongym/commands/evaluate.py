@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
-from .options import parse_key_values
+from .options import figures_possible, parse_key_values
 
 DEFAULT_CACHE_DIR = "runs/cache"
 
@@ -30,7 +31,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "x_rms and the friction-force rms.",
         epilog="Agents: constant:U (V for the paper preset, N for the ideal one), analytic, best-constant, switching, "
         "modulated, lyapunov, clipped-optimal, open-loop (tuned on the simulator and cached unless gains are given, "
-        "e.g. switching:f_high=200,f_low=0), ppo:RUN (also sac/td3/a2c/ddpg; RUN a run folder or model .zip).",
+        "e.g. switching:f_high=200,f_low=0), ppo:RUN (also sac/td3/a2c/ddpg, or sb3:RUN to read the algorithm from "
+        "the run; RUN a frictiongym or rl-zoo3 run folder or a model .zip), module.path:Name[:key=value,...] or "
+        "file.py:Name[...] (your own controller: a factory taking (params, control_rate), or a function obs -> action).",
     )
     p.add_argument(
         "--agents",
@@ -118,12 +121,40 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quick", action="store_true", help="tiny budget: one seed of two 0.25 s episodes, cheap tuning")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--device", default="cpu", help="torch device of trained models (default: cpu)")
+    p.add_argument(
+        "--vecnormalize",
+        default=None,
+        metavar="PATH",
+        help="VecNormalize statistics (.pkl) of the one trained model in --agents (default: found next to the model "
+        "by the frictiongym, rl-zoo3 and SB3-docs conventions)",
+    )
     p.set_defaults(func=run)
+
+
+def _with_statistics(agents: list[Any], specs: list[Any], stats: str, device: str, workers: int) -> list[Any]:
+    """``agents`` with the one trained-model spec replaced by a factory that loads it with ``stats``."""
+    from frictiongym.agents.registry import make_agent
+    from frictiongym.agents.sb3_loader import ALGORITHMS, AUTO_ALGO
+
+    models = [i for i, s in enumerate(specs) if s.name in ALGORITHMS or s.name == AUTO_ALGO]
+    if len(models) != 1:
+        raise ValueError(f"--vecnormalize needs exactly one trained model in --agents (ppo:RUN, sb3:RUN ...), got {len(models)}")
+    if workers > 1:
+        raise ValueError("--vecnormalize works with --workers 1 only")
+    spec = specs[models[0]]
+
+    def factory(params: Any, control_rate: float) -> Any:
+        return make_agent(spec, params, control_rate=control_rate, device=device, vecnormalize=stats)
+
+    out = list(agents)
+    out[models[0]] = factory
+    return out
 
 
 def run(args: argparse.Namespace) -> int:
     from frictiongym.agents.cache import TuningCache
     from frictiongym.agents.registry import parse_spec
+    from frictiongym.agents.sb3_loader import ALGORITHMS
     from frictiongym.eval.defaults import (
         DEFAULT_EPISODE_DURATION,
         DEFAULT_EPISODES,
@@ -134,10 +165,12 @@ def run(args: argparse.Namespace) -> int:
     from frictiongym.eval.evaluate import EvalSettings, evaluate, make_scenarios
     from frictiongym.eval.report import format_table, write_results
 
-    for spec in args.agents:
-        parse_spec(spec)
+    specs = [parse_spec(spec) for spec in args.agents]
     if args.workers < 1:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    agents: list[Any] = list(args.agents)
+    if args.vecnormalize is not None:
+        agents = _with_statistics(agents, specs, args.vecnormalize, args.device, args.workers)
     base = (
         dict(QUICK_SETTINGS)
         if args.quick
@@ -166,10 +199,12 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"--env-kwargs cannot set {reserved}; use --episode-duration")
     scenarios = make_scenarios(args.env, args.frequency, args.amplitude, args.preload, env_kwargs)
     cache = TuningCache(None if args.no_cache else args.cache_dir)
-    result = evaluate(
-        args.agents, scenarios, settings, cache=cache, progress=not args.no_progress, workers=args.workers
-    )
+    result = evaluate(agents, scenarios, settings, cache=cache, progress=not args.no_progress, workers=args.workers)
     print(format_table(result))
-    paths = write_results(result, args.out, figures=not args.no_figures)
+    for sc in result.scenarios:
+        for a in sc.agents:
+            if a.warning and a.kind in ALGORITHMS:
+                print(f"frictiongym eval: warning: {a.agent}: {a.warning}", file=sys.stderr)
+    paths = write_results(result, args.out, figures=figures_possible("eval", not args.no_figures))
     print(f"wrote {len(paths)} files to {args.out}", file=sys.stderr)
     return 0

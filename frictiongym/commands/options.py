@@ -40,3 +40,18 @@ def scenario_overrides(args: argparse.Namespace) -> dict[str, Any]:
         if value is not None:
             kw[name] = value
     return kw
+
+
+def figures_possible(command: str, wanted: bool = True) -> bool:
+    """Whether figures can be drawn (matplotlib importable); if they were ``wanted`` but cannot
+    be, says so in one line on stderr (the command then writes its tables only)."""
+    if not wanted:
+        return False
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        import sys
+
+        print(f"frictiongym {command}: figures skipped: they need matplotlib, pip install 'frictiongym[plot]'", file=sys.stderr)
+        return False
+    return True

@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .options import parse_key_values
+from .options import figures_possible, parse_key_values
 
 if TYPE_CHECKING:  # pragma: no cover
     from frictiongym.eval.calibration import CalibrationResult
@@ -132,12 +132,14 @@ def run_calibrate(args: argparse.Namespace) -> int:
     rows = [[float(u)] + [x for k in keys for x in (float(res.measured[k][i]), float(sim[k][i]), float(100 * res.residuals[k][i]))]
             for i, u in enumerate(res.table.voltages)]
     write_csv(out / "calibration_residuals.csv", header, rows)
-    _plot_calibration(res, out / "calibration.png")
+    plotted = figures_possible("calibrate")
+    if plotted:
+        _plot_calibration(res, out / "calibration.png")
     if args.json:
         print(json.dumps(jsonable(summary), allow_nan=False))
     else:
         print(format_calibration(res))
-        print(f"wrote calibration.json, calibration_residuals.csv, calibration.png to {out}")
+        print(f"wrote calibration.json, calibration_residuals.csv{', calibration.png' if plotted else ''} to {out}")
     return 0
 
 
@@ -201,6 +203,6 @@ def run_paper(args: argparse.Namespace) -> int:
         print(f"Table {name} measured vs simulated:")
         print(format_comparison(sc.comparison))
     out = Path(args.out)
-    written = write_outputs(curve, scenarios, out, extra, figures=not args.no_figures)
+    written = write_outputs(curve, scenarios, out, extra, figures=figures_possible("paper", not args.no_figures))
     print(f"\nwrote {len(written)} files to {out} in {time.perf_counter() - t0:.1f} s: {', '.join(p.name for p in written)}")
     return 0
