@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import TensorBoardOutputFormat
 from stable_baselines3.common.vec_env import VecNormalize
 
 from . import resume_state
@@ -178,14 +179,32 @@ class HeldOutEvalCallback(BaseCallback):
             "saturated_fraction": float(np.mean(res.saturated_fraction)),
         }
         self.history.append(row)
-        self.logger.record("eval/p_dis_w", row["p_dis_mean_w"])
-        self.logger.record("eval/p_dis_std_w", row["p_dis_std_w"])
-        self.logger.record("eval/x_rms_m", row["x_rms_mean_m"])
+        self._log(row)
         self._write_history()
         if row["p_dis_mean_w"] > self.best:
             self.best = row["p_dis_mean_w"]
             save_model(self.model, self.run.best_model, self.run.best_vecnormalize)
         return row
+
+    def _log(self, row: dict[str, float]) -> None:
+        """The evaluation in TensorBoard at the frame it was taken (``row["timesteps"]``), the last
+        one included; the other logger outputs (stdout, csv) get it with the next dump.
+
+        SB3's logger writes what is recorded at its next dump, at the end of the following rollout
+        (one rollout late) and never after the last one; so TensorBoard is written directly."""
+        scalars = {
+            "eval/p_dis_w": row["p_dis_mean_w"],
+            "eval/p_dis_std_w": row["p_dis_std_w"],
+            "eval/x_rms_m": row["x_rms_mean_m"],
+        }
+        step = int(row["timesteps"])
+        writers = [f.writer for f in self.logger.output_formats if isinstance(f, TensorBoardOutputFormat)]
+        for key, value in scalars.items():
+            self.logger.record(key, value, exclude="tensorboard")
+            for w in writers:
+                w.add_scalar(key, value, step)
+        for w in writers:
+            w.flush()
 
     def _write_history(self) -> None:
         def write(path: Any) -> None:
