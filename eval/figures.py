@@ -5,15 +5,19 @@ Per scenario (``LABEL`` the scenario label):
 * ``bars_LABEL.png``: mean dissipated power per agent with its confidence interval, the
   analytic optimum (Eq. 16) and the best constant as lines;
 * ``power_vs_normal_force_LABEL.png``: the paper's Fig. 13: P_dis against the normalized
-  normal force a/F = F_N / F_N,stick (F_N,stick = pi F / (4 mu), the force that blocks the
-  motion), with the harmonic-balance curve (Eq. 13), the simulated constant-command sweep, the
-  optimum a/F = 1/sqrt(2) = 0.707 marked, and every agent at its mean normal force;
+  normal force F_N / F_N,block (F_N,block = pi F / (4 mu_c), the Coulomb force that blocks the
+  motion, so F_N / F_N,block = a/F of Eq. 13), with the harmonic-balance curve (Eq. 13), the
+  simulated constant-command sweep, the optimum a/F = 1/sqrt(2) = 0.707 (Eq. 15) marked, and
+  every agent at its mean normal force;
 * ``loops_LABEL.png``: friction force against displacement over the last two excitation
-  periods of the first episode (Fig. 7b and 11: the loop's area is the energy per cycle);
+  periods of the first episode (Fig. 7b and 11: the loop's area is the energy per cycle), one
+  panel per agent with its own axis limits (so that no loop swamps the others);
 * ``time_LABEL.png``: time histories of the last three periods (Fig. 8): displacement,
   excitation and friction forces, normal force.
 
-Signals are sampled at the control rate (the env's observation instants).
+Names and units are those of :mod:`frictiongym.eval.paper`'s figures (``F_N``, ``F_N,block``,
+``P_dis``, µm/mm). Legends sit outside the axes. Signals are sampled at the control rate (the
+env's observation instants), as the time-history figure states.
 """
 
 from __future__ import annotations
@@ -33,6 +37,12 @@ from .io import atomic_write_bytes
 #: Agents drawn in the loop and time-history plots (the first ones of the list).
 MAX_CURVES = 8
 DPI = 120
+#: Axis labels shared with :mod:`frictiongym.eval.paper` (one name per quantity).
+P_DIS = r"$P_\mathrm{dis}$ (W)"
+NORMALIZED_FORCE = r"normalized normal force $F_\mathrm{N}/F_\mathrm{N,block}$"
+F_N = r"$F_\mathrm{N}$ (N)"
+F_F = r"friction force $F_\mathrm{f}$ (N)"
+X_MM = r"displacement $x$ (mm)"
 
 
 def slug(label: str) -> str:
@@ -40,21 +50,25 @@ def slug(label: str) -> str:
     return re.sub(r"[^A-Za-z0-9._=-]+", "_", label).strip("_") or "scenario"
 
 
-def _new_figure(width: float, height: float, rows: int = 1) -> tuple[Any, Any]:
+def _new_figure(width: float, height: float, rows: int = 1, cols: int = 1) -> tuple[Any, Any]:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width, height), dpi=DPI)
+    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
-    axes = fig.subplots(rows, 1, squeeze=False)[:, 0]
-    return fig, axes
+    axes = fig.subplots(rows, cols, squeeze=False)
+    return fig, (axes[:, 0] if cols == 1 else axes.ravel())
 
 
 def _save(fig: Any, path: Path) -> Path:
     buf = io.BytesIO()
-    fig.tight_layout()
-    fig.savefig(buf, format="png")
+    # bbox "tight": legends placed outside the axes and long labels are never clipped
+    fig.savefig(buf, format="png", bbox_inches="tight", pad_inches=0.08)
     return atomic_write_bytes(path, buf.getvalue())
+
+
+def _legend_right(ax: Any, **kw: Any) -> None:
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8, frameon=False, **kw)
 
 
 def bar_chart(s: ScenarioResult, path: Path) -> Path:
@@ -63,7 +77,8 @@ def bar_chart(s: ScenarioResult, path: Path) -> Path:
     means = [a.power.mean for a in s.agents]
     errs = [a.power.half_width or 0.0 for a in s.agents]
     x = np.arange(len(names))
-    ax.bar(x, means, yerr=errs, capsize=4, color="tab:blue", alpha=0.8)
+    conf = int(round(100 * s.agents[0].power.confidence)) if s.agents else 95
+    ax.bar(x, means, yerr=errs, capsize=4, color="tab:blue", alpha=0.8, label=f"agent, mean +- {conf} % CI")
     ax.axhline(
         s.analytic["power"],
         color="tab:red",
@@ -76,20 +91,18 @@ def bar_chart(s: ScenarioResult, path: Path) -> Path:
     )
     ax.set_xticks(x)
     ax.set_xticklabels(names, rotation=30, ha="right")
-    ax.set_ylabel("dissipated power P_dis (W)")
-    ax.set_title(
-        f"{s.label}: mean steady-state power, {int(round(100 * s.agents[0].power.confidence))} % CI"
-        if s.agents
-        else s.label
-    )
-    ax.legend(fontsize=8)
+    ax.set_ylabel(f"dissipated power {P_DIS}")
+    ax.set_ylim(0.0, 1.12 * max([*(m + e for m, e in zip(means, errs, strict=True)), s.analytic["power"], s.best_constant["power"]]))
+    ax.set_title(f"{s.label}: mean steady-state power")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.32 if len(names) > 1 else -0.2), ncol=2, fontsize=8, frameon=False)
     return _save(fig, path)
 
 
 def power_vs_normal_force(s: ScenarioResult, path: Path) -> Path:
     fig, (ax,) = _new_figure(6.0, 4.2)
     stick = s.sticking_normal_force
-    top = max(1.05, max(s.sweep["a_over_f"]) * 1.05)
+    top = max(1.05, max(s.sweep["a_over_f"]) * 1.05, *(ag.a_over_f * 1.05 for ag in s.agents))
     a = np.linspace(0.0, top, 300)
     ax.plot(
         a,
@@ -99,7 +112,7 @@ def power_vs_normal_force(s: ScenarioResult, path: Path) -> Path:
         label="harmonic balance, Eq. 13",
     )
     ax.plot(s.sweep["a_over_f"], s.sweep["p_dis_w"], "ko-", ms=3, lw=0.8, label="simulated constant command")
-    ax.axvline(1.0 / math.sqrt(2.0), color="tab:gray", ls="--", lw=1, label="a/F = 0.707 (Eq. 14)")
+    ax.axvline(1.0 / math.sqrt(2.0), color="tab:gray", ls="--", lw=1, label="a/F = 0.707, Eq. 15")
     markers = "sD^v<>ph*"
     for i, ag in enumerate(s.agents):
         ax.errorbar(
@@ -109,13 +122,19 @@ def power_vs_normal_force(s: ScenarioResult, path: Path) -> Path:
             fmt=markers[i % len(markers)],
             ms=6,
             capsize=3,
-            label=ag.agent,
+            label=f"{ag.agent} (at its mean $F_\\mathrm{{N}}$)",
         )
-    ax.set_xlabel("normalized normal force a/F = F_N / F_N,stick (mean F_N for time-varying agents)")
-    ax.set_ylabel("P_dis (W)")
-    ax.set_title(f"{s.label}: power against normal force (cf. Fig. 13)")
+    ax.set_xlabel(f"{NORMALIZED_FORCE} = a/F")
+    ax.set_ylabel(P_DIS)
+    ax.set_title(
+        f"{s.label}: power against normal force (cf. Fig. 13)\n"
+        f"$F_\\mathrm{{N,block}} = \\pi F/(4\\mu_c)$ = {stick:.1f} N",
+        fontsize=10,
+    )
     ax.set_xlim(0.0, top)
-    ax.legend(fontsize=7, ncol=2)
+    ax.set_ylim(bottom=0.0)
+    ax.grid(alpha=0.3)
+    _legend_right(ax)
     return _save(fig, path)
 
 
@@ -126,22 +145,37 @@ def _last_periods(s: ScenarioResult, trace: dict[str, np.ndarray], periods: floa
 
 
 def friction_loops(s: ScenarioResult, path: Path) -> Path:
-    fig, (ax,) = _new_figure(6.0, 4.2)
-    for ag in s.agents[:MAX_CURVES]:
-        tr = ag.trace
-        if not tr:
+    agents = [ag for ag in s.agents[:MAX_CURVES] if ag.trace]
+    n = max(1, len(agents))
+    cols = min(n, 3)
+    rows = int(math.ceil(n / cols))
+    fig, axes = _new_figure(3.3 * cols + 0.4, 3.0 * rows + 0.6, rows=rows, cols=cols)
+    for i, ax in enumerate(axes):
+        if i >= len(agents):
+            ax.set_visible(False)
             continue
+        ag = agents[i]
+        tr = ag.trace
         w = _last_periods(s, tr, 2.0)
-        ax.plot(tr["x"][w, 0] * 1e3, tr["f_fric"][w, 0], lw=1, label=ag.agent)
-    ax.set_xlabel("displacement x (mm)")
-    ax.set_ylabel("friction force F_f (N)")
-    ax.set_title(f"{s.label}: friction force against displacement (cf. Fig. 7b, 11)")
-    ax.legend(fontsize=7)
+        x_mm, f = tr["x"][w, 0] * 1e3, tr["f_fric"][w, 0]
+        # the loop's area: the energy dissipated per cycle (two periods drawn, so half of it)
+        energy = 0.5 * abs(float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(tr["x"][w, 0]))))
+        ax.plot(x_mm, f, lw=1.2, color=f"C{i}")
+        ax.set_title(f"{ag.agent}\n{ag.power.mean:.2f} W, loop area {1e3 * energy:.0f} mJ/cycle", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.axvline(0.0, color="k", lw=0.5)
+        if i % cols == 0:
+            ax.set_ylabel(F_F)
+        if i >= len(agents) - cols:
+            ax.set_xlabel(X_MM)
+    fig.suptitle(f"{s.label}: friction force against displacement, last 2 periods (cf. Fig. 7b, 11); own axis limits per agent",
+                 fontsize=10)
     return _save(fig, path)
 
 
 def time_histories(s: ScenarioResult, path: Path) -> Path:
-    fig, axes = _new_figure(7.0, 7.0, rows=3)
+    fig, axes = _new_figure(7.5, 7.0, rows=3)
     for i, ag in enumerate(s.agents[:MAX_CURVES]):
         tr = ag.trace
         if not tr:
@@ -149,17 +183,23 @@ def time_histories(s: ScenarioResult, path: Path) -> Path:
         w = _last_periods(s, tr, 3.0)
         t = tr["time"][w, 0] * 1e3
         line = axes[0].plot(t, tr["x"][w, 0] * 1e3, lw=1, label=ag.agent)[0]
-        axes[1].plot(t, tr["f_fric"][w, 0], lw=1, color=line.get_color())
+        axes[1].plot(t, tr["f_fric"][w, 0], lw=1, color=line.get_color(), label=f"$F_\\mathrm{{f}}$, {ag.agent}")
         if i == 0:
-            axes[1].plot(t, tr["f_exc"][w, 0], "k--", lw=0.8, label="excitation F cos(wt)")
-        axes[2].plot(t, tr["f_n"][w, 0], lw=1, color=line.get_color())
-    axes[0].set_ylabel("x (mm)")
-    axes[1].set_ylabel("F_f (N)")
-    axes[2].set_ylabel("F_N (N)")
-    axes[2].set_xlabel("time (ms)")
-    axes[0].set_title(f"{s.label}: time histories, last 3 periods (cf. Fig. 8)")
-    axes[0].legend(fontsize=7, ncol=2)
-    axes[1].legend(fontsize=7)
+            axes[1].plot(t, tr["f_exc"][w, 0], "k--", lw=0.8, label=r"excitation $F\cos(\omega t)$")
+        axes[2].plot(t, tr["f_n"][w, 0], lw=1, color=line.get_color(), label=ag.agent)
+    axes[0].set_ylabel(r"$x$ (mm)")
+    axes[1].set_ylabel("force (N)")
+    axes[2].set_ylabel(F_N)
+    axes[2].set_xlabel("time $t$ (ms)")
+    titles = ("(a) displacement", "(b) friction force and excitation", "(c) normal force on the pads")
+    for ax, title in zip(axes, titles, strict=True):
+        ax.set_title(title, fontsize=9, loc="left")
+        ax.grid(alpha=0.3)
+        _legend_right(ax)
+    fig.suptitle(
+        f"{s.label}: time histories, last 3 periods (cf. Fig. 8); samples at the {s.control_rate / 1e3:g} kHz control rate",
+        fontsize=10,
+    )
     return _save(fig, path)
 
 

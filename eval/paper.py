@@ -253,7 +253,7 @@ def write_csv(path: Path, header: Sequence[str], rows: Sequence[Sequence[object]
 def save_figure(fig: object, path: Path) -> Path:
     """Atomic PNG of a matplotlib figure."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=120)  # type: ignore[attr-defined]
+    fig.savefig(buf, format="png", dpi=120, bbox_inches="tight", pad_inches=0.08)  # type: ignore[attr-defined]
     return atomic_write_bytes(path, buf.getvalue())
 
 
@@ -322,67 +322,76 @@ def format_sweep(sweep: Sequence[SweepRow]) -> str:
 
 def plot_figures(curve: dict[str, object], scenarios: Sequence[ScenarioResult], out: Path) -> list[Path]:
     """Fig. 13 (P_dis vs normalized normal force), Fig. 14 (x_rms and F_fr rms vs it) and the
-    tables against the voltage, as PNG files in ``out``."""
+    tables against the voltage, as PNG files in ``out``. Axis names are those of
+    :mod:`frictiongym.eval.figures` (``F_N / F_N,block``, ``P_dis``, µm); legends sit outside the axes."""
     from matplotlib.figure import Figure
+
+    from .figures import NORMALIZED_FORCE, P_DIS
 
     colors = ("tab:blue", "tab:orange", "tab:green", "tab:red")
     written = []
+    block = "; ".join(f"Table {sc.table.name}: {sc.blocking_measured[0]:.0f} N" for sc in scenarios)
+    block_note = f"$F_\\mathrm{{N,block}}$ from the measured $x_\\mathrm{{rms}}$ line at zero ({block})"
+    legend = {"loc": "upper left", "bbox_to_anchor": (1.02, 1.0), "borderaxespad": 0.0, "fontsize": 8, "frameon": False}
 
-    fig = Figure(figsize=(6.4, 4.6))
+    fig = Figure(figsize=(7.6, 4.4), layout="constrained")
     ax = fig.add_subplot()
-    ax.plot(curve["a_over_f"], curve["p_dis_w"], "k-", label="Eq. (13), calibrated F, m, k")
-    ax.axvline(float(curve["a_opt_over_f"]), color="k", ls=":", label=f"a/F = {float(curve['a_opt_over_f']):.3f} (Eq. 15)")
+    ax.plot(curve["a_over_f"], curve["p_dis_w"], "k-", label="Eq. 13, calibrated F, m, k")
+    ax.axvline(float(curve["a_opt_over_f"]), color="k", ls=":", label=f"a/F = {float(curve['a_opt_over_f']):.3f}, Eq. 15")
     for sc, col in zip(scenarios, colors, strict=False):
         fbm = fbs = sc.blocking_measured[0]  # one scale per scenario: points of equal F_N align
         ax.plot(sc.table.column("normal_force") / fbm, sc.table.column("p_dis"), "s", color=col, label=f"Table {sc.table.name} measured")
         ax.plot([r.normal_force / fbs for r in sc.sweep], [r.p_dis for r in sc.sweep], "-o", ms=3, color=col, alpha=0.7,
                 label=f"Table {sc.table.name} simulated")
-    ax.set_xlabel("normalized normal force F_N / F_N,block (analytic: a/F)")
-    ax.set_ylabel("P_dis (W)")
-    ax.set_title(f"Power dissipated, f = {scenarios[0].table.frequency:g} Hz (cf. Fig. 13)")
+    ax.set_xlabel(f"{NORMALIZED_FORCE} (analytic: a/F)")
+    ax.set_ylabel(P_DIS)
+    ax.set_title(f"Power dissipated, f = {scenarios[0].table.frequency:g} Hz (cf. Fig. 13)\n{block_note}", fontsize=9)
     ax.set_xlim(0.0, 1.2)
+    ax.set_ylim(bottom=0.0)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
+    ax.legend(**legend)
     written.append(save_figure(fig, out / "fig13_power_vs_normalized_force.png"))
 
-    fig = Figure(figsize=(6.4, 4.6))
-    ax = fig.add_subplot()
-    ax2 = ax.twinx()
+    fig = Figure(figsize=(10.0, 4.2), layout="constrained")
+    ax, ax2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
     for sc, col in zip(scenarios, colors, strict=False):
         fbm = fbs = sc.blocking_measured[0]
         n_meas = sc.table.column("normal_force") / fbm
         n_sim = np.array([r.normal_force / fbs for r in sc.sweep])
-        ax.plot(n_meas, sc.table.column("x_rms") * 1e6, "s", color=col, label=f"x_rms Table {sc.table.name}")
-        ax.plot(n_sim, [r.x_rms * 1e6 for r in sc.sweep], "-", color=col, label=f"x_rms simulated ({sc.table.name})")
+        ax.plot(n_meas, sc.table.column("x_rms") * 1e6, "s", color=col, label=f"Table {sc.table.name} measured")
+        ax.plot(n_sim, [r.x_rms * 1e6 for r in sc.sweep], "-", color=col, label=f"Table {sc.table.name} simulated")
         if sc.table.has("friction_force_rms"):
-            ax2.plot(n_meas, sc.table.column("friction_force_rms"), "^", color=col, mfc="none", label=f"F_fr rms Table {sc.table.name}")
-        ax2.plot(n_sim, [r.friction_force_rms for r in sc.sweep], "-.", color=col, label=f"F_fr rms simulated ({sc.table.name})")
-    ax.set_xlabel("normalized normal force F_N / F_N,block")
-    ax.set_ylabel("x_rms (um), solid")
-    ax2.set_ylabel("F_fr rms (N), dash-dot")
-    ax.set_title("Displacement and friction force rms (cf. Fig. 14)")
-    ax.grid(alpha=0.3)
-    h1, l1 = ax.get_legend_handles_labels()
-    h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, fontsize=6, loc="best")
-    fig.tight_layout()
+            ax2.plot(n_meas, sc.table.column("friction_force_rms"), "s", color=col, label=f"Table {sc.table.name} measured")
+        ax2.plot(n_sim, [r.friction_force_rms for r in sc.sweep], "-", color=col, label=f"Table {sc.table.name} simulated")
+    ax.set_ylabel(r"$x_\mathrm{rms}$ (µm)")
+    ax.set_title("(a) displacement rms", fontsize=9, loc="left")
+    ax2.set_ylabel(r"$F_\mathrm{fr,rms}$ (N)")
+    ax2.set_title("(b) friction force rms", fontsize=9, loc="left")
+    for a in (ax, ax2):
+        a.set_xlabel(NORMALIZED_FORCE)
+        a.set_ylim(bottom=0.0)
+        a.grid(alpha=0.3)
+    handles, labels = ax.get_legend_handles_labels()  # (a) has every series; (b) lacks Table 2's measured F_fr
+    ax2.legend(handles, labels, **legend)
+    fig.suptitle(f"Displacement and friction force rms (cf. Fig. 14); {block_note}", fontsize=9)
     written.append(save_figure(fig, out / "fig14_rms_vs_normalized_force.png"))
 
-    fig = Figure(figsize=(9.6, 4.0))
+    fig = Figure(figsize=(10.4, 4.0), layout="constrained")
     axp, axx = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
     for sc, col in zip(scenarios, colors, strict=False):
         u = sc.table.voltages
-        axp.plot(u, sc.table.column("p_dis"), "s", color=col, label=f"Table {sc.table.name}")
-        axp.plot([r.voltage for r in sc.sweep], [r.p_dis for r in sc.sweep], "-", color=col, label="simulated")
-        axx.plot(u, sc.table.column("x_rms") * 1e6, "s", color=col, label=f"Table {sc.table.name}")
-        axx.plot([r.voltage for r in sc.sweep], [r.x_rms * 1e6 for r in sc.sweep], "-", color=col, label="simulated")
-    for a, lab in ((axp, "P_dis (W)"), (axx, "x_rms (um)")):
-        a.set_xlabel("U_N (V)")
+        axp.plot(u, sc.table.column("p_dis"), "s", color=col, label=f"Table {sc.table.name} measured")
+        axp.plot([r.voltage for r in sc.sweep], [r.p_dis for r in sc.sweep], "-", color=col, label=f"Table {sc.table.name} simulated")
+        axx.plot(u, sc.table.column("x_rms") * 1e6, "s", color=col, label=f"Table {sc.table.name} measured")
+        axx.plot([r.voltage for r in sc.sweep], [r.x_rms * 1e6 for r in sc.sweep], "-", color=col, label=f"Table {sc.table.name} simulated")
+    for a, lab, title in ((axp, P_DIS, "(a) dissipated power"), (axx, r"$x_\mathrm{rms}$ (µm)", "(b) displacement rms")):
+        a.set_xlabel(r"piezo voltage $U_\mathrm{N}$ (V)")
         a.set_ylabel(lab)
+        a.set_title(title, fontsize=9, loc="left")
+        a.set_ylim(bottom=0.0)
         a.grid(alpha=0.3)
-        a.legend(fontsize=7)
-    fig.tight_layout()
+    axx.legend(**legend)
+    fig.suptitle("Tables 2 and 3 against the voltage: measured and simulated", fontsize=10)
     written.append(save_figure(fig, out / "tables_vs_voltage.png"))
     return written
 

@@ -151,16 +151,18 @@ def _plot_calibration(res: CalibrationResult, path: Path) -> None:
     from frictiongym.eval.paper import save_figure
 
     u = res.table.voltages
-    fig = Figure(figsize=(9.6, 4.0))
-    for j, (key, scale, label) in enumerate((("p_dis", 1.0, "P_dis (W)"), ("x_rms", 1e6, "x_rms (um)"))):
+    fig = Figure(figsize=(9.6, 4.0), layout="constrained")
+    for j, (key, scale, label) in enumerate((("p_dis", 1.0, r"$P_\mathrm{dis}$ (W)"), ("x_rms", 1e6, r"$x_\mathrm{rms}$ (µm)"))):
         ax = fig.add_subplot(1, 2, j + 1)
         ax.plot(u, np.asarray(res.measured[key]) * scale, "s", label=f"table {res.table.name}")
         ax.plot(u, np.asarray(res.simulated[key]) * scale, "-o", ms=3, label="calibrated model")
-        ax.set_xlabel("U_N (V)")
+        ax.set_xlabel(r"piezo voltage $U_\mathrm{N}$ (V)")
         ax.set_ylabel(label)
+        ax.set_title(f"({'ab'[j]}) {'dissipated power' if j == 0 else 'displacement rms'}", fontsize=9, loc="left")
+        ax.set_ylim(bottom=0.0)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8, frameon=False)
+    fig.suptitle(f"Calibration against table {res.table.name}", fontsize=10)
     save_figure(fig, path)
 
 
