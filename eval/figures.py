@@ -158,10 +158,10 @@ def friction_loops(s: ScenarioResult, path: Path) -> Path:
         tr = ag.trace
         w = _last_periods(s, tr, 2.0)
         x_mm, f = tr["x"][w, 0] * 1e3, tr["f_fric"][w, 0]
-        # the loop's area: the energy dissipated per cycle (two periods drawn, so half of it)
-        energy = 0.5 * abs(float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(tr["x"][w, 0]))))
         ax.plot(x_mm, f, lw=1.2, color=f"C{i}")
-        ax.set_title(f"{ag.agent}\n{ag.power.mean:.2f} W, loop area {1e3 * energy:.0f} mJ/cycle", fontsize=9)
+        # the energy per cycle (the loop's area) from the measured power, not from the sampled loop
+        energy = ag.power.mean / s.params.frequency
+        ax.set_title(f"{ag.agent}\n{ag.power.mean:.2f} W = {1e3 * energy:.0f} mJ per cycle", fontsize=9)
         ax.grid(alpha=0.3)
         ax.axhline(0.0, color="k", lw=0.5)
         ax.axvline(0.0, color="k", lw=0.5)
