@@ -2,8 +2,10 @@
 
 Build agents from specs with :func:`make_agent` (``"constant:0"``, ``"analytic"``,
 ``"best-constant"``, ``"switching"``, ``"modulated"``, ``"lyapunov"``, ``"clipped-optimal"``,
-``"open-loop"``, ``"ppo:RUN"``); see :mod:`frictiongym.agents.registry`. Names are imported on
-first use, so ``import frictiongym.agents`` stays light.
+``"open-loop"``, ``"ppo:RUN"``, ``"sb3:RUN"``, ``"module:Name"``); see
+:mod:`frictiongym.agents.registry`. Wrap your own controller (a callable, an object with
+``predict``, an SB3 model) with :func:`as_agent` (:mod:`frictiongym.agents.adapters`). Names are
+imported on first use, so ``import frictiongym.agents`` stays light.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ _EXPORTS = {
     "ClippedOptimalAgent": "clipped_optimal",
     "OpenLoopAgent": "open_loop",
     "SB3Agent": "sb3_loader",
+    "as_agent": "adapters",
     "TuningCache": "cache",
     "TuningSetup": "tuning",
     "make_agent": "registry",

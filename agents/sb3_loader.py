@@ -255,7 +255,8 @@ def load_vecnormalize(path: str | Path) -> Any:
 
 def algorithm_of_zip(path: str | Path) -> str | None:
     """The spec prefix that loads the SB3 model file ``path``, read from its stored policy class
-    (``ppo`` for actor-critic policies, which A2C shares; ``td3`` for TD3/DDPG); None if unknown."""
+    (actor-critic: ``ppo`` if it has PPO's ``clip_range``, else ``a2c``; ``td3`` for TD3 and DDPG,
+    which share their policy and load alike); None if unknown."""
     try:
         with zipfile.ZipFile(path) as zf:
             data = json.loads(zf.read("data"))
@@ -265,7 +266,7 @@ def algorithm_of_zip(path: str | Path) -> str | None:
     module = str(policy.get("__module__", "")) if isinstance(policy, dict) else ""
     for key, algo in (("stable_baselines3.sac.", "sac"), ("stable_baselines3.td3.", "td3"), ("stable_baselines3.common.policies", "ppo")):
         if module.startswith(key):
-            return algo
+            return "a2c" if algo == "ppo" and "clip_range" not in data else algo
     return None
 
 

@@ -96,6 +96,25 @@ def test_frictiongym_config_gives_algorithm_actuator_and_needs_statistics(tmp_pa
         make_agent(f"ppo:{run}")
 
 
+def test_sb3_prefix_reads_the_algorithm_from_a_bare_zip(tmp_path: Path) -> None:
+    from stable_baselines3 import A2C, SAC
+
+    A2C("MlpPolicy", IDEAL, device="cpu").save(tmp_path / "a2c.zip")
+    SAC("MlpPolicy", IDEAL, buffer_size=100, device="cpu").save(tmp_path / "sac.zip")
+    assert make_agent(f"sb3:{tmp_path / 'a2c.zip'}").algo == "a2c"
+    assert make_agent(f"sb3:{tmp_path / 'sac.zip'}").algo == "sac"
+
+
+def test_cli_warns_on_stderr_for_a_bare_zip_without_statistics(tmp_path: Path, capsys) -> None:
+    model, _ = _model_and_stats()
+    model.save(tmp_path / "bare.zip")
+    assert main(["eval", *EVAL, "--agents", f"ppo:{tmp_path / 'bare.zip'}", "--out", str(tmp_path / "out")]) == 0
+    captured = capsys.readouterr()
+    warnings = [line for line in captured.err.splitlines() if "warning" in line]
+    assert len(warnings) == 1 and "no VecNormalize statistics found for bare.zip" in warnings[0]
+    assert "note [" in captured.out and "--vecnormalize" in captured.out  # and in the table's notes
+
+
 def test_discrete_action_model_is_refused(tmp_path: Path) -> None:
     from stable_baselines3 import PPO
 
