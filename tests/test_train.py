@@ -125,8 +125,8 @@ def test_train_writes_every_promised_file(tmp_path: Path) -> None:
     assert TrainConfig.from_yaml(run.config).to_dict() == config.to_dict()
     status = run.read_status()
     assert status["state"] == "finished" and status["timesteps"] == 2 * ROLLOUT == result.model.num_timesteps
-    # two held-out evaluations, at each rollout end, with physical powers
-    assert [int(e["timesteps"]) for e in result.evaluations] == [ROLLOUT, 2 * ROLLOUT]
+    # held-out evaluations of the untrained policy and at each rollout end, with physical powers
+    assert [int(e["timesteps"]) for e in result.evaluations] == [0, ROLLOUT, 2 * ROLLOUT]
     assert all(0.0 < e["p_dis_mean_w"] < 100.0 for e in result.evaluations)
     lines = run.monitor.read_text().splitlines()
     assert lines[0].startswith("#") and lines[1] == "r,l,t"
@@ -179,7 +179,7 @@ def test_resume_extends_a_finished_run_and_keeps_the_statistics(tmp_path: Path) 
     assert RunDir(first.run.path).checkpoint_steps() == [ROLLOUT, 2 * ROLLOUT, 3 * ROLLOUT]
     # evaluations.csv keeps the first call's rows and adds the new ones
     rows = first.run.evaluations.read_text().splitlines()[1:]
-    assert [int(r.split(",")[0]) for r in rows] == [ROLLOUT, 2 * ROLLOUT, 3 * ROLLOUT]
+    assert [int(r.split(",")[0]) for r in rows] == [0, ROLLOUT, 2 * ROLLOUT, 3 * ROLLOUT]
     # monitor.csv is appended to, not overwritten
     lines = first.run.monitor.read_text().splitlines()
     assert sum(1 for line in lines if line.startswith("#")) == 1 and len(lines) - 2 == episodes_finished(3 * ROLLOUT)

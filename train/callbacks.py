@@ -2,7 +2,8 @@
 
 * :class:`ProgressCallback`: a tqdm bar over the run's frames with the current mean
   dissipated power (``P_dis``, W, averaged over all copies and the last rollout steps).
-* :class:`HeldOutEvalCallback`: every ``eval_freq`` frames, the deterministic policy runs on
+* :class:`HeldOutEvalCallback`: at frame 0 (the untrained policy, a fresh run only) and every
+  ``eval_freq`` frames, the deterministic policy runs on
   a separate vector env with fixed held-out seeds through the evaluation rollout
   (:func:`frictiongym.eval.rollout.run_episodes`); the mean contact dissipation over the
   second half of the episode (the first half is the start-up transient) goes to TensorBoard
@@ -143,6 +144,10 @@ class HeldOutEvalCallback(BaseCallback):
     def _on_training_start(self) -> None:
         freq = self.config.eval_freq
         self._next = (int(self.model.num_timesteps) // freq + 1) * freq if freq else 0
+        if freq and int(self.model.num_timesteps) == 0 and not self.history:
+            # the untrained policy: a learning curve has a start, so even a run shorter than
+            # eval_freq has two points (frame 0 and the final evaluation)
+            self.evaluate()
 
     def _on_rollout_start(self) -> None:
         # at the start of a rollout the model holds the previous update (not so in _on_step)
