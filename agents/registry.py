@@ -11,7 +11,10 @@ Grammar: ``NAME`` or ``NAME:ARGUMENT``.
 ``lyapunov``      F_N = g |v| (Lyapunov, regularized)  gain ``g`` (N s/m)
 ``clipped-optimal`` clipped power-matched linear force gains ``k_d`` (N/m), ``c_d`` (N s/m)
 ``open-loop``     optimized periodic schedule        ``harmonics``, ``coefficients``
-``ppo:PATH``      a trained SB3 model (also ``sac``, ``td3``, ``a2c``, ``ddpg``)
+``ppo:PATH``      a trained SB3 model (also ``sac``, ``td3``, ``a2c``, ``ddpg``; ``sb3:PATH``
+                  reads the algorithm from the run), see :mod:`.sb3_loader`
+``mod:Name``      user code, ``module.path:Name[:key=value,...]`` or ``file.py:Name[...]``,
+                  see :mod:`.adapters`
 ================  =====================================================================
 
 A law without arguments is tuned on the simulator for the scenario (cached); with
@@ -37,7 +40,7 @@ from .constant import ConstantAgent
 from .lyapunov import LyapunovAgent
 from .modulated import ModulatedFrictionAgent
 from .open_loop import OpenLoopAgent
-from .sb3_loader import ALGORITHMS, SB3Agent
+from .sb3_loader import ALGORITHMS, AUTO_ALGO, SB3Agent
 from .switching import SwitchingAgent
 from .tunable import TunableLaw
 from .tuning import QUICK_SETUP, TuningSetup
@@ -63,7 +66,7 @@ class AgentSpec:
 
 def known_names() -> str:
     """The accepted spec forms, for error messages."""
-    return ", ".join(["constant:U", *BASELINES[1:], *(f"{a}:PATH" for a in ALGORITHMS)])
+    return ", ".join(["constant:U", *BASELINES[1:], *(f"{a}:PATH" for a in (*ALGORITHMS, AUTO_ALGO)), "module:Name"])
 
 
 def _split_top_level(text: str) -> list[str]:
@@ -89,9 +92,14 @@ def parse_spec(spec: str) -> AgentSpec:
     text = spec.strip()
     name, sep, arg = text.partition(":")
     name = name.strip().lower()
-    if name not in BASELINES and name not in ALGORITHMS:
-        raise ValueError(f"unknown agent {text!r}; known: {known_names()}")
-    if name in ALGORITHMS:
+    if name not in BASELINES and name not in ALGORITHMS and name != AUTO_ALGO:
+        from .adapters import CUSTOM, split_code_spec
+
+        code = split_code_spec(text)
+        if code is None:
+            raise ValueError(f"unknown agent {text!r}; known: {known_names()}")
+        return AgentSpec(text, CUSTOM, f"{code[0]}:{code[1]}", code[2])
+    if name in ALGORITHMS or name == AUTO_ALGO:
         if not arg.strip():
             raise ValueError(f"agent {text!r} needs a path: {name}:PATH (a run folder or a model .zip)")
         return AgentSpec(text, name, arg.strip())
@@ -148,12 +156,18 @@ def make_agent(
     setup: TuningSetup | None = None,
     quick: bool = False,
     device: str = "cpu",
+    vecnormalize: str | None = None,
 ) -> Agent:
     """Build the agent of ``spec`` for ``scenario`` (or the scenario of ``env``): a baseline is
-    tuned on exactly that scenario. ``quick`` uses the cheap tuning settings (:data:`QUICK_SETUP`)."""
+    tuned on exactly that scenario. ``quick`` uses the cheap tuning settings (:data:`QUICK_SETUP`);
+    ``vecnormalize`` names the statistics of a trained model."""
     s = parse_spec(spec) if isinstance(spec, str) else spec
-    if s.name in ALGORITHMS:
-        return SB3Agent(s.name, s.argument or "", device=device)
+    if s.name in ALGORITHMS or s.name == AUTO_ALGO:
+        model = SB3Agent(s.name, s.argument or "", device=device, vecnormalize=vecnormalize)
+        target = scenario if scenario is not None else (scenario_of_env(env) if env is not None else None)
+        if target is not None:
+            model.check_scenario(target)
+        return model
     if env is not None:
         env_scenario = scenario_of_env(env)
         if scenario is not None and scenario != env_scenario:
@@ -163,6 +177,11 @@ def make_agent(
         raise ValueError(f"agent {s.text!r} needs the scenario: pass scenario or env")
     tuning = setup or (QUICK_SETUP if quick else None)
     agent: Agent
+    if s.name == "custom":
+        from .adapters import make_code_agent
+
+        module, _, attr = (s.argument or "").rpartition(":")
+        return make_code_agent(s.text, module, attr, s.options, scenario)
     if s.name == "constant":
         agent = ConstantAgent(scenario, s.options["command"])
     elif s.name == "analytic":

@@ -35,6 +35,7 @@ from itertools import product
 from typing import Any
 
 import numpy as np
+from frictiongym.agents.adapters import as_agent, is_factory
 from frictiongym.agents.base import Agent
 from frictiongym.agents.best_constant import QUICK_SWEEP, find_best_constant
 from frictiongym.agents.cache import TuningCache
@@ -59,7 +60,9 @@ from .statistics import CONFIDENCE, MeanCI, mean_ci
 #: Points of the constant-command sweep drawn in the Fig. 13 plot.
 SWEEP_POINTS = 17
 
-AgentLike = str | Agent | Callable[[Scenario], Agent]
+#: An agent spec, an Agent, a factory ``scenario -> agent`` (a class, or a callable whose first
+#: parameter is named ``scenario``), an SB3 model or object with ``predict``, or a law ``obs -> action``.
+AgentLike = str | Agent | Callable[..., Any]
 
 
 def episode_seed(seed: int, episode: int) -> int:
@@ -365,12 +368,10 @@ def build_agent(agent: AgentLike, scenario: Scenario, settings: EvalSettings, ca
         return agent
     if isinstance(agent, str):
         return make_agent(agent, scenario, cache=cache, quick=settings.quick, device=settings.device)
-    if callable(agent):
-        built = agent(scenario)
-        if not isinstance(built, Agent):
-            raise ValueError(f"an agent factory must return a frictiongym Agent, got {type(built).__name__}")
-        return built
-    raise ValueError(f"agents must be specs, Agent instances or factories, got {type(agent).__name__}")
+    if is_factory(agent):
+        return as_agent(agent(scenario))
+    # a controller of the user's: an SB3 model, an object with predict, or an obs -> action law
+    return as_agent(agent)
 
 
 def evaluate_scenario(

@@ -2,7 +2,8 @@
 
 * :class:`ProgressCallback`: a tqdm bar over the run's frames with the current mean
   dissipated power (``P_dis``, W, averaged over all copies and the last rollout steps).
-* :class:`HeldOutEvalCallback`: every ``eval_freq`` frames, the deterministic policy runs on
+* :class:`HeldOutEvalCallback`: at frame 0 (the untrained policy, a fresh run only) and every
+  ``eval_freq`` frames, the deterministic policy runs on
   a separate vector env with fixed held-out seeds through the evaluation rollout
   (:func:`frictiongym.envs.rollout.run_episodes`); the mean contact dissipation over the
   second half of the episode (the first half is the start-up transient) goes to TensorBoard
@@ -21,6 +22,7 @@ from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import TensorBoardOutputFormat
 from stable_baselines3.common.vec_env import VecNormalize
 
 from . import resume_state
@@ -142,6 +144,10 @@ class HeldOutEvalCallback(BaseCallback):
     def _on_training_start(self) -> None:
         freq = self.config.eval_freq
         self._next = (int(self.model.num_timesteps) // freq + 1) * freq if freq else 0
+        if freq and int(self.model.num_timesteps) == 0 and not self.history:
+            # the untrained policy: a learning curve has a start, so even a run shorter than
+            # eval_freq has two points (frame 0 and the final evaluation)
+            self.evaluate()
 
     def _on_rollout_start(self) -> None:
         # at the start of a rollout the model holds the previous update (not so in _on_step)
@@ -178,14 +184,32 @@ class HeldOutEvalCallback(BaseCallback):
             "saturated_fraction": float(np.mean(res.saturated_fraction)),
         }
         self.history.append(row)
-        self.logger.record("eval/p_dis_w", row["p_dis_mean_w"])
-        self.logger.record("eval/p_dis_std_w", row["p_dis_std_w"])
-        self.logger.record("eval/x_rms_m", row["x_rms_mean_m"])
+        self._log(row)
         self._write_history()
         if row["p_dis_mean_w"] > self.best:
             self.best = row["p_dis_mean_w"]
             save_model(self.model, self.run.best_model, self.run.best_vecnormalize)
         return row
+
+    def _log(self, row: dict[str, float]) -> None:
+        """The evaluation in TensorBoard at the frame it was taken (``row["timesteps"]``), the last
+        one included; the other logger outputs (stdout, csv) get it with the next dump.
+
+        SB3's logger writes what is recorded at its next dump, at the end of the following rollout
+        (one rollout late) and never after the last one; so TensorBoard is written directly."""
+        scalars = {
+            "eval/p_dis_w": row["p_dis_mean_w"],
+            "eval/p_dis_std_w": row["p_dis_std_w"],
+            "eval/x_rms_m": row["x_rms_mean_m"],
+        }
+        step = int(row["timesteps"])
+        writers = [f.writer for f in self.logger.output_formats if isinstance(f, TensorBoardOutputFormat)]
+        for key, value in scalars.items():
+            self.logger.record(key, value, exclude="tensorboard")
+            for w in writers:
+                w.add_scalar(key, value, step)
+        for w in writers:
+            w.flush()
 
     def _write_history(self) -> None:
         def write(path: Any) -> None:

@@ -60,3 +60,18 @@ def scenario_from_cli(env_id: str | None, env_kwargs: list[str] | None, scenario
         return Scenario.from_env_id(env_id, **kwargs)
     except TypeError as exc:  # a keyword of the wrong type: still the user's input
         raise ValueError(f"--env-kwargs: {exc}") from None
+
+
+def figures_possible(command: str, wanted: bool = True) -> bool:
+    """Whether figures can be drawn (matplotlib importable); if they were ``wanted`` but cannot
+    be, says so in one line on stderr (the command then writes its tables only)."""
+    if not wanted:
+        return False
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        import sys
+
+        print(f"frictiongym {command}: figures skipped: they need matplotlib, pip install 'frictiongym[plot]'", file=sys.stderr)
+        return False
+    return True

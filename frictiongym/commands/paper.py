@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .options import parse_key_values
+from .options import figures_possible, parse_key_values
 
 if TYPE_CHECKING:  # pragma: no cover
     from frictiongym.eval.calibration import CalibrationResult
@@ -132,12 +132,14 @@ def run_calibrate(args: argparse.Namespace) -> int:
     rows = [[float(u)] + [x for k in keys for x in (float(res.measured[k][i]), float(sim[k][i]), float(100 * res.residuals[k][i]))]
             for i, u in enumerate(res.table.voltages)]
     write_csv(out / "calibration_residuals.csv", header, rows)
-    _plot_calibration(res, out / "calibration.png")
+    plotted = figures_possible("calibrate")
+    if plotted:
+        _plot_calibration(res, out / "calibration.png")
     if args.json:
         print(json.dumps(jsonable(summary), allow_nan=False))
     else:
         print(format_calibration(res))
-        print(f"wrote calibration.json, calibration_residuals.csv, calibration.png to {out}")
+        print(f"wrote calibration.json, calibration_residuals.csv{', calibration.png' if plotted else ''} to {out}")
     return 0
 
 
@@ -149,16 +151,18 @@ def _plot_calibration(res: CalibrationResult, path: Path) -> None:
     from frictiongym.eval.paper import save_figure
 
     u = res.table.voltages
-    fig = Figure(figsize=(9.6, 4.0))
-    for j, (key, scale, label) in enumerate((("p_dis", 1.0, "P_dis (W)"), ("x_rms", 1e6, "x_rms (um)"))):
+    fig = Figure(figsize=(9.6, 4.0), layout="constrained")
+    for j, (key, scale, label) in enumerate((("p_dis", 1.0, r"$P_\mathrm{dis}$ (W)"), ("x_rms", 1e6, r"$x_\mathrm{rms}$ (µm)"))):
         ax = fig.add_subplot(1, 2, j + 1)
         ax.plot(u, np.asarray(res.measured[key]) * scale, "s", label=f"table {res.table.name}")
         ax.plot(u, np.asarray(res.simulated[key]) * scale, "-o", ms=3, label="calibrated model")
-        ax.set_xlabel("U_N (V)")
+        ax.set_xlabel(r"piezo voltage $U_\mathrm{N}$ (V)")
         ax.set_ylabel(label)
+        ax.set_title(f"({'ab'[j]}) {'dissipated power' if j == 0 else 'displacement rms'}", fontsize=9, loc="left")
+        ax.set_ylim(bottom=0.0)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8, frameon=False)
+    fig.suptitle(f"Calibration against table {res.table.name}", fontsize=10)
     save_figure(fig, path)
 
 
@@ -201,6 +205,6 @@ def run_paper(args: argparse.Namespace) -> int:
         print(f"Table {name} measured vs simulated:")
         print(format_comparison(sc.comparison))
     out = Path(args.out)
-    written = write_outputs(curve, scenarios, out, extra, figures=not args.no_figures)
+    written = write_outputs(curve, scenarios, out, extra, figures=figures_possible("paper", not args.no_figures))
     print(f"\nwrote {len(written)} files to {out} in {time.perf_counter() - t0:.1f} s: {', '.join(p.name for p in written)}")
     return 0
