@@ -69,7 +69,10 @@ def test_license_and_citation_match_the_package() -> None:
     assert [a["family-names"] for a in paper["authors"]] == ["Buaka", "Masson", "Micheau"]
     assert "doi" not in paper  # the source text gives none: never invented
     changelog = (ROOT / "CHANGELOG.md").read_text()
-    assert "## [Unreleased]" in changelog and f"## [{project['version']}]" in changelog
+    # a released version has its section; a development version (X.Y.Z.devN) is the Unreleased one
+    released = not re.search(r"\.dev\d+$", project["version"])
+    assert "## [Unreleased]" in changelog and (f"## [{project['version']}]" in changelog or not released)
+    assert "## [0.1.0]" in changelog
 
 
 @pytest.mark.parametrize("command", ["eval", "paper"])
