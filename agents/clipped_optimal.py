@@ -1,4 +1,10 @@
-"""Clipped-optimal control: track the power-matched linear force as far as friction can."""
+"""Clipped-optimal control: track the power-matched linear force as far as friction can.
+
+Two versions differ only in the friction law they invert: :class:`ClippedOptimalAgent`
+(``clipped-optimal``) divides the desired force by the Coulomb coefficient ``mu_c`` (Eq. 6),
+:class:`LuGreClippedOptimalAgent` (``clipped-optimal-lugre``) by the steady sliding force per
+unit normal force of the model actually simulated (:func:`sliding_coefficient`).
+"""
 
 from __future__ import annotations
 
@@ -16,6 +22,19 @@ from .tuning import Axis
 #: from c/10 (or 1e-3 N s/m) to DAMPING_RANGE times max(c, the best viscous damper).
 STIFFNESS_RANGE = 3.0
 DAMPING_RANGE = 10.0
+
+
+def sliding_coefficient(params: DamperParams, v: np.ndarray) -> np.ndarray:
+    """Steady sliding friction force per unit normal force at velocity ``v`` (m/s), dimensionless.
+
+    LuGre (Eq. 5 with dz/dt = 0, Canudas de Wit et al. 1995): ``g(v) + sigma2 |v|`` with the
+    Stribeck curve ``g(v) = mu_c + (mu_s - mu_c) exp(-(v/v_s)^2)`` (Eq. 5c, normalized by F_N);
+    Coulomb (Eq. 6): ``mu_c``."""
+    v = np.asarray(v, dtype=np.float64)
+    if params.friction_model == "coulomb":
+        return np.full_like(v, params.mu_c)
+    q = np.minimum((v / params.v_s) ** 2, 700.0)
+    return params.mu_c + (params.mu_s - params.mu_c) * np.exp(-q) + params.sigma2 * np.abs(v)
 
 
 def matched_gains(params: DamperParams) -> tuple[float, float]:
@@ -48,6 +67,10 @@ class ClippedOptimalAgent(TunableLaw):
 
     Gains: ``k_d`` (N/m), ``c_d`` (N s/m); untuned defaults :func:`matched_gains`, tuned on the
     simulator within the ranges above.
+
+    This version inverts the Coulomb law (``mu_c`` only). With the LuGre model the sliding
+    force is larger (viscous ``sigma2 |v|``, Stribeck), so it over-brakes at high velocity:
+    near resonance it loses ~14 % against :class:`LuGreClippedOptimalAgent`.
     """
 
     name = "clipped-optimal"
@@ -60,9 +83,14 @@ class ClippedOptimalAgent(TunableLaw):
         v = unscale(obs, "v")
         f_d = -(gains["k_d"] * x + gains["c_d"] * v)
         f_low = max(params.normal_force_min, 0.0)
-        f_n = np.where(f_d * v < 0.0, np.abs(f_d) / params.mu_c, f_low)
+        f_n = np.where(f_d * v < 0.0, np.abs(f_d) / cls.friction_coefficient(params, v), f_low)
         u = np.clip(params.command_for_normal_force(f_n), params.u_min, params.u_max)
         return u, state
+
+    @classmethod
+    def friction_coefficient(cls, params: DamperParams, v: np.ndarray) -> np.ndarray | float:
+        """Friction force per unit normal force assumed by the law: ``mu_c`` (Coulomb, Eq. 6)."""
+        return params.mu_c
 
     @classmethod
     def default_gains(cls, params: DamperParams) -> dict[str, Any]:
@@ -82,3 +110,23 @@ class ClippedOptimalAgent(TunableLaw):
     def check_gains(self, gains: Mapping[str, Any]) -> None:
         if np.any(np.asarray(gains["c_d"]) < 0):
             raise ValueError(f"clipped-optimal gain c_d must lie in [0, inf) N s/m, got {gains['c_d']!r}")
+
+
+class LuGreClippedOptimalAgent(ClippedOptimalAgent):
+    """Clipped-optimal control that inverts the model's own sliding law:
+
+        F_N = |f_d| / (g(v) + sigma2 |v|)   if f_d v < 0   (clipped to the actuator's range)
+        F_N = F_N,min                       otherwise
+
+    with :func:`sliding_coefficient` (Stribeck curve ``g`` and viscous friction of the LuGre
+    model, Eq. 5; ``mu_c`` for the Coulomb model, where it equals ``clipped-optimal``). In
+    sliding the friction force then equals the desired linear force, so with the matched gains
+    near resonance (44-45 Hz, ideal preset) the device absorbs within 0.1 % of ``F^2/(8c)``.
+    Same gains, defaults and tuning as :class:`ClippedOptimalAgent`.
+    """
+
+    name = "clipped-optimal-lugre"
+
+    @classmethod
+    def friction_coefficient(cls, params: DamperParams, v: np.ndarray) -> np.ndarray | float:
+        return sliding_coefficient(params, v)

@@ -9,7 +9,8 @@ Grammar: ``NAME`` or ``NAME:ARGUMENT``.
 ``switching``     bang-bang on sign(x v)            gains ``f_high``, ``f_low`` (N)
 ``modulated``     Inaudi's modulated friction        gain ``g`` (N/m)
 ``lyapunov``      F_N = g |v| (Lyapunov, regularized)  gain ``g`` (N s/m)
-``clipped-optimal`` clipped power-matched linear force gains ``k_d`` (N/m), ``c_d`` (N s/m)
+``clipped-optimal`` clipped power-matched linear force gains ``k_d`` (N/m), ``c_d`` (N s/m), F_N = |f_d|/mu_c
+``clipped-optimal-lugre`` the same, F_N = |f_d| / (LuGre sliding force per F_N)
 ``open-loop``     optimized periodic schedule        ``harmonics``, ``coefficients``
 ``ppo:PATH``      a trained SB3 model (also ``sac``, ``td3``, ``a2c``, ``ddpg``)
 ================  =====================================================================
@@ -33,7 +34,7 @@ from .analytic import AnalyticOptimumAgent
 from .base import Agent
 from .best_constant import BestConstantAgent
 from .cache import TuningCache
-from .clipped_optimal import ClippedOptimalAgent
+from .clipped_optimal import ClippedOptimalAgent, LuGreClippedOptimalAgent
 from .constant import ConstantAgent
 from .lyapunov import LyapunovAgent
 from .modulated import ModulatedFrictionAgent
@@ -44,7 +45,8 @@ from .tunable import TunableLaw
 from .tuning import QUICK_SETUP, TuningSetup
 
 TUNABLE: dict[str, type[TunableLaw]] = {
-    cls.name: cls for cls in (SwitchingAgent, ModulatedFrictionAgent, LyapunovAgent, ClippedOptimalAgent)
+    cls.name: cls
+    for cls in (SwitchingAgent, ModulatedFrictionAgent, LyapunovAgent, ClippedOptimalAgent, LuGreClippedOptimalAgent)
 }
 #: Every baseline name, in the order the reports list them.
 BASELINES = ("constant", "analytic", "best-constant", *TUNABLE, "open-loop")

@@ -102,11 +102,17 @@ def _zoh_problem(params: DamperParams, n: int) -> tuple[np.ndarray, np.ndarray, 
     idx = (np.arange(n)[:, None] - np.arange(n)[None, :]) % n
     g_mat = col[idx]  # circulant: dx_i = sum_j col[i - j] f_j
     t = np.arange(n + 1) * h
-    x0 = (params.amplitude * np.exp(1j * (params.omega * t + params.phase)) / (k - m * params.omega**2 + 1j * c * params.omega)).real
+    x0 = (
+        params.amplitude
+        * np.exp(1j * (params.omega * t + params.phase))
+        / (k - m * params.omega**2 + 1j * c * params.omega)
+    ).real
     return x0[1:] - x0[:-1], g_mat, period
 
 
-def _maximize(g0: np.ndarray, g_mat: np.ndarray, period: float, lo: np.ndarray, hi: np.ndarray, sign: np.ndarray | None) -> float:
+def _maximize(
+    g0: np.ndarray, g_mat: np.ndarray, period: float, lo: np.ndarray, hi: np.ndarray, sign: np.ndarray | None
+) -> float:
     """Maximize ``f . (g0 + G f) / T`` over the box ``lo <= f <= hi`` (and, with ``sign``,
     ``sign * (g0 + G f) >= 0``) with the interior-point QP solver Clarabel (Goulart & Chen,
     "Clarabel: an interior-point solver for conic programs with quadratic objectives",
@@ -158,7 +164,9 @@ def coulomb_qp_bounds(
 ) -> CoulombBounds:
     """The bounds of the module docstring for a Coulomb scenario (``friction_model="coulomb"``)."""
     if params.friction_model != "coulomb":
-        raise ValueError(f"friction_model must be 'coulomb' for the QP bounds (Coulomb model only), got {params.friction_model!r}")
+        raise ValueError(
+            f"friction_model must be 'coulomb' for the QP bounds (Coulomb model only), got {params.friction_model!r}"
+        )
     for name, value in (("active_intervals", active_intervals), ("semi_active_intervals", semi_active_intervals)):
         if not (isinstance(value, int) and not isinstance(value, bool) and value >= 4):
             raise ValueError(f"{name} must be an integer >= 4, got {value!r}")

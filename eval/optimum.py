@@ -52,10 +52,16 @@ energy) measured in steady state: from rest, a settle window, then a measure win
 excitation periods (extended to the smallest whole number of periods that is also a whole
 number of control steps, when one exists within 40 periods). The excitation's phase relative
 to the control grid (the *grid offset*, in ``[0, 1)`` control step) moves the switching
-instants relative to the motion; a candidate's score is the mean over ``offsets`` equally
-spaced grid offsets (starting from ``params.phase``), i.e. the expected power of the
-phase-locked programme under a random grid phase, as the env draws it. The result reports
-the power at each of the ``final_offsets`` offsets of the final evaluation and their spread.
+instants relative to the motion by up to one step; for a fixed table the power varies by a
+few % across a step (a sawtooth: the commands lag more and more until they snap back a bin).
+A candidate's score is therefore the mean over ``offsets`` equally spaced grid offsets
+(midpoints of ``[0, 1)`` step), i.e. the expected power of the phase-locked programme under
+a random grid phase, as the env draws it; the final evaluation uses ``final_offsets`` (16 by
+default, a midpoint-rule error well below 0.1 % here). The offsets are taken from the whole
+control step at or before ``params.phase``, so a fractional excitation phase changes only
+the time origin, not the result. The result lists the power at each final offset (a policy
+that adapts to the grid offset could reach the per-offset optimum, which is higher than the
+mean of one fixed table by at most about half the reported spread).
 """
 
 from __future__ import annotations
@@ -100,8 +106,8 @@ class OptimumSettings:
 
     settle_time: float = 0.4
     measure_cycles: int = 10
-    offsets: int = 2
-    final_offsets: int = 8
+    offsets: int = 4
+    final_offsets: int = 16
     grid: int = 12
     compass_iterations: int = 24
     cma_generations: int = 120
@@ -112,8 +118,16 @@ class OptimumSettings:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.settle_time) and self.settle_time >= 0):
             raise ValueError(f"settle_time must lie in [0, inf) s, got {self.settle_time!r}")
-        for name, low in (("measure_cycles", 1), ("offsets", 1), ("final_offsets", 1), ("grid", 2),
-                          ("compass_iterations", 0), ("cma_generations", 0), ("cma_popsize", 0), ("max_knots", 2)):
+        for name, low in (
+            ("measure_cycles", 1),
+            ("offsets", 1),
+            ("final_offsets", 1),
+            ("grid", 2),
+            ("compass_iterations", 0),
+            ("cma_generations", 0),
+            ("cma_popsize", 0),
+            ("max_knots", 2),
+        ):
             value = getattr(self, name)
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= low):
                 raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
@@ -126,7 +140,7 @@ class OptimumSettings:
 
 #: Quick settings for tests and smoke runs (shorter windows, small budgets).
 QUICK_SETTINGS = OptimumSettings(
-    settle_time=0.25, measure_cycles=4, offsets=1, final_offsets=4, grid=8, compass_iterations=8, cma_generations=8
+    settle_time=0.25, measure_cycles=4, offsets=2, final_offsets=4, grid=8, compass_iterations=8, cma_generations=8
 )
 
 
@@ -135,16 +149,16 @@ class OptimumResult:
     """The best periodic programme of a scenario (SI units; commands in V or N).
 
     ``power`` (W): its steady-state contact dissipation, the mean over ``final_offsets`` grid
-    offsets, listed in ``power_offsets`` (W) at ``offsets_steps`` (fraction of a control step
-    after ``params.phase``); ``offset_spread`` = (max - min) / mean of those.
+    offsets, listed in ``power_offsets`` (W) at ``offsets_steps`` (the excitation's phase at
+    the start of step 0, in control steps); ``offset_spread`` = (max - min) / mean of those.
     ``structured_power`` (W): the best bang-bang programme's power, evaluated the same way.
     ``table`` (M commands) and ``table_normal_force`` (N): the programme, bin ``b`` covering
     the excitation phase ``[b, b+1) * bin_width_rad`` (phase 0 = the excitation's maximum,
     ``F cos(w t + phase)``), i.e. ``[b, b+1) * bin_width_steps`` control steps; ``span`` is
     ``"half-period"`` (the table repeats every half-period) or ``"period"``. ``mode`` says how
     steps map onto bins (module docstring). ``commands_per_step``: the commands of the first
-    ``sequence_steps`` control steps (one period of the per-step sequence) at grid offset 0,
-    starting at excitation phase ``params.phase``.
+    ``sequence_steps`` control steps (one period of the per-step sequence), step 0 starting at
+    the excitation phase ``floor(phase / (w T_c)) * w T_c``.
     ``bang_bang``: the structured programme (``on_steps``/``off_steps`` in control steps after
     the excitation's phase 0 within the half-period, the same in rad, levels as commands and
     normal forces). Windows: ``settle_time``/``settle_steps``, ``measure_time``/
@@ -297,6 +311,12 @@ class _Evaluator:
         self.p_row = lay.params.to_array()
         self.evaluations = 0
         self._index_cache: dict[float, np.ndarray] = {}
+        self._memo: dict[tuple[bytes, int], float] = {}
+        # The grid offsets are sampled from the whole control step at or before the excitation
+        # phase given: a phase that is not a whole number of steps only moves the time origin,
+        # so the sampled set of grid offsets (and the result) does not depend on it.
+        w_tc = 2.0 * math.pi * lay.params.frequency * lay.control_period
+        self.base_steps = float(math.floor(lay.params.phase / w_tc + 1e-9))
 
     def offsets(self, n: int) -> np.ndarray:
         return (np.arange(n) + 0.5) / n
@@ -304,7 +324,7 @@ class _Evaluator:
     def _index(self, offset: float) -> np.ndarray:
         if offset not in self._index_cache:
             lay = self.lay
-            base = lay.params.phase / (2.0 * math.pi * lay.params.frequency * lay.control_period)
+            base = self.base_steps
             self._index_cache[offset] = _bin_index(lay, lay.settle_steps + lay.measure_steps, base + offset)
         return self._index_cache[offset]
 
@@ -312,14 +332,26 @@ class _Evaluator:
         """Mean power (W) over ``n_offsets`` grid offsets of each table row (commands, (n, M)).
 
         With ``detail``: also the (n, n_offsets) powers and the (n, n_offsets) halves-check."""
-        lay = self.lay
         tables = np.atleast_2d(np.asarray(tables, dtype=np.float64))
+        if not detail:  # identical tables (e.g. compass moves that cross no bin centre) are scored once
+            keys = [(t.tobytes(), n_offsets) for t in tables]
+            todo = [i for i, k in enumerate(keys) if k not in self._memo]
+            todo = list({keys[i]: i for i in todo}.values())
+            if todo:
+                fresh = self._power(tables[todo], n_offsets, False)
+                for i, v in zip(todo, fresh, strict=True):
+                    self._memo[keys[i]] = float(v)
+            return np.array([self._memo[k] for k in keys])
+        return self._power(tables, n_offsets, True)
+
+    def _power(self, tables: np.ndarray, n_offsets: int, detail: bool) -> Any:
+        lay = self.lay
         n = tables.shape[0]
         offs = self.offsets(n_offsets)
         rows = n * n_offsets
         pa = np.repeat(self.p_row[None, :], rows, axis=0)
         w_tc = 2.0 * math.pi * lay.params.frequency * lay.control_period
-        pa[:, P_PHASE] = lay.params.phase + np.tile(offs, n) * w_tc
+        pa[:, P_PHASE] = (self.base_steps + np.tile(offs, n)) * w_tc
         total = lay.settle_steps + lay.measure_steps
         idx = np.stack([self._index(float(o)) for o in offs])  # (n_offsets, total)
         u_all = tables[:, idx].reshape(rows, total)
@@ -365,7 +397,9 @@ def _structured(ev: _Evaluator, s: OptimumSettings) -> tuple[np.ndarray, dict[st
     h = lay.half_steps
     ons = np.arange(s.grid) * (h / s.grid)
     durs = (np.arange(1, s.grid + 1)) * (h / s.grid)  # the last = always high (a constant)
-    cand = [(on, d, u_hi, u_lo) for on in ons for d in durs[:-1]] + [(0.0, h, u, u) for u in np.linspace(u_lo, u_hi, s.grid)]
+    cand = [(on, d, u_hi, u_lo) for on in ons for d in durs[:-1]] + [
+        (0.0, h, u, u) for u in np.linspace(u_lo, u_hi, s.grid)
+    ]
     tables = np.stack([bang_bang_table(lay, *c) for c in cand])
     scores = ev.power(tables, s.offsets)
     i = int(np.argmax(scores))
@@ -412,7 +446,9 @@ def _interp_periodic(knots: np.ndarray, bins: int) -> np.ndarray:
     return knots[:, i0 % d] * (1.0 - t) + knots[:, (i0 + 1) % d] * t
 
 
-def _free(ev: _Evaluator, s: OptimumSettings, start_table: np.ndarray, base_table: np.ndarray, seed: int) -> tuple[np.ndarray, float, int, str]:
+def _free(
+    ev: _Evaluator, s: OptimumSettings, start_table: np.ndarray, base_table: np.ndarray, seed: int
+) -> tuple[np.ndarray, float, int, str]:
     """CMA-ES over the table (or a knot correction of ``base_table``), from ``start_table``."""
     import cma
 
@@ -440,8 +476,15 @@ def _free(ev: _Evaluator, s: OptimumSettings, start_table: np.ndarray, base_tabl
 
     if s.cma_generations == 0:
         return start_table, -math.inf, 0, desc
-    opts: dict[str, Any] = {"seed": seed + 1, "verbose": -9, "maxiter": s.cma_generations, "tolfun": 0.0,
-                            "tolx": 1e-6, "tolfunhist": 0.0, "tolstagnation": 10**9}
+    opts: dict[str, Any] = {
+        "seed": seed + 1,
+        "verbose": -9,
+        "maxiter": s.cma_generations,
+        "tolfun": 0.0,
+        "tolx": 1e-6,
+        "tolfunhist": 0.0,
+        "tolstagnation": 10**9,
+    }
     if s.cma_popsize:
         opts["popsize"] = s.cma_popsize
     es = cma.CMAEvolutionStrategy(np.asarray(x0, dtype=np.float64), s.cma_sigma, opts)
@@ -505,7 +548,12 @@ def find_optimum(
     :class:`~frictiongym.agents.cache.TuningCache`, default the process-wide one)."""
     if not isinstance(params, DamperParams):
         raise ValueError(f"params must be a DamperParams, got {type(params).__name__}")
-    if not (isinstance(control_rate, (int, float)) and not isinstance(control_rate, bool) and math.isfinite(control_rate) and control_rate > 0):
+    if not (
+        isinstance(control_rate, (int, float))
+        and not isinstance(control_rate, bool)
+        and math.isfinite(control_rate)
+        and control_rate > 0
+    ):
         raise ValueError(f"control_rate must lie in (0, inf) Hz, got {control_rate!r}")
     if start not in STARTS:
         raise ValueError(f"start must be one of {', '.join(STARTS)}, got {start!r}")
@@ -535,7 +583,7 @@ def find_optimum(
         table = free_table if k else bb_table
         p = lay.params
         w_tc = 2.0 * math.pi * p.frequency * lay.control_period
-        seq_idx = _bin_index(lay, lay.sequence_steps, p.phase / w_tc)
+        seq_idx = _bin_index(lay, lay.sequence_steps, ev.base_steps)
         bb = dict(bb_info)
         bb.update(
             on_rad=bb["on_steps"] * w_tc,
@@ -546,7 +594,7 @@ def find_optimum(
         res = OptimumResult(
             power=float(mean[k]),
             power_offsets=[float(v) for v in per[k]],
-            offsets_steps=[float(o) for o in ev.offsets(s.final_offsets)],
+            offsets_steps=[float(ev.base_steps + o) for o in ev.offsets(s.final_offsets)],
             offset_spread=float((per[k].max() - per[k].min()) / mean[k]) if mean[k] > 0 else 0.0,
             structured_power=float(mean[0]),
             power_bound=power_bound(p.amplitude, p.damping),

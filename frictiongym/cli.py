@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     "frictiongym.commands.compare",
     "frictiongym.commands.evaluate",
     "frictiongym.commands.paper",
+    "frictiongym.commands.optimum",
 )
 
 

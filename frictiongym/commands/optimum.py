@@ -1,0 +1,126 @@
+"""``frictiongym optimum``: the best periodic normal-force programme of a scenario, and its bounds."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from typing import Any
+
+from .options import parse_key_values
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "optimum",
+        help="find the best periodic normal-force programme at the control rate (the achievable reference)",
+        description="Search the best periodic normal-force programme of one scenario on the simulator's batched "
+        "kernel (half-wave-symmetric bang-bang grid and compass search, then CMA-ES over one command per control "
+        "step), and print it with its steady-state power, the upper bounds (F^2/8c; for the Coulomb model the "
+        "harmonic and QP bounds), the settle and measure windows and the wall time.",
+    )
+    p.add_argument(
+        "--env",
+        default="frictiongym/FrictionDamperIdeal-v0",
+        metavar="ID",
+        help="env id (default: frictiongym/FrictionDamperIdeal-v0)",
+    )
+    p.add_argument(
+        "--env-kwargs",
+        nargs="*",
+        default=None,
+        metavar="KEY=VALUE",
+        help="env keyword arguments, e.g. frequency=45 friction_model='coulomb'",
+    )
+    p.add_argument("--control-rate", default=None, metavar="HZ", help="control rate in Hz (default: the env's, 2000)")
+    p.add_argument("--quick", action="store_true", help="small budget and short windows (a smoke test, a few seconds)")
+    p.add_argument("--seed", default="0", metavar="N", help="CMA-ES seed (default: 0)")
+    p.add_argument("--start", default="bang-bang", metavar="NAME", help="CMA-ES start: bang-bang (default) or constant")
+    p.add_argument("--json", action="store_true", help="print one JSON object (power in W)")
+    p.set_defaults(func=run)
+
+
+def _seed(value: str) -> int:
+    try:
+        number = int(value)
+    except ValueError:
+        raise ValueError(f"--seed expects an integer >= 0, got {value!r}") from None
+    if number < 0:
+        raise ValueError(f"--seed expects an integer >= 0, got {value!r}")
+    return number
+
+
+def _rate(value: str | None) -> float | None:
+    if value is None:
+        return None
+    try:
+        rate = float(value)
+    except ValueError:
+        rate = math.nan
+    if not (math.isfinite(rate) and rate > 0):
+        raise ValueError(f"--control-rate expects a positive number of Hz, got {value!r}")
+    return rate
+
+
+def run(args: argparse.Namespace) -> int:
+    from frictiongym.eval.certificates import scenario_bounds
+    from frictiongym.eval.evaluate import Scenario
+    from frictiongym.eval.optimum import STARTS, describe_programme, find_optimum
+
+    seed = _seed(args.seed)
+    rate_arg = _rate(args.control_rate)
+    if args.start not in STARTS:
+        raise ValueError(f"--start must be one of {', '.join(STARTS)}, got {args.start!r}")
+    kwargs = parse_key_values(args.env_kwargs)
+    if rate_arg is not None:
+        kwargs["control_rate"] = rate_arg
+    t0 = time.perf_counter()
+    params, rate = Scenario(args.env, kwargs).resolve()
+    res = find_optimum(params, rate, quick=args.quick, seed=seed, start=args.start)
+    bounds = scenario_bounds(params, quick=args.quick)
+    wall = time.perf_counter() - t0
+    unit = "V" if params.actuator == "piezo" else "N"
+    out: dict[str, Any] = {
+        "env": args.env,
+        "env_kwargs": {k: v for k, v in kwargs.items()},
+        "frequency_hz": params.frequency,
+        "amplitude_n": params.amplitude,
+        "friction_model": params.friction_model,
+        "command_unit": unit,
+        "power_w": res.power,
+        "structured_power_w": res.structured_power,
+        "bounds_w": bounds,
+        "ratio_to_passive_ceiling": res.power / bounds["passive_ceiling"],
+        "wall_time_s": wall,
+        "optimum": res.as_dict(),
+    }
+    if args.json:
+        print(json.dumps(out, default=float))
+        return 0
+    print(
+        f"frictiongym optimum: {args.env} {params.friction_model}, {params.frequency:g} Hz, F = {params.amplitude:g} N, "
+        f"control rate {res.control_rate:g} Hz ({res.steps_per_period:g} steps/period, n_sub {res.n_sub}, dt {res.dt:.4g} s)"
+    )
+    print(
+        f"  programme   {res.mode}: {res.bins} bins over the {res.span} ({res.bin_width_steps:.3f} steps each); {res.parameterization}; final from {res.source}"
+    )
+    print(f"  structured  {describe_programme(res, unit)}")
+    print(
+        f"  per step    {' '.join(f'{u:.4g}' for u in res.commands_per_step[:200])}{' ...' if res.sequence_steps > 200 else ''} ({unit}, {res.sequence_steps} steps from the excitation phase {params.phase:g} rad)"
+    )
+    print(
+        f"  power       {res.power:.4f} W (mean of {len(res.power_offsets)} grid offsets, spread {100 * res.offset_spread:.2f} %); bang-bang {res.structured_power:.4f} W"
+    )
+    b = ", ".join(f"{k} {v:.4f} W" for k, v in bounds.items() if isinstance(v, float) and k != "passive_ceiling")
+    print(
+        f"  bounds      F^2/8c {bounds['passive_ceiling']:.4f} W ({100 * res.power / bounds['passive_ceiling']:.1f} %){'; Coulomb: ' + b if b else ''}"
+    )
+    print(
+        f"  windows     settle {res.settle_time:g} s ({res.settle_steps} steps), measure {res.measure_time:g} s "
+        f"({res.measure_cycles} periods, {res.measure_steps} steps); halves differ by {res.settle_check:.1e}"
+    )
+    print(
+        f"  budget      {res.evaluations} programmes ({res.structured_evaluations} bang-bang, {res.cma_evaluations} CMA-ES), wall {wall:.1f} s (search {res.wall_time:.1f} s)"
+    )
+    return 0
