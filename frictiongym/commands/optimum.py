@@ -63,6 +63,18 @@ def _rate(value: str | None) -> float | None:
     return rate
 
 
+def _runs(commands: list[float]) -> str:
+    """Run-length form of a command sequence: ``200x5 0x8 ...`` (value x consecutive steps)."""
+    out: list[str] = []
+    for u in commands:
+        text = f"{u:.4g}"
+        if out and out[-1][0] == text:
+            out[-1][1] += 1
+        else:
+            out.append([text, 1])
+    return " ".join(f"{t}x{n}" for t, n in out)
+
+
 def run(args: argparse.Namespace) -> int:
     from frictiongym.eval.certificates import scenario_bounds
     from frictiongym.eval.evaluate import Scenario
@@ -107,7 +119,8 @@ def run(args: argparse.Namespace) -> int:
     )
     print(f"  structured  {describe_programme(res, unit)}")
     print(
-        f"  per step    {' '.join(f'{u:.4g}' for u in res.commands_per_step[:200])}{' ...' if res.sequence_steps > 200 else ''} ({unit}, {res.sequence_steps} steps from the excitation phase {params.phase:g} rad)"
+        f"  per step    {_runs(res.commands_per_step)} ({unit} x steps; {res.sequence_steps} steps from the "
+        f"excitation phase {res.offsets_steps[0] - 0.5 / len(res.offsets_steps):g} steps)"
     )
     print(
         f"  power       {res.power:.4f} W (mean of {len(res.power_offsets)} grid offsets, spread {100 * res.offset_spread:.2f} %); bang-bang {res.structured_power:.4f} W"
