@@ -21,7 +21,11 @@ steps per excitation period and ``H = P / 2`` per half-period:
 * else ``P`` a whole number (e.g. 2 kHz at 80 Hz, ``P = 25``): ``M = P`` bins over the period,
   one per control step: a free per-step programme over one excitation period (no symmetry
   imposed, since half a period is not a whole number of steps).
-* else (e.g. 2 kHz at 45 Hz, ``P = 44.4``): a **phase-locked** half-wave-symmetric programme,
+* else, when ``q H`` is a whole number ``K <= max_knots`` for some ``q`` (e.g. 2 kHz at
+  120 Hz: ``3 H = 25`` steps; 1 kHz at 80 Hz: ``4 H = 25``): a free per-step programme over
+  that **common period** of ``q`` half-periods (``M = K`` bins, one per step; the normal force
+  repeats every ``q`` half-periods, so the grid may fall differently in each of them).
+* else (e.g. 2 kHz at 45 Hz, ``P = 44.4``, ``9 H = 200``): a **phase-locked** half-wave-symmetric programme,
   ``M = ceil(H)`` bins over the half-period; step ``j`` gets the command of the bin its
   excitation phase (mod pi) falls in, so the per-step sequence is periodic only over the common
   period of the grid and the half-period (e.g. 9 half-periods = 200 steps at 45 Hz, 2 kHz), and
@@ -207,14 +211,23 @@ class OptimumResult:
         return asdict(self)
 
 
-def code_fingerprint() -> str:
-    """A hash of the source of the kernel (and its layout) and of this module: a cached
-    optimum computed by other code is never reused."""
+def _source_hash() -> str:
     h = hashlib.sha256()
     for module in (_kernel_module, _layout_module):
         h.update(Path(str(module.__file__)).read_bytes())
     h.update(Path(__file__).read_bytes())
     return h.hexdigest()[:16]
+
+
+#: Read once at import: the fingerprint of the code this process runs (an edit of the files
+#: after the import does not relabel results computed by the old code).
+_FINGERPRINT = _source_hash()
+
+
+def code_fingerprint() -> str:
+    """A hash of the source of the kernel (and its layout) and of this module, as imported: a
+    cached optimum computed by other code is never reused."""
+    return _FINGERPRINT
 
 
 # ---------------------------------------------------------------------------- geometry
@@ -258,7 +271,15 @@ def _layout(params: DamperParams, control_rate: float, s: OptimumSettings) -> _L
     elif _whole(period_steps) is not None:
         span_steps, bins, span, mode = period_steps, int(round(period_steps)), "period", "per-step-period"
     else:
-        span_steps, bins, span, mode = half, int(math.ceil(half - 1e-9)), "half-period", "phase-locked"
+        common = None
+        for q in range(1, 2 * MAX_COMMON_PERIODS + 1):
+            common = _whole(q * half)
+            if common is not None:
+                break
+        if common is not None and common <= s.max_knots:
+            span_steps, bins, span, mode = float(common), common, "common-period", "per-step-common-period"
+        else:
+            span_steps, bins, span, mode = half, int(math.ceil(half - 1e-9)), "half-period", "phase-locked"
     cycles = s.measure_cycles
     for c in range(s.measure_cycles, s.measure_cycles + MAX_COMMON_PERIODS + 1):
         if _whole(c * period_steps) is not None:
