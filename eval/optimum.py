@@ -106,7 +106,8 @@ class OptimumSettings:
     (on, duration) grid; ``compass_iterations`` of the structured refinement;
     ``cma_generations`` and ``cma_popsize`` (0: CMA's default 4 + 3 ln n) of the free stage,
     initial step ``cma_sigma`` (fraction of the command range); ``max_knots`` the largest
-    number of free CMA variables."""
+    number of free CMA variables; ``adapt_offsets`` grid offsets and ``adapt_iterations``
+    coordinate-search iterations of the per-offset re-tuning (0: none)."""
 
     settle_time: float = 0.4
     measure_cycles: int = 10
@@ -118,6 +119,8 @@ class OptimumSettings:
     cma_popsize: int = 0
     cma_sigma: float = 0.15
     max_knots: int = 64
+    adapt_offsets: int = 8
+    adapt_iterations: int = 6
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.settle_time) and self.settle_time >= 0):
@@ -131,6 +134,8 @@ class OptimumSettings:
             ("cma_generations", 0),
             ("cma_popsize", 0),
             ("max_knots", 2),
+            ("adapt_offsets", 1),
+            ("adapt_iterations", 0),
         ):
             value = getattr(self, name)
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= low):
@@ -144,7 +149,15 @@ class OptimumSettings:
 
 #: Quick settings for tests and smoke runs (shorter windows, small budgets).
 QUICK_SETTINGS = OptimumSettings(
-    settle_time=0.25, measure_cycles=4, offsets=2, final_offsets=4, grid=8, compass_iterations=8, cma_generations=8
+    settle_time=0.25,
+    measure_cycles=4,
+    offsets=2,
+    final_offsets=4,
+    grid=8,
+    compass_iterations=8,
+    cma_generations=8,
+    adapt_offsets=4,
+    adapt_iterations=2,
 )
 
 
@@ -168,6 +181,10 @@ class OptimumResult:
     normal forces). Windows: ``settle_time``/``settle_steps``, ``measure_time``/
     ``measure_steps``/``measure_cycles``; ``settle_check``: relative difference of the power in
     the two halves of the measure window (how steady the steady state was).
+    ``power_adapted`` (W): the mean over ``adapted_offsets_steps`` of the table re-tuned at
+    each grid offset separately (``adapted_tables``, powers ``power_adapted_offsets``, spread
+    ``adapted_spread``): what a controller that knows the grid offset (a feedback law does,
+    implicitly) can reach; at least ``power`` up to the offsets' sampling.
     """
 
     power: float
@@ -206,6 +223,12 @@ class OptimumResult:
     settings: dict[str, Any] = field(default_factory=dict)
     fingerprint: str = ""
     wall_time: float = 0.0
+    power_adapted: float = math.nan
+    power_adapted_offsets: list[float] = field(default_factory=list)
+    adapted_offsets_steps: list[float] = field(default_factory=list)
+    adapted_spread: float = math.nan
+    adapted_tables: list[list[float]] = field(default_factory=list)
+    adapt_evaluations: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -366,16 +389,22 @@ class _Evaluator:
         return self._power(tables, n_offsets, True)
 
     def _power(self, tables: np.ndarray, n_offsets: int, detail: bool) -> Any:
-        lay = self.lay
         n = tables.shape[0]
         offs = self.offsets(n_offsets)
-        rows = n * n_offsets
+        e1, e2 = self.run_rows(np.repeat(tables, n_offsets, axis=0), np.tile(offs, n))
+        self.evaluations += n
+        return self._reduce(e1, e2, n, n_offsets, detail)
+
+    def run_rows(self, tables: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Contact energy (J) in the two halves of the measure window, row ``r`` running the
+        table ``tables[r]`` at the grid offset ``offsets[r]`` (fraction of a step)."""
+        lay = self.lay
+        rows = tables.shape[0]
         pa = np.repeat(self.p_row[None, :], rows, axis=0)
         w_tc = 2.0 * math.pi * lay.params.frequency * lay.control_period
-        pa[:, P_PHASE] = (self.base_steps + np.tile(offs, n)) * w_tc
+        pa[:, P_PHASE] = (self.base_steps + offsets) * w_tc
         total = lay.settle_steps + lay.measure_steps
-        idx = np.stack([self._index(float(o)) for o in offs])  # (n_offsets, total)
-        u_all = tables[:, idx].reshape(rows, total)
+        u_all = np.stack([tables[r, self._index(float(offsets[r]))] for r in range(rows)])
         states = np.empty((rows, N_STATE))
         for r in range(rows):
             states[r] = new_state(self.p_row, u0=float(u_all[r, 0]))
@@ -392,7 +421,11 @@ class _Evaluator:
             j = np.arange(start, stop) - lay.settle_steps
             e1 += d[:, (j >= 0) & (j < half)].sum(axis=1)
             e2 += d[:, j >= half].sum(axis=1)
-        self.evaluations += n
+        return e1, e2
+
+    def _reduce(self, e1: np.ndarray, e2: np.ndarray, n: int, n_offsets: int, detail: bool) -> Any:
+        lay = self.lay
+        half = lay.measure_steps // 2
         t_meas = lay.measure_steps * lay.control_period
         p = ((e1 + e2) / t_meas).reshape(n, n_offsets)
         if not np.all(np.isfinite(p)):
@@ -533,6 +566,58 @@ def _free(
     return final, best, n_eval, desc
 
 
+def _adapt(ev: _Evaluator, s: OptimumSettings, table: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """The table re-tuned separately at each of ``adapt_offsets`` grid offsets: a greedy
+    coordinate search (per offset and iteration, the best single-bin move of +-delta, all
+    offsets and moves as rows of one kernel call; delta halves when no offset improves). Only
+    the bins at the table's largest jumps (at most 32) move when it has more than 32 bins.
+    Returns (offsets, per-offset tables, per-offset powers (W), programmes scored)."""
+    lay = ev.lay
+    p = lay.params
+    n_off = s.adapt_offsets
+    offs = ev.offsets(n_off)
+    span = p.u_max - p.u_min
+    tabs = np.repeat(table[None, :], n_off, axis=0)
+    e1, e2 = ev.run_rows(tabs, offs)
+    t_meas = lay.measure_steps * lay.control_period
+    pw = (e1 + e2) / t_meas
+    if lay.bins <= 32:
+        free = np.arange(lay.bins)
+    else:
+        jump = np.abs(table - np.roll(table, 1)) + np.abs(table - np.roll(table, -1))
+        free = np.sort(np.argsort(-jump, kind="stable")[:32])
+    delta = 0.25 * span
+    n_eval = n_off
+    for _ in range(s.adapt_iterations):
+        cand, owner = [], []
+        for k in range(n_off):
+            for b in free:
+                for sgn in (1.0, -1.0):
+                    t = tabs[k].copy()
+                    t[b] = min(max(t[b] + sgn * delta, p.u_min), p.u_max)
+                    if t[b] != tabs[k, b]:
+                        cand.append(t)
+                        owner.append(k)
+        if not cand:
+            break
+        ct = np.stack(cand)
+        ow = np.array(owner)
+        e1, e2 = ev.run_rows(ct, offs[ow])
+        cp = (e1 + e2) / t_meas
+        n_eval += len(ct)
+        improved = False
+        for k in range(n_off):
+            rows = np.flatnonzero(ow == k)
+            j = rows[int(np.argmax(cp[rows]))]
+            if cp[j] > pw[k]:
+                pw[k] = cp[j]
+                tabs[k] = ct[j]
+                improved = True
+        if not improved:
+            delta *= 0.5
+    return offs, tabs, pw, n_eval
+
+
 # ---------------------------------------------------------------------------- entry point
 def optimum_settings_key(
     params: DamperParams, control_rate: float, settings: OptimumSettings, seed: int, start: str, fingerprint: str
@@ -602,6 +687,11 @@ def find_optimum(
         mean, per, check = ev.power(np.stack([bb_table, free_table]), s.final_offsets, detail=True)
         k = 1 if mean[1] > mean[0] else 0
         table = free_table if k else bb_table
+        n_fixed = ev.evaluations
+        if s.adapt_iterations:
+            a_offs, a_tabs, a_pw, n_adapt = _adapt(ev, s, table)
+        else:
+            a_offs, a_tabs, a_pw, n_adapt = np.zeros(0), np.zeros((0, lay.bins)), np.array([float(mean[k])]), 0
         p = lay.params
         w_tc = 2.0 * math.pi * p.frequency * lay.control_period
         seq_idx = _bin_index(lay, lay.sequence_steps, ev.base_steps)
@@ -641,7 +731,7 @@ def find_optimum(
             measure_steps=lay.measure_steps,
             measure_cycles=lay.measure_cycles,
             settle_check=float(np.max(check[k])),
-            evaluations=ev.evaluations,
+            evaluations=n_fixed,
             structured_evaluations=n_struct,
             cma_evaluations=n_cma,
             seed=int(seed),
@@ -649,6 +739,12 @@ def find_optimum(
             settings=s.as_dict(),
             fingerprint=fp,
             wall_time=time.perf_counter() - t0,
+            power_adapted=float(np.mean(a_pw)),
+            power_adapted_offsets=[float(v) for v in a_pw] if n_adapt else [],
+            adapted_offsets_steps=[float(ev.base_steps + o) for o in a_offs],
+            adapted_spread=float((a_pw.max() - a_pw.min()) / np.mean(a_pw)) if n_adapt else 0.0,
+            adapted_tables=[[float(v) for v in t] for t in a_tabs],
+            adapt_evaluations=n_adapt,
         )
         return res.as_dict()
 

@@ -102,6 +102,7 @@ def run(args: argparse.Namespace) -> int:
         "command_unit": unit,
         "power_w": res.power,
         "structured_power_w": res.structured_power,
+        "power_adapted_w": res.power_adapted,
         "bounds_w": bounds,
         "ratio_to_passive_ceiling": res.power / bounds["passive_ceiling"],
         "wall_time_s": wall,
@@ -124,6 +125,10 @@ def run(args: argparse.Namespace) -> int:
     )
     print(
         f"  power       {res.power:.4f} W (mean of {len(res.power_offsets)} grid offsets, spread {100 * res.offset_spread:.2f} %); bang-bang {res.structured_power:.4f} W"
+    )
+    print(
+        f"  adapted     {res.power_adapted:.4f} W re-tuned at each of {len(res.adapted_offsets_steps)} grid offsets "
+        f"(spread {100 * res.adapted_spread:.2f} %, {res.adapt_evaluations} programmes)"
     )
     b = ", ".join(f"{k} {v:.4f} W" for k, v in bounds.items() if isinstance(v, float) and k != "passive_ceiling")
     print(
