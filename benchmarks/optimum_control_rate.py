@@ -51,6 +51,8 @@ def main() -> None:
                     "parameterization": res.parameterization,
                     "power_w": res.power,
                     "structured_power_w": res.structured_power,
+                    "power_adapted_w": res.power_adapted,
+                    "adapted_spread": res.adapted_spread,
                     "source": res.source,
                     "offset_spread": res.offset_spread,
                     "best_constant_w": best_const,
@@ -71,7 +73,7 @@ def main() -> None:
     ref = {r["scenario"]: r["power_w"] for r in rows if r["control_rate_hz"] == 2000.0}
     print(
         f"{'scenario':<12} {'rate Hz':>8} {'mode':<22} {'bins':>5} {'P W':>9} {'bang-bang W':>11} {'/2kHz':>7} "
-        f"{'/best const':>11} {'/F^2/8c':>8} {'spread %':>8} {'wall s':>7} {'cpu s':>7}"
+        f"{'/best const':>11} {'/F^2/8c':>8} {'spread %':>8} {'adapted W':>9} {'wall s':>7} {'cpu s':>7}"
     )
     for r in rows:
         rel = r["power_w"] / ref[r["scenario"]] if r["scenario"] in ref else float("nan")
@@ -79,7 +81,8 @@ def main() -> None:
         print(
             f"{r['scenario']:<12} {r['control_rate_hz']:>8g} {r['mode']:<22} {r['bins']:>5} {r['power_w']:>9.4f} "
             f"{r['structured_power_w']:>11.4f} {rel:>7.4f} {r['ratio_best_constant']:>11.4f} "
-            f"{r['ratio_passive_ceiling']:>8.4f} {100 * r['offset_spread']:>8.2f} {r['wall_s']:>7.1f} {r['cpu_s']:>7.1f}"
+            f"{r['ratio_passive_ceiling']:>8.4f} {100 * r['offset_spread']:>8.2f} {r['power_adapted_w']:>9.4f} "
+            f"{r['wall_s']:>7.1f} {r['cpu_s']:>7.1f}"
         )
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
