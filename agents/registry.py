@@ -9,8 +9,10 @@ Grammar: ``NAME`` or ``NAME:ARGUMENT``.
 ``switching``     bang-bang on sign(x v)            gains ``f_high``, ``f_low`` (N)
 ``modulated``     Inaudi's modulated friction        gain ``g`` (N/m)
 ``lyapunov``      F_N = g |v| (Lyapunov, regularized)  gain ``g`` (N s/m)
-``clipped-optimal`` clipped power-matched linear force gains ``k_d`` (N/m), ``c_d`` (N s/m)
+``clipped-optimal`` clipped power-matched linear force gains ``k_d`` (N/m), ``c_d`` (N s/m), F_N = |f_d|/mu_c
+``clipped-optimal-lugre`` the same, F_N = |f_d| / (LuGre sliding force per F_N)
 ``open-loop``     optimized periodic schedule        ``harmonics``, ``coefficients``
+``optimal``       the best periodic programme found (:func:`~frictiongym.agents.optimum.find_optimum`)
 ``ppo:PATH``      a trained SB3 model (also ``sac``, ``td3``, ``a2c``, ``ddpg``; ``sb3:PATH``
                   reads the algorithm from the run), see :mod:`.sb3_loader`
 ``mod:Name``      user code, ``module.path:Name[:key=value,...]`` or ``file.py:Name[...]``,
@@ -35,7 +37,7 @@ from .analytic import AnalyticOptimumAgent
 from .base import Agent
 from .best_constant import BestConstantAgent
 from .cache import TuningCache
-from .clipped_optimal import ClippedOptimalAgent
+from .clipped_optimal import ClippedOptimalAgent, LuGreClippedOptimalAgent
 from .constant import ConstantAgent
 from .lyapunov import LyapunovAgent
 from .modulated import ModulatedFrictionAgent
@@ -46,10 +48,11 @@ from .tunable import TunableLaw
 from .tuning import QUICK_SETUP, TuningSetup
 
 TUNABLE: dict[str, type[TunableLaw]] = {
-    cls.name: cls for cls in (SwitchingAgent, ModulatedFrictionAgent, LyapunovAgent, ClippedOptimalAgent)
+    cls.name: cls
+    for cls in (SwitchingAgent, ModulatedFrictionAgent, LyapunovAgent, ClippedOptimalAgent, LuGreClippedOptimalAgent)
 }
 #: Every baseline name, in the order the reports list them.
-BASELINES = ("constant", "analytic", "best-constant", *TUNABLE, "open-loop")
+BASELINES = ("constant", "analytic", "best-constant", *TUNABLE, "open-loop", "optimal")
 #: Quick open-loop search (tests, ``--quick``): harmonics, generations, population.
 QUICK_OPEN_LOOP = {"harmonics": 4, "generations": 6, "population": 16}
 
@@ -115,7 +118,7 @@ def parse_spec(spec: str) -> AgentSpec:
         return AgentSpec(text, name, arg.strip(), {"command": value})
     if not sep:
         return AgentSpec(text, name)
-    if name in ("analytic", "best-constant"):
+    if name in ("analytic", "best-constant", "optimal"):
         raise ValueError(f"agent {text!r}: {name} takes no arguments")
     options: dict[str, Any] = {}
     for item in _split_top_level(arg):
@@ -188,6 +191,10 @@ def make_agent(
         agent = AnalyticOptimumAgent(scenario)
     elif s.name == "best-constant":
         agent = BestConstantAgent(scenario, cache=cache, quick=quick)
+    elif s.name == "optimal":
+        from .optimum import OptimalAgent
+
+        agent = OptimalAgent(scenario, cache=cache, quick=quick)
     elif s.name in TUNABLE:
         agent = TUNABLE[s.name](scenario, gains=s.options or None, setup=tuning, cache=cache)
     else:

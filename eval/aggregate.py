@@ -29,7 +29,7 @@ from .evaluate import EvalResult, ScenarioResult
 
 #: Agents counted as "classical laws" for the best_classical reference.
 CLASSICAL_LAWS = ("switching", "modulated", "lyapunov", "clipped-optimal", "clipped-optimal-lugre")
-REFERENCES = ("best_constant", "best_classical")
+REFERENCES = ("best_constant", "best_classical", "optimum")
 #: Bootstrap replications of the intervals.
 BOOTSTRAP_REPS = 2000
 
@@ -74,7 +74,14 @@ def ratio_matrices(result: EvalResult, reference: str) -> dict[str, np.ndarray]:
     scenarios = result.scenarios
     refs = []
     for s in scenarios:
-        ref = float(s.best_constant["power"]) if reference == "best_constant" else _classical_reference(s)
+        if reference == "best_constant":
+            ref: float | None = float(s.best_constant["power"])
+        elif reference == "optimum":
+            if s.optimum is None:
+                raise ValueError(f"no optimum computed for {s.label}: evaluate with the optimum (--optimum)")
+            ref = float(s.optimum["power"])
+        else:
+            ref = _classical_reference(s)
         if ref is None:
             raise ValueError(
                 f"no best classical law in {s.label}: evaluate at least one of {', '.join(CLASSICAL_LAWS)} for this ratio"

@@ -84,6 +84,7 @@ class EvalSettings:
     device: str = "cpu"  # torch device of SB3 models
     draws: int = DEFAULT_DRAWS  # fixed draws that stand for a randomized scenario
     draw_seed: int = 0  # seed of those draws
+    optimum: bool = False  # also the achievable optimum per scenario (find_optimum) and "/ optimum"
 
     def __post_init__(self) -> None:
         if not self.seeds or len(set(self.seeds)) != len(self.seeds):
@@ -111,6 +112,7 @@ class EvalSettings:
             "quick": self.quick,
             "draws": self.draws,
             "draw_seed": self.draw_seed,
+            "optimum": self.optimum,
         }
 
 
@@ -171,6 +173,8 @@ class AgentResult:
     eval_time: float  # s of rollouts
     trace: dict[str, np.ndarray]
     warning: str | None = None
+    ratio_optimum: MeanCI | None = None  # with EvalSettings.optimum
+
 
     def summary(self) -> dict[str, Any]:
         return {
@@ -179,6 +183,7 @@ class AgentResult:
             "p_dis_w": self.power.as_dict(),
             "ratio_analytic": self.ratio_analytic.as_dict(),
             "ratio_best_constant": self.ratio_best_constant.as_dict(),
+            "ratio_optimum": None if self.ratio_optimum is None else self.ratio_optimum.as_dict(),
             "x_rms_m": float(self.x_rms.mean()),
             "f_fric_rms_n": float(self.f_fric_rms.mean()),
             "f_n_mean_n": float(self.f_n_mean.mean()),
@@ -202,6 +207,7 @@ class ScenarioResult:
     best_constant: dict[str, Any]  # BestConstant fields
     sweep: dict[str, list[float]]  # constant-command steady states (Fig. 13)
     agents: list[AgentResult] = field(default_factory=list)
+    optimum: dict[str, Any] | None = None  # OptimumResult fields (EvalSettings.optimum)
 
     @property
     def label(self) -> str:
@@ -232,6 +238,7 @@ class ScenarioResult:
             "analytic_optimum": _jsonable(self.analytic),
             "best_constant": _jsonable(self.best_constant),
             "constant_sweep": self.sweep,
+            "optimum": None if self.optimum is None else _jsonable(self.optimum),
         }
 
 
@@ -273,12 +280,12 @@ def evaluate_agent(
     agent: Agent,
     scenario: Scenario,
     settings: EvalSettings | None = None,
-    reference_power: tuple[float, float] | None = None,
+    reference_power: tuple[float, ...] | None = None,
 ) -> AgentResult:
     """Roll ``agent`` out in ``scenario`` (one vector-env copy per seed and episode) and measure.
 
-    ``reference_power`` = (analytic optimum, best constant) in W for the ratios; computed from
-    the scenario if not given."""
+    ``reference_power`` = (analytic optimum, best constant[, achievable optimum]) in W for the
+    ratios; the first two computed from the scenario if not given."""
     s = settings or EvalSettings()
     if scenario.is_randomized:
         raise ValueError(
@@ -305,7 +312,8 @@ def evaluate_agent(
         venv.close()
     eval_time = time.perf_counter() - t0
     power = mean_ci(r.p_dis, s.confidence)
-    p_an, p_best = reference_power
+    p_an, p_best = reference_power[0], reference_power[1]
+    p_opt = reference_power[2] if len(reference_power) > 2 else None
     stick = sticking_normal_force(params.amplitude, params.mu_c)
     return AgentResult(
         agent=agent.spec,
@@ -322,6 +330,7 @@ def evaluate_agent(
         power=power,
         ratio_analytic=power.scaled(1.0 / p_an),
         ratio_best_constant=power.scaled(1.0 / p_best),
+        ratio_optimum=None if p_opt is None else power.scaled(1.0 / p_opt),
         a_over_f=float(r.f_n_mean.mean() / stick) if stick > 0 else 0.0,
         setup_time=0.0,
         eval_time=eval_time,
@@ -331,9 +340,14 @@ def evaluate_agent(
 
 
 def scenario_reference(
-    scenario: Scenario, quick: bool = False, cache: TuningCache | None = None, group: str | None = None
+    scenario: Scenario,
+    quick: bool = False,
+    cache: TuningCache | None = None,
+    group: str | None = None,
+    with_optimum: bool = False,
 ) -> ScenarioResult:
-    """The scenario's analytic optimum, best constant and constant sweep (no agents yet)."""
+    """The scenario's analytic optimum, best constant and constant sweep (no agents yet), and
+    with ``with_optimum`` its achievable optimum (:func:`~frictiongym.agents.optimum.find_optimum`)."""
     import dataclasses
 
     params = scenario.params
@@ -352,12 +366,18 @@ def scenario_reference(
         "x_rms_m": [x.x_rms for x in ss],
         "f_fric_rms_n": [x.friction_force_rms for x in ss],
     }
+    optimum = None
+    if with_optimum:
+        from frictiongym.agents.optimum import find_optimum
+
+        optimum = find_optimum(scenario, cache=cache, quick=quick).as_dict()
     return ScenarioResult(
         scenario=scenario,
         group=group or scenario.label,
         analytic=dataclasses.asdict(analytic_optimum(params)),
         best_constant=best.as_dict(),
         sweep=sweep,
+        optimum=optimum,
     )
 
 
@@ -384,8 +404,10 @@ def evaluate_scenario(
 ) -> ScenarioResult:
     """Every agent in one (fixed) scenario; ``progress(label)`` is called after each agent."""
     s = settings or EvalSettings()
-    result = scenario_reference(scenario, s.quick, cache, group)
-    refs = (float(result.analytic["power"]), float(result.best_constant["power"]))
+    result = scenario_reference(scenario, s.quick, cache, group, with_optimum=s.optimum)
+    refs: tuple[float, ...] = (float(result.analytic["power"]), float(result.best_constant["power"]))
+    if result.optimum is not None:
+        refs += (float(result.optimum["power"]),)
     for a in agents:
         t0 = time.perf_counter()
         agent = build_agent(a, scenario, s, cache)

@@ -29,6 +29,8 @@ SUMMARY_COLUMNS = (
     "ratio_analytic_ci95",
     "ratio_best_constant",
     "ratio_best_constant_ci95",
+    "ratio_optimum",
+    "ratio_optimum_ci95",
     "x_rms_um",
     "f_fric_rms_n",
     "f_n_mean_n",
@@ -66,6 +68,8 @@ def summary_row(scenario: ScenarioResult, a: AgentResult) -> dict[str, Any]:
         "ratio_analytic_ci95": _ci(a.ratio_analytic.half_width),
         "ratio_best_constant": a.ratio_best_constant.mean,
         "ratio_best_constant_ci95": _ci(a.ratio_best_constant.half_width),
+        "ratio_optimum": "" if a.ratio_optimum is None else a.ratio_optimum.mean,
+        "ratio_optimum_ci95": "" if a.ratio_optimum is None else _ci(a.ratio_optimum.half_width),
         "x_rms_um": float(a.x_rms.mean() * 1e6),
         "f_fric_rms_n": float(a.f_fric_rms.mean()),
         "f_n_mean_n": float(a.f_n_mean.mean()),
@@ -124,8 +128,10 @@ def format_table(result: EvalResult) -> str:
             f"{s.label}: analytic optimum F_N = {an['normal_force']:.1f} N (u = {an['command']:.1f} {unit}{', clipped' if an['clipped'] else ''}), "
             f"P = {an['power']:.3f} W (Eq. 16); best constant u = {bc['command']:.1f} {unit}, F_N = {bc['normal_force']:.1f} N, "
             f"a/F = {bc['a_over_f']:.3f}, P = {bc['power']:.3f} W"
+            + ("" if s.optimum is None else f"; achievable optimum ({s.optimum['mode']}) P = {s.optimum['power']:.3f} W")
         )
-        head = f"  {'agent':<24} {'P_dis (W)':>18} {'/analytic':>15} {'/best const':>15} {'x_rms (um)':>10} {'F_f rms (N)':>11} {'F_N (N)':>8} {'a/F':>6}"
+        opt_col = f" {'/optimum':>15}" if s.optimum is not None else ""
+        head = f"  {'agent':<24} {'P_dis (W)':>18} {'/analytic':>15} {'/best const':>15}{opt_col} {'x_rms (µm)':>10} {'F_f rms (N)':>11} {'F_N (N)':>8} {'a/F':>6}"
         lines.append(head)
         lines.append("  " + "-" * (len(head) - 2))
         for a in s.agents:
@@ -133,8 +139,9 @@ def format_table(result: EvalResult) -> str:
             def ci(m: Any, fmt: str) -> str:
                 return f"{m.mean:{fmt}}" + ("" if m.half_width is None else f" +- {m.half_width:{fmt}}")
 
+            opt = f" {ci(a.ratio_optimum, '.3f'):>15}" if a.ratio_optimum is not None else ""
             lines.append(
-                f"  {a.agent:<24} {ci(a.power, '.3f'):>18} {ci(a.ratio_analytic, '.3f'):>15} {ci(a.ratio_best_constant, '.3f'):>15} "
+                f"  {a.agent:<24} {ci(a.power, '.3f'):>18} {ci(a.ratio_analytic, '.3f'):>15} {ci(a.ratio_best_constant, '.3f'):>15}{opt} "
                 f"{a.x_rms.mean() * 1e6:>10.1f} {a.f_fric_rms.mean():>11.2f} {a.f_n_mean.mean():>8.1f} {a.a_over_f:>6.3f}"
             )
             if a.warning:
@@ -196,10 +203,11 @@ def write_suite_results(result: EvalResult, out: Path, figures: bool, suite: Any
         rows = aggregate(result, "best_constant")
     except MissingStatistics:
         return []
-    try:
-        rows += aggregate(result, "best_classical")
-    except ValueError:  # no classical law in some scenario: no such reference
-        pass
+    for extra in ("best_classical", "optimum"):
+        try:
+            rows += aggregate(result, extra)
+        except ValueError:  # no classical law / no optimum in some scenario: no such reference
+            pass
     data = {"suite": suite.as_dict() if suite is not None else None, "aggregates": [r.as_dict() for r in rows]}
     paths = [
         atomic_write_text(out / "suite.csv", to_csv([r.as_dict() for r in rows], AGGREGATE_COLUMNS)),

@@ -71,6 +71,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "table and the suite aggregate (IQM and worst case with bootstrap CIs)",
     )
     p.add_argument(
+        "--optimum",
+        action="store_true",
+        help="also find each scenario's achievable optimum (the best periodic normal-force programme, as "
+        "frictiongym optimum) and report every agent's fraction of it",
+    )
+    p.add_argument(
         "--draws",
         type=int,
         default=None,
@@ -217,6 +223,7 @@ def run(args: argparse.Namespace) -> int:
         quick=bool(args.quick),
         device=args.device,
         draws=DEFAULT_DRAWS if args.draws is None else args.draws,
+        optimum=bool(args.optimum),
     )
     for reserved in ("episode_duration", "max_episode_steps", "num_envs"):
         if reserved in parse_key_values(args.env_kwargs, "--env-kwargs"):
@@ -246,10 +253,11 @@ def run(args: argparse.Namespace) -> int:
         print(ratio_table(result))
         try:
             rows = aggregate(result, "best_constant")
-            try:
-                rows += aggregate(result, "best_classical")
-            except ValueError as exc:  # no classical law evaluated: that ratio has no reference
-                print(f"(no ratio to the best classical law: {exc})")
+            for extra in ("best_classical", "optimum") if settings.optimum else ("best_classical",):
+                try:
+                    rows += aggregate(result, extra)
+                except ValueError as exc:  # e.g. no classical law evaluated: that ratio has no reference
+                    print(f"(no ratio to the {extra.replace('_', ' ')}: {exc})")
             name = f"suite {suite.name} v{suite.version}" if suite is not None else "all scenarios"
             print(f"\n{name}: {len(result.scenarios)} scenarios")
             print(format_aggregate(rows))
