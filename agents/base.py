@@ -50,6 +50,11 @@ def episode_mask(episode_start: Any, n: int) -> np.ndarray:
     return mask
 
 
+class AgentDoesNotFit(ValueError):
+    """An agent that cannot act in a scenario (a model trained on the other actuator, or on
+    observations of another size). A suite evaluates it on the scenarios it fits."""
+
+
 class Agent(ABC):
     """An agent usable by :func:`frictiongym.eval.evaluate.evaluate_agent` (SB3's ``predict``)."""
 

@@ -52,7 +52,7 @@ from typing import Any
 import numpy as np
 from frictiongym.envs.scenario import Scenario
 
-from .base import Agent
+from .base import Agent, AgentDoesNotFit
 
 #: Spec prefixes and the stable-baselines3 classes they load.
 ALGORITHMS = {"ppo": "PPO", "sac": "SAC", "td3": "TD3", "a2c": "A2C", "ddpg": "DDPG"}
@@ -326,10 +326,18 @@ class SB3ModelAgent(Agent):
         self.obs_dim = int(shape[0]) if shape else 0
 
     def check_scenario(self, scenario: Scenario) -> None:
-        """ValueError (one line) if the model was trained on the other actuator than ``scenario``'s."""
+        """:class:`AgentDoesNotFit` (one line) if the model was trained on the other actuator than
+        ``scenario``'s, or on observations of another size."""
+        from frictiongym.envs.spaces import obs_size
+
         params = scenario.params
+        if obs_size(scenario.full_state) != self.obs_dim:
+            raise AgentDoesNotFit(
+                f"{self.spec} was trained on observations of size {self.obs_dim}; {scenario.label} gives "
+                f"{obs_size(scenario.full_state)} (full_state={scenario.full_state})"
+            )
         if self.actuator is not None and params.actuator != self.actuator:
-            raise ValueError(
+            raise AgentDoesNotFit(
                 f"{self.spec} was trained on {self.env_id} ({UNITS.get(self.actuator, self.actuator)}) and cannot "
                 f"act in a scenario with the {UNITS.get(params.actuator, params.actuator)}"
             )

@@ -30,8 +30,10 @@ from .evaluate import EvalResult, ScenarioResult
 #: Agents counted as "classical laws" for the best_classical reference.
 CLASSICAL_LAWS = ("switching", "modulated", "lyapunov", "clipped-optimal", "clipped-optimal-lugre")
 REFERENCES = ("best_constant", "best_classical", "optimum")
-#: Bootstrap replications of the intervals.
+#: Bootstrap replications of the intervals, and of the performance profile's bands (each of
+#: its replications evaluates every tau, so it takes fewer).
 BOOTSTRAP_REPS = 2000
+PROFILE_REPS = 200
 
 
 class MissingStatistics(ImportError):
@@ -67,8 +69,9 @@ def _classical_reference(s: ScenarioResult) -> float | None:
 def ratio_matrices(result: EvalResult, reference: str) -> dict[str, np.ndarray]:
     """Agent -> (episodes, scenarios) matrix of episode power / the scenario's reference.
 
-    Only agents present in every scenario are included; ``best_classical`` needs a classical
-    law in every scenario (ValueError otherwise: there is no valid reference)."""
+    Each agent's matrix spans the scenarios it could act in (an agent left out of a scenario,
+    :attr:`ScenarioResult.skipped`, has fewer columns); ``best_classical`` needs a classical law
+    in every scenario (ValueError otherwise: there is no valid reference)."""
     if reference not in REFERENCES:
         raise ValueError(f"reference must be one of {REFERENCES}, got {reference!r}")
     scenarios = result.scenarios
@@ -89,11 +92,13 @@ def ratio_matrices(result: EvalResult, reference: str) -> dict[str, np.ndarray]:
         if not ref > 0:
             raise ValueError(f"the {reference} reference of {s.label} is {ref!r} W; its ratios are undefined")
         refs.append(ref)
-    names = [a.agent for a in scenarios[0].agents]
-    common = [n for n in names if all(any(a.agent == n for a in s.agents) for s in scenarios)]
+    names: list[str] = []
+    for s in scenarios:
+        names += [a.agent for a in s.agents if a.agent not in names]
     out: dict[str, np.ndarray] = {}
-    for name in common:
-        cols = [next(a for a in s.agents if a.agent == name).p_dis / ref for s, ref in zip(scenarios, refs, strict=True)]
+    for name in names:
+        # each agent over the scenarios it could act in (see ScenarioResult.skipped)
+        cols = [a.p_dis / ref for s, ref in zip(scenarios, refs, strict=True) for a in s.agents if a.agent == name]
         out[name] = np.stack(cols, axis=1)
     return out
 
@@ -112,7 +117,7 @@ def aggregate(result: EvalResult, reference: str = "best_constant", reps: int = 
     """IQM and worst case (with 95 % stratified-bootstrap intervals) of each agent's ratios."""
     library = _rliable()
     matrices = ratio_matrices(result, reference)
-    labels = [s.label for s in result.scenarios]
+    labels = {name: [s.label for s in result.scenarios if any(a.agent == name for a in s.agents)] for name in matrices}
 
     def stats(x: np.ndarray) -> np.ndarray:
         flat = np.sort(x.reshape(-1))
@@ -141,7 +146,7 @@ def aggregate(result: EvalResult, reference: str = "best_constant", reps: int = 
                 worst=float(point[name][1]),
                 worst_low=float(ci[0, 1]),
                 worst_high=float(ci[1, 1]),
-                worst_scenario=labels[int(np.argmin(means))],
+                worst_scenario=labels[name][int(np.argmin(means))],
                 mean=float(x.mean()),
                 n_scenarios=x.shape[1],
                 n_episodes=x.shape[0],
@@ -150,14 +155,14 @@ def aggregate(result: EvalResult, reference: str = "best_constant", reps: int = 
     return out
 
 
-def performance_profile(result: EvalResult, reference: str = "best_constant", points: int = 101) -> dict[str, Any]:
+def performance_profile(result: EvalResult, reference: str = "best_constant", points: int = 51) -> dict[str, Any]:
     """Fraction of episodes with ratio > tau for tau on a grid spanning every agent's ratios,
     with 95 % bootstrap bands (``rliable.library.create_performance_profile``)."""
     library = _rliable()
     matrices = ratio_matrices(result, reference)
     allv = np.concatenate([m.reshape(-1) for m in matrices.values()])
     taus = np.linspace(max(0.0, float(allv.min()) * 0.95), float(allv.max()) * 1.02, points)
-    profiles, cis = library.create_performance_profile(matrices, taus, reps=BOOTSTRAP_REPS)
+    profiles, cis = library.create_performance_profile(matrices, taus, reps=PROFILE_REPS)
     return {"tau": taus, "profiles": profiles, "cis": cis, "reference": reference}
 
 
@@ -176,7 +181,9 @@ def format_aggregate(rows: list[Aggregate]) -> str:
 def ratio_table(result: EvalResult) -> str:
     """Per scenario (rows), each agent's mean ratio to the best constant (columns), plus the
     best constant's power: the compact table of a suite."""
-    agents = [a.agent for a in result.scenarios[0].agents]
+    agents: list[str] = []
+    for s in result.scenarios:
+        agents += [a.agent for a in s.agents if a.agent not in agents]
     width = max(10, *(len(a) for a in agents))
     head = f"  {'scenario':<34} {'best const (W)':>14} " + " ".join(f"{a:>{width}}" for a in agents)
     lines = ["mean P_dis / best constant per scenario:", head, "  " + "-" * (len(head) - 2)]

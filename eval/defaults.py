@@ -5,7 +5,17 @@ from __future__ import annotations
 #: The default scenarios: the ideal and the paper preset at their 80 Hz default.
 DEFAULT_ENV_IDS = ("frictiongym/FrictionDamperIdeal-v0", "frictiongym/FrictionDamper-v0")
 #: The default agents: every baseline but the arbitrary constant.
-DEFAULT_AGENTS = ("analytic", "best-constant", "switching", "modulated", "lyapunov", "clipped-optimal", "open-loop")
+DEFAULT_AGENTS = (
+    "analytic",
+    "best-constant",
+    "switching",
+    "modulated",
+    "lyapunov",
+    "clipped-optimal",
+    "clipped-optimal-lugre",
+    "open-loop",
+    "optimal",
+)
 #: Seeds and episodes per seed.
 DEFAULT_SEEDS = (0, 1, 2)
 DEFAULT_EPISODES = 2

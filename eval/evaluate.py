@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 from frictiongym.agents.adapters import as_agent, is_factory
-from frictiongym.agents.base import Agent
+from frictiongym.agents.base import Agent, AgentDoesNotFit
 from frictiongym.agents.best_constant import QUICK_SWEEP, find_best_constant
 from frictiongym.agents.cache import TuningCache
 from frictiongym.agents.registry import make_agent, parse_spec
@@ -208,6 +208,7 @@ class ScenarioResult:
     sweep: dict[str, list[float]]  # constant-command steady states (Fig. 13)
     agents: list[AgentResult] = field(default_factory=list)
     optimum: dict[str, Any] | None = None  # OptimumResult fields (EvalSettings.optimum)
+    skipped: list[dict[str, str]] = field(default_factory=list)  # agents that do not fit this scenario
 
     @property
     def label(self) -> str:
@@ -239,6 +240,7 @@ class ScenarioResult:
             "best_constant": _jsonable(self.best_constant),
             "constant_sweep": self.sweep,
             "optimum": None if self.optimum is None else _jsonable(self.optimum),
+            "skipped_agents": list(self.skipped),
         }
 
 
@@ -247,6 +249,8 @@ class EvalResult:
     settings: EvalSettings
     scenarios: list[ScenarioResult]
     wall_time: float
+    #: the suite statistics once computed (frictiongym.eval.aggregate.Aggregate rows)
+    aggregates: list[Any] | None = None
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -385,9 +389,15 @@ def build_agent(agent: AgentLike, scenario: Scenario, settings: EvalSettings, ca
     """An agent for the scenario: a spec is built (and tuned) for it, a factory called, an
     :class:`Agent` instance used as it is."""
     if isinstance(agent, Agent):
+        check = getattr(agent, "check_scenario", None)
+        if callable(check):
+            check(scenario)
         return agent
     if isinstance(agent, str):
         return make_agent(agent, scenario, cache=cache, quick=settings.quick, device=settings.device)
+    check = getattr(agent, "check_scenario", None)
+    if callable(check):  # an agent object of a trained model: does it fit this scenario?
+        check(scenario)
     if is_factory(agent):
         return as_agent(agent(scenario))
     # a controller of the user's: an SB3 model, an object with predict, or an obs -> action law
@@ -401,8 +411,11 @@ def evaluate_scenario(
     cache: TuningCache | None = None,
     progress: Callable[[str], None] | None = None,
     group: str | None = None,
+    skip_unfit: bool = False,
 ) -> ScenarioResult:
-    """Every agent in one (fixed) scenario; ``progress(label)`` is called after each agent."""
+    """Every agent in one (fixed) scenario; ``progress(label)`` is called after each agent.
+    ``skip_unfit``: an agent that cannot act here (:class:`AgentDoesNotFit`) is left out with a
+    note in ``skipped`` instead of failing the evaluation."""
     s = settings or EvalSettings()
     result = scenario_reference(scenario, s.quick, cache, group, with_optimum=s.optimum)
     refs: tuple[float, ...] = (float(result.analytic["power"]), float(result.best_constant["power"]))
@@ -410,7 +423,15 @@ def evaluate_scenario(
         refs += (float(result.optimum["power"]),)
     for a in agents:
         t0 = time.perf_counter()
-        agent = build_agent(a, scenario, s, cache)
+        try:
+            agent = build_agent(a, scenario, s, cache)
+        except AgentDoesNotFit as exc:
+            if not skip_unfit:
+                raise
+            result.skipped.append({"agent": a if isinstance(a, str) else str(getattr(a, "spec", type(a).__name__)), "reason": str(exc)})
+            if progress is not None:
+                progress(f"{result.label} skipped")
+            continue
         setup = time.perf_counter() - t0
         res = evaluate_agent(agent, scenario, s, refs)
         res.setup_time = setup
@@ -428,7 +449,7 @@ def _scenario_job(
 
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
     cache = TuningCache(cache_dir) if cache_dir else TuningCache()
-    return evaluate_scenario(agents, scenario, settings, cache, group=group)
+    return evaluate_scenario(agents, scenario, settings, cache, group=group, skip_unfit=True)
 
 
 def evaluate(
@@ -459,15 +480,18 @@ def evaluate(
     bar = _progress_bar(len(scen) * len(agents), progress)
     try:
         if workers == 1 or len(scen) == 1:
-            results = [
-                evaluate_scenario(agents, sc, s, cache, (lambda _: bar.update(1)) if bar is not None else None, group)
-                for group, sc in scen
-            ]
+            tick = (lambda _: bar.update(1)) if bar is not None else None
+            results = [evaluate_scenario(agents, sc, s, cache, tick, group, skip_unfit=len(scen) > 1) for group, sc in scen]
         else:
             results = _evaluate_in_processes(list(agents), scen, s, cache, workers, bar)
     finally:
         if bar is not None:
             bar.close()
+    everywhere = set.intersection(*({x["agent"] for x in r.skipped} for r in results))
+    if everywhere:  # an agent that fits no scenario at all is the user's mistake, not a gap
+        name = sorted(everywhere)[0]
+        reason = next(x["reason"] for x in results[0].skipped if x["agent"] == name)
+        raise AgentDoesNotFit(f"{name} fits none of the scenarios: {reason}")
     return EvalResult(settings=s, scenarios=results, wall_time=time.perf_counter() - t0)
 
 

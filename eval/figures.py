@@ -235,3 +235,34 @@ def performance_profile_figure(profile: dict[str, Any], path: Path) -> Path:
     ax.set_title(f"Performance profile over the suite (ratio to the {ref})")
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     return _save(fig, path)
+
+
+def suite_ratio_figure(result: EvalResult, path: Path) -> Path:
+    """Each agent's mean power / best constant in every scenario of a suite (one marker per
+    scenario, the 95 % CI as error bar): where along the suite an agent wins or loses."""
+    labels = [s.label for s in result.scenarios]
+    agents: list[str] = []
+    for s in result.scenarios:
+        agents += [a.agent for a in s.agents if a.agent not in agents]
+    fig, axes = _new_figure(max(7.5, 0.45 * len(labels) + 3.0), 4.4)
+    ax = axes[0]
+    x = np.arange(len(labels))
+    width = 0.8 / max(1, len(agents))
+    for k, name in enumerate(agents):
+        xs, ys, es = [], [], []
+        for i, s in enumerate(result.scenarios):
+            a = next((a for a in s.agents if a.agent == name), None)
+            if a is None:
+                continue
+            xs.append(i + (k - (len(agents) - 1) / 2) * width)
+            ys.append(a.ratio_best_constant.mean)
+            es.append(a.ratio_best_constant.half_width or 0.0)
+        ax.errorbar(xs, ys, yerr=es, fmt="o", ms=4, capsize=2, label=name)
+    ax.axhline(1.0, color="0.4", lw=0.8, ls="--")
+    ax.set_xticks(x)
+    ax.set_xticklabels(labels, rotation=60, ha="right", fontsize=7)
+    ax.set_ylabel("P_dis / best constant")
+    ax.set_title("Power relative to each scenario's best constant (95 % CI)")
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    return _save(fig, path)

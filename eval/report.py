@@ -146,6 +146,8 @@ def format_table(result: EvalResult) -> str:
             )
             if a.warning:
                 notes.append(f"  note [{s.label} {a.agent}]: {a.warning}")
+        for x in s.skipped:
+            notes.append(f"  note [{s.label} {x['agent']}]: not evaluated here: {x['reason']}")
         lines.append("")
     st = result.settings
     lines.append(
@@ -156,11 +158,19 @@ def format_table(result: EvalResult) -> str:
     return "\n".join(lines)
 
 
-def write_results(result: EvalResult, out_dir: str | Path, figures: bool = True, suite: Any = None) -> list[Path]:
+#: Up to this many scenarios, every scenario gets its four figures by default; a larger suite
+#: gets its summary figures only (``all_figures=True`` for every one).
+PER_SCENARIO_FIGURES_MAX = 4
+
+
+def write_results(
+    result: EvalResult, out_dir: str | Path, figures: bool = True, suite: Any = None, all_figures: bool = False
+) -> list[Path]:
     """Write the CSV, JSON and (optionally) PNG files into ``out_dir``; returns their paths.
 
     With more than one scenario also ``suite.csv``/``suite.json`` (the rliable aggregates, see
-    :mod:`frictiongym.eval.aggregate`) and ``figures/performance_profile.png``."""
+    :mod:`frictiongym.eval.aggregate`) and ``figures/performance_profile.png``. The per-scenario
+    figures are drawn for at most :data:`PER_SCENARIO_FIGURES_MAX` scenarios unless ``all_figures``."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise NotADirectoryError(f"--out {out} exists and is not a folder")
@@ -169,7 +179,7 @@ def write_results(result: EvalResult, out_dir: str | Path, figures: bool = True,
         atomic_write_text(out / "episodes.csv", to_csv(episode_rows(result), EPISODE_COLUMNS)),
         atomic_write_json(out / "results.json", result.as_dict()),
     ]
-    if figures:
+    if figures and (all_figures or len(result.scenarios) <= PER_SCENARIO_FIGURES_MAX):
         from .figures import write_figures
 
         paths += write_figures(result, out / "figures")
@@ -194,27 +204,39 @@ AGGREGATE_COLUMNS = (
 )
 
 
+def suite_aggregates(result: EvalResult) -> list[Any]:
+    """The suite statistics against every reference that exists (computed once, kept on
+    ``result.aggregates``); MissingStatistics without rliable."""
+    from .aggregate import aggregate
+
+    if result.aggregates is None:
+        rows = aggregate(result, "best_constant")
+        for extra in ("best_classical", "optimum"):
+            try:
+                rows += aggregate(result, extra)
+            except ValueError:  # no classical law / no optimum in some scenario: no such reference
+                pass
+        result.aggregates = rows
+    return result.aggregates
+
+
 def write_suite_results(result: EvalResult, out: Path, figures: bool, suite: Any = None) -> list[Path]:
     """``suite.csv`` and ``suite.json`` (IQM and worst case per agent and reference), and the
     performance profile figure; nothing (and no error) without rliable."""
-    from .aggregate import MissingStatistics, aggregate, performance_profile
+    from .aggregate import MissingStatistics, performance_profile
 
     try:
-        rows = aggregate(result, "best_constant")
+        rows = suite_aggregates(result)
     except MissingStatistics:
         return []
-    for extra in ("best_classical", "optimum"):
-        try:
-            rows += aggregate(result, extra)
-        except ValueError:  # no classical law / no optimum in some scenario: no such reference
-            pass
     data = {"suite": suite.as_dict() if suite is not None else None, "aggregates": [r.as_dict() for r in rows]}
     paths = [
         atomic_write_text(out / "suite.csv", to_csv([r.as_dict() for r in rows], AGGREGATE_COLUMNS)),
         atomic_write_json(out / "suite.json", data),
     ]
     if figures:
-        from .figures import performance_profile_figure
+        from .figures import performance_profile_figure, suite_ratio_figure
 
         paths.append(performance_profile_figure(performance_profile(result), out / "figures" / "performance_profile.png"))
+        paths.append(suite_ratio_figure(result, out / "figures" / "suite_ratios.png"))
     return paths

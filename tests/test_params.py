@@ -42,7 +42,10 @@ NUMERIC_CASES = [
     ("frequency", -80.0),
     ("frequency", NAN),
     ("frequency", 1e5),
+    ("frequency", 0.5),  # below the documented [1, 1000] Hz
+    ("frequency", 1001.0),
     ("amplitude", -1.0),
+    ("amplitude", 1.5e4),  # above the documented 10 kN
     ("amplitude", NAN),
     ("amplitude", INF),
     ("phase", NAN),

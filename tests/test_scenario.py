@@ -215,3 +215,29 @@ def test_bad_suites_name_the_entry():
         suite_from_dict({"name": "x", "scenarios": [{"env_id": IDEAL}, {"env_id": IDEAL}]})
     with pytest.raises(ValueError, match="neither a packaged suite"):
         load_suite("no-such-suite")
+
+
+def test_an_agent_that_does_not_fit_a_scenario_is_left_out_of_it_not_of_the_suite():
+    from frictiongym.agents.base import AgentDoesNotFit
+    from frictiongym.agents.constant import ConstantAgent
+    from frictiongym.eval.aggregate import ratio_matrices
+
+    class IdealOnly(ConstantAgent):
+        """Stands for a model trained on the ideal actuator."""
+
+        def check_scenario(self, scenario):
+            if scenario.params.actuator != "ideal":
+                raise AgentDoesNotFit("trained on the ideal actuator")
+
+    ideal, paper = Scenario.from_env_id(IDEAL), Scenario.from_env_id("frictiongym/FrictionDamper-v0")
+    agent = IdealOnly(ideal, 60.0)
+    res = evaluate(["best-constant", agent], [ideal, paper], QUICK, cache=TuningCache())
+    assert [a.agent for a in res.scenarios[0].agents] == ["best-constant", "constant:60"]
+    assert [a.agent for a in res.scenarios[1].agents] == ["best-constant"]
+    assert res.scenarios[1].skipped[0]["reason"] == "trained on the ideal actuator"
+    m = ratio_matrices(res, "best_constant")
+    assert m["best-constant"].shape[1] == 2 and m["constant:60"].shape[1] == 1
+    with pytest.raises(AgentDoesNotFit, match="fits none"):
+        evaluate([agent], [paper, paper.replace(name="paper again")], QUICK, cache=TuningCache())
+    with pytest.raises(AgentDoesNotFit):
+        evaluate([agent], [paper], QUICK, cache=TuningCache())

@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from frictiongym.eval.aggregate import CLASSICAL_LAWS
+
 from .config import TrainConfig, resolve_config
 from .run_dir import RunDir, atomic_write, atomic_write_text
 from .trainer import TrainResult, thread_counts, train
@@ -30,8 +32,6 @@ from .trainer import TrainResult, thread_counts, train
 #: Scenarios of the comparison: name -> registered env id (80 Hz, the envs' default).
 SCENARIOS = {"ideal": "frictiongym/FrictionDamperIdeal-v0", "paper": "frictiongym/FrictionDamper-v0"}
 DEFAULT_SCENARIOS = ("ideal", "paper")
-#: The classical semi-active laws (the "best classical law" is the best of these).
-CLASSICAL_LAWS = ("switching", "modulated", "lyapunov", "clipped-optimal")
 #: --quick: frames of PPO training per scenario, copies, and held-out evaluation frequency.
 QUICK_TIMESTEPS = 8192
 QUICK_N_ENVS = 16
@@ -80,6 +80,8 @@ class ScenarioOutcome:
             "best_classical": None if best is None else best.agent,
             "best_classical_p_dis_w": None if best is None else best.power.mean,
             "ratio_best_classical": None if best is None else ppo.power.mean / best.power.mean,
+            "optimum_p_dis_w": None if ref.optimum is None else float(ref.optimum["power"]),
+            "ratio_optimum": None if ppo.ratio_optimum is None else ppo.ratio_optimum.mean,
             "open_loop_p_dis_w": None if open_loop is None else open_loop.power.mean,
             "ratio_open_loop": None if open_loop is None else ppo.power.mean / open_loop.power.mean,
             "training_frames": int(self.training.model.num_timesteps),
@@ -161,7 +163,12 @@ def run_compare(
         if parse_spec(spec).name in ALGORITHMS:
             raise ValueError(f"--agents takes baselines only (the PPO model is trained here), got {spec!r}")
     configs = [training_config(s, quick, seed, timesteps, n_envs, hyperparams, device) for s in scenarios]
-    settings = EvalSettings(**QUICK_SETTINGS, quick=True, device=device) if quick else EvalSettings(device=device)
+    # every agent also as a fraction of the scenario's achievable optimum (the ceiling)
+    settings = (
+        EvalSettings(**QUICK_SETTINGS, quick=True, device=device, optimum=True)
+        if quick
+        else EvalSettings(device=device, optimum=True)
+    )
     t0 = time.monotonic()
     root = RunDir.create(out, name or f"compare_{time.strftime('%Y%m%d-%H%M%S')}").path
     cache = TuningCache(cache_dir) if cache_dir is not None else TuningCache()
@@ -249,13 +256,13 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
     w(f"frictiongym {_versions()['frictiongym']}, {time.strftime('%Y-%m-%d %H:%M')}, total wall time {result.wall_s:.0f} s")
     w(" (**--quick smoke budget: the figures are not meaningful**)" if quick else "")
     w(".\n\n## Headline\n\n")
-    w("| scenario | PPO P_dis (W) | / best constant | / analytic optimum | / best classical law | / open-loop schedule | training |\n")
-    w("|---|---|---|---|---|---|---|\n")
+    w("| scenario | PPO P_dis (W) | / optimum | / best constant | / analytic optimum | / best classical law | / open-loop schedule | training |\n")
+    w("|---|---|---|---|---|---|---|---|\n")
     for o in result.outcomes:
         h = o.headline()
         best = f"{_fmt(h['ratio_best_classical'])} ({h['best_classical']})" if h["best_classical"] else "-"
         w(
-            f"| {h['scenario']} | {_fmt(h['ppo_p_dis_w'])} +- {_fmt(h['ppo_p_dis_ci95_w'])} | {_fmt(h['ratio_best_constant'])} | "
+            f"| {h['scenario']} | {_fmt(h['ppo_p_dis_w'])} +- {_fmt(h['ppo_p_dis_ci95_w'])} | {_fmt(h['ratio_optimum'])} | {_fmt(h['ratio_best_constant'])} | "
             f"{_fmt(h['ratio_analytic'])} | {best} | {_fmt(h['ratio_open_loop'])} | "
             f"{h['training_frames']} frames in {h['training_wall_s']:.0f} s ({h['training_frames_per_s']:.0f} frames/s) |\n"
         )
@@ -268,12 +275,13 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
     for o in result.outcomes:
         ev = o.evaluation
         w(f"## {ev.label} ({o.env_id})\n\n")
-        w("| agent | P_dis (W) | / analytic | / best constant | x_rms (um) | F_f rms (N) | F_N mean (N) | a/F |\n")
-        w("|---|---|---|---|---|---|---|---|\n")
+        w("| agent | P_dis (W) | / optimum | / analytic | / best constant | x_rms (µm) | F_f rms (N) | F_N mean (N) | a/F |\n")
+        w("|---|---|---|---|---|---|---|---|---|\n")
         for a in ev.agents:
             label = "ppo (this run)" if a.agent.split(":")[0] == "ppo" else a.agent
             w(
-                f"| {label} | {a.power.mean:.3f} +- {_fmt(a.power.half_width)} | {a.ratio_analytic.mean:.3f} | "
+                f"| {label} | {a.power.mean:.3f} +- {_fmt(a.power.half_width)} | "
+                f"{_fmt(None if a.ratio_optimum is None else a.ratio_optimum.mean)} | {a.ratio_analytic.mean:.3f} | "
                 f"{a.ratio_best_constant.mean:.3f} | {a.x_rms.mean() * 1e6:.1f} | {a.f_fric_rms.mean():.2f} | "
                 f"{a.f_n_mean.mean():.1f} | {a.a_over_f:.3f} |\n"
             )

@@ -65,6 +65,14 @@ PRESLIDING_DEFLECTION_M = 1.0e-5
 VISCOUS_FRICTION_PER_MU = 0.4
 BRISTLE_DAMPING_RATIO = 0.5
 
+#: Admissible excitation frequencies (Hz): 1 Hz keeps a period within an hour-long episode's
+#: reach; 1 kHz is far above the device's 44 Hz resonance (Table 1) and the paper's 80 Hz tests.
+MIN_FREQUENCY = 1.0
+MAX_FREQUENCY = 1000.0
+#: Largest admissible excitation amplitude (N): 100x the paper's 55-100 N (Tables 2-3), so no
+#: state can overflow in a float64 episode.
+MAX_AMPLITUDE = 1.0e4
+
 # Default integrator step, from the convergence study in tests/test_convergence.py (LuGre, ideal
 # preset, F = 80 N, against solve_ivp rtol 1e-10; relative error of energy per cycle / x_rms):
 #   scenario (f Hz, F_N N)     dt = 4e-5          dt = 2e-5          dt = 1e-5
@@ -124,8 +132,10 @@ class DamperParams:
 
     Mechanics (Eq. 1, Table 1): ``mass`` m (kg), ``stiffness`` k (N/m), ``damping`` c (N s/m).
 
-    Excitation ``F cos(2 pi f t + phase)`` (Section 3.1): ``frequency`` f (Hz, 10-200 admissible),
-    ``amplitude`` F (N), ``phase`` (rad).
+    Excitation ``F cos(2 pi f t + phase)`` (Section 3.1): ``frequency`` f (Hz, admissible
+    [MIN_FREQUENCY, MAX_FREQUENCY] = [1, 1000]; the convergence study of the default step covers
+    10-200 Hz, and ``dt`` must also give 20 substeps per period), ``amplitude`` F (N, admissible
+    [0, MAX_AMPLITUDE] = [0, 10000]), ``phase`` (rad).
 
     Friction, Eq. (5a)-(5c) normalized by the normal force: ``mu_c`` = F_c (Coulomb level,
     dimensionless; Eq. 6 identifies F_c with mu), ``mu_s`` = F_s (stiction level), ``v_s``
@@ -190,7 +200,8 @@ class DamperParams:
         """Raise ``ValueError`` naming the first inadmissible field and its admissible range."""
         for name in ("mass", "stiffness", "dt", "sigma0", "v_s", "frequency"):
             _check_positive(name, getattr(self, name))
-        _check_range("frequency", self.frequency, 1e-3, 1e4)
+        _check_range("frequency", self.frequency, MIN_FREQUENCY, MAX_FREQUENCY)
+        _check_range("amplitude", self.amplitude, 0.0, MAX_AMPLITUDE)
         for name in ("damping", "amplitude", "sigma1", "sigma2"):
             _check_range(name, getattr(self, name), 0.0, math.inf)
             if math.isinf(getattr(self, name)):

@@ -146,6 +146,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="processes, one scenario each (default: 1; one process already uses every core)",
     )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument(
+        "--all-figures",
+        action="store_true",
+        help="the four figures of every scenario also for more than 4 scenarios (default there: the suite figures)",
+    )
     p.add_argument("--quick", action="store_true", help="tiny budget: one seed of two 0.25 s episodes, cheap tuning")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--device", default="cpu", help="torch device of trained models (default: cpu)")
@@ -245,19 +250,15 @@ def run(args: argparse.Namespace) -> int:
         for a in sc.agents:
             if a.warning and a.kind in ALGORITHMS:
                 print(f"frictiongym eval: warning: {a.agent}: {a.warning}", file=sys.stderr)
-        paths = write_results(result, args.out, figures=figures_possible("eval", not args.no_figures), suite=suite)
+        paths = write_results(result, args.out, figures=figures_possible("eval", not args.no_figures), suite=suite, all_figures=args.all_figures)
     if len(result.scenarios) > 1:
-        from frictiongym.eval.aggregate import MissingStatistics, aggregate, format_aggregate, ratio_table
+        from frictiongym.eval.aggregate import MissingStatistics, format_aggregate, ratio_table
+        from frictiongym.eval.report import suite_aggregates
 
         print()
         print(ratio_table(result))
         try:
-            rows = aggregate(result, "best_constant")
-            for extra in ("best_classical", "optimum") if settings.optimum else ("best_classical",):
-                try:
-                    rows += aggregate(result, extra)
-                except ValueError as exc:  # e.g. no classical law evaluated: that ratio has no reference
-                    print(f"(no ratio to the {extra.replace('_', ' ')}: {exc})")
+            rows = suite_aggregates(result)
             name = f"suite {suite.name} v{suite.version}" if suite is not None else "all scenarios"
             print(f"\n{name}: {len(result.scenarios)} scenarios")
             print(format_aggregate(rows))
