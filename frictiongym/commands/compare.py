@@ -67,6 +67,7 @@ def run(args: argparse.Namespace) -> int:
     for o in result.outcomes:
         h = o.headline()
         best = f", {h['ratio_best_classical']:.3f}x the best classical law ({h['best_classical']})" if h["best_classical"] else ""
-        print(f"PPO on {h['scenario']}: {h['ratio_best_constant']:.3f}x the best constant{best}")
+        opt = f"{h['ratio_optimum']:.3f}x the achievable optimum, " if h.get("ratio_optimum") is not None else ""
+        print(f"PPO on {h['scenario']}: {opt}{h['ratio_best_constant']:.3f}x the best constant{best}")
     print(f"report: {result.root / 'report.md'}")
     return 0
