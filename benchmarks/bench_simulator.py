@@ -17,8 +17,17 @@
    so is the kernel at its own loosest step meeting the same 1e-3 (``speedup_vs_lsoda_matched_dt``;
    the headline ``speedup_vs_lsoda`` keeps the default dt, whose error is far below 1e-3).
 
-Every timing is the best of ``--repeats`` runs (the machines are shared and noisy).
-Usage: ``python benchmarks/bench_simulator.py [--json] [--quick] [--batch 4096]``.
+5. ``kernel_vs_legacy`` (issue 16): substeps per second per core of the vectorized kernel
+   against the kernel before it (``benchmarks/legacy_kernel.py``, scalar code, one system after
+   another) at 1, 64, 1024 and 4096 systems, LuGre and Coulomb (paper preset, commands spread
+   over -200..+200 V, 100 substeps per call, one numba thread; 1 system goes through
+   ``advance``, the others through ``advance_batch``), their ratio, and each kernel's parallel
+   efficiency on all threads at 1024 and 4096 systems.
+
+Every timing is the best of ``--repeats`` runs (the machines are shared and noisy). The JSON
+(with the machine: CPU model, numba version, load average) is also written to
+``benchmarks/results/bench_simulator.json``.
+Usage: ``python benchmarks/bench_simulator.py [--json] [--quick] [--batch 4096] [--kernel-only]``.
 With ``--quick`` the reference is LSODA at rtol 1e-10 (agrees with Radau to ~1e-9, see
 tests/test_convergence.py) instead of Radau, and the batch and repeats are smaller.
 """
@@ -29,8 +38,11 @@ import argparse
 import json
 import math
 import os
+import platform
+import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -38,6 +50,16 @@ from frictiongym.envs.core import paper_params
 from frictiongym.envs.core.kernel import advance, advance_batch, new_state
 from frictiongym.envs.core.layout import N_OUT
 from frictiongym.envs.core.reference import kernel_window, reference_window
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import legacy_kernel  # noqa: E402  (the kernel before issue 16, for the comparison only)
+
+RESULTS = Path(__file__).resolve().parent / "results" / "bench_simulator.json"
+#: System counts of the side-by-side comparison (issue 16).
+COMPARE_SIZES = (1, 64, 1024, 4096)
+#: Substeps per call in the comparison: four control steps of the envs.
+N_SUB_COMPARE = 100
+TARGET_RATIO_1024 = 3.0
 
 T_END = 0.3
 CYCLES = 8  # ceil(0.1 f) at 80 Hz, as in tests/test_convergence.py
@@ -111,6 +133,120 @@ def batch_rates(n: int, n_sub: int, repeats: int) -> dict[str, float]:
         # overhead and spinning, not the cores taken by others).
         "parallel_efficiency_cpu": cpu[1] / cpu[threads],
     }
+
+
+def _kernel_setup(friction_model: str, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    p = paper_params(friction_model=friction_model)
+    p2d = p.to_array()[None, :]
+    u = np.random.default_rng(0).uniform(p.u_min, p.u_max, n)
+    s = np.stack([new_state(p2d[0], u0=ui) for ui in u])
+    out = np.zeros((n, N_OUT))
+    advance_batch(p2d, s, u, 1000, out)  # leave the start transient (same start for both kernels)
+    return p2d, s, u
+
+
+def _rate(step: Callable[[], object], substeps: int, repeats: int) -> float:
+    """Substeps per second of ``step`` (each call does ``substeps``), best of ``repeats``; the
+    calls are grouped so that one timing lasts a few ms."""
+    group = max(1, 300_000 // substeps)
+
+    def run() -> None:
+        for _ in range(group):
+            step()
+
+    return group * substeps / _best(run, repeats)
+
+
+def _stepper(
+    one: Callable[..., None], batch: Callable[..., None], p2d: np.ndarray, s: np.ndarray, u: np.ndarray, out: np.ndarray
+) -> Callable[[], None]:
+    """One call of N_SUB_COMPARE substeps: ``advance`` for one system, else ``advance_batch``."""
+    if s.shape[0] == 1:
+        return lambda: one(p2d[0], s[0], float(u[0]), N_SUB_COMPARE, out[0])
+    return lambda: batch(p2d, s, u, N_SUB_COMPARE, out)
+
+
+def kernel_vs_legacy(repeats: int, sizes: tuple[int, ...] = COMPARE_SIZES) -> dict[str, object]:
+    """Substeps/s per core of the new and the legacy kernel side by side (interleaved)."""
+    threads = numba.config.NUMBA_NUM_THREADS
+    res: dict[str, object] = {"n_sub_per_call": N_SUB_COMPARE, "sizes": list(sizes), "threads": threads}
+    kernels = {"new": (advance, advance_batch), "legacy": (legacy_kernel.advance, legacy_kernel.advance_batch)}
+    for model in ("lugre", "coulomb"):
+        rows = []
+        for n in sizes:
+            p2d, s0, u = _kernel_setup(model, n)
+            out = np.zeros((n, N_OUT))
+            row: dict[str, float] = {"systems": n}
+            steps: dict[str, Callable[[], object]] = {}
+            for name, (one, batch) in kernels.items():
+                steps[name] = _stepper(one, batch, p2d, s0.copy(), u, out)
+                steps[name]()  # compile / load
+            rates: dict[tuple[str, int], float] = {}
+            thread_counts = (1, threads) if n >= 1024 and threads > 1 else (1,)
+            try:
+                for _ in range(repeats):  # interleaved: both kernels see the same machine load
+                    for name, step in steps.items():
+                        for nt in thread_counts:
+                            numba.set_num_threads(nt)
+                            r = _rate(step, n * N_SUB_COMPARE, 1)
+                            rates[name, nt] = max(rates.get((name, nt), 0.0), r)
+            finally:
+                numba.set_num_threads(threads)
+            for name in kernels:
+                row[f"{name}_substeps_per_s_per_core"] = rates[name, 1]
+                row[f"{name}_ns_per_substep"] = 1e9 / rates[name, 1]
+                if threads in {nt for _, nt in rates} and threads > 1:
+                    row[f"{name}_parallel_efficiency"] = rates[name, threads] / rates[name, 1] / threads
+            row["ratio_new_over_legacy"] = rates["new", 1] / rates["legacy", 1]
+            rows.append(row)
+        res[model] = rows
+    ratio = next(r["ratio_new_over_legacy"] for r in res["lugre"] if r["systems"] == 1024) if 1024 in sizes else None
+    res["target_ratio_lugre_1024"] = TARGET_RATIO_1024
+    res["meets_target_ratio"] = None if ratio is None else ratio >= TARGET_RATIO_1024
+    return res
+
+
+def machine_facts() -> dict[str, object]:
+    cpu = platform.processor() or ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), cpu)
+    except OSError:
+        pass
+    import llvmlite
+
+    return {
+        "cpu_model": cpu,
+        "cpu_count": os.cpu_count(),
+        "numba_version": numba.__version__,
+        "llvmlite_version": llvmlite.__version__,
+        "numpy_version": np.__version__,
+        "python_version": platform.python_version(),
+        "numba_threads": numba.config.NUMBA_NUM_THREADS,
+        "svml": bool(getattr(numba.config, "USING_SVML", False)),
+    }
+
+
+def _print_comparison(cmp: dict[str, object]) -> None:
+    print(f"kernel vs legacy: substeps/s per core (1 thread), {cmp['n_sub_per_call']} substeps per call")
+    print(f"  {'model':<8} {'systems':>7} {'legacy ns':>10} {'new ns':>8} {'legacy /s':>10} {'new /s':>10} {'ratio':>6}"
+          f" {'eff legacy':>10} {'eff new':>8}")
+    for model in ("lugre", "coulomb"):
+        for r in cmp[model]:  # type: ignore[union-attr]
+            eff_l = r.get("legacy_parallel_efficiency")
+            eff_n = r.get("new_parallel_efficiency")
+            print(
+                f"  {model:<8} {r['systems']:>7} {r['legacy_ns_per_substep']:>10.1f} {r['new_ns_per_substep']:>8.1f}"
+                f" {r['legacy_substeps_per_s_per_core']:>10.3e} {r['new_substeps_per_s_per_core']:>10.3e}"
+                f" {r['ratio_new_over_legacy']:>5.2f}x"
+                f" {'' if eff_l is None else f'{eff_l:.2f}':>10} {'' if eff_n is None else f'{eff_n:.2f}':>8}"
+            )
+    print(f"  target: >= {cmp['target_ratio_lugre_1024']:.0f}x at 1024 LuGre systems: {cmp['meets_target_ratio']}")
+
+
+def _write_results(res: dict[str, object]) -> None:
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    RESULTS.write_text(json.dumps(res, indent=2) + "\n")
 
 
 def lsoda_comparison(quick: bool, repeats: int) -> dict[str, object]:
@@ -205,6 +341,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--repeats", type=int, default=None, help="timed runs per figure, best kept (default 5; 3 with --quick)"
     )
+    ap.add_argument("--kernel-only", action="store_true", help="only the new-vs-legacy kernel comparison")
     args = ap.parse_args(argv)
     if args.batch is not None and args.batch < 1:
         ap.error("--batch must be >= 1")
@@ -215,6 +352,18 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     load = os.getloadavg()[0]
     dt = paper_params().dt
+    if args.kernel_only:
+        res0: dict[str, object] = {"kernel_vs_legacy": kernel_vs_legacy(repeats), "machine": machine_facts()}
+        res0["load_average_at_start"] = load
+        res0["load_average_at_end"] = os.getloadavg()[0]
+        res0["wall_s"] = time.perf_counter() - t0
+        _write_results(res0)
+        if args.json:
+            print(json.dumps(res0))
+        else:
+            _print_comparison(res0["kernel_vs_legacy"])  # type: ignore[arg-type]
+            print(f"  load average {load:.1f} at start, {res0['load_average_at_end']:.1f} at end; wrote {RESULTS}")
+        return 0
     # Short calls, many of them: a long call on a shared machine is almost surely preempted.
     n_sub = 10_000
     ns_lugre = ns_per_substep("lugre", n_sub, 10 * repeats)
@@ -227,6 +376,8 @@ def main(argv: list[str] | None = None) -> int:
     }
     res.update(batch_rates(batch, N_SUB_BATCH, 4 * repeats))
     res.update(lsoda_comparison(args.quick, repeats))
+    res["kernel_vs_legacy"] = kernel_vs_legacy(repeats)
+    res["machine"] = machine_facts()
     res["targets"] = {"speedup_vs_lsoda": TARGET_SPEEDUP, "parallel_efficiency": TARGET_EFFICIENCY}
     res["meets_targets"] = {
         "speedup_vs_lsoda": res["speedup_vs_lsoda"] >= TARGET_SPEEDUP,
@@ -235,7 +386,9 @@ def main(argv: list[str] | None = None) -> int:
     res["quick"] = args.quick
     res["cpu_count"] = os.cpu_count()
     res["load_average_1min_at_start"] = load
+    res["load_average_1min_at_end"] = os.getloadavg()[0]
     res["wall_s"] = time.perf_counter() - t0
+    _write_results(res)
     if args.json:
         print(json.dumps(res))
         return 0
@@ -270,7 +423,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"bench_simulator: paper preset, 80 Hz, 0 V, dt = {dt:g} s{' (quick)' if args.quick else ''}")
     for k, v in rows:
         print(f"  {k:<{width}}  {v:>12}")
+    _print_comparison(res["kernel_vs_legacy"])  # type: ignore[arg-type]
     print(f"  wall time {res['wall_s']:.1f} s; {res['cpu_count']} CPUs, 1-min load average {load:.1f} at start")
+    print(f"  wrote {RESULTS}")
     return 0
 
 

@@ -11,7 +11,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .core.kernel import advance, stored_energy
+from .core.kernel import _LANES, advance, advance_block, new_block, stored_energy
 from .core.layout import (
     N_OUT,
     O_D_FRIC,
@@ -64,10 +64,9 @@ def fill_obs(p: np.ndarray, s: np.ndarray, obs: np.ndarray) -> None:
         obs[8] = _clip(s[S_FF] / F_SCALE)
 
 
-@njit(cache=True)
-def env_step(p: np.ndarray, s: np.ndarray, u: float, n_sub: int, out: np.ndarray, ledger: np.ndarray, obs: np.ndarray) -> None:
-    """One control step: ``advance`` for ``n_sub`` substeps, accumulate the ledger, observe."""
-    advance(p, s, u, n_sub, out)
+@njit(cache=True, inline="always")
+def _book(p: np.ndarray, s: np.ndarray, out: np.ndarray, ledger: np.ndarray, obs: np.ndarray) -> None:
+    """Accumulate the call's integrals into the ledger and observe."""
     ledger[L_W_EXC] += out[O_W_EXC]
     ledger[L_W_VISC] += out[O_W_VISC]
     ledger[L_W_FRIC] += out[O_W_FRIC]
@@ -77,14 +76,44 @@ def env_step(p: np.ndarray, s: np.ndarray, u: float, n_sub: int, out: np.ndarray
     fill_obs(p, s, obs)
 
 
+@njit(cache=True)
+def env_step(p: np.ndarray, s: np.ndarray, u: float, n_sub: int, out: np.ndarray, ledger: np.ndarray, obs: np.ndarray) -> None:
+    """One control step: ``advance`` for ``n_sub`` substeps, accumulate the ledger, observe."""
+    advance(p, s, u, n_sub, out)
+    _book(p, s, out, ledger, obs)
+
+
+@njit(cache=True, inline="always")
+def _env_block(
+    p: np.ndarray,
+    s: np.ndarray,
+    u: np.ndarray,
+    n_sub: int,
+    out: np.ndarray,
+    ledger: np.ndarray,
+    obs: np.ndarray,
+    start: int,
+    stop: int,
+    w: np.ndarray,
+) -> None:
+    """Rows ``start:stop`` (one vectorized block of the kernel), then their ledgers and observations."""
+    advance_block(p, s, u, n_sub, out, start, stop, w)
+    p_stride = 0 if p.shape[0] == 1 else 1
+    for i in range(start, stop):
+        _book(p[i * p_stride], s[i], out[i], ledger[i], obs[i])
+
+
 @njit(cache=True, parallel=True)
 def env_step_batch(
     p: np.ndarray, s: np.ndarray, u: np.ndarray, n_sub: int, out: np.ndarray, ledger: np.ndarray, obs: np.ndarray
 ) -> None:
-    """:func:`env_step` for every row in parallel (``p`` has one shared row or one per copy)."""
-    p_stride = 0 if p.shape[0] == 1 else 1
-    for i in prange(s.shape[0]):
-        env_step(p[i * p_stride], s[i], u[i], n_sub, out[i], ledger[i], obs[i])
+    """:func:`env_step` for every row (``p`` has one shared row or one per copy), in blocks of
+    the vectorized kernel spread over the threads; bit-identical to :func:`env_step` per row."""
+    n = s.shape[0]
+    for bi in prange((n + _LANES - 1) // _LANES):
+        w = new_block()
+        start = bi * _LANES
+        _env_block(p, s, u, n_sub, out, ledger, obs, start, min(start + _LANES, n), w)
 
 
 @njit(cache=True)
@@ -93,9 +122,10 @@ def env_step_rows(
 ) -> None:
     """:func:`env_step_batch` on one thread (bit-identical): for small batches, where handing
     rows to a second thread costs more than it saves."""
-    p_stride = 0 if p.shape[0] == 1 else 1
-    for i in range(s.shape[0]):
-        env_step(p[i * p_stride], s[i], u[i], n_sub, out[i], ledger[i], obs[i])
+    n = s.shape[0]
+    w = new_block()
+    for start in range(0, n, _LANES):
+        _env_block(p, s, u, n_sub, out, ledger, obs, start, min(start + _LANES, n), w)
 
 
 #: Smallest batch stepped with the parallel kernel. Each row of a control step costs ~25

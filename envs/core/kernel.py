@@ -20,7 +20,8 @@ which has the same form as the continuous one and is non-negative under the pass
 condition checked in :class:`~frictiongym.envs.core.params.DamperParams` (discrete passivity).
 The one scalar unknown ``vb`` solves a strictly increasing residual (the inertia 2m/h
 dominates the Stribeck slope; ``DamperParams`` checks ``dt``), found by Newton's method kept
-inside a bracket.
+inside a bracket. The last Newton update is applied to F_f and zb to first order, so the
+momentum balance (and with it the ledger) holds to round-off whatever the iteration's error.
 
 Normal-force changes
 --------------------
@@ -39,12 +40,37 @@ velocity is split at the stop instant: its first part ends exactly at rest (fric
 the momentum balance), its second part starts from rest and sticks while the static balance
 ``|F_exc - k x| <= mu F_N`` holds, or slides the other way. A mass at rest stays stuck while
 that balance holds. In the rare step where stopping would need a friction force along the
-motion, friction is set to zero for that step, so the element stays passive.
+motion, friction is set to zero for that step, so the element stays passive (counted in
+``out[O_N_NO_FRICTION]``).
 
 Amplifier
 ---------
 The commanded ``u`` is clipped to ``[u_min, u_max]`` and passed through an optional first-order
 lag (bandwidth in Hz) followed by a slew-rate limit, updated at the start of every substep.
+
+Layout for the vector units (issue 16)
+--------------------------------------
+Every entry point runs the same code, :func:`_run_substeps`, on blocks of up to ``_LANES``
+systems held as a structure of arrays (``w[W_FIELD + lane]``, filled from the AoS rows of ``p``
+and ``s`` at the start of a call and written back at its end). Within a substep the loop over
+the lanes is innermost and branch-free, so LLVM vectorizes it across systems:
+
+* LuGre Newton runs a fixed ``_NEWTON_FIXED`` evaluations for every lane; a lane that has
+  converged is frozen (re-evaluated at the same point, which reproduces the same values), so
+  the result is the one of Newton with an early exit. The rare lane still unconverged after
+  them (a bracket bisection near a velocity reversal) finishes in a scalar pass that continues
+  the same iteration up to ``_NEWTON_MAX_ITER`` (a lane that reaches it is counted in
+  ``out[O_N_NEWTON_FAIL]``).
+* The Stribeck exponential is :func:`_exp_neg`, a polynomial of plain multiplies and adds
+  (no libm call, so it vectorizes and rounds the same in vector and scalar code).
+* The excitation phase is advanced by a rotation (cos, sin) per substep and re-anchored to
+  ``cos``/``sin`` of the exact phase every ``_ANCHOR`` substeps and at each call.
+* A block whose lanes are all LuGre (or all Coulomb) runs that model's loop; a mixed block
+  runs a per-lane branch (correct, not vectorized).
+
+No ``fastmath``: without contraction or reassociation the vector loop and its scalar remainder
+round identically, so a system gives bit-identical results whether it is stepped alone
+(:func:`advance`, a block of one) or in any batch.
 """
 
 from __future__ import annotations
@@ -52,13 +78,17 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from llvmlite import ir
+from numba import njit, prange, types
+from numba.extending import intrinsic
 
 from .layout import (
     N_OUT,
     O_D_FRIC,
     O_FF2,
     O_FN,
+    O_N_NEWTON_FAIL,
+    O_N_NO_FRICTION,
     O_TIME,
     O_W_EXC,
     O_W_FRIC,
@@ -97,41 +127,613 @@ from .layout import (
 )
 
 _NEWTON_MAX_ITER = 60
-_EXP_CUTOFF = 40.0
+#: Newton evaluations every LuGre lane gets (vectorized); see tests/test_kernel_vector.py for
+#: the share of substeps that need more (they continue in the scalar pass).
+_NEWTON_FIXED = 4
+#: An open end of the Newton bracket. Finite (not inf) because LLVM turns ``abs(x) == inf`` into
+#: an fpclass test that it does not vectorize.
+_UNBOUNDED = 1e300
+_EXP_CUTOFF = 40.0  # exp(-40) < 5e-18: below round-off against mu_c
+_LANES = 32  # systems per block: ~60 fields x 32 x 8 B = 15 kB stays in L1
+_ANCHOR = 32  # substeps between exact evaluations of the excitation phase
+
+# ---- offsets of the fields in the flat per-block scratch: w[W_FIELD + lane]. A compile-time
+# stride lets LLVM prove that the fields of one lane never alias (no runtime alias checks).
+# state
+W_X = 0 * _LANES
+W_V = 1 * _LANES
+W_Z = 2 * _LANES
+W_U = 3 * _LANES
+W_FE = 4 * _LANES  # contact force max(F_N, 0) of the last substep
+W_FN = 5 * _LANES
+W_FF = 6 * _LANES
+W_ACC = 7 * _LANES
+W_STUCK = 8 * _LANES
+# excitation: cos and sin of the phase at the current substep's midpoint, rotation by omega h
+W_COS = 9 * _LANES
+W_SIN = 10 * _LANES
+W_CW = 11 * _LANES
+W_SW = 12 * _LANES
+# parameters and per-call constants
+W_COUL = 13 * _LANES  # 1.0 Coulomb, 0.0 LuGre
+W_M = 14 * _LANES
+W_K = 15 * _LANES
+W_C = 16 * _LANES
+W_FAMP = 17 * _LANES
+W_OMEGA = 18 * _LANES
+W_PHASE = 19 * _LANES
+W_H = 20 * _LANES
+W_T0 = 21 * _LANES
+W_MUC = 22 * _LANES
+W_DMU = 23 * _LANES  # mu_s - mu_c
+W_DMU_S0 = 24 * _LANES  # (mu_s - mu_c) / sigma0
+W_IVS = 25 * _LANES  # 1 / v_s
+W_TWO_IVS2 = 26 * _LANES  # 2 / v_s^2
+W_IVD = 27 * _LANES  # 1 / v_d (0 for v_d = inf)
+W_TWO_IVD2 = 28 * _LANES
+W_SAME_VD = 29 * _LANES  # 1.0 where v_d == v_s (sigma1(v) reuses the Stribeck exponential)
+W_SIG0 = 30 * _LANES
+W_SIG1 = 31 * _LANES
+W_SIG2 = 32 * _LANES
+W_FN0 = 33 * _LANES
+W_GAIN = 34 * _LANES
+W_U_TARGET = 35 * _LANES
+W_ALPHA = 36 * _LANES
+W_DU_MAX = 37 * _LANES
+W_A_LIN = 38 * _LANES  # 2m/h + c + k h/2
+W_TWO_M_H = 39 * _LANES  # 2m/h
+# ledger of the call
+W_W_EXC = 40 * _LANES
+W_W_VISC = 41 * _LANES
+W_W_FRIC = 42 * _LANES
+W_D_FRIC = 43 * _LANES
+W_X2 = 44 * _LANES
+W_FF2 = 45 * _LANES
+W_FN_INT = 46 * _LANES
+W_N_FAIL = 47 * _LANES
+W_N_NOFRIC = 48 * _LANES
+# hand-over from the Newton pass to the scalar pass and the ledger pass
+W_VB = 49 * _LANES
+W_ZB = 50 * _LANES
+W_NEWTON_FF = 51 * _LANES
+W_DONE = 52 * _LANES
+W_LO = 53 * _LANES
+W_HI = 54 * _LANES
+W_B = 55 * _LANES
+W_FEXC = 56 * _LANES
+W_Z0 = 57 * _LANES  # z after re-seating, before the substep
+W_VB_OUT = 58 * _LANES  # the solution vb (the evaluation point W_VB plus the last Newton step)
+W_N_SLOW = 59 * _LANES  # substeps that needed the scalar continuation (for tests)
+N_W = 60 * _LANES  # block size in float64
+
+# ---- exp(x) for x in [-40, 0] by Cody-Waite reduction x = n ln2 + r, |r| <= ln2/2, Taylor to r^13
+_LOG2E = 1.4426950408889634
+_LN2_HI = 6.93147180369123816490e-01  # n * _LN2_HI is exact for |n| < 2^11
+_LN2_LO = 1.90821492927058770002e-10
+_ROUND_MAGIC = 6755399441055744.0  # 1.5 * 2^52: adding and subtracting it rounds to an integer
 
 
-@njit(cache=True)
-def _lugre_midpoint_force(vb, z, h, fn, s0, s1, s2, muc, mus, vs, vd):
+@intrinsic
+def _bits_to_f64(typingctx, bits):  # type: ignore[no-untyped-def]
+    """Reinterpret the bits of an int64 as a float64 (vectorizable, unlike ldexp)."""
+    if not isinstance(bits, types.Integer):
+        return None
+    sig = types.float64(types.int64)
+
+    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return sig, codegen
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _exp_neg(q: float) -> float:
+    """exp(-q) for q >= 0 (0 beyond ``_EXP_CUTOFF``), within 2 ulp of libm, branch-free."""
+    # ternaries, not min/max: numba's min/max are calls that LLVM inlines only after vectorizing
+    x = -(q if q < _EXP_CUTOFF else _EXP_CUTOFF)
+    n = (x * _LOG2E + _ROUND_MAGIC) - _ROUND_MAGIC
+    r = (x - n * _LN2_HI) - n * _LN2_LO
+    poly = 1.0 / 6227020800.0
+    poly = poly * r + 1.0 / 479001600.0
+    poly = poly * r + 1.0 / 39916800.0
+    poly = poly * r + 1.0 / 3628800.0
+    poly = poly * r + 1.0 / 362880.0
+    poly = poly * r + 1.0 / 40320.0
+    poly = poly * r + 1.0 / 5040.0
+    poly = poly * r + 1.0 / 720.0
+    poly = poly * r + 1.0 / 120.0
+    poly = poly * r + 1.0 / 24.0
+    poly = poly * r + 1.0 / 6.0
+    poly = poly * r + 0.5
+    poly = poly * r + 1.0
+    poly = poly * r + 1.0
+    scale = _bits_to_f64((np.int64(n) + np.int64(1023)) << np.int64(52))  # 2^n, n in [-58, 0]
+    return poly * scale if q < _EXP_CUTOFF else 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def exp_neg(q: float) -> float:
+    """:func:`_exp_neg` as a callable (for tests)."""
+    return _exp_neg(q)
+
+
+# ---------------------------------------------------------------------------- helpers per lane
+@njit(cache=True, error_model="numpy", inline="always")
+def _amplifier(w: np.ndarray, j: int) -> float:
+    """Lag then slew limit of the applied command; stores u and F_N, returns max(F_N, 0)."""
+    du = w[W_ALPHA + j] * (w[W_U_TARGET + j] - w[W_U + j])
+    du_max = w[W_DU_MAX + j]
+    du = du_max if du > du_max else (-du_max if du < -du_max else du)
+    u = w[W_U + j] + du
+    fn = w[W_FN0 + j] + w[W_GAIN + j] * u
+    w[W_U + j] = u
+    w[W_FN + j] = fn
+    return fn if fn > 0.0 else 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _reseat(z: float, fe_old: float, fe: float, sig0: float) -> tuple[float, float]:
+    """Passive (re)loading of the bristles (module docstring): new z, energy it dissipates."""
+    changed = fe != fe_old
+    z_new = z if not changed else (0.0 if fe == 0.0 else (z * (fe_old / fe) if fe > fe_old else z))
+    loss = 0.5 * sig0 * fe_old * z * z - 0.5 * sig0 * fe * z_new * z_new
+    return z_new, (loss if changed else 0.0)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lugre_force(
+    vb: float, z: float, h: float, fe: float, w: np.ndarray, j: int, same_vd: bool
+) -> tuple[float, float, float, float]:
     """Midpoint friction force F_f(vb) and deflection zb, with their derivatives in vb."""
-    q = (vb / vs) * (vb / vs)
-    # exp(-40) < 5e-18: below round-off against mu_c, and it skips exp in gross slip
-    e = math.exp(-q) if q < _EXP_CUTOFF else 0.0
-    inv_g = s0 / (muc + (mus - muc) * e)  # Eq. (5c): sigma0 g(v) = F_c + (F_s - F_c) exp(-(v/v_s)^2)
+    sig0 = w[W_SIG0 + j]
+    a = vb * w[W_IVS + j]
+    e = _exp_neg(a * a)
+    inv_g = sig0 / (w[W_MUC + j] + w[W_DMU + j] * e)  # Eq. (5c): sigma0 g(v) = F_c + (F_s - F_c) e
     av = abs(vb)
     rho = av * inv_g
     inv_denom = 1.0 / (1.0 + 0.5 * h * rho)
     zb = (z + 0.5 * h * vb) * inv_denom
     zd = vb - rho * zb  # Eq. (5b) at the midpoint
-    if math.isinf(vd):
-        s1v = s1
-        ds1 = 0.0
-    else:
-        qd = (vb / vd) * (vb / vd)
-        e1 = e if vd == vs else (math.exp(-qd) if qd < _EXP_CUTOFF else 0.0)
-        s1v = s1 * e1
-        ds1 = -2.0 * vb / (vd * vd) * s1v
-    ff = fn * (s0 * zb + s1v * zd + s2 * vb)  # Eq. (5a)
+    if same_vd:
+        e1 = e
+    else:  # v_d = inf gives 1/v_d = 0, exp(0) = 1: constant sigma1
+        ad = vb * w[W_IVD + j]
+        e1 = _exp_neg(ad * ad)
+    s1v = w[W_SIG1 + j] * e1
+    ds1 = -(vb * w[W_TWO_IVD2 + j]) * s1v
+    sig2 = w[W_SIG2 + j]
+    ff = fe * (sig0 * zb + s1v * zd + sig2 * vb)  # Eq. (5a)
     sgn = 1.0 if vb > 0.0 else (-1.0 if vb < 0.0 else 0.0)
     # d(1/g)/dv = -g'/g^2 with g' = (F_s - F_c)/sigma0 e (-2 v / v_s^2)
-    d_inv_g = (mus - muc) * e * (2.0 * vb / (vs * vs)) * inv_g * inv_g / s0
+    d_inv_g = w[W_DMU_S0 + j] * e * (vb * w[W_TWO_IVS2 + j]) * inv_g * inv_g
     drho = sgn * inv_g + av * d_inv_g
     dzb = 0.5 * h * (1.0 - zb * drho) * inv_denom
     dzd = 1.0 - drho * zb - rho * dzb
-    dff = fn * (s0 * dzb + ds1 * zd + s1v * dzd + s2)
+    dff = fe * (sig0 * dzb + ds1 * zd + s1v * dzd + sig2)
     return ff, dff, zb, dzb
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
+def _newton_iter(
+    vb: float,
+    lo: float,
+    hi: float,
+    done: bool,
+    vb_out: float,
+    ff_out: float,
+    zb_out: float,
+    z: float,
+    b: float,
+    h: float,
+    fe: float,
+    w: np.ndarray,
+    j: int,
+    same_vd: bool,
+) -> tuple[float, float, float, bool, float, float, float]:
+    """One safeguarded Newton step on r(vb) = a_lin vb - b + F_f(vb) (strictly increasing).
+
+    Carries (evaluation point, bracket, converged, and the solution vb, F_f, zb). At
+    convergence the last Newton update is applied to F_f and zb to first order (error ~ step^2),
+    which keeps the momentum balance exact; a converged lane is then frozen (selects, no exit).
+    """
+    ff, dff, zb, dzb = _lugre_force(vb, z, h, fe, w, j, same_vd)
+    a_lin = w[W_A_LIN + j]
+    r = a_lin * vb - b + ff
+    d = a_lin + dff
+    d = d if d > 0.0 else a_lin
+    step = r / d
+    conv = abs(step) <= 1e-9 * abs(vb) + 1e-13
+    lo_n = vb if r < 0.0 else lo
+    hi_n = hi if r < 0.0 else vb
+    vn = vb - step
+    bisect = not (vn > lo_n and vn < hi_n) and not (lo_n <= -_UNBOUNDED or hi_n >= _UNBOUNDED)
+    vn = 0.5 * (lo_n + hi_n) if bisect else vn
+    if done:
+        return vb, lo, hi, True, vb_out, ff_out, zb_out
+    if conv:
+        return vb, lo, hi, True, vb - step, ff - dff * step, zb - dzb * step
+    return vn, lo_n, hi_n, False, vn, ff, zb
+
+
+# ---------------------------------------------------------------------------- LuGre passes
+@njit(cache=True, error_model="numpy", inline="always")
+def _lugre_prepare_lane(w: np.ndarray, j: int) -> None:
+    """Amplifier, re-seating, the momentum balance's right-hand side and the Newton start."""
+    fe = _amplifier(w, j)
+    z, loss = _reseat(w[W_Z + j], w[W_FE + j], fe, w[W_SIG0 + j])
+    w[W_D_FRIC + j] += loss
+    w[W_FE + j] = fe
+    w[W_Z0 + j] = z
+    v = w[W_V + j]
+    f_exc = w[W_FAMP + j] * w[W_COS + j]
+    w[W_FEXC + j] = f_exc
+    w[W_B + j] = w[W_TWO_M_H + j] * v - w[W_K + j] * w[W_X + j] + f_exc  # r(vb) = a_lin vb - b + F_f(vb)
+    vb = v + 0.5 * w[W_H + j] * w[W_ACC + j]  # explicit predictor: Newton then needs 1-2 iterations
+    w[W_VB + j] = vb
+    w[W_VB_OUT + j] = vb
+    w[W_LO + j] = -_UNBOUNDED
+    w[W_HI + j] = _UNBOUNDED
+    w[W_DONE + j] = 1.0 if fe == 0.0 else 0.0  # no contact: no friction, nothing to solve
+    w[W_NEWTON_FF + j] = 0.0
+    w[W_ZB + j] = z
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lugre_iter_lane(w: np.ndarray, j: int, same_vd: bool) -> None:
+    """One masked Newton evaluation of one lane (a converged lane keeps its values)."""
+    vb, lo, hi, done, vb_out, ff, zb = _newton_iter(
+        w[W_VB + j],
+        w[W_LO + j],
+        w[W_HI + j],
+        w[W_DONE + j] != 0.0,
+        w[W_VB_OUT + j],
+        w[W_NEWTON_FF + j],
+        w[W_ZB + j],
+        w[W_Z0 + j],
+        w[W_B + j],
+        w[W_H + j],
+        w[W_FE + j],
+        w,
+        j,
+        same_vd,
+    )
+    w[W_VB + j] = vb
+    w[W_LO + j] = lo
+    w[W_HI + j] = hi
+    w[W_DONE + j] = 1.0 if done else 0.0
+    w[W_VB_OUT + j] = vb_out
+    w[W_NEWTON_FF + j] = ff
+    w[W_ZB + j] = zb
+
+
+@njit(cache=True, error_model="numpy")
+def _lugre_newton_rest(w: np.ndarray, j: int) -> None:
+    """Scalar continuation for a lane not converged after ``_NEWTON_FIXED`` evaluations."""
+    w[W_N_SLOW + j] += 1.0
+    z = w[W_Z0 + j]
+    b = w[W_B + j]
+    h = w[W_H + j]
+    fe = w[W_FE + j]
+    vb = w[W_VB + j]
+    lo = w[W_LO + j]
+    hi = w[W_HI + j]
+    done = False
+    ff = 0.0
+    zb = z
+    vb_out = vb
+    for _ in range(_NEWTON_MAX_ITER - _NEWTON_FIXED):
+        vb, lo, hi, done, vb_out, ff, zb = _newton_iter(vb, lo, hi, done, vb_out, ff, zb, z, b, h, fe, w, j, False)
+        if done:
+            break
+    if not done:  # bracket exhausted at round-off level: use the last iterate
+        ff, _, zb, _ = _lugre_force(vb, z, h, fe, w, j, False)
+        vb_out = vb
+        w[W_N_FAIL + j] += 1.0
+    w[W_VB_OUT + j] = vb_out
+    w[W_NEWTON_FF + j] = ff
+    w[W_ZB + j] = zb
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _ledger(
+    w: np.ndarray, j: int, hs: float, f_exc: float, vb: float, ff: float, v_new: float, dz_energy: float
+) -> None:
+    """Book the (last part of the) substep of duration ``hs`` and move x, v to its end."""
+    x = w[W_X + j]
+    c = w[W_C + j]
+    h = w[W_H + j]
+    x_new = x + hs * vb
+    w[W_W_EXC + j] += hs * f_exc * vb
+    w[W_W_VISC + j] += hs * c * vb * vb
+    pf = hs * ff * vb
+    w[W_W_FRIC + j] += pf
+    w[W_D_FRIC + j] += pf - dz_energy
+    w[W_X2 + j] += 0.5 * hs * (x * x + x_new * x_new)
+    w[W_FF2 + j] += hs * ff * ff
+    w[W_FN_INT + j] += h * w[W_FN + j]
+    w[W_ACC + j] = (v_new - w[W_V + j]) / h
+    w[W_X + j] = x_new
+    w[W_V + j] = v_new
+    w[W_FF + j] = ff
+    # rotate the excitation phase on to the next substep's midpoint
+    cs = w[W_COS + j]
+    sn = w[W_SIN + j]
+    cw = w[W_CW + j]
+    sw = w[W_SW + j]
+    w[W_COS + j] = cs * cw - sn * sw
+    w[W_SIN + j] = sn * cw + cs * sw
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lugre_finish_lane(w: np.ndarray, j: int) -> None:
+    """Bristle update and ledger of one LuGre lane once its Newton solve is done."""
+    z = w[W_Z0 + j]
+    zb = w[W_ZB + j]
+    fe = w[W_FE + j]
+    contact = fe != 0.0
+    vb = w[W_VB_OUT + j] if contact else w[W_B + j] / w[W_A_LIN + j]
+    z_new = 2.0 * zb - z if contact else 0.0
+    dz_energy = w[W_SIG0 + j] * fe * zb * (z_new - z) if contact else 0.0
+    w[W_Z + j] = z_new
+    _ledger(w, j, w[W_H + j], w[W_FEXC + j], vb, w[W_NEWTON_FF + j], 2.0 * vb - w[W_V + j], dz_energy)
+
+
+# ---------------------------------------------------------------------------- Coulomb
+@njit(cache=True, error_model="numpy", inline="always")
+def _coulomb_lane(w: np.ndarray, j: int, i: int) -> None:
+    """One Coulomb substep of one lane, split at a stop (module docstring)."""
+    fe = _amplifier(w, j)
+    w[W_FE + j] = fe
+    m = w[W_M + j]
+    k = w[W_K + j]
+    c = w[W_C + j]
+    h = w[W_H + j]
+    x = w[W_X + j]
+    v = w[W_V + j]
+    a_lin = w[W_A_LIN + j]
+    stuck = w[W_STUCK + j] != 0.0
+    f_exc = w[W_FAMP + j] * w[W_COS + j]
+    hs = h  # duration of the (last part of the) substep booked by _ledger
+    b = w[W_TWO_M_H + j] * v - k * x + f_exc
+    fc = w[W_MUC + j] * fe
+    if stuck and abs(b) <= fc:
+        vb = 0.0
+        ff = b
+        v_new = 0.0
+    else:
+        stuck = False
+        if v > 0.0:
+            sdir = 1.0
+        elif v < 0.0:
+            sdir = -1.0
+        elif b > fc:
+            sdir = 1.0
+        elif b < -fc:
+            sdir = -1.0
+        else:
+            sdir = 0.0
+        if sdir == 0.0:  # at rest and held: stick
+            vb = 0.0
+            ff = b
+            v_new = 0.0
+            stuck = fe > 0.0
+        else:
+            vb = (b - sdir * fc) / a_lin
+            v_new = 2.0 * vb - v
+            ff = sdir * fc
+            if v_new * sdir < 0.0:
+                # The step would reverse the velocity: split it at the stop instant (linear
+                # estimate theta h). Part 1 ends exactly at rest (friction from the momentum
+                # balance, ~ sdir fc); part 2 starts from rest: stick while the static balance
+                # holds, else slide the other way. Each part is a midpoint step, so the ledger
+                # stays exact.
+                famp = w[W_FAMP + j]
+                omega = w[W_OMEGA + j]
+                phase = w[W_PHASE + j]
+                theta = v / (v - v_new)
+                h1 = theta * h
+                h2 = h - h1
+                t_step = w[W_T0 + j] + i * h
+                fe1 = famp * math.cos(omega * (t_step + 0.5 * h1) + phase)
+                vb1 = 0.5 * v
+                ff1 = 2.0 * m * v / h1 - k * x + fe1 - (2.0 * m / h1 + c + 0.5 * k * h1) * vb1
+                if ff1 * sdir < 0.0 or h2 <= 1e-12 * h:
+                    # stopping would need friction along the motion (or no time is left): no
+                    # friction in this step, which stays passive
+                    ff = 0.0
+                    vb = b / a_lin
+                    v_new = 2.0 * vb - v
+                    w[W_N_NOFRIC + j] += 1.0
+                else:
+                    x1 = x + h1 * vb1
+                    w[W_W_EXC + j] += h1 * fe1 * vb1
+                    w[W_W_VISC + j] += h1 * c * vb1 * vb1
+                    pf1 = h1 * ff1 * vb1
+                    w[W_W_FRIC + j] += pf1
+                    w[W_D_FRIC + j] += pf1
+                    w[W_X2 + j] += 0.5 * h1 * (x * x + x1 * x1)
+                    w[W_FF2 + j] += h1 * ff1 * ff1
+                    w[W_X + j] = x1
+                    hs = h2
+                    f_exc = famp * math.cos(omega * (t_step + h1 + 0.5 * h2) + phase)
+                    b2 = f_exc - k * x1
+                    if abs(b2) <= fc:
+                        vb = 0.0
+                        ff = b2
+                        v_new = 0.0
+                        stuck = fe > 0.0
+                    else:
+                        sdir2 = 1.0 if b2 > 0.0 else -1.0
+                        vb = (b2 - sdir2 * fc) / (2.0 * m / h2 + c + 0.5 * k * h2)
+                        ff = sdir2 * fc
+                        v_new = 2.0 * vb
+    w[W_STUCK + j] = 1.0 if stuck else 0.0
+    _ledger(w, j, hs, f_exc, vb, ff, v_new, 0.0)
+
+
+# ---------------------------------------------------------------------------- blocks
+@njit(cache=True, error_model="numpy", inline="always")
+def _anchor_lane(w: np.ndarray, j: int, i: int) -> None:
+    """Exact cos and sin of the excitation phase at substep i's midpoint."""
+    ph = w[W_OMEGA + j] * (w[W_T0 + j] + (i + 0.5) * w[W_H + j]) + w[W_PHASE + j]
+    w[W_COS + j] = math.cos(ph)
+    w[W_SIN + j] = math.sin(ph)
+
+
+@njit(cache=True, error_model="numpy")
+def _run_substeps(w: np.ndarray, nl: int, n_sub: int) -> None:
+    """Advance the ``nl`` lanes of the block ``w`` by ``n_sub`` substeps (the lane loops are
+    innermost and branch-free for a LuGre or a Coulomb block, so LLVM vectorizes them)."""
+    n_coul = 0
+    same_vd = True
+    for j in range(nl):
+        n_coul += w[W_COUL + j] != 0.0
+        same_vd = same_vd and w[W_SAME_VD + j] != 0.0
+    for i in range(n_sub):
+        if i % _ANCHOR == 0:
+            for j in range(nl):
+                _anchor_lane(w, j, i)
+        if n_coul == 0:
+            for j in range(nl):
+                _lugre_prepare_lane(w, j)
+            for _k in range(_NEWTON_FIXED):  # fixed count, masked: no per-lane exit
+                if same_vd:  # the presets (v_d = v_s): one exponential per evaluation
+                    for j in range(nl):
+                        _lugre_iter_lane(w, j, True)
+                else:
+                    for j in range(nl):
+                        _lugre_iter_lane(w, j, False)
+            for j in range(nl):  # the rare lanes that need more iterations
+                if w[W_DONE + j] == 0.0:
+                    _lugre_newton_rest(w, j)
+            for j in range(nl):
+                _lugre_finish_lane(w, j)
+        elif n_coul == nl:
+            for j in range(nl):
+                _coulomb_lane(w, j, i)
+        else:  # a mixed block: correct, one lane after the other
+            for j in range(nl):
+                _mixed_lane(w, j, i)
+
+
+@njit(cache=True, error_model="numpy")
+def _mixed_lane(w: np.ndarray, j: int, i: int) -> None:
+    """One substep of one lane of a block that mixes the models (a call: keeps code size down)."""
+    if w[W_COUL + j] != 0.0:
+        _coulomb_lane(w, j, i)
+    else:
+        _lugre_prepare_lane(w, j)
+        for _k in range(_NEWTON_FIXED):
+            _lugre_iter_lane(w, j, False)
+        if w[W_DONE + j] == 0.0:
+            _lugre_newton_rest(w, j)
+        _lugre_finish_lane(w, j)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _load_lane(w: np.ndarray, j: int, p: np.ndarray, s: np.ndarray, u_cmd: float) -> None:
+    """Fill lane j of the block from one AoS parameter row and state row (zeroed ledger)."""
+    h = p[P_DT]
+    m = p[P_MASS]
+    k = p[P_STIFFNESS]
+    c = p[P_DAMPING]
+    omega = p[P_OMEGA]
+    vs = p[P_V_S]
+    vd = p[P_V_D]
+    sig0 = p[P_SIGMA0]
+    muc = p[P_MU_C]
+    dmu = p[P_MU_S] - muc
+    bw = p[P_AMP_BANDWIDTH]
+    w[W_X + j] = s[S_X]
+    w[W_V + j] = s[S_V]
+    w[W_Z + j] = s[S_Z]
+    w[W_U + j] = s[S_U]
+    w[W_FN + j] = s[S_FN]
+    w[W_FE + j] = max(s[S_FN], 0.0)
+    w[W_FF + j] = s[S_FF]
+    w[W_ACC + j] = s[S_ACC]
+    w[W_STUCK + j] = 1.0 if s[S_STUCK] != 0.0 else 0.0
+    w[W_CW + j] = math.cos(omega * h)
+    w[W_SW + j] = math.sin(omega * h)
+    w[W_COUL + j] = 1.0 if p[P_MODEL] == 1.0 else 0.0
+    w[W_M + j] = m
+    w[W_K + j] = k
+    w[W_C + j] = c
+    w[W_FAMP + j] = p[P_AMPLITUDE]
+    w[W_OMEGA + j] = omega
+    w[W_PHASE + j] = p[P_PHASE]
+    w[W_H + j] = h
+    w[W_T0 + j] = s[S_TIME]
+    w[W_MUC + j] = muc
+    w[W_DMU + j] = dmu
+    w[W_DMU_S0 + j] = dmu / sig0
+    w[W_IVS + j] = 1.0 / vs
+    w[W_TWO_IVS2 + j] = 2.0 / (vs * vs)
+    w[W_IVD + j] = 1.0 / vd
+    w[W_TWO_IVD2 + j] = 2.0 / (vd * vd)
+    w[W_SAME_VD + j] = 1.0 if vd == vs else 0.0
+    w[W_SIG0 + j] = sig0
+    w[W_SIG1 + j] = p[P_SIGMA1]
+    w[W_SIG2 + j] = p[P_SIGMA2]
+    w[W_FN0 + j] = p[P_FN_OFFSET]
+    w[W_GAIN + j] = p[P_FN_GAIN]
+    w[W_U_TARGET + j] = min(max(u_cmd, p[P_U_MIN]), p[P_U_MAX])
+    w[W_ALPHA + j] = 1.0 if bw > 1e300 else 1.0 - math.exp(-2.0 * math.pi * bw * h)
+    w[W_DU_MAX + j] = p[P_AMP_SLEW] * h
+    w[W_A_LIN + j] = 2.0 * m / h + c + 0.5 * k * h
+    w[W_TWO_M_H + j] = 2.0 * m / h
+    for f in (W_W_EXC, W_W_VISC, W_W_FRIC, W_D_FRIC, W_X2, W_FF2, W_FN_INT, W_N_FAIL, W_N_NOFRIC, W_N_SLOW):
+        w[f + j] = 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _store_lane(w: np.ndarray, j: int, s: np.ndarray, n_sub: int, out: np.ndarray) -> None:
+    """Write lane j back to its AoS state row and its output row."""
+    h = w[W_H + j]
+    s[S_TIME] = w[W_T0 + j] + n_sub * h
+    s[S_X] = w[W_X + j]
+    s[S_V] = w[W_V + j]
+    s[S_Z] = w[W_Z + j]
+    s[S_U] = w[W_U + j]
+    s[S_FN] = w[W_FN + j]
+    s[S_STUCK] = w[W_STUCK + j]
+    s[S_FF] = w[W_FF + j]
+    s[S_ACC] = w[W_ACC + j]
+    out[O_W_EXC] = w[W_W_EXC + j]
+    out[O_W_VISC] = w[W_W_VISC + j]
+    out[O_W_FRIC] = w[W_W_FRIC + j]
+    out[O_D_FRIC] = w[W_D_FRIC + j]
+    out[O_X2] = w[W_X2 + j]
+    out[O_FF2] = w[W_FF2 + j]
+    out[O_FN] = w[W_FN_INT + j]
+    out[O_TIME] = n_sub * h
+    out[O_N_NEWTON_FAIL] = w[W_N_FAIL + j]
+    out[O_N_NO_FRICTION] = w[W_N_NOFRIC + j]
+
+
+@njit(cache=True, error_model="numpy")
+def new_block() -> np.ndarray:
+    """Scratch for one block of ``_LANES`` systems (allocated once per call, not per substep)."""
+    return np.empty(N_W)
+
+
+@njit(cache=True, error_model="numpy")
+def advance_block(
+    p: np.ndarray, s: np.ndarray, u_cmd: np.ndarray, n_sub: int, out: np.ndarray, start: int, stop: int, w: np.ndarray
+) -> None:
+    """:func:`advance_batch` for the rows ``start:stop`` (at most ``_LANES``) on one thread."""
+    p_stride = 0 if p.shape[0] == 1 else 1
+    nl = stop - start
+    for j in range(nl):
+        i = start + j
+        _load_lane(w, j, p[i * p_stride], s[i], u_cmd[i])
+    _run_substeps(w, nl, n_sub)
+    for j in range(nl):
+        _store_lane(w, j, s[start + j], n_sub, out[start + j])
+
+
+# ---------------------------------------------------------------------------- public API
+@njit(cache=True, error_model="numpy")
 def stored_energy(p: np.ndarray, s: np.ndarray) -> float:
     """Kinetic + spring + bristle energy (J) of one system."""
     fe = max(s[S_FN], 0.0)
@@ -141,258 +743,63 @@ def stored_energy(p: np.ndarray, s: np.ndarray) -> float:
     return e
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance(p: np.ndarray, s: np.ndarray, u_cmd: float, n_sub: int, out: np.ndarray) -> None:
     """Advance one system by ``n_sub`` substeps of ``p[P_DT]`` under the constant command ``u_cmd``.
 
     ``s`` (state, see :mod:`.layout`) is updated in place; ``out`` receives the integrals of
-    the energy ledger and of the signals over the call (overwritten, not accumulated).
+    the energy ledger and of the signals over the call (overwritten, not accumulated). A block
+    of one lane of the batched code, hence bit-identical to :func:`advance_batch`.
     """
-    m = p[P_MASS]
-    k = p[P_STIFFNESS]
-    c = p[P_DAMPING]
-    w = p[P_OMEGA]
-    famp = p[P_AMPLITUDE]
-    phase = p[P_PHASE]
-    coulomb = p[P_MODEL] == 1.0
-    muc = p[P_MU_C]
-    mus = p[P_MU_S]
-    vs = p[P_V_S]
-    s0 = p[P_SIGMA0]
-    s1 = p[P_SIGMA1]
-    s2 = p[P_SIGMA2]
-    vd = p[P_V_D]
-    fn0 = p[P_FN_OFFSET]
-    gain = p[P_FN_GAIN]
-    h = p[P_DT]
-    u_target = min(max(u_cmd, p[P_U_MIN]), p[P_U_MAX])
-    bw = p[P_AMP_BANDWIDTH]
-    alpha = 1.0 if math.isinf(bw) else 1.0 - math.exp(-2.0 * math.pi * bw * h)
-    du_max = p[P_AMP_SLEW] * h
-
-    a_lin = 2.0 * m / h + c + 0.5 * k * h
-    t0 = s[S_TIME]
-    x = s[S_X]
-    v = s[S_V]
-    z = s[S_Z]
-    u = s[S_U]
-    fe_old = max(s[S_FN], 0.0)
-    stuck = s[S_STUCK] != 0.0
-    ff = s[S_FF]
-    acc = s[S_ACC]
-    fn = s[S_FN]
-
-    w_exc = 0.0
-    w_visc = 0.0
-    w_fric = 0.0
-    d_fric = 0.0
-    x2 = 0.0
-    ff2 = 0.0
-    fn_int = 0.0
-
-    for i in range(n_sub):
-        # ---- actuator: first-order lag then slew-rate limit
-        du = alpha * (u_target - u)
-        if du > du_max:
-            du = du_max
-        elif du < -du_max:
-            du = -du_max
-        u = u + du
-        fn = fn0 + gain * u
-        fe = max(fn, 0.0)
-        # ---- passive (re)loading of the bristles, see module docstring
-        if not coulomb and fe != fe_old:
-            e_before = 0.5 * s0 * fe_old * z * z
-            if fe == 0.0:
-                z = 0.0
-            elif fe > fe_old:
-                z = z * (fe_old / fe)
-            d_fric += e_before - 0.5 * s0 * fe * z * z
-        fe_old = fe
-
-        # one cos per substep: a rotation recurrence would be cheaper, but its multiply-adds
-        # compiled in different contexts broke batched == scalar bit-identity
-        f_exc = famp * math.cos(w * (t0 + (i + 0.5) * h) + phase)
-        hs = h  # duration of the (last part of the) substep integrated below
-        v_start = v
-        b = 2.0 * m * v / h - k * x + f_exc  # residual r(vb) = a_lin vb - b + F_f(vb)
-
-        if coulomb:
-            fc = muc * fe
-            if stuck and abs(b) <= fc:
-                vb = 0.0
-                ff = b
-                v_new = 0.0
-            else:
-                stuck = False
-                if v > 0.0:
-                    sdir = 1.0
-                elif v < 0.0:
-                    sdir = -1.0
-                elif b > fc:
-                    sdir = 1.0
-                elif b < -fc:
-                    sdir = -1.0
-                else:
-                    sdir = 0.0
-                if sdir == 0.0:  # at rest and held: stick
-                    vb = 0.0
-                    ff = b
-                    v_new = 0.0
-                    stuck = fe > 0.0
-                else:
-                    vb = (b - sdir * fc) / a_lin
-                    v_new = 2.0 * vb - v
-                    if v_new * sdir < 0.0:
-                        # The step would reverse the velocity: split it at the stop instant
-                        # (linear estimate theta h). Part 1 ends exactly at rest (friction from
-                        # the momentum balance, ~ sdir fc); part 2 starts from rest: stick while
-                        # the static balance holds, else slide the other way. Each part is a
-                        # midpoint step, so the ledger stays exact.
-                        theta = v / (v - v_new)
-                        h1 = theta * h
-                        h2 = h - h1
-                        t_step = t0 + i * h
-                        fe1 = famp * math.cos(w * (t_step + 0.5 * h1) + phase)
-                        vb1 = 0.5 * v
-                        ff1 = 2.0 * m * v / h1 - k * x + fe1 - (2.0 * m / h1 + c + 0.5 * k * h1) * vb1
-                        if ff1 * sdir < 0.0 or h2 <= 1e-12 * h:
-                            # stopping would need friction along the motion (or no time is
-                            # left): no friction in this step, which stays passive
-                            ff = 0.0
-                            vb = b / a_lin
-                            v_new = 2.0 * vb - v
-                        else:
-                            x1 = x + h1 * vb1
-                            w_exc += h1 * fe1 * vb1
-                            w_visc += h1 * c * vb1 * vb1
-                            pf1 = h1 * ff1 * vb1
-                            w_fric += pf1
-                            d_fric += pf1
-                            x2 += 0.5 * h1 * (x * x + x1 * x1)
-                            ff2 += h1 * ff1 * ff1
-                            x = x1
-                            hs = h2
-                            f_exc = famp * math.cos(w * (t_step + h1 + 0.5 * h2) + phase)
-                            b2 = f_exc - k * x1
-                            if abs(b2) <= fc:
-                                vb = 0.0
-                                ff = b2
-                                v_new = 0.0
-                                stuck = fe > 0.0
-                            else:
-                                s2 = 1.0 if b2 > 0.0 else -1.0
-                                vb = (b2 - s2 * fc) / (2.0 * m / h2 + c + 0.5 * k * h2)
-                                ff = s2 * fc
-                                v_new = 2.0 * vb
-                    else:
-                        ff = sdir * fc
-            dz_energy = 0.0
-            z_new = z
-        else:
-            if fe == 0.0:
-                ff = 0.0
-                vb = b / a_lin
-                z_new = 0.0
-                dz_energy = 0.0
-            else:
-                # Newton on r(vb) = a_lin vb - b + F_f(vb), strictly increasing, kept in a bracket
-                vb = v + 0.5 * h * acc  # explicit predictor: Newton then needs 1-2 iterations
-                lo = -math.inf
-                hi = math.inf
-                zb = z
-                converged = False
-                for _ in range(_NEWTON_MAX_ITER):
-                    ff, dff, zb, dzb = _lugre_midpoint_force(vb, z, h, fe, s0, s1, s2, muc, mus, vs, vd)
-                    r = a_lin * vb - b + ff
-                    d = a_lin + dff
-                    if d <= 0.0:
-                        d = a_lin
-                    step = r / d
-                    if abs(step) <= 1e-9 * abs(vb) + 1e-13:
-                        # converged: the last Newton update is applied to F_f and zb to first
-                        # order (error ~ step^2), which keeps the momentum balance exact
-                        ff -= dff * step
-                        zb -= dzb * step
-                        vb -= step
-                        converged = True
-                        break
-                    if r < 0.0:
-                        lo = vb
-                    else:
-                        hi = vb
-                    vn = vb - step
-                    if not (vn > lo and vn < hi) and not (math.isinf(lo) or math.isinf(hi)):
-                        vn = 0.5 * (lo + hi)
-                    vb = vn
-                if not converged:  # bracket exhausted at round-off level: use the last iterate
-                    ff, dff, zb, dzb = _lugre_midpoint_force(vb, z, h, fe, s0, s1, s2, muc, mus, vs, vd)
-                z_new = 2.0 * zb - z
-                dz_energy = s0 * fe * zb * (z_new - z)
-            v_new = 2.0 * vb - v
-
-        x_new = x + hs * vb
-        w_exc += hs * f_exc * vb
-        w_visc += hs * c * vb * vb
-        pf = hs * ff * vb
-        w_fric += pf
-        d_fric += pf - dz_energy
-        x2 += 0.5 * hs * (x * x + x_new * x_new)
-        ff2 += hs * ff * ff
-        fn_int += h * fn
-        acc = (v_new - v_start) / h
-        x = x_new
-        v = v_new
-        z = z_new
-
-    s[S_TIME] = t0 + n_sub * h
-    s[S_X] = x
-    s[S_V] = v
-    s[S_Z] = z
-    s[S_U] = u
-    s[S_FN] = fn
-    s[S_STUCK] = 1.0 if stuck else 0.0
-    s[S_FF] = ff
-    s[S_ACC] = acc
-    out[O_W_EXC] = w_exc
-    out[O_W_VISC] = w_visc
-    out[O_W_FRIC] = w_fric
-    out[O_D_FRIC] = d_fric
-    out[O_X2] = x2
-    out[O_FF2] = ff2
-    out[O_FN] = fn_int
-    out[O_TIME] = n_sub * h
+    w = np.empty(N_W)
+    _load_lane(w, 0, p, s, u_cmd)
+    _run_substeps(w, 1, n_sub)
+    _store_lane(w, 0, s, n_sub, out)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def advance_batch(p: np.ndarray, s: np.ndarray, u_cmd: np.ndarray, n_sub: int, out: np.ndarray) -> None:
-    """:func:`advance` for ``N`` independent systems in parallel (rows of ``p``, ``s``, ``out``).
+    """:func:`advance` for ``N`` independent systems (rows of ``p``, ``s``, ``out``), in blocks of
+    ``_LANES`` vectorized systems spread over the threads.
 
     ``p`` may have one row (shared parameters) or ``N`` rows. Results are bit-identical to
     calling :func:`advance` row by row.
     """
     n = s.shape[0]
-    p_stride = 0 if p.shape[0] == 1 else 1  # one shared parameter row, or one per system
-    for i in prange(n):
-        row = i * p_stride
-        advance(p[row], s[i], u_cmd[i], n_sub, out[i])
+    n_blocks = (n + _LANES - 1) // _LANES
+    for bi in prange(n_blocks):
+        w = new_block()
+        start = bi * _LANES
+        advance_block(p, s, u_cmd, n_sub, out, start, min(start + _LANES, n), w)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance_schedule(p: np.ndarray, s: np.ndarray, u_cmds: np.ndarray, n_sub: int, outs: np.ndarray) -> None:
     """Apply the commands ``u_cmds[j]`` for ``n_sub`` substeps each; ``outs[j]`` gets step j's integrals."""
+    w = np.empty(N_W)
     for j in range(u_cmds.shape[0]):
-        advance(p, s, u_cmds[j], n_sub, outs[j])
+        _load_lane(w, 0, p, s, u_cmds[j])
+        _run_substeps(w, 1, n_sub)
+        _store_lane(w, 0, s, n_sub, outs[j])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def advance_schedule_batch(p: np.ndarray, s: np.ndarray, u_cmds: np.ndarray, n_sub: int, outs: np.ndarray) -> None:
     """:func:`advance_schedule` for ``N`` systems in parallel: ``u_cmds`` (N, K), ``outs`` (N, K, N_OUT)."""
     n = s.shape[0]
-    p_stride = 0 if p.shape[0] == 1 else 1  # one shared parameter row, or one per system
-    for i in prange(n):
-        row = i * p_stride
-        advance_schedule(p[row], s[i], u_cmds[i], n_sub, outs[i])
+    p_stride = 0 if p.shape[0] == 1 else 1
+    n_blocks = (n + _LANES - 1) // _LANES
+    for bi in prange(n_blocks):
+        w = new_block()
+        start = bi * _LANES
+        nl = min(start + _LANES, n) - start
+        for k in range(u_cmds.shape[1]):
+            for j in range(nl):
+                i = start + j
+                _load_lane(w, j, p[i * p_stride], s[i], u_cmds[i, k])
+            _run_substeps(w, nl, n_sub)
+            for j in range(nl):
+                _store_lane(w, j, s[start + j], n_sub, outs[start + j, k])
 
 
 def new_state(params_array: np.ndarray, x0: float = 0.0, v0: float = 0.0, u0: float | None = None) -> np.ndarray:
@@ -409,4 +816,14 @@ def new_state(params_array: np.ndarray, x0: float = 0.0, v0: float = 0.0, u0: fl
     return s
 
 
-__all__ = ["advance", "advance_batch", "advance_schedule", "advance_schedule_batch", "new_state", "stored_energy", "N_OUT"]
+__all__ = [
+    "N_OUT",
+    "advance",
+    "advance_batch",
+    "advance_block",
+    "advance_schedule",
+    "advance_schedule_batch",
+    "new_block",
+    "new_state",
+    "stored_energy",
+]

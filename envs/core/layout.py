@@ -59,7 +59,9 @@ O_X2 = 4  # integral of x^2 dt, m^2 s
 O_FF2 = 5  # integral of F_f^2 dt, N^2 s
 O_FN = 6  # integral of F_N dt, N s
 O_TIME = 7  # duration covered, s
-N_OUT = 8
+O_N_NEWTON_FAIL = 8  # LuGre substeps whose Newton iteration hit its cap (last iterate used)
+O_N_NO_FRICTION = 9  # Coulomb substeps run without friction (stopping would need a driving friction force)
+N_OUT = 10
 
 _FRICTION_CODES = {"lugre": 0.0, "coulomb": 1.0}
 
