@@ -154,7 +154,7 @@ class FrictionDamperEnv(gym.Env):
         env_step(self._p, s, u, self._n_sub, self._out, self._ledger, self._obs)
         self._steps += 1
         # plain floats: cheaper than numpy scalars for a handful of values
-        w_exc, w_visc, w_fric, d_fric, _, _, _, t = self._out.tolist()
+        w_exc, w_visc, w_fric, d_fric, _, _, _, t = self._out.tolist()[:8]  # O_W_EXC..O_TIME; counters follow
         st = s.tolist()
         truncated = self._steps >= self._truncate_at
         info = {

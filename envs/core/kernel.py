@@ -53,23 +53,27 @@ Layout for the vector units (issue 16)
 Every entry point runs the same code, :func:`_run_substeps`, on blocks of up to ``_LANES``
 systems held as a structure of arrays (``w[W_FIELD + lane]``, filled from the AoS rows of ``p``
 and ``s`` at the start of a call and written back at its end). Within a substep the loop over
-the lanes is innermost and branch-free, so LLVM vectorizes it across systems:
+the lanes is innermost and free of exits (branches become selects), so LLVM vectorizes it
+across systems:
 
-* LuGre Newton runs a fixed ``_NEWTON_FIXED`` evaluations for every lane; a lane that has
-  converged is frozen (re-evaluated at the same point, which reproduces the same values), so
-  the result is the one of Newton with an early exit. The rare lane still unconverged after
-  them (a bracket bisection near a velocity reversal) finishes in a scalar pass that continues
-  the same iteration up to ``_NEWTON_MAX_ITER`` (a lane that reaches it is counted in
+* LuGre Newton runs ``_NEWTON_FIXED`` passes of one evaluation over all lanes; a lane that has
+  converged keeps its values (a select, not an exit), so the result is the one of Newton with
+  an early exit. The rare lane still unconverged after them (a bracket bisection near a
+  velocity reversal) finishes in a scalar pass that continues the same iteration up to
+  ``_NEWTON_MAX_ITER`` evaluations in all (a lane that reaches it is counted in
   ``out[O_N_NEWTON_FAIL]``).
 * The Stribeck exponential is :func:`_exp_neg`, a polynomial of plain multiplies and adds
   (no libm call, so it vectorizes and rounds the same in vector and scalar code).
 * The excitation phase is advanced by a rotation (cos, sin) per substep and re-anchored to
   ``cos``/``sin`` of the exact phase every ``_ANCHOR`` substeps and at each call.
-* A block whose lanes are all LuGre (or all Coulomb) runs that model's loop; a mixed block
-  runs a per-lane branch (correct, not vectorized).
+* A block whose lanes are all LuGre (or all Coulomb) runs that model's loops; a mixed block
+  runs one lane after the other (correct, not vectorized). The Coulomb loop vectorizes too
+  (its rare stop split is predicated).
 
-No ``fastmath``: without contraction or reassociation the vector loop and its scalar remainder
-round identically, so a system gives bit-identical results whether it is stepped alone
+Vectorization also needs ``error_model="numpy"`` (no zero-division checks with their exits),
+ternaries instead of numba's ``min``/``max`` (calls, inlined only after the vectorizer ran) and
+no ``math.isinf`` (an fpclass test LLVM does not vectorize). No ``fastmath``: without
+contraction or reassociation the vector loop and its scalar remainder round identically, so a system gives bit-identical results whether it is stepped alone
 (:func:`advance`, a block of one) or in any batch.
 """
 
