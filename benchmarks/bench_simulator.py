@@ -20,9 +20,10 @@
 5. ``kernel_vs_legacy`` (issue 16): substeps per second per core of the vectorized kernel
    against the kernel before it (``benchmarks/legacy_kernel.py``, scalar code, one system after
    another) at 1, 64, 1024 and 4096 systems, LuGre and Coulomb (paper preset, commands spread
-   over -200..+200 V, 100 substeps per call, one numba thread; 1 system goes through
-   ``advance``, the others through ``advance_batch``), their ratio, and each kernel's parallel
-   efficiency on all threads at 1024 and 4096 systems.
+   over -200..+200 V, 100 substeps per call, one numba thread, per CPU second of the process so
+   that other processes on a shared machine do not count; wall-clock rates beside them; 1
+   system goes through ``advance``, the others through ``advance_batch``), their ratio, and
+   each kernel's parallel efficiency (wall clock) on all threads at 1024 and 4096 systems.
 
 Every timing is the best of ``--repeats`` runs (the machines are shared and noisy). The JSON
 (with the machine: CPU model, numba version, load average) is also written to
@@ -145,16 +146,14 @@ def _kernel_setup(friction_model: str, n: int) -> tuple[np.ndarray, np.ndarray, 
     return p2d, s, u
 
 
-def _rate(step: Callable[[], object], substeps: int, repeats: int) -> float:
-    """Substeps per second of ``step`` (each call does ``substeps``), best of ``repeats``; the
-    calls are grouped so that one timing lasts a few ms."""
+def _rate(step: Callable[[], object], substeps: int, clock: Callable[[], float]) -> float:
+    """Substeps per second of ``step`` (each call does ``substeps``) on ``clock``; the calls are
+    grouped so that one timing lasts a few ms."""
     group = max(1, 300_000 // substeps)
-
-    def run() -> None:
-        for _ in range(group):
-            step()
-
-    return group * substeps / _best(run, repeats)
+    t = clock()
+    for _ in range(group):
+        step()
+    return group * substeps / (clock() - t)
 
 
 def _stepper(
@@ -181,23 +180,31 @@ def kernel_vs_legacy(repeats: int, sizes: tuple[int, ...] = COMPARE_SIZES) -> di
             for name, (one, batch) in kernels.items():
                 steps[name] = _stepper(one, batch, p2d, s0.copy(), u, out)
                 steps[name]()  # compile / load
-            rates: dict[tuple[str, int], float] = {}
-            thread_counts = (1, threads) if n >= 1024 and threads > 1 else (1,)
+            rates: dict[tuple[str, str], float] = {}
+            parallel = n >= 1024 and threads > 1
             try:
                 for _ in range(repeats):  # interleaved: both kernels see the same machine load
                     for name, step in steps.items():
-                        for nt in thread_counts:
-                            numba.set_num_threads(nt)
-                            r = _rate(step, n * N_SUB_COMPARE, 1)
-                            rates[name, nt] = max(rates.get((name, nt), 0.0), r)
+                        numba.set_num_threads(1)
+                        # per core: CPU time of the process on one thread (other processes on a shared
+                        # machine do not count), and wall time beside it
+                        for key, clock in (("cpu", time.process_time), ("wall", time.perf_counter)):
+                            r = _rate(step, n * N_SUB_COMPARE, clock)
+                            rates[name, key] = max(rates.get((name, key), 0.0), r)
+                        if parallel:
+                            numba.set_num_threads(threads)
+                            r = _rate(step, n * N_SUB_COMPARE, time.perf_counter)
+                            rates[name, "wall_all"] = max(rates.get((name, "wall_all"), 0.0), r)
             finally:
                 numba.set_num_threads(threads)
             for name in kernels:
-                row[f"{name}_substeps_per_s_per_core"] = rates[name, 1]
-                row[f"{name}_ns_per_substep"] = 1e9 / rates[name, 1]
-                if threads in {nt for _, nt in rates} and threads > 1:
-                    row[f"{name}_parallel_efficiency"] = rates[name, threads] / rates[name, 1] / threads
-            row["ratio_new_over_legacy"] = rates["new", 1] / rates["legacy", 1]
+                row[f"{name}_substeps_per_s_per_core"] = rates[name, "cpu"]
+                row[f"{name}_ns_per_substep"] = 1e9 / rates[name, "cpu"]
+                row[f"{name}_substeps_per_s_one_thread_wall"] = rates[name, "wall"]
+                if parallel:
+                    row[f"{name}_substeps_per_s_all_threads_wall"] = rates[name, "wall_all"]
+                    row[f"{name}_parallel_efficiency"] = rates[name, "wall_all"] / rates[name, "wall"] / threads
+            row["ratio_new_over_legacy"] = rates["new", "cpu"] / rates["legacy", "cpu"]
             rows.append(row)
         res[model] = rows
     ratio = next(r["ratio_new_over_legacy"] for r in res["lugre"] if r["systems"] == 1024) if 1024 in sizes else None
@@ -228,7 +235,8 @@ def machine_facts() -> dict[str, object]:
 
 
 def _print_comparison(cmp: dict[str, object]) -> None:
-    print(f"kernel vs legacy: substeps/s per core (1 thread), {cmp['n_sub_per_call']} substeps per call")
+    print(f"kernel vs legacy: substeps per CPU second of one thread, {cmp['n_sub_per_call']} substeps per call;"
+          " parallel efficiency on all threads (wall clock)")
     print(f"  {'model':<8} {'systems':>7} {'legacy ns':>10} {'new ns':>8} {'legacy /s':>10} {'new /s':>10} {'ratio':>6}"
           f" {'eff legacy':>10} {'eff new':>8}")
     for model in ("lugre", "coulomb"):

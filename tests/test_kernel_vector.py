@@ -78,3 +78,35 @@ def test_fixed_newton_count_suffices(preset) -> None:  # type: ignore[no-untyped
         assert np.all(out[:, O_N_NO_FRICTION] == 0.0)  # LuGre never takes the Coulomb fallback
     assert fails == 0.0
     assert slow <= 1e-3 * n * n_steps * n_sub, f"{slow:.0f} substeps needed the scalar continuation"
+
+
+@pytest.mark.parametrize("model", ["lugre", "coulomb"])
+@pytest.mark.parametrize("n_rows", [1, 5, _LANES, 3 * _LANES + 7])
+def test_single_model_batches_equal_scalar(model: str, n_rows: int) -> None:
+    """Blocks of one model run the vectorized loops: still bit-identical to ``advance`` per row
+    (per-row parameters: frequencies, presets, amplifier on/off, v_d; blocks full and partial)."""
+    from frictiongym.envs.core.kernel import advance, advance_batch
+
+    rng = np.random.default_rng(n_rows)
+    plist = []
+    for i in range(n_rows):
+        kw: dict[str, object] = {"friction_model": model, "frequency": float(rng.choice([10.0, 80.0, 200.0]))}
+        if i % 3 == 0:
+            kw.update(amp_bandwidth=float(rng.uniform(100.0, 5000.0)), amp_slew_rate=float(rng.uniform(1e3, 1e6)))
+        if i % 4 == 1:
+            kw.update(v_d=math.inf)  # constant sigma1: the block takes the general Newton loop
+        plist.append(paper_params(**kw) if i % 2 else ideal_params(**kw))
+    p2d = np.stack([p.to_array() for p in plist])
+    s_batch = np.stack([new_state(p2d[i], x0=rng.normal(0, 1e-3), v0=rng.normal(0, 0.1)) for i in range(n_rows)])
+    s_scalar = s_batch.copy()
+    lo = np.array([p.u_min for p in plist])
+    hi = np.array([p.u_max for p in plist])
+    out_batch = np.zeros((n_rows, N_OUT))
+    out_scalar = np.zeros((n_rows, N_OUT))
+    for _ in range(8):
+        u = rng.uniform(lo - 20.0, hi + 20.0)
+        advance_batch(p2d, s_batch, u, 25, out_batch)
+        for i in range(n_rows):
+            advance(p2d[i], s_scalar[i], u[i], 25, out_scalar[i])
+        assert np.array_equal(s_batch, s_scalar)
+        assert np.array_equal(out_batch, out_scalar)

@@ -56,9 +56,9 @@ and ``s`` at the start of a call and written back at its end). Within a substep 
 the lanes is innermost and free of exits (branches become selects), so LLVM vectorizes it
 across systems:
 
-* LuGre Newton runs ``_NEWTON_FIXED`` passes of one evaluation over all lanes; a lane that has
-  converged keeps its values (a select, not an exit), so the result is the one of Newton with
-  an early exit. The rare lane still unconverged after them (a bracket bisection near a
+* LuGre Newton runs up to ``_NEWTON_FIXED`` passes of one evaluation over all lanes; a lane
+  that has converged keeps its values (a select, not an exit), so the result is the one of
+  Newton with an early exit, and the block stops once all its lanes have converged. The rare lane still unconverged after them (a bracket bisection near a
   velocity reversal) finishes in a scalar pass that continues the same iteration up to
   ``_NEWTON_MAX_ITER`` evaluations in all (a lane that reaches it is counted in
   ``out[O_N_NEWTON_FAIL]``).
@@ -131,8 +131,8 @@ from .layout import (
 )
 
 _NEWTON_MAX_ITER = 60
-#: Newton evaluations every LuGre lane gets (vectorized); see tests/test_kernel_vector.py for
-#: the share of substeps that need more (they continue in the scalar pass).
+#: Vectorized Newton passes (evaluations) at most; see tests/test_kernel_vector.py for the
+#: share of substeps that need more (they continue in the scalar pass).
 _NEWTON_FIXED = 4
 #: An open end of the Newton bracket. Finite (not inf) because LLVM turns ``abs(x) == inf`` into
 #: an fpclass test that it does not vectorize.
@@ -600,13 +600,21 @@ def _run_substeps(w: np.ndarray, nl: int, n_sub: int) -> None:
         if n_coul == 0:
             for j in range(nl):
                 _lugre_prepare_lane(w, j)
-            for _k in range(_NEWTON_FIXED):  # fixed count, masked: no per-lane exit
+            # at most _NEWTON_FIXED masked passes, no per-lane exit; the block stops when all
+            # its lanes have converged (the values do not depend on when: converged lanes
+            # keep theirs), so a block of one costs what Newton with an early exit costs
+            for _k in range(_NEWTON_FIXED):
+                n_open = 0
                 if same_vd:  # the presets (v_d = v_s): one exponential per evaluation
                     for j in range(nl):
                         _lugre_iter_lane(w, j, True)
+                        n_open += w[W_DONE + j] == 0.0
                 else:
                     for j in range(nl):
                         _lugre_iter_lane(w, j, False)
+                        n_open += w[W_DONE + j] == 0.0
+                if n_open == 0:
+                    break
             for j in range(nl):  # the rare lanes that need more iterations
                 if w[W_DONE + j] == 0.0:
                     _lugre_newton_rest(w, j)
@@ -629,6 +637,8 @@ def _mixed_lane(w: np.ndarray, j: int, i: int) -> None:
         _lugre_prepare_lane(w, j)
         for _k in range(_NEWTON_FIXED):
             _lugre_iter_lane(w, j, False)
+            if w[W_DONE + j] != 0.0:
+                break
         if w[W_DONE + j] == 0.0:
             _lugre_newton_rest(w, j)
         _lugre_finish_lane(w, j)
