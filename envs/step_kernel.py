@@ -128,9 +128,11 @@ def env_step_rows(
         _env_block(p, s, u, n_sub, out, ledger, obs, start, min(start + _LANES, n), w)
 
 
-#: Smallest batch stepped with the parallel kernel. Each row of a control step costs ~25
-#: substeps x ~0.1 us; measured on a 2-core machine shared with other processes, 6 rows ran 30x
-#: and 32 rows 15x slower on 2 threads than on 1 (the hand-off waits for a scheduler slice).
+#: Smallest batch stepped with the parallel kernel. The kernel steps blocks of ``_LANES`` (32)
+#: rows, one block per thread, so 64 rows is the smallest batch that gives both threads of a
+#: 2-core machine work; below it the hand-off costs more than it saves (measured with the
+#: scalar kernel on a 2-core machine shared with other processes: 6 rows ran 30x and 32 rows 15x
+#: slower on 2 threads than on 1, the hand-off waits for a scheduler slice).
 PARALLEL_MIN_ROWS = 64
 
 

@@ -45,7 +45,9 @@ def test_substep_loop_is_vectorized() -> None:
     packed = re.findall(r"\bv(?:mul|add|sub|div|fmadd\w*)pd\s+[^\n]*%[yz]mm", asm)
     assert len(packed) >= 200, f"only {len(packed)} packed double instructions"
     assert re.search(r"<(4|8) x double>", llvm_ir)
-    # the Newton evaluation is in the vector code: its divisions are packed
+    # the Newton evaluation is in the vector code: its Stribeck exponential (the only use of the
+    # Taylor coefficient 1/13!) is evaluated on vectors
+    assert re.search(r"fmul <(4|8) x double>[^\n]*0x3DE6124613A86D09", llvm_ir)
     assert re.search(r"\bvdivpd\s+[^\n]*%[yz]mm", asm)
 
 
@@ -93,9 +95,10 @@ def test_single_model_batches_equal_scalar(model: str, n_rows: int) -> None:
         kw: dict[str, object] = {"friction_model": model, "frequency": float(rng.choice([10.0, 80.0, 200.0]))}
         if i % 3 == 0:
             kw.update(amp_bandwidth=float(rng.uniform(100.0, 5000.0)), amp_slew_rate=float(rng.uniform(1e3, 1e6)))
-        if i % 4 == 1:
-            kw.update(v_d=math.inf)  # constant sigma1: the block takes the general Newton loop
-        plist.append(paper_params(**kw) if i % 2 else ideal_params(**kw))
+        preset = paper_params if i % 2 else ideal_params
+        if i % 4 == 1:  # v_d != v_s: the block takes the general Newton loop (two exponentials)
+            kw.update(v_d=0.5 * preset().v_s)
+        plist.append(preset(**kw))
     p2d = np.stack([p.to_array() for p in plist])
     s_batch = np.stack([new_state(p2d[i], x0=rng.normal(0, 1e-3), v0=rng.normal(0, 0.1)) for i in range(n_rows)])
     s_scalar = s_batch.copy()
