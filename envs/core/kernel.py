@@ -58,10 +58,12 @@ across systems:
 
 * LuGre Newton runs up to ``_NEWTON_FIXED`` passes of one evaluation over all lanes; a lane
   that has converged keeps its values (a select, not an exit), so the result is the one of
-  Newton with an early exit, and the block stops once all its lanes have converged. The rare lane still unconverged after them (a bracket bisection near a
-  velocity reversal) finishes in a scalar pass that continues the same iteration up to
+  Newton with an early exit. The block leaves the passes when at most 1/``_SCALAR_SHARE`` of
+  its lanes are open; those (a third evaluation, or a bracket bisection near a velocity
+  reversal) finish in a scalar pass that continues the same iteration, up to
   ``_NEWTON_MAX_ITER`` evaluations in all (a lane that reaches it is counted in
-  ``out[O_N_NEWTON_FAIL]``).
+  ``out[O_N_NEWTON_FAIL]``). Where a lane finishes does not change its values, so a block of
+  one costs what Newton with an early exit costs.
 * The Stribeck exponential is :func:`_exp_neg`, a polynomial of plain multiplies and adds
   (no libm call, so it vectorizes and rounds the same in vector and scalar code).
 * The excitation phase is advanced by a rotation (cos, sin) per substep and re-anchored to
@@ -137,6 +139,9 @@ _NEWTON_FIXED = 4
 #: An open end of the Newton bracket. Finite (not inf) because LLVM turns ``abs(x) == inf`` into
 #: an fpclass test that it does not vectorize.
 _UNBOUNDED = 1e300
+#: A block leaves the vectorized Newton passes once at most 1/_SCALAR_SHARE of its lanes are
+#: open: a pass costs about as much as _SCALAR_SHARE scalar evaluations.
+_SCALAR_SHARE = 8
 _EXP_CUTOFF = 40.0  # exp(-40) < 5e-18: below round-off against mu_c
 _LANES = 32  # systems per block: ~60 fields x 32 x 8 B = 15 kB stays in L1
 _ANCHOR = 32  # substeps between exact evaluations of the excitation phase
@@ -207,7 +212,7 @@ W_B = 55 * _LANES
 W_FEXC = 56 * _LANES
 W_Z0 = 57 * _LANES  # z after re-seating, before the substep
 W_VB_OUT = 58 * _LANES  # the solution vb (the evaluation point W_VB plus the last Newton step)
-W_N_SLOW = 59 * _LANES  # substeps that needed the scalar continuation (for tests)
+W_N_SLOW = 59 * _LANES  # substeps that needed more than _NEWTON_FIXED evaluations (for tests)
 N_W = 60 * _LANES  # block size in float64
 
 # ---- exp(x) for x in [-40, 0] by Cody-Waite reduction x = n ln2 + r, |r| <= ln2/2, Taylor to r^13
@@ -411,9 +416,8 @@ def _lugre_iter_lane(w: np.ndarray, j: int, same_vd: bool) -> None:
 
 
 @njit(cache=True, error_model="numpy")
-def _lugre_newton_rest(w: np.ndarray, j: int) -> None:
-    """Scalar continuation for a lane not converged after ``_NEWTON_FIXED`` evaluations."""
-    w[W_N_SLOW + j] += 1.0
+def _lugre_newton_rest(w: np.ndarray, j: int, n_done: int) -> None:
+    """Scalar continuation for a lane not converged after its ``n_done`` vectorized evaluations."""
     z = w[W_Z0 + j]
     b = w[W_B + j]
     h = w[W_H + j]
@@ -425,10 +429,14 @@ def _lugre_newton_rest(w: np.ndarray, j: int) -> None:
     ff = 0.0
     zb = z
     vb_out = vb
-    for _ in range(_NEWTON_MAX_ITER - _NEWTON_FIXED):
+    n_eval = n_done
+    for _ in range(_NEWTON_MAX_ITER - n_done):
         vb, lo, hi, done, vb_out, ff, zb = _newton_iter(vb, lo, hi, done, vb_out, ff, zb, z, b, h, fe, w, j, False)
+        n_eval += 1
         if done:
             break
+    if n_eval > _NEWTON_FIXED:
+        w[W_N_SLOW + j] += 1.0
     if not done:  # bracket exhausted at round-off level: use the last iterate
         ff, _, zb, _ = _lugre_force(vb, z, h, fe, w, j, False)
         vb_out = vb
@@ -600,9 +608,12 @@ def _run_substeps(w: np.ndarray, nl: int, n_sub: int) -> None:
         if n_coul == 0:
             for j in range(nl):
                 _lugre_prepare_lane(w, j)
-            # at most _NEWTON_FIXED masked passes, no per-lane exit; the block stops when all
-            # its lanes have converged (the values do not depend on when: converged lanes
-            # keep theirs), so a block of one costs what Newton with an early exit costs
+            # at most _NEWTON_FIXED masked passes, no per-lane exit; the block stops when no
+            # more than 1/_SCALAR_SHARE of its lanes are open (those finish in the scalar
+            # pass). The values do not depend on where a lane finishes (converged lanes keep
+            # theirs, the scalar pass continues the same iteration), so a block of one costs
+            # what Newton with an early exit costs.
+            n_eval = 0
             for _k in range(_NEWTON_FIXED):
                 n_open = 0
                 if same_vd:  # the presets (v_d = v_s): one exponential per evaluation
@@ -613,11 +624,12 @@ def _run_substeps(w: np.ndarray, nl: int, n_sub: int) -> None:
                     for j in range(nl):
                         _lugre_iter_lane(w, j, False)
                         n_open += w[W_DONE + j] == 0.0
-                if n_open == 0:
+                n_eval += 1
+                if n_open * _SCALAR_SHARE <= nl:
                     break
-            for j in range(nl):  # the rare lanes that need more iterations
+            for j in range(nl):  # the few lanes that need more iterations
                 if w[W_DONE + j] == 0.0:
-                    _lugre_newton_rest(w, j)
+                    _lugre_newton_rest(w, j, n_eval)
             for j in range(nl):
                 _lugre_finish_lane(w, j)
         elif n_coul == nl:
@@ -640,7 +652,7 @@ def _mixed_lane(w: np.ndarray, j: int, i: int) -> None:
             if w[W_DONE + j] != 0.0:
                 break
         if w[W_DONE + j] == 0.0:
-            _lugre_newton_rest(w, j)
+            _lugre_newton_rest(w, j, _NEWTON_FIXED)
         _lugre_finish_lane(w, j)
 
 
