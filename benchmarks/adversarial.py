@@ -127,6 +127,9 @@ class AttackResult:
     mean_reward: float  # mean friction power after the transient
     power_bound: float  # F^2 / (8 c)
     bound_ratio: float  # mean_reward / power_bound, must stay below 1
+    substeps: int  # kernel substeps run
+    newton_failures: int  # LuGre substeps whose Newton iteration hit its cap
+    coulomb_no_friction: int  # Coulomb substeps run without friction (the passive fallback)
 
     def as_dict(self) -> dict[str, object]:
         return asdict(self)
@@ -160,6 +163,7 @@ def attack(
     finite = bool(np.isfinite(obs).all())
     max_residual = 0.0
     min_p_dis = math.inf
+    newton_failures = no_friction = 0
     led: dict[str, float] = {}
     for k in range(n):
         obs, reward, _, _, info = env.step(np.array([policy(obs, k, rng)], np.float32))
@@ -168,6 +172,8 @@ def attack(
         finite = finite and bool(np.isfinite(obs).all()) and all(math.isfinite(v) for v in led.values())
         max_residual = max(max_residual, abs(led["residual"]))
         min_p_dis = min(min_p_dis, info["p_dis"])
+        newton_failures += info["newton_failures"]
+        no_friction += info["coulomb_no_friction"]
     finite = finite and bool(np.isfinite(rewards).all())
     bound = power_bound(env.params.amplitude, env.params.damping)
     mean_reward = float(rewards[n_tr:].mean())
@@ -191,4 +197,7 @@ def attack(
         mean_reward=mean_reward,
         power_bound=bound,
         bound_ratio=mean_reward / bound,
+        substeps=n * env.scenario.n_sub,
+        newton_failures=newton_failures,
+        coulomb_no_friction=no_friction,
     )

@@ -70,6 +70,10 @@ def adversarial_grid(frequencies: list[float], duration: float, fast_duration: f
         "max_bound_ratio_run": {k: worst[k] for k in ("policy", "preset", "friction_model", "frequency", "control_rate")},
         "min_contact_power": min(r["min_contact_power"] for r in runs),
         "all_finite": all(r["all_finite"] for r in runs),
+        # the silent numerical fallbacks, per substep over the whole grid (target: 0)
+        "substeps": sum(r["substeps"] for r in runs),
+        "newton_failure_rate": sum(r["newton_failures"] for r in runs) / max(1, sum(r["substeps"] for r in runs)),
+        "coulomb_no_friction_rate": sum(r["coulomb_no_friction"] for r in runs) / max(1, sum(r["substeps"] for r in runs)),
         "passed": all(r["all_finite"] and r["residual_fraction"] <= LEDGER_TARGET and r["bound_ratio"] < 1.0 for r in runs),
         "wall_s": wall,
     }
@@ -209,6 +213,10 @@ def main() -> None:
         for name, agg in a["per_policy"].items():
             print(f"  {name:14s} {agg['max_residual_fraction']:19.2e} {agg['max_bound_ratio']:17.4f} {agg['min_contact_power']:14.3e}")
         print(f"  largest reward/bound {a['max_bound_ratio']:.4f} ({a['max_bound_ratio_run']}) (must stay < 1)")
+        print(
+            f"  fallbacks over {a['substeps']} substeps: Newton at its cap {a['newton_failure_rate']:.2e}, "
+            f"Coulomb without friction {a['coulomb_no_friction_rate']:.2e} (target 0)"
+        )
     if "single" in res:
         s = res["single"]
         print(f"single env: {s['steps']:,} steps ({s['simulated_time_s']:.0f} s simulated) in {s['wall_s']:.0f} s "

@@ -59,7 +59,14 @@ class FrictionDamperEnv(gym.Env):
     it is divided by the analytic constant-optimum power P_dis,max (Eq. 16), so 1.0 means "as
     good as the paper's optimum in harmonic balance". ``info`` carries ``p_dis`` (contact
     dissipation), ``p_fric``, ``p_inj``, ``p_visc`` (W), ``f_n``, ``u_n``, ``u_cmd``, ``f_fric``,
-    ``action_saturated`` and the cumulative ``ledger`` (J) with its closure ``residual``.
+    ``action_saturated``, the cumulative ``ledger`` (J) with its closure ``residual``, and the
+    step's counts of the integrator's two silent fallbacks: ``newton_failures`` (LuGre substeps
+    whose Newton iteration hit its cap) and ``coulomb_no_friction`` (Coulomb substeps run without
+    friction because stopping would need a driving friction force); both are 0 at the default
+    step on every preset (``benchmarks/bench_reliability.py`` reports their rates).
+
+    The reward (the friction power F_f v) can be negative for a step: bristle energy stored
+    earlier returns to the mass. ``info["p_dis"]``, the contact's dissipation, never is.
 
     ## Starting State
 
@@ -157,7 +164,7 @@ class FrictionDamperEnv(gym.Env):
         env_step(self._p, s, u, self._n_sub, self._out, self._ledger, self._obs)
         self._steps += 1
         # plain floats: cheaper than numpy scalars for a handful of values
-        w_exc, w_visc, w_fric, d_fric, _, _, _, t = self._out.tolist()[:8]  # O_W_EXC..O_TIME; counters follow
+        w_exc, w_visc, w_fric, d_fric, _, _, _, t, n_newton_fail, n_no_friction = self._out.tolist()
         st = s.tolist()
         truncated = self._steps >= self._truncate_at
         info = {
@@ -171,6 +178,8 @@ class FrictionDamperEnv(gym.Env):
             "f_fric": st[S_FF],
             "action_saturated": saturated,
             "time": st[S_TIME],
+            "newton_failures": int(n_newton_fail),
+            "coulomb_no_friction": int(n_no_friction),
             "ledger": ledger_dict(self._ledger),
         }
         if self._renderer is not None:

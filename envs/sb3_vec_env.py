@@ -19,7 +19,7 @@ from .scenario import Scenario
 from .vector import FrictionDamperVectorEnv
 
 #: Scalar info entries copied into every per-copy info dict (every key of the vector env's info).
-_SCALAR_INFO = ("p_dis", "p_fric", "p_inj", "p_visc", "f_n", "u_n", "u_cmd", "f_fric", "time")
+_SCALAR_INFO = ("p_dis", "p_fric", "p_inj", "p_visc", "f_n", "u_n", "u_cmd", "f_fric", "time", "newton_failures", "coulomb_no_friction")
 
 
 class FrictionDamperSB3VecEnv(VecEnv):

@@ -16,6 +16,8 @@ from .core.layout import (
     N_PARAMS,
     N_STATE,
     O_D_FRIC,
+    O_N_NEWTON_FAIL,
+    O_N_NO_FRICTION,
     O_TIME,
     O_W_EXC,
     O_W_FRIC,
@@ -44,7 +46,20 @@ from .step_kernel import (
     new_ledger,
 )
 
-_INFO_KEYS = ("p_dis", "p_fric", "p_inj", "p_visc", "f_n", "u_n", "u_cmd", "f_fric", "action_saturated", "time")
+_INFO_KEYS = (
+    "p_dis",
+    "p_fric",
+    "p_inj",
+    "p_visc",
+    "f_n",
+    "u_n",
+    "u_cmd",
+    "f_fric",
+    "action_saturated",
+    "time",
+    "newton_failures",
+    "coulomb_no_friction",
+)
 
 
 class FrictionDamperVectorEnv(VectorEnv):
@@ -201,6 +216,8 @@ class FrictionDamperVectorEnv(VectorEnv):
             "f_fric": self._s[:, S_FF].copy(),
             "action_saturated": saturated,
             "time": self._s[:, S_TIME].copy(),
+            "newton_failures": out[:, O_N_NEWTON_FAIL].astype(np.int64),
+            "coulomb_no_friction": out[:, O_N_NO_FRICTION].astype(np.int64),
         }
         for key in _INFO_KEYS:
             info["_" + key] = self._all

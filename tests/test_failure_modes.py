@@ -175,3 +175,35 @@ def test_sb3_adapter_honours_indices():
     env.reset()
     freqs = [p.frequency for p in env.get_attr("params")]
     assert freqs == [80.0, 80.0, 50.0]
+
+
+@pytest.mark.parametrize("env_id", ["frictiongym/FrictionDamper-v0", ENV])
+@pytest.mark.parametrize("model", ["lugre", "coulomb"])
+def test_fallback_counters_are_in_info_and_zero_at_the_default_step(env_id, model):
+    import gymnasium as gym
+
+    env = gym.make(env_id, friction_model=model)
+    env.reset(seed=0)
+    totals = {"newton_failures": 0, "coulomb_no_friction": 0}
+    for j in range(400):
+        *_, info = env.step(np.array([np.sign(np.sin(0.7 * j))], np.float32))
+        for k in totals:
+            assert isinstance(info[k], int) and info[k] >= 0
+            totals[k] += info[k]
+    assert totals == {"newton_failures": 0, "coulomb_no_friction": 0}
+
+
+def test_reward_may_be_negative_but_dissipation_never_is():
+    # releasing the pads right after loading them returns bristle energy to the mass: the friction
+    # power (the reward) dips below zero for a step, the contact's dissipation p_dis does not
+    import gymnasium as gym
+
+    env = gym.make(ENV)
+    env.reset(seed=0)
+    rewards, p_dis = [], []
+    for j in range(400):
+        _, r, *_, info = env.step(np.array([1.0 if j % 3 else -1.0], np.float32))
+        rewards.append(r)
+        p_dis.append(info["p_dis"])
+    assert min(p_dis) >= -1e-12
+    assert min(rewards) < 0.0
