@@ -20,6 +20,7 @@ COMMAND_MODULES = (
     "frictiongym.commands.train",
     "frictiongym.commands.compare",
     "frictiongym.commands.evaluate",
+    "frictiongym.commands.sweep",
     "frictiongym.commands.paper",
 )
 

@@ -17,6 +17,7 @@ import csv
 import math
 import time
 from collections import deque
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -111,9 +112,18 @@ class HeldOutEvalCallback(BaseCallback):
     #: ``eval_s``: the part of it spent in these evaluations (so ``wall_s - eval_s`` is training time).
     FIELDS = ("timesteps", "wall_s", "eval_s", "p_dis_mean_w", "p_dis_std_w", "p_inj_mean_w", "x_rms_mean_m", "saturated_fraction")
 
-    def __init__(self, config: TrainConfig, run: RunDir, steps: int, transient_steps: int) -> None:
+    def __init__(
+        self,
+        config: TrainConfig,
+        run: RunDir,
+        steps: int,
+        transient_steps: int,
+        on_evaluation: Callable[[dict[str, float]], None] | None = None,
+    ) -> None:
         super().__init__()
         self.config = config
+        #: called with every new row (after it is written), e.g. to report it to Ray Tune
+        self.on_evaluation = on_evaluation
         self.run = run
         self.steps = int(steps)
         self.transient_steps = int(transient_steps)
@@ -185,6 +195,8 @@ class HeldOutEvalCallback(BaseCallback):
         if row["p_dis_mean_w"] > self.best:
             self.best = row["p_dis_mean_w"]
             save_model(self.model, self.run.best_model, self.run.best_vecnormalize)
+        if self.on_evaluation is not None:
+            self.on_evaluation(dict(row))
         return row
 
     def _write_history(self) -> None:

@@ -14,7 +14,7 @@ evaluation uses seeds from ``eval_seed`` on (see :data:`~.config.EVAL_SEED_OFFSE
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,6 +36,8 @@ from .run_dir import RunDir, atomic_write_text, default_run_name
 from .signals import interrupts_deferred, terminate_as_interrupt
 
 ALGO_CLASSES: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
+#: Called with each held-out evaluation row (``HeldOutEvalCallback.FIELDS``).
+EvaluationHook = Callable[[dict[str, float]], None]
 #: TensorBoard run name (SB3 appends ``_1``; a resumed run continues the same folder).
 TB_LOG_NAME = "run"
 
@@ -122,18 +124,24 @@ def train(
     out: str | Path = "runs",
     name: str | None = None,
     quiet: bool = False,
+    on_evaluation: EvaluationHook | None = None,
 ) -> TrainResult:
-    """Train a new run into ``out/name`` (default name from algo, env and seed)."""
+    """Train a new run into ``out/name`` (default name from algo, env and seed).
+
+    ``on_evaluation`` is called with each held-out evaluation row as it is written (the
+    sweep reports it to Ray Tune; raising from it stops the training)."""
     run = RunDir.create(out, name or default_run_name(config.algo, config.env_id, config.seed))
     atomic_write_text(run.config, config.to_yaml())
     run.write_status("starting", 0)
     with thread_counts(config):
         env = make_training_env(config, run)
         model = new_model(config, env, run)
-        return _learn(model, config, run, quiet, resumed=False)
+        return _learn(model, config, run, quiet, resumed=False, on_evaluation=on_evaluation)
 
 
-def resume(path: str | Path, timesteps: int | None = None, quiet: bool = False) -> TrainResult:
+def resume(
+    path: str | Path, timesteps: int | None = None, quiet: bool = False, on_evaluation: EvaluationHook | None = None
+) -> TrainResult:
     """Continue the run in ``path`` from its last checkpoint up to ``timesteps`` frames in all
     (default: the configured total). The step counter continues, the VecNormalize statistics
     and (off-policy) the replay buffer are loaded; where the checkpoint holds a resume state
@@ -160,12 +168,19 @@ def resume(path: str | Path, timesteps: int | None = None, quiet: bool = False) 
         else:
             # no env state (an interrupt checkpoint): fresh episodes, not a replay of the first ones
             env.seed(config.seed + steps)
-        return _learn(model, config, run, quiet, resumed=True)
+        return _learn(model, config, run, quiet, resumed=True, on_evaluation=on_evaluation)
 
 
-def _learn(model: BaseAlgorithm, config: TrainConfig, run: RunDir, quiet: bool, resumed: bool) -> TrainResult:
+def _learn(
+    model: BaseAlgorithm,
+    config: TrainConfig,
+    run: RunDir,
+    quiet: bool,
+    resumed: bool,
+    on_evaluation: EvaluationHook | None = None,
+) -> TrainResult:
     steps = config.scenario.episode_steps
-    evaluator = HeldOutEvalCallback(config, run, steps=steps, transient_steps=steps // 2)
+    evaluator = HeldOutEvalCallback(config, run, steps=steps, transient_steps=steps // 2, on_evaluation=on_evaluation)
     checkpointer = CheckpointCallback(config, run)
     callbacks = [ProgressCallback(config.total_timesteps, disable=quiet), checkpointer]
     if config.eval_freq:
