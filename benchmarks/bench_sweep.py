@@ -1,0 +1,160 @@
+"""Scale-out of ``frictiongym sweep``: the same small sweep on 1 and 2 local Ray workers, and
+the per-trial overhead of Ray against the same trainings in a plain loop.
+
+    python benchmarks/bench_sweep.py                    # 4 trials x 8192 frames (default)
+    python benchmarks/bench_sweep.py --trials 20 --only-ray 2   # wall time of a 20-trial study on 2 cores
+
+Every trial is a tiny PPO run (4 copies x 64 steps per rollout, one held-out evaluation at
+the end); the plain loop calls the same :func:`frictiongym.train.sweep.trial_train_config` and
+:func:`frictiongym.train.trainer.train` one after the other in this process. Numba's kernels
+are compiled (and cached on disk) by a warm-up run first, so no timing includes compilation.
+
+Targets: speed-up 1 -> 2 workers >= 1.8x on 2 idle cores; Ray's overhead <= 10 % of the plain
+loop. Both need idle cores: the load average before and after is recorded with the figures
+(``benchmarks/results/bench_sweep.json``); with a load average well above the core count the
+figures measure the other jobs as much as this one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+IDEAL = "frictiongym/FrictionDamperIdeal-v0"
+TINY = {
+    "n_envs": 4,
+    "policy": "MlpPolicy",
+    "normalize": "dict(norm_obs=True, norm_reward=True)",
+    "n_steps": 64,
+    "batch_size": 128,
+    "n_epochs": 2,
+    "gamma": 0.95,
+    "learning_rate": 1.0e-3,
+    "policy_kwargs": "dict(net_arch=[16])",
+}
+RESULTS = Path(__file__).resolve().parent / "results" / "bench_sweep.json"
+
+
+def study_dict(trials: int, frames: int) -> dict[str, Any]:
+    return {
+        "name": f"bench-{trials}x{frames}",
+        "scenarios": [IDEAL],
+        "seeds": list(range(trials)),
+        "timesteps": frames,
+        "eval_freq": frames,
+        "eval_episodes": 2,
+        "hyperparams": {IDEAL: TINY},
+    }
+
+
+def plain_loop(study: Any, root: Path) -> float:
+    """The study's trainings one after the other in this process (s)."""
+    from frictiongym.train import sweep, trainer
+
+    space = {
+        "algo": study.algos[0],
+        "zoo": study.zoo[study.algos[0]],
+        "timesteps": study.timesteps,
+        "eval_freq": study.eval_freq,
+        "eval_episodes": study.eval_episodes,
+        "overrides": {},
+        "scenario": study.scenarios[0].to_dict(),
+    }
+    t0 = time.perf_counter()
+    for seed in study.seeds:
+        folder = root / f"plain_{seed}"
+        config = sweep.trial_train_config({**space, "seed": seed}, folder)
+        trainer.train(config, out=folder, name=sweep.RUN_NAME, quiet=True)
+    return time.perf_counter() - t0
+
+
+def on_ray(study: Any, root: Path, workers: int) -> float:
+    """The study on an in-process Ray of ``workers`` CPUs (s, Ray's start included)."""
+    import ray
+    from frictiongym.train import sweep
+
+    t0 = time.perf_counter()
+    result = sweep.run_study(study, storage=root / f"ray{workers}", workers=workers, verbose=0)
+    wall = time.perf_counter() - t0
+    ray.shutdown()
+    bad = [t for t in result.trials if t["status"] != "finished"]
+    if bad:
+        raise RuntimeError(f"{len(bad)} trials did not finish: {bad}")
+    return wall
+
+
+def machine() -> dict[str, Any]:
+    import ray
+    import torch
+
+    return {
+        "cpu_count": os.cpu_count(),
+        "sched_affinity": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
+        "platform": platform.platform(),
+        "processor": platform.processor(),
+        "python": sys.version.split()[0],
+        "ray": ray.__version__,
+        "torch": torch.__version__,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--trials", type=int, default=4)
+    p.add_argument("--frames", type=int, default=8192)
+    p.add_argument("--only-ray", type=int, default=None, metavar="WORKERS", help="time only the Ray sweep on this many workers")
+    p.add_argument("--out", type=Path, default=RESULTS)
+    args = p.parse_args(argv)
+
+    from frictiongym.train.sweep import _limit_threads, study_from_dict
+
+    _limit_threads()
+    study = study_from_dict(study_dict(args.trials, args.frames))
+    load_before = os.getloadavg()
+    figures: dict[str, Any] = {"trials": args.trials, "frames_per_trial": args.frames}
+    with tempfile.TemporaryDirectory(prefix="bench_sweep_") as tmp:
+        root = Path(tmp)
+        warm = study_from_dict(study_dict(1, 512))
+        plain_loop(warm, root / "warmup")  # compiles (and caches) the numba kernels
+        if args.only_ray is not None:
+            figures[f"ray_{args.only_ray}_workers_s"] = on_ray(study, root, args.only_ray)
+        else:
+            figures["plain_loop_s"] = plain_loop(study, root / "plain")
+            figures["ray_1_worker_s"] = on_ray(study, root, 1)
+            figures["ray_2_workers_s"] = on_ray(study, root, 2)
+            figures["speedup_1_to_2"] = figures["ray_1_worker_s"] / figures["ray_2_workers_s"]
+            figures["ray_overhead_fraction"] = figures["ray_1_worker_s"] / figures["plain_loop_s"] - 1.0
+            figures["ray_overhead_per_trial_s"] = (figures["ray_1_worker_s"] - figures["plain_loop_s"]) / args.trials
+    load_after = os.getloadavg()
+    cores = os.cpu_count() or 1
+    record = {
+        "machine": machine(),
+        "load_average_before": load_before,
+        "load_average_after": load_after,
+        "loaded": max(load_before[0], load_after[0]) > 0.5 * cores,
+        "figures": figures,
+        "time": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+    }
+    for key, value in figures.items():
+        print(f"{key:28s} {value:.3f}" if isinstance(value, float) else f"{key:28s} {value}")
+    print(f"load average before {load_before}, after {load_after} on {cores} cores")
+    if record["loaded"]:
+        print("the machine was loaded: these figures measure the other jobs as much as the sweep")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    previous = json.loads(args.out.read_text()) if args.out.is_file() else {}
+    key = "ray_only" if args.only_ray is not None else "scale_out"
+    previous[key] = record
+    args.out.write_text(json.dumps(previous, indent=2) + "\n")
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,44 @@
+"""RLlib PPO on a Scenario (the ``rllib`` extra, in a venv of its own: ray[rllib] pins gymnasium 1.2.2)."""
+
+from __future__ import annotations
+
+import importlib.util
+
+import pytest
+from frictiongym.envs.scenario import Scenario
+
+pytestmark = [
+    pytest.mark.rllib,
+    pytest.mark.skipif(importlib.util.find_spec("ray") is None or importlib.util.find_spec("ray.rllib") is None, reason="needs ray[rllib]"),
+]
+
+
+@pytest.fixture()
+def local_ray():
+    import ray
+
+    ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False)
+    yield
+    ray.shutdown()
+
+
+def test_registered_env_is_the_scenarios_env() -> None:
+    from frictiongym.train.rllib import make_env
+
+    scenario = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", frequency=60.0)
+    env = make_env({"scenario": scenario.to_dict()})
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    assert env.unwrapped.scenario.key == scenario.key
+
+
+def test_one_tiny_rllib_ppo_iteration(local_ray: None) -> None:
+    """One iteration of 256 env steps (4 copies x 64) on the local env runner."""
+    from frictiongym.train.rllib import train_ppo
+
+    scenario = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", episode_duration=0.02)
+    (result,) = train_ppo(scenario, iterations=1, num_envs_per_env_runner=4, rollout_fragment_length=64, hidden=(16,))
+    steps = result["env_runners"]["num_env_steps_sampled_lifetime"]
+    assert steps >= 256
+    assert result["env_runners"]["num_episodes_lifetime"] >= 4 * 6  # 40-step episodes
+    assert "learners" in result

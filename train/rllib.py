@@ -1,0 +1,99 @@
+"""Training the damper env with RLlib's PPO (the ``rllib`` extra).
+
+:func:`register_scenario_env` registers a :class:`~frictiongym.envs.scenario.Scenario` under a
+name with ``ray.tune.registry.register_env``; the env creator rebuilds the scenario from plain
+data (``env_config["scenario"]``, a :meth:`Scenario.to_dict`), so the env is made the same way
+on every env runner of a cluster. :func:`ppo_config` is an RLlib ``PPOConfig`` for it and
+:func:`train_ppo` a few iterations of it::
+
+    from frictiongym.envs.scenario import Scenario
+    from frictiongym.train.rllib import train_ppo
+
+    results = train_ppo(Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0"), iterations=10)
+
+RLlib's env runners vectorize a single env (``gymnasium.vector.SyncVectorEnv`` of
+``num_envs_per_env_runner`` copies); the package's native vector env
+(``Scenario.make_vec``) has no RLlib hook there, so each copy steps on its own.
+
+``ray[rllib]`` 2.60/2.61 pins ``gymnasium==1.2.2``: install this extra in a virtual
+environment of its own (``.ci/run`` does), not next to the ``train`` extra's gymnasium 1.4.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from frictiongym.envs.scenario import Scenario
+
+#: Default name the scenario's env is registered under.
+ENV_NAME = "frictiongym-scenario"
+
+
+def make_env(env_config: Mapping[str, Any]) -> Any:
+    """The RLlib env creator: the single env of ``env_config["scenario"]`` (a Scenario dict)."""
+    import frictiongym.envs  # noqa: F401  (registers the gymnasium ids on the env runner)
+
+    return Scenario.from_dict(dict(env_config["scenario"])).make_env()
+
+
+def register_scenario_env(name: str = ENV_NAME) -> str:
+    """Register :func:`make_env` with Ray Tune's registry under ``name``; returns ``name``."""
+    from ray.tune.registry import register_env
+
+    register_env(name, make_env)
+    return name
+
+
+def ppo_config(
+    scenario: Scenario,
+    num_env_runners: int = 0,
+    num_envs_per_env_runner: int = 4,
+    rollout_fragment_length: int = 64,
+    train_batch_size: int | None = None,
+    minibatch_size: int = 128,
+    num_epochs: int = 2,
+    lr: float = 1e-3,
+    gamma: float = 0.98,
+    hidden: tuple[int, ...] = (64, 64),
+    seed: int = 0,
+) -> Any:
+    """An RLlib ``PPOConfig`` (new API stack, torch) on ``scenario``. One iteration collects
+    ``train_batch_size`` env steps (default: ``num_envs_per_env_runner * rollout_fragment_length``
+    per runner, the local one when ``num_env_runners`` is 0)."""
+    from ray.rllib.algorithms.ppo import PPOConfig
+
+    name = register_scenario_env()
+    runners = max(1, num_env_runners)
+    batch = train_batch_size or runners * num_envs_per_env_runner * rollout_fragment_length
+    return (
+        PPOConfig()
+        .environment(name, env_config={"scenario": scenario.to_dict()})
+        .framework("torch")
+        .env_runners(
+            num_env_runners=num_env_runners,
+            num_envs_per_env_runner=num_envs_per_env_runner,
+            rollout_fragment_length=rollout_fragment_length,
+        )
+        .training(
+            train_batch_size_per_learner=batch,
+            minibatch_size=min(minibatch_size, batch),
+            num_epochs=num_epochs,
+            lr=lr,
+            gamma=gamma,
+        )
+        .rl_module(model_config={"fcnet_hiddens": list(hidden)})
+        .debugging(seed=seed)
+    )
+
+
+def train_ppo(scenario: Scenario, iterations: int = 1, **kwargs: Any) -> list[dict[str, Any]]:
+    """Build RLlib PPO on ``scenario`` (:func:`ppo_config` ``kwargs``), run ``iterations``
+    training iterations and stop it; returns the result dict of each iteration."""
+    if iterations < 1:
+        raise ValueError(f"iterations must be >= 1, got {iterations}")
+    algo = ppo_config(scenario, **kwargs).build_algo()
+    try:
+        return [algo.train() for _ in range(iterations)]
+    finally:
+        algo.stop()
