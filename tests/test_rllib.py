@@ -30,15 +30,20 @@ def test_registered_env_is_the_scenarios_env() -> None:
     obs, _ = env.reset(seed=0)
     assert env.observation_space.contains(obs)
     assert env.unwrapped.scenario.key == scenario.key
+    venv = make_env({"scenario": scenario.to_dict(), "num_envs": 3})  # RLlib's vector_entry_point call
+    assert venv.num_envs == 3 and venv.metadata["autoreset_mode"].name == "NEXT_STEP"
 
 
-def test_one_tiny_rllib_ppo_iteration(local_ray: None) -> None:
+@pytest.mark.parametrize("native_vector", [True, False], ids=["native-vector-env", "sync-vector-env"])
+def test_one_tiny_rllib_ppo_iteration(local_ray: None, native_vector: bool) -> None:
     """One iteration of 256 env steps (4 copies x 64) on the local env runner."""
     from frictiongym.train.rllib import train_ppo
 
     scenario = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", episode_duration=0.02)
-    (result,) = train_ppo(scenario, iterations=1, num_envs_per_env_runner=4, rollout_fragment_length=64, hidden=(16,))
+    (result,) = train_ppo(
+        scenario, iterations=1, num_envs_per_env_runner=4, rollout_fragment_length=64, hidden=(16,), native_vector=native_vector
+    )
     steps = result["env_runners"]["num_env_steps_sampled_lifetime"]
     assert steps >= 256
-    assert result["env_runners"]["num_episodes_lifetime"] >= 4 * 6  # 40-step episodes
+    assert result["env_runners"]["num_episodes_lifetime"] >= 4  # 40-step episodes: one done per copy
     assert "learners" in result

@@ -11,9 +11,9 @@ on every env runner of a cluster. :func:`ppo_config` is an RLlib ``PPOConfig`` f
 
     results = train_ppo(Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0"), iterations=10)
 
-RLlib's env runners vectorize a single env (``gymnasium.vector.SyncVectorEnv`` of
-``num_envs_per_env_runner`` copies); the package's native vector env
-(``Scenario.make_vec``) has no RLlib hook there, so each copy steps on its own.
+Each env runner steps the package's native vector env (``Scenario.make_vec``: all copies in
+one numba call) through RLlib's ``gym_env_vectorize_mode="vector_entry_point"``; with
+``native_vector=False`` RLlib wraps single envs in its ``gymnasium.vector.SyncVectorEnv``.
 
 ``ray[rllib]`` 2.60/2.61 pins ``gymnasium==1.2.2``: install this extra in a virtual
 environment of its own (``.ci/run`` does), not next to the ``train`` extra's gymnasium 1.4.
@@ -31,10 +31,15 @@ ENV_NAME = "frictiongym-scenario"
 
 
 def make_env(env_config: Mapping[str, Any]) -> Any:
-    """The RLlib env creator: the single env of ``env_config["scenario"]`` (a Scenario dict)."""
+    """The RLlib env creator of ``env_config["scenario"]`` (a Scenario dict): the native vector
+    env of ``env_config["num_envs"]`` copies when RLlib asks for a vector env (its
+    ``vector_entry_point`` mode passes ``num_envs``), else the single env."""
     import frictiongym.envs  # noqa: F401  (registers the gymnasium ids on the env runner)
 
-    return Scenario.from_dict(dict(env_config["scenario"])).make_env()
+    scenario = Scenario.from_dict(dict(env_config["scenario"]))
+    if "num_envs" in env_config:
+        return scenario.make_vec(int(env_config["num_envs"]))
+    return scenario.make_env()
 
 
 def register_scenario_env(name: str = ENV_NAME) -> str:
@@ -57,10 +62,12 @@ def ppo_config(
     gamma: float = 0.98,
     hidden: tuple[int, ...] = (64, 64),
     seed: int = 0,
+    native_vector: bool = True,
 ) -> Any:
     """An RLlib ``PPOConfig`` (new API stack, torch) on ``scenario``. One iteration collects
     ``train_batch_size`` env steps (default: ``num_envs_per_env_runner * rollout_fragment_length``
-    per runner, the local one when ``num_env_runners`` is 0)."""
+    per runner, the local one when ``num_env_runners`` is 0). ``native_vector``: the env
+    runners step the native vector env (else RLlib's SyncVectorEnv of single envs)."""
     from ray.rllib.algorithms.ppo import PPOConfig
 
     name = register_scenario_env()
@@ -74,6 +81,7 @@ def ppo_config(
             num_env_runners=num_env_runners,
             num_envs_per_env_runner=num_envs_per_env_runner,
             rollout_fragment_length=rollout_fragment_length,
+            gym_env_vectorize_mode="vector_entry_point" if native_vector else "sync",
         )
         .training(
             train_batch_size_per_learner=batch,
