@@ -630,8 +630,10 @@ def run_study(
         )
     grid = tuner.fit()
     wall = time.monotonic() - t0
-    trials = [_trial_row(r, experiment) for r in grid]
-    interrupted = any(t["status"] != "finished" for t in trials) and not any(t["status"] == "error" for t in trials)
+    analysis = getattr(grid, "_experiment_analysis", None)  # Tune's trial states, in the grid's order
+    states = [str(t.status) for t in analysis.trials] if analysis is not None else [None] * len(grid)
+    trials = [_trial_row(r, experiment, state) for r, state in zip(grid, states, strict=True)]
+    interrupted = any(t["status"] == "unfinished" for t in trials)
     finished = [t for t in trials if isinstance(t[METRIC], float) and math.isfinite(t[METRIC])]
     best = max(finished, key=lambda t: t[METRIC]) if finished else None
     files = write_sweep_results(study, experiment, trials, best, wall)
@@ -651,19 +653,21 @@ def _plain_json(data: Any) -> Any:
     return data
 
 
-def _trial_row(result: Any, experiment: Path) -> dict[str, Any]:
+def _trial_row(result: Any, experiment: Path, state: str | None = None) -> dict[str, Any]:
+    """One row of trials.csv. ``status``: finished (trained to the end), stopped (ended early by
+    the scheduler), error, or unfinished (pending or running when the sweep was interrupted)."""
     metrics = dict(result.metrics or {})
     config = dict(result.config or {})
     trial_path = Path(result.path)
     scenario = Scenario.from_dict(config["scenario"]) if "scenario" in config else None
-    if result.error is not None:
+    if result.error is not None or state == "ERROR":
         status = "error"
     elif metrics.get("done_training"):
         status = "finished"
-    elif metrics:
-        status = "stopped"  # an early-stopping scheduler ended it (or an interrupt)
+    elif state == "TERMINATED" or (state is None and metrics):
+        status = "stopped"  # an early-stopping scheduler ended it
     else:
-        status = "pending"
+        status = "unfinished"
     run = trial_path / RUN_NAME
     return {
         "trial_id": str(metrics.get("trial_id", trial_path.name)),
