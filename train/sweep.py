@@ -514,7 +514,8 @@ def param_space(study: Study) -> dict[str, Any]:
         "algo": axis(list(study.algos)),
         "seed": axis(list(study.seeds)),
         "overrides": overrides,
-        "zoo_by_algo": study.zoo,
+        # JSON text: env ids hold a "/", which Tune's search algorithms read as a nesting delimiter
+        "zoo_by_algo": json.dumps(study.zoo, sort_keys=True),
         "timesteps": study.timesteps,
         "n_envs": study.n_envs,
         "eval_freq": study.eval_freq,
@@ -527,7 +528,7 @@ def param_space(study: Study) -> dict[str, Any]:
 def _trainable(config: dict[str, Any]) -> None:
     """:func:`run_trial` with the trial's algo picking its zoo entries."""
     cfg = dict(config)
-    cfg["zoo"] = (cfg.pop("zoo_by_algo", None) or {}).get(cfg["algo"], {})
+    cfg["zoo"] = json.loads(cfg.pop("zoo_by_algo", None) or "{}").get(cfg["algo"], {})
     run_trial(cfg)
 
 
@@ -628,16 +629,50 @@ def run_study(
                 checkpoint_config=tune.CheckpointConfig(num_to_keep=1),
             ),
         )
+    watch = _watcher()
+    # a restored Tuner keeps the run config of the first call; the callback is added to it
+    local = getattr(tuner, "_local_tuner", None)
+    if local is not None:
+        run_config = local.get_run_config()
+        run_config.callbacks = [*(run_config.callbacks or []), watch]
     grid = tuner.fit()
     wall = time.monotonic() - t0
     analysis = getattr(grid, "_experiment_analysis", None)  # Tune's trial states, in the grid's order
     states = [str(t.status) for t in analysis.trials] if analysis is not None else [None] * len(grid)
+    ids = [str(t.trial_id) for t in analysis.trials] if analysis is not None else [None] * len(grid)
+    # at an interrupt Tune marks its running trials TERMINATED too: a trial is unfinished when it
+    # started in this call and did not complete (or fail), or never started
+    states = [
+        "INTERRUPTED" if (i in watch.started and i not in watch.ended) or st == "PENDING" else st
+        for i, st in zip(ids, states, strict=True)
+    ]
     trials = [_trial_row(r, experiment, state) for r, state in zip(grid, states, strict=True)]
     interrupted = any(t["status"] == "unfinished" for t in trials)
     finished = [t for t in trials if isinstance(t[METRIC], float) and math.isfinite(t[METRIC])]
     best = max(finished, key=lambda t: t[METRIC]) if finished else None
     files = write_sweep_results(study, experiment, trials, best, wall)
     return SweepResult(experiment, trials, best, files, interrupted, resumed, wall)
+
+
+def _watcher() -> Any:
+    """A Tune callback recording which trials started and which completed or failed."""
+    from ray import tune
+
+    class Watcher(tune.Callback):
+        def __init__(self) -> None:
+            self.started: set[str] = set()
+            self.ended: set[str] = set()
+
+        def on_trial_start(self, iteration: int, trials: list, trial: Any, **info: Any) -> None:
+            self.started.add(str(trial.trial_id))
+
+        def on_trial_complete(self, iteration: int, trials: list, trial: Any, **info: Any) -> None:
+            self.ended.add(str(trial.trial_id))
+
+        def on_trial_error(self, iteration: int, trials: list, trial: Any, **info: Any) -> None:
+            self.ended.add(str(trial.trial_id))
+
+    return Watcher()
 
 
 def _plain_json(data: Any) -> Any:
