@@ -9,7 +9,8 @@ the end); the plain loop calls the same :func:`frictiongym.train.sweep.trial_tra
 :func:`frictiongym.train.trainer.train` one after the other in this process. Numba's kernels
 are compiled (and cached on disk) by a warm-up run first, so no timing includes compilation.
 
-Targets: speed-up 1 -> 2 workers >= 1.8x on 2 idle cores; Ray's overhead <= 10 % of the plain
+Ray's start (``ray.init``, paid once per sweep in-process, once per cluster otherwise) is
+timed apart from the sweep. Targets: speed-up 1 -> 2 workers >= 1.8x on 2 idle cores; Ray's overhead <= 10 % of the plain
 loop. Both need idle cores: the load average before and after is recorded with the figures
 (``benchmarks/results/bench_sweep.json``); with a load average well above the core count the
 figures measure the other jobs as much as this one.
@@ -75,19 +76,21 @@ def plain_loop(study: Any, root: Path) -> float:
     return time.perf_counter() - t0
 
 
-def on_ray(study: Any, root: Path, workers: int) -> float:
-    """The study on an in-process Ray of ``workers`` CPUs (s, Ray's start included)."""
+def on_ray(study: Any, root: Path, workers: int) -> tuple[float, float]:
+    """The study on an in-process Ray of ``workers`` CPUs: (s to start Ray, s of the sweep)."""
     import ray
     from frictiongym.train import sweep
 
     t0 = time.perf_counter()
+    sweep.init_ray(workers=workers)
+    t1 = time.perf_counter()
     result = sweep.run_study(study, storage=root / f"ray{workers}", workers=workers, verbose=0)
-    wall = time.perf_counter() - t0
+    wall = time.perf_counter() - t1
     ray.shutdown()
     bad = [t for t in result.trials if t["status"] != "finished"]
     if bad:
         raise RuntimeError(f"{len(bad)} trials did not finish: {bad}")
-    return wall
+    return t1 - t0, wall
 
 
 def machine() -> dict[str, Any]:
@@ -124,14 +127,20 @@ def main(argv: list[str] | None = None) -> int:
         warm = study_from_dict(study_dict(1, 512))
         plain_loop(warm, root / "warmup")  # compiles (and caches) the numba kernels
         if args.only_ray is not None:
-            figures[f"ray_{args.only_ray}_workers_s"] = on_ray(study, root, args.only_ray)
+            init, wall = on_ray(study, root, args.only_ray)
+            figures[f"ray_init_{args.only_ray}_workers_s"] = init
+            figures[f"ray_{args.only_ray}_workers_s"] = wall
+            figures[f"ray_{args.only_ray}_workers_with_init_s"] = init + wall
         else:
             figures["plain_loop_s"] = plain_loop(study, root / "plain")
-            figures["ray_1_worker_s"] = on_ray(study, root, 1)
-            figures["ray_2_workers_s"] = on_ray(study, root, 2)
+            figures["ray_init_1_worker_s"], figures["ray_1_worker_s"] = on_ray(study, root, 1)
+            figures["ray_init_2_workers_s"], figures["ray_2_workers_s"] = on_ray(study, root, 2)
+            # the sweep's wall time after ray.init (a cluster starts Ray once for many sweeps)
             figures["speedup_1_to_2"] = figures["ray_1_worker_s"] / figures["ray_2_workers_s"]
             figures["ray_overhead_fraction"] = figures["ray_1_worker_s"] / figures["plain_loop_s"] - 1.0
             figures["ray_overhead_per_trial_s"] = (figures["ray_1_worker_s"] - figures["plain_loop_s"]) / args.trials
+            with_init = figures["ray_init_1_worker_s"] + figures["ray_1_worker_s"]
+            figures["ray_overhead_fraction_with_init"] = with_init / figures["plain_loop_s"] - 1.0
     load_after = os.getloadavg()
     cores = os.cpu_count() or 1
     record = {

@@ -618,7 +618,14 @@ def run_study(
             trainable,
             param_space=param_space(study),
             tune_config=tune.TuneConfig(
-                metric=METRIC, mode="max", search_alg=search_alg, scheduler=scheduler, num_samples=num_samples
+                metric=METRIC,
+                mode="max",
+                search_alg=search_alg,
+                scheduler=scheduler,
+                num_samples=num_samples,
+                # one worker process per core for all its trials: torch, SB3 and the numba
+                # kernels are loaded once, not once per trial (~10 s each on a busy machine)
+                reuse_actors=True,
             ),
             run_config=tune.RunConfig(
                 name=study.name,
