@@ -190,3 +190,9 @@ def test_optuna_search_with_asha_writes_the_best_config(tmp_path: Path, ray_sess
     best = json.loads((exp / "sweep.json").read_text())["best"]
     zoo = yaml.safe_load((exp / "best_hyperparams.yml").read_text())
     assert zoo[IDEAL]["learning_rate"] == pytest.approx(json.loads(best["overrides"])["learning_rate"])
+
+
+def test_sweep_of_a_missing_study_file_is_a_one_line_error(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    assert main(["sweep", str(tmp_path / "nosuch.yml")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("frictiongym sweep: error:") and "nosuch.yml" in err and "\n" not in err
