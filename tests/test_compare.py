@@ -22,7 +22,11 @@ def test_quick_compare_writes_report_table_and_figures(capsys: pytest.CaptureFix
     # the evaluation table with PPO and the baselines, and the headline line
     assert "ideal-80Hz" in out and "best-constant" in out and "switching" in out
     assert re.search(r"^\s+ppo\s+\d", out, re.MULTILINE)  # the trained model's row
-    assert re.search(r"PPO on ideal-80Hz: \d+\.\d{3}x the best constant, \d+\.\d{3}x the best classical law \(switching\)", out)
+    assert re.search(
+        r"PPO on ideal-80Hz: \d+\.\d{3}x the achievable optimum, \d+\.\d{3}x the best constant, "
+        r"\d+\.\d{3}x the best classical law \(switching\)",
+        out,
+    )
     for rel in ("report.md", "summary.json", "eval/results.csv", "eval/episodes.csv", "eval/results.json", "train/ideal/model.zip",
                 "train/ideal/vecnormalize.pkl", "train/ideal/config.yaml", "figures/learning_curve_ideal.png"):
         assert (root / rel).is_file() and (root / rel).stat().st_size > 0, rel
