@@ -146,14 +146,18 @@ def format_table(result: EvalResult) -> str:
             )
             if a.warning:
                 notes.append(f"  note [{s.label} {a.agent}]: {a.warning}")
-        for x in s.skipped:
-            notes.append(f"  note [{s.label} {x['agent']}]: not evaluated here: {x['reason']}")
         lines.append("")
     st = result.settings
     lines.append(
         f"{st.n_episodes} episodes per agent ({len(st.seeds)} seeds x {st.episodes}), {st.episode_duration:g} s each, "
         f"first {st.transient:g} s not measured; +- is the {conf} % Student-t half-width; wall time {result.wall_time:.1f} s"
     )
+    skipped: dict[tuple[str, str], list[str]] = {}
+    for s in result.scenarios:
+        for x in s.skipped:
+            skipped.setdefault((x["agent"], x["reason"]), []).append(s.label)
+    for (agent, reason), labels in skipped.items():
+        notes.append(f"  note [{agent}]: not evaluated on {', '.join(labels)}: {reason}")
     lines.extend(notes)
     return "\n".join(lines)
 
