@@ -57,7 +57,9 @@ from .base import Agent, as_batch
 
 #: The registry name (``kind``) of agents built from user code.
 CUSTOM = "custom"
-_TARGET = re.compile(r"^(?P<module>[A-Za-z_][\w]*(?:\.[A-Za-z_]\w*)*|[^:]+\.py):(?P<attr>[A-Za-z_]\w*)(?::(?P<opts>.*))?$")
+_TARGET = re.compile(
+    r"^(?P<module>[A-Za-z_][\w]*(?:\.[A-Za-z_]\w*)*|[^:]+\.py):(?P<attr>[A-Za-z_]\w*)(?::(?P<opts>.*))?$"
+)
 
 
 def _finish(actions: Any, n: int, single: bool, label: str) -> np.ndarray:
@@ -82,14 +84,18 @@ class CallableAgent(Agent):
         self.batched = bool(batched)
         self.spec = spec or getattr(fn, "__name__", type(fn).__name__)
 
-    def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = False) -> tuple[np.ndarray, Any]:
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = False
+    ) -> tuple[np.ndarray, Any]:
         obs, single = as_batch(observation, min_dim=1)
         if self.batched:
             actions = self.fn(obs)
         else:
             actions = [np.asarray(self.fn(row), dtype=np.float64).reshape(-1) for row in obs]
             if any(a.size != 1 for a in actions):
-                raise ValueError(f"{self.spec} must return one action per observation (pass batched=True for a batched law)")
+                raise ValueError(
+                    f"{self.spec} must return one action per observation (pass batched=True for a batched law)"
+                )
         return _finish(actions, obs.shape[0], single, self.spec), None
 
 
@@ -102,7 +108,9 @@ class PredictAgent(Agent):
         self.obj = obj
         self.spec = spec or type(obj).__name__
 
-    def predict(self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = False) -> tuple[np.ndarray, Any]:
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = False
+    ) -> tuple[np.ndarray, Any]:
         obs, single = as_batch(observation, min_dim=1)
         out = self.obj.predict(obs, state, episode_start, deterministic)
         actions, new_state = out if isinstance(out, tuple) and len(out) == 2 else (out, None)
@@ -142,7 +150,9 @@ def as_agent(obj: Any, *, vecnormalize: Any = None, batched: bool | None = None,
     if callable(getattr(obj, "predict", None)):
         return PredictAgent(obj, spec=name)
     if callable(obj):
-        return CallableAgent(obj, batched=bool(getattr(obj, "batched", False)) if batched is None else batched, spec=name)
+        return CallableAgent(
+            obj, batched=bool(getattr(obj, "batched", False)) if batched is None else batched, spec=name
+        )
     raise ValueError(
         f"cannot use a {type(obj).__name__} as an agent: expected a callable obs -> action, an object with "
         f"predict(obs, state, episode_start, deterministic), a stable-baselines3 model or a frictiongym Agent"
@@ -161,7 +171,9 @@ def split_code_spec(text: str) -> tuple[str, str, dict[str, Any]] | None:
         key, eq, raw = item.partition("=")
         key = key.strip()
         if not eq or not key.isidentifier():
-            raise ValueError(f"agent {text!r}: expected {m['module']}:{m['attr']}:key=value[,key=value...], got {item!r}")
+            raise ValueError(
+                f"agent {text!r}: expected {m['module']}:{m['attr']}:key=value[,key=value...], got {item!r}"
+            )
         try:
             options[key] = ast.literal_eval(raw.strip())
         except (ValueError, SyntaxError):

@@ -63,7 +63,9 @@ def find_best_constant(
     if not isinstance(scenario, Scenario):
         raise TypeError(f"find_best_constant needs a Scenario, got {type(scenario).__name__}")
     if scenario.is_randomized:
-        raise ValueError(f"{scenario.label} is randomized per episode: it has a best constant per draw (Scenario.draws)")
+        raise ValueError(
+            f"{scenario.label} is randomized per episode: it has a best constant per draw (Scenario.draws)"
+        )
     params = scenario.params
     if not params.amplitude > 0:
         raise ValueError(f"amplitude must lie in (0, inf) N for a best constant, got {params.amplitude!r}")

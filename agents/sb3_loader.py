@@ -108,7 +108,9 @@ def _safe_yaml(path: Path) -> Any:
     try:
         return yaml.load(path.read_text(), Loader=Loader)  # noqa: S506 - SafeLoader subclass
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise ValueError(f"cannot read the run config {str(path)!r} ({type(exc).__name__}: {' '.join(str(exc).split())})") from None
+        raise ValueError(
+            f"cannot read the run config {str(path)!r} ({type(exc).__name__}: {' '.join(str(exc).split())})"
+        ) from None
 
 
 def _normalizes_obs(value: Any) -> bool:
@@ -271,7 +273,11 @@ def algorithm_of_zip(path: str | Path) -> str | None:
         return None
     policy = data.get("policy_class")
     module = str(policy.get("__module__", "")) if isinstance(policy, dict) else ""
-    for key, algo in (("stable_baselines3.sac.", "sac"), ("stable_baselines3.td3.", "td3"), ("stable_baselines3.common.policies", "ppo")):
+    for key, algo in (
+        ("stable_baselines3.sac.", "sac"),
+        ("stable_baselines3.td3.", "td3"),
+        ("stable_baselines3.common.policies", "ppo"),
+    ):
         if module.startswith(key):
             return "a2c" if algo == "ppo" and "clip_range" not in data else algo
     return None
@@ -379,7 +385,9 @@ def check_spaces(model: Any, label: str) -> None:
 class SB3Agent(SB3ModelAgent):
     """A trained SB3 model loaded from a run folder or file (see the module docstring)."""
 
-    def __init__(self, algo: str, path: str | Path, device: str = "cpu", vecnormalize: str | Path | None = None) -> None:
+    def __init__(
+        self, algo: str, path: str | Path, device: str = "cpu", vecnormalize: str | Path | None = None
+    ) -> None:
         if algo not in ALGORITHMS and algo != AUTO_ALGO:
             raise ValueError(f"algorithm must be one of {', '.join([*ALGORITHMS, AUTO_ALGO])}, got {algo!r}")
         try:

@@ -119,9 +119,15 @@ def main() -> None:
     if args.json:
         print(json.dumps(res))
         return
-    print(f"single env      {fg:12,.0f} steps/s   CartPole-v1 {cp:12,.0f} steps/s   ratio {fg / cp:6.2f}  (target >= 1.0)")
-    print(f"vector env x{args.num_envs:<5d}{native_rate:12,.0f} env-steps/s   SyncVectorEnv {sync_rate:10,.0f}   ratio {native_rate / sync_rate:6.1f}  (target >= 10)")
-    print(f"bare kernel     {bare:12,.0f} env-steps/s   vector-env overhead {100 * res['vector_overhead']:5.1f}%  (target <= 20%)")
+    print(
+        f"single env      {fg:12,.0f} steps/s   CartPole-v1 {cp:12,.0f} steps/s   ratio {fg / cp:6.2f}  (target >= 1.0)"
+    )
+    print(
+        f"vector env x{args.num_envs:<5d}{native_rate:12,.0f} env-steps/s   SyncVectorEnv {sync_rate:10,.0f}   ratio {native_rate / sync_rate:6.1f}  (target >= 10)"
+    )
+    print(
+        f"bare kernel     {bare:12,.0f} env-steps/s   vector-env overhead {100 * res['vector_overhead']:5.1f}%  (target <= 20%)"
+    )
 
 
 if __name__ == "__main__":

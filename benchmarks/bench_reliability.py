@@ -52,12 +52,22 @@ def adversarial_grid(frequencies: list[float], duration: float, fast_duration: f
             for preset in ("paper", "ideal"):
                 for freq in frequencies:
                     for name in policy_names(model):
-                        r = attack(name, preset, freq, control_rate=rate, duration=dur, transient=0.25 * dur, friction_model=model)
+                        r = attack(
+                            name,
+                            preset,
+                            freq,
+                            control_rate=rate,
+                            duration=dur,
+                            transient=0.25 * dur,
+                            friction_model=model,
+                        )
                         runs.append(r.as_dict())
     wall = time.perf_counter() - t0
     per_policy: dict[str, dict[str, float]] = {}
     for r in runs:
-        agg = per_policy.setdefault(r["policy"], {"max_residual_fraction": 0.0, "max_bound_ratio": 0.0, "min_contact_power": math.inf})
+        agg = per_policy.setdefault(
+            r["policy"], {"max_residual_fraction": 0.0, "max_bound_ratio": 0.0, "min_contact_power": math.inf}
+        )
         agg["max_residual_fraction"] = max(agg["max_residual_fraction"], r["residual_fraction"])
         agg["max_bound_ratio"] = max(agg["max_bound_ratio"], r["bound_ratio"])
         agg["min_contact_power"] = min(agg["min_contact_power"], r["min_contact_power"])
@@ -67,14 +77,19 @@ def adversarial_grid(frequencies: list[float], duration: float, fast_duration: f
         "per_policy": per_policy,
         "max_residual_fraction": max(r["residual_fraction"] for r in runs),
         "max_bound_ratio": worst["bound_ratio"],
-        "max_bound_ratio_run": {k: worst[k] for k in ("policy", "preset", "friction_model", "frequency", "control_rate")},
+        "max_bound_ratio_run": {
+            k: worst[k] for k in ("policy", "preset", "friction_model", "frequency", "control_rate")
+        },
         "min_contact_power": min(r["min_contact_power"] for r in runs),
         "all_finite": all(r["all_finite"] for r in runs),
         # the silent numerical fallbacks, per substep over the whole grid (target: 0)
         "substeps": sum(r["substeps"] for r in runs),
         "newton_failure_rate": sum(r["newton_failures"] for r in runs) / max(1, sum(r["substeps"] for r in runs)),
-        "coulomb_no_friction_rate": sum(r["coulomb_no_friction"] for r in runs) / max(1, sum(r["substeps"] for r in runs)),
-        "passed": all(r["all_finite"] and r["residual_fraction"] <= LEDGER_TARGET and r["bound_ratio"] < 1.0 for r in runs),
+        "coulomb_no_friction_rate": sum(r["coulomb_no_friction"] for r in runs)
+        / max(1, sum(r["substeps"] for r in runs)),
+        "passed": all(
+            r["all_finite"] and r["residual_fraction"] <= LEDGER_TARGET and r["bound_ratio"] < 1.0 for r in runs
+        ),
         "wall_s": wall,
     }
 
@@ -171,7 +186,9 @@ def main() -> None:
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--quick", action="store_true", help="small counts everywhere (smoke test)")
     ap.add_argument("--sections", default=",".join(SECTIONS), help=f"comma-separated subset of {','.join(SECTIONS)}")
-    ap.add_argument("--single-steps", type=int, default=None, help="control steps of the long single-env run (default 10^6)")
+    ap.add_argument(
+        "--single-steps", type=int, default=None, help="control steps of the long single-env run (default 10^6)"
+    )
     ap.add_argument("--vector-envs", type=int, default=None, help="copies in the long vector-env run (default 4096)")
     ap.add_argument("--vector-steps", type=int, default=None, help="steps per copy (default 24414: 10^8 env-steps)")
     ap.add_argument("--frequencies", default="40,80,160", help="excitation frequencies (Hz) of the adversarial grid")
@@ -183,7 +200,11 @@ def main() -> None:
     single_steps = args.single_steps or (20_000 if args.quick else 1_000_000)
     vector_envs = args.vector_envs or (256 if args.quick else 4096)
     vector_steps = args.vector_steps or (200 if args.quick else 24_414)
-    for name, value in (("--single-steps", single_steps), ("--vector-envs", vector_envs), ("--vector-steps", vector_steps)):
+    for name, value in (
+        ("--single-steps", single_steps),
+        ("--vector-envs", vector_envs),
+        ("--vector-steps", vector_steps),
+    ):
         if value < 1:
             ap.error(f"{name} must be >= 1, got {value}")
     frequencies = [float(f) for f in args.frequencies.split(",")] if not args.quick else [80.0]
@@ -197,8 +218,10 @@ def main() -> None:
         res["single"] = long_single(single_steps, check_every=min(10_000, single_steps))
     if "vector" in sections:
         rate = measure_vector_rate(vector_envs)
-        _log(f"vector env x{vector_envs}: {rate:,.0f} env-steps/s; {vector_steps} steps each will take about "
-             f"{vector_envs * vector_steps / rate / 60.0:.1f} min")
+        _log(
+            f"vector env x{vector_envs}: {rate:,.0f} env-steps/s; {vector_steps} steps each will take about "
+            f"{vector_envs * vector_steps / rate / 60.0:.1f} min"
+        )
         res["vector_rate_estimate"] = rate
         res["vector"] = long_vector(vector_envs, vector_steps, check_every=min(100, vector_steps))
     res["passed"] = all(res[s]["passed"] for s in sections)
@@ -211,7 +234,9 @@ def main() -> None:
         print(f"adversarial grid: {len(a['runs'])} runs in {a['wall_s']:.0f} s, all finite: {a['all_finite']}")
         print(f"  {'policy':14s} {'max residual/W_exc':>19s} {'max reward/bound':>17s} {'min p_dis (W)':>14s}")
         for name, agg in a["per_policy"].items():
-            print(f"  {name:14s} {agg['max_residual_fraction']:19.2e} {agg['max_bound_ratio']:17.4f} {agg['min_contact_power']:14.3e}")
+            print(
+                f"  {name:14s} {agg['max_residual_fraction']:19.2e} {agg['max_bound_ratio']:17.4f} {agg['min_contact_power']:14.3e}"
+            )
         print(f"  largest reward/bound {a['max_bound_ratio']:.4f} ({a['max_bound_ratio_run']}) (must stay < 1)")
         print(
             f"  fallbacks over {a['substeps']} substeps: Newton at its cap {a['newton_failure_rate']:.2e}, "
@@ -219,12 +244,16 @@ def main() -> None:
         )
     if "single" in res:
         s = res["single"]
-        print(f"single env: {s['steps']:,} steps ({s['simulated_time_s']:.0f} s simulated) in {s['wall_s']:.0f} s "
-              f"({s['steps_per_s']:,.0f} steps/s), finite: {s['all_finite']}, max drift {s['max_ledger_drift']:.2e}")
+        print(
+            f"single env: {s['steps']:,} steps ({s['simulated_time_s']:.0f} s simulated) in {s['wall_s']:.0f} s "
+            f"({s['steps_per_s']:,.0f} steps/s), finite: {s['all_finite']}, max drift {s['max_ledger_drift']:.2e}"
+        )
     if "vector" in res:
         v = res["vector"]
-        print(f"vector env: {v['num_envs']} x {v['steps_per_env']:,} = {v['env_steps']:,} env-steps in {v['wall_s']:.0f} s "
-              f"({v['env_steps_per_s']:,.0f} env-steps/s), finite: {v['all_finite']}, max drift {v['max_ledger_drift']:.2e}")
+        print(
+            f"vector env: {v['num_envs']} x {v['steps_per_env']:,} = {v['env_steps']:,} env-steps in {v['wall_s']:.0f} s "
+            f"({v['env_steps_per_s']:,.0f} env-steps/s), finite: {v['all_finite']}, max drift {v['max_ledger_drift']:.2e}"
+        )
     print(f"passed: {res['passed']}")
 
 

@@ -235,10 +235,14 @@ def machine_facts() -> dict[str, object]:
 
 
 def _print_comparison(cmp: dict[str, object]) -> None:
-    print(f"kernel vs legacy: substeps per CPU second of one thread, {cmp['n_sub_per_call']} substeps per call;"
-          " parallel efficiency on all threads (wall clock)")
-    print(f"  {'model':<8} {'systems':>7} {'legacy ns':>10} {'new ns':>8} {'legacy /s':>10} {'new /s':>10} {'ratio':>6}"
-          f" {'eff legacy':>10} {'eff new':>8}")
+    print(
+        f"kernel vs legacy: substeps per CPU second of one thread, {cmp['n_sub_per_call']} substeps per call;"
+        " parallel efficiency on all threads (wall clock)"
+    )
+    print(
+        f"  {'model':<8} {'systems':>7} {'legacy ns':>10} {'new ns':>8} {'legacy /s':>10} {'new /s':>10} {'ratio':>6}"
+        f" {'eff legacy':>10} {'eff new':>8}"
+    )
     for model in ("lugre", "coulomb"):
         for r in cmp[model]:  # type: ignore[union-attr]
             eff_l = r.get("legacy_parallel_efficiency")

@@ -112,7 +112,9 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--trials", type=int, default=4)
     p.add_argument("--frames", type=int, default=8192)
-    p.add_argument("--only-ray", type=int, default=None, metavar="WORKERS", help="time only the Ray sweep on this many workers")
+    p.add_argument(
+        "--only-ray", type=int, default=None, metavar="WORKERS", help="time only the Ray sweep on this many workers"
+    )
     p.add_argument("--out", type=Path, default=RESULTS)
     args = p.parse_args(argv)
 

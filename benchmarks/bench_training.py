@@ -63,7 +63,9 @@ CLASSICAL = ("switching", "modulated", "lyapunov", "clipped-optimal")
 
 
 def log(msg: str) -> None:
-    print(f"[bench_training {time.strftime('%H:%M:%S')} load {os.getloadavg()[0]:.1f}] {msg}", file=sys.stderr, flush=True)
+    print(
+        f"[bench_training {time.strftime('%H:%M:%S')} load {os.getloadavg()[0]:.1f}] {msg}", file=sys.stderr, flush=True
+    )
 
 
 def spread(values: list[float]) -> dict[str, Any]:
@@ -81,7 +83,9 @@ def spread(values: list[float]) -> dict[str, Any]:
     }
 
 
-def train_run(env_id: str, seed: int, out: Path, args: argparse.Namespace, name: str) -> tuple[Any, tuple[float, float]]:
+def train_run(
+    env_id: str, seed: int, out: Path, args: argparse.Namespace, name: str
+) -> tuple[Any, tuple[float, float]]:
     """The TrainResult of one run and the load average before and after it."""
     from frictiongym.envs.scenario import Scenario
     from frictiongym.train.config import resolve_config
@@ -99,7 +103,9 @@ def train_run(env_id: str, seed: int, out: Path, args: argparse.Namespace, name:
     t0 = time.monotonic()
     load0 = os.getloadavg()[0]
     result = train(config, out=out, name=name, quiet=True)
-    log(f"trained {name}: {result.model.num_timesteps} frames in {time.monotonic() - t0:.0f} s ({result.frames_per_second:.0f} frames/s)")
+    log(
+        f"trained {name}: {result.model.num_timesteps} frames in {time.monotonic() - t0:.0f} s ({result.frames_per_second:.0f} frames/s)"
+    )
     return result, (load0, os.getloadavg()[0])
 
 
@@ -156,7 +162,9 @@ def bench_preset(env_id: str, key: str, args: argparse.Namespace, out: Path, cac
             )
         log(f"{key} seed {seed}: " + ", ".join(f"{k}={v:.3f}" for k, v in row.items() if isinstance(v, float)))
         rows.append(row)
-    summary = {k: spread([r[k] for r in rows]) for k in rows[0] if k.startswith(("ratio", "time_to", "frames_per", "ppo_p"))}
+    summary = {
+        k: spread([r[k] for r in rows]) for k in rows[0] if k.startswith(("ratio", "time_to", "frames_per", "ppo_p"))
+    }
     return {"runs": rows, "summary": summary}
 
 
@@ -171,7 +179,12 @@ def bench_random(args: argparse.Namespace, out: Path, cache: Any) -> dict[str, A
     for seed in args.seeds:
         tr, load = train_run(RANDOM, seed, out, args, f"random_s{seed}")
         with thread_counts(tr.config):
-            ev = evaluate(["best-constant", "switching", f"ppo:{tr.run.path}"], make_scenarios([IDEAL], frequencies=freqs), settings, cache=cache)
+            ev = evaluate(
+                ["best-constant", "switching", f"ppo:{tr.run.path}"],
+                make_scenarios([IDEAL], frequencies=freqs),
+                settings,
+                cache=cache,
+            )
         per_f = {}
         for sc in ev.scenarios:
             by = {a.agent.split(":")[0]: a for a in sc.agents}
@@ -180,11 +193,25 @@ def bench_random(args: argparse.Namespace, out: Path, cache: Any) -> dict[str, A
                 "switching_ratio_best_constant": by["switching"].ratio_best_constant.mean,
             }
         mean_ratio = float(np.mean([v["ppo_ratio_best_constant"] for v in per_f.values()]))
-        log(f"random seed {seed}: mean ratio {mean_ratio:.3f} " + " ".join(f"{f}Hz:{v['ppo_ratio_best_constant']:.2f}" for f, v in per_f.items()))
-        rows.append(
-            {"seed": seed, "frames": int(tr.model.num_timesteps), "train_wall_s": tr.wall_s, "load_average": load, "mean_ratio_best_constant": mean_ratio, "per_frequency": per_f}
+        log(
+            f"random seed {seed}: mean ratio {mean_ratio:.3f} "
+            + " ".join(f"{f}Hz:{v['ppo_ratio_best_constant']:.2f}" for f, v in per_f.items())
         )
-    return {"frequencies_hz": list(freqs), "runs": rows, "summary": {"mean_ratio_best_constant": spread([r["mean_ratio_best_constant"] for r in rows])}}
+        rows.append(
+            {
+                "seed": seed,
+                "frames": int(tr.model.num_timesteps),
+                "train_wall_s": tr.wall_s,
+                "load_average": load,
+                "mean_ratio_best_constant": mean_ratio,
+                "per_frequency": per_f,
+            }
+        )
+    return {
+        "frequencies_hz": list(freqs),
+        "runs": rows,
+        "summary": {"mean_ratio_best_constant": spread([r["mean_ratio_best_constant"] for r in rows])},
+    }
 
 
 def _ppo_frames_per_second(env: Any, config: Any, frames: int) -> float:
@@ -226,9 +253,15 @@ def bench_fps(args: argparse.Namespace) -> dict[str, Any]:
     base = resolve_config("ppo", Scenario.from_env_id(IDEAL), seed=0, hyperparams_file=args.hyperparams)
     frames = 16_384 if args.quick else 131_072
     reps = 1 if args.quick else 3
-    out: dict[str, Any] = {"frames_per_measurement": frames, "torch_threads": base.torch_threads, "numba_threads": base.numba_threads}
+    out: dict[str, Any] = {
+        "frames_per_measurement": frames,
+        "torch_threads": base.torch_threads,
+        "numba_threads": base.numba_threads,
+    }
     for n_envs in (base.n_envs, 4 * base.n_envs):
-        config = resolve_config("ppo", Scenario.from_env_id(IDEAL), seed=0, n_envs=n_envs, hyperparams_file=args.hyperparams)
+        config = resolve_config(
+            "ppo", Scenario.from_env_id(IDEAL), seed=0, n_envs=n_envs, hyperparams_file=args.hyperparams
+        )
         config.hyperparams["n_steps"] = max(1, int(config.hyperparams.get("n_steps", 256)) * base.n_envs // n_envs)
         native, dummy, env_native, env_dummy, loads = [], [], [], [], []
 
@@ -330,7 +363,9 @@ def main(argv: list[str] | None = None) -> int:
         for name, c in results["targets"].items():
             mark = "n/a" if c["met"] is None else ("met" if c["met"] else "NOT met")
             value = "never reached" if c["mean"] is None else f"{c['mean']:.3f}"
-            print(f"{name:<36} {value:>14}  (target {'<=' if name.endswith('_s') else '>='} {c['threshold']:g})  {mark}")
+            print(
+                f"{name:<36} {value:>14}  (target {'<=' if name.endswith('_s') else '>='} {c['threshold']:g})  {mark}"
+            )
         print(f"wall time {results['wall_s']:.0f} s, run folders in {out}")
     return 0
 

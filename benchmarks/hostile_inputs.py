@@ -2,6 +2,7 @@
 
 Usage: ``python benchmarks/hostile_inputs.py``.
 """
+
 import subprocess
 import sys
 import tempfile
@@ -28,7 +29,10 @@ cases = [
     ("gym.make params=[1,2]", lambda: gym.make(IDEAL, params=[1, 2])),
     ("gym.make params={'mass': True}", lambda: gym.make(IDEAL, params={"mass": True})),
     ("gym.make params={'phase': 1.0}", lambda: gym.make(IDEAL, params={"phase": 1.0})),
-    ("gym.make params={'frequency':50} frequency=60", lambda: gym.make(IDEAL, params={"frequency": 50.0}, frequency=60.0)),
+    (
+        "gym.make params={'frequency':50} frequency=60",
+        lambda: gym.make(IDEAL, params={"frequency": 50.0}, frequency=60.0),
+    ),
     ("gym.make episode_duration=0", lambda: gym.make(IDEAL, episode_duration=0.0)),
     ("gym.make episode_duration=1e9", lambda: gym.make(IDEAL, episode_duration=1e9)),
     ("gym.make randomize={'frequency': (100, 50)}", lambda: gym.make(IDEAL, randomize={"frequency": (100, 50)})),
@@ -46,6 +50,8 @@ cases = [
     ("Scenario.from_dict unknown key", lambda: Scenario.from_dict({"env_id": IDEAL, "frequncy": 50})),
     ("Scenario.from_env_id unknown id", lambda: Scenario.from_env_id("nope/Nope-v0")),
 ]
+
+
 def step_nan():
     e = gym.make(IDEAL)
     e.reset(seed=0)
@@ -57,7 +63,6 @@ def step_big():
     e.reset(seed=0)
     *_, info = e.step(np.array([5.0], np.float32))
     return f"ok, info['action_saturated']={info['action_saturated']}"
-
 
 
 cases += [("step action NaN", step_nan), ("step action 5.0", step_big)]
@@ -81,6 +86,12 @@ cli = [
     ["optimum", "--env-kwargs", "frequency=1e5"],
 ]
 for args in cli:
-    p = subprocess.run([sys.executable, "-m", "frictiongym.cli", *args], capture_output=True, text=True, timeout=300, cwd=tempfile.gettempdir())
+    p = subprocess.run(
+        [sys.executable, "-m", "frictiongym.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tempfile.gettempdir(),
+    )
     err = " ".join(p.stderr.strip().splitlines()[-1:])[:170]
     print(f"| `frictiongym {' '.join(args)}` | exit {p.returncode}: {err} |")

@@ -3,6 +3,7 @@
 A verbatim copy of frictiongym.envs.core.kernel at 9ed65d8 (one system per call, scalar code,
 Newton with early exits, one cos per substep); not used by the package.
 """
+
 from __future__ import annotations
 
 import math

@@ -132,7 +132,9 @@ class FrictionDamperEnv(gym.Env):
         self._renderer: Any = None
 
     # ------------------------------------------------------------------ API
-    def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         self.params, self._s, self._reward_divisor = self.scenario.episode(self.np_random, options)
         self._p = self.params.to_array()
@@ -226,4 +228,3 @@ class FrictionDamperEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
-

@@ -152,4 +152,3 @@ def _run(
         measure_time=m / float(base.scenario.control_rate),
         trace=trace,
     )
-

@@ -19,7 +19,19 @@ from .scenario import Scenario
 from .vector import FrictionDamperVectorEnv
 
 #: Scalar info entries copied into every per-copy info dict (every key of the vector env's info).
-_SCALAR_INFO = ("p_dis", "p_fric", "p_inj", "p_visc", "f_n", "u_n", "u_cmd", "f_fric", "time", "newton_failures", "coulomb_no_friction")
+_SCALAR_INFO = (
+    "p_dis",
+    "p_fric",
+    "p_inj",
+    "p_visc",
+    "f_n",
+    "u_n",
+    "u_cmd",
+    "f_fric",
+    "time",
+    "newton_failures",
+    "coulomb_no_friction",
+)
 
 
 class FrictionDamperSB3VecEnv(VecEnv):
@@ -30,7 +42,9 @@ class FrictionDamperSB3VecEnv(VecEnv):
     ``episode_duration`` (or an optional shorter ``max_episode_steps``).
     """
 
-    def __init__(self, num_envs: int, env_id: str | None = None, max_episode_steps: int | None = None, **kwargs: Any) -> None:
+    def __init__(
+        self, num_envs: int, env_id: str | None = None, max_episode_steps: int | None = None, **kwargs: Any
+    ) -> None:
         if env_id is not None:
             if "scenario" in kwargs:
                 raise ValueError("pass either env_id (with keyword arguments) or scenario=, not both")
@@ -109,9 +123,13 @@ class FrictionDamperSB3VecEnv(VecEnv):
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
         self._checked_indices(indices)
-        raise AttributeError(f"{type(self).__name__} shares one batched simulator; attribute {attr_name!r} cannot be set per copy")
+        raise AttributeError(
+            f"{type(self).__name__} shares one batched simulator; attribute {attr_name!r} cannot be set per copy"
+        )
 
-    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any) -> list[Any]:
+    def env_method(
+        self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any
+    ) -> list[Any]:
         """Methods of the shared vector env. ``reset`` acts on the copies named (its ``options``
         given as a keyword); others are called once and their result repeated per index."""
         idx = self._checked_indices(indices)

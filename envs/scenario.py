@@ -131,7 +131,12 @@ def check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
 def _randomized_friction(base: DamperParams, mu_c: float) -> dict[str, float]:
     """Scale the friction levels to ``mu_c`` at a fixed stiction ratio and pre-sliding deflection."""
     ratio = mu_c / base.mu_c
-    return {"mu_c": mu_c, "mu_s": base.mu_s * ratio, "sigma0": base.sigma0 * ratio, "sigma1": base.sigma1 * math.sqrt(ratio)}
+    return {
+        "mu_c": mu_c,
+        "mu_s": base.mu_s * ratio,
+        "sigma0": base.sigma0 * ratio,
+        "sigma1": base.sigma1 * math.sqrt(ratio),
+    }
 
 
 def substeps_per_control_step(dt: float, control_rate: float) -> int:
@@ -232,16 +237,22 @@ class Scenario:
                     raise TypeError(f"params keys must be DamperParams field names (str), got {k!r}")
                 over[k] = _plain(v)
         else:
-            raise TypeError(f"params must be a dict of DamperParams fields (or a DamperParams), got {type(params).__name__}")
+            raise TypeError(
+                f"params must be a dict of DamperParams fields (or a DamperParams), got {type(params).__name__}"
+            )
         for key, value in (("frequency", frequency), ("amplitude", amplitude), ("friction_model", friction_model)):
             if value is None:
                 continue
             value = _plain(value)
             if key in over and over[key] != value:
-                raise ValueError(f"{key} given twice with different values: {key}={value!r} and params[{key!r}]={over[key]!r}")
+                raise ValueError(
+                    f"{key} given twice with different values: {key}={value!r} and params[{key!r}]={over[key]!r}"
+                )
             over[key] = value
         if "phase" in over:
-            raise ValueError("params['phase'] is not a scenario field: each episode draws the phase; use reset(options={'phase': ...})")
+            raise ValueError(
+                "params['phase'] is not a scenario field: each episode draws the phase; use reset(options={'phase': ...})"
+            )
         for key, value in over.items():
             if key in ("friction_model", "actuator"):
                 if not isinstance(value, str):
@@ -392,7 +403,9 @@ class Scenario:
             return self.name
         over = dict(self.overrides)
         parts = [self.preset + ("-random" if self.randomize else ""), f"{self.params.frequency:g}Hz"]
-        parts += [f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(over.items()) if k != "frequency"]
+        parts += [
+            f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(over.items()) if k != "frequency"
+        ]
         if self.control_rate != DEFAULT_CONTROL_RATE:
             parts.append(f"rate={self.control_rate:g}Hz")
         for name in ("reward_normalization", "full_state", "obs_noise", "start"):
@@ -404,7 +417,9 @@ class Scenario:
     def _validate(self) -> None:
         p = self.params  # validates the physics (ValueError naming the field)
         if self.control_rate > (1.0 + 1e-9) / make_params(self.preset, **dict(self.overrides)).dt:
-            raise ValueError(f"control_rate must lie in [{MIN_CONTROL_RATE:g}, {1.0 / p.dt:g}] Hz (at most one per substep), got {self.control_rate!r}")
+            raise ValueError(
+                f"control_rate must lie in [{MIN_CONTROL_RATE:g}, {1.0 / p.dt:g}] Hz (at most one per substep), got {self.control_rate!r}"
+            )
         if self.episode_duration * self.control_rate < 1.0 - 1e-9:
             raise ValueError(
                 f"episode_duration must be at least one control step ({1.0 / self.control_rate:g} s), got {self.episode_duration!r}"
@@ -426,7 +441,9 @@ class Scenario:
     def _draw_changes(self, name: str, value: float) -> dict[str, float]:
         return _randomized_friction(self.params, value) if name == "mu_c" else {name: value}
 
-    def episode(self, rng: np.random.Generator, options: Mapping[str, Any] | None = None) -> tuple[DamperParams, np.ndarray, float]:
+    def episode(
+        self, rng: np.random.Generator, options: Mapping[str, Any] | None = None
+    ) -> tuple[DamperParams, np.ndarray, float]:
         """Parameters, initial state and reward divisor of a new episode drawn from ``rng``.
 
         Draw order (fixed, so seeds reproduce): each randomized range in sorted name order,
@@ -478,7 +495,9 @@ class Scenario:
             return 1.0
         power = analytic_optimum(params).power
         if not math.isfinite(power) or power <= 0.0:
-            raise ValueError(f"the analytic optimum power is {power!r} W for this scenario; use reward_normalization='none'")
+            raise ValueError(
+                f"the analytic optimum power is {power!r} W for this scenario; use reward_normalization='none'"
+            )
         return power
 
     def draw(self, rng: np.random.Generator) -> Scenario:
@@ -499,7 +518,11 @@ class Scenario:
         out = []
         for i in range(int(n)):
             d = self.draw(rng)
-            out.append(dataclasses.replace(d, name=f"{self.name or self.preset + '-random'}-draw{i}-{d.params.frequency:.4g}Hz"))
+            out.append(
+                dataclasses.replace(
+                    d, name=f"{self.name or self.preset + '-random'}-draw{i}-{d.params.frequency:.4g}Hz"
+                )
+            )
         return out
 
     # ------------------------------------------------------------------ envs
@@ -547,8 +570,9 @@ def load_mapping_file(path: str | Path, what: str) -> dict[str, Any]:
 
             data = yaml.safe_load(text)
     except Exception as exc:  # yaml.YAMLError / json.JSONDecodeError
-        raise ValueError(f"{what} {str(p)!r} is not valid {'JSON' if p.suffix.lower() == '.json' else 'YAML'}: {str(exc).splitlines()[0]}") from None
+        raise ValueError(
+            f"{what} {str(p)!r} is not valid {'JSON' if p.suffix.lower() == '.json' else 'YAML'}: {str(exc).splitlines()[0]}"
+        ) from None
     if not isinstance(data, dict):
         raise ValueError(f"{what} {str(p)!r} must hold a mapping at the top level")
     return data
-

@@ -57,7 +57,9 @@ def obs_size(full_state: bool) -> int:
     return len(FULL_STATE_NAMES) if full_state else len(SENSOR_NAMES)
 
 
-def action_to_command(action: np.ndarray, u_min: float | np.ndarray, u_max: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def action_to_command(
+    action: np.ndarray, u_min: float | np.ndarray, u_max: float | np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Map actions in [-1, 1] onto commands; returns ``(commands, saturated)``.
 
     Out-of-range actions are clipped (``saturated`` marks them). NaN or inf raise ValueError."""

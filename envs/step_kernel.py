@@ -77,7 +77,9 @@ def _book(p: np.ndarray, s: np.ndarray, out: np.ndarray, ledger: np.ndarray, obs
 
 
 @njit(cache=True)
-def env_step(p: np.ndarray, s: np.ndarray, u: float, n_sub: int, out: np.ndarray, ledger: np.ndarray, obs: np.ndarray) -> None:
+def env_step(
+    p: np.ndarray, s: np.ndarray, u: float, n_sub: int, out: np.ndarray, ledger: np.ndarray, obs: np.ndarray
+) -> None:
     """One control step: ``advance`` for ``n_sub`` substeps, accumulate the ledger, observe."""
     advance(p, s, u, n_sub, out)
     _book(p, s, out, ledger, obs)
@@ -146,8 +148,24 @@ def new_ledger(p: np.ndarray, s: np.ndarray) -> np.ndarray:
 def ledger_dict(led: np.ndarray) -> dict[str, float]:
     """The ledger row as a dict of floats (J)."""
     w_exc, w_visc, w_fric, d_fric, e0, e, residual = led.tolist()
-    return {"w_exc": w_exc, "w_visc": w_visc, "w_fric": w_fric, "d_fric": d_fric,
-            "stored_energy": e, "stored_energy_initial": e0, "residual": residual}
+    return {
+        "w_exc": w_exc,
+        "w_visc": w_visc,
+        "w_fric": w_fric,
+        "d_fric": d_fric,
+        "stored_energy": e,
+        "stored_energy_initial": e0,
+        "residual": residual,
+    }
 
 
-__all__ = ["N_OUT", "PARALLEL_MIN_ROWS", "env_step", "env_step_batch", "env_step_rows", "fill_obs", "ledger_dict", "new_ledger"]
+__all__ = [
+    "N_OUT",
+    "PARALLEL_MIN_ROWS",
+    "env_step",
+    "env_step_batch",
+    "env_step_rows",
+    "fill_obs",
+    "ledger_dict",
+    "new_ledger",
+]

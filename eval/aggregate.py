@@ -113,7 +113,9 @@ def _rliable() -> Any:
     return library
 
 
-def aggregate(result: EvalResult, reference: str = "best_constant", reps: int = BOOTSTRAP_REPS, seed: int = 0) -> list[Aggregate]:
+def aggregate(
+    result: EvalResult, reference: str = "best_constant", reps: int = BOOTSTRAP_REPS, seed: int = 0
+) -> list[Aggregate]:
     """IQM and worst case (with 95 % stratified-bootstrap intervals) of each agent's ratios."""
     library = _rliable()
     matrices = ratio_matrices(result, reference)
@@ -189,6 +191,8 @@ def ratio_table(result: EvalResult) -> str:
     lines = ["mean P_dis / best constant per scenario:", head, "  " + "-" * (len(head) - 2)]
     for s in result.scenarios:
         by = {a.agent: a for a in s.agents}
-        cells = " ".join(f"{by[a].ratio_best_constant.mean:>{width}.3f}" if a in by else f"{'-':>{width}}" for a in agents)
+        cells = " ".join(
+            f"{by[a].ratio_best_constant.mean:>{width}.3f}" if a in by else f"{'-':>{width}}" for a in agents
+        )
         lines.append(f"  {s.label:<34} {float(s.best_constant['power']):>14.3f} {cells}")
     return "\n".join(lines)

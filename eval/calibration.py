@@ -192,7 +192,12 @@ def harmonic_balance_figures(params: DamperParams, voltages: np.ndarray) -> dict
         x_rms.append(x / math.sqrt(2.0))
         p_inj.append(0.5 * (a + params.damping * w * x) * w * x)
         ffr.append(params.mu_c * fn if x > 0.0 else params.amplitude / math.sqrt(2.0))
-    return {"p_dis": np.array(p_dis), "x_rms": np.array(x_rms), "p_inj": np.array(p_inj), "friction_force_rms": np.array(ffr)}
+    return {
+        "p_dis": np.array(p_dis),
+        "x_rms": np.array(x_rms),
+        "p_inj": np.array(p_inj),
+        "friction_force_rms": np.array(ffr),
+    }
 
 
 # --------------------------------------------------------------------------- the fit
@@ -257,7 +262,11 @@ class _Problem:
         plist = [self.params(y) for y in ys]
         valid = [p for p in plist if p is not None]
         res: list[np.ndarray] = []
-        sweeps = iter(simulate_sweeps(valid, self.table.voltages, self.settle_time, self.measure_cycles)) if valid else iter(())
+        sweeps = (
+            iter(simulate_sweeps(valid, self.table.voltages, self.settle_time, self.measure_cycles))
+            if valid
+            else iter(())
+        )
         for p in plist:
             if p is None:
                 res.append(np.full(self.n_residuals, INVALID_RESIDUAL))
@@ -313,7 +322,9 @@ def _harmonic_balance_start(prob: _Problem) -> dict[str, float]:
             # an amplitude just above the largest friction level keeps every row sliding (nonzero gradient)
             start["amplitude"] = 1.1 * friction_parameter(prob.base.mu_c, fn_max - start["pad_force_loss"])
             start["damping"] = prob.base.damping
-            y0 = np.array([np.clip(prob.to_y(n, start[n]), prob.lower[i], prob.upper[i]) for n, i in zip(free, idx, strict=True)])
+            y0 = np.array(
+                [np.clip(prob.to_y(n, start[n]), prob.lower[i], prob.upper[i]) for n, i in zip(free, idx, strict=True)]
+            )
             r = least_squares(resid, y0, bounds=(prob.lower[idx], prob.upper[idx]), method="trf")
             if best is None or r.cost < best[0]:
                 best = (float(r.cost), r.x)
@@ -331,7 +342,9 @@ def _simulator_starts(prob: _Problem, y0: np.ndarray) -> list[np.ndarray]:
     contact or a low Stribeck velocity: stick-slip). Which ``v_s`` basin holds the best fit does
     not show in the starting cost, so each is refined; a poor ``sigma0`` does show."""
     vs_starts = [y0[prob.fit.index("v_s")] + math.log10(f) for f in V_S_START_FACTORS] if "v_s" in prob.fit else [None]
-    s0_starts = [y0[prob.fit.index("sigma0")]] + [math.log10(s) for s in SIGMA0_STARTS] if "sigma0" in prob.fit else [None]
+    s0_starts = (
+        [y0[prob.fit.index("sigma0")]] + [math.log10(s) for s in SIGMA0_STARTS] if "sigma0" in prob.fit else [None]
+    )
     groups: list[list[np.ndarray]] = []
     for vs in vs_starts:
         group = []
@@ -464,7 +477,9 @@ def calibrate(
         if not table.has(t):
             raise ValueError(f"table {table.name} has no {t} column to fit")
     if len(targets) * len(table) < len(fit):
-        raise ValueError(f"{len(fit)} fit parameters need at least as many residuals, the table gives {len(targets) * len(table)}")
+        raise ValueError(
+            f"{len(fit)} fit parameters need at least as many residuals, the table gives {len(targets) * len(table)}"
+        )
     if max_evaluations < 1:
         raise ValueError(f"max_evaluations must be >= 1, got {max_evaluations!r}")
     base = DamperParams(frequency=table.frequency) if base is None else base.replace(frequency=table.frequency)
@@ -475,10 +490,14 @@ def calibrate(
         raise ValueError(f"table voltages must lie in [{base.u_min:g}, {base.u_max:g}] V")
     actuator = fit_actuator_map(table, base)
     if fit_actuator:
-        base = base.replace(preload=actuator.offset, k_e=actuator.k_e, pad_force_loss=min(base.pad_force_loss, actuator.offset))
+        base = base.replace(
+            preload=actuator.offset, k_e=actuator.k_e, pad_force_loss=min(base.pad_force_loss, actuator.offset)
+        )
     prob = _Problem(table, base, fit, targets, settle_time, measure_cycles)
     hb = _harmonic_balance_start(prob)
-    starts = _simulator_starts(prob, np.clip(_embed(prob, {n: prob.to_y(n, v) for n, v in hb.items()}), prob.lower, prob.upper))
+    starts = _simulator_starts(
+        prob, np.clip(_embed(prob, {n: prob.to_y(n, v) for n, v in hb.items()}), prob.lower, prob.upper)
+    )
 
     cache: dict[bytes, np.ndarray] = {}
 
@@ -502,8 +521,17 @@ def calibrate(
 
     r, y0 = None, starts[0]
     for y in starts:
-        ry = least_squares(fun, y, jac=jac, bounds=(prob.lower, prob.upper), method="trf", x_scale=1.0,
-                           ftol=1e-3, xtol=1e-4, max_nfev=max_evaluations)
+        ry = least_squares(
+            fun,
+            y,
+            jac=jac,
+            bounds=(prob.lower, prob.upper),
+            method="trf",
+            x_scale=1.0,
+            ftol=1e-3,
+            xtol=1e-4,
+            max_nfev=max_evaluations,
+        )
         if r is None or ry.cost < r.cost:
             r, y0 = ry, y
     assert r is not None

@@ -175,7 +175,6 @@ class AgentResult:
     warning: str | None = None
     ratio_optimum: MeanCI | None = None  # with EvalSettings.optimum
 
-
     def summary(self) -> dict[str, Any]:
         return {
             "agent": self.agent,
@@ -428,7 +427,9 @@ def evaluate_scenario(
         except AgentDoesNotFit as exc:
             if not skip_unfit:
                 raise
-            result.skipped.append({"agent": a if isinstance(a, str) else str(getattr(a, "spec", type(a).__name__)), "reason": str(exc)})
+            result.skipped.append(
+                {"agent": a if isinstance(a, str) else str(getattr(a, "spec", type(a).__name__)), "reason": str(exc)}
+            )
             if progress is not None:
                 progress(f"{result.label} skipped")
             continue
@@ -481,7 +482,9 @@ def evaluate(
     try:
         if workers == 1 or len(scen) == 1:
             tick = (lambda _: bar.update(1)) if bar is not None else None
-            results = [evaluate_scenario(agents, sc, s, cache, tick, group, skip_unfit=len(scen) > 1) for group, sc in scen]
+            results = [
+                evaluate_scenario(agents, sc, s, cache, tick, group, skip_unfit=len(scen) > 1) for group, sc in scen
+            ]
         else:
             results = _evaluate_in_processes(list(agents), scen, s, cache, workers, bar)
     finally:
@@ -496,7 +499,12 @@ def evaluate(
 
 
 def _evaluate_in_processes(
-    agents: list[AgentLike], scen: list[tuple[str, Scenario]], s: EvalSettings, cache: TuningCache | None, workers: int, bar: Any
+    agents: list[AgentLike],
+    scen: list[tuple[str, Scenario]],
+    s: EvalSettings,
+    cache: TuningCache | None,
+    workers: int,
+    bar: Any,
 ) -> list[ScenarioResult]:
     import multiprocessing as mp
     import os

@@ -92,10 +92,15 @@ def bar_chart(s: ScenarioResult, path: Path) -> Path:
     ax.set_xticks(x)
     ax.set_xticklabels(names, rotation=30, ha="right")
     ax.set_ylabel(f"dissipated power {P_DIS}")
-    ax.set_ylim(0.0, 1.12 * max([*(m + e for m, e in zip(means, errs, strict=True)), s.analytic["power"], s.best_constant["power"]]))
+    ax.set_ylim(
+        0.0,
+        1.12 * max([*(m + e for m, e in zip(means, errs, strict=True)), s.analytic["power"], s.best_constant["power"]]),
+    )
     ax.set_title(f"{s.label}: mean steady-state power")
     ax.grid(axis="y", alpha=0.3)
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.32 if len(names) > 1 else -0.2), ncol=2, fontsize=8, frameon=False)
+    ax.legend(
+        loc="upper center", bbox_to_anchor=(0.5, -0.32 if len(names) > 1 else -0.2), ncol=2, fontsize=8, frameon=False
+    )
     return _save(fig, path)
 
 
@@ -169,8 +174,10 @@ def friction_loops(s: ScenarioResult, path: Path) -> Path:
             ax.set_ylabel(F_F)
         if i >= len(agents) - cols:
             ax.set_xlabel(X_MM)
-    fig.suptitle(f"{s.label}: friction force against displacement, last 2 periods (cf. Fig. 7b, 11); own axis limits per agent",
-                 fontsize=10)
+    fig.suptitle(
+        f"{s.label}: friction force against displacement, last 2 periods (cf. Fig. 7b, 11); own axis limits per agent",
+        fontsize=10,
+    )
     return _save(fig, path)
 
 

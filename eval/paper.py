@@ -202,7 +202,9 @@ class ScenarioResult:
     blocking_simulated: tuple[float, str]
 
 
-def run_scenario(params: DamperParams, table: MeasuredTable, remap: bool, settle_time: float, measure_cycles: int) -> ScenarioResult:
+def run_scenario(
+    params: DamperParams, table: MeasuredTable, remap: bool, settle_time: float, measure_cycles: int
+) -> ScenarioResult:
     """Simulate the nine paper voltages (and the table's) for ``table``'s scenario and compare."""
     p = params_for_table(params, table, remap)
     voltages = sorted(set(PAPER_VOLTAGES) | {float(u) for u in table.voltages})
@@ -263,7 +265,16 @@ SWEEP_HEADER = ("voltage_v", "fn_mean_n", "fn_pads_mean_n", "ffr_rms_n", "x_rms_
 def sweep_rows(sweep: Sequence[SweepRow]) -> list[list[float]]:
     """Rows of :data:`SWEEP_HEADER` (the paper's units)."""
     return [
-        [r.voltage, r.normal_force, r.normal_force_pads, r.friction_force_rms, r.x_rms * 1e6, r.energy_per_cycle * 1e3, r.p_dis, r.p_inj]
+        [
+            r.voltage,
+            r.normal_force,
+            r.normal_force_pads,
+            r.friction_force_rms,
+            r.x_rms * 1e6,
+            r.energy_per_cycle * 1e3,
+            r.p_dis,
+            r.p_inj,
+        ]
         for r in sweep
     ]
 
@@ -302,7 +313,9 @@ def format_comparison(comp: dict[str, object]) -> str:
         lines.append(f"{u:8.0f}" + "".join(cells))
     mx = comp["max_residual"]
     assert isinstance(mx, dict)
-    lines.append("max |res| (% of largest measured): " + ", ".join(f"{labels[k][0]} {100 * v:.1f}" for k, v in mx.items()))
+    lines.append(
+        "max |res| (% of largest measured): " + ", ".join(f"{labels[k][0]} {100 * v:.1f}" for k, v in mx.items())
+    )
     lines.append(
         f"optimum voltage: measured {comp['measured_optimum_voltage_v']:+.0f} V, simulated {comp['simulated_optimum_voltage_v']:+.0f} V"
     )
@@ -311,7 +324,9 @@ def format_comparison(comp: dict[str, object]) -> str:
 
 def format_sweep(sweep: Sequence[SweepRow]) -> str:
     """The simulated sweep laid out like Tables 2 and 3."""
-    lines = [f"{'U_N (V)':>8} {'F_N mean (N)':>13} {'F_fr rms (N)':>13} {'x_rms (um)':>11} {'E_dis (mJ)':>11} {'P_dis (W)':>10} {'P_inj (W)':>10}"]
+    lines = [
+        f"{'U_N (V)':>8} {'F_N mean (N)':>13} {'F_fr rms (N)':>13} {'x_rms (um)':>11} {'E_dis (mJ)':>11} {'P_dis (W)':>10} {'P_inj (W)':>10}"
+    ]
     for r in sweep:
         lines.append(
             f"{r.voltage:8.0f} {r.normal_force:13.2f} {r.friction_force_rms:13.2f} {r.x_rms * 1e6:11.1f} "
@@ -337,12 +352,27 @@ def plot_figures(curve: dict[str, object], scenarios: Sequence[ScenarioResult], 
     fig = Figure(figsize=(7.6, 4.4), layout="constrained")
     ax = fig.add_subplot()
     ax.plot(curve["a_over_f"], curve["p_dis_w"], "k-", label="Eq. 13, calibrated F, m, k")
-    ax.axvline(float(curve["a_opt_over_f"]), color="k", ls=":", label=f"a/F = {float(curve['a_opt_over_f']):.3f}, Eq. 15")
+    ax.axvline(
+        float(curve["a_opt_over_f"]), color="k", ls=":", label=f"a/F = {float(curve['a_opt_over_f']):.3f}, Eq. 15"
+    )
     for sc, col in zip(scenarios, colors, strict=False):
         fbm = fbs = sc.blocking_measured[0]  # one scale per scenario: points of equal F_N align
-        ax.plot(sc.table.column("normal_force") / fbm, sc.table.column("p_dis"), "s", color=col, label=f"Table {sc.table.name} measured")
-        ax.plot([r.normal_force / fbs for r in sc.sweep], [r.p_dis for r in sc.sweep], "-o", ms=3, color=col, alpha=0.7,
-                label=f"Table {sc.table.name} simulated")
+        ax.plot(
+            sc.table.column("normal_force") / fbm,
+            sc.table.column("p_dis"),
+            "s",
+            color=col,
+            label=f"Table {sc.table.name} measured",
+        )
+        ax.plot(
+            [r.normal_force / fbs for r in sc.sweep],
+            [r.p_dis for r in sc.sweep],
+            "-o",
+            ms=3,
+            color=col,
+            alpha=0.7,
+            label=f"Table {sc.table.name} simulated",
+        )
     ax.set_xlabel(f"{NORMALIZED_FORCE} (analytic: a/F)")
     ax.set_ylabel(P_DIS)
     ax.set_title(f"Power dissipated, f = {scenarios[0].table.frequency:g} Hz (cf. Fig. 13)\n{block_note}", fontsize=9)
@@ -361,8 +391,12 @@ def plot_figures(curve: dict[str, object], scenarios: Sequence[ScenarioResult], 
         ax.plot(n_meas, sc.table.column("x_rms") * 1e6, "s", color=col, label=f"Table {sc.table.name} measured")
         ax.plot(n_sim, [r.x_rms * 1e6 for r in sc.sweep], "-", color=col, label=f"Table {sc.table.name} simulated")
         if sc.table.has("friction_force_rms"):
-            ax2.plot(n_meas, sc.table.column("friction_force_rms"), "s", color=col, label=f"Table {sc.table.name} measured")
-        ax2.plot(n_sim, [r.friction_force_rms for r in sc.sweep], "-", color=col, label=f"Table {sc.table.name} simulated")
+            ax2.plot(
+                n_meas, sc.table.column("friction_force_rms"), "s", color=col, label=f"Table {sc.table.name} measured"
+            )
+        ax2.plot(
+            n_sim, [r.friction_force_rms for r in sc.sweep], "-", color=col, label=f"Table {sc.table.name} simulated"
+        )
     ax.set_ylabel(r"$x_\mathrm{rms}$ (µm)")
     ax.set_title("(a) displacement rms", fontsize=9, loc="left")
     ax2.set_ylabel(r"$F_\mathrm{fr,rms}$ (N)")
@@ -381,10 +415,25 @@ def plot_figures(curve: dict[str, object], scenarios: Sequence[ScenarioResult], 
     for sc, col in zip(scenarios, colors, strict=False):
         u = sc.table.voltages
         axp.plot(u, sc.table.column("p_dis"), "s", color=col, label=f"Table {sc.table.name} measured")
-        axp.plot([r.voltage for r in sc.sweep], [r.p_dis for r in sc.sweep], "-", color=col, label=f"Table {sc.table.name} simulated")
+        axp.plot(
+            [r.voltage for r in sc.sweep],
+            [r.p_dis for r in sc.sweep],
+            "-",
+            color=col,
+            label=f"Table {sc.table.name} simulated",
+        )
         axx.plot(u, sc.table.column("x_rms") * 1e6, "s", color=col, label=f"Table {sc.table.name} measured")
-        axx.plot([r.voltage for r in sc.sweep], [r.x_rms * 1e6 for r in sc.sweep], "-", color=col, label=f"Table {sc.table.name} simulated")
-    for a, lab, title in ((axp, P_DIS, "(a) dissipated power"), (axx, r"$x_\mathrm{rms}$ (µm)", "(b) displacement rms")):
+        axx.plot(
+            [r.voltage for r in sc.sweep],
+            [r.x_rms * 1e6 for r in sc.sweep],
+            "-",
+            color=col,
+            label=f"Table {sc.table.name} simulated",
+        )
+    for a, lab, title in (
+        (axp, P_DIS, "(a) dissipated power"),
+        (axx, r"$x_\mathrm{rms}$ (µm)", "(b) displacement rms"),
+    ):
         a.set_xlabel(r"piezo voltage $U_\mathrm{N}$ (V)")
         a.set_ylabel(lab)
         a.set_title(title, fontsize=9, loc="left")
@@ -396,8 +445,13 @@ def plot_figures(curve: dict[str, object], scenarios: Sequence[ScenarioResult], 
     return written
 
 
-def write_outputs(curve: dict[str, object], scenarios: Sequence[ScenarioResult], out: Path, extra: dict[str, object],
-                  figures: bool = True) -> list[Path]:
+def write_outputs(
+    curve: dict[str, object],
+    scenarios: Sequence[ScenarioResult],
+    out: Path,
+    extra: dict[str, object],
+    figures: bool = True,
+) -> list[Path]:
     """Write the analytic curve, the sweeps, the comparisons (CSV), ``paper.json`` and the figures."""
     out.mkdir(parents=True, exist_ok=True)
     if not os.access(out, os.W_OK):
@@ -406,10 +460,16 @@ def write_outputs(curve: dict[str, object], scenarios: Sequence[ScenarioResult],
         write_csv(
             out / "analytic_curve.csv",
             ("a_over_f", "p_dis_w", "x_amplitude_um"),
-            [[float(a), float(p), float(x) * 1e6] for a, p, x in zip(curve["a_over_f"], curve["p_dis_w"], curve["x_amplitude_m"], strict=True)],  # type: ignore[call-overload]
+            [
+                [float(a), float(p), float(x) * 1e6]
+                for a, p, x in zip(curve["a_over_f"], curve["p_dis_w"], curve["x_amplitude_m"], strict=True)
+            ],  # type: ignore[call-overload]
         )
     ]
-    summary: dict[str, object] = {"analytic": {k: v for k, v in curve.items() if not isinstance(v, np.ndarray)}, **extra}
+    summary: dict[str, object] = {
+        "analytic": {k: v for k, v in curve.items() if not isinstance(v, np.ndarray)},
+        **extra,
+    }
     summary["scenarios"] = []
     for sc in scenarios:
         written.append(write_csv(out / f"sweep_table{sc.table.name}.csv", SWEEP_HEADER, sweep_rows(sc.sweep)))

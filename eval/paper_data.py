@@ -128,7 +128,9 @@ def parse_table(text: str, name: str = "table", where: str = "table") -> Measure
     header = [h.strip() for h in next(reader)]
     unknown = [h for h in header if h not in REQUIRED_COLUMNS + OPTIONAL_COLUMNS]
     if unknown:
-        raise ValueError(f"{where}: unknown column {unknown[0]!r} (columns: {', '.join(REQUIRED_COLUMNS + OPTIONAL_COLUMNS)})")
+        raise ValueError(
+            f"{where}: unknown column {unknown[0]!r} (columns: {', '.join(REQUIRED_COLUMNS + OPTIONAL_COLUMNS)})"
+        )
     missing = [c for c in REQUIRED_COLUMNS if c not in header]
     if missing:
         raise ValueError(f"{where}: missing required column {missing[0]!r} (required: {', '.join(REQUIRED_COLUMNS)})")
@@ -171,7 +173,9 @@ def parse_table(text: str, name: str = "table", where: str = "table") -> Measure
     if frequency <= 0.0:
         raise ValueError(f"{where}: frequency_hz must lie in (0, inf) Hz, got {frequency:g}")
     if max(r.p_dis for r in rows) <= 0.0 or max(r.x_rms for r in rows) <= 0.0:
-        raise ValueError(f"{where}: p_dis_w and x_rms_um need a positive largest value (residuals are normalized by it)")
+        raise ValueError(
+            f"{where}: p_dis_w and x_rms_um need a positive largest value (residuals are normalized by it)"
+        )
     preload = None if "preload_n" not in meta else _number(meta["preload_n"], "preload_n", 0, where)
     return MeasuredTable(
         name=meta.get("table", name),

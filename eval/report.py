@@ -128,7 +128,11 @@ def format_table(result: EvalResult) -> str:
             f"{s.label}: analytic optimum F_N = {an['normal_force']:.1f} N (u = {an['command']:.1f} {unit}{', clipped' if an['clipped'] else ''}), "
             f"P = {an['power']:.3f} W (Eq. 16); best constant u = {bc['command']:.1f} {unit}, F_N = {bc['normal_force']:.1f} N, "
             f"a/F = {bc['a_over_f']:.3f}, P = {bc['power']:.3f} W"
-            + ("" if s.optimum is None else f"; achievable optimum ({s.optimum['mode']}) P = {s.optimum['power']:.3f} W")
+            + (
+                ""
+                if s.optimum is None
+                else f"; achievable optimum ({s.optimum['mode']}) P = {s.optimum['power']:.3f} W"
+            )
         )
         opt_col = f" {'/optimum':>15}" if s.optimum is not None else ""
         head = f"  {'agent':<24} {'P_dis (W)':>18} {'/analytic':>15} {'/best const':>15}{opt_col} {'x_rms (µm)':>10} {'F_f rms (N)':>11} {'F_N (N)':>8} {'a/F':>6}"
@@ -241,6 +245,8 @@ def write_suite_results(result: EvalResult, out: Path, figures: bool, suite: Any
     if figures:
         from .figures import performance_profile_figure, suite_ratio_figure
 
-        paths.append(performance_profile_figure(performance_profile(result), out / "figures" / "performance_profile.png"))
+        paths.append(
+            performance_profile_figure(performance_profile(result), out / "figures" / "performance_profile.png")
+        )
         paths.append(suite_ratio_figure(result, out / "figures" / "suite_ratios.png"))
     return paths

@@ -132,7 +132,9 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
     dup = sorted({x for x in labels if labels.count(x) > 1})
     if dup:
         raise ValueError(f"suite {source}: scenario labels must be unique (give them names), repeated: {dup}")
-    return Suite(name=name, version=version, description=str(data.get("description", "")), scenarios=tuple(out), source=source)
+    return Suite(
+        name=name, version=version, description=str(data.get("description", "")), scenarios=tuple(out), source=source
+    )
 
 
 def _list(data: Mapping[str, Any], key: str, source: str) -> list[Any]:

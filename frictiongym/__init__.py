@@ -31,4 +31,5 @@ def __getattr__(name: str) -> Any:
         return Scenario
     raise AttributeError(f"module 'frictiongym' has no attribute {name!r}")
 
+
 __all__ = ["ENV_IDS", "Scenario", "__version__"]

@@ -138,7 +138,9 @@ def _dispatch(args: argparse.Namespace) -> int:
             raise
         if not raised_by_frictiongym(exc.__traceback__) and not damaged_file(exc):
             traceback.print_exc()
-            print(f"frictiongym {args.command}: internal error (a bug, not your input): {_one_line(exc)}", file=sys.stderr)
+            print(
+                f"frictiongym {args.command}: internal error (a bug, not your input): {_one_line(exc)}", file=sys.stderr
+            )
             return 1
         print(f"frictiongym {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
@@ -152,8 +154,15 @@ def _dispatch(args: argparse.Namespace) -> int:
             raise
         print(f"frictiongym {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 1
-    except (pickle.UnpicklingError, EOFError, zipfile.BadZipFile) as exc:  # a corrupted model/statistics/checkpoint file
-        print(f"frictiongym {args.command}: error: unreadable file ({type(exc).__name__}: {_one_line(exc)})", file=sys.stderr)
+    except (
+        pickle.UnpicklingError,
+        EOFError,
+        zipfile.BadZipFile,
+    ) as exc:  # a corrupted model/statistics/checkpoint file
+        print(
+            f"frictiongym {args.command}: error: unreadable file ({type(exc).__name__}: {_one_line(exc)})",
+            file=sys.stderr,
+        )
         return 2
 
 

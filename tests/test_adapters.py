@@ -32,7 +32,9 @@ ACTION_150 = float(command_to_action(150.0, 0.0, 200.0))
 
 @pytest.fixture(scope="module")
 def constant_150() -> np.ndarray:
-    return evaluate_agent(make_agent("constant:150", Scenario.from_env_id(IDEAL)), Scenario.from_env_id(IDEAL), TINY, REF).p_dis
+    return evaluate_agent(
+        make_agent("constant:150", Scenario.from_env_id(IDEAL)), Scenario.from_env_id(IDEAL), TINY, REF
+    ).p_dis
 
 
 def _power(agent) -> np.ndarray:
@@ -116,8 +118,9 @@ def test_in_memory_sb3_model_uses_its_vecnormalize(tmp_path: Path) -> None:
     raw, _ = model.predict(obs, deterministic=True)
     venv.save(str(tmp_path / "vn.pkl"))
     assert not np.array_equal(raw, expected)
-    np.testing.assert_array_equal(as_agent(model, vecnormalize=tmp_path / "vn.pkl").predict(obs, deterministic=True)[0],
-                                  np.clip(expected, -1, 1))
+    np.testing.assert_array_equal(
+        as_agent(model, vecnormalize=tmp_path / "vn.pkl").predict(obs, deterministic=True)[0], np.clip(expected, -1, 1)
+    )
     res = evaluate_agent(agent, Scenario.from_env_id(IDEAL), TINY, REF)
     assert np.all(np.isfinite(res.p_dis)) and venv.obs_rms.count == pytest.approx(1e-4)  # statistics frozen
 
@@ -148,9 +151,33 @@ def test_cli_loads_user_code_as_module_or_file(tmp_path: Path, monkeypatch, caps
     (tmp_path / "mylaws.py").write_text(textwrap.dedent(USER_MODULE))
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(sys, "path", [p for p in sys.path if p not in ("", str(tmp_path))])
-    agents = ["constant:150", f"mylaws:level:value={ACTION_150!r}", "mylaws.py:Fixed:newtons=150", "mylaws:make_fixed:newtons=150"]
-    argv = ["eval", "--env", IDEAL, "--agents", *agents, "--out", str(tmp_path / "out"), "--no-cache", "--no-figures",
-            "--seeds", "0", "--episodes", "2", "--episode-duration", "0.15", "--transient", "0.05", "--quick", "--no-progress"]
+    agents = [
+        "constant:150",
+        f"mylaws:level:value={ACTION_150!r}",
+        "mylaws.py:Fixed:newtons=150",
+        "mylaws:make_fixed:newtons=150",
+    ]
+    argv = [
+        "eval",
+        "--env",
+        IDEAL,
+        "--agents",
+        *agents,
+        "--out",
+        str(tmp_path / "out"),
+        "--no-cache",
+        "--no-figures",
+        "--seeds",
+        "0",
+        "--episodes",
+        "2",
+        "--episode-duration",
+        "0.15",
+        "--transient",
+        "0.05",
+        "--quick",
+        "--no-progress",
+    ]
     assert main(argv) == 0
     with open(tmp_path / "out" / "results.csv") as fh:
         rows = {r["agent"]: float(r["p_dis_w"]) for r in csv.DictReader(fh)}
@@ -160,14 +187,30 @@ def test_cli_loads_user_code_as_module_or_file(tmp_path: Path, monkeypatch, caps
 
 @pytest.mark.parametrize(
     ("spec", "match"),
-    [("nosuchmodule_xyz:Law", "cannot import 'nosuchmodule_xyz'"), ("mylaws:Missing", "has no attribute 'Missing'"),
-     ("mylaws:level:oops", "key=value")],
+    [
+        ("nosuchmodule_xyz:Law", "cannot import 'nosuchmodule_xyz'"),
+        ("mylaws:Missing", "has no attribute 'Missing'"),
+        ("mylaws:level:oops", "key=value"),
+    ],
 )
 def test_cli_user_code_errors_are_one_line_exit_2(tmp_path: Path, monkeypatch, capsys, spec: str, match: str) -> None:
     (tmp_path / "mylaws.py").write_text(textwrap.dedent(USER_MODULE))
     monkeypatch.chdir(tmp_path)
-    rc = main(["eval", "--env", IDEAL, "--agents", spec, "--out", str(tmp_path / "o"), "--no-cache", "--quick", "--no-progress",
-               "--no-figures"])
+    rc = main(
+        [
+            "eval",
+            "--env",
+            IDEAL,
+            "--agents",
+            spec,
+            "--out",
+            str(tmp_path / "o"),
+            "--no-cache",
+            "--quick",
+            "--no-progress",
+            "--no-figures",
+        ]
+    )
     err = capsys.readouterr().err.strip()
     assert rc == 2 and match in err and len(err.splitlines()) == 1, err
 
@@ -180,8 +223,13 @@ def test_unknown_names_stay_unknown() -> None:
 
 
 def test_worked_example_runs_in_quick_mode() -> None:
-    proc = subprocess.run([sys.executable, str(ROOT / "examples" / "custom_controller.py"), "--quick"],
-                          capture_output=True, text=True, timeout=600, cwd=ROOT)
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "custom_controller.py"), "--quick"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=ROOT,
+    )
     assert proc.returncode == 0, proc.stderr
     for name in ("best-constant", "switching", "sign_law", "velocity-threshold:v_threshold=0.1"):
         assert f"  {name} " in proc.stdout

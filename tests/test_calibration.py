@@ -54,7 +54,9 @@ def test_actuator_map_of_table3() -> None:
     u, fn = t.voltages, t.column("normal_force")
     gain, offset = np.polyfit(u, fn, 1)
     assert (m.offset, m.gain) == pytest.approx((offset, gain), rel=1e-12)
-    assert DamperParams(preload=m.offset, k_e=m.k_e).measured_normal_force(u) == pytest.approx(offset + gain * u, rel=1e-12)
+    assert DamperParams(preload=m.offset, k_e=m.k_e).measured_normal_force(u) == pytest.approx(
+        offset + gain * u, rel=1e-12
+    )
     assert np.max(np.abs(m.residual)) == pytest.approx(np.max(np.abs(offset + gain * u - fn)) / 140.04, rel=1e-12)
 
 
@@ -89,8 +91,13 @@ def _synthetic_table(truth: DamperParams) -> MeasuredTable:
     u = np.arange(-200.0, 201.0, 50.0)
     states = simulate_sweeps([truth], u, SETTLE, CYCLES)[0]
     rows = tuple(
-        MeasuredRow(voltage=float(v), normal_force=s.normal_force_mean + truth.pad_force_loss, x_rms=s.x_rms,
-                    p_dis=s.p_dis, p_inj=s.p_inj)
+        MeasuredRow(
+            voltage=float(v),
+            normal_force=s.normal_force_mean + truth.pad_force_loss,
+            x_rms=s.x_rms,
+            p_dis=s.p_dis,
+            p_inj=s.p_inj,
+        )
         for v, s in zip(u, states, strict=True)
     )
     return MeasuredTable("synthetic", "simulator", truth.frequency, None, rows)

@@ -90,7 +90,10 @@ BAD_INPUT = {
     "train_resume_not_a_run": (["train", "--resume", "{not_a_run}"], "not_a_run"),
     "train_out_is_a_file": (["train", "--out", "{a_file}", "--timesteps", "64"], "a_file"),
     "train_out_under_a_file": (["train", "--out", "{a_file}/runs", "--timesteps", "64"], "a_file"),
-    "train_out_read_only": (["train", "--out", "/proc/frictiongym_runs", "--timesteps", "64"], "/proc/frictiongym_runs"),
+    "train_out_read_only": (
+        ["train", "--out", "/proc/frictiongym_runs", "--timesteps", "64"],
+        "/proc/frictiongym_runs",
+    ),
     "train_bad_device": (["train", "--device", "quantum"], "--device"),
     "eval_unknown_agent": (["eval", *EVAL_FLAGS, "nosuch"], "nosuch"),
     "eval_unknown_env": (["eval", "--env", "nosuch/Env-v0", *EVAL_FLAGS, "constant:0"], "nosuch/Env-v0"),
@@ -103,7 +106,10 @@ BAD_INPUT = {
     "compare_out_is_a_file": (["compare", "--quick", "--out", "{a_file}"], "a_file"),
     "paper_out_is_a_file": (["paper", "--quick", "--no-figures", "--out", "{a_file}"], "a_file"),
     "paper_bad_param": (["paper", "--quick", "--no-figures", "--param", "mass=-1", "--out", "{tmp}/paper"], "mass"),
-    "paper_unknown_param": (["paper", "--quick", "--no-figures", "--param", "bogus=1", "--out", "{tmp}/paper"], "bogus"),
+    "paper_unknown_param": (
+        ["paper", "--quick", "--no-figures", "--param", "bogus=1", "--out", "{tmp}/paper"],
+        "bogus",
+    ),
     "simulate_unknown_param": (["simulate", "--param", "bogus=1"], "bogus"),
 }
 
@@ -118,7 +124,9 @@ def _argv(template: list[str], files: dict[str, Path]) -> list[str]:
 
 
 @pytest.mark.parametrize("case", sorted(BAD_INPUT))
-def test_bad_input_gives_one_line_and_exit_2(capsys: pytest.CaptureFixture[str], files: dict[str, Path], case: str) -> None:
+def test_bad_input_gives_one_line_and_exit_2(
+    capsys: pytest.CaptureFixture[str], files: dict[str, Path], case: str
+) -> None:
     template, needle = BAD_INPUT[case]
     argv = _argv(template, files)
     rc, err = _in_process(capsys, argv)
@@ -144,7 +152,9 @@ def test_entry_points_in_fresh_processes(tmp_path: Path) -> None:
     script = shutil.which("frictiongym")
     if script is not None:
         commands.append([script, "train", "--algo", "a2c"])
-    procs = [subprocess.Popen(c, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for c in commands]
+    procs = [
+        subprocess.Popen(c, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for c in commands
+    ]
     for cmd, proc in zip(commands, procs, strict=True):
         _, err = proc.communicate(timeout=300)
         command = cmd[3] if cmd[0] == sys.executable else cmd[1]
@@ -163,7 +173,9 @@ def _wait_for(predicate: Callable[[], bool], timeout: float, what: str, procs: l
     while not predicate():
         for proc in procs:
             if proc.poll() is not None:
-                raise AssertionError(f"training ended early ({what}): rc={proc.returncode}, {proc.stderr.read() if proc.stderr else ''}")
+                raise AssertionError(
+                    f"training ended early ({what}): rc={proc.returncode}, {proc.stderr.read() if proc.stderr else ''}"
+                )
         if time.monotonic() > deadline:
             raise AssertionError(f"timed out waiting for {what}")
         time.sleep(0.2)
@@ -186,7 +198,12 @@ def interrupted_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tupl
     try:
         for sig, proc in procs.items():
             run = base / sig
-            _wait_for(lambda run=run: any((run / "checkpoints").glob("resume_*_steps.pkl")), 240.0, f"{sig} checkpoint", [proc])
+            _wait_for(
+                lambda run=run: any((run / "checkpoints").glob("resume_*_steps.pkl")),
+                240.0,
+                f"{sig} checkpoint",
+                [proc],
+            )
             time.sleep(0.5)  # into the next rollout
             proc.send_signal(getattr(signal, sig))
         for sig, proc in procs.items():
@@ -266,7 +283,11 @@ DAMAGED = {
     "eval_model_truncated": ("model.zip", _truncate, "eval"),
     "eval_wrong_algorithm": ("model.zip", _untouched, "eval_as_sac"),  # a PPO run loaded as sac:RUN
 }
-def _damaged_run(interrupted_runs: dict, tmp_path: Path, pattern: str, damage: Callable[[Path], None], command: str) -> Path:
+
+
+def _damaged_run(
+    interrupted_runs: dict, tmp_path: Path, pattern: str, damage: Callable[[Path], None], command: str
+) -> Path:
     source = interrupted_runs["SIGTERM"][0]
     run = tmp_path / "run"
     shutil.copytree(source, run)

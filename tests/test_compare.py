@@ -27,11 +27,25 @@ def test_quick_compare_writes_report_table_and_figures(capsys: pytest.CaptureFix
         r"\d+\.\d{3}x the best classical law \(switching\)",
         out,
     )
-    for rel in ("report.md", "summary.json", "eval/results.csv", "eval/episodes.csv", "eval/results.json", "train/ideal/model.zip",
-                "train/ideal/vecnormalize.pkl", "train/ideal/config.yaml", "figures/learning_curve_ideal.png"):
+    for rel in (
+        "report.md",
+        "summary.json",
+        "eval/results.csv",
+        "eval/episodes.csv",
+        "eval/results.json",
+        "train/ideal/model.zip",
+        "train/ideal/vecnormalize.pkl",
+        "train/ideal/config.yaml",
+        "figures/learning_curve_ideal.png",
+    ):
         assert (root / rel).is_file() and (root / rel).stat().st_size > 0, rel
     pngs = sorted(p.name for p in (root / "eval" / "figures").glob("*.png"))
-    assert pngs == ["bars_ideal-80Hz.png", "loops_ideal-80Hz.png", "power_vs_normal_force_ideal-80Hz.png", "time_ideal-80Hz.png"]
+    assert pngs == [
+        "bars_ideal-80Hz.png",
+        "loops_ideal-80Hz.png",
+        "power_vs_normal_force_ideal-80Hz.png",
+        "time_ideal-80Hz.png",
+    ]
     for p in [*(root / "eval" / "figures").glob("*.png"), root / "figures" / "learning_curve_ideal.png"]:
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     report = (root / "report.md").read_text()
@@ -40,14 +54,20 @@ def test_quick_compare_writes_report_table_and_figures(capsys: pytest.CaptureFix
     assert sorted(links) == sorted(p.relative_to(root).as_posix() for p in root.rglob("*.png"))
     summary = json.loads((root / "summary.json").read_text())
     (h,) = summary["scenarios"]
-    results = {r["agent"]: r for r in json.loads((root / "eval" / "results.json").read_text())["scenarios"][0]["agents"]}
+    results = {
+        r["agent"]: r for r in json.loads((root / "eval" / "results.json").read_text())["scenarios"][0]["agents"]
+    }
     ppo = results["ppo"]
     assert h["run"] == str(root / "train" / "ideal")  # where the evaluated model lives
     # the headline ratios are the evaluation's own figures
     assert h["ppo_p_dis_w"] == pytest.approx(ppo["p_dis_w"]["mean"], rel=1e-12)
     assert h["ratio_best_constant"] == pytest.approx(ppo["ratio_best_constant"]["mean"], rel=1e-12)
-    assert h["ratio_best_classical"] == pytest.approx(ppo["p_dis_w"]["mean"] / results["switching"]["p_dis_w"]["mean"], rel=1e-12)
-    assert h["ratio_open_loop"] == pytest.approx(ppo["p_dis_w"]["mean"] / results["open-loop"]["p_dis_w"]["mean"], rel=1e-12)
+    assert h["ratio_best_classical"] == pytest.approx(
+        ppo["p_dis_w"]["mean"] / results["switching"]["p_dis_w"]["mean"], rel=1e-12
+    )
+    assert h["ratio_open_loop"] == pytest.approx(
+        ppo["p_dis_w"]["mean"] / results["open-loop"]["p_dis_w"]["mean"], rel=1e-12
+    )
     assert h["training_frames"] == 2048 and h["best_classical"] == "switching"
     assert f"| {h['scenario']} | {h['ppo_p_dis_w']:.3f}" in report and "--quick smoke budget" in report
 
@@ -62,7 +82,9 @@ def test_quick_compare_writes_report_table_and_figures(capsys: pytest.CaptureFix
         (["--hyperparams", "/nonexistent.yml"], "does not exist"),
     ],
 )
-def test_bad_flags_give_one_line_errors(capsys: pytest.CaptureFixture[str], tmp_path: Path, flags: list[str], expected: str) -> None:
+def test_bad_flags_give_one_line_errors(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, flags: list[str], expected: str
+) -> None:
     assert main(["compare", "--quick", "--out", str(tmp_path), *flags]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("frictiongym compare: error: ") and expected in err, err
@@ -76,7 +98,12 @@ def test_best_classical_is_the_best_of_the_classical_laws() -> None:
             self.power = type("P", (), {"mean": mean})()
 
     class Eval:
-        agents = [Law("best-constant", 50.0), Law("switching", 30.0), Law("clipped-optimal", 31.0), Law("open-loop", 40.0)]
+        agents = [
+            Law("best-constant", 50.0),
+            Law("switching", 30.0),
+            Law("clipped-optimal", 31.0),
+            Law("open-loop", 40.0),
+        ]
 
     outcome = ScenarioOutcome("ideal", "frictiongym/FrictionDamperIdeal-v0", training=None, evaluation=Eval())  # type: ignore[arg-type]
     assert outcome.best_classical().agent == "clipped-optimal"

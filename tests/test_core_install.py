@@ -22,14 +22,36 @@ NO_MATPLOTLIB = (
 
 
 def _without_matplotlib(argv: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-c", NO_MATPLOTLIB, *argv], capture_output=True, text=True, timeout=600, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-c", NO_MATPLOTLIB, *argv], capture_output=True, text=True, timeout=600, cwd=cwd
+    )
 
 
 def test_eval_without_matplotlib_writes_tables_and_says_so(tmp_path: Path) -> None:
     out = tmp_path / "eval"
-    proc = _without_matplotlib(["eval", "--env", "frictiongym/FrictionDamperIdeal-v0", "--agents", "constant:50",
-                                "--seeds", "0", "--episodes", "2", "--episode-duration", "0.15", "--transient", "0.05",
-                                "--quick", "--no-progress", "--no-cache", "--out", str(out)], tmp_path)
+    proc = _without_matplotlib(
+        [
+            "eval",
+            "--env",
+            "frictiongym/FrictionDamperIdeal-v0",
+            "--agents",
+            "constant:50",
+            "--seeds",
+            "0",
+            "--episodes",
+            "2",
+            "--episode-duration",
+            "0.15",
+            "--transient",
+            "0.05",
+            "--quick",
+            "--no-progress",
+            "--no-cache",
+            "--out",
+            str(out),
+        ],
+        tmp_path,
+    )
     assert proc.returncode == 0, proc.stderr
     notes = [line for line in proc.stderr.splitlines() if "need matplotlib" in line]
     assert len(notes) == 1 and "frictiongym[plot]" in notes[0]
@@ -49,11 +71,17 @@ def test_paper_without_matplotlib_writes_tables_and_says_so(tmp_path: Path) -> N
 
 
 def test_python_dash_m_runs_the_cli(tmp_path: Path) -> None:
-    proc = subprocess.run([sys.executable, "-m", "frictiongym", "--version"], capture_output=True, text=True, timeout=120,
-                          cwd=tmp_path)
+    proc = subprocess.run(
+        [sys.executable, "-m", "frictiongym", "--version"], capture_output=True, text=True, timeout=120, cwd=tmp_path
+    )
     assert proc.returncode == 0 and proc.stdout.strip().startswith("frictiongym ")
-    proc = subprocess.run([sys.executable, "-m", "frictiongym", "eval", "--agents", "nope"], capture_output=True,
-                          text=True, timeout=120, cwd=tmp_path)
+    proc = subprocess.run(
+        [sys.executable, "-m", "frictiongym", "eval", "--agents", "nope"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+    )
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
 
 

@@ -65,7 +65,11 @@ def _rollout_hash_here(seed: int) -> str:
 def _start_rollout(seed: int, threads: int, hash_seed: int) -> subprocess.Popen[str]:
     env = {**os.environ, "NUMBA_NUM_THREADS": str(threads), "PYTHONHASHSEED": str(hash_seed)}
     return subprocess.Popen(
-        [sys.executable, "-c", ROLLOUT_SCRIPT, str(seed)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [sys.executable, "-c", ROLLOUT_SCRIPT, str(seed)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
 
 
@@ -90,7 +94,9 @@ def _row_params(n: int) -> np.ndarray:
         preset = ("paper", "ideal")[i % 2]
         model = ("lugre", "coulomb")[(i // 2) % 2]
         extra = {"amp_bandwidth": 500.0, "amp_slew_rate": 2e5} if i % 3 == 0 else {}
-        rows.append(make_params(preset, friction_model=model, frequency=30.0 + 17.0 * i, phase=0.3 * i, **extra).to_array())
+        rows.append(
+            make_params(preset, friction_model=model, frequency=30.0 + 17.0 * i, phase=0.3 * i, **extra).to_array()
+        )
     return np.array(rows)
 
 

@@ -112,7 +112,9 @@ def test_make_scenarios_is_the_product_and_labels_them() -> None:
 def test_evaluate_api_writes_every_file(tmp_path) -> None:
     settings = EvalSettings(seeds=(0,), episodes=2, episode_duration=0.15, transient=0.05, quick=True)
     factory = lambda scenario: SwitchingAgent(scenario, tune=False)  # noqa: E731
-    result = evaluate(["constant:50", "analytic", factory], [Scenario.from_env_id(IDEAL)], settings, cache=TuningCache())
+    result = evaluate(
+        ["constant:50", "analytic", factory], [Scenario.from_env_id(IDEAL)], settings, cache=TuningCache()
+    )
     (scenario,) = result.scenarios
     assert [a.agent for a in scenario.agents] == ["constant:50", "analytic", "switching"]
     assert scenario.agents[2].ratio_best_constant.mean > 1.5

@@ -166,7 +166,7 @@ def test_sb3_adapter_honours_indices():
     for _ in range(5):
         env.step(np.full((3, 1), 0.5))
     moved = env.venv.states
-    (obs, _), = env.env_method("reset", indices=[1])
+    ((obs, _),) = env.env_method("reset", indices=[1])
     after = env.venv.states
     assert np.array_equal(after[[0, 2]], moved[[0, 2]])  # the other copies are untouched
     assert after[1, 0] == 0.0 and before[1, 0] == 0.0  # copy 1 is back at t = 0

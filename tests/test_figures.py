@@ -46,16 +46,23 @@ def _check_common(fig: Any) -> None:
         if legend is not None:  # outside every axes: never over the data
             box = legend.get_window_extent(renderer)
             for other in axes:
-                assert not box.overlaps(other.get_window_extent(renderer)), (ax.get_title(), legend.get_texts()[0].get_text())
+                assert not box.overlaps(other.get_window_extent(renderer)), (
+                    ax.get_title(),
+                    legend.get_texts()[0].get_text(),
+                )
 
 
 @pytest.fixture(scope="module")
 def captured_eval() -> dict[str, Any]:
     settings = EvalSettings(seeds=(0,), episodes=2, episode_duration=0.15, transient=0.05, quick=True)
-    result = evaluate(["constant:20", "switching:f_high=200,f_low=0", "constant:60"], [Scenario.from_env_id(IDEAL)], settings)
+    result = evaluate(
+        ["constant:20", "switching:f_high=200,f_low=0", "constant:60"], [Scenario.from_env_id(IDEAL)], settings
+    )
     captured: dict[str, Any] = {}
     mp = pytest.MonkeyPatch()
-    mp.setattr(figures, "_save", lambda fig, path: captured.setdefault(Path(path).stem.split("_ideal")[0], fig) and path)
+    mp.setattr(
+        figures, "_save", lambda fig, path: captured.setdefault(Path(path).stem.split("_ideal")[0], fig) and path
+    )
     try:
         figures.write_figures(result, Path("unused"))
     finally:
@@ -74,7 +81,10 @@ def test_eval_figures_names_units_legends_titles(captured_eval: dict[str, Any]) 
 def test_loops_have_one_panel_per_agent_with_own_limits(captured_eval: dict[str, Any]) -> None:
     axes = [a for a in captured_eval["loops"].axes if a.get_visible()]
     assert len(axes) == 3 and [a.get_title().splitlines()[0] for a in axes] == [
-        "constant:20", "switching:f_high=200,f_low=0", "constant:60"]
+        "constant:20",
+        "switching:f_high=200,f_low=0",
+        "constant:60",
+    ]
     spans = [np.diff(a.get_ylim())[0] for a in axes]
     assert max(spans) / min(spans) > 1.5  # the 20 N loop is not drawn on the 200 N loop's scale
 

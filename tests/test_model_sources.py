@@ -26,8 +26,22 @@ from frictiongym.cli import main  # noqa: E402
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 ZOO_NAME = "frictiongym-FrictionDamperIdeal-v0"
-EVAL = ["--seeds", "0", "--episodes", "2", "--episode-duration", "0.15", "--transient", "0.05", "--quick",
-        "--no-progress", "--no-cache", "--no-figures", "--env", IDEAL]
+EVAL = [
+    "--seeds",
+    "0",
+    "--episodes",
+    "2",
+    "--episode-duration",
+    "0.15",
+    "--transient",
+    "0.05",
+    "--quick",
+    "--no-progress",
+    "--no-cache",
+    "--no-figures",
+    "--env",
+    IDEAL,
+]
 
 
 def _model_and_stats(seed: int = 0):
@@ -80,8 +94,11 @@ def test_frictiongym_config_gives_algorithm_actuator_and_needs_statistics(tmp_pa
     run.mkdir()
     model.save(run / "model.zip")
     venv.save(str(run / "vecnormalize.pkl"))
-    (run / "config.yaml").write_text(yaml.safe_dump({"algo": "ppo", "env_id": IDEAL, "env_kwargs": {},
-                                                     "normalize": {"norm_obs": True, "norm_reward": True}}))
+    (run / "config.yaml").write_text(
+        yaml.safe_dump(
+            {"algo": "ppo", "env_id": IDEAL, "env_kwargs": {}, "normalize": {"norm_obs": True, "norm_reward": True}}
+        )
+    )
     agent = make_agent(f"sb3:{run}", Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0"))
     assert agent.algo == "ppo" and agent.actuator == "ideal" and agent.source.layout == "frictiongym"
     np.testing.assert_array_equal(*_actions(agent, venv, model))
@@ -130,9 +147,32 @@ def zoo_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     from frictiongym.train.config import packaged_hyperparams_path
 
     logs = tmp_path_factory.mktemp("zoo") / "logs"
-    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", IDEAL, "--gym-packages", "frictiongym",
-           "--conf-file", str(packaged_hyperparams_path("ppo")), "-n", "128", "--hyperparams", "n_envs:2", "n_steps:64",
-           "batch_size:64", "n_epochs:1", "--eval-freq", "-1", "-f", str(logs), "--seed", "0"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "rl_zoo3.train",
+        "--algo",
+        "ppo",
+        "--env",
+        IDEAL,
+        "--gym-packages",
+        "frictiongym",
+        "--conf-file",
+        str(packaged_hyperparams_path("ppo")),
+        "-n",
+        "128",
+        "--hyperparams",
+        "n_envs:2",
+        "n_steps:64",
+        "batch_size:64",
+        "n_epochs:1",
+        "--eval-freq",
+        "-1",
+        "-f",
+        str(logs),
+        "--seed",
+        "0",
+    ]
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env, cwd=logs.parent)
     assert proc.returncode == 0, proc.stderr[-2000:]
@@ -151,7 +191,12 @@ def test_zoo_run_folder_loads_with_its_statistics(zoo_run: Path) -> None:
 
         vn: VecNormalize = pickle.load(fh)
     model = PPO.load(zoo_run / f"{ZOO_NAME}.zip", device="cpu")
-    for spec in (f"sb3:{zoo_run}", f"ppo:{zoo_run}", f"ppo:{zoo_run / (ZOO_NAME + '.zip')}", f"sb3:{zoo_run / ZOO_NAME}"):
+    for spec in (
+        f"sb3:{zoo_run}",
+        f"ppo:{zoo_run}",
+        f"ppo:{zoo_run / (ZOO_NAME + '.zip')}",
+        f"sb3:{zoo_run / ZOO_NAME}",
+    ):
         agent = make_agent(spec, Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0"))
         assert agent.stats_path == stats and agent.source.layout == "rl-zoo3" and agent.algo == "ppo", spec
         assert agent.env_id == IDEAL and agent.actuator == "ideal" and agent.warning is None
@@ -160,7 +205,9 @@ def test_zoo_run_folder_loads_with_its_statistics(zoo_run: Path) -> None:
         make_agent(f"sb3:{zoo_run}", Scenario.from_env_id("frictiongym/FrictionDamper-v0"))
 
 
-def test_zoo_run_without_statistics_is_refused_and_vecnormalize_rescues_it(zoo_run: Path, tmp_path: Path, capsys) -> None:
+def test_zoo_run_without_statistics_is_refused_and_vecnormalize_rescues_it(
+    zoo_run: Path, tmp_path: Path, capsys
+) -> None:
     run = tmp_path / zoo_run.name
     shutil.copytree(zoo_run, run)
     moved = tmp_path / "stats.pkl"
@@ -169,7 +216,10 @@ def test_zoo_run_without_statistics_is_refused_and_vecnormalize_rescues_it(zoo_r
     assert main(["eval", *EVAL, "--agents", f"sb3:{run}", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "normalized its observations" in err and "--vecnormalize" in err, err
-    assert main(["eval", *EVAL, "--agents", "constant:50", f"sb3:{run}", "--out", str(out), "--vecnormalize", str(moved)]) == 0
+    assert (
+        main(["eval", *EVAL, "--agents", "constant:50", f"sb3:{run}", "--out", str(out), "--vecnormalize", str(moved)])
+        == 0
+    )
     printed = capsys.readouterr().out
     assert f"sb3:{run}" in printed
     assert main(["eval", *EVAL, "--agents", "constant:50", "--out", str(out), "--vecnormalize", str(moved)]) == 2

@@ -42,7 +42,9 @@ def _start(cache_dir: Path, debug: bool = False) -> subprocess.Popen[str]:
     env.pop("NUMBA_DISABLE_JIT", None)
     if debug:
         env["NUMBA_DEBUG_CACHE"] = "1"  # prints "[cache] data loaded/saved" lines on stdout
-    return subprocess.Popen([sys.executable, "-c", STEP], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-c", STEP], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
 
 
 def _finish(proc: subprocess.Popen[str]) -> tuple[int, str, str]:

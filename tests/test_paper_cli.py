@@ -50,7 +50,9 @@ def test_analytic_curve_has_the_papers_optimum() -> None:
     assert round(c["a_opt_over_f"], 3) == 0.707
     i = int(np.argmax(c["p_dis_w"]))
     assert c["a_over_f"][i] == pytest.approx(0.707, abs=1e-3)
-    assert c["p_dis_max_w"] == pytest.approx(max_dissipated_power(p.amplitude, p.omega, p.mass, p.stiffness))  # Eq. (16)
+    assert c["p_dis_max_w"] == pytest.approx(
+        max_dissipated_power(p.amplitude, p.omega, p.mass, p.stiffness)
+    )  # Eq. (16)
     assert c["p_dis_w"][i] == pytest.approx(c["p_dis_max_w"], rel=1e-5)
     assert c["p_dis_w"][0] == 0.0 and c["p_dis_w"][-1] == 0.0  # a = 0 and a = F (Section 3.3.2)
     assert c["normal_force_opt_measured_n"] == pytest.approx(c["normal_force_opt_pads_n"] + p.pad_force_loss)
@@ -109,8 +111,25 @@ def test_calibrate_command_writes_every_file(tmp_path, capsys) -> None:  # noqa:
 
 def test_calibrate_a_user_table_and_paper_calibrate(tmp_path, capsys) -> None:  # noqa: ANN001
     table = tmp_path / "mine.csv"
-    table.write_text("# frequency_hz: 80\nvoltage_v,fn_mean_n,x_rms_um,p_dis_w\n-100,85,270,1.9\n0,92,200,2.3\n100,103,100,1.8\n")
-    assert main(["calibrate", "--quick", "--json", "--table", str(table), "--fit", "amplitude", "--out", str(tmp_path / "c")]) == 0
+    table.write_text(
+        "# frequency_hz: 80\nvoltage_v,fn_mean_n,x_rms_um,p_dis_w\n-100,85,270,1.9\n0,92,200,2.3\n100,103,100,1.8\n"
+    )
+    assert (
+        main(
+            [
+                "calibrate",
+                "--quick",
+                "--json",
+                "--table",
+                str(table),
+                "--fit",
+                "amplitude",
+                "--out",
+                str(tmp_path / "c"),
+            ]
+        )
+        == 0
+    )
     summary = json.loads(capsys.readouterr().out)
     assert summary["table"] == "mine" and summary["targets"] == ["p_dis", "x_rms"]
     assert main(["paper", "--quick", "--calibrate", "--no-figures", "--out", str(tmp_path / "p")]) == 0

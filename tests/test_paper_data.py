@@ -58,8 +58,12 @@ def test_tables_are_internally_consistent() -> None:
     # P_dis = E_dis f (Section 4.4.1), to the paper's rounding of 0.02 W
     np.testing.assert_allclose(t2.column("energy_per_cycle") * t2.frequency, t2.column("p_dis"), atol=0.02)
     # the mean normal force lies between the right and left ones
-    assert np.all(t2.column("normal_force") <= np.maximum(t2.column("normal_force_right"), t2.column("normal_force_left")))
-    assert np.all(t2.column("normal_force") >= np.minimum(t2.column("normal_force_right"), t2.column("normal_force_left")))
+    assert np.all(
+        t2.column("normal_force") <= np.maximum(t2.column("normal_force_right"), t2.column("normal_force_left"))
+    )
+    assert np.all(
+        t2.column("normal_force") >= np.minimum(t2.column("normal_force_right"), t2.column("normal_force_left"))
+    )
     for t in (t2, paper_table(3)):
         assert np.all(np.diff(t.column("normal_force")) > 0.0)  # F_N rises with U_N
         assert np.all(np.diff(t.column("x_rms")) < 0.0)  # and x_rms falls

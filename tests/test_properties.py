@@ -53,7 +53,11 @@ def _log_uniform(lo: float, hi: float) -> st.SearchStrategy[float]:
 def _zero_or_between(lo: float, hi: float, signed: bool = False) -> st.SearchStrategy[float]:
     """0, or a magnitude in [lo, hi] (no subnormal energies, where relative round-off is meaningless)."""
     magnitudes = st.floats(lo, hi)
-    return st.one_of(st.just(0.0), magnitudes, magnitudes.map(lambda v: -v)) if signed else st.one_of(st.just(0.0), magnitudes)
+    return (
+        st.one_of(st.just(0.0), magnitudes, magnitudes.map(lambda v: -v))
+        if signed
+        else st.one_of(st.just(0.0), magnitudes)
+    )
 
 
 @st.composite
@@ -168,7 +172,9 @@ def test_any_admissible_scenario_and_actions_stay_finite_and_close_the_ledger(
     x0=_zero_or_between(1e-7, 2e-3, signed=True),
     v0=_zero_or_between(1e-5, 1.0, signed=True),
 )
-def test_stored_energy_never_rises_with_the_excitation_off(kwargs: dict[str, Any], seq: list[float], x0: float, v0: float) -> None:
+def test_stored_energy_never_rises_with_the_excitation_off(
+    kwargs: dict[str, Any], seq: list[float], x0: float, v0: float
+) -> None:
     env = FrictionDamperEnv(**kwargs)
     env.reset(seed=0, options={"x0": x0, "v0": v0})
     e0 = env.ledger["stored_energy"]
@@ -191,15 +197,24 @@ _NON_POS = st.one_of(st.just(0.0), _NEG)
 #: ``sigma1=nan`` is not here: NaN is DamperParams' sentinel for "default sigma1"
 #: (``default_sigma1`` at the preload), so it is accepted by design.
 BAD_VALUES: dict[str, st.SearchStrategy[Any]] = {
-    **{name: st.one_of(_NON_POS, st.sampled_from(_NAN_INF)) for name in ("mass", "stiffness", "dt", "sigma0", "v_s", "frequency")},
+    **{
+        name: st.one_of(_NON_POS, st.sampled_from(_NAN_INF))
+        for name in ("mass", "stiffness", "dt", "sigma0", "v_s", "frequency")
+    },
     **{name: st.one_of(_NEG, st.sampled_from(_NAN_INF)) for name in ("damping", "amplitude", "sigma2")},
     "sigma1": st.one_of(_NEG, st.sampled_from([math.inf, -math.inf])),
     "mu_c": st.one_of(_NON_POS, st.sampled_from(_NAN_INF), st.floats(min_value=10.001, allow_nan=False)),
     "mu_s": st.one_of(st.floats(-1.0, 0.4999), st.sampled_from(_NAN_INF)),  # below mu_c = 0.5
     "phase": st.sampled_from(_NAN_INF),
-    **{name: st.one_of(_NON_POS, st.just(math.nan), st.just(-math.inf)) for name in ("v_d", "amp_bandwidth", "amp_slew_rate")},
+    **{
+        name: st.one_of(_NON_POS, st.just(math.nan), st.just(-math.inf))
+        for name in ("v_d", "amp_bandwidth", "amp_slew_rate")
+    },
     **{name: st.sampled_from(_NAN_INF) for name in ("u_min", "u_max")},
-    **{name: st.one_of(_NON_POS, st.sampled_from(_NAN_INF)) for name in ("g_pzt", "k_pzt", "k_e", "blocking_force", "free_stroke")},
+    **{
+        name: st.one_of(_NON_POS, st.sampled_from(_NAN_INF))
+        for name in ("g_pzt", "k_pzt", "k_e", "blocking_force", "free_stroke")
+    },
     "friction_model": st.sampled_from(["LuGre ", "dahl", "", "1"]),
     "actuator": st.sampled_from(["voltage", "", "PIEZO"]),
 }

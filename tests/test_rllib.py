@@ -9,7 +9,10 @@ from frictiongym.envs.scenario import Scenario
 
 pytestmark = [
     pytest.mark.rllib,
-    pytest.mark.skipif(importlib.util.find_spec("ray") is None or importlib.util.find_spec("ray.rllib") is None, reason="needs ray[rllib]"),
+    pytest.mark.skipif(
+        importlib.util.find_spec("ray") is None or importlib.util.find_spec("ray.rllib") is None,
+        reason="needs ray[rllib]",
+    ),
 ]
 
 
@@ -41,7 +44,12 @@ def test_one_tiny_rllib_ppo_iteration(local_ray: None, native_vector: bool) -> N
 
     scenario = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", episode_duration=0.02)
     (result,) = train_ppo(
-        scenario, iterations=1, num_envs_per_env_runner=4, rollout_fragment_length=64, hidden=(16,), native_vector=native_vector
+        scenario,
+        iterations=1,
+        num_envs_per_env_runner=4,
+        rollout_fragment_length=64,
+        hidden=(16,),
+        native_vector=native_vector,
     )
     steps = result["env_runners"]["num_env_steps_sampled_lifetime"]
     assert steps >= 256

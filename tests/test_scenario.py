@@ -24,7 +24,13 @@ IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 RANDOM = "frictiongym/FrictionDamperRandom-v0"
 #: keywords that exercise every path: a params override whose sigma1 must be derived (mass),
 #: observation options and a random start
-KW = {"params": {"mass": 0.3, "mu_c": 0.45}, "frequency": 70.0, "obs_noise": 0.05, "start": "random", "full_state": True}
+KW = {
+    "params": {"mass": 0.3, "mu_c": 0.45},
+    "frequency": 70.0,
+    "obs_noise": 0.05,
+    "start": "random",
+    "full_state": True,
+}
 QUICK = EvalSettings(seeds=(0,), episodes=2, episode_duration=0.2, transient=0.1, quick=True, draws=2)
 
 
@@ -50,10 +56,15 @@ def test_every_path_gives_bit_identical_trajectories(tmp_path):
     ref = _rollout_single(gym.make(IDEAL, **KW))
     sc = Scenario.from_env_id(IDEAL, **KW)
     assert np.array_equal(ref, _rollout_single(sc.make_env()))
-    assert np.array_equal(ref, _rollout_vec(gym.make_vec(IDEAL, num_envs=1, vectorization_mode="vector_entry_point", **KW)))
+    assert np.array_equal(
+        ref, _rollout_vec(gym.make_vec(IDEAL, num_envs=1, vectorization_mode="vector_entry_point", **KW))
+    )
     assert np.array_equal(ref, _rollout_vec(sc.make_vec(1)))
     # the CLI's --env-kwargs
-    cli = scenario_from_cli(IDEAL, ["params={'mass': 0.3, 'mu_c': 0.45}", "frequency=70.0", "obs_noise=0.05", "start='random'", "full_state=True"])
+    cli = scenario_from_cli(
+        IDEAL,
+        ["params={'mass': 0.3, 'mu_c': 0.45}", "frequency=70.0", "obs_noise=0.05", "start='random'", "full_state=True"],
+    )
     assert cli == sc
     assert np.array_equal(ref, _rollout_single(cli.make_env()))
     # scenario files, YAML and JSON

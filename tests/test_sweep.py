@@ -104,11 +104,17 @@ def test_best_hyperparams_file_round_trips_through_train_hyperparams(tmp_path: P
     out = write_best_hyperparams(run, tmp_path / "best.yml")
     again = resolve_config("ppo", Scenario.from_env_id(IDEAL), hyperparams_file=out)
     assert again.hyperparams == config.hyperparams
-    assert (again.n_envs, again.total_timesteps, again.normalize) == (config.n_envs, config.total_timesteps, config.normalize)
+    assert (again.n_envs, again.total_timesteps, again.normalize) == (
+        config.n_envs,
+        config.total_timesteps,
+        config.normalize,
+    )
     assert zoo_entry(again) == zoo_entry(config)
 
 
-def test_sweep_without_ray_names_the_extra(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture) -> None:
+def test_sweep_without_ray_names_the_extra(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
     monkeypatch.setitem(sys.modules, "ray", None)  # find_spec("ray") is None: as if not installed
     assert main(["sweep", str(tiny_study(tmp_path))]) == 2
     err = capsys.readouterr().err.strip()
@@ -178,7 +184,12 @@ def test_optuna_search_with_asha_writes_the_best_config(tmp_path: Path, ray_sess
     study = tiny_study(
         tmp_path,
         seeds=[0],
-        search={"space": {"learning_rate": {"loguniform": [1e-4, 1e-2]}}, "num_samples": 2, "scheduler": "asha", "grace_period": 1024},
+        search={
+            "space": {"learning_rate": {"loguniform": [1e-4, 1e-2]}},
+            "num_samples": 2,
+            "scheduler": "asha",
+            "grace_period": 1024,
+        },
     )
     storage = tmp_path / "store"
     assert main(["sweep", str(study), "--storage", str(storage), "--workers", "2", "--quiet"]) == 0

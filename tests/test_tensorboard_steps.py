@@ -29,9 +29,16 @@ def test_tensorboard_eval_steps_match_evaluations_csv(tmp_path: Path) -> None:
     hp = write_tiny_hyperparams(tmp_path)
     # evaluations every 2 rollouts over 3 rollouts: the untrained policy at 0, at 512 (during learn)
     # and at 768 (the last, after it)
-    config = resolve_config("ppo", Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", episode_duration=0.05),
-                            timesteps=3 * ROLLOUT, seed=1, hyperparams_file=hp, eval_freq=2 * ROLLOUT,
-                            eval_episodes=2, checkpoint_freq=0)
+    config = resolve_config(
+        "ppo",
+        Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", episode_duration=0.05),
+        timesteps=3 * ROLLOUT,
+        seed=1,
+        hyperparams_file=hp,
+        eval_freq=2 * ROLLOUT,
+        eval_episodes=2,
+        checkpoint_freq=0,
+    )
     result = trainer.train(config, out=tmp_path / "runs", name="r", quiet=True)
     with open(result.run.evaluations) as fh:
         rows = [(int(r["timesteps"]), float(r["p_dis_mean_w"])) for r in csv.DictReader(fh)]
@@ -46,9 +53,16 @@ def test_tensorboard_eval_steps_match_evaluations_csv(tmp_path: Path) -> None:
 
 def test_a_run_shorter_than_eval_freq_has_a_learning_curve(tmp_path: Path) -> None:
     hp = write_tiny_hyperparams(tmp_path)
-    config = resolve_config("ppo", Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", episode_duration=0.05),
-                            timesteps=ROLLOUT, seed=2, hyperparams_file=hp, eval_freq=10 * ROLLOUT,
-                            eval_episodes=2, checkpoint_freq=0)
+    config = resolve_config(
+        "ppo",
+        Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", episode_duration=0.05),
+        timesteps=ROLLOUT,
+        seed=2,
+        hyperparams_file=hp,
+        eval_freq=10 * ROLLOUT,
+        eval_episodes=2,
+        checkpoint_freq=0,
+    )
     result = trainer.train(config, out=tmp_path / "runs", name="short", quiet=True)
     assert [int(r["timesteps"]) for r in result.evaluations] == [0, ROLLOUT]
     assert [s for s, _ in _scalars(result.run.tensorboard, "eval/p_dis_w")] == [0, ROLLOUT]

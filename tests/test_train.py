@@ -43,7 +43,9 @@ def tiny_config(tmp_path: Path, timesteps: int = 2 * ROLLOUT, **extra: object) -
     hp = write_tiny_hyperparams(tmp_path)
     kw: dict[str, object] = {"eval_freq": ROLLOUT, "eval_episodes": 2, "checkpoint_freq": ROLLOUT}
     kw.update(extra)
-    return resolve_config("ppo", Scenario.from_env_id(ENV, **SHORT), timesteps=timesteps, seed=3, hyperparams_file=hp, **kw)
+    return resolve_config(
+        "ppo", Scenario.from_env_id(ENV, **SHORT), timesteps=timesteps, seed=3, hyperparams_file=hp, **kw
+    )
 
 
 # ---------------------------------------------------------------------- hyperparameters
@@ -69,7 +71,9 @@ def test_command_line_overrides_the_file() -> None:
 
 
 def test_zoo_expressions_parse_without_eval() -> None:
-    parsed = parse_zoo_expression("dict(net_arch=dict(pi=[32], vf=[64, 64]), activation_fn=nn.Tanh, ortho_init=False)", "policy_kwargs")
+    parsed = parse_zoo_expression(
+        "dict(net_arch=dict(pi=[32], vf=[64, 64]), activation_fn=nn.Tanh, ortho_init=False)", "policy_kwargs"
+    )
     assert parsed == {"net_arch": {"pi": [32], "vf": [64, 64]}, "activation_fn": torch.nn.Tanh, "ortho_init": False}
     with pytest.raises(ValueError, match="policy_kwargs"):
         parse_zoo_expression("__import__('os').system('true')", "policy_kwargs")
@@ -118,7 +122,16 @@ def test_train_writes_every_promised_file(tmp_path: Path) -> None:
     result = trainer.train(config, out=tmp_path / "runs", name="r", quiet=True)
     run = result.run
     assert run.path == tmp_path / "runs" / "r"
-    for path in (run.config, run.status, run.model, run.vecnormalize, run.best_model, run.best_vecnormalize, run.evaluations, run.monitor):
+    for path in (
+        run.config,
+        run.status,
+        run.model,
+        run.vecnormalize,
+        run.best_model,
+        run.best_vecnormalize,
+        run.evaluations,
+        run.monitor,
+    ):
         assert path.is_file() and path.stat().st_size > 0, path
     assert any(run.tensorboard.rglob("events.out.tfevents.*"))
     assert run.checkpoint_steps() == [ROLLOUT, 2 * ROLLOUT]
@@ -140,7 +153,9 @@ def test_train_writes_every_promised_file(tmp_path: Path) -> None:
 def test_same_seed_gives_the_same_model(tmp_path: Path) -> None:
     a = trainer.train(tiny_config(tmp_path, eval_freq=0), out=tmp_path, name="a", quiet=True)
     b = trainer.train(tiny_config(tmp_path, eval_freq=0), out=tmp_path, name="b", quiet=True)
-    for (ka, va), (kb, vb) in zip(a.model.policy.state_dict().items(), b.model.policy.state_dict().items(), strict=True):
+    for (ka, va), (kb, vb) in zip(
+        a.model.policy.state_dict().items(), b.model.policy.state_dict().items(), strict=True
+    ):
         assert ka == kb and torch.equal(va, vb), ka
 
 
@@ -150,7 +165,9 @@ def _obs_count(path: Path) -> float:
 
 
 def test_resume_continues_exactly_like_an_uninterrupted_run(tmp_path: Path) -> None:
-    full = trainer.train(tiny_config(tmp_path, timesteps=3 * ROLLOUT, eval_freq=0), out=tmp_path, name="full", quiet=True)
+    full = trainer.train(
+        tiny_config(tmp_path, timesteps=3 * ROLLOUT, eval_freq=0), out=tmp_path, name="full", quiet=True
+    )
     # a copy of the run as it stood after its first checkpoint
     cut = tmp_path / "cut"
     shutil.copytree(full.run.path, cut)
@@ -161,14 +178,19 @@ def test_resume_continues_exactly_like_an_uninterrupted_run(tmp_path: Path) -> N
     resumed = trainer.resume(cut, quiet=True)
     assert resumed.model.num_timesteps == full.model.num_timesteps == 3 * ROLLOUT
     assert resumed.timesteps == 2 * ROLLOUT  # only the missing frames were trained
-    for (k, va), (_, vb) in zip(full.model.policy.state_dict().items(), resumed.model.policy.state_dict().items(), strict=True):
+    for (k, va), (_, vb) in zip(
+        full.model.policy.state_dict().items(), resumed.model.policy.state_dict().items(), strict=True
+    ):
         assert torch.equal(va, vb), k
     # the statistics continued from the checkpoint's, they did not restart
     count_cut = _obs_count(RunDir(cut).checkpoint_vecnormalize(ROLLOUT))
     assert _obs_count(RunDir(cut).vecnormalize) == _obs_count(full.run.vecnormalize) > count_cut > 0
     # and training did change the policy after the checkpoint (the comparison above is not vacuous)
     at_cut = trainer.ALGO_CLASSES["ppo"].load(str(RunDir(cut).checkpoint_model(ROLLOUT)))
-    assert not all(torch.equal(v, w) for v, w in zip(at_cut.policy.state_dict().values(), full.model.policy.state_dict().values(), strict=True))
+    assert not all(
+        torch.equal(v, w)
+        for v, w in zip(at_cut.policy.state_dict().values(), full.model.policy.state_dict().values(), strict=True)
+    )
 
 
 def test_resume_extends_a_finished_run_and_keeps_the_statistics(tmp_path: Path) -> None:
@@ -205,7 +227,9 @@ def test_reloaded_model_evaluates_with_identical_actions(tmp_path: Path) -> None
     steps = config.scenario.episode_steps
     venv = trainer.eval_vector_env(config, config.eval_episodes)
     seeds = [config.eval_seed + i for i in range(config.eval_episodes)]
-    res = run_episodes(venv, lambda o, s, e: model.predict(norm.normalize_obs(o), deterministic=True), steps, steps // 2, seeds)
+    res = run_episodes(
+        venv, lambda o, s, e: model.predict(norm.normalize_obs(o), deterministic=True), steps, steps // 2, seeds
+    )
     assert float(np.mean(res.p_dis)) == pytest.approx(result.evaluations[-1]["p_dis_mean_w"], rel=1e-5)
 
 

@@ -46,7 +46,9 @@ def one_line_error(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
         (["--hyperparams", "/nonexistent.yml"], "does not exist"),
     ],
 )
-def test_bad_flags_give_one_line_errors(capsys: pytest.CaptureFixture[str], tmp_path: Path, flags: list[str], expected: str) -> None:
+def test_bad_flags_give_one_line_errors(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, flags: list[str], expected: str
+) -> None:
     err = one_line_error(capsys, ["train", "--out", str(tmp_path), *flags])
     assert expected in err
     assert not any(tmp_path.iterdir()), "a rejected command creates no run folder"
@@ -54,7 +56,19 @@ def test_bad_flags_give_one_line_errors(capsys: pytest.CaptureFixture[str], tmp_
 
 def test_train_and_resume_from_the_command_line(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     hp = write_tiny_hyperparams(tmp_path)
-    argv = ["train", "--hyperparams", str(hp), "--timesteps", str(ROLLOUT), "--seed", "1", "--out", str(tmp_path / "runs"), "--name", "r"]
+    argv = [
+        "train",
+        "--hyperparams",
+        str(hp),
+        "--timesteps",
+        str(ROLLOUT),
+        "--seed",
+        "1",
+        "--out",
+        str(tmp_path / "runs"),
+        "--name",
+        "r",
+    ]
     assert main([*argv, *SHORT, "--eval-freq", str(ROLLOUT), "--quiet"]) == 0
     run = RunDir(tmp_path / "runs" / "r")
     for path in (run.config, run.model, run.vecnormalize, run.monitor, run.evaluations, run.status):
@@ -72,9 +86,29 @@ def test_train_and_resume_from_the_command_line(capsys: pytest.CaptureFixture[st
 def test_sigterm_leaves_a_usable_model_and_config(tmp_path: Path) -> None:
     hp = write_tiny_hyperparams(tmp_path)
     out = tmp_path / "runs"
-    cmd = [sys.executable, "-m", "frictiongym.cli", "train", "--hyperparams", str(hp), "--timesteps", "100000000", "--out", str(out),
-           "--name", "r", "--checkpoint-freq", str(ROLLOUT), "--eval-freq", "0", "--quiet", *SHORT]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    cmd = [
+        sys.executable,
+        "-m",
+        "frictiongym.cli",
+        "train",
+        "--hyperparams",
+        str(hp),
+        "--timesteps",
+        "100000000",
+        "--out",
+        str(out),
+        "--name",
+        "r",
+        "--checkpoint-freq",
+        str(ROLLOUT),
+        "--eval-freq",
+        "0",
+        "--quiet",
+        *SHORT,
+    ]
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"}
+    )
     run = RunDir(out / "r")
     deadline = time.monotonic() + 60
     while not run.checkpoint_steps() and time.monotonic() < deadline and proc.poll() is None:

@@ -71,7 +71,12 @@ class ProgressCallback(BaseCallback):
 
         self._shown = int(self.model.num_timesteps)
         self._bar = tqdm(
-            total=self.total_timesteps, initial=self._shown, unit="frame", unit_scale=True, dynamic_ncols=True, disable=self.disable
+            total=self.total_timesteps,
+            initial=self._shown,
+            unit="frame",
+            unit_scale=True,
+            dynamic_ncols=True,
+            disable=self.disable,
         )
 
     @property
@@ -112,7 +117,16 @@ class HeldOutEvalCallback(BaseCallback):
 
     #: ``wall_s``: seconds since training started (over all resumed calls, evaluations included);
     #: ``eval_s``: the part of it spent in these evaluations (so ``wall_s - eval_s`` is training time).
-    FIELDS = ("timesteps", "wall_s", "eval_s", "p_dis_mean_w", "p_dis_std_w", "p_inj_mean_w", "x_rms_mean_m", "saturated_fraction")
+    FIELDS = (
+        "timesteps",
+        "wall_s",
+        "eval_s",
+        "p_dis_mean_w",
+        "p_dis_std_w",
+        "p_inj_mean_w",
+        "x_rms_mean_m",
+        "saturated_fraction",
+    )
 
     def __init__(
         self,

@@ -175,7 +175,9 @@ def run_compare(
     outcomes: list[ScenarioOutcome] = []
     for scen, config in zip(scenarios, configs, strict=True):
         if not quiet:
-            print(f"frictiongym compare: training PPO on {config.env_id} ({config.total_timesteps} frames, seed {config.seed})")
+            print(
+                f"frictiongym compare: training PPO on {config.env_id} ({config.total_timesteps} frames, seed {config.seed})"
+            )
         tr = train(config, out=root / "train", name=scen, quiet=quiet)
         if tr.interrupted:
             raise KeyboardInterrupt(f"training of {scen} interrupted; its model is in {tr.run.path}")
@@ -192,14 +194,24 @@ def run_compare(
     merged = EvalResult(settings=settings, scenarios=[o.evaluation for o in outcomes], wall_time=time.monotonic() - t0)
     files = write_results(merged, root / "eval", figures=figures)
     if figures:
-        files += [learning_curve(o, root / "figures" / f"learning_curve_{o.name}.png") for o in outcomes if o.training.evaluations]
+        files += [
+            learning_curve(o, root / "figures" / f"learning_curve_{o.name}.png")
+            for o in outcomes
+            if o.training.evaluations
+        ]
     table = format_table(merged)
-    result = CompareResult(root=root, outcomes=outcomes, evaluation=merged, table=table, files=files, wall_s=time.monotonic() - t0)
+    result = CompareResult(
+        root=root, outcomes=outcomes, evaluation=merged, table=table, files=files, wall_s=time.monotonic() - t0
+    )
     report = root / "report.md"
     atomic_write_text(report, markdown_report(result, quick=quick))
     result.files.append(report)
     summary = root / "summary.json"
-    atomic_write_text(summary, json.dumps({"quick": quick, "wall_s": result.wall_s, "scenarios": [o.headline() for o in outcomes]}, indent=2) + "\n")
+    atomic_write_text(
+        summary,
+        json.dumps({"quick": quick, "wall_s": result.wall_s, "scenarios": [o.headline() for o in outcomes]}, indent=2)
+        + "\n",
+    )
     result.files.append(summary)
     return result
 
@@ -253,10 +265,14 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
     out = io.StringIO()
     w = out.write
     w("# frictiongym compare: PPO against the constant optimal normal force\n\n")
-    w(f"frictiongym {_versions()['frictiongym']}, {time.strftime('%Y-%m-%d %H:%M')}, total wall time {result.wall_s:.0f} s")
+    w(
+        f"frictiongym {_versions()['frictiongym']}, {time.strftime('%Y-%m-%d %H:%M')}, total wall time {result.wall_s:.0f} s"
+    )
     w(" (**--quick smoke budget: the figures are not meaningful**)" if quick else "")
     w(".\n\n## Headline\n\n")
-    w("| scenario | PPO P_dis (W) | / optimum | / best constant | / analytic optimum | / best classical law | / open-loop schedule | training |\n")
+    w(
+        "| scenario | PPO P_dis (W) | / optimum | / best constant | / analytic optimum | / best classical law | / open-loop schedule | training |\n"
+    )
     w("|---|---|---|---|---|---|---|---|\n")
     for o in result.outcomes:
         h = o.headline()
@@ -275,7 +291,9 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
     for o in result.outcomes:
         ev = o.evaluation
         w(f"## {ev.label} ({o.env_id})\n\n")
-        w("| agent | P_dis (W) | / optimum | / analytic | / best constant | x_rms (µm) | F_f rms (N) | F_N mean (N) | a/F |\n")
+        w(
+            "| agent | P_dis (W) | / optimum | / analytic | / best constant | x_rms (µm) | F_f rms (N) | F_N mean (N) | a/F |\n"
+        )
         w("|---|---|---|---|---|---|---|---|---|\n")
         for a in ev.agents:
             label = "ppo (this run)" if a.agent.split(":")[0] == "ppo" else a.agent

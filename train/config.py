@@ -76,7 +76,9 @@ def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> 
     if not isinstance(data, dict):
         raise ValueError(f"--hyperparams file {str(source)!r} must map env ids to hyperparameters (rl-zoo format)")
     if env_id not in data:
-        raise ValueError(f"--hyperparams file {str(source)!r} has no entry for {env_id!r} (it has: {', '.join(map(str, data))})")
+        raise ValueError(
+            f"--hyperparams file {str(source)!r} has no entry for {env_id!r} (it has: {', '.join(map(str, data))})"
+        )
     entry = data[env_id]
     if not isinstance(entry, dict):
         raise ValueError(f"--hyperparams entry {env_id!r} in {str(source)!r} must be a mapping")
@@ -101,7 +103,11 @@ def _safe_value(node: ast.AST, names: Mapping[str, Any]) -> Any:
         items = [_safe_value(e, names) for e in node.elts]
         return items if isinstance(node, ast.List) else tuple(items)
     if isinstance(node, ast.Dict):
-        return {_safe_value(k, names): _safe_value(v, names) for k, v in zip(node.keys, node.values, strict=True) if k is not None}
+        return {
+            _safe_value(k, names): _safe_value(v, names)
+            for k, v in zip(node.keys, node.values, strict=True)
+            if k is not None
+        }
     if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
         return -_safe_value(node.operand, names)
     if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "dict" and not node.args:

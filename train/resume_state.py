@@ -78,7 +78,9 @@ def load(path: str | Path) -> dict[str, Any]:
 def restore(model: BaseAlgorithm, state: dict[str, Any]) -> None:
     """Put a captured state back into a freshly loaded ``model`` (same env stack layout)."""
     if int(state["num_timesteps"]) != int(model.num_timesteps):
-        raise ValueError(f"resume state is for step {state['num_timesteps']}, the model is at step {model.num_timesteps}")
+        raise ValueError(
+            f"resume state is for step {state['num_timesteps']}, the model is at step {model.num_timesteps}"
+        )
     norm, mon, base = _unwrap(model)
     saved_env = state["vector_env"]
     if saved_env.num_envs != base.num_envs:

@@ -133,7 +133,9 @@ class RunDir:
         ``name`` is one folder name: a path separator, ``..`` or an absolute path (anything that
         would put the run outside ``out``) is a ValueError."""
         if not isinstance(name, str) or not name or name in (".", "..") or "/" in name or "\\" in name or "\0" in name:
-            raise ValueError(f"--name must be a single folder name inside --out (no '/', '..' or absolute path), got {name!r}")
+            raise ValueError(
+                f"--name must be a single folder name inside --out (no '/', '..' or absolute path), got {name!r}"
+            )
         base = Path(out)
         base.mkdir(parents=True, exist_ok=True)
         candidate = base / name

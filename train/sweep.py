@@ -71,8 +71,22 @@ RUN_NAME = "run"
 #: Thread counts every trial runs with (one trial per core).
 THREAD_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1"}
 #: Columns of trials.csv.
-TRIAL_COLUMNS = ("trial_id", "status", "algo", "seed", "scenario", "overrides", METRIC, "best_p_dis_w", "timesteps", "wall_s", "run")
-NEEDS_EXTRA = "this command needs Ray Tune and Optuna, which the core install does not include: pip install 'frictiongym[ray]'"
+TRIAL_COLUMNS = (
+    "trial_id",
+    "status",
+    "algo",
+    "seed",
+    "scenario",
+    "overrides",
+    METRIC,
+    "best_p_dis_w",
+    "timesteps",
+    "wall_s",
+    "run",
+)
+NEEDS_EXTRA = (
+    "this command needs Ray Tune and Optuna, which the core install does not include: pip install 'frictiongym[ray]'"
+)
 
 
 class MissingRay(ImportError):
@@ -237,13 +251,21 @@ def _search(data: Any, where: str) -> SearchSpec:
     parsed: dict[str, dict[str, Any]] = {}
     for key, dist in space.items():
         if not isinstance(dist, Mapping) or len(dist) != 1 or next(iter(dist)) not in DISTRIBUTIONS:
-            raise ValueError(f"{where}: search.space.{key} must be one of {{{', '.join(d + ': ...' for d in DISTRIBUTIONS)}}}, got {dist!r}")
+            raise ValueError(
+                f"{where}: search.space.{key} must be one of {{{', '.join(d + ': ...' for d in DISTRIBUTIONS)}}}, got {dist!r}"
+            )
         kind, args = next(iter(dist.items()))
         if not isinstance(args, list) or not args:
             raise ValueError(f"{where}: search.space.{key}.{kind} must be a list")
         if kind != "choice":
-            if len(args) != 2 or not all(isinstance(a, (int, float)) and not isinstance(a, bool) for a in args) or not args[0] < args[1]:
-                raise ValueError(f"{where}: search.space.{key}.{kind} must be [low, high] with low < high, got {args!r}")
+            if (
+                len(args) != 2
+                or not all(isinstance(a, (int, float)) and not isinstance(a, bool) for a in args)
+                or not args[0] < args[1]
+            ):
+                raise ValueError(
+                    f"{where}: search.space.{key}.{kind} must be [low, high] with low < high, got {args!r}"
+                )
             if kind == "loguniform" and args[0] <= 0:
                 raise ValueError(f"{where}: search.space.{key}.loguniform needs low > 0, got {args!r}")
         parsed[str(key)] = {str(kind): list(args)}
@@ -296,7 +318,9 @@ def study_from_dict(data: Mapping[str, Any], source: str = "<dict>", base: Path 
     if not name.replace("-", "").replace("_", "").replace(".", "").isalnum():
         raise ValueError(f"{source}: name must be letters, digits, '-', '_' or '.', got {name!r}")
     if ("scenarios" in data) == ("suite" in data):
-        raise ValueError(f"{source}: give scenarios (env ids or Scenario dicts) or suite (a suite name or file), one of them")
+        raise ValueError(
+            f"{source}: give scenarios (env ids or Scenario dicts) or suite (a suite name or file), one of them"
+        )
     suite = None
     if "suite" in data:
         from frictiongym.eval.suites import load_suite
@@ -325,7 +349,11 @@ def study_from_dict(data: Mapping[str, Any], source: str = "<dict>", base: Path 
     seeds = data.get("seeds", [0])
     if isinstance(seeds, int):
         seeds = [seeds]
-    if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds):
+    if (
+        not isinstance(seeds, list)
+        or not seeds
+        or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds)
+    ):
         raise ValueError(f"{source}: seeds must be a list of integers >= 0")
     grid = data.get("grid") or {}
     if not isinstance(grid, Mapping) or not all(isinstance(v, list) and v for v in grid.values()):
@@ -335,7 +363,9 @@ def study_from_dict(data: Mapping[str, Any], source: str = "<dict>", base: Path 
         if grid:
             raise ValueError(f"{source}: give a grid or a search, not both")
         if len(scenarios) != 1 or len(algos) != 1 or len(seeds) != 1:
-            raise ValueError(f"{source}: a search tunes one scenario, one algo and one seed (it has {len(scenarios)}, {len(algos)}, {len(seeds)})")
+            raise ValueError(
+                f"{source}: a search tunes one scenario, one algo and one seed (it has {len(scenarios)}, {len(algos)}, {len(seeds)})"
+            )
     return Study(
         name=name,
         scenarios=scenarios,
@@ -571,7 +601,12 @@ def init_ray(address: str | None = None, workers: int | None = None) -> None:
     if address is not None:
         ray.init(address=address, runtime_env=runtime_env, log_to_driver=False)
     else:
-        ray.init(num_cpus=workers or os.cpu_count() or 1, include_dashboard=False, runtime_env=runtime_env, log_to_driver=False)
+        ray.init(
+            num_cpus=workers or os.cpu_count() or 1,
+            include_dashboard=False,
+            runtime_env=runtime_env,
+            log_to_driver=False,
+        )
 
 
 def run_study(
@@ -779,7 +814,9 @@ def merge_evaluations(parts: list[tuple[str, Any]]) -> Any:
                     target.agents.append(agent)
                     names.add(agent.agent)
     first = parts[0][1]
-    return EvalResult(settings=first.settings, scenarios=[merged[k] for k in order], wall_time=sum(p[1].wall_time for p in parts))
+    return EvalResult(
+        settings=first.settings, scenarios=[merged[k] for k in order], wall_time=sum(p[1].wall_time for p in parts)
+    )
 
 
 def write_sweep_results(

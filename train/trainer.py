@@ -73,7 +73,9 @@ def make_training_env(config: TrainConfig, run: RunDir | None, vecnormalize_path
     if run is not None:
         appending = vecnormalize_path is not None and run.monitor.is_file()
         monitor.results_writer = ResultsWriter(
-            str(run.monitor), header={"t_start": monitor.t_start, "env_id": config.env_id}, override_existing=not appending
+            str(run.monitor),
+            header={"t_start": monitor.t_start, "env_id": config.env_id},
+            override_existing=not appending,
         )
     if vecnormalize_path is not None and vecnormalize_path.is_file():
         env = VecNormalize.load(str(vecnormalize_path), monitor)
@@ -190,7 +192,9 @@ def resume(
         atomic_write_text(run.config, config.to_yaml())
     steps = run.last_checkpoint()
     if steps is None:
-        raise ValueError(f"--resume: run folder {str(run.path)!r} has no checkpoint in {run.checkpoints.name}/ to resume from")
+        raise ValueError(
+            f"--resume: run folder {str(run.path)!r} has no checkpoint in {run.checkpoints.name}/ to resume from"
+        )
     norm_path = run.checkpoint_vecnormalize(steps)
     if config.normalize is not None and not norm_path.is_file():
         raise ValueError(
@@ -199,7 +203,13 @@ def resume(
         )
     with thread_counts(config):
         env = make_training_env(config, run, vecnormalize_path=norm_path)
-        model = load_model(config.algo, run.checkpoint_model(steps), env=env, device=config.device, tensorboard_log=str(run.tensorboard))
+        model = load_model(
+            config.algo,
+            run.checkpoint_model(steps),
+            env=env,
+            device=config.device,
+            tensorboard_log=str(run.tensorboard),
+        )
         if hasattr(model, "load_replay_buffer") and run.replay_buffer.is_file():
             model.load_replay_buffer(str(run.replay_buffer))
         state_path = run.checkpoint_resume_state(steps)
@@ -250,7 +260,11 @@ def _learn(
         raise
     with interrupts_deferred():
         done = int(model.num_timesteps)
-        if config.eval_freq and not interrupted and (not evaluator.history or evaluator.history[-1]["timesteps"] < done):
+        if (
+            config.eval_freq
+            and not interrupted
+            and (not evaluator.history or evaluator.history[-1]["timesteps"] < done)
+        ):
             if evaluator.model is None:  # learn() was not called (nothing left to do)
                 evaluator.init_callback(model)
             evaluator.evaluate()
@@ -283,7 +297,9 @@ def _learn(
 
 
 # ---------------------------------------------------------------------- loading
-def load_run(path: str | Path, best: bool = False, device: str = "cpu") -> tuple[BaseAlgorithm, VecNormalize | None, TrainConfig]:
+def load_run(
+    path: str | Path, best: bool = False, device: str = "cpu"
+) -> tuple[BaseAlgorithm, VecNormalize | None, TrainConfig]:
     """The trained model of a run folder, its VecNormalize statistics (frozen: ``training`` and
     ``norm_reward`` off) and its config. ``best`` picks ``best_model.zip``."""
     run = RunDir.open(path)

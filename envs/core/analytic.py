@@ -76,7 +76,9 @@ def sticking_normal_force(force_amplitude: float, mu: float) -> float:
     return math.pi * force_amplitude / (4.0 * mu)
 
 
-def best_viscous_damper(force_amplitude: float, omega: float, mass: float, stiffness: float, damping: float) -> tuple[float, float]:
+def best_viscous_damper(
+    force_amplitude: float, omega: float, mass: float, stiffness: float, damping: float
+) -> tuple[float, float]:
     """The constant extra viscous coefficient c_d >= 0 (N s/m) that maximizes the power it
     dissipates (the structural damping c included), and that power (W).
 

@@ -58,7 +58,11 @@ def guard_numba_cache() -> bool:
     def _warn(what: str, exc: Exception) -> None:
         if what not in warned:
             warned.add(what)
-            warnings.warn(f"numba cache {what} is unreadable ({type(exc).__name__}: {exc}); recompiling", RuntimeWarning, stacklevel=3)
+            warnings.warn(
+                f"numba cache {what} is unreadable ({type(exc).__name__}: {exc}); recompiling",
+                RuntimeWarning,
+                stacklevel=3,
+            )
 
     @functools.wraps(load_index)
     def _load_index(self: Any) -> dict:

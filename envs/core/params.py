@@ -258,7 +258,9 @@ class DamperParams:
         if self.actuator == "ideal":
             _check_range("u_min", self.u_min, 0.0, math.inf)
             if self.pad_force_loss != 0.0:
-                raise ValueError(f"pad_force_loss must be 0 for the ideal actuator (piezo only), got {self.pad_force_loss!r}")
+                raise ValueError(
+                    f"pad_force_loss must be 0 for the ideal actuator (piezo only), got {self.pad_force_loss!r}"
+                )
             return
         _check_range("u_min", self.u_min, -VOLTAGE_LIMIT_V, VOLTAGE_LIMIT_V)
         _check_range("u_max", self.u_max, -VOLTAGE_LIMIT_V, VOLTAGE_LIMIT_V)

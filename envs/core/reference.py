@@ -109,8 +109,22 @@ def reference_window(
     if params.friction_model != "lugre":
         raise ValueError("reference_window supports friction_model='lugre' only")
     p = params
-    args = (p.mass, p.stiffness, p.damping, p.omega, p.amplitude, p.phase, float(normal_force),
-            p.mu_c, p.mu_s, p.v_s, p.sigma0, p.sigma1, p.sigma2, p.v_d)
+    args = (
+        p.mass,
+        p.stiffness,
+        p.damping,
+        p.omega,
+        p.amplitude,
+        p.phase,
+        float(normal_force),
+        p.mu_c,
+        p.mu_s,
+        p.v_s,
+        p.sigma0,
+        p.sigma1,
+        p.sigma2,
+        p.v_d,
+    )
     x_scale = max(p.amplitude, 1.0) / p.stiffness * 0.1
     v_scale = x_scale * p.omega
     z_scale = p.mu_c / p.sigma0
@@ -184,7 +198,9 @@ def _coulomb_segments(
             if abs(b) > fc:
                 direction = math.copysign(1.0, b)
                 continue
-            sol = solve_ivp(held, (t, t1), y, method="DOP853", rtol=rtol, atol=atol, events=breakaway, max_step=max_step)
+            sol = solve_ivp(
+                held, (t, t1), y, method="DOP853", rtol=rtol, atol=atol, events=breakaway, max_step=max_step
+            )
         else:
             sdir = direction
 

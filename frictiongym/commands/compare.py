@@ -21,15 +21,35 @@ def register(sub: argparse._SubParsersAction) -> None:
         "a new folder under --out. The full budget (500k frames per scenario) takes about a minute on 2 idle cores, "
         "a few minutes on busy ones; --quick is a smoke test.",
     )
-    p.add_argument("--scenarios", nargs="+", default=None, metavar="NAME", help="ideal and/or paper (default: both; --quick: ideal)")
-    p.add_argument("--agents", nargs="+", default=None, metavar="SPEC", help="baselines to compare with (default: every baseline of frictiongym eval)")
-    p.add_argument("--quick", action="store_true", help="tiny training and evaluation budget (a smoke test, well under a minute)")
-    p.add_argument("--timesteps", default=None, help="PPO training frames per scenario (default: the hyperparameter file's)")
+    p.add_argument(
+        "--scenarios",
+        nargs="+",
+        default=None,
+        metavar="NAME",
+        help="ideal and/or paper (default: both; --quick: ideal)",
+    )
+    p.add_argument(
+        "--agents",
+        nargs="+",
+        default=None,
+        metavar="SPEC",
+        help="baselines to compare with (default: every baseline of frictiongym eval)",
+    )
+    p.add_argument(
+        "--quick", action="store_true", help="tiny training and evaluation budget (a smoke test, well under a minute)"
+    )
+    p.add_argument(
+        "--timesteps", default=None, help="PPO training frames per scenario (default: the hyperparameter file's)"
+    )
     p.add_argument("--n-envs", default=None, help="parallel env copies (default: the hyperparameter file's)")
     p.add_argument("--seed", default=0, help="training seed (default: 0)")
-    p.add_argument("--hyperparams", default=None, metavar="FILE.yml", help="rl-zoo format PPO hyperparameters (default: packaged)")
+    p.add_argument(
+        "--hyperparams", default=None, metavar="FILE.yml", help="rl-zoo format PPO hyperparameters (default: packaged)"
+    )
     p.add_argument("--device", default="cpu", help="torch device: cpu or auto (default: cpu)")
-    p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="parent folder of the comparison folder (default: runs/)")
+    p.add_argument(
+        "--out", default=DEFAULT_OUT, metavar="DIR", help="parent folder of the comparison folder (default: runs/)"
+    )
     p.add_argument("--name", default=None, help="comparison folder name (default: compare_<time>)")
     p.add_argument("--cache-dir", default=None, help="tuning cache of the baselines (default: OUT/cache)")
     p.add_argument("--no-cache", action="store_true", help="do not read or write the tuning cache on disk")
@@ -66,7 +86,11 @@ def run(args: argparse.Namespace) -> int:
     print(result.table)
     for o in result.outcomes:
         h = o.headline()
-        best = f", {h['ratio_best_classical']:.3f}x the best classical law ({h['best_classical']})" if h["best_classical"] else ""
+        best = (
+            f", {h['ratio_best_classical']:.3f}x the best classical law ({h['best_classical']})"
+            if h["best_classical"]
+            else ""
+        )
         opt = f"{h['ratio_optimum']:.3f}x the achievable optimum, " if h.get("ratio_optimum") is not None else ""
         print(f"PPO on {h['scenario']}: {opt}{h['ratio_best_constant']:.3f}x the best constant{best}")
     print(f"report: {result.root / 'report.md'}")

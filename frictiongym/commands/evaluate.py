@@ -171,7 +171,9 @@ def _with_statistics(agents: list[Any], specs: list[Any], stats: str, device: st
 
     models = [i for i, s in enumerate(specs) if s.name in ALGORITHMS or s.name == AUTO_ALGO]
     if len(models) != 1:
-        raise ValueError(f"--vecnormalize needs exactly one trained model in --agents (ppo:RUN, sb3:RUN ...), got {len(models)}")
+        raise ValueError(
+            f"--vecnormalize needs exactly one trained model in --agents (ppo:RUN, sb3:RUN ...), got {len(models)}"
+        )
     if workers > 1:
         raise ValueError("--vecnormalize works with --workers 1 only")
     spec = specs[models[0]]
@@ -250,7 +252,13 @@ def run(args: argparse.Namespace) -> int:
         for a in sc.agents:
             if a.warning and a.kind in ALGORITHMS:
                 print(f"frictiongym eval: warning: {a.agent}: {a.warning}", file=sys.stderr)
-        paths = write_results(result, args.out, figures=figures_possible("eval", not args.no_figures), suite=suite, all_figures=args.all_figures)
+        paths = write_results(
+            result,
+            args.out,
+            figures=figures_possible("eval", not args.no_figures),
+            suite=suite,
+            all_figures=args.all_figures,
+        )
     if len(result.scenarios) > 1:
         from frictiongym.eval.aggregate import MissingStatistics, format_aggregate, ratio_table
         from frictiongym.eval.report import suite_aggregates

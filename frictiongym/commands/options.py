@@ -26,11 +26,21 @@ def parse_key_values(items: list[str] | None, flag: str = "--env-kwargs") -> dic
 
 def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
     """The scenario flags every simulation-based subcommand accepts."""
-    parser.add_argument("--preset", choices=("paper", "ideal"), default="paper", help="parameter preset (default: paper)")
+    parser.add_argument(
+        "--preset", choices=("paper", "ideal"), default="paper", help="parameter preset (default: paper)"
+    )
     parser.add_argument("--frequency", type=float, default=None, help="excitation frequency in Hz (default: 80)")
     parser.add_argument("--amplitude", type=float, default=None, help="excitation amplitude F in N (default: preset's)")
-    parser.add_argument("--friction-model", choices=("lugre", "coulomb"), default=None, help="friction law (default: lugre)")
-    parser.add_argument("--param", nargs="*", default=None, metavar="KEY=VALUE", help="any DamperParams field, e.g. mu_c=0.4 preload=100")
+    parser.add_argument(
+        "--friction-model", choices=("lugre", "coulomb"), default=None, help="friction law (default: lugre)"
+    )
+    parser.add_argument(
+        "--param",
+        nargs="*",
+        default=None,
+        metavar="KEY=VALUE",
+        help="any DamperParams field, e.g. mu_c=0.4 preload=100",
+    )
 
 
 def scenario_overrides(args: argparse.Namespace) -> dict[str, Any]:
@@ -72,6 +82,9 @@ def figures_possible(command: str, wanted: bool = True) -> bool:
     except ImportError:
         import sys
 
-        print(f"frictiongym {command}: figures skipped: they need matplotlib, pip install 'frictiongym[plot]'", file=sys.stderr)
+        print(
+            f"frictiongym {command}: figures skipped: they need matplotlib, pip install 'frictiongym[plot]'",
+            file=sys.stderr,
+        )
         return False
     return True

@@ -25,10 +25,19 @@ DEFAULT_FIT_NAMES = ("amplitude", "mu_c", "pad_force_loss", "sigma0", "damping",
 def _add_budget(p: argparse.ArgumentParser) -> None:
     p.add_argument("--settle", type=float, default=None, help="settling time before measuring, s (default 0.5)")
     p.add_argument("--cycles", type=int, default=None, help="excitation cycles measured (default 20)")
-    p.add_argument("--quick", action="store_true",
-                   help=f"tiny budget for a smoke test ({QUICK_SETTLE_S:g} s settle, {QUICK_CYCLES} cycles)")
-    p.add_argument("--param", nargs="*", default=None, metavar="KEY=VALUE", help="DamperParams overrides, e.g. amplitude=60 (paper: on the calibrated preset; calibrate and "
-                   "paper --calibrate: on the uncalibrated device DamperParams())")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help=f"tiny budget for a smoke test ({QUICK_SETTLE_S:g} s settle, {QUICK_CYCLES} cycles)",
+    )
+    p.add_argument(
+        "--param",
+        nargs="*",
+        default=None,
+        metavar="KEY=VALUE",
+        help="DamperParams overrides, e.g. amplitude=60 (paper: on the calibrated preset; calibrate and "
+        "paper --calibrate: on the uncalibrated device DamperParams())",
+    )
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -41,7 +50,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "Fig. 13 and 14. Writes CSV, JSON and PNG files into --out.",
     )
     p.add_argument("--out", default="runs/paper", help="output folder (default runs/paper)")
-    p.add_argument("--calibrate", action="store_true", help="calibrate against Table 3 first and use the fitted parameters")
+    p.add_argument(
+        "--calibrate", action="store_true", help="calibrate against Table 3 first and use the fitted parameters"
+    )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     _add_budget(p)
     p.set_defaults(func=run_paper)
@@ -57,10 +68,18 @@ def register(sub: argparse._SubParsersAction) -> None:
         "'# frequency_hz: F' may replace the frequency column.",
     )
     c.add_argument("--table", default="paper:3", help="paper:3 (default), paper:2 or a CSV file")
-    c.add_argument("--fit", default=None, help=f"comma-separated parameters to fit (default: {','.join(DEFAULT_FIT_NAMES)}; "
-                   "without damping if the table has no p_inj_w); also v_s, stiction_ratio")
-    c.add_argument("--targets", default=None, help="comma-separated fitted quantities among p_dis,x_rms,p_inj,"
-                   "friction_force_rms (default: p_dis,x_rms and p_inj where the table has it)")
+    c.add_argument(
+        "--fit",
+        default=None,
+        help=f"comma-separated parameters to fit (default: {','.join(DEFAULT_FIT_NAMES)}; "
+        "without damping if the table has no p_inj_w); also v_s, stiction_ratio",
+    )
+    c.add_argument(
+        "--targets",
+        default=None,
+        help="comma-separated fitted quantities among p_dis,x_rms,p_inj,"
+        "friction_force_rms (default: p_dis,x_rms and p_inj where the table has it)",
+    )
     c.add_argument("--max-evaluations", type=int, default=None, help="simulator-in-the-loop iterations (default 40)")
     c.add_argument("--out", default="runs/calibrate", help="output folder (default runs/calibrate)")
     c.add_argument("--json", action="store_true", help="print the result as one JSON object")
@@ -88,19 +107,27 @@ def _calibrate(args: argparse.Namespace, table_spec: str, settle: float, cycles:
     table = load_table(table_spec)
     base = DamperParams(frequency=table.frequency, **parse_key_values(args.param, "--param"))
     fit = None if getattr(args, "fit", None) is None else parse_fit(args.fit)
-    targets = None if getattr(args, "targets", None) is None else tuple(t.strip() for t in args.targets.split(",") if t.strip())
+    targets = (
+        None
+        if getattr(args, "targets", None) is None
+        else tuple(t.strip() for t in args.targets.split(",") if t.strip())
+    )
     max_eval = getattr(args, "max_evaluations", None)
     if max_eval is None:
         max_eval = QUICK_EVALUATIONS if args.quick else 40
-    return calibrate(table, base, fit=fit, targets=targets, settle_time=settle, measure_cycles=cycles, max_evaluations=max_eval)
+    return calibrate(
+        table, base, fit=fit, targets=targets, settle_time=settle, measure_cycles=cycles, max_evaluations=max_eval
+    )
 
 
 def format_calibration(res: CalibrationResult) -> str:
     """Printable summary of a :class:`~frictiongym.eval.calibration.CalibrationResult`."""
     from frictiongym.eval.calibration import FIT_PARAMETERS
 
-    lines = [f"calibration against table {res.table.name} ({res.table.frequency:g} Hz, {len(res.table)} voltages): "
-             f"{res.n_evaluations} sweeps in {res.wall_time:.1f} s; {res.message}"]
+    lines = [
+        f"calibration against table {res.table.name} ({res.table.frequency:g} Hz, {len(res.table)} voltages): "
+        f"{res.n_evaluations} sweeps in {res.wall_time:.1f} s; {res.message}"
+    ]
     a = res.actuator
     lines.append(f"  actuator map (Eq. 24): F0 = {a.offset:.3f} N, {a.gain:.5f} N/V, k_e = {a.k_e:.4g} N/m")
     for n, v in res.values.items():
@@ -111,8 +138,10 @@ def format_calibration(res: CalibrationResult) -> str:
     for i, u in enumerate(res.table.voltages):
         lines.append(f"  {u:8.0f}" + "".join(f" {100 * res.residuals[k][i]:+19.1f}" for k in keys))
     lines.append(f"  {'max':>8}" + "".join(f" {100 * res.max_residual(k):19.1f}" for k in keys))
-    lines.append(f"  optimum voltage: measured {res.measured_optimum_voltage:+.0f} V, simulated "
-                 f"{res.simulated_optimum_voltage:+.0f} V ({'matches' if res.optimum_matches else 'differs'})")
+    lines.append(
+        f"  optimum voltage: measured {res.measured_optimum_voltage:+.0f} V, simulated "
+        f"{res.simulated_optimum_voltage:+.0f} V ({'matches' if res.optimum_matches else 'differs'})"
+    )
     return "\n".join(lines)
 
 
@@ -129,8 +158,11 @@ def run_calibrate(args: argparse.Namespace) -> int:
     header = ["voltage_v"] + [f"{k}_{w}" for k in keys for w in ("measured", "simulated", "residual_percent")]
     sim = dict(res.simulated)
     sim["normal_force"] = sim["measured_normal_force"]
-    rows = [[float(u)] + [x for k in keys for x in (float(res.measured[k][i]), float(sim[k][i]), float(100 * res.residuals[k][i]))]
-            for i, u in enumerate(res.table.voltages)]
+    rows = [
+        [float(u)]
+        + [x for k in keys for x in (float(res.measured[k][i]), float(sim[k][i]), float(100 * res.residuals[k][i]))]
+        for i, u in enumerate(res.table.voltages)
+    ]
     write_csv(out / "calibration_residuals.csv", header, rows)
     plotted = figures_possible("calibrate")
     if plotted:
@@ -152,7 +184,9 @@ def _plot_calibration(res: CalibrationResult, path: Path) -> None:
 
     u = res.table.voltages
     fig = Figure(figsize=(9.6, 4.0), layout="constrained")
-    for j, (key, scale, label) in enumerate((("p_dis", 1.0, r"$P_\mathrm{dis}$ (W)"), ("x_rms", 1e6, r"$x_\mathrm{rms}$ (µm)"))):
+    for j, (key, scale, label) in enumerate(
+        (("p_dis", 1.0, r"$P_\mathrm{dis}$ (W)"), ("x_rms", 1e6, r"$x_\mathrm{rms}$ (µm)"))
+    ):
         ax = fig.add_subplot(1, 2, j + 1)
         ax.plot(u, np.asarray(res.measured[key]) * scale, "s", label=f"table {res.table.name}")
         ax.plot(u, np.asarray(res.simulated[key]) * scale, "-o", ms=3, label="calibrated model")
@@ -191,20 +225,28 @@ def run_paper(args: argparse.Namespace) -> int:
         params = paper_params(**parse_key_values(args.param, "--param"))
     extra["params"] = params_dict(params)
     curve = analytic_curve(params)
-    print(f"frictiongym paper: {'calibrated now' if args.calibrate else 'paper preset'}, F = {params.amplitude:g} N, "
-          f"f = {params.frequency:g} Hz, settle {settle:g} s, {cycles} cycles")
-    print(f"Eq. (13)-(16): optimum a/F = {curve['a_opt_over_f']:.3f}, P_dis,max = {curve['p_dis_max_w']:.3f} W; "
-          f"F_N,opt = {curve['normal_force_opt_pads_n']:.2f} N on the pads ({curve['normal_force_opt_measured_n']:.2f} N "
-          f"measured), U_N = {curve['voltage_opt_unclipped_v']:+.1f} V{' (clipped)' if curve['voltage_opt_clipped'] else ''}")
+    print(
+        f"frictiongym paper: {'calibrated now' if args.calibrate else 'paper preset'}, F = {params.amplitude:g} N, "
+        f"f = {params.frequency:g} Hz, settle {settle:g} s, {cycles} cycles"
+    )
+    print(
+        f"Eq. (13)-(16): optimum a/F = {curve['a_opt_over_f']:.3f}, P_dis,max = {curve['p_dis_max_w']:.3f} W; "
+        f"F_N,opt = {curve['normal_force_opt_pads_n']:.2f} N on the pads ({curve['normal_force_opt_measured_n']:.2f} N "
+        f"measured), U_N = {curve['voltage_opt_unclipped_v']:+.1f} V{' (clipped)' if curve['voltage_opt_clipped'] else ''}"
+    )
     scenarios = []
     for name in ("3", "2"):
         sc = run_scenario(params, paper_table(int(name)), REMAP_TABLES[name], settle, cycles)
         scenarios.append(sc)
-        print(f"\nSimulated sweep, scenario of Table {name} (preload {sc.table.preload:g} N, F0 = {sc.params.preload:.2f} N):")
+        print(
+            f"\nSimulated sweep, scenario of Table {name} (preload {sc.table.preload:g} N, F0 = {sc.params.preload:.2f} N):"
+        )
         print(format_sweep(sc.sweep))
         print(f"Table {name} measured vs simulated:")
         print(format_comparison(sc.comparison))
     out = Path(args.out)
     written = write_outputs(curve, scenarios, out, extra, figures=figures_possible("paper", not args.no_figures))
-    print(f"\nwrote {len(written)} files to {out} in {time.perf_counter() - t0:.1f} s: {', '.join(p.name for p in written)}")
+    print(
+        f"\nwrote {len(written)} files to {out} in {time.perf_counter() - t0:.1f} s: {', '.join(p.name for p in written)}"
+    )
     return 0

@@ -17,8 +17,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_scenario_arguments(p)
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--voltage", type=float, default=None, help="constant stack voltage U_N in V (paper preset; default 0)")
-    g.add_argument("--normal-force", type=float, default=None, help="constant normal force in N (converted through Eq. 24)")
+    g.add_argument(
+        "--voltage", type=float, default=None, help="constant stack voltage U_N in V (paper preset; default 0)"
+    )
+    g.add_argument(
+        "--normal-force", type=float, default=None, help="constant normal force in N (converted through Eq. 24)"
+    )
     p.add_argument("--settle", type=float, default=None, help="settling time before measuring, s (default 0.5)")
     p.add_argument("--cycles", type=int, default=None, help="excitation cycles measured (default 20)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
@@ -40,7 +44,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         command = 0.0 if params.actuator == "piezo" else analytic_optimum(params).command  # clipped to the range
     if not params.u_min <= command <= params.u_max:
-        raise ValueError(f"the command must lie in [{params.u_min:g}, {params.u_max:g}] for this preset, got {command:g}")
+        raise ValueError(
+            f"the command must lie in [{params.u_min:g}, {params.u_max:g}] for this preset, got {command:g}"
+        )
     settle = DEFAULT_SETTLE_TIME if args.settle is None else args.settle
     cycles = DEFAULT_MEASURE_CYCLES if args.cycles is None else args.cycles
     ss = steady_state(params, command, settle, cycles)

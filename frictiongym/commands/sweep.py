@@ -23,9 +23,25 @@ def register(sub: argparse._SubParsersAction) -> None:
         "frictiongym eval writes them.",
     )
     p.add_argument("study", metavar="STUDY.yml", help="the study file (see README, Sweeps on Ray)")
-    p.add_argument("--storage", default=DEFAULT_STORAGE, metavar="DIR", help="Tune storage folder; shared by all nodes on a cluster (default: %(default)s)")
-    p.add_argument("--address", default=None, metavar="auto|HOST:PORT", help="join this Ray cluster instead of starting Ray in-process")
-    p.add_argument("--workers", default=None, type=int, metavar="N", help="CPUs of the in-process Ray, one trial each (default: all cores)")
+    p.add_argument(
+        "--storage",
+        default=DEFAULT_STORAGE,
+        metavar="DIR",
+        help="Tune storage folder; shared by all nodes on a cluster (default: %(default)s)",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        metavar="auto|HOST:PORT",
+        help="join this Ray cluster instead of starting Ray in-process",
+    )
+    p.add_argument(
+        "--workers",
+        default=None,
+        type=int,
+        metavar="N",
+        help="CPUs of the in-process Ray, one trial each (default: all cores)",
+    )
     p.add_argument("--quiet", action="store_true", help="no Tune progress table")
     p.set_defaults(func=run)
 
@@ -42,7 +58,9 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
     if args.workers is not None and args.address is not None:
         raise ValueError("--workers sizes the in-process Ray; a cluster (--address) brings its own CPUs")
-    result = run_study(study, storage=args.storage, address=args.address, workers=args.workers, verbose=0 if args.quiet else 1)
+    result = run_study(
+        study, storage=args.storage, address=args.address, workers=args.workers, verbose=0 if args.quiet else 1
+    )
     done = sum(t["status"] == "finished" for t in result.trials)
     errors = sum(t["status"] == "error" for t in result.trials)
     print(
@@ -56,6 +74,8 @@ def run(args: argparse.Namespace) -> int:
             f"{result.best['overrides']}): held-out P_dis {result.best['p_dis_w']:.3f} W; run {result.best['run']}"
         )
     if result.interrupted:
-        print(f"frictiongym sweep: interrupted; run the same command again to resume {result.experiment}", file=sys.stderr)
+        print(
+            f"frictiongym sweep: interrupted; run the same command again to resume {result.experiment}", file=sys.stderr
+        )
         return 130
     return 1 if errors else 0

@@ -45,13 +45,36 @@ def non_negative_int(value: str | int | None, flag: str) -> int | None:
 def add_training_arguments(p: argparse.ArgumentParser, with_env: bool = True) -> None:
     """Flags shared by ``train`` and ``compare`` (validated later, with one-line errors)."""
     if with_env:
-        p.add_argument("--env", default="frictiongym/FrictionDamperIdeal-v0", metavar="ID", help="registered env id (default: %(default)s)")
-        p.add_argument("--env-kwargs", nargs="*", default=None, metavar="KEY=VALUE", help="env keyword arguments, e.g. frequency=100 reward_normalization=analytic")
-        p.add_argument("--scenario", default=None, metavar="FILE", help="a scenario file (YAML/JSON, Scenario.to_dict form) instead of --env; --env-kwargs apply on top")
+        p.add_argument(
+            "--env",
+            default="frictiongym/FrictionDamperIdeal-v0",
+            metavar="ID",
+            help="registered env id (default: %(default)s)",
+        )
+        p.add_argument(
+            "--env-kwargs",
+            nargs="*",
+            default=None,
+            metavar="KEY=VALUE",
+            help="env keyword arguments, e.g. frequency=100 reward_normalization=analytic",
+        )
+        p.add_argument(
+            "--scenario",
+            default=None,
+            metavar="FILE",
+            help="a scenario file (YAML/JSON, Scenario.to_dict form) instead of --env; --env-kwargs apply on top",
+        )
     p.add_argument("--n-envs", default=None, help="parallel env copies (default: the hyperparameter file's n_envs)")
-    p.add_argument("--timesteps", default=None, help="training frames over all copies (default: the file's n_timesteps)")
+    p.add_argument(
+        "--timesteps", default=None, help="training frames over all copies (default: the file's n_timesteps)"
+    )
     p.add_argument("--seed", default=0, help="random seed (default: 0)")
-    p.add_argument("--hyperparams", default=None, metavar="FILE.yml", help="rl-zoo format hyperparameter file (default: the packaged tuned file)")
+    p.add_argument(
+        "--hyperparams",
+        default=None,
+        metavar="FILE.yml",
+        help="rl-zoo format hyperparameter file (default: the packaged tuned file)",
+    )
     p.add_argument("--device", default="cpu", help="torch device: cpu or auto (default: cpu)")
     p.add_argument("--eval-freq", default=None, help="frames between held-out evaluations (0: none; default 50000)")
     p.add_argument("--checkpoint-freq", default=None, help="frames between checkpoints (0: final only; default 100000)")
@@ -105,7 +128,12 @@ def run(args: argparse.Namespace) -> int:
     from frictiongym.train import trainer
 
     if args.resume is not None:
-        if args.hyperparams is not None or args.env_kwargs is not None or args.n_envs is not None or args.scenario is not None:
+        if (
+            args.hyperparams is not None
+            or args.env_kwargs is not None
+            or args.n_envs is not None
+            or args.scenario is not None
+        ):
             raise ValueError(
                 "--resume continues a run with its own config; drop --hyperparams, --env-kwargs, --scenario and --n-envs"
             )
