@@ -20,7 +20,7 @@ import time
 import gymnasium as gym
 import numpy as np
 from frictiongym.envs.core.layout import N_OUT
-from frictiongym.envs.step_kernel import N_LEDGER, env_step_batch
+from frictiongym.envs.step_kernel import N_INFO, N_LEDGER, env_step_batch
 
 import frictiongym
 
@@ -66,19 +66,21 @@ def kernel_rate(venv, steps: int, repeats: int) -> float:
     """The batched control-step kernel alone on the vector env's own arrays."""
     inner = venv.unwrapped
     inner.reset(seed=0)
-    p, s0 = inner._p.copy(), inner._s.copy()
+    core = inner._core
+    p, s0 = core.p.copy(), core.s.copy()
     s = s0.copy()
     n = s.shape[0]
     out = np.zeros((n, N_OUT))
     led = np.zeros((n, N_LEDGER))
-    obs = np.zeros((n, inner._obs.shape[1]), np.float32)
-    u = np.zeros(n)
+    obs = np.zeros_like(core.obs)
+    info = np.zeros((n, N_INFO))
+    a = np.zeros(n)
 
     def run() -> float:
         s[:] = s0  # same start (from rest) as the vector env's timed runs
         t = time.perf_counter()
         for _ in range(steps):
-            env_step_batch(p, s, u, inner.scenario.n_sub, out, led, obs)
+            env_step_batch(p, s, a, inner.scenario.n_sub, out, led, obs, info)
         return time.perf_counter() - t
 
     run()

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import importlib.util
-import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -11,11 +10,11 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .core.layout import N_OUT, S_FF, S_FN, S_TIME, S_U
 from .core.params import DamperParams
 from .scenario import Scenario, scenario_from_env_kwargs
 from .spaces import OBS_BOUND, obs_size
-from .step_kernel import env_step, fill_obs, ledger_dict, new_ledger
+from .step_core import StepCore
+from .step_kernel import ledger_dict
 
 _HAS_MATPLOTLIB = importlib.util.find_spec("matplotlib") is not None
 
@@ -57,13 +56,27 @@ class FrictionDamperEnv(gym.Env):
     The friction power over the control step, in W: the exact integral of F_f v over the step
     (from the energy ledger) divided by its duration. With ``reward_normalization="analytic"``
     it is divided by the analytic constant-optimum power P_dis,max (Eq. 16), so 1.0 means "as
-    good as the paper's optimum in harmonic balance". ``info`` carries ``p_dis`` (contact
-    dissipation), ``p_fric``, ``p_inj``, ``p_visc`` (W), ``f_n``, ``u_n``, ``u_cmd``, ``f_fric``,
-    ``action_saturated``, the cumulative ``ledger`` (J) with its closure ``residual``, and the
-    step's counts of the integrator's two silent fallbacks: ``newton_failures`` (LuGre substeps
-    whose Newton iteration hit its cap) and ``coulomb_no_friction`` (Coulomb substeps run without
-    friction because stopping would need a driving friction force); both are 0 at the default
-    step on every preset (``benchmarks/bench_reliability.py`` reports their rates).
+    good as the paper's optimum in harmonic balance".
+
+    ## Info
+
+    The one schema of :mod:`frictiongym.envs.info_schema`, shared with the vector env and the
+    SB3 adapter (which return the same entries per copy):
+
+    | key | unit | meaning |
+    |---|---|---|
+    | ``p_dis`` | W | contact dissipation over the step (never negative) |
+    | ``p_fric`` | W | friction power over the step (the raw reward) |
+    | ``p_inj``, ``p_visc`` | W | power injected by the excitation, dissipated by the damping c |
+    | ``f_n``, ``f_fric`` | N | normal and friction force of the last substep |
+    | ``u_n``, ``u_cmd`` | V or N | command applied after the amplifier, command asked for |
+    | ``action_saturated`` | bool | the action was clipped to [-1, 1] |
+    | ``time`` | s | simulated time at the end of the step |
+    | ``newton_failures``, ``coulomb_no_friction`` | count | the integrator's two silent fallbacks in the step |
+    | ``ledger`` | J | cumulative energy ledger since reset, with its closure ``residual`` |
+
+    Both fallback counts are 0 at the default step on every preset
+    (``benchmarks/bench_reliability.py`` reports their rates).
 
     The reward (the friction power F_f v) can be negative for a step: bristle energy stored
     earlier returns to the mass. ``info["p_dis"]``, the contact's dissipation, never is.
@@ -118,16 +131,9 @@ class FrictionDamperEnv(gym.Env):
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n_obs,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
         self.params: DamperParams = self.scenario.params
-        self._p = self.params.to_array()
-        self._s = np.zeros(0)
-        self._out = np.zeros(N_OUT)
-        self._obs = np.zeros(n_obs, np.float32)
-        self._ledger = np.zeros(0)
-        self._reward_divisor = 1.0
-        self._u_min = self.params.u_min
-        self._u_span = self.params.u_max - self.params.u_min
+        self._core = StepCore(self.scenario, 1)
+        self._started = False
         self._steps = 0
-        self._n_sub = self.scenario.n_sub
         self._truncate_at = self.scenario.episode_steps
         self._renderer: Any = None
 
@@ -136,19 +142,15 @@ class FrictionDamperEnv(gym.Env):
         self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        self.params, self._s, self._reward_divisor = self.scenario.episode(self.np_random, options)
-        self._p = self.params.to_array()
-        self._u_min = self.params.u_min
-        self._u_span = self.params.u_max - self.params.u_min
-        self._ledger = new_ledger(self._p, self._s)
+        self.params = self._core.start_episode(0, self.np_random, options)
+        self._started = True
         self._steps = 0
-        fill_obs(self._p, self._s, self._obs)
         if self._renderer is not None:
             self._renderer.clear()
         return self._observe(), {"params": self.params, "time": 0.0}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if not self._s.size:
+        if not self._started:
             raise RuntimeError("call reset() before step()")
         if type(action) is np.ndarray and action.shape == (1,):
             a = float(action[0])  # fast path for the usual (1,) array
@@ -157,55 +159,32 @@ class FrictionDamperEnv(gym.Env):
             if arr.size != 1:
                 raise ValueError(f"action must have shape (1,), got shape {arr.shape}")
             a = float(arr.reshape(-1)[0])
-        if not math.isfinite(a):
-            raise ValueError(f"action must be finite, got {action!r}")
-        saturated = a < -1.0 or a > 1.0
-        a = min(max(a, -1.0), 1.0)
-        u = self._u_min + 0.5 * (a + 1.0) * self._u_span
-        s = self._s
-        env_step(self._p, s, u, self._n_sub, self._out, self._ledger, self._obs)
+        reward = self._core.step_one(a)
         self._steps += 1
-        # plain floats: cheaper than numpy scalars for a handful of values
-        w_exc, w_visc, w_fric, d_fric, _, _, _, t, n_newton_fail, n_no_friction = self._out.tolist()
-        st = s.tolist()
-        truncated = self._steps >= self._truncate_at
-        info = {
-            "p_dis": d_fric / t,
-            "p_fric": w_fric / t,
-            "p_inj": w_exc / t,
-            "p_visc": w_visc / t,
-            "f_n": st[S_FN],
-            "u_n": st[S_U],
-            "u_cmd": u,
-            "f_fric": st[S_FF],
-            "action_saturated": saturated,
-            "time": st[S_TIME],
-            "newton_failures": int(n_newton_fail),
-            "coulomb_no_friction": int(n_no_friction),
-            "ledger": ledger_dict(self._ledger),
-        }
+        info = self._core.info_one()
         if self._renderer is not None:
             self._renderer.record(self)
         if self.render_mode == "human":
             self.render()
-        obs = self._obs.copy() if self.scenario.obs_noise == 0.0 else self._observe()
-        return obs, w_fric / t / self._reward_divisor, False, truncated, info
+        return self._observe(), reward, False, self._steps >= self._truncate_at, info
 
     @property
     def ledger(self) -> dict[str, float]:
         """Cumulative energy ledger since reset (J); ``residual`` is what it cannot account for."""
-        return ledger_dict(self._ledger)
+        return ledger_dict(self._core.ledger[0])
 
     @property
     def state(self) -> np.ndarray:
         """A copy of the simulator state vector (layout in :mod:`frictiongym.envs.core.layout`)."""
-        return self._s.copy()
+        return self._core.s[0].copy()
+
+    @property
+    def _s(self) -> np.ndarray:
+        """The live state row (read by the renderer; empty before the first reset)."""
+        return self._core.s[0] if self._started else np.zeros(0)
 
     def _observe(self) -> np.ndarray:
-        if self.scenario.obs_noise > 0.0:
-            noisy = self._obs + self.np_random.normal(0.0, self.scenario.obs_noise, self._obs.shape)
-            return np.clip(noisy, -OBS_BOUND, OBS_BOUND).astype(np.float32)
-        return self._obs.copy()
+        return self._core.observation(0, self.np_random)
 
     # ------------------------------------------------------------------ rendering
     def render(self) -> np.ndarray | None:

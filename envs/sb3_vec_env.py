@@ -2,7 +2,8 @@
 
 stable-baselines3 does not take Gymnasium's ``VectorEnv``; this adapter gives it its own
 interface: same-step autoreset with ``infos[i]["terminal_observation"]`` and
-``infos[i]["TimeLimit.truncated"]``, a list of per-copy info dicts, ``seed()`` applied at the
+``infos[i]["TimeLimit.truncated"]``, a list of per-copy info dicts (every entry of the one
+schema of :mod:`.info_schema`, the ``ledger`` included), ``seed()`` applied at the
 next ``reset()``. stable-baselines3 is imported here only: the core install does not need it.
 """
 
@@ -17,21 +18,6 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices,
 
 from .scenario import Scenario
 from .vector import FrictionDamperVectorEnv
-
-#: Scalar info entries copied into every per-copy info dict (every key of the vector env's info).
-_SCALAR_INFO = (
-    "p_dis",
-    "p_fric",
-    "p_inj",
-    "p_visc",
-    "f_n",
-    "u_n",
-    "u_cmd",
-    "f_fric",
-    "time",
-    "newton_failures",
-    "coulomb_no_friction",
-)
 
 
 class FrictionDamperSB3VecEnv(VecEnv):
@@ -89,12 +75,8 @@ class FrictionDamperSB3VecEnv(VecEnv):
         obs, rewards, terminated, truncated, info = self.venv.step(self._actions.reshape(self.num_envs, -1))
         self._actions = None
         dones = terminated | truncated
-        columns = [np.asarray(info[k]).tolist() for k in _SCALAR_INFO]
-        saturated = info["action_saturated"].tolist()
-        infos: list[dict[str, Any]] = [
-            {**dict(zip(_SCALAR_INFO, values, strict=True)), "action_saturated": sat}
-            for *values, sat in zip(*columns, saturated, strict=True)
-        ]
+        # every entry of the one info schema (envs/info_schema.py), as scalars per copy
+        infos = self.venv.info_dicts()
         if dones.any():
             final = info["final_obs"]
             for i in np.flatnonzero(dones):

@@ -1,7 +1,11 @@
-"""Jitted control step shared by the single and the vector env: advance, then observe.
+"""Jitted control step shared by the single and the vector env: command, advance, book, observe.
 
-Folding the observation into the same compiled call keeps the Python work of ``env.step``
-to a few scalar operations, and lets the vector env step every copy in one parallel call.
+One compiled call maps the normalized action onto the actuator command (saturating as the
+amplifier would), advances the simulator, accumulates the energy ledger, writes the step's
+info row (the schema of :mod:`.info_schema`) and the observation. Folding all of it into the
+kernel keeps the Python work of ``env.step`` to a few scalar operations, gives the single env,
+the vector env and the SB3 adapter one source for every number they report, and lets the
+vector env step every copy in one parallel call.
 """
 
 from __future__ import annotations
@@ -15,31 +19,51 @@ from .core.kernel import _LANES, advance, advance_block, new_block, stored_energ
 from .core.layout import (
     N_OUT,
     O_D_FRIC,
+    O_N_NEWTON_FAIL,
+    O_N_NO_FRICTION,
+    O_TIME,
     O_W_EXC,
     O_W_FRIC,
     O_W_VISC,
     P_AMPLITUDE,
     P_OMEGA,
     P_PHASE,
+    P_U_MAX,
+    P_U_MIN,
     S_ACC,
     S_FF,
     S_FN,
     S_TIME,
+    S_U,
     S_V,
     S_X,
     S_Z,
 )
+from .info_schema import (
+    I_F_FRIC,
+    I_F_N,
+    I_NEWTON_FAIL,
+    I_NO_FRICTION,
+    I_P_DIS,
+    I_P_FRIC,
+    I_P_INJ,
+    I_P_VISC,
+    I_SATURATED,
+    I_TIME,
+    I_U_CMD,
+    I_U_N,
+    L_D_FRIC,
+    L_E,
+    L_E0,
+    L_RESIDUAL,
+    L_W_EXC,
+    L_W_FRIC,
+    L_W_VISC,
+    N_INFO,
+    N_LEDGER,
+    ledger_row_dict,
+)
 from .spaces import A_SCALE, F_SCALE, OBS_BOUND, V_SCALE, X_SCALE, Z_SCALE
-
-# Cumulative ledger columns kept by the envs (J), see :func:`env_step`.
-L_W_EXC = 0
-L_W_VISC = 1
-L_W_FRIC = 2
-L_D_FRIC = 3
-L_E0 = 4  # stored energy at reset
-L_E = 5  # stored energy now
-L_RESIDUAL = 6  # W_exc - W_visc - D_fric - (E - E0): what the ledger cannot account for
-N_LEDGER = 7
 
 
 @njit(cache=True, inline="always")
@@ -76,58 +100,120 @@ def _book(p: np.ndarray, s: np.ndarray, out: np.ndarray, ledger: np.ndarray, obs
     fill_obs(p, s, obs)
 
 
+@njit(cache=True, inline="always")
+def _command(p: np.ndarray, a: float, info: np.ndarray) -> float:
+    """The actuator command (V or N) for the normalized action ``a``: saturated to [-1, 1] as
+    the amplifier would (flagged in the info row), then mapped linearly onto [u_min, u_max]."""
+    info[I_SATURATED] = 1.0 if (a < -1.0 or a > 1.0) else 0.0
+    a = min(max(a, -1.0), 1.0)
+    u_min = p[P_U_MIN]
+    u = u_min + 0.5 * (a + 1.0) * (p[P_U_MAX] - u_min)
+    info[I_U_CMD] = u
+    return u
+
+
+@njit(cache=True, inline="always")
+def _report(s: np.ndarray, out: np.ndarray, info: np.ndarray) -> None:
+    """The step's info row (the schema of :mod:`.info_schema`; ``u_cmd`` and
+    ``action_saturated`` were written by :func:`_command`)."""
+    t = out[O_TIME]
+    info[I_P_DIS] = out[O_D_FRIC] / t
+    info[I_P_FRIC] = out[O_W_FRIC] / t
+    info[I_P_INJ] = out[O_W_EXC] / t
+    info[I_P_VISC] = out[O_W_VISC] / t
+    info[I_F_N] = s[S_FN]
+    info[I_U_N] = s[S_U]
+    info[I_F_FRIC] = s[S_FF]
+    info[I_TIME] = s[S_TIME]
+    info[I_NEWTON_FAIL] = out[O_N_NEWTON_FAIL]
+    info[I_NO_FRICTION] = out[O_N_NO_FRICTION]
+
+
 @njit(cache=True)
 def env_step(
-    p: np.ndarray, s: np.ndarray, u: float, n_sub: int, out: np.ndarray, ledger: np.ndarray, obs: np.ndarray
+    p: np.ndarray,
+    s: np.ndarray,
+    a: float,
+    n_sub: int,
+    out: np.ndarray,
+    ledger: np.ndarray,
+    obs: np.ndarray,
+    info: np.ndarray,
 ) -> None:
-    """One control step: ``advance`` for ``n_sub`` substeps, accumulate the ledger, observe."""
+    """One control step for the normalized action ``a`` (finite; checked by the caller): map it
+    onto the command, ``advance`` for ``n_sub`` substeps, accumulate the ledger, write the info
+    row and the observation."""
+    u = _command(p, a, info)
     advance(p, s, u, n_sub, out)
     _book(p, s, out, ledger, obs)
+    _report(s, out, info)
 
 
 @njit(cache=True, inline="always")
 def _env_block(
     p: np.ndarray,
     s: np.ndarray,
+    a: np.ndarray,
     u: np.ndarray,
     n_sub: int,
     out: np.ndarray,
     ledger: np.ndarray,
     obs: np.ndarray,
+    info: np.ndarray,
     start: int,
     stop: int,
     w: np.ndarray,
 ) -> None:
-    """Rows ``start:stop`` (one vectorized block of the kernel), then their ledgers and observations."""
-    advance_block(p, s, u, n_sub, out, start, stop, w)
+    """Rows ``start:stop``: their commands, one vectorized block of the kernel, then their
+    ledgers, info rows and observations."""
     p_stride = 0 if p.shape[0] == 1 else 1
     for i in range(start, stop):
+        u[i] = _command(p[i * p_stride], a[i], info[i])
+    advance_block(p, s, u, n_sub, out, start, stop, w)
+    for i in range(start, stop):
         _book(p[i * p_stride], s[i], out[i], ledger[i], obs[i])
+        _report(s[i], out[i], info[i])
 
 
 @njit(cache=True, parallel=True)
 def env_step_batch(
-    p: np.ndarray, s: np.ndarray, u: np.ndarray, n_sub: int, out: np.ndarray, ledger: np.ndarray, obs: np.ndarray
+    p: np.ndarray,
+    s: np.ndarray,
+    a: np.ndarray,
+    n_sub: int,
+    out: np.ndarray,
+    ledger: np.ndarray,
+    obs: np.ndarray,
+    info: np.ndarray,
 ) -> None:
     """:func:`env_step` for every row (``p`` has one shared row or one per copy), in blocks of
     the vectorized kernel spread over the threads; bit-identical to :func:`env_step` per row."""
     n = s.shape[0]
+    u = np.empty(n)  # the commands: once per control step, not per substep
     for bi in prange((n + _LANES - 1) // _LANES):
         w = new_block()
         start = bi * _LANES
-        _env_block(p, s, u, n_sub, out, ledger, obs, start, min(start + _LANES, n), w)
+        _env_block(p, s, a, u, n_sub, out, ledger, obs, info, start, min(start + _LANES, n), w)
 
 
 @njit(cache=True)
 def env_step_rows(
-    p: np.ndarray, s: np.ndarray, u: np.ndarray, n_sub: int, out: np.ndarray, ledger: np.ndarray, obs: np.ndarray
+    p: np.ndarray,
+    s: np.ndarray,
+    a: np.ndarray,
+    n_sub: int,
+    out: np.ndarray,
+    ledger: np.ndarray,
+    obs: np.ndarray,
+    info: np.ndarray,
 ) -> None:
     """:func:`env_step_batch` on one thread (bit-identical): for small batches, where handing
     rows to a second thread costs more than it saves."""
     n = s.shape[0]
+    u = np.empty(n)
     w = new_block()
     for start in range(0, n, _LANES):
-        _env_block(p, s, u, n_sub, out, ledger, obs, start, min(start + _LANES, n), w)
+        _env_block(p, s, a, u, n_sub, out, ledger, obs, info, start, min(start + _LANES, n), w)
 
 
 #: Smallest batch stepped with the parallel kernel. The kernel steps blocks of ``_LANES`` (32)
@@ -147,19 +233,11 @@ def new_ledger(p: np.ndarray, s: np.ndarray) -> np.ndarray:
 
 def ledger_dict(led: np.ndarray) -> dict[str, float]:
     """The ledger row as a dict of floats (J)."""
-    w_exc, w_visc, w_fric, d_fric, e0, e, residual = led.tolist()
-    return {
-        "w_exc": w_exc,
-        "w_visc": w_visc,
-        "w_fric": w_fric,
-        "d_fric": d_fric,
-        "stored_energy": e,
-        "stored_energy_initial": e0,
-        "residual": residual,
-    }
+    return ledger_row_dict(led.tolist())
 
 
 __all__ = [
+    "N_INFO",
     "N_OUT",
     "PARALLEL_MIN_ROWS",
     "env_step",

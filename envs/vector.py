@@ -11,55 +11,11 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .core.layout import (
-    N_OUT,
-    N_PARAMS,
-    N_STATE,
-    O_D_FRIC,
-    O_N_NEWTON_FAIL,
-    O_N_NO_FRICTION,
-    O_TIME,
-    O_W_EXC,
-    O_W_FRIC,
-    O_W_VISC,
-    S_FF,
-    S_FN,
-    S_TIME,
-    S_U,
-)
 from .core.params import DamperParams
+from .info_schema import INFO_NAMES, LEDGER_NAMES
 from .scenario import Scenario, scenario_from_env_kwargs
 from .spaces import OBS_BOUND, obs_size
-from .step_kernel import (
-    L_D_FRIC,
-    L_E,
-    L_E0,
-    L_RESIDUAL,
-    L_W_EXC,
-    L_W_FRIC,
-    L_W_VISC,
-    N_LEDGER,
-    PARALLEL_MIN_ROWS,
-    env_step_batch,
-    env_step_rows,
-    fill_obs,
-    new_ledger,
-)
-
-_INFO_KEYS = (
-    "p_dis",
-    "p_fric",
-    "p_inj",
-    "p_visc",
-    "f_n",
-    "u_n",
-    "u_cmd",
-    "f_fric",
-    "action_saturated",
-    "time",
-    "newton_failures",
-    "coulomb_no_friction",
-)
+from .step_core import StepCore
 
 
 class FrictionDamperVectorEnv(VectorEnv):
@@ -74,8 +30,10 @@ class FrictionDamperVectorEnv(VectorEnv):
     (or an optional shorter ``max_episode_steps``). ``autoreset_mode``: ``NEXT_STEP`` (Gymnasium's default: the step after
     a truncation returns the reset observation with zero reward) or ``SAME_STEP`` (the reset
     observation comes in the same step, the last one in ``info["final_obs"]``; used by the
-    stable-baselines3 adapter). ``info`` holds arrays of the single env's scalar entries;
-    ``ledger()`` returns the per-copy energy ledgers. Keyword arguments are the single env's.
+    stable-baselines3 adapter). ``info`` holds the single env's entries (the schema of
+    :mod:`.info_schema`) as arrays of one value per copy, ``info["ledger"]`` a dict of per-copy
+    arrays (J), each with Gymnasium's ``"_name"`` mask; ``ledger()`` returns the same ledgers.
+    Keyword arguments are the single env's.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
@@ -114,37 +72,20 @@ class FrictionDamperVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
 
         n = self.num_envs
-        base = self.scenario.params
-        self.params: list[DamperParams] = [base] * n
-        self._p = np.tile(base.to_array(), (n, 1)).reshape(n, N_PARAMS)
-        self._s = np.zeros((n, N_STATE))
-        self._out = np.zeros((n, N_OUT))
-        self._ledger = np.zeros((n, N_LEDGER))
-        self._obs = np.zeros((n, n_obs), np.float32)
-        self._u_min = np.full(n, base.u_min)
-        self._u_span = np.full(n, base.u_max - base.u_min)
-        self._divisor = np.ones(n)
+        self._core = StepCore(self.scenario, n)
+        self.params: list[DamperParams] = self._core.params
         self._steps = np.zeros(n, np.int64)
         self._needs_reset = np.zeros(n, bool)
         self._rngs: list[np.random.Generator] = [seeding.np_random()[0] for _ in range(n)]
         self._all = np.ones(n, bool)
         self._started = False
-        self._last_obs = self._obs.copy()
-        self._step_kernel = env_step_batch if n >= PARALLEL_MIN_ROWS else env_step_rows
+        self._last_obs = self._core.obs.copy()
 
     # ------------------------------------------------------------------ seeding / reset
     def _reset_copy(self, i: int, options: Mapping[str, Any] | None) -> None:
-        params, state, divisor = self.scenario.episode(self._rngs[i], options)
-        self.params[i] = params
-        self._p[i] = params.to_array()
-        self._s[i] = state
-        self._divisor[i] = divisor
-        self._u_min[i] = params.u_min
-        self._u_span[i] = params.u_max - params.u_min
-        self._ledger[i] = new_ledger(self._p[i], self._s[i])
+        self._core.start_episode(i, self._rngs[i], options)
         self._steps[i] = 0
         self._needs_reset[i] = False
-        fill_obs(self._p[i], self._s[i], self._obs[i])
 
     def reset(
         self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
@@ -191,38 +132,17 @@ class FrictionDamperVectorEnv(VectorEnv):
         a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
         if a.shape[1] != 1:
             raise ValueError(f"actions must have shape ({self.num_envs}, 1), got {np.shape(actions)}")
-        a = a[:, 0]
-        if not np.isfinite(a).all():
-            bad = np.flatnonzero(~np.isfinite(a))
-            raise ValueError(f"actions must be finite; copies {bad[:8].tolist()} got {a[bad[:8]].tolist()}")
-        clipped = np.clip(a, -1.0, 1.0)
-        saturated = clipped != a
-        u = self._u_min + 0.5 * (clipped + 1.0) * self._u_span
-
         restarting = self._needs_reset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
-        self._step_kernel(self._p, self._s, u, self.scenario.n_sub, self._out, self._ledger, self._obs)
+        rewards = self._core.step(np.ascontiguousarray(a[:, 0]))
         self._steps += 1
-        out = self._out
-        t = out[:, O_TIME]
-        rewards = out[:, O_W_FRIC] / t / self._divisor
         terminated = np.zeros(self.num_envs, bool)
         truncated = self._steps >= self.max_episode_steps
-        info: dict[str, Any] = {
-            "p_dis": out[:, O_D_FRIC] / t,
-            "p_fric": out[:, O_W_FRIC] / t,
-            "p_inj": out[:, O_W_EXC] / t,
-            "p_visc": out[:, O_W_VISC] / t,
-            "f_n": self._s[:, S_FN].copy(),
-            "u_n": self._s[:, S_U].copy(),
-            "u_cmd": u,
-            "f_fric": self._s[:, S_FF].copy(),
-            "action_saturated": saturated,
-            "time": self._s[:, S_TIME].copy(),
-            "newton_failures": out[:, O_N_NEWTON_FAIL].astype(np.int64),
-            "coulomb_no_friction": out[:, O_N_NO_FRICTION].astype(np.int64),
-        }
-        for key in _INFO_KEYS:
+        info: dict[str, Any] = self._core.info_columns()
+        for key in INFO_NAMES:
             info["_" + key] = self._all
+        for key in LEDGER_NAMES:
+            info["ledger"]["_" + key] = self._all
+        info["_ledger"] = self._all
 
         if restarting is not None:
             # NEXT_STEP: copies that ended last step start their new episode now
@@ -257,28 +177,17 @@ class FrictionDamperVectorEnv(VectorEnv):
         """The observations, with sensor noise drawn from each copy's own generator (in the
         single env's order, so copy i reproduces ``FrictionDamperEnv`` seeded alike);
         ``rows`` limits the draws to those copies (the others are left noise-free)."""
-        obs = self._obs.copy()
-        sd = self.scenario.obs_noise
-        if sd > 0.0:
-            for i in range(self.num_envs) if rows is None else rows:
-                noisy = self._obs[i] + self._rngs[i].normal(0.0, sd, self._obs.shape[1])
-                obs[i] = np.clip(noisy, -OBS_BOUND, OBS_BOUND)
-        return obs
+        return self._core.observations(self._rngs, rows)
+
+    def info_dicts(self) -> list[dict[str, Any]]:
+        """The last step's info as one dict of scalars per copy (the stable-baselines3 convention)."""
+        return self._core.info_dicts()
 
     def ledger(self) -> dict[str, np.ndarray]:
         """Per-copy cumulative ledgers since each copy's reset (J)."""
-        led = self._ledger
-        return {
-            "w_exc": led[:, L_W_EXC].copy(),
-            "w_visc": led[:, L_W_VISC].copy(),
-            "w_fric": led[:, L_W_FRIC].copy(),
-            "d_fric": led[:, L_D_FRIC].copy(),
-            "stored_energy": led[:, L_E].copy(),
-            "stored_energy_initial": led[:, L_E0].copy(),
-            "residual": led[:, L_RESIDUAL].copy(),
-        }
+        return self._core.ledger_columns()
 
     @property
     def states(self) -> np.ndarray:
         """A copy of the simulator states, shape (num_envs, N_STATE)."""
-        return self._s.copy()
+        return self._core.s.copy()

@@ -21,7 +21,7 @@ import pytest
 from frictiongym.envs.core.kernel import new_state
 from frictiongym.envs.core.layout import N_OUT
 from frictiongym.envs.core.params import make_params
-from frictiongym.envs.step_kernel import env_step, env_step_batch, new_ledger
+from frictiongym.envs.step_kernel import N_INFO, env_step, env_step_batch, new_ledger
 
 #: A rollout of the Random id's vector env (per-copy scenarios) and of a single LuGre env with
 #: observation noise and a random start, under seeded random actions: one SHA-256 of every
@@ -110,13 +110,15 @@ def test_batched_step_kernel_equals_scalar_kernel_row_by_row(obs_size: int) -> N
     s_ref, led_ref = s.copy(), led.copy()
     out, out_ref = np.zeros((n, N_OUT)), np.zeros((n, N_OUT))
     obs, obs_ref = np.zeros((n, obs_size), np.float32), np.zeros((n, obs_size), np.float32)
+    info, info_ref = np.zeros((n, N_INFO)), np.zeros((n, N_INFO))
     for _ in range(steps):
-        u = rng.uniform(-250.0, 250.0, n)  # beyond both presets' ranges: clipping is exercised too
-        env_step_batch(p, s, u, n_sub, out, led, obs)
+        a = rng.uniform(-1.25, 1.25, n)  # beyond [-1, 1]: the saturation is exercised too
+        env_step_batch(p, s, a, n_sub, out, led, obs, info)
         for i in range(n):
-            env_step(p[i], s_ref[i], u[i], n_sub, out_ref[i], led_ref[i], obs_ref[i])
+            env_step(p[i], s_ref[i], a[i], n_sub, out_ref[i], led_ref[i], obs_ref[i], info_ref[i])
         assert np.array_equal(s, s_ref) and np.array_equal(out, out_ref)
         assert np.array_equal(led, led_ref) and np.array_equal(obs, obs_ref)
+        assert np.array_equal(info, info_ref)
     assert np.isfinite(s).all() and np.ptp(s[:, 1]) > 0.0  # the rows really differ
 
 

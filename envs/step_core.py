@@ -1,0 +1,159 @@
+"""The step core shared by the single env, the vector env and (through it) the SB3 adapter.
+
+:class:`StepCore` owns the simulator buffers of ``n`` copies of one
+:class:`~frictiongym.envs.scenario.Scenario` (parameter, state, output, ledger, observation
+and info rows) and everything a control step does outside the kernel: starting an episode in
+a row, checking the actions, calling the jitted step (:mod:`.step_kernel`, which maps the
+actions, advances, books the ledger, writes the info row and the observation), the rewards,
+the observation noise and the info in the one schema of :mod:`.info_schema`. The single env
+is a one-row view of it, the vector env an ``n``-row one, so they cannot drift apart.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from .core.layout import N_OUT, N_PARAMS, N_STATE
+from .core.params import DamperParams
+from .info_schema import (
+    I_P_FRIC,
+    INFO_FIELDS,
+    LEDGER_NAMES,
+    N_INFO,
+    N_LEDGER,
+    info_row_dict,
+    ledger_row_dict,
+)
+from .scenario import Scenario
+from .spaces import OBS_BOUND, obs_size
+from .step_kernel import PARALLEL_MIN_ROWS, env_step, env_step_batch, env_step_rows, fill_obs, new_ledger
+
+
+class StepCore:
+    """Buffers and per-step logic of ``n`` copies of ``scenario`` (rows ``0 .. n-1``).
+
+    Args:
+        scenario: the scenario every row runs (each row draws its own episodes from it).
+        n: number of copies (rows), >= 1.
+    """
+
+    def __init__(self, scenario: Scenario, n: int) -> None:
+        self.scenario = scenario
+        self.n = n
+        base = scenario.params
+        #: the parameters of each row's current episode
+        self.params: list[DamperParams] = [base] * n
+        self.p = np.tile(base.to_array(), (n, 1)).reshape(n, N_PARAMS)
+        self.s = np.zeros((n, N_STATE))
+        self.out = np.zeros((n, N_OUT))
+        self.ledger = np.zeros((n, N_LEDGER))
+        self.obs = np.zeros((n, obs_size(scenario.full_state)), np.float32)
+        self.info = np.zeros((n, N_INFO))
+        self.divisor = np.ones(n)  # reward divisor of each row's episode (1 or the analytic optimum, W)
+        self.n_sub = scenario.n_sub
+        self.obs_noise = scenario.obs_noise
+        self._kernel = env_step_batch if n >= PARALLEL_MIN_ROWS else env_step_rows
+        self._row0 = self._row_views(0)
+
+    def _row_views(self, i: int) -> tuple[np.ndarray, ...]:
+        # one-row views for the scalar fast path of the single env (the buffers never reallocate)
+        return (self.p[i], self.s[i], self.out[i], self.ledger[i], self.obs[i], self.info[i])
+
+    def __getstate__(self) -> dict[str, Any]:
+        # views would unpickle as copies detached from the buffers: rebuild them instead
+        state = self.__dict__.copy()
+        del state["_row0"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._row0 = self._row_views(0)
+
+    # ------------------------------------------------------------------ episodes
+    def start_episode(self, i: int, rng: np.random.Generator, options: Mapping[str, Any] | None) -> DamperParams:
+        """Draw row ``i``'s next episode from ``rng`` (``reset(options=...)`` applied) and
+        write its parameters, initial state, ledger and noise-free observation."""
+        params, state, divisor = self.scenario.episode(rng, options)
+        self.params[i] = params
+        self.p[i] = params.to_array()
+        self.s[i] = state
+        self.divisor[i] = divisor
+        self.ledger[i] = new_ledger(self.p[i], self.s[i])
+        fill_obs(self.p[i], self.s[i], self.obs[i])
+        return params
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, actions: np.ndarray) -> np.ndarray:
+        """Step every row with the normalized ``actions`` (float64, shape ``(n,)``); returns the
+        rewards (W, or fractions of the analytic optimum)."""
+        if not np.isfinite(actions).all():
+            bad = np.flatnonzero(~np.isfinite(actions))
+            raise ValueError(f"actions must be finite; copies {bad[:8].tolist()} got {actions[bad[:8]].tolist()}")
+        self._kernel(self.p, self.s, actions, self.n_sub, self.out, self.ledger, self.obs, self.info)
+        return self.info[:, I_P_FRIC] / self.divisor
+
+    def step_one(self, action: float) -> float:
+        """:meth:`step` for a one-row core and a scalar action, with no array work around the
+        kernel (bit-identical to :meth:`step`); returns the reward."""
+        if not math.isfinite(action):
+            raise ValueError(f"action must be finite, got {action!r}")
+        p, s, out, ledger, obs, info = self._row0
+        env_step(p, s, action, self.n_sub, out, ledger, obs, info)
+        return float(info[I_P_FRIC]) / float(self.divisor[0])
+
+    # ------------------------------------------------------------------ observation
+    def observation(self, i: int, rng: np.random.Generator) -> np.ndarray:
+        """Row ``i``'s observation (float32 copy), with the scenario's sensor noise drawn from ``rng``."""
+        if self.obs_noise > 0.0:
+            noisy = self.obs[i] + rng.normal(0.0, self.obs_noise, self.obs.shape[1])
+            return np.clip(noisy, -OBS_BOUND, OBS_BOUND).astype(np.float32)
+        return self.obs[i].copy()
+
+    def observations(self, rngs: list[np.random.Generator], rows: Any = None) -> np.ndarray:
+        """Every row's observation; noise is drawn (each row from its own generator, in the
+        single env's order) only for ``rows`` (default all), the others are left noise-free."""
+        obs = self.obs.copy()
+        if self.obs_noise > 0.0:
+            for i in range(self.n) if rows is None else rows:
+                obs[i] = self.observation(int(i), rngs[i])
+        return obs
+
+    # ------------------------------------------------------------------ info and ledger
+    def info_one(self, i: int = 0) -> dict[str, Any]:
+        """Row ``i``'s step info as typed scalars, with its cumulative ``ledger`` (J)."""
+        info: dict[str, Any] = info_row_dict(self.info[i].tolist())
+        info["ledger"] = ledger_row_dict(self.ledger[i].tolist())
+        return info
+
+    def info_columns(self) -> dict[str, Any]:
+        """The step info of every row as arrays (one value per row), with the ledger as a dict of arrays (J)."""
+        cols: dict[str, Any] = {}
+        for j, field in enumerate(INFO_FIELDS):
+            col = self.info[:, j]
+            cols[field.name] = col.copy() if field.kind is float else col.astype(field.kind)
+        cols["ledger"] = self.ledger_columns()
+        return cols
+
+    def info_dicts(self) -> list[dict[str, Any]]:
+        """The step info of every row as one dict of typed scalars per row (the SB3 convention)."""
+        columns = [
+            (self.info[:, j] if f.kind is float else self.info[:, j].astype(f.kind)).tolist()
+            for j, f in enumerate(INFO_FIELDS)
+        ]
+        names = [f.name for f in INFO_FIELDS]
+        ledgers = self.ledger.tolist()
+        return [
+            {**dict(zip(names, values, strict=True)), "ledger": ledger_row_dict(led)}
+            for *values, led in zip(*columns, ledgers, strict=True)
+        ]
+
+    def ledger_columns(self) -> dict[str, np.ndarray]:
+        """Per-row cumulative ledgers since each row's reset (J)."""
+        return {name: self.ledger[:, j].copy() for j, name in enumerate(LEDGER_NAMES)}
+
+
+__all__ = ["StepCore"]
