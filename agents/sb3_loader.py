@@ -53,9 +53,18 @@ import numpy as np
 from frictiongym.envs.scenario import Scenario
 
 from .base import Agent, AgentDoesNotFit
+from .frame_stack import stack_observations
 
-#: Spec prefixes and the stable-baselines3 classes they load.
-ALGORITHMS = {"ppo": "PPO", "sac": "SAC", "td3": "TD3", "a2c": "A2C", "ddpg": "DDPG"}
+#: Spec prefixes and the classes they load: stable-baselines3's, and sb3-contrib's RecurrentPPO
+#: under rl-baselines3-zoo's name ``ppo_lstm``.
+ALGORITHMS = {
+    "ppo": "PPO",
+    "sac": "SAC",
+    "td3": "TD3",
+    "a2c": "A2C",
+    "ddpg": "DDPG",
+    "ppo_lstm": "sb3_contrib.RecurrentPPO",
+}
 #: The prefix that reads the algorithm from the run (config or model file).
 AUTO_ALGO = "sb3"
 MODEL_FILE = "model.zip"
@@ -88,6 +97,8 @@ class ModelSource:
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     #: whether the run normalized observations (None: unknown, a bare model file)
     normalized: bool | None = None
+    #: observations stacked by the run (rl-zoo ``frame_stack``; 1: none)
+    frame_stack: int = 1
 
 
 # ---------------------------------------------------------------------------- configs
@@ -141,6 +152,7 @@ def _read_frictiongym_config(source: ModelSource, path: Path) -> None:
         source.env_id = str(data["env_id"]) if data.get("env_id") else None
         source.env_kwargs = dict(data.get("env_kwargs") or {})
     source.normalized = data.get("normalize") is not None and _normalizes_obs(data.get("normalize"))
+    source.frame_stack = int(data.get("frame_stack") or 1)
 
 
 def _read_zoo_config(source: ModelSource, params_dir: Path) -> None:
@@ -158,6 +170,7 @@ def _read_zoo_config(source: ModelSource, params_dir: Path) -> None:
         if isinstance(hp, dict):
             source.config = source.config or config_file
             source.normalized = _normalizes_obs(hp.get("normalize", False))
+            source.frame_stack = int(hp.get("frame_stack") or 1)
     if source.env_id is None and source.config is None:
         source.layout = "file"
 
@@ -274,6 +287,7 @@ def algorithm_of_zip(path: str | Path) -> str | None:
     policy = data.get("policy_class")
     module = str(policy.get("__module__", "")) if isinstance(policy, dict) else ""
     for key, algo in (
+        ("sb3_contrib.common.recurrent.", "ppo_lstm"),
         ("stable_baselines3.sac.", "sac"),
         ("stable_baselines3.td3.", "td3"),
         ("stable_baselines3.common.policies", "ppo"),
@@ -283,16 +297,27 @@ def algorithm_of_zip(path: str | Path) -> str | None:
     return None
 
 
-def load_sb3_model(algo: str, path: str | Path, **kwargs: Any) -> Any:
-    """``<ALGO>.load(path, **kwargs)`` of stable-baselines3; a damaged file or a model of another
-    algorithm gives a one-line ValueError (SB3 itself raises AssertionError, KeyError,
-    AttributeError ... there)."""
-    import stable_baselines3 as sb3
+def algorithm_class(algo: str) -> Any:
+    """The class of the spec prefix ``algo`` (stable-baselines3's, or sb3-contrib's for ``ppo_lstm``)."""
+    import importlib
 
     if algo not in ALGORITHMS:
         raise ValueError(f"algorithm must be one of {', '.join(ALGORITHMS)}, got {algo!r}")
+    module, _, name = ALGORITHMS[algo].rpartition(".")
     try:
-        return getattr(sb3, ALGORITHMS[algo]).load(str(path), **kwargs)
+        return getattr(importlib.import_module(module or "stable_baselines3"), name)
+    except ImportError as exc:
+        raise ValueError(
+            f"{algo} needs {module or 'stable_baselines3'} (pip install 'frictiongym[train]'): {exc}"
+        ) from None
+
+
+def load_sb3_model(algo: str, path: str | Path, **kwargs: Any) -> Any:
+    """``<ALGO>.load(path, **kwargs)``; a damaged file or a model of another algorithm gives a
+    one-line ValueError (SB3 itself raises AssertionError, KeyError, AttributeError ... there)."""
+    cls = algorithm_class(algo)
+    try:
+        return cls.load(str(path), **kwargs)
     except (AssertionError, KeyError, AttributeError, RuntimeError, TypeError, zipfile.BadZipFile, EOFError) as exc:
         detail = " ".join(str(exc).split()) or type(exc).__name__
         raise ValueError(f"cannot load the {algo} model {str(path)!r} ({type(exc).__name__}: {detail})") from None
@@ -316,11 +341,16 @@ UNITS = {"piezo": "piezo stacks, volts", "ideal": "ideal actuator, newtons"}
 # ---------------------------------------------------------------------------- agents
 class SB3ModelAgent(Agent):
     """An SB3 model (in memory) behind the common ``predict``, with optional frozen VecNormalize
-    statistics; ``deterministic`` is passed through (the evaluation uses ``deterministic=True``)."""
+    statistics and observation stacking (``frame_stack`` frames, as ``VecFrameStack`` at
+    training); ``deterministic`` is passed through (the evaluation uses ``deterministic=True``).
+    A recurrent model (``ppo_lstm``) keeps its LSTM state in the ``state`` that ``predict``
+    returns, reset where ``episode_start`` is set."""
 
     name = "sb3"
 
-    def __init__(self, model: Any, vecnormalize: Any = None, name: str = "sb3", spec: str | None = None) -> None:
+    def __init__(
+        self, model: Any, vecnormalize: Any = None, name: str = "sb3", spec: str | None = None, frame_stack: int = 1
+    ) -> None:
         check_spaces(model, spec or name)
         self.model = model
         self.vecnormalize = vecnormalize
@@ -329,7 +359,15 @@ class SB3ModelAgent(Agent):
         self.actuator: str | None = None
         self.env_id: str | None = None
         shape = self.model.observation_space.shape
-        self.obs_dim = int(shape[0]) if shape else 0
+        width = int(shape[0]) if shape else 0
+        if not isinstance(frame_stack, int) or frame_stack < 1 or width % frame_stack:
+            raise ValueError(
+                f"{self.spec}: frame_stack must be an integer >= 1 dividing the model's observation size {width}, "
+                f"got {frame_stack!r}"
+            )
+        self.frame_stack = frame_stack
+        #: size of one env observation (the model sees ``frame_stack`` of them side by side)
+        self.obs_dim = width // frame_stack
 
     def check_scenario(self, scenario: Scenario) -> None:
         """:class:`AgentDoesNotFit` (one line) if the model was trained on the other actuator than
@@ -365,10 +403,19 @@ class SB3ModelAgent(Agent):
         obs = np.asarray(observation)
         if obs.ndim not in (1, 2) or obs.shape[-1] != self.obs_dim:
             raise ValueError(f"{self.spec} was trained on observations of size {self.obs_dim}, got shape {obs.shape}")
-        actions, state = self.model.predict(
-            self.normalize(obs), state=state, episode_start=episode_start, deterministic=deterministic
+        x = self.normalize(obs)
+        if self.frame_stack == 1:
+            actions, state = self.model.predict(
+                x, state=state, episode_start=episode_start, deterministic=deterministic
+            )
+            return np.clip(np.asarray(actions, dtype=np.float32), -1.0, 1.0), state
+        stack, inner = state if state is not None else (None, None)
+        single = x.ndim == 1
+        stack = stack_observations(x.reshape(1, -1) if single else x, stack, episode_start, self.frame_stack)
+        actions, inner = self.model.predict(
+            stack[0] if single else stack, state=inner, episode_start=episode_start, deterministic=deterministic
         )
-        return np.clip(np.asarray(actions, dtype=np.float32), -1.0, 1.0), state
+        return np.clip(np.asarray(actions, dtype=np.float32), -1.0, 1.0), (stack, inner)
 
 
 def check_spaces(model: Any, label: str) -> None:
@@ -420,7 +467,7 @@ class SB3Agent(SB3ModelAgent):
             )
         model = load_sb3_model(chosen, source.model, device=device)
         stats = load_vecnormalize(source.stats) if source.stats is not None else None
-        super().__init__(model, stats, name=chosen, spec=spec)
+        super().__init__(model, stats, name=chosen, spec=spec, frame_stack=source.frame_stack)
         self.algo = chosen
         self.source = source
         self.model_path = source.model
@@ -433,10 +480,11 @@ class SB3Agent(SB3ModelAgent):
                 f"(pass --vecnormalize PATH if it was trained with VecNormalize)"
             )
         if source.stats is not None and getattr(stats, "observation_space", None) is not None:
-            if stats.observation_space.shape != model.observation_space.shape:
+            if stats.observation_space.shape != (self.obs_dim,):
                 raise ValueError(
                     f"{spec}: the statistics {source.stats} are for observations of shape "
                     f"{stats.observation_space.shape}, the model's are {model.observation_space.shape}"
+                    + (f" ({self.frame_stack} stacked frames)" if self.frame_stack > 1 else "")
                 )
 
     def describe(self) -> dict[str, Any]:

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import torch
 import yaml
+from frictiongym.agents.sb3_loader import algorithm_class
 from frictiongym.envs.scenario import Scenario
 from frictiongym.train import trainer
 from frictiongym.train.config import (
@@ -90,9 +91,12 @@ def test_hyperparams_file_errors_name_the_problem(tmp_path: Path) -> None:
     path.write_text(yaml.safe_dump({"frictiongym/FrictionDamper-v0": {"n_timesteps": 10}}))
     with pytest.raises(ValueError, match="no entry for 'frictiongym/FrictionDamperIdeal-v0'"):
         load_hyperparams("ppo", ENV, path)
-    path.write_text(yaml.safe_dump({ENV: {"n_timesteps": 10, "frame_stack": 4}}))
-    with pytest.raises(ValueError, match="frame_stack"):
+    path.write_text(yaml.safe_dump({ENV: {"n_timesteps": 10, "env_wrapper": "gymnasium.wrappers.TimeLimit"}}))
+    with pytest.raises(ValueError, match="env_wrapper"):
         load_hyperparams("ppo", ENV, path)
+    path.write_text(yaml.safe_dump({ENV: {"n_timesteps": 10, "frame_stack": 0}}))
+    with pytest.raises(ValueError, match="frame_stack must be an integer >= 1, got 0"):
+        resolve_config("ppo", Scenario.from_env_id(ENV), hyperparams_file=path)
     path.write_text(yaml.safe_dump({ENV: {"n_timesteps": 10, "policy_kwargs": "dict(net_arch=os.system)"}}))
     with pytest.raises(ValueError, match="policy_kwargs"):
         resolve_config("ppo", Scenario.from_env_id(ENV), hyperparams_file=path)
@@ -186,7 +190,7 @@ def test_resume_continues_exactly_like_an_uninterrupted_run(tmp_path: Path) -> N
     count_cut = _obs_count(RunDir(cut).checkpoint_vecnormalize(ROLLOUT))
     assert _obs_count(RunDir(cut).vecnormalize) == _obs_count(full.run.vecnormalize) > count_cut > 0
     # and training did change the policy after the checkpoint (the comparison above is not vacuous)
-    at_cut = trainer.ALGO_CLASSES["ppo"].load(str(RunDir(cut).checkpoint_model(ROLLOUT)))
+    at_cut = algorithm_class("ppo").load(str(RunDir(cut).checkpoint_model(ROLLOUT)))
     assert not all(
         torch.equal(v, w)
         for v, w in zip(at_cut.policy.state_dict().values(), full.model.policy.state_dict().values(), strict=True)

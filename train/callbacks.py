@@ -185,13 +185,14 @@ class HeldOutEvalCallback(BaseCallback):
 
     def evaluate(self) -> dict[str, float]:
         """Run the held-out episodes now; returns the row written to ``evaluations.csv``."""
+        from frictiongym.agents.sb3_loader import SB3ModelAgent
         from frictiongym.envs.rollout import run_episodes
 
-        norm = vecnormalize_of(self.model)
+        # the evaluation's agent sees what the policy saw at training: normalized, stacked
+        agent = SB3ModelAgent(self.model, vecnormalize_of(self.model), frame_stack=self.config.frame_stack)
 
         def policy(obs: np.ndarray, state: Any, start: np.ndarray) -> tuple[np.ndarray, Any]:
-            x = norm.normalize_obs(obs) if norm is not None else obs
-            return self.model.predict(x, state=state, episode_start=start, deterministic=True)
+            return agent.predict(obs, state=state, episode_start=start, deterministic=True)
 
         start = time.monotonic()
         res = run_episodes(self._venv, policy, self.steps, self.transient_steps, self.seeds)

@@ -26,14 +26,15 @@ from typing import Any
 import yaml
 from frictiongym.envs.scenario import Scenario
 
-#: Algorithms ``frictiongym train`` knows (stable-baselines3 classes).
-ALGOS = ("ppo", "sac", "td3")
+#: Algorithms ``frictiongym train`` knows: stable-baselines3's PPO, SAC, TD3 and sb3-contrib's
+#: RecurrentPPO (an LSTM policy) under rl-baselines3-zoo's name ``ppo_lstm``.
+ALGOS = ("ppo", "sac", "td3", "ppo_lstm")
 #: Devices accepted by ``--device`` (torch's ``"auto"`` picks CUDA when present).
 DEVICES = ("cpu", "auto")
 #: Zoo keys that are not constructor arguments of the algorithm.
-ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize")
-#: Zoo keys this trainer does not implement (Gym wrappers, frame stacking, custom callbacks).
-UNSUPPORTED_ZOO_KEYS = ("env_wrapper", "vec_env_wrapper", "frame_stack", "callback", "monitor_kwargs")
+ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "frame_stack")
+#: Zoo keys this trainer does not implement (Gym wrappers, custom callbacks).
+UNSUPPORTED_ZOO_KEYS = ("env_wrapper", "vec_env_wrapper", "callback", "monitor_kwargs")
 #: Offset of the held-out evaluation seeds from the training seed: copy i of the training env
 #: is seeded ``seed + i`` (< seed + 10_000 for any practical ``n_envs``), so evaluation
 #: episodes never replay a training episode's initial draw.
@@ -212,6 +213,9 @@ class TrainConfig:
     policy: str = "MlpPolicy"
     hyperparams: dict[str, Any] = field(default_factory=dict)
     normalize: dict[str, Any] | None = None
+    #: observations stacked for the policy (rl-zoo ``frame_stack``; SB3's ``VecFrameStack`` over
+    #: the normalized observations; 1: none)
+    frame_stack: int = 1
     #: training frames between held-out evaluations (0: none)
     eval_freq: int = 50_000
     #: held-out evaluation episodes (one per copy of the evaluation env)
@@ -236,7 +240,7 @@ class TrainConfig:
         if not isinstance(self.scenario, Scenario):
             raise TypeError(f"scenario must be a frictiongym Scenario, got {type(self.scenario).__name__}")
         check_env_id(self.env_id)
-        for name in ("n_envs", "total_timesteps", "eval_episodes", "torch_threads", "numba_threads"):
+        for name in ("n_envs", "total_timesteps", "eval_episodes", "torch_threads", "numba_threads", "frame_stack"):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
@@ -369,6 +373,9 @@ def resolve_config(
     if isinstance(timesteps, float) and not math.isfinite(timesteps):
         raise ValueError(f"--timesteps must be a positive integer, got {timesteps!r}")
     policy = str(hp.pop("policy", "MlpPolicy"))
+    zoo_stack = hp.pop("frame_stack", 1)
+    if "frame_stack" not in extra or extra["frame_stack"] is None:
+        extra["frame_stack"] = zoo_stack  # validated by TrainConfig (an integer >= 1)
     normalize = parse_normalize(hp.pop("normalize", False), hp.get("gamma"))
     if normalize is not None:
         normalize = {k: (v if isinstance(v, (bool, int, float, str)) else str(v)) for k, v in normalize.items()}

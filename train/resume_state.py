@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
 from .run_dir import atomic_write
 
@@ -28,22 +28,31 @@ FORMAT = 1
 
 
 def _unwrap(model: BaseAlgorithm) -> tuple[VecNormalize | None, VecMonitor | None, FrictionDamperSB3VecEnv]:
+    norm, mon, _, base = _unwrap_all(model)
+    return norm, mon, base
+
+
+def _unwrap_all(
+    model: BaseAlgorithm,
+) -> tuple[VecNormalize | None, VecMonitor | None, VecFrameStack | None, FrictionDamperSB3VecEnv]:
     env: Any = model.get_env()
-    norm = mon = None
+    norm = mon = stack = None
     while not isinstance(env, FrictionDamperSB3VecEnv):
-        if isinstance(env, VecNormalize):
+        if isinstance(env, VecFrameStack):
+            stack = env
+        elif isinstance(env, VecNormalize):
             norm = env
         elif isinstance(env, VecMonitor):
             mon = env
         if not hasattr(env, "venv"):
             raise TypeError(f"the model's env must wrap a FrictionDamperSB3VecEnv, found {type(env).__name__}")
         env = env.venv
-    return norm, mon, env
+    return norm, mon, stack, env
 
 
 def capture(model: BaseAlgorithm) -> dict[str, Any]:
     """The resume state of ``model`` and its env stack, at a rollout boundary."""
-    norm, mon, base = _unwrap(model)
+    norm, mon, stack, base = _unwrap_all(model)
     space_rng = getattr(model.action_space, "_np_random", None)
     return {
         "format": FORMAT,
@@ -56,6 +65,9 @@ def capture(model: BaseAlgorithm) -> dict[str, Any]:
         "ep_info_buffer": list(model.ep_info_buffer or []),
         "vecnormalize_returns": None if norm is None else norm.returns.copy(),
         "monitor": None if mon is None else (mon.episode_returns.copy(), mon.episode_lengths.copy(), mon.episode_count),
+        "stacked_obs": None if stack is None else stack.stacked_obs.stacked_obs.copy(),
+        # RecurrentPPO's LSTM states at the rollout boundary (torch tensors)
+        "lstm_states": getattr(model, "_last_lstm_states", None),
         "numpy_rng": np.random.get_state(),  # noqa: NPY002  (SB3 shuffles minibatches with the legacy global generator)
         "torch_rng": torch.get_rng_state(),
         "action_space_rng": None if space_rng is None else space_rng.bit_generator.state,
@@ -81,7 +93,7 @@ def restore(model: BaseAlgorithm, state: dict[str, Any]) -> None:
         raise ValueError(
             f"resume state is for step {state['num_timesteps']}, the model is at step {model.num_timesteps}"
         )
-    norm, mon, base = _unwrap(model)
+    norm, mon, stack, base = _unwrap_all(model)
     saved_env = state["vector_env"]
     if saved_env.num_envs != base.num_envs:
         raise ValueError(f"resume state has {saved_env.num_envs} env copies, the run has {base.num_envs}")
@@ -101,6 +113,10 @@ def restore(model: BaseAlgorithm, state: dict[str, Any]) -> None:
     if mon is not None and state["monitor"] is not None:
         returns, lengths, count = state["monitor"]
         mon.episode_returns, mon.episode_lengths, mon.episode_count = returns.copy(), lengths.copy(), count
+    if stack is not None and state.get("stacked_obs") is not None:
+        stack.stacked_obs.stacked_obs = state["stacked_obs"].copy()
+    if state.get("lstm_states") is not None:
+        model._last_lstm_states = state["lstm_states"]
     np.random.set_state(state["numpy_rng"])  # noqa: NPY002  (see capture)
     torch.set_rng_state(state["torch_rng"])
     if state["action_space_rng"] is not None:

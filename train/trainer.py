@@ -21,13 +21,12 @@ from pathlib import Path
 from typing import Any
 
 import torch
-from frictiongym.agents.sb3_loader import load_sb3_model
+from frictiongym.agents.sb3_loader import algorithm_class, load_sb3_model
 from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv
-from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.monitor import ResultsWriter
-from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecMonitor, VecNormalize
 
 from . import resume_state
 from .callbacks import CheckpointCallback, HeldOutEvalCallback, ProgressCallback, save_model
@@ -35,7 +34,6 @@ from .config import TrainConfig
 from .run_dir import RunDir, atomic_write_text, default_run_name
 from .signals import interrupts_deferred, terminate_as_interrupt
 
-ALGO_CLASSES: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
 #: Called with each held-out evaluation row (``HeldOutEvalCallback.FIELDS``).
 EvaluationHook = Callable[[dict[str, float]], None]
 #: TensorBoard run name (SB3 appends ``_1``; a resumed run continues the same folder).
@@ -77,13 +75,14 @@ def make_training_env(config: TrainConfig, run: RunDir | None, vecnormalize_path
             header={"t_start": monitor.t_start, "env_id": config.env_id},
             override_existing=not appending,
         )
+    env: VecEnv = monitor
     if vecnormalize_path is not None and vecnormalize_path.is_file():
         env = VecNormalize.load(str(vecnormalize_path), monitor)
         env.training = True
-        return env
-    if config.normalize is not None:
-        return VecNormalize(monitor, **config.normalize)
-    return monitor
+    elif config.normalize is not None:
+        env = VecNormalize(monitor, **config.normalize)
+    # stacked over the normalized observations, as rl-baselines3-zoo does
+    return VecFrameStack(env, config.frame_stack) if config.frame_stack > 1 else env
 
 
 @contextmanager
@@ -109,7 +108,7 @@ def load_model(algo: str, path: Path, **kwargs: Any) -> BaseAlgorithm:
 
 
 def new_model(config: TrainConfig, env: VecEnv, run: RunDir | None) -> BaseAlgorithm:
-    cls = ALGO_CLASSES[config.algo]
+    cls = algorithm_class(config.algo)
     return cls(
         config.policy,
         env,

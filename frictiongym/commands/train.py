@@ -75,6 +75,12 @@ def add_training_arguments(p: argparse.ArgumentParser, with_env: bool = True) ->
         metavar="FILE.yml",
         help="rl-zoo format hyperparameter file (default: the packaged tuned file)",
     )
+    p.add_argument(
+        "--frame-stack",
+        default=None,
+        metavar="N",
+        help="stack the last N observations for the policy (rl-zoo frame_stack; default: the file's, else 1)",
+    )
     p.add_argument("--device", default="cpu", help="torch device: cpu or auto (default: cpu)")
     p.add_argument("--eval-freq", default=None, help="frames between held-out evaluations (0: none; default 50000)")
     p.add_argument("--checkpoint-freq", default=None, help="frames between checkpoints (0: final only; default 100000)")
@@ -84,13 +90,13 @@ def add_training_arguments(p: argparse.ArgumentParser, with_env: bool = True) ->
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "train",
-        help="train a PPO/SAC/TD3 agent into a run folder",
+        help="train a PPO/SAC/TD3/RecurrentPPO agent into a run folder",
         description="Train a stable-baselines3 agent on the batched friction-damper env. The run folder holds the "
         "model (model.zip), VecNormalize statistics (vecnormalize.pkl), the resolved config (config.yaml), "
         "monitor.csv, evaluations.csv, TensorBoard logs (tb/) and checkpoints (checkpoints/). Ctrl-C or SIGTERM "
         "saves a usable model; --resume RUN continues from the last checkpoint.",
     )
-    p.add_argument("--algo", default="ppo", help="ppo, sac or td3 (default: ppo)")
+    p.add_argument("--algo", default="ppo", help="ppo, sac, td3 or ppo_lstm (sb3-contrib RecurrentPPO) (default: ppo)")
     add_training_arguments(p)
     p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="folder of the run folders (default: runs/)")
     p.add_argument("--name", default=None, help="run folder name (default: <algo>_<env>_s<seed>_<time>)")
@@ -108,6 +114,9 @@ def config_from_args(args: argparse.Namespace, algo: str, env_id: str) -> TrainC
     scenario = scenario_from_cli(env_id, getattr(args, "env_kwargs", None), getattr(args, "scenario", None))
     check_env_id(str(scenario.env_id))
     extra = {}
+    frame_stack = positive_int(getattr(args, "frame_stack", None), "--frame-stack")
+    if frame_stack is not None:
+        extra["frame_stack"] = frame_stack
     for flag in ("eval_freq", "checkpoint_freq"):
         value = non_negative_int(getattr(args, flag, None), "--" + flag.replace("_", "-"))
         if value is not None:
@@ -133,9 +142,11 @@ def run(args: argparse.Namespace) -> int:
             or args.env_kwargs is not None
             or args.n_envs is not None
             or args.scenario is not None
+            or getattr(args, "frame_stack", None) is not None
         ):
             raise ValueError(
-                "--resume continues a run with its own config; drop --hyperparams, --env-kwargs, --scenario and --n-envs"
+                "--resume continues a run with its own config; drop --hyperparams, --env-kwargs, --scenario, "
+                "--n-envs and --frame-stack"
             )
         result = trainer.resume(args.resume, timesteps=positive_int(args.timesteps, "--timesteps"), quiet=args.quiet)
     else:
