@@ -212,6 +212,22 @@ AGGREGATE_COLUMNS = (
 )
 
 
+def suite_summary(result: EvalResult, suite: Any = None) -> str:
+    """The text that follows the per-scenario table of a multi-scenario evaluation: the ratio
+    of every agent to every reference per scenario, then the suite aggregates (IQM and worst
+    case with bootstrap CIs), or one line saying why they were skipped."""
+    from .aggregate import MissingStatistics, format_aggregate, ratio_table
+
+    lines = [ratio_table(result)]
+    try:
+        rows = suite_aggregates(result)
+        name = f"suite {suite.name} v{suite.version}" if suite is not None else "all scenarios"
+        lines += ["", f"{name}: {len(result.scenarios)} scenarios", format_aggregate(rows)]
+    except MissingStatistics as exc:
+        lines.append(f"(suite statistics skipped: {exc})")
+    return "\n".join(lines)
+
+
 def suite_aggregates(result: EvalResult) -> list[Any]:
     """The suite statistics against every reference that exists (computed once, kept on
     ``result.aggregates``); MissingStatistics without rliable."""

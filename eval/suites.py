@@ -13,9 +13,13 @@ own) holds::
         vary: {frequency: [20, 44, 80]}   # a Scenario keyword, or any DamperParams field
     draws:                     # fixed seeded draws of a randomized scenario
       - {scenario: {env_id: frictiongym/FrictionDamperRandom-v0}, n: 8, seed: 0}
+    train:                     # optional: what `frictiongym compare --suite` trains on
+      - {env_id: frictiongym/FrictionDamperIdeal-v0, randomize: {frequency: [20, 200]}}
 
-Every entry becomes a fixed (non-randomized) :class:`~frictiongym.envs.scenario.Scenario`,
-so each has its own references (best constant, tuned baselines).
+Every evaluated entry becomes a fixed (non-randomized) :class:`~frictiongym.envs.scenario.Scenario`,
+so each has its own references (best constant, tuned baselines). The ``train`` entries may be
+randomized: each is the training distribution of one generalist policy (one per actuator, say),
+which ``compare --suite`` then evaluates on every scenario it can act in.
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ from typing import Any
 
 from frictiongym.envs.scenario import SCENARIO_KWARGS, Scenario, load_mapping_file
 
-SUITE_KEYS = ("name", "version", "description", "scenarios", "sweeps", "draws")
+SUITE_KEYS = ("name", "version", "description", "scenarios", "sweeps", "draws", "train")
 
 
 @dataclass(frozen=True)
@@ -41,6 +45,8 @@ class Suite:
     description: str
     scenarios: tuple[Scenario, ...]
     source: str  # the file it was read from
+    #: training scenarios of ``frictiongym compare --suite`` (may be randomized; from registered ids)
+    train: tuple[Scenario, ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -49,6 +55,7 @@ class Suite:
             "description": self.description,
             "source": self.source,
             "scenarios": [s.to_dict() for s in self.scenarios],
+            "train": [s.to_dict() for s in self.train],
         }
 
 
@@ -132,8 +139,19 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
     dup = sorted({x for x in labels if labels.count(x) > 1})
     if dup:
         raise ValueError(f"suite {source}: scenario labels must be unique (give them names), repeated: {dup}")
+    train: list[Scenario] = []
+    for i, entry in enumerate(_list(data, "train", source)):
+        sc = _entry(f"suite {source}, train[{i}]", entry)
+        if sc.env_id is None:
+            raise ValueError(f"suite {source}, train[{i}]: a training scenario needs an env_id (its hyperparameters)")
+        train.append(sc)
     return Suite(
-        name=name, version=version, description=str(data.get("description", "")), scenarios=tuple(out), source=source
+        name=name,
+        version=version,
+        description=str(data.get("description", "")),
+        scenarios=tuple(out),
+        source=source,
+        train=tuple(train),
     )
 
 

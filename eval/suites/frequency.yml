@@ -9,3 +9,9 @@ sweeps:
     vary: {frequency: [20, 30, 44, 60, 80, 100, 120, 160, 200]}
   - base: {env_id: frictiongym/FrictionDamper-v0}
     vary: {frequency: [20, 30, 44, 60, 80, 100, 120, 160, 200]}
+# What `frictiongym compare --suite frequency` trains: one generalist per actuator, each over the
+# suite's whole frequency range, rewarded in fractions of the analytic optimum of its episode
+# (the power at resonance is 100x the power at 200 Hz: raw watts would let resonance dominate).
+train:
+  - {env_id: frictiongym/FrictionDamperIdeal-v0, randomize: {frequency: [20, 200]}, reward_normalization: analytic}
+  - {env_id: frictiongym/FrictionDamper-v0, randomize: {frequency: [20, 200]}, reward_normalization: analytic}

@@ -29,6 +29,18 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="ideal and/or paper (default: both; --quick: ideal)",
     )
     p.add_argument(
+        "--suite",
+        default=None,
+        metavar="NAME|FILE",
+        help="train the suite's generalist policies (its train: section, e.g. frequency) and evaluate them with the "
+        "baselines on every scenario of the suite instead of --scenarios",
+    )
+    p.add_argument(
+        "--algo",
+        default="ppo",
+        help="with --suite: the algorithm of the generalists, ppo or ppo_lstm (default: ppo)",
+    )
+    p.add_argument(
         "--agents",
         nargs="+",
         default=None,
@@ -61,13 +73,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from frictiongym.train.compare import DEFAULT_SCENARIOS, SCENARIOS, run_compare
 
+    if args.device not in ("cpu", "auto"):
+        raise ValueError(f"--device must be one of cpu, auto, got {args.device!r}")
+    cache_dir = None if args.no_cache else Path(args.cache_dir) if args.cache_dir else Path(args.out) / CACHE_SUBDIR
+    if args.suite is not None:
+        return run_suite(args, cache_dir)
+    if args.algo != "ppo":
+        raise ValueError("--algo applies to --suite; the headline comparison trains PPO")
+
     scenarios = args.scenarios or (["ideal"] if args.quick else list(DEFAULT_SCENARIOS))
     bad = [s for s in scenarios if s not in SCENARIOS]
     if bad or len(set(scenarios)) != len(scenarios):
         raise ValueError(f"--scenarios expects distinct names among {', '.join(SCENARIOS)}, got {' '.join(scenarios)}")
-    if args.device not in ("cpu", "auto"):
-        raise ValueError(f"--device must be one of cpu, auto, got {args.device!r}")
-    cache_dir = None if args.no_cache else Path(args.cache_dir) if args.cache_dir else Path(args.out) / CACHE_SUBDIR
     result = run_compare(
         out=args.out,
         name=args.name,
@@ -93,5 +110,38 @@ def run(args: argparse.Namespace) -> int:
         )
         opt = f"{h['ratio_optimum']:.3f}x the achievable optimum, " if h.get("ratio_optimum") is not None else ""
         print(f"PPO on {h['scenario']}: {opt}{h['ratio_best_constant']:.3f}x the best constant{best}")
+    print(f"report: {result.root / 'report.md'}")
+    return 0
+
+
+def run_suite(args: argparse.Namespace, cache_dir: Path | None) -> int:
+    """``compare --suite``: the suite's generalists against the baselines on every scenario."""
+    from frictiongym.eval.suites import load_suite
+    from frictiongym.train.config import check_algo
+    from frictiongym.train.suite_compare import run_suite_compare
+
+    if args.scenarios is not None:
+        raise ValueError("--suite brings its own scenarios; drop --scenarios")
+    if check_algo(args.algo) not in ("ppo", "ppo_lstm"):
+        raise ValueError(f"--algo must be ppo or ppo_lstm with --suite, got {args.algo!r}")
+    result = run_suite_compare(
+        load_suite(args.suite),
+        out=args.out,
+        name=args.name,
+        algo=args.algo,
+        quick=args.quick,
+        seed=non_negative_int(args.seed, "--seed") or 0,
+        timesteps=positive_int(args.timesteps, "--timesteps"),
+        n_envs=positive_int(args.n_envs, "--n-envs"),
+        hyperparams=args.hyperparams,
+        device=args.device,
+        cache_dir=cache_dir,
+        quiet=args.quiet,
+        figures=not args.no_figures,
+        baselines=args.agents,
+    )
+    print(result.table)
+    print()
+    print(result.summary)
     print(f"report: {result.root / 'report.md'}")
     return 0

@@ -252,26 +252,19 @@ def run(args: argparse.Namespace) -> int:
         for a in sc.agents:
             if a.warning and a.kind in ALGORITHMS:
                 print(f"frictiongym eval: warning: {a.agent}: {a.warning}", file=sys.stderr)
-        paths = write_results(
-            result,
-            args.out,
-            figures=figures_possible("eval", not args.no_figures),
-            suite=suite,
-            all_figures=args.all_figures,
-        )
+    # once for all scenarios (the figures of a suite are the slow part)
+    paths = write_results(
+        result,
+        args.out,
+        figures=figures_possible("eval", not args.no_figures),
+        suite=suite,
+        all_figures=args.all_figures,
+    )
     if len(result.scenarios) > 1:
-        from frictiongym.eval.aggregate import MissingStatistics, format_aggregate, ratio_table
-        from frictiongym.eval.report import suite_aggregates
+        from frictiongym.eval.report import suite_summary
 
         print()
-        print(ratio_table(result))
-        try:
-            rows = suite_aggregates(result)
-            name = f"suite {suite.name} v{suite.version}" if suite is not None else "all scenarios"
-            print(f"\n{name}: {len(result.scenarios)} scenarios")
-            print(format_aggregate(rows))
-        except MissingStatistics as exc:
-            print(f"(suite statistics skipped: {exc})")
+        print(suite_summary(result, suite))
     print(f"wrote {len(paths)} files to {args.out}", file=sys.stderr)
     return 0
 

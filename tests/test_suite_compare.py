@@ -1,0 +1,71 @@
+"""``frictiongym compare --suite``: generalists trained on the suite's train: scenarios, evaluated
+with per-scenario references on every suite scenario they can act in (tiny budget)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+from frictiongym.eval.suites import load_suite, suite_from_dict
+
+from frictiongym.cli import main
+
+IDEAL = "frictiongym/FrictionDamperIdeal-v0"
+PAPER = "frictiongym/FrictionDamper-v0"
+SUITE = {
+    "name": "tiny",
+    "version": 1,
+    "sweeps": [{"base": {"env_id": IDEAL, "episode_duration": 0.05}, "vary": {"frequency": [40, 90]}}],
+    "scenarios": [{"env_id": PAPER, "episode_duration": 0.05}],
+    "train": [{"env_id": IDEAL, "randomize": {"frequency": [30, 100]}, "reward_normalization": "analytic"}],
+}
+
+
+@pytest.mark.slow
+def test_quick_suite_compare_trains_the_generalist_and_reports_every_scenario(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    suite_file = tmp_path / "tiny.yml"
+    suite_file.write_text(yaml.safe_dump(SUITE))
+    args = ["compare", "--suite", str(suite_file), "--quick", "--timesteps", "1024", "--n-envs", "4"]
+    args += ["--agents", "best-constant", "switching", "--out", str(tmp_path), "--name", "s", "--quiet"]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    root = tmp_path / "s"
+    summary = json.loads((root / "summary.json").read_text())
+    (policy,) = summary["policies"]
+    assert policy["frames"] == 1024 and policy["training_scenario"]["randomize"] == {"frequency": [30.0, 100.0]}
+    # the ideal-actuator generalist acts in the two ideal scenarios, not in the paper preset's
+    rows = summary["rows"]
+    assert sorted(r["scenario"] for r in rows) == ["ideal-40Hz", "ideal-90Hz"]
+    assert all(r["ratio_best_constant"] > 0 and r["ratio_optimum"] is not None for r in rows)
+    assert (root / "train" / "0_FrictionDamperIdeal-v0" / "model.zip").is_file()
+    for rel in ("eval/results.csv", "eval/suite.csv", "report.md"):
+        assert (root / rel).is_file(), rel
+    assert "suite tiny v1: 3 scenarios" in out
+    assert "compare --suite" in (root / "report.md").read_text()
+
+
+def test_suite_compare_needs_a_train_section(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    bare = {k: v for k, v in SUITE.items() if k != "train"}
+    path = tmp_path / "bare.yml"
+    path.write_text(yaml.safe_dump(bare))
+    out = tmp_path / "out"
+    assert main(["compare", "--suite", str(path), "--quick", "--quiet", "--out", str(out)]) == 2
+    assert "suite tiny has no train: section" in capsys.readouterr().err
+    assert not out.exists(), "a rejected command creates no folder"
+
+
+def test_train_entries_need_a_registered_id() -> None:
+    with pytest.raises(ValueError, match=r"train\[0\]: a training scenario needs an env_id"):
+        suite_from_dict({**SUITE, "train": [{"preset": "ideal"}]}, "x.yml")
+
+
+def test_the_frequency_suite_trains_one_generalist_per_actuator_over_its_range() -> None:
+    suite = load_suite("frequency")
+    freqs = [s.params.frequency for s in suite.scenarios]
+    assert [t.env_id for t in suite.train] == [IDEAL, PAPER]
+    for t in suite.train:
+        assert dict((k, (lo, hi)) for k, lo, hi in t.randomize)["frequency"] == (min(freqs), max(freqs))
