@@ -8,6 +8,7 @@
    extra time per step as a fraction of the kernel's, target <= 0.20).
 
 Each figure is the best of ``--repeats`` timed runs (these machines are noisy).
+Writes ``benchmarks/results/bench_env.json``.
 Usage: ``python benchmarks/bench_env.py [--json] [--quick] [--num-envs 1024]``.
 """
 
@@ -19,6 +20,7 @@ import time
 
 import gymnasium as gym
 import numpy as np
+from _results import start, write
 from frictiongym.envs.core.layout import N_OUT
 from frictiongym.envs.step_kernel import N_LEDGER, env_step_batch
 
@@ -92,6 +94,7 @@ def main() -> None:
     ap.add_argument("--num-envs", type=int, default=1024)
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
+    run = start("bench_env")
     single_steps = 5000 if args.quick else 40000
     vec_steps = 20 if args.quick else 200
     sync_copies = 64 if args.quick else 256  # SyncVectorEnv rate per env-step does not depend on N
@@ -116,6 +119,7 @@ def main() -> None:
         "bare_kernel_env_steps_per_s": bare,
         "vector_overhead": bare / native_rate - 1.0,
     }
+    out = write(run, res)
     if args.json:
         print(json.dumps(res))
         return
@@ -128,6 +132,7 @@ def main() -> None:
     print(
         f"bare kernel     {bare:12,.0f} env-steps/s   vector-env overhead {100 * res['vector_overhead']:5.1f}%  (target <= 20%)"
     )
+    print(f"wrote {out}")
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@
    measured first and the expected wall time printed (on stderr) before the long part starts.
 
 Usage: ``python benchmarks/bench_reliability.py [--json] [--quick] [--sections adversarial,single,vector]``.
-``--quick`` shrinks every count (a smoke test of the script). Long runs belong here, not in CI.
+``--quick`` shrinks every count (a smoke test of the script). Writes ``benchmarks/results/bench_reliability.json``. Long runs belong here, not in CI.
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ import time
 from typing import Any
 
 import numpy as np
+from _results import start, write
 from adversarial import attack, policy_names
 from frictiongym.envs.core.params import DEFAULT_DT
 from frictiongym.envs.friction_damper import FrictionDamperEnv
@@ -193,6 +194,7 @@ def main() -> None:
     ap.add_argument("--vector-steps", type=int, default=None, help="steps per copy (default 24414: 10^8 env-steps)")
     ap.add_argument("--frequencies", default="40,80,160", help="excitation frequencies (Hz) of the adversarial grid")
     args = ap.parse_args()
+    run = start("bench_reliability")
     sections = [s.strip() for s in args.sections.split(",") if s.strip()]
     unknown = set(sections) - set(SECTIONS)
     if unknown:
@@ -225,6 +227,8 @@ def main() -> None:
         res["vector_rate_estimate"] = rate
         res["vector"] = long_vector(vector_envs, vector_steps, check_every=min(100, vector_steps))
     res["passed"] = all(res[s]["passed"] for s in sections)
+    res["quick"] = args.quick
+    out = write(run, res)
 
     if args.json:
         print(json.dumps(res))
@@ -254,7 +258,7 @@ def main() -> None:
             f"vector env: {v['num_envs']} x {v['steps_per_env']:,} = {v['env_steps']:,} env-steps in {v['wall_s']:.0f} s "
             f"({v['env_steps_per_s']:,.0f} env-steps/s), finite: {v['all_finite']}, max drift {v['max_ledger_drift']:.2e}"
         )
-    print(f"passed: {res['passed']}")
+    print(f"passed: {res['passed']}; wrote {out}")
 
 
 if __name__ == "__main__":

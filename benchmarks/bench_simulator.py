@@ -26,7 +26,7 @@
    each kernel's parallel efficiency (wall clock) on all threads at 1024 and 4096 systems.
 
 Every timing is the best of ``--repeats`` runs (the machines are shared and noisy). The JSON
-(with the machine: CPU model, numba version, load average) is also written to
+(with the machine: CPU model, numba version, load average, by :mod:`_results`) is also written to
 ``benchmarks/results/bench_simulator.json``.
 Usage: ``python benchmarks/bench_simulator.py [--json] [--quick] [--batch 4096] [--kernel-only]``.
 With ``--quick`` the reference is LSODA at rtol 1e-10 (agrees with Radau to ~1e-9, see
@@ -39,7 +39,6 @@ import argparse
 import json
 import math
 import os
-import platform
 import sys
 import time
 from collections.abc import Callable
@@ -54,8 +53,8 @@ from frictiongym.envs.core.reference import kernel_window, reference_window
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import legacy_kernel  # noqa: E402  (the kernel before issue 16, for the comparison only)
+from _results import start, write  # noqa: E402
 
-RESULTS = Path(__file__).resolve().parent / "results" / "bench_simulator.json"
 #: System counts of the side-by-side comparison (issue 16).
 COMPARE_SIZES = (1, 64, 1024, 4096)
 #: Substeps per call in the comparison: four control steps of the envs.
@@ -213,27 +212,6 @@ def kernel_vs_legacy(repeats: int, sizes: tuple[int, ...] = COMPARE_SIZES) -> di
     return res
 
 
-def machine_facts() -> dict[str, object]:
-    cpu = platform.processor() or ""
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), cpu)
-    except OSError:
-        pass
-    import llvmlite
-
-    return {
-        "cpu_model": cpu,
-        "cpu_count": os.cpu_count(),
-        "numba_version": numba.__version__,
-        "llvmlite_version": llvmlite.__version__,
-        "numpy_version": np.__version__,
-        "python_version": platform.python_version(),
-        "numba_threads": numba.config.NUMBA_NUM_THREADS,
-        "svml": bool(getattr(numba.config, "USING_SVML", False)),
-    }
-
-
 def _print_comparison(cmp: dict[str, object]) -> None:
     print(
         f"kernel vs legacy: substeps per CPU second of one thread, {cmp['n_sub_per_call']} substeps per call;"
@@ -254,11 +232,6 @@ def _print_comparison(cmp: dict[str, object]) -> None:
                 f" {'' if eff_l is None else f'{eff_l:.2f}':>10} {'' if eff_n is None else f'{eff_n:.2f}':>8}"
             )
     print(f"  target: >= {cmp['target_ratio_lugre_1024']:.0f}x at 1024 LuGre systems: {cmp['meets_target_ratio']}")
-
-
-def _write_results(res: dict[str, object]) -> None:
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps(res, indent=2) + "\n")
 
 
 def lsoda_comparison(quick: bool, repeats: int) -> dict[str, object]:
@@ -361,20 +334,17 @@ def main(argv: list[str] | None = None) -> int:
         ap.error("--repeats must be >= 1")
     repeats = args.repeats or (3 if args.quick else 5)
     batch = args.batch or (1024 if args.quick else 4096)
-    t0 = time.perf_counter()
-    load = os.getloadavg()[0]
+    run = start("bench_simulator", None if argv is None else [sys.argv[0], *argv])
+    load = run.load_average_before[0]
     dt = paper_params().dt
     if args.kernel_only:
-        res0: dict[str, object] = {"kernel_vs_legacy": kernel_vs_legacy(repeats), "machine": machine_facts()}
-        res0["load_average_at_start"] = load
-        res0["load_average_at_end"] = os.getloadavg()[0]
-        res0["wall_s"] = time.perf_counter() - t0
-        _write_results(res0)
+        res0: dict[str, object] = {"kernel_vs_legacy": kernel_vs_legacy(repeats), "kernel_only": True}
+        out = write(run, res0)
         if args.json:
             print(json.dumps(res0))
         else:
             _print_comparison(res0["kernel_vs_legacy"])  # type: ignore[arg-type]
-            print(f"  load average {load:.1f} at start, {res0['load_average_at_end']:.1f} at end; wrote {RESULTS}")
+            print(f"  load average {load:.1f} at start; wrote {out}")
         return 0
     # Short calls, many of them: a long call on a shared machine is almost surely preempted.
     n_sub = 10_000
@@ -389,18 +359,14 @@ def main(argv: list[str] | None = None) -> int:
     res.update(batch_rates(batch, N_SUB_BATCH, 4 * repeats))
     res.update(lsoda_comparison(args.quick, repeats))
     res["kernel_vs_legacy"] = kernel_vs_legacy(repeats)
-    res["machine"] = machine_facts()
     res["targets"] = {"speedup_vs_lsoda": TARGET_SPEEDUP, "parallel_efficiency": TARGET_EFFICIENCY}
     res["meets_targets"] = {
         "speedup_vs_lsoda": res["speedup_vs_lsoda"] >= TARGET_SPEEDUP,
         "parallel_efficiency": res["parallel_efficiency"] >= TARGET_EFFICIENCY,
     }
     res["quick"] = args.quick
-    res["cpu_count"] = os.cpu_count()
-    res["load_average_1min_at_start"] = load
-    res["load_average_1min_at_end"] = os.getloadavg()[0]
-    res["wall_s"] = time.perf_counter() - t0
-    _write_results(res)
+    res["kernel_only"] = False
+    out = write(run, res)
     if args.json:
         print(json.dumps(res))
         return 0
@@ -436,8 +402,7 @@ def main(argv: list[str] | None = None) -> int:
     for k, v in rows:
         print(f"  {k:<{width}}  {v:>12}")
     _print_comparison(res["kernel_vs_legacy"])  # type: ignore[arg-type]
-    print(f"  wall time {res['wall_s']:.1f} s; {res['cpu_count']} CPUs, 1-min load average {load:.1f} at start")
-    print(f"  wrote {RESULTS}")
+    print(f"  {os.cpu_count()} CPUs, 1-min load average {load:.1f} at start; wrote {out}")
     return 0
 
 

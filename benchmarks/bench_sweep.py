@@ -19,14 +19,14 @@ figures measure the other jobs as much as this one.
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import platform
 import sys
 import tempfile
 import time
 from pathlib import Path
 from typing import Any
+
+from _results import result_path, start, write
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 TINY = {
@@ -40,7 +40,7 @@ TINY = {
     "learning_rate": 1.0e-3,
     "policy_kwargs": "dict(net_arch=[16])",
 }
-RESULTS = Path(__file__).resolve().parent / "results" / "bench_sweep.json"
+RESULTS = result_path("bench_sweep")
 
 
 def study_dict(trials: int, frames: int) -> dict[str, Any]:
@@ -93,21 +93,6 @@ def on_ray(study: Any, root: Path, workers: int) -> tuple[float, float]:
     return t1 - t0, wall
 
 
-def machine() -> dict[str, Any]:
-    import ray
-    import torch
-
-    return {
-        "cpu_count": os.cpu_count(),
-        "sched_affinity": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
-        "platform": platform.platform(),
-        "processor": platform.processor(),
-        "python": sys.version.split()[0],
-        "ray": ray.__version__,
-        "torch": torch.__version__,
-    }
-
-
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--trials", type=int, default=4)
@@ -122,7 +107,8 @@ def main(argv: list[str] | None = None) -> int:
 
     _limit_threads()
     study = study_from_dict(study_dict(args.trials, args.frames))
-    load_before = os.getloadavg()
+    run = start("bench_sweep", None if argv is None else [sys.argv[0], *argv])
+    load_before = tuple(run.load_average_before)
     figures: dict[str, Any] = {"trials": args.trials, "frames_per_trial": args.frames}
     with tempfile.TemporaryDirectory(prefix="bench_sweep_") as tmp:
         root = Path(tmp)
@@ -145,24 +131,15 @@ def main(argv: list[str] | None = None) -> int:
             figures["ray_overhead_fraction_with_init"] = with_init / figures["plain_loop_s"] - 1.0
     load_after = os.getloadavg()
     cores = os.cpu_count() or 1
-    record = {
-        "machine": machine(),
-        "load_average_before": load_before,
-        "load_average_after": load_after,
-        "loaded": max(load_before[0], load_after[0]) > 0.5 * cores,
-        "figures": figures,
-        "time": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-    }
+    loaded = max(load_before[0], load_after[0]) > 0.5 * cores
     for key, value in figures.items():
         print(f"{key:28s} {value:.3f}" if isinstance(value, float) else f"{key:28s} {value}")
     print(f"load average before {load_before}, after {load_after} on {cores} cores")
-    if record["loaded"]:
+    if loaded:
         print("the machine was loaded: these figures measure the other jobs as much as the sweep")
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    previous = json.loads(args.out.read_text()) if args.out.is_file() else {}
+    # ray and torch are imported by now: the record names their versions
     key = "ray_only" if args.only_ray is not None else "scale_out"
-    previous[key] = record
-    args.out.write_text(json.dumps(previous, indent=2) + "\n")
+    write(run, {"loaded": loaded, "figures": figures}, section=key, path=args.out)
     print(f"wrote {args.out}")
     return 0
 

@@ -25,7 +25,8 @@ Usage::
     python benchmarks/bench_training.py --targets ideal fps --seeds 3 --json
     python benchmarks/bench_training.py --quick              # smoke run, a minute or two
 
-The machine's load average is recorded with every timing: training competes for the cores.
+The machine's load average is recorded with every timing: training competes for the cores. The
+results are written to ``benchmarks/results/bench_training.json``.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from _results import start, write
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 PAPER = "frictiongym/FrictionDamper-v0"
@@ -335,6 +337,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quick", action="store_true", help="smoke run: one seed, 16k frames, quick evaluation")
     p.add_argument("--json", action="store_true", help="print the results as one JSON object on stdout")
     args = p.parse_args(argv)
+    run = start("bench_training", None if argv is None else [sys.argv[0], *argv])
     args.seeds = args.seeds or ([0] if args.quick else [0, 1, 2, 3, 4])
     if args.quick and args.timesteps is None:
         args.timesteps = 16_384
@@ -357,6 +360,7 @@ def main(argv: list[str] | None = None) -> int:
             results["fps"] = bench_fps(args)
     results["targets"] = verdicts(results)
     results["wall_s"] = time.monotonic() - t0
+    written = write(run, results)
     if args.json:
         print(json.dumps(results, indent=1, default=str))
     else:
@@ -366,7 +370,7 @@ def main(argv: list[str] | None = None) -> int:
             print(
                 f"{name:<36} {value:>14}  (target {'<=' if name.endswith('_s') else '>='} {c['threshold']:g})  {mark}"
             )
-        print(f"wall time {results['wall_s']:.0f} s, run folders in {out}")
+        print(f"wall time {results['wall_s']:.0f} s, run folders in {out}; wrote {written}")
     return 0
 
 

@@ -5,6 +5,8 @@ Fixed-gain agents (no tuning) on four scenarios; every configuration first runs 
 the numba caches, then is timed. Usage::
 
     python benchmarks/eval_parallel.py [--workers 2] [--seeds 4] [--json]
+
+Writes ``benchmarks/results/eval_parallel.json``.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import json
 import os
 import time
 
+from _results import start, write
 from frictiongym.agents.cache import TuningCache
 from frictiongym.eval.evaluate import EvalSettings, evaluate, make_scenarios
 
@@ -26,6 +29,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=4)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
+    run = start("eval_parallel")
     scenarios = make_scenarios(["frictiongym/FrictionDamperIdeal-v0"], frequencies=[50.0, 70.0, 90.0, 110.0])
     settings = EvalSettings(seeds=tuple(range(args.seeds)), episodes=2, episode_duration=0.5, transient=0.1)
     cache = TuningCache()
@@ -43,6 +47,7 @@ def main() -> None:
         "wall_time_s": times,
         "speedup_processes": times["workers=1"] / times[f"workers={args.workers}"],
     }
+    write(run, out)
     if args.json:
         print(json.dumps(out))
     else:

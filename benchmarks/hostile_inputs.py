@@ -1,5 +1,6 @@
 """Hostile inputs at every entry point (issue 11): prints a Markdown table of what each returns.
 
+Writes the same rows to ``benchmarks/results/hostile_inputs.json``.
 Usage: ``python benchmarks/hostile_inputs.py``.
 """
 
@@ -9,7 +10,11 @@ import tempfile
 
 import gymnasium as gym
 import numpy as np
+from _results import start, write
 from frictiongym.envs.scenario import Scenario
+
+run = start("hostile_inputs")
+rows: list[dict[str, str]] = []
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 cases = [
@@ -72,6 +77,7 @@ for name, fn in cases:
         out = r if isinstance(r, str) else "accepted (no error)"
     except Exception as exc:  # noqa: BLE001
         out = f"{type(exc).__name__}: {' '.join(str(exc).split())[:150]}"
+    rows.append({"input": name, "outcome": out})
     print(f"| `{name}` | {out} |")
 cli = [
     ["eval", "--env", "nope/Env-v0"],
@@ -94,4 +100,6 @@ for args in cli:
         cwd=tempfile.gettempdir(),
     )
     err = " ".join(p.stderr.strip().splitlines()[-1:])[:170]
+    rows.append({"input": f"frictiongym {' '.join(args)}", "outcome": f"exit {p.returncode}: {err}"})
     print(f"| `frictiongym {' '.join(args)}` | exit {p.returncode}: {err} |")
+write(run, {"rows": rows})

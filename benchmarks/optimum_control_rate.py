@@ -10,11 +10,11 @@ wall and CPU time) and writes ``benchmarks/results/optimum_control_rate.json``. 
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import time
 from pathlib import Path
 
+from _results import result_path, start, write
 from frictiongym.agents.best_constant import find_best_constant
 from frictiongym.agents.cache import TuningCache
 from frictiongym.agents.optimum import find_optimum
@@ -22,7 +22,7 @@ from frictiongym.envs.scenario import Scenario
 
 SCENARIOS = {"ideal-80Hz": ("ideal", 80.0), "paper-80Hz": ("paper", 80.0)}
 RATES = (1000.0, 2000.0, 5000.0, 10000.0, 50000.0)
-OUT = Path(__file__).resolve().parent / "results" / "optimum_control_rate.json"
+OUT = result_path("optimum_control_rate")
 
 
 def main() -> None:
@@ -31,6 +31,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="the finder's quick settings")
     ap.add_argument("--out", default=str(OUT))
     args = ap.parse_args()
+    run = start("optimum_control_rate")
     cache = TuningCache(os.environ.get("FRICTIONGYM_CACHE_DIR") or None)
     rows = []
     for label, (preset, freq) in SCENARIOS.items():
@@ -84,9 +85,7 @@ def main() -> None:
             f"{r['ratio_passive_ceiling']:>8.4f} {100 * r['offset_spread']:>8.2f} {r['power_adapted_w']:>9.4f} "
             f"{r['wall_s']:>7.1f} {r['cpu_s']:>7.1f}"
         )
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"quick": args.quick, "cpu_count": os.cpu_count(), "rows": rows}, indent=1))
+    out = write(run, {"quick": args.quick, "rows": rows}, path=Path(args.out))
     print(f"wrote {out}")
 
 

@@ -12,12 +12,12 @@ writes ``benchmarks/results/optimum_laws.json``. Usage::
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import time
 from pathlib import Path
 
 import numpy as np
+from _results import result_path, start, write
 from frictiongym.agents.best_constant import find_best_constant
 from frictiongym.agents.cache import TuningCache
 from frictiongym.agents.optimum import find_optimum
@@ -35,7 +35,7 @@ SCENARIOS = {
 }
 LAWS = ("switching", "clipped-optimal", "clipped-optimal-lugre")
 RATE = 2000.0
-OUT = Path(__file__).resolve().parent / "results" / "optimum_laws.json"
+OUT = result_path("optimum_laws")
 
 
 def measure(agent, params, seeds: int, duration: float, transient: float) -> float:
@@ -53,6 +53,7 @@ def main() -> None:
     ap.add_argument("--transient", type=float, default=0.4)
     ap.add_argument("--out", default=str(OUT))
     args = ap.parse_args()
+    run = start("optimum_laws")
     cache = TuningCache(os.environ.get("FRICTIONGYM_CACHE_DIR") or None)
     rows = []
     for label, (preset, freq) in SCENARIOS.items():
@@ -90,9 +91,7 @@ def main() -> None:
         print(
             f"{row['scenario']:<12} {row['optimum_w']:>10.4f} {row['best_constant_w']:>10.4f} {row['passive_ceiling_w']:>8.3f} {laws}"
         )
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"settings": vars(args), "control_rate_hz": RATE, "rows": rows}, indent=1, default=float))
+    out = write(run, {"settings": vars(args), "control_rate_hz": RATE, "rows": rows}, path=Path(args.out))
     print(f"wrote {out}")
 
 
