@@ -66,7 +66,20 @@ def git_commit() -> str | None:
             ["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, check=True, timeout=10
         ).stdout.strip()
         dirty = subprocess.run(
-            ["git", "-C", str(root), "status", "--porcelain", "--", "benchmarks", "envs", "agents", "eval", "train"],
+            [
+                "git",
+                "-C",
+                str(root),
+                "status",
+                "--porcelain",
+                "--",
+                "benchmarks",
+                ":!benchmarks/results",
+                "envs",
+                "agents",
+                "eval",
+                "train",
+            ],
             capture_output=True,
             text=True,
             check=True,
