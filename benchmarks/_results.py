@@ -138,11 +138,12 @@ class Run:
     command: str
     date: str
     load_average_before: list[float]
+    git_commit: str | None
     t0: float = field(default_factory=time.perf_counter)
 
 
 def start(name: str, argv: list[str] | None = None) -> Run:
-    """Record the load average, date (UTC, ISO 8601) and command line before measuring.
+    """Record the load average, date (UTC, ISO 8601), git commit and command line before measuring.
 
     Args:
         name: the result file's stem, ``benchmarks/results/<name>.json``.
@@ -154,6 +155,7 @@ def start(name: str, argv: list[str] | None = None) -> Run:
         command=command_line(argv),
         date=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         load_average_before=list(os.getloadavg()),
+        git_commit=git_commit(),
     )
 
 
@@ -163,7 +165,7 @@ def record(run: Run, result: Any) -> dict[str, Any]:
         "name": run.name,
         "command": run.command,
         "date": run.date,
-        "git_commit": git_commit(),
+        "git_commit": run.git_commit,
         "machine": machine_facts(),
         "load_average_before": run.load_average_before,
         "load_average_after": list(os.getloadavg()),
