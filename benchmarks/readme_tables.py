@@ -1,0 +1,344 @@
+"""Regenerate the README's tables of measured figures from ``benchmarks/results/*.json``.
+
+Each generated block in README.md sits between ``<!-- table: NAME -->`` and ``<!-- /table -->``;
+NAME is a key of :data:`TABLES`, whose function renders the block (a Markdown table and a line
+naming the command that produced the result file) from ``benchmarks/results/<file>.json``.
+Text outside the markers is not touched. Usage::
+
+    python benchmarks/readme_tables.py            # rewrite the blocks in README.md
+    python benchmarks/readme_tables.py --check    # exit 1 and print a diff where README and results disagree
+
+``tests/test_readme_tables.py`` runs the check.
+"""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import json
+import re
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+README = ROOT / "README.md"
+RESULTS = ROOT / "benchmarks" / "results"
+BLOCK = re.compile(r"(<!-- table: (?P<name>[a-z0-9_]+) -->\n)(?P<body>.*?)(<!-- /table -->)", re.S)
+
+
+def load(name: str) -> dict[str, Any]:
+    """The record of ``benchmarks/results/<name>.json``."""
+    return json.loads((RESULTS / f"{name}.json").read_text())
+
+
+def table(header: list[str], rows: list[list[str]]) -> str:
+    """A Markdown table."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def source(name: str, rec: dict[str, Any], extra: str = "") -> str:
+    """The line under a table: command, result file, date, load."""
+    parts = [f"`{rec['command']}`", f"`benchmarks/results/{name}.json`"]
+    if rec.get("date"):
+        parts.append(str(rec["date"])[:10])
+    if rec.get("load_average_before") and rec["load_average_before"][0] is not None:
+        after = rec.get("load_average_after") or [None]
+        load = f"load average {rec['load_average_before'][0]:.1f}"
+        if after[0] is not None:
+            load += f" -> {after[0]:.1f}"
+        parts.append(load)
+    missing = [
+        k
+        for k, ok in (
+            ("machine", (rec.get("machine") or {}).get("cpu_model")),
+            ("load", rec.get("load_average_before")),
+        )
+        if not ok
+    ]
+    if missing:
+        parts.append(f"{' and '.join(missing)} not recorded by that run")
+    return "Produced by " + ", ".join(parts) + "." + (f" {extra}" if extra else "")
+
+
+# --- the tables -----------------------------------------------------------------------------
+
+COMPARE_AGENTS = {
+    "analytic": "analytic optimum (Eq. 14, 24)",
+    "best-constant": "best constant (simulated sweep)",
+    "switching": "switching on sign(x v)",
+    "modulated": "modulated homogeneous friction",
+    "lyapunov": "Lyapunov (F_N = g abs(v))",
+    "clipped-optimal": "clipped-optimal (force / mu_c)",
+    "clipped-optimal-lugre": "clipped-optimal-lugre (force / LuGre sliding law)",
+    "open-loop": "open-loop Fourier schedule (optimized)",
+    "optimal": "optimal (the programme, played in the env)",
+    "ppo": "PPO",
+}
+
+
+def _agent_rows(rec: dict[str, Any]) -> dict[tuple[str, str], dict[str, Any]]:
+    """(scenario, agent) -> the agent's row of an evaluation report."""
+    return {(s["scenario"], a["agent"]): a for s in rec["result"]["scenarios"] for a in s["agents"]}
+
+
+def compare() -> str:
+    rec = load("compare")
+    rows_by = _agent_rows(rec)
+    opt = {s["scenario"]: s["optimum_w"] for s in rec["result"]["scenarios"]}
+    rows = []
+    for agent, label in COMPARE_AGENTS.items():
+        cells = [label]
+        for scenario, digits in (("ideal-80Hz", 2), ("paper-80Hz", 3)):
+            r = rows_by[scenario, agent]
+            cells += [
+                f"{r['p_dis_w']:.{digits}f} +- {r['p_dis_ci95_w']:.{digits}f}",
+                f"{r['ratio_best_constant']:.3f}",
+                f"{r['ratio_optimum']:.3f}",
+            ]
+        if agent == "ppo":
+            cells = [f"**{c}**" for c in cells]
+        rows.append(cells)
+    header = ["agent", "ideal 80 Hz P_dis (W)", "/ best constant", "/ optimum"]
+    header += ["paper 80 Hz P_dis (W)", "/ best constant", "/ optimum"]
+    extra = (
+        f"Achievable optimum: {opt['ideal-80Hz']:.2f} W ideal, {opt['paper-80Hz']:.3f} W paper;"
+        f" evaluation wall time {rec['result']['eval_wall_s']:.0f} s."
+    )
+    return table(header, rows) + "\n\n" + source("compare", rec, extra)
+
+
+def compare_harmonic() -> str:
+    """The sentence on harmonic balance against the simulated best constant (ideal 80 Hz)."""
+    rec = load("compare")
+    rows_by = _agent_rows(rec)
+    s = next(s for s in rec["result"]["scenarios"] if s["scenario"] == "ideal-80Hz")
+    an, bc = rows_by["ideal-80Hz", "analytic"], rows_by["ideal-80Hz", "best-constant"]
+    return (
+        f"Harmonic balance (Eq. 13-16) on the ideal preset predicts {s['analytic_w']:.2f} W at"
+        f" a/F = {an['a_over_f']:.3f}; the simulator (LuGre, c = 7.1 N s/m, stick-slip) puts the best constant"
+        f" at a/F = {bc['a_over_f']:.3f} with {s['best_constant_w']:.2f} W (the analytic optimum gives"
+        f" {an['p_dis_w']:.2f} W in simulation; `benchmarks/results/compare.json`)."
+    )
+
+
+def optimum_control_rate() -> str:
+    rec = load("optimum_control_rate")
+    rows_in = rec["result"]["rows"]
+    rates = sorted({r["control_rate_hz"] for r in rows_in})
+    by = {(r["scenario"], r["control_rate_hz"]): r for r in rows_in}
+    rows = []
+    for rate in rates:
+        label = f"{rate / 1000:g} kHz" + (" (every substep)" if by["ideal-80Hz", rate]["n_sub"] == 1 else "")
+        i, p = by["ideal-80Hz", rate], by["paper-80Hz", rate]
+        rows.append(
+            [label, f"{i['power_w']:.2f}", f"{i['ratio_2khz']:.3f}", f"{p['power_w']:.3f}", f"{p['ratio_2khz']:.3f}"]
+        )
+    header = ["control rate", "ideal 80 Hz optimum (W)", "x 2 kHz", "paper 80 Hz optimum (W)", "x 2 kHz"]
+    return table(header, rows) + "\n\n" + source("optimum_control_rate", rec)
+
+
+def _suite_label(scenario: str) -> str:
+    preset, freq = scenario.split("-")
+    return f"{preset} {freq[:-2]} Hz" + (" (resonance)" if scenario == "ideal-44Hz" else "")
+
+
+def suite_frequency() -> str:
+    rec = load("suite_frequency")
+    by = _agent_rows(rec)
+    ppo = next(a for (_, a) in by if a.startswith("ppo"))
+    rows = []
+    for sc in rec["result"]["scenarios"]:
+        s, ref = sc["scenario"], sc["best_constant_w"]
+        cells = [_suite_label(s), f"{ref:.2f}" if s.startswith("ideal") else f"{ref:.3f}"]
+        for agent in ("switching", "clipped-optimal", ppo):
+            r = by.get((s, agent))
+            ok = r is not None and r.get("ratio_best_constant") is not None
+            cells.append(f"{r['ratio_best_constant']:.3f}" if ok else "-")  # type: ignore[index]
+        rows.append(cells)
+    header = ["scenario", "best constant (W)", "switching", "clipped-optimal", "Random-id PPO"]
+    return table(header, rows) + "\n\n" + source("suite_frequency", rec, f"PPO: `{ppo}`.")
+
+
+def suite_frequency_aggregate() -> str:
+    rec = load("suite_frequency")
+    agg = rec["result"]["suite"]["aggregates"]
+    by = {(a["agent"], a["reference"]): a for a in agg}
+    agents = [a for a in dict.fromkeys(a["agent"] for a in agg) if a != "best-constant"]
+    rows = []
+    for agent in agents:
+        cells = ["Random-id PPO" if agent.startswith("ppo") else agent]
+        for ref in ("best_constant", "best_classical"):
+            a = by[agent, ref]
+            cells.append(f"{a['iqm']:.3f} [{a['iqm_low']:.3f}, {a['iqm_high']:.3f}]")
+            cells.append(f"{a['worst']:.3f} ({_suite_label(a['worst_scenario']).replace(' (resonance)', '')})")
+        rows.append(cells)
+    header = ["agent", "IQM / best constant", "worst / best constant"]
+    header += ["IQM / best classical law", "worst / best classical law"]
+    return table(header, rows) + "\n\n" + source("suite_frequency", rec, "`suite.json` of the run.")
+
+
+def bench_simulator() -> str:
+    rec = load("bench_simulator")
+    cmp = rec["result"]["kernel_vs_legacy"]
+    rows = []
+    for r in cmp["lugre"]:
+        rows.append(
+            [
+                "LuGre",
+                str(r["systems"]),
+                f"{r['legacy_ns_per_substep']:.0f}",
+                f"{r['new_ns_per_substep']:.0f}",
+                f"{r['ratio_new_over_legacy']:.2f}x",
+            ]
+        )
+    c = cmp["coulomb"]
+    rows.append(
+        [
+            "Coulomb",
+            " / ".join(str(r["systems"]) for r in c),
+            " / ".join(f"{r['legacy_ns_per_substep']:.0f}" for r in c),
+            " / ".join(f"{r['new_ns_per_substep']:.0f}" for r in c),
+            " / ".join(f"{r['ratio_new_over_legacy']:.2f}" for r in c) + "x",
+        ]
+    )
+    header = ["model", "systems", "0.1.0 ns/substep", "0.2 ns/substep", "speed-up"]
+    extra = f"Target: >= {cmp['target_ratio_lugre_1024']:.0f}x at 1024 LuGre systems, met: {cmp['meets_target_ratio']}."
+    return table(header, rows) + "\n\n" + source("bench_simulator", rec, extra)
+
+
+def parallel_threshold() -> str:
+    rec = load("parallel_threshold")
+    res = rec["result"]
+    rows = [
+        [
+            str(r["rows"]),
+            f"{r['parallel_env_steps_per_s']:.3g}",
+            f"{r['one_thread_env_steps_per_s']:.3g}",
+            f"{r['ratio_one_thread_over_parallel']:.2f}x",
+        ]
+        for r in res["sizes"]
+    ]
+    header = ["copies", f"parallel kernel, {res['threads']} threads (env-steps/s)", "one thread (env-steps/s)"]
+    header.append("one thread / parallel")
+    extra = f"`PARALLEL_MIN_ROWS` = {res['parallel_min_rows']}."
+    return table(header, rows) + "\n\n" + source("parallel_threshold", rec, extra)
+
+
+def convergence() -> str:
+    rec = load("convergence")
+    res = rec["result"]
+    dts = [e["dt_s"] for e in res["lugre"][0]["errors"]]
+    rows = []
+    for r in res["lugre"]:
+        cells = [r["scenario"], f"{r['frequency_hz']:.0f}", f"{r['normal_force_n']:.0f}"]
+        cells += [f"{e['energy_per_cycle']:.1e} / {e['x_rms']:.1e}" for e in r["errors"]]
+        rows.append(cells)
+    header = ["scenario", "f (Hz)", "F_N (N)"]
+    header += [f"dt = {dt * 1e6:.0f} us" + (" (default)" if dt == res["default_dt_s"] else "") for dt in dts]
+    coulomb = ", ".join(f"{c['worst_error']:.1e} ({c['frequency_hz']:.0f} Hz)" for c in res["coulomb"])
+    extra = (
+        f"Worst at the default dt: {res['worst_at_default_dt']:.1e} (tolerance {res['tolerance']:g})."
+        f" Coulomb against the event-driven exact solution, worst over F_N = 20-140 N: {coulomb}."
+    )
+    return table(header, rows) + "\n\n" + source("convergence", rec, extra)
+
+
+def bench_sweep() -> str:
+    rec = load("bench_sweep")
+    so = rec["sections"]["scale_out"]
+    ro = rec["sections"].get("ray_only")
+    f = so["result"]["figures"]
+    rows = [
+        ["plain loop, 4 trials", f"{f['plain_loop_s']:.1f} s"],
+        ["Ray, 1 worker (+ `ray.init`)", f"{f['ray_1_worker_s']:.1f} s (+ {f['ray_init_1_worker_s']:.1f} s)"],
+        ["Ray, 2 workers (+ `ray.init`)", f"{f['ray_2_workers_s']:.1f} s (+ {f['ray_init_2_workers_s']:.1f} s)"],
+        ["speed-up 1 -> 2 workers (target 1.8x on idle cores)", f"{f['speedup_1_to_2']:.2f}x"],
+        [
+            "Ray's overhead per trial (target 10 %)",
+            f"+{f['ray_overhead_per_trial_s']:.1f} s (+{100 * f['ray_overhead_fraction']:.0f} %)",
+        ],
+    ]
+    loads = [f"{so['load_average_before'][0]:.1f} -> {so['load_average_after'][0]:.1f}"]
+    if ro is not None:
+        g = ro["result"]["figures"]
+        rows.append(
+            [
+                f"{g['trials']} trials on 2 workers (+ `ray.init`)",
+                f"{g['ray_2_workers_s']:.0f} s (+ {g['ray_init_2_workers_s']:.0f} s)",
+            ]
+        )
+        loads.append(f"{ro['load_average_before'][0]:.1f} -> {ro['load_average_after'][0]:.1f}")
+    cmds = " and ".join(f"`{s['command']}`" for s in rec["sections"].values())
+    line = (
+        f"Produced by {cmds} (`benchmarks/results/bench_sweep.json`, {so['date'][:10]}; 1-minute load average"
+        f" {', '.join(loads)} on {so['machine']['cpu_count']} cores)."
+    )
+    return table(["figure", "measured"], rows) + "\n\n" + line
+
+
+#: Block name -> renderer.
+TABLES: dict[str, Callable[[], str]] = {
+    "compare": compare,
+    "compare_harmonic": compare_harmonic,
+    "optimum_control_rate": optimum_control_rate,
+    "suite_frequency": suite_frequency,
+    "suite_frequency_aggregate": suite_frequency_aggregate,
+    "bench_simulator": bench_simulator,
+    "parallel_threshold": parallel_threshold,
+    "convergence": convergence,
+    "bench_sweep": bench_sweep,
+}
+
+
+def render(text: str) -> str:
+    """``text`` with every marked block regenerated. Raises ValueError on an unknown block name."""
+
+    def sub(m: re.Match[str]) -> str:
+        name = m.group("name")
+        if name not in TABLES:
+            raise ValueError(f"README block {name!r} is not one of {sorted(TABLES)}")
+        return f"{m.group(1)}{TABLES[name]()}\n{m.group(4)}"
+
+    return BLOCK.sub(sub, text)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="exit 1 with a diff if README.md is not up to date")
+    ap.add_argument("--readme", type=Path, default=README)
+    args = ap.parse_args(argv)
+    text = args.readme.read_text()
+    found = {m.group("name") for m in BLOCK.finditer(text)}
+    missing = sorted(set(TABLES) - found)
+    new = render(text)
+    if args.check:
+        rc = 0
+        if missing:
+            print(f"README has no block for {missing}", file=sys.stderr)
+            rc = 1
+        if new != text:
+            sys.stdout.writelines(
+                difflib.unified_diff(
+                    text.splitlines(keepends=True),
+                    new.splitlines(keepends=True),
+                    "README.md",
+                    "README.md (from benchmarks/results)",
+                )
+            )
+            rc = 1
+        return rc
+    if new != text:
+        args.readme.write_text(new)
+        print(f"updated {len(found)} blocks in {args.readme}")
+    if missing:
+        print(f"README has no block for {missing}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
