@@ -39,7 +39,8 @@ class TuningSetup:
     Defaults: 4 episodes from rest with random excitation phases (the switching instants fall
     differently on the control grid, which moves the power by a few %), 0.25 s long, the first
     0.1 s not measured (the start-up transient has decayed to below 0.1 % of the power after
-    0.1 s at 80 Hz for the constant and switching laws; the viscous time constant 2m/c of
+    0.1 s at 80 Hz for the constant and switching laws, a one-off measurement that no result
+    file holds; the viscous time constant 2m/c of
     Table 1 is 64 ms and friction shortens it). Grid searches use ``grid`` points per axis on
     ``levels`` successively finer grids (a resolution of 1/((grid-1)/2)^(levels-1)/(grid-1)
     of each axis: 1/54 by default)."""

@@ -132,9 +132,9 @@ def env_step_rows(
 
 #: Smallest batch stepped with the parallel kernel. The kernel steps blocks of ``_LANES`` (32)
 #: rows, one block per thread, so 64 rows is the smallest batch that gives both threads of a
-#: 2-core machine work; below it the hand-off costs more than it saves (measured with the
-#: scalar kernel on a 2-core machine shared with other processes: 6 rows ran 30x and 32 rows 15x
-#: slower on 2 threads than on 1, the hand-off waits for a scheduler slice).
+#: 2-core machine work; below it the hand-off costs more than it saves (both kernels at 1-1024
+#: rows: ``benchmarks/parallel_threshold.py``, figures in
+#: ``benchmarks/results/parallel_threshold.json``).
 PARALLEL_MIN_ROWS = 64
 
 

@@ -7,7 +7,8 @@ multiple of 4e-5 s so that every dt below divides it). Reference: :func:`referen
 <= 2e-8 on every scenario and is 30-60x faster (0.05-0.3 s against 2-13 s), so the test runs
 LSODA everywhere and checks Radau against it on two scenarios.
 
-Relative error of the kernel, energy dissipated per cycle / x_rms, measured:
+Relative error of the kernel, energy dissipated per cycle / x_rms, measured by
+``benchmarks/convergence.py`` (same settings; ``benchmarks/results/convergence.json``):
 
 ============  ======  =====  =================  =================  =================
 scenario      f (Hz)  F_N N  dt = 4e-5 s        dt = 2e-5 (default) dt = 1e-5 s
@@ -128,7 +129,7 @@ def test_coarser_step_fails_the_study() -> None:
 @pytest.mark.parametrize(
     ("frequency", "tolerance"),
     # measured worst over the normal forces below at the default dt: 2.5e-5 (30 Hz), 2.7e-5
-    # (80 Hz), 2.0e-4 (200 Hz); the tolerance is 1e-3
+    # (80 Hz), 2.0e-4 (200 Hz) (benchmarks/results/convergence.json); the tolerance is 1e-3
     [(30.0, 1e-3), (80.0, 1e-3), (200.0, 1e-3)],
 )
 def test_coulomb_kernel_matches_event_driven_solution(frequency: float, tolerance: float) -> None:

@@ -3,7 +3,8 @@
 # --gym-packages frictiongym --conf-file <this file>.
 #
 # Tuned by measurement on 2 shared cores (PPO seed 0, held-out power after 600k frames over the
-# best constant 18.3 W, ideal preset at 80 Hz; full record in README / benchmarks/bench_training.py):
+# best constant 18.3 W, ideal preset at 80 Hz; one hand-run training each, no result file holds
+# these figures; the chosen settings' figures: benchmarks/bench_training.py, README "Training targets"):
 #   gamma 0.95: 2.09x | 0.90: 1.81x | 0.98: 2.15x | 0.99: 2.14x | 0.995: 2.11x
 #   n_envs 16 / 64 (n_steps 128): 2.10x / 2.10x (no gain over 32)
 #   learning_rate 3e-4 / 3e-3: 2.08x / 2.06x; n_epochs 10: 2.10x (slower); net [32, 32]: 2.08x

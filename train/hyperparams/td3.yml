@@ -2,6 +2,7 @@
 # (python -m rl_zoo3.train --algo td3 --env frictiongym/FrictionDamperIdeal-v0 --gym-packages frictiongym
 #  --conf-file this-file.yml). Starting values, not tuned as far as PPO (see README).
 # Measured (ideal preset, 80 Hz, seed 0, held-out power / best constant 18.3 W): 2.03x after 40k frames (30 s of training on 2 cores)
+# (one hand-run training; no result file holds it)
 frictiongym/FrictionDamperIdeal-v0: &td3-default
   n_envs: 8
   n_timesteps: !!float 1e5
