@@ -280,6 +280,26 @@ def bench_sweep() -> str:
     return table(["figure", "measured"], rows) + "\n\n" + line
 
 
+def paper_calibration() -> str:
+    rec = load("paper_calibration")
+    c = rec["result"]["calibration"]
+    v, r = c["values"], c["max_residual_percent"]
+    rows = [
+        ["largest residual over the 9 voltages, P_dis / x_rms", f"{r['p_dis']:.1f} % / {r['x_rms']:.1f} %"],
+        [
+            "best constant voltage, simulated / measured",
+            f"{c['simulated_optimum_voltage_v']:+.0f} V / {c['measured_optimum_voltage_v']:+.0f} V",
+        ],
+        ["effective moving mass", f"{v['mass']:.3f} kg"],
+        ["viscous damping", f"{v['damping']:.1f} N s/m"],
+        ["excitation amplitude", f"{v['amplitude']:.1f} N"],
+        ["friction coefficient mu_c", f"{v['mu_c']:.3f}"],
+        ["measured normal force not acting on the pads", f"{v['pad_force_loss']:.1f} N"],
+        ["fit", f"{c['n_evaluations']} sweeps, {c['wall_time_s']:.0f} s"],
+    ]
+    return table(["figure", "fitted"], rows) + "\n\n" + source("paper_calibration", rec, f"(`{rec['result']['cli']}`.)")
+
+
 #: Block name -> renderer.
 TABLES: dict[str, Callable[[], str]] = {
     "compare": compare,
@@ -291,6 +311,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "parallel_threshold": parallel_threshold,
     "convergence": convergence,
     "bench_sweep": bench_sweep,
+    "paper_calibration": paper_calibration,
 }
 
 

@@ -36,7 +36,8 @@ Largest measured values: P_dis 2.77 W, x_rms 315 um, P_inj 3.34 W, F_fr 53.94 N,
 The simulated best constant voltage is -50 V (P_dis 2.753 W; 2.699 W at 0 V, 2.646 W at
 -100 V), as measured. The harmonic-balance optimum (Eq. 14, 24) of these parameters is
 F_N,opt = 57.36 N on the pads (108.5 N measured), i.e. U_N = +12.4 V, inside the stack range.
-The fit takes about 5 s on 2 cores (67 parallel sweeps of the nine voltages; timed once, no result file).
+The fit takes 67 parallel sweeps of the nine voltages (the wall time of its last run, with the
+load average: benchmarks/results/paper_calibration.json).
 
 Without the mass and the damping (fitting F, mu_c, the pad-force loss and sigma0 only), the best
 fit of Table 3 misses by 23 % (P_dis) and 26 % (x_rms); with the damping but not the mass
