@@ -300,6 +300,65 @@ def paper_calibration() -> str:
     return table(["figure", "fitted"], rows) + "\n\n" + source("paper_calibration", rec, f"(`{rec['result']['cli']}`.)")
 
 
+def bench_env() -> str:
+    rec = load("bench_env")
+    r = rec["result"]
+    rows = [
+        [
+            f'`gym.make("{r["env_id"]}")` steps/s vs `CartPole-v1`',
+            f"{r['single_env_steps_per_s'] / 1e3:.1f}k vs {r['cartpole_steps_per_s'] / 1e3:.1f}k:"
+            f" {r['ratio_vs_cartpole']:.2f}",
+            ">= 1.0",
+        ],
+        [
+            f"vector env, {r['num_envs']} copies, vs `SyncVectorEnv` of the single env",
+            f"{r['vector_env_steps_per_s'] / 1e3:.0f}k vs {r['sync_vector_env_steps_per_s'] / 1e3:.1f}k env-steps/s:"
+            f" {r['ratio_vs_sync']:.1f}x",
+            ">= 10",
+        ],
+        ["vector env overhead over the bare batched kernel", f"{100 * r['vector_overhead']:.1f} %", "<= 20 %"],
+    ]
+    return table(["figure", "measured", "goal"], rows) + "\n\n" + source("bench_env", rec)
+
+
+def bench_reliability() -> str:
+    rec = load("bench_reliability")
+    r = rec["result"]
+    rows = []
+    if "adversarial" in r:
+        a = r["adversarial"]
+        rows += [
+            [
+                f"adversarial grid: {len(a['per_policy'])} policies, worst ledger residual / W_exc",
+                f"{a['max_residual_fraction']:.1e}",
+            ],
+            ["least per-step contact power (W; < 0 would be energy returned)", f"{a['min_contact_power']:.1e}"],
+            ["largest steady-state reward / (F^2/8c)", f"{a['max_bound_ratio']:.2f}"],
+            [
+                f"integrator fallbacks over {a['substeps']:,} substeps: Newton at its cap / Coulomb without friction",
+                f"{a['newton_failure_rate']:.1e} / {a['coulomb_no_friction_rate']:.1e}",
+            ],
+        ]
+    if "single" in r:
+        s = r["single"]
+        rows.append(
+            [
+                f"one env for {s['steps']:,} steps: ledger drift",
+                f"{s['max_ledger_drift']:.1e} ({s['steps_per_s'] / 1e3:.1f}k steps/s)",
+            ]
+        )
+    if "vector" in r:
+        v = r["vector"]
+        rows.append(
+            [
+                f"vector env, {v['num_envs']} x {v['steps_per_env']:,} env-steps: ledger drift",
+                f"{v['max_ledger_drift']:.1e} ({v['env_steps_per_s'] / 1e3:.0f}k env-steps/s)",
+            ]
+        )
+    rows.append(["all finite, all checks passed", str(r["passed"])])
+    return table(["figure", "measured"], rows) + "\n\n" + source("bench_reliability", rec)
+
+
 #: Block name -> renderer.
 TABLES: dict[str, Callable[[], str]] = {
     "compare": compare,
@@ -312,6 +371,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "convergence": convergence,
     "bench_sweep": bench_sweep,
     "paper_calibration": paper_calibration,
+    "bench_env": bench_env,
+    "bench_reliability": bench_reliability,
 }
 
 
