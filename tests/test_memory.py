@@ -3,7 +3,6 @@ RecurrentPPO (``ppo_lstm``) train, resume exactly, and evaluate on what they wer
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +20,7 @@ from frictiongym.envs.scenario import Scenario  # noqa: E402
 from frictiongym.train import trainer  # noqa: E402
 from frictiongym.train.config import resolve_config  # noqa: E402
 from stable_baselines3.common.vec_env import VecFrameStack  # noqa: E402
-from train_helpers import ROLLOUT, TINY_PPO, write_tiny_hyperparams  # noqa: E402
+from train_helpers import ROLLOUT, TINY_PPO, cut_at_first_checkpoint, write_tiny_hyperparams  # noqa: E402
 
 ENV = "frictiongym/FrictionDamperIdeal-v0"
 SHORT = {"episode_duration": 0.01}  # 20 control steps: episode ends inside every test
@@ -68,12 +67,7 @@ def test_memory_policies_resume_exactly_and_reload_for_evaluation(tmp_path: Path
     full = trainer.train(config, out=tmp_path, name="full", quiet=True)
     assert full.model.observation_space.shape == (7 * config.frame_stack,)
     # exact resume from the first checkpoint (the stacked frames and LSTM states travel along)
-    cut = tmp_path / "cut"
-    shutil.copytree(full.run.path, cut)
-    for p in list((cut / "checkpoints").iterdir()):
-        if f"_{ROLLOUT}_steps" not in p.name:
-            p.unlink()
-    (cut / "model.zip").unlink()
+    cut = cut_at_first_checkpoint(full.run.path, tmp_path / "cut")
     resumed = trainer.resume(cut, quiet=True)
     for (k, va), (_, vb) in zip(
         full.model.policy.state_dict().items(), resumed.model.policy.state_dict().items(), strict=True

@@ -4,7 +4,6 @@ resume (step counter, normalization statistics, bit-exact continuation), reload 
 from __future__ import annotations
 
 import pickle
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +25,7 @@ from frictiongym.train.config import (
 )
 from frictiongym.train.run_dir import RunDir, atomic_write_text
 from stable_baselines3.common.vec_env import VecNormalize
-from train_helpers import ROLLOUT, write_tiny_hyperparams
+from train_helpers import ROLLOUT, cut_at_first_checkpoint, write_tiny_hyperparams
 
 import frictiongym
 
@@ -173,12 +172,7 @@ def test_resume_continues_exactly_like_an_uninterrupted_run(tmp_path: Path) -> N
         tiny_config(tmp_path, timesteps=3 * ROLLOUT, eval_freq=0), out=tmp_path, name="full", quiet=True
     )
     # a copy of the run as it stood after its first checkpoint
-    cut = tmp_path / "cut"
-    shutil.copytree(full.run.path, cut)
-    for p in list((cut / "checkpoints").iterdir()):
-        if f"_{ROLLOUT}_steps" not in p.name:
-            p.unlink()
-    (cut / "model.zip").unlink()
+    cut = cut_at_first_checkpoint(full.run.path, tmp_path / "cut")
     resumed = trainer.resume(cut, quiet=True)
     assert resumed.model.num_timesteps == full.model.num_timesteps == 3 * ROLLOUT
     assert resumed.timesteps == 2 * ROLLOUT  # only the missing frames were trained

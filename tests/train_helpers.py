@@ -34,3 +34,16 @@ def write_tiny_hyperparams(directory: Path, **changes: object) -> Path:
     path = directory / "tiny_ppo.yml"
     path.write_text(yaml.safe_dump({env_id: entry for env_id in frictiongym.ENV_IDS}))
     return path
+
+
+def cut_at_first_checkpoint(run: Path, dest: Path) -> Path:
+    """A copy of the run folder ``run`` as it stood after its first checkpoint (ROLLOUT frames):
+    later checkpoints and the final model removed, so ``resume`` continues from there."""
+    import shutil
+
+    shutil.copytree(run, dest)
+    for p in list((dest / "checkpoints").iterdir()):
+        if f"_{ROLLOUT}_steps" not in p.name:
+            p.unlink()
+    (dest / "model.zip").unlink()
+    return dest

@@ -133,6 +133,29 @@ def training_config(
     )
 
 
+def baseline_specs(baselines: Sequence[str] | None) -> list[str]:
+    """The baselines to compare with (default: every baseline of ``frictiongym eval``); a model
+    spec is refused, the compared policies are trained here."""
+    from frictiongym.agents.registry import ALGORITHMS, parse_spec
+    from frictiongym.eval.defaults import DEFAULT_AGENTS
+
+    specs = list(DEFAULT_AGENTS if baselines is None else baselines)
+    for spec in specs:
+        if parse_spec(spec).name in ALGORITHMS:
+            raise ValueError(f"--agents takes baselines only (the policies are trained here), got {spec!r}")
+    return specs
+
+
+def evaluation_settings(quick: bool, device: str, optimum: bool) -> Any:
+    """The evaluation settings of a comparison (``--quick``: the smoke-test budget)."""
+    from frictiongym.eval.defaults import QUICK_SETTINGS
+    from frictiongym.eval.evaluate import EvalSettings
+
+    if quick:
+        return EvalSettings(**QUICK_SETTINGS, quick=True, device=device, optimum=optimum)
+    return EvalSettings(device=device, optimum=optimum)
+
+
 def run_compare(
     out: str | Path = "runs",
     name: str | None = None,
@@ -151,24 +174,16 @@ def run_compare(
     """Train, evaluate and report (see the module docstring); returns what was written.
     ``baselines``: agent specs to compare with (default: every baseline of ``frictiongym eval``)."""
     from frictiongym.agents.cache import TuningCache
-    from frictiongym.agents.registry import ALGORITHMS, make_agent, parse_spec
-    from frictiongym.eval.defaults import DEFAULT_AGENTS, QUICK_SETTINGS
-    from frictiongym.eval.evaluate import EvalResult, EvalSettings, evaluate
+    from frictiongym.agents.registry import make_agent
+    from frictiongym.eval.evaluate import EvalResult, evaluate
     from frictiongym.eval.report import format_table, write_results
 
     if not scenarios:
         raise ValueError(f"--scenarios needs at least one of {', '.join(SCENARIOS)}")
-    specs = list(DEFAULT_AGENTS if baselines is None else baselines)
-    for spec in specs:
-        if parse_spec(spec).name in ALGORITHMS:
-            raise ValueError(f"--agents takes baselines only (the PPO model is trained here), got {spec!r}")
+    specs = baseline_specs(baselines)
     configs = [training_config(s, quick, seed, timesteps, n_envs, hyperparams, device) for s in scenarios]
     # every agent also as a fraction of the scenario's achievable optimum (the ceiling)
-    settings = (
-        EvalSettings(**QUICK_SETTINGS, quick=True, device=device, optimum=True)
-        if quick
-        else EvalSettings(device=device, optimum=True)
-    )
+    settings = evaluation_settings(quick, device, optimum=True)
     t0 = time.monotonic()
     root = RunDir.create(out, name or f"compare_{time.strftime('%Y%m%d-%H%M%S')}").path
     cache = TuningCache(cache_dir) if cache_dir is not None else TuningCache()

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .compare import baseline_specs, evaluation_settings
 from .config import TrainConfig, resolve_config
 from .run_dir import RunDir, atomic_write_text
 from .trainer import TrainResult, thread_counts, train
@@ -123,21 +124,13 @@ def run_suite_compare(
     """Train the suite's generalists, evaluate them with the baselines on every scenario of the
     suite, and write the report (see the module docstring)."""
     from frictiongym.agents.cache import TuningCache
-    from frictiongym.agents.registry import ALGORITHMS, make_agent, parse_spec
-    from frictiongym.eval.defaults import DEFAULT_AGENTS, QUICK_SETTINGS
-    from frictiongym.eval.evaluate import EvalSettings, evaluate
+    from frictiongym.agents.registry import make_agent
+    from frictiongym.eval.evaluate import evaluate
     from frictiongym.eval.report import format_table, suite_summary, write_results
 
-    specs = list(DEFAULT_AGENTS if baselines is None else baselines)
-    for spec in specs:
-        if parse_spec(spec).name in ALGORITHMS:
-            raise ValueError(f"--agents takes baselines only (the policies are trained here), got {spec!r}")
+    specs = baseline_specs(baselines)
     configs = suite_training_configs(suite, algo, quick, seed, timesteps, n_envs, hyperparams, device)
-    settings = (
-        EvalSettings(**QUICK_SETTINGS, quick=True, device=device, optimum=optimum)
-        if quick
-        else EvalSettings(device=device, optimum=optimum)
-    )
+    settings = evaluation_settings(quick, device, optimum)
     t0 = time.monotonic()
     root = RunDir.create(out, name or f"compare_{suite.name}_{time.strftime('%Y%m%d-%H%M%S')}").path
     trainings: list[TrainResult] = []
