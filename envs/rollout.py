@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from .core.layout import S_V, S_X
+from .core.trace import TRACE_COLUMNS, substep_trace
 
 Policy = Callable[[np.ndarray, Any, np.ndarray], tuple[np.ndarray, Any]]
 
@@ -56,6 +57,9 @@ class RolloutResult:
     measure_time: float  # s
     #: time histories of the traced copies: signal -> array (steps, len(trace_rows))
     trace: dict[str, np.ndarray] = field(default_factory=dict)
+    #: the same copies at substep resolution (:data:`~frictiongym.envs.core.trace.TRACE_COLUMNS`):
+    #: signal -> array (steps * n_sub, len(trace_rows)), for plotting loops and force traces
+    substeps: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 def episode_steps(duration: float, transient: float, control_rate: float) -> tuple[int, int]:
@@ -119,9 +123,15 @@ def _run(
         amp = np.array([base.params[i].amplitude for i in rows])
         omega = np.array([base.params[i].omega for i in rows])
         phase = np.array([base.params[i].phase for i in rows])
+        # what the substep replay needs: each traced step's parameters, start state and command
+        replay_p = np.zeros((steps, len(rows), base.param_rows.shape[1]))
+        replay_s = np.zeros((steps, len(rows), base.states.shape[1]))
+        replay_u = np.zeros((steps, len(rows)))
     for j in range(steps):
         actions, state = policy(obs, state, start)
         start = np.zeros(n, dtype=bool)
+        if rows:
+            replay_s[j] = base.states[rows]
         obs, _, _, _, info = venv.step(np.asarray(actions, dtype=np.float32).reshape(n, 1))
         s = base.states
         if j >= transient_steps:
@@ -139,6 +149,9 @@ def _run(
             trace["f_exc"][j] = amp * np.cos(omega * t + phase)
             for key in ("f_n", "f_fric", "u_cmd", "p_dis"):
                 trace[key][j] = np.asarray(info[key])[rows]
+            replay_p[j] = base.param_rows[rows]
+            replay_u[j] = np.asarray(info["u_cmd"])[rows]
+    substeps = _substeps(replay_p, replay_s, replay_u, int(base.scenario.n_sub)) if rows else {}
     m = steps - transient_steps
     return RolloutResult(
         p_dis=acc["p_dis"] / m,
@@ -151,4 +164,19 @@ def _run(
         saturated_fraction=acc["sat"] / m,
         measure_time=m / float(base.scenario.control_rate),
         trace=trace,
+        substeps=substeps,
     )
+
+
+def _substeps(p: np.ndarray, s: np.ndarray, u: np.ndarray, n_sub: int) -> dict[str, np.ndarray]:
+    """The traced copies replayed at substep resolution (see :mod:`.core.trace`)."""
+    steps, n_rows = u.shape
+    out = {k: np.zeros((steps * n_sub, n_rows)) for k in TRACE_COLUMNS}
+    rec = np.zeros((steps * n_sub, len(TRACE_COLUMNS)))
+    for r in range(n_rows):
+        substep_trace(
+            np.ascontiguousarray(p[:, r]), np.ascontiguousarray(s[:, r]), np.ascontiguousarray(u[:, r]), n_sub, rec
+        )
+        for c, key in enumerate(TRACE_COLUMNS):
+            out[key][:, r] = rec[:, c]
+    return out

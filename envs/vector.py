@@ -188,6 +188,12 @@ class FrictionDamperVectorEnv(VectorEnv):
         return self._core.ledger_columns()
 
     @property
+    def param_rows(self) -> np.ndarray:
+        """A copy of the kernel parameter rows of the copies' current episodes, shape
+        (num_envs, N_PARAMS) (layout in :mod:`frictiongym.envs.core.layout`)."""
+        return self._core.p.copy()
+
+    @property
     def states(self) -> np.ndarray:
         """A copy of the simulator states, shape (num_envs, N_STATE)."""
         return self._core.s.copy()

@@ -174,6 +174,8 @@ class AgentResult:
     trace: dict[str, np.ndarray]
     warning: str | None = None
     ratio_optimum: MeanCI | None = None  # with EvalSettings.optimum
+    #: the traced episode at substep resolution (for the figures; see frictiongym.envs.core.trace)
+    substeps: dict[str, np.ndarray] = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
         return {
@@ -338,6 +340,7 @@ def evaluate_agent(
         setup_time=0.0,
         eval_time=eval_time,
         trace=r.trace,
+        substeps=r.substeps,
         warning=agent.warning,
     )
 

@@ -144,9 +144,16 @@ def power_vs_normal_force(s: ScenarioResult, path: Path) -> Path:
 
 
 def _last_periods(s: ScenarioResult, trace: dict[str, np.ndarray], periods: float) -> slice:
-    n = trace["time"].shape[0]
-    k = int(round(periods * s.control_rate / s.params.frequency))
+    t = trace["time"][:, 0]
+    n = t.shape[0]
+    rate = (n - 1) / (t[-1] - t[0]) if n > 1 and t[-1] > t[0] else s.control_rate  # samples per s
+    k = int(round(periods * rate / s.params.frequency))
     return slice(max(0, n - k - 1), n)
+
+
+def _fine(ag: Any) -> dict[str, np.ndarray]:
+    """The agent's traced episode at substep resolution where recorded, else at the control rate."""
+    return ag.substeps or ag.trace
 
 
 def friction_loops(s: ScenarioResult, path: Path) -> Path:
@@ -160,7 +167,7 @@ def friction_loops(s: ScenarioResult, path: Path) -> Path:
             ax.set_visible(False)
             continue
         ag = agents[i]
-        tr = ag.trace
+        tr = _fine(ag)
         w = _last_periods(s, tr, 2.0)
         x_mm, f = tr["x"][w, 0] * 1e3, tr["f_fric"][w, 0]
         ax.plot(x_mm, f, lw=1.2, color=f"C{i}")
@@ -183,10 +190,13 @@ def friction_loops(s: ScenarioResult, path: Path) -> Path:
 
 def time_histories(s: ScenarioResult, path: Path) -> Path:
     fig, axes = _new_figure(7.5, 7.0, rows=3)
+    resolution = f"samples at the {s.control_rate / 1e3:g} kHz control rate"
     for i, ag in enumerate(s.agents[:MAX_CURVES]):
-        tr = ag.trace
+        tr = _fine(ag)
         if not tr:
             continue
+        if ag.substeps:
+            resolution = "every integrator substep; the command changes at the control rate"
         w = _last_periods(s, tr, 3.0)
         t = tr["time"][w, 0] * 1e3
         line = axes[0].plot(t, tr["x"][w, 0] * 1e3, lw=1, label=ag.agent)[0]
@@ -204,7 +214,7 @@ def time_histories(s: ScenarioResult, path: Path) -> Path:
         ax.grid(alpha=0.3)
         _legend_right(ax)
     fig.suptitle(
-        f"{s.label}: time histories, last 3 periods (cf. Fig. 8); samples at the {s.control_rate / 1e3:g} kHz control rate",
+        f"{s.label}: time histories, last 3 periods (cf. Fig. 8); {resolution}",
         fontsize=10,
     )
     return _save(fig, path)
