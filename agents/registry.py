@@ -2,22 +2,20 @@
 
 Grammar: ``NAME`` or ``NAME:ARGUMENT``.
 
-================  =====================================================================
-``constant:U``    constant command U (V for the paper preset, N for the ideal one)
-``analytic``      the paper's constant optimum (Eq. 14 -> F_N,opt, Eq. 24 -> command)
-``best-constant`` the best constant command on the simulator
-``switching``     bang-bang on sign(x v)            gains ``f_high``, ``f_low`` (N)
-``modulated``     Inaudi's modulated friction        gain ``g`` (N/m)
-``lyapunov``      F_N = g |v| (Lyapunov, regularized)  gain ``g`` (N s/m)
-``clipped-optimal`` clipped power-matched linear force gains ``k_d`` (N/m), ``c_d`` (N s/m), F_N = |f_d|/mu_c
-``clipped-optimal-lugre`` the same, F_N = |f_d| / (LuGre sliding force per F_N)
-``open-loop``     optimized periodic schedule        ``harmonics``, ``coefficients``
-``optimal``       the best periodic programme found (:func:`~frictiongym.agents.optimum.find_optimum`)
-``ppo:PATH``      a trained SB3 model (also ``sac``, ``td3``, ``a2c``, ``ddpg``; ``sb3:PATH``
-                  reads the algorithm from the run), see :mod:`.sb3_loader`
-``mod:Name``      user code, ``module.path:Name[:key=value,...]`` or ``file.py:Name[...]``,
-                  see :mod:`.adapters`
-================  =====================================================================
+| spec | agent | gains |
+|---|---|---|
+| ``constant:U`` | constant command U (V for the paper preset, N for the ideal one) | |
+| ``analytic`` | the paper's constant optimum (Eq. 14 -> F_N,opt, Eq. 24 -> command) | |
+| ``best-constant`` | the best constant command on the simulator | |
+| ``switching`` | bang-bang on sign(x v) | ``f_high``, ``f_low`` (N) |
+| ``modulated`` | Inaudi's modulated friction | ``g`` (N/m) |
+| ``lyapunov`` | F_N = g abs(v) (Lyapunov, regularized) | ``g`` (N s/m) |
+| ``clipped-optimal`` | clipped power-matched linear force, F_N = abs(f_d)/mu_c | ``k_d`` (N/m), ``c_d`` (N s/m) |
+| ``clipped-optimal-lugre`` | the same, F_N = abs(f_d) / (LuGre sliding force per F_N) | ``k_d``, ``c_d`` |
+| ``open-loop`` | optimized periodic schedule | ``harmonics``, ``coefficients`` |
+| ``optimal`` | the best periodic programme found (:func:`~frictiongym.agents.optimum.find_optimum`) | |
+| ``ppo:PATH`` | a trained SB3 model (also ``sac``, ``td3``, ``a2c``, ``ddpg``; ``sb3:PATH`` reads the algorithm from the run), see :mod:`.sb3_loader` | |
+| ``mod:Name`` | user code, ``module.path:Name[:key=value,...]`` or ``file.py:Name[...]``, see :mod:`.adapters` | |
 
 A law without arguments is tuned on the simulator for the scenario (cached); with
 ``key=value`` arguments (comma-separated, values as Python literals) the given gains are used

@@ -17,19 +17,17 @@ mass.
 
 Admissible values (checked at construction, ``ValueError``/``TypeError`` naming the field):
 
-======================  ===================================  ==================================
-field                   meaning (unit)                       admissible
-======================  ===================================  ==================================
-preset                  ``"paper"`` or ``"ideal"``           one of the two
-overrides               DamperParams fields (SI)             see ``DamperParams``
-control_rate            actuator update rate (Hz)            [1, 1/dt] (at most one substep)
-episode_duration        episode length (s)                   (0, 3600], >= one control step
-reward_normalization    ``"none"`` or ``"analytic"``         one of the two
-full_state              add z and F_f to the observation     bool
-obs_noise               sensor noise std (scaled units)      [0, 10]
-start                   ``"rest"`` or ``"random"``           one of the two
-randomize               per-episode uniform ranges           keys frequency, amplitude, mu_c
-======================  ===================================  ==================================
+| field | meaning (unit) | admissible |
+|---|---|---|
+| preset | ``"paper"`` or ``"ideal"`` | one of the two |
+| overrides | DamperParams fields (SI) | see ``DamperParams`` |
+| control_rate | actuator update rate (Hz) | [1, 1/dt] (at most one substep) |
+| episode_duration | episode length (s) | (0, 3600], >= one control step |
+| reward_normalization | ``"none"`` or ``"analytic"`` | one of the two |
+| full_state | add z and F_f to the observation | bool |
+| obs_noise | sensor noise std (scaled units) | [0, 10] |
+| start | ``"rest"`` or ``"random"`` | one of the two |
+| randomize | per-episode uniform ranges | keys frequency, amplitude, mu_c |
 """
 
 from __future__ import annotations

@@ -43,6 +43,7 @@ def sign_law(obs: np.ndarray) -> float:
     return 1.0 if obs[0] * obs[1] > 0 else -1.0
 
 
+# --8<-- [start:velocity_threshold]
 class VelocityThreshold(CommandAgent):
     """F_N = F_N,max while x v > 0 and |v| > v_threshold, F_N,min otherwise (commands in the
     actuator's unit through :meth:`command_for_normal_force`)."""
@@ -62,6 +63,9 @@ class VelocityThreshold(CommandAgent):
         p = self.params
         f_n = np.where(grip, p.normal_force_max, max(p.normal_force_min, 0.0))
         return self.command_for_normal_force(f_n), state
+
+
+# --8<-- [end:velocity_threshold]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,75 @@
+# The documentation site: python -m mkdocs build --strict (needs the docs extra:
+# python -m pip install -e ".[docs]"); python -m mkdocs serve for a live preview.
+site_name: frictiongym
+site_description: Reinforcement learning on a semi-active dry-friction vibration damper
+repo_url: https://example.invalid/frictiongym
+edit_uri: ""
+docs_dir: docs
+site_dir: site
+strict: true
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+    - search.suggest
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Scenarios: scenarios.md
+  - Environments: environments.md
+  - Agents: agents.md
+  - Evaluation & suites: evaluation.md
+  - Training & compare: training.md
+  - CLI reference: cli.md
+  - API reference:
+      - api/index.md
+      - Scenario: api/scenario.md
+      - Environments: api/envs.md
+      - Physics core: api/core.md
+      - Agents: api/agents.md
+      - Evaluation: api/eval.md
+      - Training: api/train.md
+
+hooks:
+  - docs/hooks/source_tree.py
+  - docs/hooks/cli_reference.py
+
+exclude_docs: |
+  hooks/
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+  - pymdownx.details
+  - pymdownx.snippets:
+      base_path: ["."]
+      check_paths: true
+
+plugins:
+  - search
+  - autorefs
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [build/docs-src]
+          options:
+            docstring_style: google
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            members_order: source
+            filters: ["!^_"]
+            show_signature_annotations: true
+            separate_signature: true
+            merge_init_into_class: true
+            heading_level: 2
