@@ -17,6 +17,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import shlex
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -99,6 +100,9 @@ class CompareResult:
     table: str
     files: list[Path] = field(default_factory=list)
     wall_s: float = 0.0
+    #: shell command lines that rebuild this comparison (``compare``) and re-evaluate its agents
+    #: (one ``eval`` per scenario, the trained model named by its run folder)
+    reproduce: list[str] = field(default_factory=list)
 
 
 def training_config(
@@ -201,7 +205,15 @@ def run_compare(
         ]
     table = format_table(merged)
     result = CompareResult(
-        root=root, outcomes=outcomes, evaluation=merged, table=table, files=files, wall_s=time.monotonic() - t0
+        root=root,
+        outcomes=outcomes,
+        evaluation=merged,
+        table=table,
+        files=files,
+        wall_s=time.monotonic() - t0,
+        reproduce=reproduce_lines(
+            outcomes, root, quick, timesteps, n_envs, hyperparams, device, cache_dir, baselines, figures
+        ),
     )
     report = root / "report.md"
     atomic_write_text(report, markdown_report(result, quick=quick))
@@ -312,14 +324,63 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
             f"Training: PPO, {cfg.n_envs} env copies, {cfg.total_timesteps} frames, seed {cfg.seed}, "
             f"VecNormalize {cfg.normalize}, {hp}. Run folder: `{o.training.run.path.relative_to(result.root).as_posix()}`.\n\n"
         )
-    w("## Reproduce\n\n```\n")
-    names = " ".join(o.name for o in result.outcomes)
-    seed = result.outcomes[0].training.config.seed
-    w(f"frictiongym compare --scenarios {names} --seed {seed}{' --quick' if quick else ''}\n")
-    for o in result.outcomes:
-        w(f"frictiongym eval --env {o.env_id} --agents {' '.join(a.agent for a in o.evaluation.agents)}\n")
+    w("## Reproduce\n\n")
+    w(
+        "From the folder `compare` was run in: the comparison itself (a new folder, with the same training "
+        "budget), then each scenario's evaluation of the same agents, the trained model read from its run "
+        "folder, into `reproduce/<scenario>`.\n\n```\n"
+    )
+    for line in result.reproduce:
+        w(line + "\n")
     w("```\n")
     return out.getvalue()
+
+
+def reproduce_lines(
+    outcomes: Sequence[ScenarioOutcome],
+    root: Path,
+    quick: bool,
+    timesteps: int | None,
+    n_envs: int | None,
+    hyperparams: str | Path | None,
+    device: str,
+    cache_dir: str | Path | None,
+    baselines: Sequence[str] | None,
+    figures: bool,
+) -> list[str]:
+    """The report's command lines, runnable as printed: ``frictiongym compare`` with the
+    scenarios, seed and the training budget used (frames and env copies, written out whenever
+    every scenario had the same), and per scenario ``frictiongym eval`` of the same agents with
+    the same evaluation settings and tuning cache."""
+    q = shlex.quote
+    configs = [o.training.config for o in outcomes]
+    cmd = ["frictiongym", "compare", "--scenarios", *(o.name for o in outcomes), "--seed", str(configs[0].seed)]
+    if quick:
+        cmd.append("--quick")
+    budget = {c.total_timesteps for c in configs}
+    copies = {c.n_envs for c in configs}
+    if timesteps is not None or len(budget) == 1:
+        cmd += ["--timesteps", str(timesteps if timesteps is not None else budget.pop())]
+    if n_envs is not None or len(copies) == 1:
+        cmd += ["--n-envs", str(n_envs if n_envs is not None else copies.pop())]
+    if hyperparams is not None:
+        cmd += ["--hyperparams", str(hyperparams)]
+    if baselines is not None:
+        cmd += ["--agents", *baselines]
+    if device != "cpu":
+        cmd += ["--device", device]
+    cmd += ["--out", str(root.parent)]
+    cache = ["--no-cache"] if cache_dir is None else ["--cache-dir", str(cache_dir)]
+    lines = [" ".join(q(c) for c in [*cmd, *cache])]
+    for o in outcomes:
+        agents = [a.agent for a in o.evaluation.agents if a is not o.ppo] + [f"ppo:{o.training.run.path}"]
+        ev = ["frictiongym", "eval", "--env", o.env_id, "--agents", *agents, "--optimum"]
+        ev += ["--quick"] if quick else []
+        ev += ["--device", device] if device != "cpu" else []
+        ev += [*cache, "--out", str(root / "reproduce" / o.name)]
+        ev += [] if figures else ["--no-figures"]
+        lines.append(" ".join(q(c) for c in ev))
+    return lines
 
 
 def _belongs(path: Path, outcome: ScenarioOutcome) -> bool:
