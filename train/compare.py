@@ -230,38 +230,73 @@ def run_compare(
 
 # ---------------------------------------------------------------------- figures
 def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
-    """Held-out P_dis (W) against training frames, with the evaluation's reference powers."""
+    """Held-out P_dis (W) against training frames, with the evaluation's references.
+
+    PPO's held-out mean with a band of +- one standard deviation over the held-out episodes;
+    each reference (analytic optimum, best constant, best classical law, open-loop schedule,
+    achievable optimum) a labelled horizontal line, its power in W and its ratio to the best
+    constant in the legend, which sits outside the axes so it never covers the curve."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+    from matplotlib.ticker import EngFormatter
 
     rows = outcome.training.evaluations
     ev = outcome.evaluation
-    fig = Figure(figsize=(7.0, 4.0), dpi=120)
+    fig = Figure(figsize=(6.0, 4.0), dpi=120)  # the legend is added outside by the tight bbox
     FigureCanvasAgg(fig)
     ax = fig.subplots()
     frames = [r["timesteps"] for r in rows]
-    ax.plot(frames, [r["p_dis_mean_w"] for r in rows], "o-", color="C3", label="PPO, held-out episodes")
-    refs = [
-        ("analytic optimum (Eq. 16)", float(ev.analytic["power"]), "C0", ":"),
-        ("best constant", float(ev.best_constant["power"]), "C0", "--"),
-    ]
+    mean = [r["p_dis_mean_w"] for r in rows]
+    std = [r.get("p_dis_std_w", 0.0) for r in rows]
+    ax.fill_between(
+        frames,
+        [m - s for m, s in zip(mean, std, strict=True)],
+        [m + s for m, s in zip(mean, std, strict=True)],
+        color="C3",
+        alpha=0.18,
+        linewidth=0,
+        label="PPO, +- 1 std over episodes",
+    )
+    ax.plot(frames, mean, "o-", color="C3", markersize=4, zorder=3, label="PPO, held-out mean")
+    best_constant = float(ev.best_constant["power"])
+    refs = [("analytic optimum (Eq. 16)", float(ev.analytic["power"]), "C0", ":")]
+    refs.append(("best constant", best_constant, "C0", "--"))
     best = outcome.best_classical()
     if best is not None:
         refs.append((f"best classical law ({best.agent})", best.power.mean, "C2", "--"))
     open_loop = outcome.agent("open-loop")
     if open_loop is not None:
         refs.append(("open-loop schedule", open_loop.power.mean, "C1", "-."))
+    if ev.optimum is not None:
+        refs.append(("achievable optimum", float(ev.optimum["power"]), "k", "-"))
     for label, value, color, style in refs:
-        ax.axhline(value, color=color, linestyle=style, linewidth=1.2, label=f"{label}: {value:.1f} W")
-    ax.set_xlabel("training frames (all env copies)")
-    ax.set_ylabel("mean dissipated power P_dis (W)")
+        ax.axhline(
+            value,
+            color=color,
+            linestyle=style,
+            linewidth=1.2,
+            label=f"{label}: {value:.2f} W = {value / best_constant:.3f}x",
+        )
+    ax.xaxis.set_major_formatter(EngFormatter(sep=""))
+    ax.set_xlim(left=0)
+    ax.set_xlabel("training frames, all env copies")
+    ax.set_ylabel("held-out mean dissipated power $P_{dis}$ (W)")
     wall = rows[-1]["wall_s"] - rows[-1].get("eval_s", 0.0)
-    ax.set_title(f"{ev.label}: PPO learning curve ({wall:.0f} s of training)")
+    ax.set_title(f"{ev.label}: PPO learning curve ({wall:.0f} s of training)", fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
+    ax.legend(
+        loc="upper left",
+        bbox_to_anchor=(1.02, 1.0),
+        borderaxespad=0.0,
+        fontsize=7,
+        frameon=False,
+        title="P_dis (W) = ratio to the best constant",
+        title_fontsize=7,
+        alignment="left",
+    )
     buf = io.BytesIO()
-    fig.tight_layout()
-    fig.savefig(buf, format="png")
+    # bbox "tight": the legend outside the axes and the labels are never clipped
+    fig.savefig(buf, format="png", bbox_inches="tight", pad_inches=0.08)
     return atomic_write(path, lambda p: p.write_bytes(buf.getvalue()))
 
 
