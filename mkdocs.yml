@@ -37,6 +37,7 @@ nav:
 hooks:
   - docs/hooks/source_tree.py
   - docs/hooks/cli_reference.py
+  - docs/hooks/sphinx_roles.py
 
 exclude_docs: |
   hooks/
