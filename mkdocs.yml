@@ -38,6 +38,7 @@ hooks:
   - docs/hooks/source_tree.py
   - docs/hooks/cli_reference.py
   - docs/hooks/sphinx_roles.py
+  - docs/hooks/env_tables.py
 
 exclude_docs: |
   hooks/

@@ -49,3 +49,7 @@ def test_docs_build_strictly(tmp_path: Path) -> None:
     assert "constraints-cpu.txt" in (site / "getting-started" / "index.html").read_text(encoding="utf-8")
     agents = (site / "agents" / "index.html").read_text(encoding="utf-8")
     assert "VelocityThreshold" in agents and "command_for_normal_force" in agents and "grip" in agents
+    # the env tables are generated from the registered ids and the presets
+    envs = (site / "environments" / "index.html").read_text(encoding="utf-8")
+    assert "frequency 30-120 Hz" in envs and "[-200, 200] V" in envs
+    assert "<code>pad_force_loss</code>" in envs
