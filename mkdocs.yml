@@ -2,14 +2,13 @@
 # python -m pip install -e ".[docs]"); python -m mkdocs serve for a live preview.
 site_name: frictiongym
 site_description: Reinforcement learning on a semi-active dry-friction vibration damper
-repo_url: https://example.invalid/frictiongym
-edit_uri: ""
 docs_dir: docs
 site_dir: site
 strict: true
 
 theme:
   name: material
+  font: false  # the system fonts: no request to a font service, the site works offline
   features:
     - navigation.sections
     - navigation.top
