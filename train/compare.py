@@ -17,6 +17,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import shlex
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -99,6 +100,9 @@ class CompareResult:
     table: str
     files: list[Path] = field(default_factory=list)
     wall_s: float = 0.0
+    #: shell command lines that rebuild this comparison (``compare``) and re-evaluate its agents
+    #: (one ``eval`` per scenario, the trained model named by its run folder)
+    reproduce: list[str] = field(default_factory=list)
 
 
 def training_config(
@@ -216,7 +220,15 @@ def run_compare(
         ]
     table = format_table(merged)
     result = CompareResult(
-        root=root, outcomes=outcomes, evaluation=merged, table=table, files=files, wall_s=time.monotonic() - t0
+        root=root,
+        outcomes=outcomes,
+        evaluation=merged,
+        table=table,
+        files=files,
+        wall_s=time.monotonic() - t0,
+        reproduce=reproduce_lines(
+            outcomes, root, quick, timesteps, n_envs, hyperparams, device, cache_dir, baselines, figures
+        ),
     )
     report = root / "report.md"
     atomic_write_text(report, markdown_report(result, quick=quick))
@@ -233,38 +245,73 @@ def run_compare(
 
 # ---------------------------------------------------------------------- figures
 def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
-    """Held-out P_dis (W) against training frames, with the evaluation's reference powers."""
+    """Held-out P_dis (W) against training frames, with the evaluation's references.
+
+    PPO's held-out mean with a band of +- one standard deviation over the held-out episodes;
+    each reference (analytic optimum, best constant, best classical law, open-loop schedule,
+    achievable optimum) a labelled horizontal line, its power in W and its ratio to the best
+    constant in the legend, which sits outside the axes so it never covers the curve."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+    from matplotlib.ticker import EngFormatter
 
     rows = outcome.training.evaluations
     ev = outcome.evaluation
-    fig = Figure(figsize=(7.0, 4.0), dpi=120)
+    fig = Figure(figsize=(6.0, 4.0), dpi=120)  # the legend is added outside by the tight bbox
     FigureCanvasAgg(fig)
     ax = fig.subplots()
     frames = [r["timesteps"] for r in rows]
-    ax.plot(frames, [r["p_dis_mean_w"] for r in rows], "o-", color="C3", label="PPO, held-out episodes")
-    refs = [
-        ("analytic optimum (Eq. 16)", float(ev.analytic["power"]), "C0", ":"),
-        ("best constant", float(ev.best_constant["power"]), "C0", "--"),
-    ]
+    mean = [r["p_dis_mean_w"] for r in rows]
+    std = [r.get("p_dis_std_w", 0.0) for r in rows]
+    ax.fill_between(
+        frames,
+        [m - s for m, s in zip(mean, std, strict=True)],
+        [m + s for m, s in zip(mean, std, strict=True)],
+        color="C3",
+        alpha=0.18,
+        linewidth=0,
+        label="PPO, +- 1 std over episodes",
+    )
+    ax.plot(frames, mean, "o-", color="C3", markersize=4, zorder=3, label="PPO, held-out mean")
+    best_constant = float(ev.best_constant["power"])
+    refs = [("analytic optimum (Eq. 16)", float(ev.analytic["power"]), "C0", ":")]
+    refs.append(("best constant", best_constant, "C0", "--"))
     best = outcome.best_classical()
     if best is not None:
         refs.append((f"best classical law ({best.agent})", best.power.mean, "C2", "--"))
     open_loop = outcome.agent("open-loop")
     if open_loop is not None:
         refs.append(("open-loop schedule", open_loop.power.mean, "C1", "-."))
+    if ev.optimum is not None:
+        refs.append(("achievable optimum", float(ev.optimum["power"]), "k", "-"))
     for label, value, color, style in refs:
-        ax.axhline(value, color=color, linestyle=style, linewidth=1.2, label=f"{label}: {value:.1f} W")
-    ax.set_xlabel("training frames (all env copies)")
-    ax.set_ylabel("mean dissipated power P_dis (W)")
+        ax.axhline(
+            value,
+            color=color,
+            linestyle=style,
+            linewidth=1.2,
+            label=f"{label}: {value:.2f} W = {value / best_constant:.3f}x",
+        )
+    ax.xaxis.set_major_formatter(EngFormatter(sep=""))
+    ax.set_xlim(left=0)
+    ax.set_xlabel("training frames, all env copies")
+    ax.set_ylabel("held-out mean dissipated power $P_{dis}$ (W)")
     wall = rows[-1]["wall_s"] - rows[-1].get("eval_s", 0.0)
-    ax.set_title(f"{ev.label}: PPO learning curve ({wall:.0f} s of training)")
+    ax.set_title(f"{ev.label}: PPO learning curve ({wall:.0f} s of training)", fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
+    ax.legend(
+        loc="upper left",
+        bbox_to_anchor=(1.02, 1.0),
+        borderaxespad=0.0,
+        fontsize=7,
+        frameon=False,
+        title="P_dis (W) = ratio to the best constant",
+        title_fontsize=7,
+        alignment="left",
+    )
     buf = io.BytesIO()
-    fig.tight_layout()
-    fig.savefig(buf, format="png")
+    # bbox "tight": the legend outside the axes and the labels are never clipped
+    fig.savefig(buf, format="png", bbox_inches="tight", pad_inches=0.08)
     return atomic_write(path, lambda p: p.write_bytes(buf.getvalue()))
 
 
@@ -327,14 +374,63 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
             f"Training: PPO, {cfg.n_envs} env copies, {cfg.total_timesteps} frames, seed {cfg.seed}, "
             f"VecNormalize {cfg.normalize}, {hp}. Run folder: `{o.training.run.path.relative_to(result.root).as_posix()}`.\n\n"
         )
-    w("## Reproduce\n\n```\n")
-    names = " ".join(o.name for o in result.outcomes)
-    seed = result.outcomes[0].training.config.seed
-    w(f"frictiongym compare --scenarios {names} --seed {seed}{' --quick' if quick else ''}\n")
-    for o in result.outcomes:
-        w(f"frictiongym eval --env {o.env_id} --agents {' '.join(a.agent for a in o.evaluation.agents)}\n")
+    w("## Reproduce\n\n")
+    w(
+        "From the folder `compare` was run in: the comparison itself (a new folder, with the same training "
+        "budget), then each scenario's evaluation of the same agents, the trained model read from its run "
+        "folder, into `reproduce/<scenario>`.\n\n```\n"
+    )
+    for line in result.reproduce:
+        w(line + "\n")
     w("```\n")
     return out.getvalue()
+
+
+def reproduce_lines(
+    outcomes: Sequence[ScenarioOutcome],
+    root: Path,
+    quick: bool,
+    timesteps: int | None,
+    n_envs: int | None,
+    hyperparams: str | Path | None,
+    device: str,
+    cache_dir: str | Path | None,
+    baselines: Sequence[str] | None,
+    figures: bool,
+) -> list[str]:
+    """The report's command lines, runnable as printed: ``frictiongym compare`` with the
+    scenarios, seed and the training budget used (frames and env copies, written out whenever
+    every scenario had the same), and per scenario ``frictiongym eval`` of the same agents with
+    the same evaluation settings and tuning cache."""
+    q = shlex.quote
+    configs = [o.training.config for o in outcomes]
+    cmd = ["frictiongym", "compare", "--scenarios", *(o.name for o in outcomes), "--seed", str(configs[0].seed)]
+    if quick:
+        cmd.append("--quick")
+    budget = {c.total_timesteps for c in configs}
+    copies = {c.n_envs for c in configs}
+    if timesteps is not None or len(budget) == 1:
+        cmd += ["--timesteps", str(timesteps if timesteps is not None else budget.pop())]
+    if n_envs is not None or len(copies) == 1:
+        cmd += ["--n-envs", str(n_envs if n_envs is not None else copies.pop())]
+    if hyperparams is not None:
+        cmd += ["--hyperparams", str(hyperparams)]
+    if baselines is not None:
+        cmd += ["--agents", *baselines]
+    if device != "cpu":
+        cmd += ["--device", device]
+    cmd += ["--out", str(root.parent)]
+    cache = ["--no-cache"] if cache_dir is None else ["--cache-dir", str(cache_dir)]
+    lines = [" ".join(q(c) for c in [*cmd, *cache])]
+    for o in outcomes:
+        agents = [a.agent for a in o.evaluation.agents if a is not o.ppo] + [f"ppo:{o.training.run.path}"]
+        ev = ["frictiongym", "eval", "--env", o.env_id, "--agents", *agents, "--optimum"]
+        ev += ["--quick"] if quick else []
+        ev += ["--device", device] if device != "cpu" else []
+        ev += [*cache, "--out", str(root / "reproduce" / o.name)]
+        ev += [] if figures else ["--no-figures"]
+        lines.append(" ".join(q(c) for c in ev))
+    return lines
 
 
 def _belongs(path: Path, outcome: ScenarioOutcome) -> bool:
