@@ -43,6 +43,18 @@ that balance holds. In the rare step where stopping would need a friction force 
 motion, friction is set to zero for that step, so the element stays passive (counted in
 ``out[O_N_NO_FRICTION]``).
 
+External force
+--------------
+Beside the harmonic ``F cos(omega t + phase)`` the excitation holds a force that varies
+linearly over the call, from ``p[P_F_EXT0]`` at its start to ``p[P_F_EXT1]`` at its end (N; both
+0 for the single tone, which then rounds exactly as without it). Substep ``i`` of ``n_sub``
+sees it at its midpoint, ``f0 + (f1 - f0) (i + 1/2)/n_sub`` (the two parts of a split Coulomb
+step at theirs): the midpoint value of a linear force is its mean over the substep, as the
+scheme takes it, and the same value enters the momentum balance and ``W_exc``, so the ledger
+stays closed to round-off. The envs set the two entries before each control step from a
+realization sampled at the control instants (:mod:`frictiongym.envs.excitation`): the applied
+force is the piecewise-linear interpolant of those samples.
+
 Amplifier
 ---------
 The commanded ``u`` is clipped to ``[u_min, u_max]`` and passed through an optional first-order
@@ -105,6 +117,8 @@ from .layout import (
     P_AMPLITUDE,
     P_DAMPING,
     P_DT,
+    P_F_EXT0,
+    P_F_EXT1,
     P_FN_GAIN,
     P_FN_OFFSET,
     P_MASS,
@@ -143,7 +157,7 @@ _UNBOUNDED = 1e300
 #: open: a pass costs about as much as _SCALAR_SHARE scalar evaluations.
 _SCALAR_SHARE = 8
 _EXP_CUTOFF = 40.0  # exp(-40) < 5e-18: below round-off against mu_c
-_LANES = 32  # systems per block: ~60 fields x 32 x 8 B = 15 kB stays in L1
+_LANES = 32  # systems per block: ~62 fields x 32 x 8 B = 16 kB stays in L1
 _ANCHOR = 32  # substeps between exact evaluations of the excitation phase
 
 # ---- offsets of the fields in the flat per-block scratch: w[W_FIELD + lane]. A compile-time
@@ -213,7 +227,10 @@ W_FEXC = 56 * _LANES
 W_Z0 = 57 * _LANES  # z after re-seating, before the substep
 W_VB_OUT = 58 * _LANES  # the solution vb (the evaluation point W_VB plus the last Newton step)
 W_N_SLOW = 59 * _LANES  # substeps that needed more than _NEWTON_FIXED evaluations (for tests)
-N_W = 60 * _LANES  # block size in float64
+# external force of the call, linear in time: f0 at its start, f0 + df at its end (N)
+W_F0 = 60 * _LANES
+W_DF = 61 * _LANES
+N_W = 62 * _LANES  # block size in float64
 
 # ---- exp(x) for x in [-40, 0] by Cody-Waite reduction x = n ln2 + r, |r| <= ln2/2, Taylor to r^13
 _LOG2E = 1.4426950408889634
@@ -366,15 +383,16 @@ def _newton_iter(
 
 # ---------------------------------------------------------------------------- LuGre passes
 @njit(cache=True, error_model="numpy", inline="always")
-def _lugre_prepare_lane(w: np.ndarray, j: int) -> None:
-    """Amplifier, re-seating, the momentum balance's right-hand side and the Newton start."""
+def _lugre_prepare_lane(w: np.ndarray, j: int, frac: float) -> None:
+    """Amplifier, re-seating, the momentum balance's right-hand side and the Newton start
+    (``frac``: the substep's midpoint as a fraction of the call, for the external force)."""
     fe = _amplifier(w, j)
     z, loss = _reseat(w[W_Z + j], w[W_FE + j], fe, w[W_SIG0 + j])
     w[W_D_FRIC + j] += loss
     w[W_FE + j] = fe
     w[W_Z0 + j] = z
     v = w[W_V + j]
-    f_exc = w[W_FAMP + j] * w[W_COS + j]
+    f_exc = w[W_FAMP + j] * w[W_COS + j] + (w[W_F0 + j] + w[W_DF + j] * frac)
     w[W_FEXC + j] = f_exc
     w[W_B + j] = w[W_TWO_M_H + j] * v - w[W_K + j] * w[W_X + j] + f_exc  # r(vb) = a_lin vb - b + F_f(vb)
     vb = v + 0.5 * w[W_H + j] * w[W_ACC + j]  # explicit predictor: Newton then needs 1-2 iterations
@@ -492,8 +510,9 @@ def _lugre_finish_lane(w: np.ndarray, j: int) -> None:
 
 # ---------------------------------------------------------------------------- Coulomb
 @njit(cache=True, error_model="numpy", inline="always")
-def _coulomb_lane(w: np.ndarray, j: int, i: int) -> None:
-    """One Coulomb substep of one lane, split at a stop (module docstring)."""
+def _coulomb_lane(w: np.ndarray, j: int, i: int, n_sub: int, frac: float) -> None:
+    """One Coulomb substep ``i`` of ``n_sub`` of one lane, split at a stop (module docstring);
+    ``frac = (i + 1/2)/n_sub`` places the midpoint in the call (external force)."""
     fe = _amplifier(w, j)
     w[W_FE + j] = fe
     m = w[W_M + j]
@@ -504,7 +523,9 @@ def _coulomb_lane(w: np.ndarray, j: int, i: int) -> None:
     v = w[W_V + j]
     a_lin = w[W_A_LIN + j]
     stuck = w[W_STUCK + j] != 0.0
-    f_exc = w[W_FAMP + j] * w[W_COS + j]
+    f0 = w[W_F0 + j]
+    df = w[W_DF + j]
+    f_exc = w[W_FAMP + j] * w[W_COS + j] + (f0 + df * frac)
     hs = h  # duration of the (last part of the) substep booked by _ledger
     b = w[W_TWO_M_H + j] * v - k * x + f_exc
     fc = w[W_MUC + j] * fe
@@ -546,7 +567,8 @@ def _coulomb_lane(w: np.ndarray, j: int, i: int) -> None:
                 h1 = theta * h
                 h2 = h - h1
                 t_step = w[W_T0 + j] + i * h
-                fe1 = famp * math.cos(omega * (t_step + 0.5 * h1) + phase)
+                # the external force at each part's midpoint (linear in time: its mean there)
+                fe1 = famp * math.cos(omega * (t_step + 0.5 * h1) + phase) + (f0 + df * ((i + 0.5 * theta) / n_sub))
                 vb1 = 0.5 * v
                 ff1 = 2.0 * m * v / h1 - k * x + fe1 - (2.0 * m / h1 + c + 0.5 * k * h1) * vb1
                 if ff1 * sdir < 0.0 or h2 <= 1e-12 * h:
@@ -567,7 +589,9 @@ def _coulomb_lane(w: np.ndarray, j: int, i: int) -> None:
                     w[W_FF2 + j] += h1 * ff1 * ff1
                     w[W_X + j] = x1
                     hs = h2
-                    f_exc = famp * math.cos(omega * (t_step + h1 + 0.5 * h2) + phase)
+                    f_exc = famp * math.cos(omega * (t_step + h1 + 0.5 * h2) + phase) + (
+                        f0 + df * ((i + theta + 0.5 * (1.0 - theta)) / n_sub)
+                    )
                     b2 = f_exc - k * x1
                     if abs(b2) <= fc:
                         vb = 0.0
@@ -602,12 +626,13 @@ def _run_substeps(w: np.ndarray, nl: int, n_sub: int) -> None:
         n_coul += w[W_COUL + j] != 0.0
         same_vd = same_vd and w[W_SAME_VD + j] != 0.0
     for i in range(n_sub):
+        frac = (i + 0.5) / n_sub  # the substep's midpoint in the call (external force)
         if i % _ANCHOR == 0:
             for j in range(nl):
                 _anchor_lane(w, j, i)
         if n_coul == 0:
             for j in range(nl):
-                _lugre_prepare_lane(w, j)
+                _lugre_prepare_lane(w, j, frac)
             # at most _NEWTON_FIXED masked passes, no per-lane exit; the block stops when no
             # more than 1/_SCALAR_SHARE of its lanes are open (those finish in the scalar
             # pass). The values do not depend on where a lane finishes (converged lanes keep
@@ -634,19 +659,19 @@ def _run_substeps(w: np.ndarray, nl: int, n_sub: int) -> None:
                 _lugre_finish_lane(w, j)
         elif n_coul == nl:
             for j in range(nl):
-                _coulomb_lane(w, j, i)
+                _coulomb_lane(w, j, i, n_sub, frac)
         else:  # a mixed block: correct, one lane after the other
             for j in range(nl):
-                _mixed_lane(w, j, i)
+                _mixed_lane(w, j, i, n_sub, frac)
 
 
 @njit(cache=True, error_model="numpy")
-def _mixed_lane(w: np.ndarray, j: int, i: int) -> None:
+def _mixed_lane(w: np.ndarray, j: int, i: int, n_sub: int, frac: float) -> None:
     """One substep of one lane of a block that mixes the models (a call: keeps code size down)."""
     if w[W_COUL + j] != 0.0:
-        _coulomb_lane(w, j, i)
+        _coulomb_lane(w, j, i, n_sub, frac)
     else:
-        _lugre_prepare_lane(w, j)
+        _lugre_prepare_lane(w, j, frac)
         for _k in range(_NEWTON_FIXED):
             _lugre_iter_lane(w, j, False)
             if w[W_DONE + j] != 0.0:
@@ -708,6 +733,8 @@ def _load_lane(w: np.ndarray, j: int, p: np.ndarray, s: np.ndarray, u_cmd: float
     w[W_DU_MAX + j] = p[P_AMP_SLEW] * h
     w[W_A_LIN + j] = 2.0 * m / h + c + 0.5 * k * h
     w[W_TWO_M_H + j] = 2.0 * m / h
+    w[W_F0 + j] = p[P_F_EXT0]
+    w[W_DF + j] = p[P_F_EXT1] - p[P_F_EXT0]
     for f in (W_W_EXC, W_W_VISC, W_W_FRIC, W_D_FRIC, W_X2, W_FF2, W_FN_INT, W_N_FAIL, W_N_NOFRIC, W_N_SLOW):
         w[f + j] = 0.0
 

@@ -36,7 +36,12 @@ P_U_MAX = 17
 P_AMP_BANDWIDTH = 18
 P_AMP_SLEW = 19
 P_DT = 20
-N_PARAMS = 21
+#: External force (N) at the start and at the end of the control step: the kernel adds
+#: ``f0 + (f1 - f0) t/T`` to the harmonic excitation (piecewise-linear excitation families,
+#: :mod:`frictiongym.envs.excitation`; both 0 for the single tone).
+P_F_EXT0 = 21
+P_F_EXT1 = 22
+N_PARAMS = 23
 
 # ---- state vector
 S_TIME = 0  # s
@@ -90,4 +95,6 @@ def params_to_array(p: DamperParams) -> np.ndarray:
     a[P_AMP_BANDWIDTH] = p.amp_bandwidth
     a[P_AMP_SLEW] = p.amp_slew_rate
     a[P_DT] = p.dt
+    a[P_F_EXT0] = 0.0  # set per control step by the envs for non-tone excitation
+    a[P_F_EXT1] = 0.0
     return a
