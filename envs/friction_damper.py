@@ -13,6 +13,7 @@ from gymnasium import spaces
 
 from .core.layout import N_OUT, S_FF, S_FN, S_TIME, S_U
 from .core.params import DamperParams
+from .excitation import start_force, step_force
 from .scenario import Scenario, scenario_from_env_kwargs
 from .spaces import OBS_BOUND, obs_size
 from .step_kernel import env_step, fill_obs, ledger_dict, new_ledger
@@ -49,7 +50,8 @@ class FrictionDamperEnv(gym.Env):
     ``Box(-10, 10, (7,), float32)`` of scaled sensor readings (Section 4.1; constants in
     :mod:`frictiongym.envs.spaces`): displacement x / 1 mm, velocity / 0.5 m/s, acceleration /
     250 m/s^2, measured excitation force / 100 N, normal force on the pads / 100 N, sin and cos of
-    the excitation phase. With ``full_state=True`` two more entries: bristle deflection z / 10 um
+    the excitation phase (0 for the excitation families without a tone: the observation then holds
+    measured signals only, the force at the current instant and never a later one). With ``full_state=True`` two more entries: bristle deflection z / 10 um
     and friction force / 100 N. ``obs_noise`` adds Gaussian noise (std in scaled units).
 
     ## Rewards
@@ -89,7 +91,9 @@ class FrictionDamperEnv(gym.Env):
     ``control_rate`` (Hz, default 2000), ``episode_duration`` (s), ``reward_normalization``
     ("none" | "analytic"), ``full_state`` (bool), ``obs_noise`` (float), ``start``
     ("rest" | "random"), ``randomize`` (False, True for the Random ranges, or a dict of
-    ``name: (low, high)`` over frequency, amplitude, mu_c), ``render_mode``; or
+    ``name: (low, high)`` over frequency, amplitude, mu_c), ``excitation`` (the single tone by
+    default, or a dict ``{"kind": "band", ...}`` of :mod:`frictiongym.envs.excitation`: tones,
+    band, ou, sweep, transient, record), ``render_mode``; or
     ``scenario`` (a :class:`~frictiongym.envs.scenario.Scenario`) alone. Admissible ranges are
     in :mod:`frictiongym.envs.scenario`; bad values raise at construction.
 
@@ -124,6 +128,7 @@ class FrictionDamperEnv(gym.Env):
         self._obs = np.zeros(n_obs, np.float32)
         self._ledger = np.zeros(0)
         self._reward_divisor = 1.0
+        self._forcing: np.ndarray | None = None  # the episode's excitation samples (non-tone)
         self._u_min = self.params.u_min
         self._u_span = self.params.u_max - self.params.u_min
         self._steps = 0
@@ -136,8 +141,10 @@ class FrictionDamperEnv(gym.Env):
         self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        self.params, self._s, self._reward_divisor = self.scenario.episode(self.np_random, options)
+        self.params, self._s, self._reward_divisor, self._forcing = self.scenario.episode(self.np_random, options)
         self._p = self.params.to_array()
+        if self._forcing is not None:
+            start_force(self._p, self._forcing)
         self._u_min = self.params.u_min
         self._u_span = self.params.u_max - self.params.u_min
         self._ledger = new_ledger(self._p, self._s)
@@ -163,6 +170,8 @@ class FrictionDamperEnv(gym.Env):
         a = min(max(a, -1.0), 1.0)
         u = self._u_min + 0.5 * (a + 1.0) * self._u_span
         s = self._s
+        if self._forcing is not None:
+            step_force(self._p, self._forcing, self._steps)
         env_step(self._p, s, u, self._n_sub, self._out, self._ledger, self._obs)
         self._steps += 1
         # plain floats: cheaper than numpy scalars for a handful of values

@@ -29,7 +29,16 @@ full_state              add z and F_f to the observation     bool
 obs_noise               sensor noise std (scaled units)      [0, 10]
 start                   ``"rest"`` or ``"random"``           one of the two
 randomize               per-episode uniform ranges           keys frequency, amplitude, mu_c
+excitation              the force family (``kind`` + fields)  see :mod:`.excitation`
 ======================  ===================================  ==================================
+
+``excitation`` defaults to the single tone of the physics (``frequency``, ``amplitude``, the
+phase drawn per episode), which leaves every key and trajectory as before. Any other family
+(a dict ``{"kind": "band", ...}`` or a spec of :mod:`.excitation`) replaces the tone: the
+physics' ``amplitude`` is set to 0, the tone's ``frequency``/``amplitude`` can be neither
+randomized nor set by reset options, ``reward_normalization="analytic"`` is refused (Eq. 16
+is the optimum for one tone: no sound divisor exists), and each episode draws its realization
+from the episode generator after the draws of the tone scenario (:meth:`Scenario.episode`).
 """
 
 from __future__ import annotations
@@ -50,6 +59,7 @@ import numpy as np
 from .core.analytic import analytic_optimum
 from .core.kernel import new_state
 from .core.params import DamperParams, make_params
+from .excitation import Excitation, Record, Tone, excitation_from_dict, excitation_to_dict, realize
 
 #: Default control rate (Hz): 25 control steps per period at 80 Hz; the dSPACE loop of Section 4.1.
 DEFAULT_CONTROL_RATE = 2000.0
@@ -98,6 +108,7 @@ SCENARIO_KWARGS = (
     "obs_noise",
     "start",
     "randomize",
+    "excitation",
     "env_id",
     "name",
 )
@@ -179,6 +190,7 @@ class Scenario:
         obs_noise: Gaussian sensor-noise std in scaled observation units.
         start: ``"rest"`` or ``"random"`` initial state.
         randomize: ``(name, low, high)`` uniform per-episode ranges (frequency Hz, amplitude N, mu_c).
+        excitation: the excitation family (:mod:`.excitation`); the single tone by default.
         env_id: the registered id it was made from (provenance: no effect on the physics).
         name: a label for tables (provenance).
     """
@@ -192,6 +204,7 @@ class Scenario:
     obs_noise: float = 0.0
     start: str = "rest"
     randomize: tuple[tuple[str, float, float], ...] = ()
+    excitation: Excitation = Tone()
     env_id: str | None = field(default=None, compare=False)
     name: str | None = field(default=None, compare=False)
 
@@ -211,6 +224,7 @@ class Scenario:
         obs_noise: float = 0.0,
         start: str = "rest",
         randomize: bool | Mapping[str, Any] | None = False,
+        excitation: Mapping[str, Any] | Excitation | None = None,
         env_id: str | None = None,
         name: str | None = None,
     ) -> Scenario:
@@ -280,6 +294,19 @@ class Scenario:
                 ranges[k] = (lo, hi)
         else:
             raise TypeError(f"randomize must be a bool or a dict name -> (low, high), got {type(randomize).__name__}")
+        exc = excitation_from_dict(excitation)
+        if not isinstance(exc, Tone):
+            tone_keys = sorted(set(ranges) & {"frequency", "amplitude"})
+            if tone_keys:
+                raise ValueError(
+                    f"randomize {tone_keys} apply to the single tone, not to excitation kind {exc.kind!r}; "
+                    "randomize only mu_c (e.g. randomize={'mu_c': [0.3, 0.7]})"
+                )
+            if reward_normalization == "analytic":
+                raise ValueError(
+                    f"reward_normalization='analytic' divides by the single tone's analytic optimum (Eq. 16), "
+                    f"which has no counterpart for excitation kind {exc.kind!r}; use reward_normalization='none'"
+                )
         if env_id is not None and not isinstance(env_id, str):
             raise TypeError(f"env_id must be a str, got {env_id!r}")
         if name is not None and not isinstance(name, str):
@@ -294,6 +321,7 @@ class Scenario:
             obs_noise=check_real("obs_noise", obs_noise, 0.0, MAX_OBS_NOISE),
             start=check_choice("start", start, STARTS),
             randomize=tuple((k, lo, hi) for k, (lo, hi) in sorted(ranges.items())),
+            excitation=exc,
             env_id=env_id,
             name=name,
         )
@@ -327,8 +355,9 @@ class Scenario:
 
     # ------------------------------------------------------------------ serialization
     def env_kwargs(self) -> dict[str, Any]:
-        """The keyword arguments that rebuild this scenario (``gym.make(id, **kw)`` or the envs)."""
-        return {
+        """The keyword arguments that rebuild this scenario (``gym.make(id, **kw)`` or the envs);
+        ``excitation`` only where it is not the single tone (so tone scenarios keep their keys)."""
+        kw: dict[str, Any] = {
             "preset": self.preset,
             "params": dict(self.overrides),
             "control_rate": self.control_rate,
@@ -339,6 +368,9 @@ class Scenario:
             "start": self.start,
             "randomize": {k: [lo, hi] for k, lo, hi in self.randomize} or False,
         }
+        if not isinstance(self.excitation, Tone):
+            kw["excitation"] = excitation_to_dict(self.excitation)
+        return kw
 
     def to_dict(self) -> dict[str, Any]:
         """JSON/YAML-able form; :meth:`from_dict` inverts it exactly."""
@@ -350,8 +382,12 @@ class Scenario:
         return d
 
     def physics_dict(self) -> dict[str, Any]:
-        """Every field that changes results (provenance ``env_id`` and ``name`` left out)."""
-        return self.env_kwargs()
+        """Every field that changes results (provenance ``env_id`` and ``name`` left out; a
+        recorded excitation adds its file's sha256, so a changed record changes the key)."""
+        d = self.env_kwargs()
+        if isinstance(self.excitation, Record):  # the file's content, not where it lies
+            d["excitation"] = {**d["excitation"], "path": None, "sha256": self.excitation.digest()}
+        return d
 
     @property
     def key(self) -> str:
@@ -374,8 +410,17 @@ class Scenario:
     # ------------------------------------------------------------------ derived values
     @cached_property
     def params(self) -> DamperParams:
-        """The scenario's physics (the episode phase 0; see :meth:`episode`)."""
-        return derive_params(self.preset, dict(self.overrides), self.control_rate)
+        """The scenario's physics (the episode phase 0; see :meth:`episode`); the tone's
+        amplitude is 0 for any other excitation family."""
+        return self._tone_off(derive_params(self.preset, dict(self.overrides), self.control_rate))
+
+    @property
+    def is_tone(self) -> bool:
+        """True for the single-tone excitation (the kernel's own, with phase features)."""
+        return isinstance(self.excitation, Tone)
+
+    def _tone_off(self, params: DamperParams) -> DamperParams:
+        return params if self.is_tone or params.amplitude == 0.0 else params.replace(amplitude=0.0)
 
     @property
     def n_sub(self) -> int:
@@ -402,9 +447,15 @@ class Scenario:
         if self.name:
             return self.name
         over = dict(self.overrides)
-        parts = [self.preset + ("-random" if self.randomize else ""), f"{self.params.frequency:g}Hz"]
+        tone = self.is_tone
+        parts = [
+            self.preset + ("-random" if self.randomize else ""),
+            f"{self.params.frequency:g}Hz" if tone else self.excitation.label,
+        ]
         parts += [
-            f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(over.items()) if k != "frequency"
+            f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+            for k, v in sorted(over.items())
+            if k != "frequency" and (tone or k != "amplitude")
         ]
         if self.control_rate != DEFAULT_CONTROL_RATE:
             parts.append(f"rate={self.control_rate:g}Hz")
@@ -436,19 +487,22 @@ class Scenario:
         changes = dict(changes)
         if "dt" in changes:
             raise ValueError("dt cannot change per episode; set it through the scenario's params")
-        return derive_params(self.preset, {**dict(self.overrides), **changes}, self.control_rate)
+        return self._tone_off(derive_params(self.preset, {**dict(self.overrides), **changes}, self.control_rate))
 
     def _draw_changes(self, name: str, value: float) -> dict[str, float]:
         return _randomized_friction(self.params, value) if name == "mu_c" else {name: value}
 
     def episode(
         self, rng: np.random.Generator, options: Mapping[str, Any] | None = None
-    ) -> tuple[DamperParams, np.ndarray, float]:
-        """Parameters, initial state and reward divisor of a new episode drawn from ``rng``.
+    ) -> tuple[DamperParams, np.ndarray, float, np.ndarray | None]:
+        """Parameters, initial state, reward divisor and excitation realization of a new episode
+        drawn from ``rng``.
 
         Draw order (fixed, so seeds reproduce): each randomized range in sorted name order,
-        the excitation phase, then x0 and v0 for ``start="random"``. ``options`` (see
-        :data:`RESET_OPTIONS`) override the draws."""
+        the excitation phase, x0 and v0 for ``start="random"``, then the realization of a
+        non-tone excitation (:func:`~frictiongym.envs.excitation.realize`: the force at the
+        ``episode_steps + 1`` control instants, N; ``None`` for the single tone, which the
+        kernel computes). ``options`` (see :data:`RESET_OPTIONS`) override the draws."""
         if options is None:
             opts: dict[str, Any] = {}
         elif isinstance(options, Mapping):
@@ -469,6 +523,10 @@ class Scenario:
             x0 = v0 = 0.0
         for name in ("frequency", "amplitude"):
             if name in opts:
+                if not self.is_tone:
+                    raise ValueError(
+                        f"reset option {name!r} sets the single tone; this scenario's excitation is {self.excitation.kind!r}"
+                    )
                 changes[name] = check_real(f"options[{name!r}]", opts[name])
         if "phase" in opts:
             phase = check_real("options['phase']", opts["phase"], -1e6, 1e6)
@@ -487,7 +545,8 @@ class Scenario:
             params = copy.copy(self.params)
             object.__setattr__(params, "phase", phase)
         state = new_state(params.to_array(), x0=x0, v0=v0, u0=0.5 * (params.u_min + params.u_max))
-        return params, state, self.reward_divisor(params)
+        forcing = None if self.is_tone else realize(self.excitation, rng, self.control_rate, self.episode_steps)
+        return params, state, self.reward_divisor(params), forcing
 
     def reward_divisor(self, params: DamperParams) -> float:
         """1, or the analytic constant-optimum power (Eq. 16) for ``reward_normalization='analytic'``."""

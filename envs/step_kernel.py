@@ -19,6 +19,7 @@ from .core.layout import (
     O_W_FRIC,
     O_W_VISC,
     P_AMPLITUDE,
+    P_F_EXT1,
     P_OMEGA,
     P_PHASE,
     S_ACC,
@@ -49,16 +50,22 @@ def _clip(v: float) -> float:
 
 @njit(cache=True)
 def fill_obs(p: np.ndarray, s: np.ndarray, obs: np.ndarray) -> None:
-    """Write the scaled sensor observation (and, if ``obs`` has 9 entries, the full state)."""
+    """Write the scaled sensor observation (and, if ``obs`` has 9 entries, the full state).
+
+    The measured excitation force is the tone's plus the external force now (``p[P_F_EXT1]``,
+    the end of the step just taken; the envs set it to the first sample at reset), never a
+    later sample. Without a tone (amplitude 0) the phase features are 0: nothing but measured
+    signals."""
     ph = p[P_OMEGA] * s[S_TIME] + p[P_PHASE]
     c = math.cos(ph)
+    amp = p[P_AMPLITUDE]
     obs[0] = _clip(s[S_X] / X_SCALE)
     obs[1] = _clip(s[S_V] / V_SCALE)
     obs[2] = _clip(s[S_ACC] / A_SCALE)
-    obs[3] = _clip(p[P_AMPLITUDE] * c / F_SCALE)
+    obs[3] = _clip((amp * c + p[P_F_EXT1]) / F_SCALE)
     obs[4] = _clip(max(s[S_FN], 0.0) / F_SCALE)  # a load cell reads contact force only
-    obs[5] = math.sin(ph)
-    obs[6] = c
+    obs[5] = math.sin(ph) if amp != 0.0 else 0.0
+    obs[6] = c if amp != 0.0 else 0.0
     if obs.shape[0] > 7:
         obs[7] = _clip(s[S_Z] / Z_SCALE)
         obs[8] = _clip(s[S_FF] / F_SCALE)

@@ -28,6 +28,7 @@ from .core.layout import (
     S_U,
 )
 from .core.params import DamperParams
+from .excitation import start_force, step_forces
 from .scenario import Scenario, scenario_from_env_kwargs
 from .spaces import OBS_BOUND, obs_size
 from .step_kernel import (
@@ -124,6 +125,8 @@ class FrictionDamperVectorEnv(VectorEnv):
         self._u_min = np.full(n, base.u_min)
         self._u_span = np.full(n, base.u_max - base.u_min)
         self._divisor = np.ones(n)
+        # each copy's excitation samples (non-tone families; the tone is the kernel's)
+        self._forcing = None if self.scenario.is_tone else np.zeros((n, self.scenario.episode_steps + 1))
         self._steps = np.zeros(n, np.int64)
         self._needs_reset = np.zeros(n, bool)
         self._rngs: list[np.random.Generator] = [seeding.np_random()[0] for _ in range(n)]
@@ -134,9 +137,12 @@ class FrictionDamperVectorEnv(VectorEnv):
 
     # ------------------------------------------------------------------ seeding / reset
     def _reset_copy(self, i: int, options: Mapping[str, Any] | None) -> None:
-        params, state, divisor = self.scenario.episode(self._rngs[i], options)
+        params, state, divisor, forcing = self.scenario.episode(self._rngs[i], options)
         self.params[i] = params
         self._p[i] = params.to_array()
+        if self._forcing is not None and forcing is not None:
+            self._forcing[i] = forcing
+            start_force(self._p[i], forcing)
         self._s[i] = state
         self._divisor[i] = divisor
         self._u_min[i] = params.u_min
@@ -200,6 +206,8 @@ class FrictionDamperVectorEnv(VectorEnv):
         u = self._u_min + 0.5 * (clipped + 1.0) * self._u_span
 
         restarting = self._needs_reset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
+        if self._forcing is not None:
+            step_forces(self._p, self._forcing, self._steps)
         self._step_kernel(self._p, self._s, u, self.scenario.n_sub, self._out, self._ledger, self._obs)
         self._steps += 1
         out = self._out
