@@ -354,6 +354,13 @@ def scenario_reference(
     import dataclasses
 
     params = scenario.params
+    if not scenario.is_tone:
+        # the analytic optimum, the constant sweep and the best constant are steady states of
+        # one tone; references over realizations are issue 14, item 3
+        raise ValueError(
+            f"scenario {scenario.label}: excitation kind {scenario.excitation.kind!r} has no references yet "
+            "(analytic optimum, best constant and constant sweep are computed for the single tone only)"
+        )
     if not params.amplitude > 0:
         raise ValueError(f"scenario {scenario.label}: amplitude must lie in (0, inf) N to evaluate dissipation")
     best = find_best_constant(scenario, cache=cache, **(QUICK_SWEEP if quick else {}))

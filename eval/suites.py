@@ -14,6 +14,7 @@ own) holds::
     draws:                     # fixed seeded draws of a randomized scenario
       - {scenario: {env_id: frictiongym/FrictionDamperRandom-v0}, n: 8, seed: 0}
 
+A relative ``excitation.path`` (the ``record`` family) is read from beside the suite file.
 Every entry becomes a fixed (non-randomized) :class:`~frictiongym.envs.scenario.Scenario`,
 so each has its own references (best constant, tuned baselines).
 """
@@ -59,7 +60,7 @@ def packaged_suites() -> dict[str, Path]:
 
 
 def load_suite(name_or_path: str | Path) -> Suite:
-    """A packaged suite by name (``nominal``, ``frequency``, ``robustness``, ``random``) or a
+    """A packaged suite by name (``nominal``, ``frequency``, ``robustness``, ``random``, ``broadband``) or a
     suite file by path. Errors name the file and the entry."""
     packaged = packaged_suites()
     key = str(name_or_path)
@@ -72,11 +73,21 @@ def load_suite(name_or_path: str | Path) -> Suite:
     return suite_from_dict(load_mapping_file(path, "suite file"), str(path))
 
 
-def _entry(where: str, data: Any) -> Scenario:
+def _entry(where: str, data: Any, base: Path | None = None) -> Scenario:
     try:
-        return Scenario.from_dict(data)
+        return Scenario.from_dict(_record_beside(data, base))
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{where}: {exc}") from None
+
+
+def _record_beside(data: Any, base: Path | None) -> Any:
+    """A relative ``excitation.path`` (a recorded force) read from beside the suite file."""
+    exc = data.get("excitation") if isinstance(data, Mapping) else None
+    if base is None or not isinstance(exc, Mapping) or not isinstance(exc.get("path"), str):
+        return data
+    if Path(exc["path"]).is_absolute():
+        return data
+    return {**data, "excitation": {**exc, "path": str((base / exc["path"]).resolve())}}
 
 
 def _with_value(base: Mapping[str, Any], key: str, value: Any) -> dict[str, Any]:
@@ -100,8 +111,9 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
     if isinstance(version, bool) or not isinstance(version, int):
         raise ValueError(f"suite {source}: version must be an integer, got {version!r}")
     out: list[Scenario] = []
+    base = Path(source).parent if source != "<dict>" else None
     for i, entry in enumerate(_list(data, "scenarios", source)):
-        out.append(_entry(f"suite {source}, scenarios[{i}]", entry))
+        out.append(_entry(f"suite {source}, scenarios[{i}]", entry, base))
     for i, sweep in enumerate(_list(data, "sweeps", source)):
         where = f"suite {source}, sweeps[{i}]"
         if not isinstance(sweep, Mapping) or set(sweep) != {"base", "vary"} or not isinstance(sweep["vary"], Mapping):
@@ -114,12 +126,12 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
             d = dict(sweep["base"])
             for k, v in zip(keys, combo, strict=True):
                 d = _with_value(d, k, v)
-            out.append(_entry(where, d))
+            out.append(_entry(where, d, base))
     for i, spec in enumerate(_list(data, "draws", source)):
         where = f"suite {source}, draws[{i}]"
         if not isinstance(spec, Mapping) or not set(spec) <= {"scenario", "n", "seed"} or "scenario" not in spec:
             raise ValueError(f"{where}: a draws entry is a mapping with keys scenario, n and seed")
-        sc = _entry(where, spec["scenario"])
+        sc = _entry(where, spec["scenario"], base)
         if not sc.is_randomized:
             raise ValueError(f"{where}: the scenario is not randomized; list it under scenarios")
         try:

@@ -399,3 +399,24 @@ def test_vector_env_copy_reproduces_the_single_env(record_path: str) -> None:
             np.testing.assert_array_equal(obs_v[i], o)
             assert rew_v[i] == r and trunc_v[i] == tr
     assert not np.array_equal(obs_v[0], obs_v[1])
+
+
+def test_broadband_suite_has_one_scenario_per_family_and_runs() -> None:
+    """The packaged suite: every non-tone family once, ideal preset, the record read from beside
+    the suite file; each scenario's env runs an episode (the evaluation references refuse
+    non-tone scenarios by name until they exist)."""
+    from frictiongym.eval.evaluate import scenario_reference
+    from frictiongym.eval.suites import load_suite
+
+    suite = load_suite("broadband")
+    kinds = [s.excitation.kind for s in suite.scenarios]
+    assert set(kinds) == {"tones", "band", "ou", "sweep", "transient", "record"}
+    assert {s.preset for s in suite.scenarios} == {"ideal"}
+    for sc in suite.scenarios:
+        env = sc.make_env()
+        env.reset(seed=0)
+        powers = [env.step(np.array([-0.6], np.float32))[4]["p_dis"] for _ in range(40)]
+        assert max(powers) > 0.0 or sc.excitation.kind == "transient"
+        assert Scenario.from_dict(sc.to_dict()) == sc
+    with pytest.raises(ValueError, match="no references yet"):
+        scenario_reference(suite.scenarios[0], quick=True)

@@ -1,0 +1,35 @@
+# frictiongym suite: one scenario per excitation family beyond the single tone (issue 14).
+# Ideal preset (force command 0-200 N), whose undamped resonance is sqrt(k/m)/(2 pi) = 44.1 Hz:
+# every family puts its power near it. The realization is drawn per episode from the episode
+# seed (see frictiongym.envs.excitation); rewards are in W (reward_normalization "analytic"
+# exists for the single tone only). The record is synthetic (eval/data/README.md).
+name: broadband
+version: 1
+description: Sum of tones, band-limited noise, Ornstein-Uhlenbeck, linear and log sweeps, pulse, burst and a record (ideal preset, near the 44 Hz resonance).
+scenarios:
+  - env_id: frictiongym/FrictionDamperIdeal-v0
+    name: tones-30-44-90Hz
+    excitation: {kind: tones, frequencies: [30.0, 44.0, 90.0], amplitudes: [30.0, 40.0, 20.0]}
+  - env_id: frictiongym/FrictionDamperIdeal-v0
+    name: band-45Hz-20Hz-40N
+    excitation: {kind: band, centre: 45.0, bandwidth: 20.0, rms: 40.0}
+  - env_id: frictiongym/FrictionDamperIdeal-v0
+    name: ou-4ms-40N
+    excitation: {kind: ou, correlation_time: 0.004, rms: 40.0}
+  - env_id: frictiongym/FrictionDamperIdeal-v0
+    name: sweep-linear-20-120Hz
+    episode_duration: 1.0
+    excitation: {kind: sweep, f_start: 20.0, f_end: 120.0, amplitude: 60.0, law: linear}
+  - env_id: frictiongym/FrictionDamperIdeal-v0
+    name: sweep-log-20-200Hz
+    episode_duration: 1.0
+    excitation: {kind: sweep, f_start: 20.0, f_end: 200.0, amplitude: 60.0, law: log}
+  - env_id: frictiongym/FrictionDamperIdeal-v0
+    name: pulse-400N-4ms
+    excitation: {kind: transient, shape: pulse, peak: 400.0, width: 0.004, delay: 0.01, delay_jitter: 0.01}
+  - env_id: frictiongym/FrictionDamperIdeal-v0
+    name: burst-45Hz-5cycles
+    excitation: {kind: transient, shape: burst, peak: 80.0, frequency: 45.0, cycles: 5, delay: 0.01, delay_jitter: 0.01}
+  - env_id: frictiongym/FrictionDamperIdeal-v0
+    name: record-synthetic
+    excitation: {kind: record, path: ../data/broadband_record.csv, random_offset: true}
