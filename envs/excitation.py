@@ -190,6 +190,22 @@ def _sqrt_psd(q: np.ndarray) -> np.ndarray:
     return vecs * np.sqrt(np.clip(vals, 0.0, None))
 
 
+@lru_cache(maxsize=64)
+def _band_transition(
+    centre: float, bandwidth: float, dt: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:meth:`Band.transition`, cached (every episode of a scenario uses the same matrices)."""
+    w0 = 2.0 * math.pi * centre
+    zeta = bandwidth / (2.0 * centre)
+    a = np.array([[0.0, 1.0], [-w0 * w0, -2.0 * zeta * w0]])
+    p = np.diag([1.0 / (w0 * w0), 1.0])
+    phi = _expm2(a, dt)
+    out = (phi, _sqrt_psd(p - phi @ p @ phi.T), p, _sqrt_psd(p))
+    for m in out:
+        m.flags.writeable = False
+    return out
+
+
 @dataclass(frozen=True)
 class Band:
     """Band-limited random force: Gaussian white noise through the second-order band-pass
@@ -222,20 +238,15 @@ class Band:
         object.__setattr__(self, "bandwidth", _real("bandwidth", self.bandwidth, 0.0, 2.0 * MAX_FREQUENCY, True))
         object.__setattr__(self, "rms", _real("rms", self.rms, 0.0, MAX_FORCE))
 
-    def transition(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(Phi, L, P) of the exact update over ``dt`` s for a unit RMS (see the class docstring)."""
-        w0 = 2.0 * math.pi * self.centre
-        zeta = self.bandwidth / (2.0 * self.centre)
-        a = np.array([[0.0, 1.0], [-w0 * w0, -2.0 * zeta * w0]])
-        p = np.diag([1.0 / (w0 * w0), 1.0])
-        phi = _expm2(a, dt)
-        return phi, _sqrt_psd(p - phi @ p @ phi.T), p
+    def transition(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(Phi, L, P, sqrt P) of the exact update over ``dt`` s for a unit RMS (class docstring)."""
+        return _band_transition(self.centre, self.bandwidth, dt)
 
     def realize(self, rng: np.random.Generator, control_rate: float, episode_steps: int) -> np.ndarray:
         _below_nyquist("centre", self.centre, control_rate)
-        phi, lq, p = self.transition(1.0 / control_rate)
+        phi, lq, _, p_half = self.transition(1.0 / control_rate)
         noise = rng.standard_normal((episode_steps + 1, 2))
-        x0 = _sqrt_psd(p) @ noise[0]
+        x0 = p_half @ noise[0]
         return self.rms * _recursion(phi, lq, x0, noise[1:], 1)
 
     @property

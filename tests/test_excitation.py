@@ -237,7 +237,7 @@ def test_band_and_ou_have_their_rms_and_correlation(family: str) -> None:
         rho = np.exp(-np.arange(n) * dt / spec.correlation_time)
     else:
         spec = Band(centre=45.0, bandwidth=20.0, rms=40.0)
-        phi, _, p = spec.transition(dt)
+        phi, _, p, _ = spec.transition(dt)
         rho = np.empty(n)
         mk = np.eye(2)
         for k in range(n):
