@@ -10,7 +10,7 @@ The families excite different physics (near resonance the mass slips more, and L
 iteration works harder), so their rates mix the cost of the excitation with that of the motion
 it causes. The controlled figure is ``same_physics``: the tone (80 Hz, 80 N, kernel) against the
 same tone given as samples (``tones``, 80 Hz, 80 N: the same motion up to the sinc^2
-attenuation of 1.6 %), timed alternately ``2 * repeats`` times, best of each kept.
+attenuation of 0.5 %), timed alternately ``2 * repeats`` times, best of each kept.
 Beside each family, the machinery's own cost (independent of the physics it excites):
 ``realize_us_per_episode`` (drawing one realization) and, once, ``step_forces_us`` (copying
 the step's two samples into the parameter rows of all copies), with the overhead per env-step

@@ -11,7 +11,7 @@ linearly from ``rec[k]`` to ``rec[k+1]`` (``p[P_F_EXT0]``, ``p[P_F_EXT1]``, see
 ledger books its work exactly), not an approximation of a continuous-time signal. What the
 definition costs: a component at frequency f of the sampled signal comes out of the linear
 interpolation attenuated by ``sinc^2(f / control_rate)`` (``sinc(x) = sin(pi x)/(pi x)``),
-with images at ``control_rate +- f``. At the default 2 kHz: 0.4 % at 45 Hz, 3.3 % at 200 Hz,
+with images at ``control_rate +- f``. At the default 2 kHz: 0.17 % at 45 Hz, 3.2 % at 200 Hz,
 19 % at 500 Hz; frequencies must stay below the Nyquist frequency ``control_rate / 2``
 (checked, ``ValueError``). The envs' observation holds the force at the current control
 instant only (``rec[k]``), never a later sample.
@@ -19,19 +19,19 @@ instant only (``rec[k]``), never a later sample.
 Families (``kind``; every field in SI units, checked with a ``ValueError`` naming the field and
 its admissible range):
 
-=============  =====================================================================  =============
-kind           force                                                                  random draws
-=============  =====================================================================  =============
-``tone``       ``F cos(2 pi f t + phase)``, the DamperParams tone (kernel, no samples)  phase
-``tones``      ``sum_i A_i cos(2 pi f_i t + phi_i)``                                    phases phi_i
+=============  ======================================================================  ============
+kind           force                                                                   random draws
+=============  ======================================================================  ============
+``tone``       ``F cos(2 pi f t + phase)`` of DamperParams (the kernel's, no samples)  phase
+``tones``      ``sum_i A_i cos(2 pi f_i t + phi_i)``                                   phases phi_i
 ``band``       white noise through a 2nd-order band-pass (centre, -3 dB bandwidth),    the noise
                scaled to the RMS force, stationary from t = 0
 ``ou``         Ornstein-Uhlenbeck (correlation time, RMS), stationary from t = 0       the noise
-``sweep``      ``A cos(phi(t))``, f(t) from f_start to f_end, linear or logarithmic     start phase
+``sweep``      ``A cos(phi(t))``, f(t) from f_start to f_end, linear or logarithmic    start phase
 ``transient``  a half-sine pulse (peak, width) or a burst of n cycles, then 0 (the     onset jitter
                damper decays freely)
 ``record``     a recorded (time, force) signal from CSV/NPY, resampled linearly        offset
-=============  =====================================================================  =============
+=============  ======================================================================  ============
 
 Each family draws from the generator only what its own realization needs, in a fixed order,
 so a seed reproduces the realization.

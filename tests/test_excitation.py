@@ -27,6 +27,7 @@ from frictiongym.envs.excitation import (
     OrnsteinUhlenbeck,
     Record,
     Sweep,
+    Tones,
     Transient,
     excitation_from_dict,
     excitation_to_dict,
@@ -420,3 +421,17 @@ def test_broadband_suite_has_one_scenario_per_family_and_runs() -> None:
         assert Scenario.from_dict(sc.to_dict()) == sc
     with pytest.raises(ValueError, match="no references yet"):
         scenario_reference(suite.scenarios[0], quick=True)
+
+
+@pytest.mark.parametrize("f", [45.0, 200.0, 500.0])
+def test_applied_tone_is_attenuated_by_sinc_squared(f: float) -> None:
+    """The documented cost of the piecewise-linear definition: the applied force's component at
+    f (projected over whole periods of the interpolant) is sinc^2(f / control_rate) of the tone's."""
+    steps = 2000  # 1 s: whole periods of every f above
+    x = realize(Tones(frequencies=(f,), amplitudes=(1.0,)), np.random.default_rng(0), RATE, steps)
+    t_fine = np.arange(steps * 64) / (RATE * 64)  # 64 points per control step, the last period excluded
+    y = np.interp(t_fine, np.arange(steps + 1) / RATE, x)
+    c, s = np.cos(2 * math.pi * f * t_fine), np.sin(2 * math.pi * f * t_fine)
+    amp = 2.0 * math.hypot(float(np.mean(y * c)), float(np.mean(y * s)))
+    assert amp == pytest.approx(np.sinc(f / RATE) ** 2, rel=2e-4)
+    assert amp < 1.0 - 0.5 * (1.0 - np.sinc(f / RATE) ** 2)  # the attenuation is real, not round-off
