@@ -48,7 +48,9 @@ class FrictionDamperEnv(gym.Env):
     ``Box(-10, 10, (7,), float32)`` of scaled sensor readings (Section 4.1; constants in
     :mod:`frictiongym.envs.spaces`): displacement x / 1 mm, velocity / 0.5 m/s, acceleration /
     250 m/s^2, measured excitation force / 100 N, normal force on the pads / 100 N, sin and cos of
-    the excitation phase. With ``full_state=True`` two more entries: bristle deflection z / 10 um
+    the excitation phase (0 for the excitation families without a tone: the observation then holds
+    measured signals only, the force at the current instant and never a later one). With
+    ``full_state=True`` two more entries: bristle deflection z / 10 um
     and friction force / 100 N. ``obs_noise`` adds Gaussian noise (std in scaled units).
 
     ## Rewards
@@ -102,7 +104,9 @@ class FrictionDamperEnv(gym.Env):
     ``control_rate`` (Hz, default 2000), ``episode_duration`` (s), ``reward_normalization``
     ("none" | "analytic"), ``full_state`` (bool), ``obs_noise`` (float), ``start``
     ("rest" | "random"), ``randomize`` (False, True for the Random ranges, or a dict of
-    ``name: (low, high)`` over frequency, amplitude, mu_c), ``render_mode``; or
+    ``name: (low, high)`` over frequency, amplitude, mu_c), ``excitation`` (the single tone by
+    default, or a dict ``{"kind": "band", ...}`` of :mod:`frictiongym.envs.excitation`: tones,
+    band, ou, sweep, transient, record), ``render_mode``; or
     ``scenario`` (a :class:`~frictiongym.envs.scenario.Scenario`) alone. Admissible ranges are
     in :mod:`frictiongym.envs.scenario`; bad values raise at construction.
 
@@ -159,7 +163,7 @@ class FrictionDamperEnv(gym.Env):
             if arr.size != 1:
                 raise ValueError(f"action must have shape (1,), got shape {arr.shape}")
             a = float(arr.reshape(-1)[0])
-        reward = self._core.step_one(a)
+        reward = self._core.step_one(a, self._steps)
         self._steps += 1
         info = self._core.info_one()
         if self._renderer is not None:

@@ -19,6 +19,7 @@ import numpy as np
 
 from .core.layout import N_OUT, N_PARAMS, N_STATE
 from .core.params import DamperParams
+from .excitation import start_force, step_force, step_forces
 from .info_schema import (
     I_P_FRIC,
     INFO_FIELDS,
@@ -54,6 +55,9 @@ class StepCore:
         self.obs = np.zeros((n, obs_size(scenario.full_state)), np.float32)
         self.info = np.zeros((n, N_INFO))
         self.divisor = np.ones(n)  # reward divisor of each row's episode (1 or the analytic optimum, W)
+        #: each row's excitation samples at the control instants (N; non-tone families only: the
+        #: tone is computed by the kernel), written into the parameter rows before every step
+        self.forcing: np.ndarray | None = None if scenario.is_tone else np.zeros((n, scenario.episode_steps + 1))
         self.n_sub = scenario.n_sub
         self.obs_noise = scenario.obs_noise
         self._kernel = env_step_batch if n >= PARALLEL_MIN_ROWS else env_step_rows
@@ -77,9 +81,12 @@ class StepCore:
     def start_episode(self, i: int, rng: np.random.Generator, options: Mapping[str, Any] | None) -> DamperParams:
         """Draw row ``i``'s next episode from ``rng`` (``reset(options=...)`` applied) and
         write its parameters, initial state, ledger and noise-free observation."""
-        params, state, divisor = self.scenario.episode(rng, options)
+        params, state, divisor, forcing = self.scenario.episode(rng, options)
         self.params[i] = params
         self.p[i] = params.to_array()
+        if self.forcing is not None and forcing is not None:
+            self.forcing[i] = forcing
+            start_force(self.p[i], forcing)
         self.s[i] = state
         self.divisor[i] = divisor
         self.ledger[i] = new_ledger(self.p[i], self.s[i])
@@ -87,21 +94,26 @@ class StepCore:
         return params
 
     # ------------------------------------------------------------------ stepping
-    def step(self, actions: np.ndarray) -> np.ndarray:
-        """Step every row with the normalized ``actions`` (float64, shape ``(n,)``); returns the
+    def step(self, actions: np.ndarray, steps: np.ndarray) -> np.ndarray:
+        """Step every row with the normalized ``actions`` (float64, shape ``(n,)``); ``steps`` is
+        each row's control-step index in its episode (for the excitation samples). Returns the
         rewards (W, or fractions of the analytic optimum)."""
         if not np.isfinite(actions).all():
             bad = np.flatnonzero(~np.isfinite(actions))
             raise ValueError(f"actions must be finite; copies {bad[:8].tolist()} got {actions[bad[:8]].tolist()}")
+        if self.forcing is not None:
+            step_forces(self.p, self.forcing, steps)
         self._kernel(self.p, self.s, actions, self.n_sub, self.out, self.ledger, self.obs, self.info)
         return self.info[:, I_P_FRIC] / self.divisor
 
-    def step_one(self, action: float) -> float:
-        """:meth:`step` for a one-row core and a scalar action, with no array work around the
-        kernel (bit-identical to :meth:`step`); returns the reward."""
+    def step_one(self, action: float, step: int) -> float:
+        """:meth:`step` for a one-row core, a scalar action and its step index, with no array
+        work around the kernel (bit-identical to :meth:`step`); returns the reward."""
         if not math.isfinite(action):
             raise ValueError(f"action must be finite, got {action!r}")
         p, s, out, ledger, obs, info = self._row0
+        if self.forcing is not None:
+            step_force(p, self.forcing[0], step)
         env_step(p, s, action, self.n_sub, out, ledger, obs, info)
         return float(info[I_P_FRIC]) / float(self.divisor[0])
 

@@ -133,7 +133,7 @@ class FrictionDamperVectorEnv(VectorEnv):
         if a.shape[1] != 1:
             raise ValueError(f"actions must have shape ({self.num_envs}, 1), got {np.shape(actions)}")
         restarting = self._needs_reset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
-        rewards = self._core.step(np.ascontiguousarray(a[:, 0]))
+        rewards = self._core.step(np.ascontiguousarray(a[:, 0]), self._steps)
         self._steps += 1
         terminated = np.zeros(self.num_envs, bool)
         truncated = self._steps >= self.max_episode_steps
