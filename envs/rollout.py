@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .core.layout import S_V, S_X
+from .core.layout import P_F_EXT1, S_V, S_X
 from .core.trace import TRACE_COLUMNS, substep_trace
 
 Policy = Callable[[np.ndarray, Any, np.ndarray], tuple[np.ndarray, Any]]
@@ -146,7 +146,8 @@ def _run(
             trace["time"][j] = t
             trace["x"][j] = s[rows, S_X]
             trace["v"][j] = s[rows, S_V]
-            trace["f_exc"][j] = amp * np.cos(omega * t + phase)
+            # the tone and, for the other excitation families, the sampled force at the step's end
+            trace["f_exc"][j] = amp * np.cos(omega * t + phase) + base.param_rows[rows, P_F_EXT1]
             for key in ("f_n", "f_fric", "u_cmd", "p_dis"):
                 trace[key][j] = np.asarray(info[key])[rows]
             replay_p[j] = base.param_rows[rows]

@@ -42,3 +42,22 @@ def test_untraced_rollouts_carry_no_substeps() -> None:
     scenario = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", episode_duration=0.01)
     res = run_episodes(scenario.make_vec(2), _policy, scenario.episode_steps, 5, seeds=[0, 1])
     assert res.substeps == {} and res.trace == {}
+
+
+def test_substep_replay_follows_a_sampled_excitation() -> None:
+    scenario = Scenario.from_env_id(
+        "frictiongym/FrictionDamperIdeal-v0",
+        episode_duration=0.05,
+        excitation={"kind": "band", "centre": 45.0, "bandwidth": 20.0, "rms": 40.0},
+    )
+    steps, n_sub = scenario.episode_steps, scenario.n_sub
+    res = run_episodes(scenario.make_vec(2), _policy, steps, steps // 2, seeds=[1, 2], trace_rows=[1])
+    sub, tr = res.substeps, res.trace
+    ends = slice(n_sub - 1, None, n_sub)
+    np.testing.assert_allclose(sub["x"][ends], tr["x"], rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(sub["v"][ends], tr["v"], rtol=1e-9, atol=1e-12)
+    # the substep excitation interpolates the control-rate samples linearly (midpoints)
+    f_end = tr["f_exc"][:, 0]
+    f_mid_last = sub["f_exc"][ends, 0]  # midpoint of the last substep: 1/(2 n_sub) before the end
+    f_start = np.concatenate([[sub["f_exc"][0, 0]], f_end[:-1]])
+    np.testing.assert_allclose(f_mid_last[1:], (f_end - (f_end - f_start) / (2 * n_sub))[1:], rtol=1e-9, atol=1e-9)

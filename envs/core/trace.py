@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 
 from .kernel import advance
-from .layout import N_OUT, P_AMPLITUDE, P_DT, P_OMEGA, P_PHASE, S_FF, S_FN, S_TIME, S_V, S_X
+from .layout import N_OUT, P_AMPLITUDE, P_DT, P_F_EXT0, P_F_EXT1, P_OMEGA, P_PHASE, S_FF, S_FN, S_TIME, S_V, S_X
 
 #: Columns of a substep trace row (SI units).
 TRACE_COLUMNS = ("time", "x", "v", "f_fric", "f_n", "f_exc")
@@ -33,11 +33,16 @@ def substep_trace(p_steps: np.ndarray, s_steps: np.ndarray, u_steps: np.ndarray,
     normal force N, excitation force at the substep's midpoint N)."""
     out = np.zeros(N_OUT)
     for k in range(s_steps.shape[0]):
-        p = p_steps[k]
+        p = p_steps[k].copy()
         s = s_steps[k].copy()
         h = p[P_DT]
+        # the external force runs linearly over the control step: one substep's share of it
+        f0 = p_steps[k, P_F_EXT0]
+        df = (p_steps[k, P_F_EXT1] - f0) / n_sub
         for i in range(n_sub):
             t_mid = s[S_TIME] + 0.5 * h
+            p[P_F_EXT0] = f0 + df * i
+            p[P_F_EXT1] = f0 + df * (i + 1)
             advance(p, s, u_steps[k], 1, out)
             r = rec[k * n_sub + i]
             r[T_TIME] = s[S_TIME]
@@ -45,7 +50,7 @@ def substep_trace(p_steps: np.ndarray, s_steps: np.ndarray, u_steps: np.ndarray,
             r[T_V] = s[S_V]
             r[T_FF] = s[S_FF]
             r[T_FN] = s[S_FN]
-            r[T_FEXC] = p[P_AMPLITUDE] * math.cos(p[P_OMEGA] * t_mid + p[P_PHASE])
+            r[T_FEXC] = p[P_AMPLITUDE] * math.cos(p[P_OMEGA] * t_mid + p[P_PHASE]) + f0 + df * (i + 0.5)
 
 
 __all__ = ["TRACE_COLUMNS", "substep_trace"]
