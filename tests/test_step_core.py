@@ -68,3 +68,15 @@ def test_schema_is_documented_in_the_module_and_the_env_docstring() -> None:
     for name in INFO_NAMES:
         assert f"``{name}``" in info_schema.__doc__, name
         assert f"``{name}``" in FrictionDamperEnv.__doc__, name
+
+
+def test_the_row_dicts_follow_the_schema_fields_in_order() -> None:
+    from frictiongym.envs.info_schema import LEDGER_FIELDS, info_row_dict, ledger_row_dict
+
+    row = [float(j) + 0.5 for j in range(len(INFO_FIELDS))]
+    info = info_row_dict(row)
+    assert list(info) == list(INFO_NAMES)
+    for j, field in enumerate(INFO_FIELDS):
+        assert type(info[field.name]) is field.kind and info[field.name] == field.kind(row[j]), field.name
+    led = ledger_row_dict([float(j) for j in range(len(LEDGER_FIELDS))])
+    assert list(led) == list(LEDGER_NAMES) and list(led.values()) == [float(j) for j in range(len(LEDGER_FIELDS))]
