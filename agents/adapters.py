@@ -82,7 +82,7 @@ class CallableAgent(Agent):
             raise ValueError(f"expected a callable obs -> action, got {type(fn).__name__}")
         self.fn = fn
         self.batched = bool(batched)
-        self.spec = spec or getattr(fn, "__name__", type(fn).__name__)
+        self.spec = spec or str(getattr(fn, "__name__", type(fn).__name__))
 
     def predict(
         self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = False
@@ -182,7 +182,9 @@ def split_code_spec(text: str) -> tuple[str, str, dict[str, Any]] | None:
 
 
 def _split_commas(text: str) -> list[str]:
-    parts, depth, cur = [], 0, []
+    parts: list[str] = []
+    cur: list[str] = []
+    depth = 0
     for ch in text:
         depth += ch in "([{"
         depth -= ch in ")]}"

@@ -114,7 +114,9 @@ class CommandAgent(Agent):
     def command_for_normal_force(self, f_n: np.ndarray | float) -> np.ndarray:
         """Commands giving normal forces ``f_n`` (N), clipped to the command range."""
         p = self.params
-        return np.clip(p.command_for_normal_force(np.asarray(f_n, dtype=np.float64)), p.u_min, p.u_max)
+        f = np.asarray(f_n, dtype=np.float64)
+        # (DamperParams.command_for_normal_force is affine and takes arrays; annotated float)
+        return np.clip(p.command_for_normal_force(f), p.u_min, p.u_max)  # type: ignore[arg-type]
 
     # ------------------------------------------------------------------ SB3 interface
     def predict(

@@ -84,7 +84,7 @@ class ClippedOptimalAgent(TunableLaw):
         f_d = -(gains["k_d"] * x + gains["c_d"] * v)
         f_low = max(params.normal_force_min, 0.0)
         f_n = np.where(f_d * v < 0.0, np.abs(f_d) / cls.friction_coefficient(params, v), f_low)
-        u = np.clip(params.command_for_normal_force(f_n), params.u_min, params.u_max)
+        u = np.clip(params.command_for_normal_force(f_n), params.u_min, params.u_max)  # type: ignore[arg-type]  # (affine; takes arrays)
         return u, state
 
     @classmethod

@@ -432,7 +432,7 @@ class SB3Agent(SB3ModelAgent):
                 f"no VecNormalize statistics found for {source.model.name}; evaluated on raw observations "
                 f"(pass --vecnormalize PATH if it was trained with VecNormalize)"
             )
-        if source.stats is not None and getattr(stats, "observation_space", None) is not None:
+        if stats is not None and getattr(stats, "observation_space", None) is not None:
             if stats.observation_space.shape != model.observation_space.shape:
                 raise ValueError(
                     f"{spec}: the statistics {source.stats} are for observations of shape "

@@ -164,9 +164,9 @@ class DamperRenderer:
             py = oy - np.clip(pts[:, 1] / F_RANGE, -1, 1) * half_h
             # join consecutive points with short segments
             if len(pts) > 1:
-                t = np.linspace(0.0, 1.0, 8)[None, :]
-                px = (px[:-1, None] * (1 - t) + px[1:, None] * t).ravel()
-                py = (py[:-1, None] * (1 - t) + py[1:, None] * t).ravel()
+                frac = np.linspace(0.0, 1.0, 8)[None, :]
+                px = (px[:-1, None] * (1 - frac) + px[1:, None] * frac).ravel()
+                py = (py[:-1, None] * (1 - frac) + py[1:, None] * frac).ravel()
             ix = np.clip(px.astype(int), 0, WIDTH - 2)
             iy = np.clip(py.astype(int), 0, HEIGHT - 2)
             for ddx in (0, 1):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 #: The default scenarios: the ideal and the paper preset at their 80 Hz default.
 DEFAULT_ENV_IDS = ("frictiongym/FrictionDamperIdeal-v0", "frictiongym/FrictionDamper-v0")
 #: The default agents: every baseline but the arbitrary constant.
@@ -27,4 +29,4 @@ DEFAULT_TRANSIENT = 0.1
 #: Fixed draws that stand for a randomized scenario (the Random id) in an evaluation.
 DEFAULT_DRAWS = 8
 #: --quick: one seed of two short episodes, cheap tuning.
-QUICK_SETTINGS = {"seeds": (0,), "episodes": 2, "episode_duration": 0.25, "transient": 0.1}
+QUICK_SETTINGS: dict[str, Any] = {"seeds": (0,), "episodes": 2, "episode_duration": 0.25, "transient": 0.1}

@@ -116,6 +116,11 @@ class EvalSettings:
         }
 
 
+def _or_none(values: Iterable[float] | None) -> list[float | None]:
+    """The values, or ``[None]`` (the scenario's own value) when there are none."""
+    return list(values) if values else [None]
+
+
 def make_scenarios(
     env_ids: Iterable[str] = DEFAULT_ENV_IDS,
     frequencies: Iterable[float] | None = None,
@@ -125,9 +130,7 @@ def make_scenarios(
 ) -> list[Scenario]:
     """The product env ids x frequencies (Hz) x amplitudes (N) x preloads (N) as scenarios."""
     out = []
-    for env_id, f, a, pre in product(
-        list(env_ids), list(frequencies or [None]), list(amplitudes or [None]), list(preloads or [None])
-    ):
+    for env_id, f, a, pre in product(list(env_ids), _or_none(frequencies), _or_none(amplitudes), _or_none(preloads)):
         kw = dict(env_kwargs or {})
         if f is not None:
             kw["frequency"] = float(f)
@@ -448,7 +451,8 @@ def _scenario_job(
     """Worker-process entry: one scenario with its share of the cores."""
     import numba
 
-    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    numba_config: Any = numba.config  # its settings are module attributes set from the environment
+    numba.set_num_threads(max(1, min(threads, numba_config.NUMBA_NUM_THREADS)))
     cache = TuningCache(cache_dir) if cache_dir else TuningCache()
     return evaluate_scenario(agents, scenario, settings, cache, group=group, skip_unfit=True)
 

@@ -28,6 +28,7 @@ import os
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from frictiongym.envs.core.analytic import (
@@ -55,7 +56,7 @@ REMAP_TABLES = {"2": True, "3": False}
 
 
 # --------------------------------------------------------------------------- analytic
-def analytic_curve(params: DamperParams, n_points: int = 201) -> dict[str, object]:
+def analytic_curve(params: DamperParams, n_points: int = 201) -> dict[str, Any]:
     """P_dis(a) of Eq. (13) on a/F in [0, 1], its optimum (Eq. 14-16) and F_N,opt (Eq. 14, 24)."""
     if n_points < 2:
         raise ValueError(f"n_points must be >= 2, got {n_points!r}")
@@ -134,7 +135,7 @@ COMPARED = (
 )
 
 
-def compare_table(table: MeasuredTable, sweep: Sequence[SweepRow]) -> dict[str, object]:
+def compare_table(table: MeasuredTable, sweep: Sequence[SweepRow]) -> dict[str, Any]:
     """Measured and simulated values at the table's voltages (SI), with residuals
     ``(sim - measured) / max|measured|`` for every column the table has, and the optimum voltages."""
     by_u = {r.voltage: r for r in sweep}
@@ -197,7 +198,7 @@ class ScenarioResult:
     table: MeasuredTable
     params: DamperParams
     sweep: list[SweepRow]
-    comparison: dict[str, object]
+    comparison: dict[str, Any]
     blocking_measured: tuple[float, str]
     blocking_simulated: tuple[float, str]
 
@@ -279,7 +280,7 @@ def sweep_rows(sweep: Sequence[SweepRow]) -> list[list[float]]:
     ]
 
 
-def comparison_rows(comp: dict[str, object]) -> tuple[list[str], list[list[float]]]:
+def comparison_rows(comp: dict[str, Any]) -> tuple[list[str], list[list[float]]]:
     """Header and rows of a comparison CSV: per column measured, simulated and residual (%), paper units."""
     cols = comp["columns"]
     assert isinstance(cols, dict)
@@ -289,7 +290,7 @@ def comparison_rows(comp: dict[str, object]) -> tuple[list[str], list[list[float
     for mf in cols:
         header += [f"{mf}_measured_{unit[mf]}", f"{mf}_simulated_{unit[mf]}", f"{mf}_residual_percent"]
     rows = []
-    for i, u in enumerate(comp["voltages_v"]):  # type: ignore[arg-type]
+    for i, u in enumerate(comp["voltages_v"]):
         row = [float(u)]
         for mf, c in cols.items():
             row += [c["measured"][i] * scale[mf], c["simulated"][i] * scale[mf], 100.0 * c["residual"][i]]
@@ -297,7 +298,7 @@ def comparison_rows(comp: dict[str, object]) -> tuple[list[str], list[list[float
     return header, rows
 
 
-def format_comparison(comp: dict[str, object]) -> str:
+def format_comparison(comp: dict[str, Any]) -> str:
     """A printable table: per voltage, measured / simulated / residual % for each column."""
     cols = comp["columns"]
     assert isinstance(cols, dict)
@@ -305,7 +306,7 @@ def format_comparison(comp: dict[str, object]) -> str:
     head = f"{'U_N (V)':>8}" + "".join(f"  {labels[mf][0] + ' (' + labels[mf][2] + ')':>26}" for mf in cols)
     sub = f"{'':>8}" + "".join(f"  {'meas':>8} {'sim':>8} {'res%':>7} " for _ in cols)
     lines = [head, sub]
-    for i, u in enumerate(comp["voltages_v"]):  # type: ignore[arg-type]
+    for i, u in enumerate(comp["voltages_v"]):
         cells = []
         for mf, c in cols.items():
             s = labels[mf][1]
@@ -335,7 +336,7 @@ def format_sweep(sweep: Sequence[SweepRow]) -> str:
     return "\n".join(lines)
 
 
-def plot_figures(curve: dict[str, object], scenarios: Sequence[ScenarioResult], out: Path) -> list[Path]:
+def plot_figures(curve: dict[str, Any], scenarios: Sequence[ScenarioResult], out: Path) -> list[Path]:
     """Fig. 13 (P_dis vs normalized normal force), Fig. 14 (x_rms and F_fr rms vs it) and the
     tables against the voltage, as PNG files in ``out``. Axis names are those of
     :mod:`frictiongym.eval.figures` (``F_N / F_N,block``, ``P_dis``, µm); legends sit outside the axes."""
@@ -347,7 +348,13 @@ def plot_figures(curve: dict[str, object], scenarios: Sequence[ScenarioResult], 
     written = []
     block = "; ".join(f"Table {sc.table.name}: {sc.blocking_measured[0]:.0f} N" for sc in scenarios)
     block_note = f"$F_\\mathrm{{N,block}}$ from the measured $x_\\mathrm{{rms}}$ line at zero ({block})"
-    legend = {"loc": "upper left", "bbox_to_anchor": (1.02, 1.0), "borderaxespad": 0.0, "fontsize": 8, "frameon": False}
+    legend: dict[str, Any] = {
+        "loc": "upper left",
+        "bbox_to_anchor": (1.02, 1.0),
+        "borderaxespad": 0.0,
+        "fontsize": 8,
+        "frameon": False,
+    }
 
     fig = Figure(figsize=(7.6, 4.4), layout="constrained")
     ax = fig.add_subplot()
@@ -446,7 +453,7 @@ def plot_figures(curve: dict[str, object], scenarios: Sequence[ScenarioResult], 
 
 
 def write_outputs(
-    curve: dict[str, object],
+    curve: dict[str, Any],
     scenarios: Sequence[ScenarioResult],
     out: Path,
     extra: dict[str, object],
@@ -463,10 +470,10 @@ def write_outputs(
             [
                 [float(a), float(p), float(x) * 1e6]
                 for a, p, x in zip(curve["a_over_f"], curve["p_dis_w"], curve["x_amplitude_m"], strict=True)
-            ],  # type: ignore[call-overload]
+            ],
         )
     ]
-    summary: dict[str, object] = {
+    summary: dict[str, Any] = {
         "analytic": {k: v for k, v in curve.items() if not isinstance(v, np.ndarray)},
         **extra,
     }
@@ -475,7 +482,7 @@ def write_outputs(
         written.append(write_csv(out / f"sweep_table{sc.table.name}.csv", SWEEP_HEADER, sweep_rows(sc.sweep)))
         header, rows = comparison_rows(sc.comparison)
         written.append(write_csv(out / f"comparison_table{sc.table.name}.csv", header, rows))
-        summary["scenarios"].append(  # type: ignore[union-attr]
+        summary["scenarios"].append(
             {
                 "table": sc.table.name,
                 "source": sc.table.source,

@@ -202,7 +202,9 @@ def paper_table(number: int) -> MeasuredTable:
     """Table 2 (preload 90 N) or Table 3 (preload 100 N) of the paper, both at 80 Hz."""
     if number not in PAPER_TABLES:
         raise ValueError(f"paper table must be one of {sorted(PAPER_TABLES)}, got {number!r}")
-    text = resources.files("frictiongym.eval").joinpath("data", PAPER_TABLES[number]).read_text(encoding="utf-8")
+    text = (
+        resources.files("frictiongym.eval").joinpath("data").joinpath(PAPER_TABLES[number]).read_text(encoding="utf-8")
+    )
     return parse_table(text, name=str(number), where=f"paper:{number}")
 
 

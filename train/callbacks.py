@@ -275,8 +275,9 @@ class CheckpointCallback(BaseCallback):
     def save(self, steps: int, exact: bool) -> None:
         """Write the checkpoint of ``steps`` (with the resume state when ``exact``)."""
         run = self.run
-        if hasattr(self.model, "save_replay_buffer"):
-            atomic_write(run.replay_buffer, lambda p: self.model.save_replay_buffer(p))
+        save_replay_buffer = getattr(self.model, "save_replay_buffer", None)  # off-policy algorithms only
+        if save_replay_buffer is not None:
+            atomic_write(run.replay_buffer, save_replay_buffer)
         if exact:
             resume_state.save(self.model, run.checkpoint_resume_state(steps))
         # the model goes last: a checkpoint counts once its model file exists

@@ -153,7 +153,7 @@ def run_compare(
     from frictiongym.agents.cache import TuningCache
     from frictiongym.agents.registry import ALGORITHMS, make_agent, parse_spec
     from frictiongym.eval.defaults import DEFAULT_AGENTS, QUICK_SETTINGS
-    from frictiongym.eval.evaluate import EvalResult, EvalSettings, evaluate
+    from frictiongym.eval.evaluate import AgentLike, EvalResult, EvalSettings, evaluate
     from frictiongym.eval.report import format_table, write_results
 
     if not scenarios:
@@ -183,7 +183,7 @@ def run_compare(
             raise KeyboardInterrupt(f"training of {scen} interrupted; its model is in {tr.run.path}")
         ppo_agent = make_agent(f"ppo:{tr.run.path}", device=device)
         ppo_agent.spec = "ppo"  # the row label; the model lives in ROOT/train/<scenario>
-        agents = [*specs, ppo_agent]
+        agents: list[AgentLike] = [*specs, ppo_agent]
         if not quiet:
             print(f"frictiongym compare: evaluating {len(agents)} agents on {config.env_id}")
         # the same thread settings as training: the batched kernel runs in this process

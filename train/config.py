@@ -43,7 +43,7 @@ EVAL_SEED_OFFSET = 10_000
 def packaged_hyperparams_path(algo: str) -> Path:
     """The tuned zoo-format file shipped for ``algo`` (``train/hyperparams/<algo>.yml``)."""
     check_algo(algo)
-    return Path(str(resources.files("frictiongym.train").joinpath("hyperparams", f"{algo}.yml")))
+    return Path(str(resources.files("frictiongym.train").joinpath("hyperparams").joinpath(f"{algo}.yml")))
 
 
 def check_algo(algo: str) -> str:

@@ -411,7 +411,7 @@ def trial_train_config(config: Mapping[str, Any], folder: Path) -> TrainConfig:
     folder.mkdir(parents=True, exist_ok=True)
     hp_file = folder / "hyperparams.yml"
     atomic_write_text(hp_file, yaml.safe_dump({env_id: entry}, sort_keys=False))
-    extra = {k: int(config[k]) for k in ("eval_freq", "eval_episodes") if config.get(k) is not None}
+    extra: dict[str, Any] = {k: int(config[k]) for k in ("eval_freq", "eval_episodes") if config.get(k) is not None}
     # a checkpoint per evaluation period: what a restored trial resumes from
     extra["checkpoint_freq"] = int(config.get("eval_freq") or 50_000)
     return resolve_config(
@@ -680,8 +680,8 @@ def run_study(
     grid = tuner.fit()
     wall = time.monotonic() - t0
     analysis = getattr(grid, "_experiment_analysis", None)  # Tune's trial states, in the grid's order
-    states = [str(t.status) for t in analysis.trials] if analysis is not None else [None] * len(grid)
-    ids = [str(t.trial_id) for t in analysis.trials] if analysis is not None else [None] * len(grid)
+    states: list[str | None] = [str(t.status) for t in analysis.trials] if analysis is not None else [None] * len(grid)
+    ids: list[str | None] = [str(t.trial_id) for t in analysis.trials] if analysis is not None else [None] * len(grid)
     # at an interrupt Tune marks its running trials TERMINATED too: a trial is unfinished when it
     # started in this call and did not complete (or fail), or never started
     states = [
@@ -733,7 +733,7 @@ def _plain_json(data: Any) -> Any:
 def _trial_row(result: Any, experiment: Path, state: str | None = None) -> dict[str, Any]:
     """One row of trials.csv. ``status``: finished (trained to the end), stopped (ended early by
     the scheduler), error, or unfinished (pending or running when the sweep was interrupted)."""
-    metrics = dict(result.metrics or {})
+    metrics: dict[str, Any] = dict(result.metrics or {})
     config = dict(result.config or {})
     trial_path = Path(result.path)
     scenario = Scenario.from_dict(config["scenario"]) if "scenario" in config else None

@@ -94,7 +94,8 @@ def thread_counts(config: TrainConfig) -> Iterator[None]:
 
     previous = torch.get_num_threads(), numba.get_num_threads()
     torch.set_num_threads(config.torch_threads)
-    numba.set_num_threads(min(config.numba_threads, numba.config.NUMBA_NUM_THREADS))
+    numba_config: Any = numba.config  # its settings are module attributes set from the environment
+    numba.set_num_threads(min(config.numba_threads, numba_config.NUMBA_NUM_THREADS))
     try:
         yield
     finally:
@@ -281,7 +282,9 @@ def _learn(
             frames_per_second=round((done - start_steps) / wall, 1) if wall > 0 else None,
             best_eval_p_dis_w=None if not evaluator.history else max(r["p_dis_mean_w"] for r in evaluator.history),
         )
-    model.get_env().close()
+    trained_env = model.get_env()
+    if trained_env is not None:
+        trained_env.close()
     evaluator_env = getattr(evaluator, "_venv", None)
     if evaluator_env is not None:
         evaluator_env.close()

@@ -182,10 +182,10 @@ def coulomb_qp_bounds(
             sign = np.where((np.arange(n) - first) % n < length, 1.0, -1.0)
             lo = np.where(sign > 0, 0.0, -fmax)
             hi = np.where(sign > 0, fmax, 0.0)
-            value = _maximize(g0, g_mat, period, lo, hi, sign)
+            power = _maximize(g0, g_mat, period, lo, hi, sign)
             count += 1
-            if value > best:
-                best, best_pat = value, [first, length]
+            if power > best:
+                best, best_pat = power, [first, length]
     return CoulombBounds(
         passive_ceiling=passive_ceiling(params),
         harmonic_active_bound=harmonic_active_bound(params),

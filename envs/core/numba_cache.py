@@ -137,9 +137,10 @@ def fork_safe_threading() -> str:
 
     import numba
 
+    config: Any = numba.config  # its settings are module attributes set from the environment
     if os.environ.get("NUMBA_THREADING_LAYER"):
-        return str(numba.config.THREADING_LAYER)
-    numba.config.THREADING_LAYER = DEFAULT_THREADING_LAYER
+        return str(config.THREADING_LAYER)
+    config.THREADING_LAYER = DEFAULT_THREADING_LAYER
     return DEFAULT_THREADING_LAYER
 
 

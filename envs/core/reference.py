@@ -20,7 +20,24 @@ from .params import DamperParams
 
 
 @njit(cache=True)
-def _rhs(t, y, m, k, c, w, famp, phase, fn, muc, mus, vs, s0, s1, s2, vd):
+def _rhs(
+    t: float,
+    y: np.ndarray,
+    m: float,
+    k: float,
+    c: float,
+    w: float,
+    famp: float,
+    phase: float,
+    fn: float,
+    muc: float,
+    mus: float,
+    vs: float,
+    s0: float,
+    s1: float,
+    s2: float,
+    vd: float,
+) -> np.ndarray:
     x, v, z = y[0], y[1], y[2]
     g = (muc + (mus - muc) * math.exp(-((v / vs) ** 2))) / s0
     zdot = v - abs(v) * z / g
@@ -37,7 +54,24 @@ def _rhs(t, y, m, k, c, w, famp, phase, fn, muc, mus, vs, s0, s1, s2, vd):
 
 
 @njit(cache=True)
-def _jac(t, y, m, k, c, w, famp, phase, fn, muc, mus, vs, s0, s1, s2, vd):
+def _jac(
+    t: float,
+    y: np.ndarray,
+    m: float,
+    k: float,
+    c: float,
+    w: float,
+    famp: float,
+    phase: float,
+    fn: float,
+    muc: float,
+    mus: float,
+    vs: float,
+    s0: float,
+    s1: float,
+    s2: float,
+    vd: float,
+) -> np.ndarray:
     """Analytic Jacobian of :func:`_rhs` (d/dv |v| = sign(v), 0 at v = 0).
 
     Given to Radau so that it does not difference numerically: the quadrature columns

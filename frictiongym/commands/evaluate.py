@@ -208,7 +208,7 @@ def run(args: argparse.Namespace) -> int:
     agents: list[Any] = list(args.agents)
     if args.vecnormalize is not None:
         agents = _with_statistics(agents, specs, args.vecnormalize, args.device, args.workers)
-    base = (
+    base: dict[str, Any] = (
         dict(QUICK_SETTINGS)
         if args.quick
         else {

@@ -65,13 +65,13 @@ def _rate(value: str | None) -> float | None:
 
 def _runs(commands: list[float]) -> str:
     """Run-length form of a command sequence: ``200x5 0x8 ...`` (value x consecutive steps)."""
-    out: list[str] = []
+    out: list[tuple[str, int]] = []
     for u in commands:
         text = f"{u:.4g}"
         if out and out[-1][0] == text:
-            out[-1][1] += 1
+            out[-1] = (text, out[-1][1] + 1)
         else:
-            out.append([text, 1])
+            out.append((text, 1))
     return " ".join(f"{t}x{n}" for t, n in out)
 
 
