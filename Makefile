@@ -1,0 +1,82 @@
+# Task runner: every check CI runs is one target here; `.ci/run` creates the venv and calls `make ci`.
+#
+#   make install test     set up (the train and test extras, CPU torch) and run the full suite
+#   make test-fast        the fast subset (-m "not slow"): under a minute with a warm numba cache
+#   make ci               format-check, lint, types, imports, test, then the Ray and RLlib jobs
+#
+# PYTHON is the interpreter of the venv to use (default: the `python` on PATH, e.g. an activated
+# venv); `make PYTHON=.venv/bin/python test` runs with another one.
+
+PYTHON ?= python
+# the interpreter as an absolute path (the types and imports targets run in another folder)
+PY := $(shell $(PYTHON) -c 'import sys; print(sys.executable)')
+CONSTRAINTS := -c constraints-cpu.txt
+PYTEST_ARGS ?= -q
+# an installed copy of the package: mypy and import-linter cannot follow the editable install's
+# mapping of the top-level folders envs/, agents/, ... into frictiongym.*
+SITE := build/site
+# the torch-free job: a venv with only the test extra, and the test files of the core
+# (simulator, scenario, envs, core agents, evaluation without figures); the other tests of those
+# files that need torch, SB3 or matplotlib skip there
+CORE_VENV := .venv-core
+CORE_TESTS := tests/test_analytic.py tests/test_batched.py tests/test_convergence.py tests/test_energy.py \
+	tests/test_envs.py tests/test_kernel_vector.py tests/test_params.py tests/test_properties.py \
+	tests/test_scenario.py tests/test_determinism.py tests/test_failure_modes.py tests/test_adversarial.py \
+	tests/test_agents.py tests/test_optimum.py tests/test_core_install.py tests/test_simulate_cli.py \
+	tests/test_cli_robustness.py tests/test_eval.py tests/test_numba_cache.py tests/test_process_safety.py
+RLLIB_VENV := .venv-rllib
+
+.PHONY: install format-check lint types imports site test test-fast test-core test-ray test-rllib ci
+
+install:
+	$(PY) -m pip install -q $(CONSTRAINTS) -e ".[train,test]"
+
+format-check:
+	$(PY) -m ruff format --check .
+
+lint:
+	$(PY) -m ruff check .
+
+site:
+	rm -rf $(SITE)
+	mkdir -p build
+	$(PY) -m pip install -q --no-deps --no-compile --no-build-isolation --target $(SITE) . >build/site.log 2>&1 \
+		|| (cat build/site.log; exit 1)
+
+types: site
+	cd $(SITE) && $(PY) -m mypy --config-file $(CURDIR)/pyproject.toml --cache-dir $(CURDIR)/.mypy_cache -p frictiongym
+
+imports: site
+	cd $(SITE) && PYTHONPATH=. $(PY) -c 'import sys; from importlinter.cli import lint_imports_command; sys.exit(lint_imports_command())' \
+		--config $(CURDIR)/pyproject.toml
+
+test:
+	$(PY) -m pytest $(PYTEST_ARGS)
+
+test-fast:
+	$(PY) -m pytest $(PYTEST_ARGS) -m "not slow"
+
+# a fresh venv without the train extra (no torch, SB3 or matplotlib)
+test-core:
+	rm -rf $(CORE_VENV)
+	$(PY) -m venv $(CORE_VENV)
+	$(CORE_VENV)/bin/python -m pip install -q $(CONSTRAINTS) -e ".[test]"
+	! $(CORE_VENV)/bin/python -c 'import torch' 2>/dev/null
+	$(CORE_VENV)/bin/python -m pytest $(PYTEST_ARGS) $(CORE_TESTS)
+
+# sweeps on Ray: the ray extra into the same venv, then the tiny sweeps (2 trials of 2048 frames
+# on embedded Ray, and a 2-sample Optuna search under ASHA)
+test-ray:
+	$(PY) -m pip install -q $(CONSTRAINTS) -e ".[ray]"
+	$(PY) -m pytest $(PYTEST_ARGS) -m ray tests/test_sweep.py
+
+# RLlib in a venv of its own: ray[rllib] 2.61 pins gymnasium==1.2.2 (the main venv has 1.4);
+# torch is pinned to the CPU build of constraints-cpu.txt (an unpinned torch pulls CUDA)
+test-rllib:
+	rm -rf $(RLLIB_VENV)
+	$(PY) -m venv $(RLLIB_VENV)
+	$(RLLIB_VENV)/bin/python -m pip install -q --upgrade pip
+	$(RLLIB_VENV)/bin/python -m pip install -q $(CONSTRAINTS) -e ".[rllib,test]" "gymnasium==1.2.2"
+	$(RLLIB_VENV)/bin/python -m pytest $(PYTEST_ARGS) tests/test_rllib.py tests/test_envs.py tests/test_scenario.py
+
+ci: format-check lint types imports test test-core test-ray test-rllib
