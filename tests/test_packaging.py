@@ -1,4 +1,7 @@
-"""The distribution: a built wheel holds every module and data file and imports outside the checkout."""
+"""The distribution: a built wheel holds every module and data file and imports outside the checkout.
+
+Offline: the wheel is built with the setuptools of this venv (``--no-build-isolation``, the
+``test`` extra installs it) and nothing is fetched from a package index (``--no-index``)."""
 
 from __future__ import annotations
 
@@ -16,9 +19,10 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("wheel")
-    # the build backend (setuptools, pyproject's build-system) comes from the package index, as for users
+    # the build backend of pyproject's build-system (setuptools) is the venv's: no index needed
     proc = subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(out), str(ROOT)],
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "--no-index", "-q"]
+        + ["-w", str(out), str(ROOT)],
         capture_output=True,
         text=True,
         timeout=300,
@@ -53,7 +57,7 @@ def test_wheel_contains_every_source_module_and_data_file(wheel: Path) -> None:
 def test_wheel_imports_and_runs_outside_the_checkout(wheel: Path, tmp_path: Path) -> None:
     target = tmp_path / "site"
     subprocess.run(
-        [sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(target), str(wheel)],
+        [sys.executable, "-m", "pip", "install", "--no-deps", "--no-index", "-q", "--target", str(target), str(wheel)],
         check=True,
         capture_output=True,
         timeout=300,
