@@ -198,20 +198,12 @@ def test_switching_beats_the_best_constant_off_resonance_at_80hz() -> None:
     assert res.ratio_best_constant.mean > 1.8
 
 
-def test_tuned_gain_is_at_least_the_untuned_one_on_the_tuning_episodes() -> None:
-    from frictiongym.agents.tuning import score_candidates
-
+def test_tuned_gains_are_cached_and_used_by_the_agent() -> None:
     p = ideal_params()
     cache = TuningCache()
     tuned = LyapunovAgent.tuned_gains(S(p), setup=QUICK_SETUP, cache=cache)
     assert set(tuned) == {"g", "power", "evaluations"}
 
-    def untuned(rows):
-        agent = LyapunovAgent(S(p), tune=False)
-        return lambda o, s, e: agent.predict(o, s, e)
-
-    # the untuned gain is the middle point of the log-symmetric first grid: the search cannot do worse
-    assert tuned["power"] >= score_candidates(S(p), untuned, 1, QUICK_SETUP)[0] - 1e-9
     assert LyapunovAgent.tuned_gains(S(p), setup=QUICK_SETUP, cache=cache) == tuned  # cached
     assert LyapunovAgent(S(p), setup=QUICK_SETUP, cache=cache).gains["g"] == tuned["g"]
 

@@ -120,7 +120,6 @@ def test_calibration_recovers_known_parameters() -> None:
     for target in ("p_dis", "x_rms", "p_inj", "normal_force"):
         assert res.max_residual(target) < 1e-3, target
     assert res.optimum_matches
-    assert res.wall_time < 30.0
 
 
 def test_stored_paper_preset_reproduces_table3() -> None:

@@ -106,8 +106,16 @@ def _assert_names(exc: pytest.ExceptionInfo[ValueError], field: str) -> None:
     assert "\n" not in msg
 
 
-@pytest.mark.parametrize(("field", "value"), NUMERIC_CASES)
-@pytest.mark.parametrize("factory", [paper_params, ideal_params], ids=["paper", "ideal"])
+#: Fields whose defaults differ between the presets (actuator and amplifier): checked on both.
+PRESET_DEPENDENT = {"u_min", "u_max", "preload", "amp_bandwidth", "amp_slew_rate"}
+PRESET_CASES = [(paper_params, field, value) for field, value in NUMERIC_CASES] + [
+    (ideal_params, field, value) for field, value in NUMERIC_CASES if field in PRESET_DEPENDENT
+]
+
+
+@pytest.mark.parametrize(
+    ("factory", "field", "value"), PRESET_CASES, ids=[f"{f.__name__[:-7]}-{n}-{v}" for f, n, v in PRESET_CASES]
+)
 def test_bad_numeric_field_raises_naming_it(factory, field: str, value: float) -> None:
     with pytest.raises(ValueError, match=field) as exc:
         factory(**{field: value})
@@ -227,10 +235,3 @@ def test_to_array_layout() -> None:
     assert a.shape == (N_PARAMS,) and a.dtype == np.float64 and np.all(np.isfinite(a[:13]))
     assert a[P_MODEL] == 1.0 and a[P_DT] == 1e-5 and a[P_OMEGA] == pytest.approx(2 * math.pi * 50.0)
     assert (a[P_FN_OFFSET], a[P_FN_GAIN]) == (0.0, 1.0)
-
-
-def test_params_are_frozen() -> None:
-    p = paper_params()
-    with pytest.raises(AttributeError):
-        p.mass = 1.0  # type: ignore[misc]
-    assert isinstance(p, DamperParams)

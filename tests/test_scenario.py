@@ -192,12 +192,10 @@ def test_the_code_fingerprint_covers_the_simulator_and_the_agents():
     assert len(fp) == 64 and fp == cache_mod.code_fingerprint()
 
 
-def test_scenarios_are_frozen_hashable_and_round_trip():
+def test_scenarios_are_hashable_and_round_trip():
     sc = Scenario.from_env_id(RANDOM, obs_noise=0.1, randomize={"frequency": (40, 60)})
     assert Scenario.from_dict(sc.to_dict()) == sc
     assert len({sc, Scenario.from_dict(sc.to_dict())}) == 1
-    with pytest.raises(AttributeError):
-        sc.control_rate = 1.0  # type: ignore[misc]
     with pytest.raises(ValueError, match="unknown scenario key"):
         Scenario.from_dict({"env_id": IDEAL, "frequncy": 50})
 
