@@ -97,6 +97,7 @@ def test_actions_are_clipped_and_bad_returns_are_one_line_errors() -> None:
         as_agent(3)
 
 
+@pytest.mark.slow
 def test_in_memory_sb3_model_uses_its_vecnormalize(tmp_path: Path) -> None:
     pytest.importorskip("stable_baselines3")
     from stable_baselines3 import PPO
@@ -147,6 +148,7 @@ def make_fixed(scenario, newtons=0.0):
 '''
 
 
+@pytest.mark.slow
 def test_cli_loads_user_code_as_module_or_file(tmp_path: Path, monkeypatch, capsys) -> None:
     (tmp_path / "mylaws.py").write_text(textwrap.dedent(USER_MODULE))
     monkeypatch.chdir(tmp_path)
@@ -222,6 +224,7 @@ def test_unknown_names_stay_unknown() -> None:
     assert parse_spec("ppo:model").name == "ppo"  # a known prefix is never user code
 
 
+@pytest.mark.slow
 def test_worked_example_runs_in_quick_mode() -> None:
     proc = subprocess.run(
         [sys.executable, str(ROOT / "examples" / "custom_controller.py"), "--quick"],

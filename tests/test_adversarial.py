@@ -34,6 +34,7 @@ def _check(result) -> None:
     assert result.bound_ratio < 1.0, result
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("policy", adversarial.policy_names("lugre"))
 @pytest.mark.parametrize("frequency", [40.0, 160.0])
 @pytest.mark.parametrize("preset", ["paper", "ideal"])

@@ -334,6 +334,7 @@ def test_constant_spec_out_of_range() -> None:
 
 
 # ---------------------------------------------------------------------------- SB3 models
+@pytest.mark.slow
 def test_sb3_loader_applies_the_saved_normalization(tmp_path) -> None:
     pytest.importorskip("stable_baselines3")
     from stable_baselines3 import PPO

@@ -103,6 +103,7 @@ def _synthetic_table(truth: DamperParams) -> MeasuredTable:
     return MeasuredTable("synthetic", "simulator", truth.frequency, None, rows)
 
 
+@pytest.mark.slow
 def test_calibration_recovers_known_parameters() -> None:
     # 11-29 % away from the preset it starts from, each parameter (a far-off sigma0 or v_s can
     # end in a local minimum: the fit's residuals then show it)

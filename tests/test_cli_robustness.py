@@ -17,6 +17,7 @@ provide the run folders that the damaged-file cases copy and corrupt.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import pickle
 import shutil
@@ -130,6 +131,8 @@ def test_bad_input_gives_one_line_and_exit_2(
     template, needle = BAD_INPUT[case]
     argv = _argv(template, files)
     rc, err = _in_process(capsys, argv)
+    if importlib.util.find_spec("torch") is None and "frictiongym[train]" in err:
+        pytest.skip("the core install: the command stops first at its check for the train extra")
     _assert_one_line_error(rc, err, argv[0], needle)
 
 
@@ -142,6 +145,7 @@ def test_argparse_errors_exit_2_without_traceback(capsys: pytest.CaptureFixture[
         assert err.strip().splitlines()[-1].startswith("frictiongym"), (argv, err)
 
 
+@pytest.mark.slow
 def test_entry_points_in_fresh_processes(tmp_path: Path) -> None:
     """``python -m frictiongym.cli`` and the console script give the same one-line errors."""
     commands = [
@@ -184,6 +188,7 @@ def _wait_for(predicate: Callable[[], bool], timeout: float, what: str, procs: l
 @pytest.fixture(scope="module")
 def interrupted_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[Path, int, str]]:
     """Two tiny PPO runs (SIGINT, SIGTERM), each stopped once a periodic checkpoint exists."""
+    pytest.importorskip("stable_baselines3")
     base = tmp_path_factory.mktemp("interrupted")
     hp = write_tiny_hyperparams(base)
     procs: dict[str, subprocess.Popen[str]] = {}
@@ -217,6 +222,7 @@ def interrupted_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tupl
     return results
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
 def test_interrupted_training_leaves_a_loadable_model_and_config(interrupted_runs: dict, sig: str) -> None:
     from frictiongym.train.config import TrainConfig
@@ -311,6 +317,7 @@ def _damaged_argv(run: Path, command: str) -> list[str]:
     return ["eval", "--env", IDEAL, "--out", str(run.parent / "eval"), *EVAL_FLAGS, f"{algo}:{run}"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", sorted(DAMAGED))
 def test_damaged_run_files_give_one_line_and_exit_2(
     capsys: pytest.CaptureFixture[str], interrupted_runs: dict, tmp_path: Path, case: str
@@ -382,6 +389,7 @@ else:
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["eval", "train"])
 def test_atomic_write_survives_sigkill_mid_write(tmp_path: Path, kind: str) -> None:
     target = tmp_path / "model.zip"

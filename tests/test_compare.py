@@ -12,6 +12,8 @@ from frictiongym.train.compare import ScenarioOutcome
 
 from frictiongym.cli import main
 
+pytestmark = pytest.mark.slow  # trains and evaluates
+
 TINY = ["--quick", "--timesteps", "2048", "--n-envs", "4", "--agents", "best-constant", "switching", "open-loop"]
 
 

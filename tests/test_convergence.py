@@ -103,6 +103,7 @@ def test_scenarios_are_what_they_claim() -> None:
     assert refs["stick"].x_rms < refs["stick-slip"].x_rms < refs["gross-slip"].x_rms
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["low", "stick"])
 def test_reference_is_solver_independent(name: str) -> None:
     """Radau (rtol 1e-10, analytic Jacobian) and LSODA agree far below the tolerance studied."""
@@ -125,6 +126,7 @@ def test_coarser_step_fails_the_study() -> None:
     assert max(_errors("stick", 4e-5)) > TOLERANCE
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("frequency", "tolerance"),
     # measured worst over the normal forces below at the default dt: 2.5e-5 (30 Hz), 2.7e-5

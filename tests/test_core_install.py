@@ -27,6 +27,7 @@ def _without_matplotlib(argv: list[str], cwd: Path) -> subprocess.CompletedProce
     )
 
 
+@pytest.mark.slow
 def test_eval_without_matplotlib_writes_tables_and_says_so(tmp_path: Path) -> None:
     out = tmp_path / "eval"
     proc = _without_matplotlib(
@@ -59,6 +60,7 @@ def test_eval_without_matplotlib_writes_tables_and_says_so(tmp_path: Path) -> No
     assert "constant:50" in proc.stdout
 
 
+@pytest.mark.slow
 def test_paper_without_matplotlib_writes_tables_and_says_so(tmp_path: Path) -> None:
     out = tmp_path / "paper"
     proc = _without_matplotlib(["paper", "--quick", "--out", str(out)], tmp_path)
@@ -70,6 +72,7 @@ def test_paper_without_matplotlib_writes_tables_and_says_so(tmp_path: Path) -> N
     assert not any(n.endswith(".png") for n in names)
 
 
+@pytest.mark.slow
 def test_python_dash_m_runs_the_cli(tmp_path: Path) -> None:
     proc = subprocess.run(
         [sys.executable, "-m", "frictiongym", "--version"], capture_output=True, text=True, timeout=120, cwd=tmp_path

@@ -73,6 +73,7 @@ def _start_rollout(seed: int, threads: int, hash_seed: int) -> subprocess.Popen[
     )
 
 
+@pytest.mark.slow
 def test_same_seed_bit_identical_across_processes_and_thread_counts() -> None:
     # two fresh processes, one with 1 numba thread and one with 2, different hash seeds
     procs = [_start_rollout(7, 1, 1), _start_rollout(7, 2, 2)]

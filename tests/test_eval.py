@@ -36,6 +36,7 @@ def test_t_interval_of_known_samples() -> None:
     assert mean_ci([0.0, 2.0]).half_width == pytest.approx(12.706205 * math.sqrt(2.0) / math.sqrt(2.0), rel=1e-6)
 
 
+@pytest.mark.slow
 def test_t_interval_covers_the_true_mean_95_percent_of_the_time() -> None:
     rng = np.random.default_rng(0)
     trials, n = 4000, 6
@@ -109,7 +110,9 @@ def test_make_scenarios_is_the_product_and_labels_them() -> None:
         Scenario.from_env_id("frictiongym/Nope-v0")
 
 
+@pytest.mark.slow
 def test_evaluate_api_writes_every_file(tmp_path) -> None:
+    pytest.importorskip("matplotlib")  # the figures (the core install writes the tables only: test_core_install)
     settings = EvalSettings(seeds=(0,), episodes=2, episode_duration=0.15, transient=0.05, quick=True)
     factory = lambda scenario: SwitchingAgent(scenario, tune=False)  # noqa: E731
     result = evaluate(

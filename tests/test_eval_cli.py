@@ -24,6 +24,7 @@ TINY = [
 ]
 
 
+@pytest.mark.slow
 def test_eval_cli_writes_every_file_it_promises(tmp_path, capsys) -> None:
     out = tmp_path / "eval"
     cache = tmp_path / "cache"

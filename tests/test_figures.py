@@ -10,6 +10,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.slow  # renders every figure with matplotlib
+
 pytest.importorskip("matplotlib")
 
 from frictiongym.envs import rendering  # noqa: E402

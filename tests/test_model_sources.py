@@ -24,6 +24,8 @@ from frictiongym.agents.sb3_loader import zoo_env_name  # noqa: E402
 import frictiongym  # noqa: E402,F401
 from frictiongym.cli import main  # noqa: E402
 
+pytestmark = pytest.mark.slow  # trains and loads models
+
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 ZOO_NAME = "frictiongym-FrictionDamperIdeal-v0"
 EVAL = [

@@ -22,6 +22,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.slow  # fresh processes compiling into empty numba caches (a cold cache is the point)
+
 #: Import the package (registration included), advance the scalar kernel, print the bits.
 STEP = """
 import numpy as np

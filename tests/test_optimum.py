@@ -17,6 +17,8 @@ from frictiongym.envs.core.certificates import coulomb_qp_bounds, harmonic_activ
 from frictiongym.envs.core.params import DamperParams, ideal_params
 from frictiongym.envs.scenario import Scenario
 
+pytestmark = pytest.mark.slow  # the optimum search (CMA-ES) and its certificates
+
 
 def S(p: DamperParams, control_rate: float = 2000.0) -> Scenario:
     """The scenario of parameters ``p`` at ``control_rate``."""
@@ -108,7 +110,6 @@ def test_cache_keyed_by_code_fingerprint(monkeypatch):
     assert fresh.power == pytest.approx(real["power"], rel=1e-12) and fresh.fingerprint == "0" * 64
 
 
-@pytest.mark.slow
 def test_two_seeds_and_starts_agree():
     p = ideal_params(frequency=80.0)
     s = OptimumSettings(settle_time=0.2, measure_cycles=2, offsets=1, final_offsets=4, grid=8, cma_generations=20)

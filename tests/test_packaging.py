@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # builds a wheel; its copy compiles the kernels cold
+
 ROOT = Path(__file__).resolve().parents[1]
 
 

@@ -76,6 +76,7 @@ def test_blocking_normal_force_and_comparison() -> None:
         compare_table(t, sweep[:3])
 
 
+@pytest.mark.slow
 def test_paper_command_writes_every_file(tmp_path, capsys) -> None:  # noqa: ANN001
     out = tmp_path / "paper"
     assert main(["paper", "--quick", "--out", str(out)]) == 0

@@ -61,6 +61,7 @@ def _run(code: str, **env: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-c", code], env=full, capture_output=True, text=True, timeout=600)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
 def test_a_forked_child_steps_the_parallel_kernel() -> None:
     proc = _run(FORK)
@@ -76,6 +77,7 @@ def test_the_default_threading_layer_is_fork_safe() -> None:
         assert numba.config.THREADING_LAYER == DEFAULT_THREADING_LAYER == "forksafe"
 
 
+@pytest.mark.slow
 def test_read_only_cache_locations_run_uncached_with_one_warning(tmp_path) -> None:
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     proc = subprocess.run([sys.executable, "-c", READ_ONLY], env=env, capture_output=True, text=True, timeout=600)

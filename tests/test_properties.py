@@ -144,6 +144,7 @@ def _gross_energy(led: dict[str, float]) -> float:
     return abs(led["w_exc"]) + led["w_visc"] + abs(led["d_fric"]) + led["stored_energy"] + led["stored_energy_initial"]
 
 
+@pytest.mark.slow
 @PROPERTY_SETTINGS
 @given(kwargs=scenarios(), seq=actions, seed=st.integers(0, 2**32 - 1))
 def test_any_admissible_scenario_and_actions_stay_finite_and_close_the_ledger(

@@ -16,6 +16,8 @@ from frictiongym.train import trainer  # noqa: E402
 from frictiongym.train.config import resolve_config  # noqa: E402
 from train_helpers import ROLLOUT, write_tiny_hyperparams  # noqa: E402
 
+pytestmark = pytest.mark.slow  # trains with TensorBoard logging
+
 
 def _scalars(run_tb: Path, tag: str) -> list[tuple[int, float]]:
     folders = sorted({p.parent for p in run_tb.rglob("events.out.tfevents.*")})

@@ -29,6 +29,8 @@ from train_helpers import ROLLOUT, write_tiny_hyperparams
 
 import frictiongym
 
+pytestmark = pytest.mark.slow  # trains PPO/SAC models
+
 ENV = "frictiongym/FrictionDamperIdeal-v0"
 #: 0.05 s episodes (100 control steps): short held-out evaluations
 SHORT = {"episode_duration": 0.05}

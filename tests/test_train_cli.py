@@ -17,6 +17,8 @@ from train_helpers import ROLLOUT, write_tiny_hyperparams
 
 from frictiongym.cli import main
 
+pytestmark = pytest.mark.slow  # trains models through the CLI, in subprocesses
+
 SHORT = ["--env-kwargs", "episode_duration=0.05"]
 
 
