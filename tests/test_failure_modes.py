@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from frictiongym.agents.sb3_loader import algorithm_class
 from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv
 from frictiongym.envs.scenario import Scenario
 from frictiongym.train import trainer
@@ -98,7 +99,7 @@ def test_an_interrupt_while_starting_is_recorded(tmp_path, monkeypatch):
 
 def test_nan_weights_fail_loudly(tmp_path, monkeypatch):
     config = _config(tmp_path)
-    real_learn = trainer.PPO.learn
+    real_learn = algorithm_class("ppo").learn
 
     def poisoned(self, *a, **k):
         out = real_learn(self, *a, **k)
@@ -108,7 +109,7 @@ def test_nan_weights_fail_loudly(tmp_path, monkeypatch):
             next(self.policy.parameters()).fill_(float("nan"))
         return out
 
-    monkeypatch.setattr(trainer.PPO, "learn", poisoned)
+    monkeypatch.setattr(algorithm_class("ppo"), "learn", poisoned)
     with pytest.raises(trainer.TrainingDiverged, match="non-finite weights"):
         trainer.train(config, out=tmp_path / "runs", name="r", quiet=True)
     assert json.loads((tmp_path / "runs" / "r" / "status.json").read_text())["state"] == "diverged"
