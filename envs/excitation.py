@@ -569,7 +569,7 @@ def excitation_from_dict(data: Mapping[str, Any] | Excitation | None) -> Excitat
     for name in ("frequencies", "amplitudes"):
         if name in kw and isinstance(kw[name], list):
             kw[name] = tuple(kw[name])
-    return cls(**kw)  # type: ignore[no-any-return]
+    return cls(**kw)
 
 
 def excitation_to_dict(spec: Excitation) -> dict[str, Any]:

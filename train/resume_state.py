@@ -116,7 +116,7 @@ def restore(model: BaseAlgorithm, state: dict[str, Any]) -> None:
     if stack is not None and state.get("stacked_obs") is not None:
         stack.stacked_obs.stacked_obs = state["stacked_obs"].copy()
     if state.get("lstm_states") is not None:
-        model._last_lstm_states = state["lstm_states"]
+        model._last_lstm_states = state["lstm_states"]  # type: ignore[attr-defined]
     np.random.set_state(state["numpy_rng"])  # noqa: NPY002  (see capture)
     torch.set_rng_state(state["torch_rng"])
     if state["action_space_rng"] is not None:
