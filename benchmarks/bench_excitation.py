@@ -26,16 +26,14 @@ import argparse
 import json
 import os
 import time
-from pathlib import Path
 
 import numpy as np
+from _results import start, write
 from frictiongym.envs.excitation import realize, step_forces
 from frictiongym.envs.scenario import Scenario
 from frictiongym.eval.suites import load_suite
 
 import frictiongym
-
-RESULTS = Path(__file__).resolve().parent / "results" / "bench_excitation.json"
 
 
 def vector_rate(sc: Scenario, num_envs: int, steps: int, repeats: int) -> float:
@@ -93,6 +91,7 @@ def main() -> None:
     # every family at the tone's episode length (a sweep spans whatever the episode is)
     suite = load_suite("broadband").scenarios
     scenarios = [tone] + [s.replace(episode_duration=tone.episode_duration) for s in suite]
+    run = start("bench_excitation")
     load0 = os.getloadavg()[0]
     copy_us = step_forces_us(args.num_envs, tone.episode_steps)
     rows = []
@@ -133,8 +132,7 @@ def main() -> None:
         "load_average_at_end": os.getloadavg()[0],
         "quick": args.quick,
     }
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps(res, indent=2) + "\n")
+    path = write(run, res)
     if args.json:
         print(json.dumps(res))
         return
@@ -150,7 +148,7 @@ def main() -> None:
         f"env-steps/s, ratio {pair['ratio']:.3f}"
     )
     print(f"  {'tone (again, last)':<28s} {tone_again:12,.0f} env-steps/s")
-    print(f"  load average {load0:.1f} at start, {res['load_average_at_end']:.1f} at end; wrote {RESULTS}")
+    print(f"  load average {load0:.1f} at start, {res['load_average_at_end']:.1f} at end; wrote {path}")
 
 
 if __name__ == "__main__":

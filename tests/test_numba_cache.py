@@ -2,11 +2,11 @@
 
 Each case runs a fresh Python process with ``NUMBA_CACHE_DIR`` pointing at its own folder, imports
 the package and advances the kernel once. A folder is first filled by one clean run, then copied
-and damaged (random bytes, truncated files, empty data files, a stale and a foreign-version
-index); the damaged runs must succeed with the same bits, without a traceback, and leave a
-repaired cache that the next run loads without compiling. Two processes compiling into one
-empty folder at the same time must both succeed. All runs of a kind start together, so the file
-costs about two compile times.
+and damaged, each cached function with another kind of damage (random bytes, truncated files,
+empty data files, a stale and a foreign-version index: one process meets every kind, which keeps
+the file at a few compile times on 2 cores); the damaged run must succeed with the same bits,
+without a traceback, and leave a repaired cache that the next run loads without compiling. Two
+processes compiling into one empty folder at the same time must both succeed.
 """
 
 from __future__ import annotations
@@ -97,6 +97,14 @@ CORRUPTIONS: dict[str, Callable[[list[Path]], None]] = {
 }
 
 
+def _by_function(files: list[Path]) -> dict[str, list[Path]]:
+    """The cache files grouped by the function they hold (index and data share the stem)."""
+    groups: dict[str, list[Path]] = {}
+    for f in files:
+        groups.setdefault(f.with_suffix("").name, []).append(f)
+    return groups
+
+
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, object]:
     """Every subprocess of this file, run in two waves of concurrent processes."""
@@ -107,22 +115,26 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, object]:
     files = _cache_files(clean)
     assert {f.suffix for f in files} == {".nbi", ".nbc"}, files
 
-    damaged = {}
-    for name, corrupt in CORRUPTIONS.items():
-        folder = base / name
-        shutil.copytree(clean, folder)
-        corrupt(_cache_files(folder))
-        damaged[name] = folder
+    damaged = base / "damaged"
+    shutil.copytree(clean, damaged)
+    functions = sorted(_by_function(_cache_files(damaged)).items())
+    assert len(functions) > len(CORRUPTIONS), [name for name, _ in functions]
+    # two functions get the index damage (one stale stamp, one foreign numba version), the others
+    # one kind each, round robin: every kind of damage meets at least one function
+    kinds = ["stale_or_foreign_index", *sorted(CORRUPTIONS)]
+    assigned: dict[str, list[tuple[str, list[Path]]]] = {name: [] for name in CORRUPTIONS}
+    for k, item in enumerate(functions):
+        assigned[kinds[k % len(kinds)]].append(item)
+    for kind, items in assigned.items():
+        CORRUPTIONS[kind]([f for _, group in items for f in group])
+    applied = {kind: [function for function, _ in items] for kind, items in assigned.items()}
     shared = base / "concurrent"
     shared.mkdir()
-    wave1 = {name: _start(folder) for name, folder in damaged.items()}
-    wave1["concurrent_a"] = _start(shared)
-    wave1["concurrent_b"] = _start(shared)
+    wave1 = {"damaged": _start(damaged), "concurrent_a": _start(shared), "concurrent_b": _start(shared)}
     first = {name: _finish(proc) for name, proc in wave1.items()}
-    folders = {**damaged, "concurrent": shared}
-    wave2 = {name: _start(folder, debug=True) for name, folder in folders.items()}
+    wave2 = {name: _start(folder, debug=True) for name, folder in (("damaged", damaged), ("concurrent", shared))}
     second = {name: _finish(proc) for name, proc in wave2.items()}
-    return {"reference": reference, "first": first, "second": second}
+    return {"reference": reference, "first": first, "second": second, "applied": applied}
 
 
 def _assert_clean_run(result: tuple[int, str, str], reference: str) -> None:
@@ -132,18 +144,18 @@ def _assert_clean_run(result: tuple[int, str, str], reference: str) -> None:
     assert out.strip().splitlines()[-1] == reference.strip()
 
 
-@pytest.mark.parametrize("corruption", sorted(CORRUPTIONS))
-def test_damaged_cache_recompiles_and_is_repaired(runs: dict, corruption: str) -> None:
-    _assert_clean_run(runs["first"][corruption], runs["reference"])
+def test_damaged_cache_recompiles_and_is_repaired(runs: dict) -> None:
+    assert all(runs["applied"].values()), runs["applied"]  # every kind of damage was there
+    _assert_clean_run(runs["first"]["damaged"], runs["reference"])
     # the next run loads every function from the repaired cache and compiles nothing
-    code, out, err = runs["second"][corruption]
+    code, out, err = runs["second"]["damaged"]
     _assert_clean_run((code, out, err), runs["reference"])
     assert "data loaded" in out and "data saved" not in out, out
     assert "RuntimeWarning" not in err, err
 
 
 def test_damaged_cache_is_reported_once_per_file(runs: dict) -> None:
-    _, _, err = runs["first"]["random_bytes"]
+    _, _, err = runs["first"]["damaged"]
     warnings = [line for line in err.splitlines() if "RuntimeWarning: numba cache" in line]
     assert warnings, err
     assert len(warnings) == len(set(warnings))
