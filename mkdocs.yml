@@ -38,6 +38,7 @@ hooks:
   - docs/hooks/cli_reference.py
   - docs/hooks/sphinx_roles.py
   - docs/hooks/env_tables.py
+  - docs/hooks/env_render.py
 
 exclude_docs: |
   hooks/
