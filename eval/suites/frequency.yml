@@ -10,8 +10,9 @@ sweeps:
   - base: {env_id: frictiongym/FrictionDamper-v0}
     vary: {frequency: [20, 30, 44, 60, 80, 100, 120, 160, 200]}
 # What `frictiongym compare --suite frequency` trains: one generalist per actuator, each over the
-# suite's whole frequency range, rewarded in fractions of the analytic optimum of its episode
-# (the power at resonance is 100x the power at 200 Hz: raw watts would let resonance dominate).
+# suite's whole frequency range. The reward stays in watts, scaled by VecNormalize's running
+# return (the packaged PPO settings): dividing by the analytic optimum (Eq. 16) shrinks the
+# rewards near resonance about 50x (Eq. 16 is 53x the best constant at 44 Hz, 1.1x at 80 Hz).
 train:
-  - {env_id: frictiongym/FrictionDamperIdeal-v0, randomize: {frequency: [20, 200]}, reward_normalization: analytic}
-  - {env_id: frictiongym/FrictionDamper-v0, randomize: {frequency: [20, 200]}, reward_normalization: analytic}
+  - {env_id: frictiongym/FrictionDamperIdeal-v0, randomize: {frequency: [20, 200]}}
+  - {env_id: frictiongym/FrictionDamper-v0, randomize: {frequency: [20, 200]}}
