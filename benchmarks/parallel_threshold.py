@@ -21,7 +21,7 @@ import numba
 import numpy as np
 from _results import start, write
 from frictiongym.envs.core.layout import N_OUT
-from frictiongym.envs.step_kernel import N_LEDGER, PARALLEL_MIN_ROWS, env_step_batch, env_step_rows
+from frictiongym.envs.step_kernel import N_INFO, N_LEDGER, PARALLEL_MIN_ROWS, env_step_batch, env_step_rows
 
 import frictiongym  # noqa: F401  (registers the ids)
 
@@ -34,23 +34,24 @@ def rates(n: int, steps: int, repeats: int) -> dict[str, float]:
     venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point")
     inner = venv.unwrapped
     inner.reset(seed=0)
-    p, s0 = inner._p.copy(), inner._s.copy()
+    p, s0 = inner.param_rows, inner.states
     s = s0.copy()
     out = np.zeros((n, N_OUT))
     led = np.zeros((n, N_LEDGER))
-    obs = np.zeros((n, inner._obs.shape[1]), np.float32)
-    u = np.full(n, 100.0)
+    obs = np.zeros((n, inner.single_observation_space.shape[0]), np.float32)
+    info = np.zeros((n, N_INFO))
+    u = np.zeros(n)  # the normalized action: mid-range command, 100 N on the ideal preset
     n_sub = inner.scenario.n_sub
     best = {"parallel": np.inf, "one_thread": np.inf}
     kernels = {"parallel": env_step_batch, "one_thread": env_step_rows}
     for k in kernels.values():  # warm (compile or load from cache)
-        k(p, s, u, n_sub, out, led, obs)
+        k(p, s, u, n_sub, out, led, obs, info)
     for _ in range(repeats):
         for name, k in kernels.items():
             s[:] = s0
             t = time.perf_counter()
             for _ in range(steps):
-                k(p, s, u, n_sub, out, led, obs)
+                k(p, s, u, n_sub, out, led, obs, info)
             best[name] = min(best[name], time.perf_counter() - t)
     venv.close()
     r = {f"{name}_env_steps_per_s": n * steps / t for name, t in best.items()}

@@ -224,11 +224,12 @@ def env_step_rows(
 
 
 #: Smallest batch stepped with the parallel kernel. The kernel steps blocks of ``_LANES`` (32)
-#: rows, one block per thread, so 64 rows is the smallest batch that gives both threads of a
-#: 2-core machine work; below it the hand-off costs more than it saves (both kernels at 1-1024
-#: rows: ``benchmarks/parallel_threshold.py``, figures in
-#: ``benchmarks/results/parallel_threshold.json``).
-PARALLEL_MIN_ROWS = 64
+#: rows, one block per thread; below this size the hand-off to the second thread costs more than
+#: it saves. Measured with both kernels at 1-1024 rows on 2 idle cores
+#: (``benchmarks/parallel_threshold.py``, ``benchmarks/results/parallel_threshold.json``): in
+#: three runs one thread was 1.3-1.5x faster at 64 rows, the two within 10 % of each other at
+#: 128, the parallel kernel 1.5-1.75x faster at 1024.
+PARALLEL_MIN_ROWS = 128
 
 
 def new_ledger(p: np.ndarray, s: np.ndarray) -> np.ndarray:
