@@ -103,8 +103,8 @@ assert len(INFO_FIELDS) == N_INFO and len(LEDGER_FIELDS) == N_LEDGER  # the colu
 def info_row_dict(row: list[float]) -> dict[str, float | int | bool]:
     """One info row (as a list of floats) as the dict of typed scalars the single env returns.
 
-    Spelled out field by field: the single env builds this dict every step, and a literal is
-    3x faster than a loop over :data:`INFO_FIELDS` (``tests/test_step_core.py`` checks that it
+    Spelled out field by field: the single env builds this dict every step, and a dict literal
+    costs less than a loop over :data:`INFO_FIELDS` (``tests/test_step_core.py`` checks that it
     follows the fields, their order and their types)."""
     p_dis, p_fric, p_inj, p_visc, f_n, u_n, u_cmd, f_fric, saturated, time, newton_fail, no_friction = row
     return {

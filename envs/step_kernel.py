@@ -226,9 +226,9 @@ def env_step_rows(
 #: Smallest batch stepped with the parallel kernel. The kernel steps blocks of ``_LANES`` (32)
 #: rows, one block per thread; below this size the hand-off to the second thread costs more than
 #: it saves. Measured with both kernels at 1-1024 rows on 2 idle cores
-#: (``benchmarks/parallel_threshold.py``, ``benchmarks/results/parallel_threshold.json``): in
-#: three runs one thread was 1.3-1.5x faster at 64 rows, the two within 10 % of each other at
-#: 128, the parallel kernel 1.5-1.75x faster at 1024.
+#: (``benchmarks/parallel_threshold.py``; the committed run in
+#: ``benchmarks/results/parallel_threshold.json``: one thread 1.51x faster at 64 rows, 1.05x at
+#: 128, the parallel kernel 1.75x faster at 1024).
 PARALLEL_MIN_ROWS = 128
 
 

@@ -95,3 +95,6 @@ def test_cli_frame_stack_and_algo_reach_the_config(tmp_path: Path) -> None:
     bad = build_parser().parse_args(["train", "--frame-stack", "0", "--hyperparams", str(hp)])
     with pytest.raises(ValueError, match="--frame-stack"):
         config_from_args(bad, bad.algo, bad.env)
+    huge = build_parser().parse_args(["train", "--frame-stack", "1e9", "--hyperparams", str(hp)])
+    with pytest.raises(ValueError, match=r"frame_stack must lie in \[1, 100\], got 1000000000"):
+        config_from_args(huge, huge.algo, huge.env)

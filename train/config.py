@@ -33,6 +33,9 @@ ALGOS = ("ppo", "sac", "td3", "ppo_lstm")
 DEVICES = ("cpu", "auto")
 #: Zoo keys that are not constructor arguments of the algorithm.
 ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "frame_stack")
+#: Most observations stacked for the policy (50 ms of history at 2 kHz; beyond that a recurrent
+#: policy, ``ppo_lstm``, is the tool).
+FRAME_STACK_MAX = 100
 #: Zoo keys this trainer does not implement (Gym wrappers, custom callbacks).
 UNSUPPORTED_ZOO_KEYS = ("env_wrapper", "vec_env_wrapper", "callback", "monitor_kwargs")
 #: Offset of the held-out evaluation seeds from the training seed: copy i of the training env
@@ -248,6 +251,8 @@ class TrainConfig:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                 raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
+        if self.frame_stack > FRAME_STACK_MAX:
+            raise ValueError(f"frame_stack must lie in [1, {FRAME_STACK_MAX}], got {self.frame_stack}")
         if self.device not in DEVICES:
             raise ValueError(f"--device must be one of {', '.join(DEVICES)}, got {self.device!r}")
 

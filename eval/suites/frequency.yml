@@ -11,8 +11,9 @@ sweeps:
     vary: {frequency: [20, 30, 44, 60, 80, 100, 120, 160, 200]}
 # What `frictiongym compare --suite frequency` trains: one generalist per actuator, each over the
 # suite's whole frequency range. The reward stays in watts, scaled by VecNormalize's running
-# return (the packaged PPO settings): dividing by the analytic optimum (Eq. 16) shrinks the
-# rewards near resonance about 50x (Eq. 16 is 53x the best constant at 44 Hz, 1.1x at 80 Hz).
+# return (the packaged PPO settings): the analytic optimum (Eq. 16) overshoots the achievable
+# power by far near resonance and not at 80 Hz (compare the analytic and best-constant columns of
+# `frictiongym eval --suite frequency`), so dividing by it would shrink the rewards there.
 train:
   - {env_id: frictiongym/FrictionDamperIdeal-v0, randomize: {frequency: [20, 200]}}
   - {env_id: frictiongym/FrictionDamper-v0, randomize: {frequency: [20, 200]}}

@@ -90,15 +90,7 @@ def run(args: argparse.Namespace) -> int:
         name=args.name,
         scenarios=scenarios,
         quick=args.quick,
-        seed=non_negative_int(args.seed, "--seed") or 0,
-        timesteps=positive_int(args.timesteps, "--timesteps"),
-        n_envs=positive_int(args.n_envs, "--n-envs"),
-        hyperparams=args.hyperparams,
-        device=args.device,
-        cache_dir=cache_dir,
-        quiet=args.quiet,
-        figures=not args.no_figures,
-        baselines=args.agents,
+        **_shared_options(args, cache_dir),
     )
     print(result.table)
     for o in result.outcomes:
@@ -130,18 +122,25 @@ def run_suite(args: argparse.Namespace, cache_dir: Path | None) -> int:
         name=args.name,
         algo=args.algo,
         quick=args.quick,
-        seed=non_negative_int(args.seed, "--seed") or 0,
-        timesteps=positive_int(args.timesteps, "--timesteps"),
-        n_envs=positive_int(args.n_envs, "--n-envs"),
-        hyperparams=args.hyperparams,
-        device=args.device,
-        cache_dir=cache_dir,
-        quiet=args.quiet,
-        figures=not args.no_figures,
-        baselines=args.agents,
+        **_shared_options(args, cache_dir),
     )
     print(result.table)
     print()
     print(result.summary)
     print(f"report: {result.root / 'report.md'}")
     return 0
+
+
+def _shared_options(args: argparse.Namespace, cache_dir: Path | None) -> dict:
+    """The options ``compare`` and ``compare --suite`` take alike, validated."""
+    return {
+        "seed": non_negative_int(args.seed, "--seed") or 0,
+        "timesteps": positive_int(args.timesteps, "--timesteps"),
+        "n_envs": positive_int(args.n_envs, "--n-envs"),
+        "hyperparams": args.hyperparams,
+        "device": args.device,
+        "cache_dir": cache_dir,
+        "quiet": args.quiet,
+        "figures": not args.no_figures,
+        "baselines": args.agents,
+    }
