@@ -688,7 +688,9 @@ def run_study(
         "INTERRUPTED" if (i in watch.started and i not in watch.ended) or st == "PENDING" else st
         for i, st in zip(ids, states, strict=True)
     ]
-    trials = [_trial_row(r, experiment, state) for r, state in zip(grid, states, strict=True)]
+    if len(states) != len(grid):  # Tune's trial list and its result grid describe the same trials
+        raise RuntimeError(f"Tune returned {len(grid)} results for {len(states)} trials")
+    trials = [_trial_row(grid[k], experiment, state) for k, state in enumerate(states)]
     interrupted = any(t["status"] == "unfinished" for t in trials)
     finished = [t for t in trials if isinstance(t[METRIC], float) and math.isfinite(t[METRIC])]
     best = max(finished, key=lambda t: t[METRIC]) if finished else None
