@@ -148,7 +148,7 @@ def run_suite_compare(
             raise KeyboardInterrupt(f"training {run_name} interrupted; its model is in {tr.run.path}")
         trainings.append(tr)
         agent = make_agent(f"{algo}:{tr.run.path}", device=device)
-        agent.spec = f"{algo} generalist {k} ({config.env_id.split('/')[-1]})"  # the row label
+        agent.spec = f"{algo}-generalist-{k}"  # the row label (its training scenario: summary.json, report.md)
         agents.append(agent)
         labels.append(agent.spec)
     if not quiet:
