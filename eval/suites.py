@@ -15,12 +15,15 @@ own) holds::
       - {scenario: {env_id: frictiongym/FrictionDamperRandom-v0}, n: 8, seed: 0}
     train:                     # optional: what `frictiongym compare --suite` trains on
       - {env_id: frictiongym/FrictionDamperIdeal-v0, randomize: {frequency: [20, 200]}}
+    # train: each              # ... or one specialist per scenario, evaluated on its own scenario
 
 A relative ``excitation.path`` (the ``record`` family) is read from beside the suite file.
 Every evaluated entry becomes a fixed (non-randomized) :class:`~frictiongym.envs.scenario.Scenario`,
 so each has its own references (best constant, tuned baselines). The ``train`` entries may be
 randomized: each is the training distribution of one generalist policy (one per actuator, say),
-which ``compare --suite`` then evaluates on every scenario it can act in.
+which ``compare --suite`` then evaluates on every scenario it can act in. ``train: each`` trains
+one *specialist* per scenario instead (e.g. one per excitation family of ``broadband``), each
+evaluated on its own scenario only, all in one table row.
 """
 
 from __future__ import annotations
@@ -48,6 +51,8 @@ class Suite:
     source: str  # the file it was read from
     #: training scenarios of ``frictiongym compare --suite`` (may be randomized; from registered ids)
     train: tuple[Scenario, ...] = ()
+    #: ``train: each``: one specialist per scenario (``train`` is then the scenarios themselves)
+    train_each: bool = False
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -56,7 +61,7 @@ class Suite:
             "description": self.description,
             "source": self.source,
             "scenarios": [s.to_dict() for s in self.scenarios],
-            "train": [s.to_dict() for s in self.train],
+            "train": "each" if self.train_each else [s.to_dict() for s in self.train],
         }
 
 
@@ -152,7 +157,15 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
     if dup:
         raise ValueError(f"suite {source}: scenario labels must be unique (give them names), repeated: {dup}")
     train: list[Scenario] = []
-    for i, entry in enumerate(_list(data, "train", source)):
+    train_each = data.get("train") == "each"
+    if train_each:
+        missing = [sc.label for sc in out if sc.env_id is None]
+        if missing:
+            raise ValueError(
+                f"suite {source}: train: each needs an env_id in every scenario (its hyperparameters): {missing}"
+            )
+        train = list(out)
+    for i, entry in enumerate([] if train_each else _list(data, "train", source)):
         sc = _entry(f"suite {source}, train[{i}]", entry)
         if sc.env_id is None:
             raise ValueError(f"suite {source}, train[{i}]: a training scenario needs an env_id (its hyperparameters)")
@@ -164,11 +177,13 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
         scenarios=tuple(out),
         source=source,
         train=tuple(train),
+        train_each=train_each,
     )
 
 
 def _list(data: Mapping[str, Any], key: str, source: str) -> list[Any]:
     value = data.get(key) or []
     if not isinstance(value, list):
-        raise ValueError(f"suite {source}: {key} must be a list")
+        hint = " (or the word each: one specialist per scenario)" if key == "train" else ""
+        raise ValueError(f"suite {source}: {key} must be a list{hint}")
     return value

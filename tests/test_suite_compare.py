@@ -69,3 +69,40 @@ def test_the_frequency_suite_trains_one_generalist_per_actuator_over_its_range()
     assert [t.env_id for t in suite.train] == [IDEAL, PAPER]
     for t in suite.train:
         assert dict((k, (lo, hi)) for k, lo, hi in t.randomize)["frequency"] == (min(freqs), max(freqs))
+
+
+def test_train_each_makes_the_scenarios_the_training_set() -> None:
+    suite = suite_from_dict({**SUITE, "train": "each"}, "x.yml")
+    assert suite.train_each and suite.train == suite.scenarios
+    assert suite.as_dict()["train"] == "each"
+    with pytest.raises(ValueError, match="train must be a list .or the word each"):
+        suite_from_dict({**SUITE, "train": "all"}, "x.yml")
+    with pytest.raises(ValueError, match="train: each needs an env_id in every scenario"):
+        suite_from_dict({**SUITE, "scenarios": [{"preset": "ideal"}], "train": "each"}, "x.yml")
+
+
+@pytest.mark.slow
+def test_quick_specialists_one_per_scenario_share_one_row(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """train: each with a frame stack: one policy per scenario, each evaluated on its own scenario
+    only, all under the label ppo-stack2."""
+    suite = {k: v for k, v in SUITE.items() if k != "scenarios"} | {"train": "each"}
+    suite_file = tmp_path / "each.yml"
+    suite_file.write_text(yaml.safe_dump(suite))
+    args = ["compare", "--suite", str(suite_file), "--quick", "--timesteps", "512", "--n-envs", "4"]
+    args += ["--frame-stack", "2", "--agents", "best-constant", "--out", str(tmp_path), "--name", "e", "--quiet"]
+    assert main(args) == 0
+    summary = json.loads((tmp_path / "e" / "summary.json").read_text())
+    trained_on = [p["training_scenario"]["params"]["frequency"] for p in summary["policies"]]
+    assert trained_on == [40.0, 90.0] and {p["frame_stack"] for p in summary["policies"]} == {2}
+    assert [(r["policy"], r["scenario"]) for r in summary["rows"]] == [
+        ("ppo-stack2", "ideal-40Hz"),
+        ("ppo-stack2", "ideal-90Hz"),
+    ]
+    # each row is its own specialist: the models differ
+    runs = [Path(p["run"]) / "model.zip" for p in summary["policies"]]
+    assert runs[0].read_bytes() != runs[1].read_bytes()
+
+
+def test_frame_stack_is_refused_without_suite(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    assert main(["compare", "--frame-stack", "4", "--quick", "--quiet", "--out", str(tmp_path / "o")]) == 2
+    assert "--algo and --frame-stack apply to --suite" in capsys.readouterr().err

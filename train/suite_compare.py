@@ -11,6 +11,11 @@ For a suite with a ``train:`` section (see :mod:`frictiongym.eval.suites`):
 3. the per-scenario tables, the suite aggregates (IQM and worst case of every ratio, with
    bootstrap CIs) and the figures go to ``ROOT/eval``, a summary to ``ROOT/summary.json``
    and ``ROOT/report.md``.
+
+For a suite with ``train: each`` (e.g. ``broadband``, one scenario per excitation family) one
+*specialist* is trained per scenario and evaluated on that scenario only; the specialists
+share one table row (:class:`Specialists`), labelled by the algorithm and its frame stack
+(``ppo``, ``ppo-stack8``, ``ppo_lstm``), so runs of several variants line up scenario by scenario.
 """
 
 from __future__ import annotations
@@ -68,6 +73,29 @@ class SuiteCompareResult:
         return rows
 
 
+class Specialists:
+    """One table row made of one trained agent per scenario: a factory ``scenario -> agent``
+    (:func:`frictiongym.eval.evaluate.build_agent`) that hands each scenario its own specialist,
+    keyed by the scenario's label; a scenario without one is :class:`AgentDoesNotFit`."""
+
+    def __init__(self, label: str, agents: dict[str, Any]) -> None:
+        self.spec = label
+        self.agents = dict(agents)
+
+    def __call__(self, scenario: Any) -> Any:
+        from frictiongym.agents.base import AgentDoesNotFit
+
+        agent = self.agents.get(scenario.label)
+        if agent is None:
+            raise AgentDoesNotFit(f"{self.spec} has no specialist trained on {scenario.label}")
+        return agent
+
+
+def policy_label(algo: str, frame_stack: int = 1) -> str:
+    """The row label of a policy variant: ``ppo``, ``ppo-stack8``, ``ppo_lstm``."""
+    return algo + (f"-stack{frame_stack}" if frame_stack > 1 else "")
+
+
 def suite_training_configs(
     suite: Any,
     algo: str = "ppo",
@@ -77,6 +105,7 @@ def suite_training_configs(
     n_envs: int | None = None,
     hyperparams: str | Path | None = None,
     device: str = "cpu",
+    frame_stack: int | None = None,
 ) -> list[TrainConfig]:
     """The training config of each ``train:`` scenario of ``suite`` (ValueError if it has none)."""
     if not suite.train:
@@ -99,6 +128,7 @@ def suite_training_configs(
             eval_freq=timesteps // 2 if quick and timesteps else EVAL_FREQ,
             eval_episodes=2 if quick else 8,
             checkpoint_freq=0 if quick else CHECKPOINT_FREQ,
+            frame_stack=frame_stack,
         )
         for scenario in suite.train
     ]
@@ -120,22 +150,25 @@ def run_suite_compare(
     figures: bool = True,
     baselines: Sequence[str] | None = None,
     optimum: bool = True,
+    frame_stack: int | None = None,
 ) -> SuiteCompareResult:
-    """Train the suite's generalists, evaluate them with the baselines on every scenario of the
-    suite, and write the report (see the module docstring)."""
+    """Train the suite's generalists (or, with ``train: each``, its specialists), evaluate them
+    with the baselines on every scenario of the suite, and write the report (see the module
+    docstring)."""
     from frictiongym.agents.cache import TuningCache
     from frictiongym.agents.registry import make_agent
     from frictiongym.eval.evaluate import evaluate
     from frictiongym.eval.report import format_table, suite_summary, write_results
 
     specs = baseline_specs(baselines)
-    configs = suite_training_configs(suite, algo, quick, seed, timesteps, n_envs, hyperparams, device)
+    configs = suite_training_configs(suite, algo, quick, seed, timesteps, n_envs, hyperparams, device, frame_stack)
     settings = evaluation_settings(quick, device, optimum)
     t0 = time.monotonic()
     root = RunDir.create(out, name or f"compare_{suite.name}_{time.strftime('%Y%m%d-%H%M%S')}").path
     trainings: list[TrainResult] = []
     agents: list[Any] = list(specs)
     labels: list[str] = []
+    specialists: dict[str, Any] = {}
     for k, config in enumerate(configs):
         run_name = f"{k}_{config.env_id.split('/')[-1]}"
         if not quiet:
@@ -148,9 +181,17 @@ def run_suite_compare(
             raise KeyboardInterrupt(f"training {run_name} interrupted; its model is in {tr.run.path}")
         trainings.append(tr)
         agent = make_agent(f"{algo}:{tr.run.path}", device=device)
-        agent.spec = f"{algo}-generalist-{k}"  # the row label (its training scenario: summary.json, report.md)
+        if suite.train_each:
+            agent.spec = policy_label(algo, config.frame_stack)
+            specialists[config.scenario.label] = agent
+            labels.append(agent.spec)
+            continue
+        # the row label (its training scenario: summary.json, report.md)
+        agent.spec = f"{policy_label(algo, config.frame_stack)}-generalist-{k}"
         agents.append(agent)
         labels.append(agent.spec)
+    if specialists:
+        agents.append(Specialists(labels[0], specialists))
     if not quiet:
         print(
             f"frictiongym compare: evaluating {len(agents)} agents on the {len(suite.scenarios)} scenarios of {suite.name}"
@@ -184,6 +225,7 @@ def run_suite_compare(
                 "frames": int(tr.model.num_timesteps),
                 "training_wall_s": tr.wall_s,
                 "run": str(tr.run.path),
+                "frame_stack": tr.config.frame_stack,
             }
             for label, tr in zip(labels, trainings, strict=True)
         ],
@@ -219,4 +261,4 @@ def _report(result: SuiteCompareResult, quick: bool) -> str:
     return out.getvalue()
 
 
-__all__ = ["SuiteCompareResult", "run_suite_compare", "suite_training_configs"]
+__all__ = ["Specialists", "SuiteCompareResult", "policy_label", "run_suite_compare", "suite_training_configs"]

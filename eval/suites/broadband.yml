@@ -3,6 +3,8 @@
 # every family puts its power near it. The realization is drawn per episode from the episode
 # seed (see frictiongym.envs.excitation); rewards are in W (reward_normalization "analytic"
 # exists for the single tone only). The record is synthetic (eval/data/README.md).
+# `frictiongym compare --suite broadband` trains one specialist per family (train: each) and
+# evaluates each on its own family.
 name: broadband
 version: 1
 description: Sum of tones, band-limited noise, Ornstein-Uhlenbeck, linear and log sweeps, pulse, burst and a record (ideal preset, near the 44 Hz resonance).
@@ -33,3 +35,4 @@ scenarios:
   - env_id: frictiongym/FrictionDamperIdeal-v0
     name: record-synthetic
     excitation: {kind: record, path: ../data/broadband_record.csv, random_offset: true}
+train: each

@@ -32,13 +32,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--suite",
         default=None,
         metavar="NAME|FILE",
-        help="train the suite's generalist policies (its train: section, e.g. frequency) and evaluate them with the "
-        "baselines on every scenario of the suite instead of --scenarios",
+        help="train the suite's generalist policies (its train: section, e.g. frequency; train: each gives one "
+        "specialist per scenario, e.g. broadband) and evaluate them with the baselines on every scenario of the "
+        "suite instead of --scenarios",
     )
     p.add_argument(
         "--algo",
         default="ppo",
         help="with --suite: the algorithm of the generalists, ppo or ppo_lstm (default: ppo)",
+    )
+    p.add_argument(
+        "--frame-stack",
+        default=None,
+        metavar="N",
+        help="with --suite: stack the last N observations for the policy (default: the hyperparameter file's, else 1)",
     )
     p.add_argument(
         "--agents",
@@ -78,8 +85,8 @@ def run(args: argparse.Namespace) -> int:
     cache_dir = None if args.no_cache else Path(args.cache_dir) if args.cache_dir else Path(args.out) / CACHE_SUBDIR
     if args.suite is not None:
         return run_suite(args, cache_dir)
-    if args.algo != "ppo":
-        raise ValueError("--algo applies to --suite; the headline comparison trains PPO")
+    if args.algo != "ppo" or args.frame_stack is not None:
+        raise ValueError("--algo and --frame-stack apply to --suite; the headline comparison trains PPO")
 
     scenarios = args.scenarios or (["ideal"] if args.quick else list(DEFAULT_SCENARIOS))
     bad = [s for s in scenarios if s not in SCENARIOS]
@@ -122,6 +129,7 @@ def run_suite(args: argparse.Namespace, cache_dir: Path | None) -> int:
         name=args.name,
         algo=args.algo,
         quick=args.quick,
+        frame_stack=positive_int(args.frame_stack, "--frame-stack"),
         **_shared_options(args, cache_dir),
     )
     print(result.table)
