@@ -101,8 +101,20 @@ def test_quick_specialists_one_per_scenario_share_one_row(capsys: pytest.Capture
     # each row is its own specialist: the models differ
     runs = [Path(p["run"]) / "model.zip" for p in summary["policies"]]
     assert runs[0].read_bytes() != runs[1].read_bytes()
+    # --resume on the same folder reuses the finished trainings (no new model) and evaluates again
+    stamps = [r.stat().st_mtime_ns for r in runs]
+    (tmp_path / "e" / "summary.json").unlink()
+    assert main([*args, "--resume"]) == 0
+    assert [r.stat().st_mtime_ns for r in runs] == stamps
+    again = json.loads((tmp_path / "e" / "summary.json").read_text())
+    assert [r["p_dis_w"] for r in again["rows"]] == [r["p_dis_w"] for r in summary["rows"]]
+    # ... but not with other settings
+    other = [a if a != "512" else "1024" for a in args]
+    capsys.readouterr()
+    assert main([*other, "--resume"]) == 2
+    assert "was trained with other settings (total_timesteps)" in capsys.readouterr().err
 
 
 def test_frame_stack_is_refused_without_suite(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     assert main(["compare", "--frame-stack", "4", "--quick", "--quiet", "--out", str(tmp_path / "o")]) == 2
-    assert "--algo and --frame-stack apply to --suite" in capsys.readouterr().err
+    assert "--algo, --frame-stack and --resume apply to --suite" in capsys.readouterr().err

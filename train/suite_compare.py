@@ -31,7 +31,7 @@ from typing import Any
 from .compare import baseline_specs, evaluation_settings
 from .config import TrainConfig, resolve_config
 from .run_dir import RunDir, atomic_write_text
-from .trainer import TrainResult, thread_counts, train
+from .trainer import TrainResult, load_model, resume, thread_counts, train
 
 #: --quick: training frames and copies per policy, held-out evaluation frequency.
 QUICK_TIMESTEPS = 4096
@@ -151,10 +151,13 @@ def run_suite_compare(
     baselines: Sequence[str] | None = None,
     optimum: bool = True,
     frame_stack: int | None = None,
+    resume_root: bool = False,
 ) -> SuiteCompareResult:
     """Train the suite's generalists (or, with ``train: each``, its specialists), evaluate them
     with the baselines on every scenario of the suite, and write the report (see the module
-    docstring)."""
+    docstring). ``resume_root``: continue the comparison folder ``out/name`` of an earlier call
+    (after Ctrl-C, say): finished trainings are reused, interrupted ones resumed from their last
+    checkpoint, the rest trained."""
     from frictiongym.agents.cache import TuningCache
     from frictiongym.agents.registry import make_agent
     from frictiongym.eval.evaluate import evaluate
@@ -164,7 +167,12 @@ def run_suite_compare(
     configs = suite_training_configs(suite, algo, quick, seed, timesteps, n_envs, hyperparams, device, frame_stack)
     settings = evaluation_settings(quick, device, optimum)
     t0 = time.monotonic()
-    root = RunDir.create(out, name or f"compare_{suite.name}_{time.strftime('%Y%m%d-%H%M%S')}").path
+    if resume_root:
+        if not name or not (Path(out) / name).is_dir():
+            raise ValueError(f"--resume needs --name of an existing comparison folder in {str(out)!r}")
+        root = Path(out) / name
+    else:
+        root = RunDir.create(out, name or f"compare_{suite.name}_{time.strftime('%Y%m%d-%H%M%S')}").path
     trainings: list[TrainResult] = []
     agents: list[Any] = list(specs)
     labels: list[str] = []
@@ -176,7 +184,7 @@ def run_suite_compare(
                 f"frictiongym compare: training {algo} on {config.scenario.label} "
                 f"({config.total_timesteps} frames, seed {config.seed})"
             )
-        tr = train(config, out=root / "train", name=run_name, quiet=quiet)
+        tr = _train_or_reuse(config, root / "train", run_name, quiet, resume_root)
         if tr.interrupted:
             raise KeyboardInterrupt(f"training {run_name} interrupted; its model is in {tr.run.path}")
         trainings.append(tr)
@@ -237,6 +245,37 @@ def run_suite_compare(
     atomic_write_text(report_path, _report(out_result, quick))
     out_result.files += [summary_path, report_path]
     return out_result
+
+
+def _train_or_reuse(config: TrainConfig, out: Path, name: str, quiet: bool, reuse: bool) -> TrainResult:
+    """Train ``config`` into ``out/name``; with ``reuse``, a finished run there is loaded and an
+    interrupted one resumed, provided it was started with the same settings."""
+    path = out / name
+    if not (reuse and (path / "config.yaml").is_file()):
+        return train(config, out=out, name=name, quiet=quiet)
+    run = RunDir.open(path)
+    saved = TrainConfig.from_yaml(run.config)
+    fields = ("algo", "total_timesteps", "seed", "n_envs", "frame_stack", "policy", "hyperparams", "normalize")
+    differ = [f for f in fields if getattr(saved, f) != getattr(config, f)]
+    if saved.scenario.to_dict() != config.scenario.to_dict():
+        differ.append("scenario")
+    if differ:
+        raise ValueError(
+            f"--resume: {str(path)!r} was trained with other settings ({', '.join(differ)}); start a new --name"
+        )
+    status = run.read_status()
+    if status.get("state") == "finished" and run.model.is_file():
+        if not quiet:
+            print(f"frictiongym compare: reusing the finished training {path}")
+        model = load_model(saved.algo, run.model, device=saved.device)
+        wall = float(status.get("wall_s") or 0.0)
+        return TrainResult(run=run, model=model, config=saved, timesteps=0, interrupted=False, wall_s=wall)
+    if run.last_checkpoint() is not None:
+        return resume(path, quiet=quiet)
+    import shutil
+
+    shutil.rmtree(path)  # started but no checkpoint yet: nothing to keep
+    return train(config, out=out, name=name, quiet=quiet)
 
 
 def _report(result: SuiteCompareResult, quick: bool) -> str:

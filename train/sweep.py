@@ -82,6 +82,7 @@ TRIAL_COLUMNS = (
     "best_p_dis_w",
     "timesteps",
     "wall_s",
+    "node",
     "run",
 )
 NEEDS_EXTRA = (
@@ -441,6 +442,7 @@ def run_trial(config: dict[str, Any]) -> None:
     checkpoint back and continues with :func:`~frictiongym.train.trainer.resume`."""
     import tempfile
 
+    import ray
     from ray import tune
 
     _limit_threads()
@@ -482,6 +484,8 @@ def run_trial(config: dict[str, Any]) -> None:
         "train_wall_s": result.wall_s,
         "run": RUN_NAME,
         "done_training": True,
+        # which node of the cluster trained it (a Ray node id: distinct for two raylets on one host)
+        "node": ray.get_runtime_context().get_node_id(),
     }
     spec = config.get("evaluate")
     if spec:
@@ -759,6 +763,7 @@ def _trial_row(result: Any, experiment: Path, state: str | None = None) -> dict[
         "best_p_dis_w": float(metrics.get("best_p_dis_w", metrics.get(METRIC, math.nan))),
         "timesteps": int(metrics.get("timesteps", 0)),
         "wall_s": float(metrics.get("time_total_s", math.nan)),
+        "node": str(metrics.get("node", "")),
         "run": os.path.relpath(run, experiment) if run.is_dir() else "",
         "path": trial_path,
     }

@@ -70,6 +70,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--out", default=DEFAULT_OUT, metavar="DIR", help="parent folder of the comparison folder (default: runs/)"
     )
     p.add_argument("--name", default=None, help="comparison folder name (default: compare_<time>)")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="with --suite and --name: continue that comparison folder (finished trainings reused, interrupted ones "
+        "resumed from their last checkpoint)",
+    )
     p.add_argument("--cache-dir", default=None, help="tuning cache of the baselines (default: OUT/cache)")
     p.add_argument("--no-cache", action="store_true", help="do not read or write the tuning cache on disk")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
@@ -85,8 +91,8 @@ def run(args: argparse.Namespace) -> int:
     cache_dir = None if args.no_cache else Path(args.cache_dir) if args.cache_dir else Path(args.out) / CACHE_SUBDIR
     if args.suite is not None:
         return run_suite(args, cache_dir)
-    if args.algo != "ppo" or args.frame_stack is not None:
-        raise ValueError("--algo and --frame-stack apply to --suite; the headline comparison trains PPO")
+    if args.algo != "ppo" or args.frame_stack is not None or args.resume:
+        raise ValueError("--algo, --frame-stack and --resume apply to --suite; the headline comparison trains PPO")
 
     scenarios = args.scenarios or (["ideal"] if args.quick else list(DEFAULT_SCENARIOS))
     bad = [s for s in scenarios if s not in SCENARIOS]
@@ -130,6 +136,7 @@ def run_suite(args: argparse.Namespace, cache_dir: Path | None) -> int:
         algo=args.algo,
         quick=args.quick,
         frame_stack=positive_int(args.frame_stack, "--frame-stack"),
+        resume_root=args.resume,
         **_shared_options(args, cache_dir),
     )
     print(result.table)
