@@ -207,3 +207,30 @@ def test_sweep_of_a_missing_study_file_is_a_one_line_error(tmp_path: Path, capsy
     assert main(["sweep", str(tmp_path / "nosuch.yml")]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("frictiongym sweep: error:") and "nosuch.yml" in err and "\n" not in err
+
+
+@needs_ray
+@pytest.mark.ray
+def test_sweep_on_a_two_node_cluster_spreads_trials_over_the_nodes(tmp_path: Path) -> None:
+    """A local Ray cluster of two nodes (two raylets, one CPU each: what ``ray start --head``
+    and ``ray start --address`` give on two machines) joined with ``--address``: the two trials
+    run one per node, and their results reach the one storage folder."""
+    import ray
+    from ray.cluster_utils import Cluster
+
+    cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1})
+    try:
+        cluster.add_node(num_cpus=1)
+        cluster.wait_for_nodes()
+        study = tiny_study(tmp_path)
+        storage = tmp_path / "store"
+        args = ["sweep", str(study), "--storage", str(storage), "--address", cluster.address, "--quiet"]
+        assert main(args) == 0
+        trials = _rows(storage / "tiny" / "trials.csv")
+        assert [t["status"] for t in trials] == ["finished", "finished"]
+        nodes = {t["node"] for t in trials}
+        assert len(nodes) == 2 and nodes <= {n["NodeID"] for n in ray.nodes()}
+        assert all((storage / "tiny" / t["run"]).is_dir() for t in trials)
+    finally:
+        ray.shutdown()
+        cluster.shutdown()
