@@ -7,6 +7,7 @@ from typing import Any
 from frictiongym.envs.core.analytic import analytic_optimum
 from frictiongym.envs.scenario import Scenario
 
+from .base import require_tone
 from .constant import ConstantAgent, command_unit
 
 
@@ -23,6 +24,7 @@ class AnalyticOptimumAgent(ConstantAgent):
     name = "analytic"
 
     def __init__(self, scenario: Scenario) -> None:
+        require_tone(scenario, self.name, "harmonic balance of Eq. 14 uses its frequency and amplitude")
         opt = analytic_optimum(scenario.params)
         super().__init__(scenario, opt.command)
         self.optimum = opt

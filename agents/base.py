@@ -55,6 +55,16 @@ class AgentDoesNotFit(ValueError):
     observations of another size). A suite evaluates it on the scenarios it fits."""
 
 
+def require_tone(scenario: Scenario, name: str, needs: str) -> None:
+    """:class:`AgentDoesNotFit` unless ``scenario`` is driven by the single tone: for agents
+    built from the tone's frequency, amplitude or phase (``needs`` says which)."""
+    if not scenario.is_tone:
+        raise AgentDoesNotFit(
+            f"{name} needs the single-tone excitation ({needs}); {scenario.label} has excitation "
+            f"{scenario.excitation.kind!r}"
+        )
+
+
 class Agent(ABC):
     """An agent usable by :func:`frictiongym.eval.evaluate.evaluate_agent` (SB3's ``predict``)."""
 

@@ -8,6 +8,14 @@ a dense sweep of the whole command range, then finer sweeps around the best poin
 settle from rest, then whole cycles). A dense first sweep rather than a 1-D local method
 (golden section) because the curve has kinks where sticking sets in (e.g. near pi F/(4 mu))
 and may have a secondary maximum past them.
+
+An excitation other than the single tone (a sum of tones, noise, a sweep, a transient, a
+record; :mod:`frictiongym.envs.excitation`) has no steady state: its best constant is the one
+that maximizes the **mean measured dissipation over a given set of episode realizations**
+(:func:`find_best_constant_over_realizations`), scored on the native vector env with common
+random numbers (every candidate sees the same episode seeds,
+:func:`~frictiongym.agents.tuning.score_candidates`). Searched on the evaluation's own episodes
+it is in-sample: the best constant *found on those realizations*, not a prediction for others.
 """
 
 from __future__ import annotations
@@ -19,10 +27,11 @@ import numpy as np
 from frictiongym.envs.core.analytic import sticking_normal_force
 from frictiongym.envs.core.steady_state import DEFAULT_MEASURE_CYCLES, DEFAULT_SETTLE_TIME, steady_state_batch
 from frictiongym.envs.scenario import Scenario
+from frictiongym.envs.spaces import command_to_action
 
 from .cache import TuningCache
 from .constant import ConstantAgent
-from .tuning import Axis, cached, zoom_search
+from .tuning import QUICK_SETUP, Axis, TuningSetup, cached, score_candidates, zoom_search
 
 #: Points of each sweep and number of sweeps: 33 points over the range, then two zooms of
 #: +-1 spacing, a resolution of 1/8192 of the command range (0.05 V or 0.03 N).
@@ -62,6 +71,11 @@ def find_best_constant(
     one best constant: ValueError (take its draws, :meth:`Scenario.draws`)."""
     if not isinstance(scenario, Scenario):
         raise TypeError(f"find_best_constant needs a Scenario, got {type(scenario).__name__}")
+    if not scenario.is_tone:
+        raise ValueError(
+            f"{scenario.label}: excitation {scenario.excitation.kind!r} has no steady state; "
+            "its best constant is found over episode realizations (find_best_constant_over_realizations)"
+        )
     if scenario.is_randomized:
         raise ValueError(
             f"{scenario.label} is randomized per episode: it has a best constant per draw (Scenario.draws)"
@@ -91,14 +105,108 @@ def find_best_constant(
     return BestConstant(**cached("best-constant", scenario, settings, compute, cache))
 
 
+#: How the best constant over realizations is labelled in every result that holds it.
+IN_SAMPLE_NOTE = "best found on the evaluation realizations (in-sample)"
+
+
+@dataclass(frozen=True)
+class RealizationBestConstant:
+    """The best constant command over a set of episode realizations (SI units; means over the
+    episodes of the measured window, as :func:`~frictiongym.envs.rollout.run_episodes` measures)."""
+
+    command: float  # V or N
+    normal_force: float  # N, F_N of the command (the actuator's static map)
+    power: float  # W, mean measured contact dissipation over the episodes
+    evaluations: int  # candidate commands scored
+    episode_seeds: list[int]  # the realizations (reset seeds) it was found on
+    duration: float  # s, episode length
+    transient: float  # s, not measured
+    sweep_command: list[float]  # the first, full-range grid of the search (V or N) ...
+    sweep_power: list[float]  # ... and the mean power of each of its commands (W)
+    in_sample: bool = True
+    note: str = IN_SAMPLE_NOTE
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def find_best_constant_over_realizations(
+    scenario: Scenario,
+    setup: TuningSetup,
+    points: int = SWEEP_POINTS,
+    levels: int = SWEEP_LEVELS,
+    cache: TuningCache | None = None,
+) -> RealizationBestConstant:
+    """The constant command in ``[u_min, u_max]`` that maximizes the mean measured contact
+    dissipation over the episodes of ``setup`` (its ``episode_seeds``, ``duration``,
+    ``transient``; :func:`~frictiongym.agents.tuning.realization_setup` builds the evaluation's),
+    by :func:`~frictiongym.agents.tuning.zoom_search` (``points`` per sweep, ``levels`` sweeps),
+    every candidate on the same realizations. Any excitation family, the single tone included
+    (then it is the best constant over those phases, not of the steady state). Cached."""
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"find_best_constant_over_realizations needs a Scenario, got {type(scenario).__name__}")
+    if scenario.is_randomized:
+        raise ValueError(
+            f"{scenario.label} is randomized per episode: it has a best constant per draw (Scenario.draws)"
+        )
+    params = scenario.params
+    settings = {"setup": setup.as_dict(), "points": points, "levels": levels}
+
+    def compute() -> dict[str, Any]:
+        first: list[tuple[np.ndarray, np.ndarray]] = []
+
+        def score(u: np.ndarray) -> np.ndarray:
+            cmd = u[:, 0]
+
+            def policy_for_rows(rows: np.ndarray) -> Any:
+                a = np.clip(command_to_action(cmd[rows], params.u_min, params.u_max), -1.0, 1.0)
+                actions = a.astype(np.float32).reshape(-1, 1)
+                return lambda o, s, e: (actions, s)
+
+            p = score_candidates(scenario, policy_for_rows, len(cmd), setup)
+            if not first:
+                first.append((cmd.copy(), p.copy()))
+            return p
+
+        res = zoom_search(score, [Axis("command", params.u_min, params.u_max)], grid=points, levels=levels)
+        u = float(res.best[0])
+        return RealizationBestConstant(
+            command=u,
+            normal_force=float(params.normal_force(u)),
+            power=res.score,
+            evaluations=res.evaluations,
+            episode_seeds=setup.seeds,
+            duration=setup.duration,
+            transient=setup.transient,
+            sweep_command=first[0][0].tolist(),
+            sweep_power=first[0][1].tolist(),
+        ).as_dict()
+
+    return RealizationBestConstant(**cached("best-constant-realizations", scenario, settings, compute, cache))
+
+
 class BestConstantAgent(ConstantAgent):
     """``u(t) = U*``, the maximizer of the simulated steady-state power over constant commands
-    (see :func:`find_best_constant`); ``result`` holds its steady state."""
+    (see :func:`find_best_constant`); ``result`` holds its steady state. For an excitation other
+    than the single tone the maximizer of the mean power over the episodes of ``setup``
+    (:func:`find_best_constant_over_realizations`)."""
 
     name = "best-constant"
 
-    def __init__(self, scenario: Scenario, cache: TuningCache | None = None, quick: bool = False) -> None:
-        self.result = find_best_constant(scenario, cache=cache, **(QUICK_SWEEP if quick else {}))
+    def __init__(
+        self,
+        scenario: Scenario,
+        cache: TuningCache | None = None,
+        quick: bool = False,
+        setup: TuningSetup | None = None,
+    ) -> None:
+        sweep = QUICK_SWEEP if quick else {}
+        self.result: BestConstant | RealizationBestConstant
+        if scenario.is_tone:
+            self.result = find_best_constant(scenario, cache=cache, **sweep)
+        else:  # no steady state: over the realizations of ``setup`` (the evaluation's, from eval)
+            tuning = setup or (QUICK_SETUP if quick else TuningSetup())
+            self.result = find_best_constant_over_realizations(scenario, tuning, cache=cache, **sweep)
         super().__init__(scenario, self.result.command)
         self.spec = self.name
 

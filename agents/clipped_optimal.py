@@ -8,6 +8,7 @@ unit normal force of the model actually simulated (:func:`sliding_coefficient`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -66,7 +67,10 @@ class ClippedOptimalAgent(TunableLaw):
     :class:`~frictiongym.agents.lyapunov.LyapunovAgent`.
 
     Gains: ``k_d`` (N/m), ``c_d`` (N s/m); untuned defaults :func:`matched_gains`, tuned on the
-    simulator within the ranges above.
+    simulator within the ranges above. An excitation other than the single tone has no matched
+    load: the law (track ``f_d``) stays, its default becomes ``k_d = 0``, ``c_d = sqrt(k m)``
+    (a viscous target of damping ratio 1/2), and the search box ``k_d`` within
+    +-STIFFNESS_RANGE k, ``c_d`` on a log axis up to DAMPING_RANGE max(c, sqrt(k m)).
 
     This version inverts the Coulomb law (``mu_c`` only). With the LuGre model the sliding
     force is larger (viscous ``sigma2 |v|``, Stribeck), so it over-brakes at high velocity:
@@ -105,6 +109,18 @@ class ClippedOptimalAgent(TunableLaw):
         c_opt, _ = best_viscous_damper(params.amplitude, params.omega, params.mass, params.stiffness, params.damping)
         c_lo = max(params.damping / 10.0, 1e-3)
         c_hi = DAMPING_RANGE * max(params.damping, c_opt, 10.0 * c_lo)
+        return [Axis("k_d", -STIFFNESS_RANGE * k_ref, STIFFNESS_RANGE * k_ref), Axis("c_d", c_lo, c_hi, log=True)]
+
+    @classmethod
+    def broadband_default_gains(cls, params: DamperParams) -> dict[str, Any]:
+        # no tone, no matched load: a viscous target of damping ratio 1/2
+        return {"k_d": 0.0, "c_d": math.sqrt(params.stiffness * params.mass)}
+
+    @classmethod
+    def broadband_axes(cls, params: DamperParams) -> list[Axis]:
+        c_lo = max(params.damping / 10.0, 1e-3)
+        c_hi = DAMPING_RANGE * max(params.damping, math.sqrt(params.stiffness * params.mass), 10.0 * c_lo)
+        k_ref = params.stiffness
         return [Axis("k_d", -STIFFNESS_RANGE * k_ref, STIFFNESS_RANGE * k_ref), Axis("c_d", c_lo, c_hi, log=True)]
 
     def check_gains(self, gains: Mapping[str, Any]) -> None:

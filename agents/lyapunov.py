@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -37,7 +38,9 @@ class LyapunovAgent(TunableLaw):
     Gain ``g`` (N s/m). Untuned default: ``c_opt / mu`` with ``c_opt`` the best constant
     viscous damper of the scenario (:func:`~frictiongym.envs.core.analytic.best_viscous_damper`),
     so that ``mu g v`` is that damper's force; tuned on a log axis within a factor
-    :data:`GAIN_RANGE` of it.
+    :data:`GAIN_RANGE` of it. For an excitation other than the single tone (no frequency or
+    amplitude to size the damper with) the default is ``sqrt(k m) / mu_c``, the viscous damper
+    ``mu g v`` of damping ratio 1/2, searched within the same factor (damping ratios 0.017-15).
     """
 
     name = "lyapunov"
@@ -59,6 +62,16 @@ class LyapunovAgent(TunableLaw):
     @classmethod
     def axes(cls, params: DamperParams) -> list[Axis]:
         g0 = cls.default_gains(params)["g"]
+        return [Axis("g", g0 / GAIN_RANGE, g0 * GAIN_RANGE, log=True)]
+
+    @classmethod
+    def broadband_default_gains(cls, params: DamperParams) -> dict[str, Any]:
+        # no tone, no best viscous damper: mu g v is then a damper of damping ratio 1/2
+        return {"g": math.sqrt(params.stiffness * params.mass) / params.mu_c}
+
+    @classmethod
+    def broadband_axes(cls, params: DamperParams) -> list[Axis]:
+        g0 = cls.broadband_default_gains(params)["g"]
         return [Axis("g", g0 / GAIN_RANGE, g0 * GAIN_RANGE, log=True)]
 
     def check_gains(self, gains: Mapping[str, Any]) -> None:

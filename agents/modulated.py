@@ -50,7 +50,10 @@ class ModulatedFrictionAgent(TunableLaw):
     the last call]``; it starts at an amplitude of 0 (no force until the second reversal). Gain ``g`` (N/m). Untuned default:
     ``F_N,opt / X_opt`` of harmonic balance (Eq. 14 and Eq. 9 at ``a_opt``), which reproduces
     the analytic optimum in steady state; tuned on a log axis within a factor
-    :data:`GAIN_RANGE` of it.
+    :data:`GAIN_RANGE` of it. The law needs no tone (the peaks are measured), but its default
+    does: for the other excitation families the default is ``k / mu_c`` (a harmonic cycle of
+    the held-peak loop dissipates ``4 mu g X^2``, the equivalent damping ratio
+    ``2 mu g / (pi k)`` is then 2/pi), searched within the same factor either way.
     """
 
     name = "modulated"
@@ -85,6 +88,16 @@ class ModulatedFrictionAgent(TunableLaw):
     @classmethod
     def axes(cls, params: DamperParams) -> list[Axis]:
         g0 = cls.default_gains(params)["g"]
+        return [Axis("g", g0 / GAIN_RANGE, g0 * GAIN_RANGE, log=True)]
+
+    @classmethod
+    def broadband_default_gains(cls, params: DamperParams) -> dict[str, Any]:
+        # equivalent damping ratio 2 mu g / (pi k) of the held-peak loop: 2/pi at g = k / mu_c
+        return {"g": params.stiffness / params.mu_c}
+
+    @classmethod
+    def broadband_axes(cls, params: DamperParams) -> list[Axis]:
+        g0 = cls.broadband_default_gains(params)["g"]
         return [Axis("g", g0 / GAIN_RANGE, g0 * GAIN_RANGE, log=True)]
 
     def check_gains(self, gains: Mapping[str, Any]) -> None:

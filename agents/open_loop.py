@@ -29,7 +29,7 @@ import numpy as np
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import command_to_action, excitation_phase
 
-from .base import CommandAgent
+from .base import CommandAgent, require_tone
 from .best_constant import find_best_constant
 from .cache import TuningCache
 from .tuning import TuningSetup, cached, cross_entropy_search, score_candidates, tuning_scenario
@@ -89,6 +89,7 @@ class OpenLoopAgent(CommandAgent):
         generations: int = GENERATIONS,
         population: int = POPULATION,
     ) -> None:
+        require_tone(scenario, self.name, "its schedule is periodic in the excitation's phase")
         super().__init__(scenario)
         if not (isinstance(harmonics, (int, np.integer)) and 0 <= harmonics <= 16):
             raise ValueError(f"open-loop harmonics must be an integer in [0, 16], got {harmonics!r}")

@@ -86,7 +86,7 @@ from frictiongym.envs.core.params import DamperParams
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import excitation_phase
 
-from .base import CommandAgent
+from .base import CommandAgent, require_tone
 
 #: Starting points of the CMA-ES stage.
 STARTS = ("bang-bang", "constant")
@@ -745,6 +745,7 @@ class OptimalAgent(CommandAgent):
     name = "optimal"
 
     def __init__(self, scenario: Scenario, cache: TuningCache | None = None, quick: bool = False) -> None:
+        require_tone(scenario, self.name, "its programme is periodic in the excitation's phase")
         super().__init__(scenario)
         self.result = find_optimum(scenario, cache=cache, quick=quick)
         r = self.result

@@ -190,7 +190,7 @@ def make_agent(
     elif s.name == "analytic":
         agent = AnalyticOptimumAgent(scenario)
     elif s.name == "best-constant":
-        agent = BestConstantAgent(scenario, cache=cache, quick=quick)
+        agent = BestConstantAgent(scenario, cache=cache, quick=quick, setup=setup)
     elif s.name == "optimal":
         from .optimum import OptimalAgent
 

@@ -30,7 +30,8 @@ class SwitchingAgent(TunableLaw):
     takes out more power than any constant normal force can.
 
     Gains (N): ``f_high``, ``f_low``; untuned defaults the ends of the actuator's range
-    (the bang-bang law), tuned over the range on the simulator.
+    (the bang-bang law), tuned over the range on the simulator; the same for every excitation
+    family (nothing here depends on the tone).
     """
 
     name = "switching"
@@ -52,3 +53,12 @@ class SwitchingAgent(TunableLaw):
     def axes(cls, params: DamperParams) -> list[Axis]:
         lo, hi = max(params.normal_force_min, 0.0), params.normal_force_max
         return [Axis("f_high", lo, hi), Axis("f_low", lo, hi)]
+
+    # the law and its box need no tone: the same for every excitation family
+    @classmethod
+    def broadband_default_gains(cls, params: DamperParams) -> dict[str, Any]:
+        return cls.default_gains(params)
+
+    @classmethod
+    def broadband_axes(cls, params: DamperParams) -> list[Axis]:
+        return cls.axes(params)

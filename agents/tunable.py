@@ -9,6 +9,13 @@ env through the agent's own :meth:`predict` (no second implementation of the law
 Gains not given are either tuned (:meth:`TunableLaw.tuned_gains`: a grid search of
 :meth:`TunableLaw.axes` on the simulator, cached per scenario) or set to the law's documented
 untuned defaults (:meth:`TunableLaw.default_gains`).
+
+Excitations other than the single tone (:mod:`frictiongym.envs.excitation`) have no frequency,
+amplitude or phase to take defaults and search boxes from (``scenario.params.amplitude`` is 0
+there). A law that makes sense for them anyway implements :meth:`TunableLaw.broadband_axes`
+and :meth:`TunableLaw.broadband_default_gains` from the oscillator alone (m, k, c, mu, the
+actuator range); one that does not keeps the base versions, which raise
+:class:`~frictiongym.agents.base.AgentDoesNotFit` naming what it would need.
 """
 
 from __future__ import annotations
@@ -20,7 +27,7 @@ import numpy as np
 from frictiongym.envs.core.params import DamperParams
 from frictiongym.envs.scenario import Scenario
 
-from .base import CommandAgent
+from .base import AgentDoesNotFit, CommandAgent
 from .cache import TuningCache
 from .tuning import Axis, TuningSetup, cached, score_candidates, zoom_search
 
@@ -58,7 +65,7 @@ class TunableLaw(CommandAgent):
         self.setup = setup or TuningSetup()
         self.tuned_power: float | None = None
         if given or not tune:
-            values: dict[str, Any] = {**self.default_gains(self.params), **given}
+            values: dict[str, Any] = {**self.default_gains_for(scenario), **given}
             self.tuned = False
         else:
             result = self.tuned_gains(scenario, self.setup, cache)
@@ -84,6 +91,36 @@ class TunableLaw(CommandAgent):
     def axes(cls, params: DamperParams) -> list[Axis]:
         """The box searched by :meth:`tuned_gains`, one axis per gain."""
         raise NotImplementedError
+
+    @classmethod
+    def broadband_default_gains(cls, params: DamperParams) -> dict[str, Any]:
+        """Untuned gains for an excitation other than the single tone (default: the law does not
+        fit one, :class:`AgentDoesNotFit`)."""
+        raise AgentDoesNotFit(cls._needs_tone())
+
+    @classmethod
+    def broadband_axes(cls, params: DamperParams) -> list[Axis]:
+        """The search box for an excitation other than the single tone (default: the law does
+        not fit one, :class:`AgentDoesNotFit`)."""
+        raise AgentDoesNotFit(cls._needs_tone())
+
+    @classmethod
+    def _needs_tone(cls) -> str:
+        return f"{cls.name} is defined for the single tone only (its gains come from its frequency and amplitude)"
+
+    @classmethod
+    def default_gains_for(cls, scenario: Scenario) -> dict[str, Any]:
+        """:meth:`default_gains` for the single tone, :meth:`broadband_default_gains` otherwise."""
+        if scenario.is_tone:
+            return cls.default_gains(scenario.params)
+        return cls.broadband_default_gains(scenario.params)
+
+    @classmethod
+    def axes_for(cls, scenario: Scenario) -> list[Axis]:
+        """:meth:`axes` for the single tone, :meth:`broadband_axes` otherwise."""
+        if scenario.is_tone:
+            return cls.axes(scenario.params)
+        return cls.broadband_axes(scenario.params)
 
     def check_gains(self, gains: Mapping[str, Any]) -> None:
         """Raise ValueError for inadmissible gains (default: anything finite goes)."""
@@ -111,7 +148,7 @@ class TunableLaw(CommandAgent):
     @classmethod
     def search(cls, scenario: Scenario, setup: TuningSetup) -> dict[str, Any]:
         """Run the search (uncached): the best gains and their measured power ``power`` (W)."""
-        axes = cls.axes(scenario.params)
+        axes = cls.axes_for(scenario)
 
         def score(points: np.ndarray) -> np.ndarray:
             def policy_for_rows(rows: np.ndarray) -> Any:
@@ -134,6 +171,7 @@ class TunableLaw(CommandAgent):
     ) -> dict[str, Any]:
         """The tuned gains for the scenario (cached): ``{gain: value, ..., "power": W, "evaluations": n}``."""
         s = setup or TuningSetup()
+        cls.axes_for(scenario)  # AgentDoesNotFit before any work (or cache lookup)
         settings = {"setup": s.as_dict(), **cls.search_settings()}
         return cached(cls.name, scenario, settings, lambda: cls.search(scenario, s), cache)
 

@@ -43,7 +43,12 @@ class TuningSetup:
     file holds; the viscous time constant 2m/c of
     Table 1 is 64 ms and friction shortens it). Grid searches use ``grid`` points per axis on
     ``levels`` successively finer grids (a resolution of 1/((grid-1)/2)^(levels-1)/(grid-1)
-    of each axis: 1/54 by default)."""
+    of each axis: 1/54 by default).
+
+    ``episode_seeds``: the reset seed of each episode (as many as ``episodes``) instead of
+    ``seed, seed + 1, ...``; an excitation other than the single tone is tuned on the very
+    realizations it is evaluated on this way (common random numbers with the evaluation, see
+    :func:`realization_setup`)."""
 
     episodes: int = 4
     duration: float = 0.25
@@ -51,6 +56,7 @@ class TuningSetup:
     seed: int = 0
     grid: int = 7
     levels: int = 3
+    episode_seeds: tuple[int, ...] | None = None
 
     def __post_init__(self) -> None:
         if not (isinstance(self.episodes, int) and self.episodes >= 1):
@@ -63,9 +69,46 @@ class TuningSetup:
             raise ValueError(f"duration must lie in (0, inf) s, got {self.duration!r}")
         if not (math.isfinite(self.transient) and 0 <= self.transient < self.duration):
             raise ValueError(f"transient must lie in [0, duration) s, got {self.transient!r}")
+        if self.episode_seeds is not None:
+            seeds = tuple(self.episode_seeds)
+            if len(seeds) != self.episodes or any(
+                isinstance(x, bool) or not isinstance(x, (int, np.integer)) or x < 0 for x in seeds
+            ):
+                raise ValueError(
+                    f"episode_seeds must hold {self.episodes} (episodes) non-negative integers, got {list(seeds)!r}"
+                )
+            object.__setattr__(self, "episode_seeds", tuple(int(x) for x in seeds))
+
+    @property
+    def seeds(self) -> list[int]:
+        """The reset seed of each scored episode."""
+        if self.episode_seeds is not None:
+            return list(self.episode_seeds)
+        return [self.seed + i for i in range(self.episodes)]
 
     def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        d = asdict(self)
+        if self.episode_seeds is None:
+            del d["episode_seeds"]  # (the cache keys of the seeded-by-offset setups stay as they were)
+        else:
+            d["episode_seeds"] = list(self.episode_seeds)
+        return d
+
+
+def realization_setup(
+    seeds: Sequence[int], duration: float, transient: float, grid: int = 7, levels: int = 3
+) -> TuningSetup:
+    """A setup that scores every candidate on exactly the episodes ``seeds`` of ``duration`` s
+    (the first ``transient`` s not measured): the evaluation's own realizations. Tuned this way a
+    law's score *is* its evaluation score (in-sample: the best found on these realizations)."""
+    return TuningSetup(
+        episodes=len(seeds),
+        duration=duration,
+        transient=transient,
+        grid=grid,
+        levels=levels,
+        episode_seeds=tuple(int(x) for x in seeds),
+    )
 
 
 #: A quick setup for tests and smoke runs (2 episodes of 0.2 s, coarser grids).
@@ -87,14 +130,14 @@ def score_candidates(
     """Mean measured contact dissipation (W) of each of ``n_candidates`` candidates.
 
     ``policy_for_rows(candidate_index_of_each_row)`` returns the batched policy; row ``r`` of the
-    vector env runs candidate ``r // episodes`` on episode seed ``setup.seed + r % episodes``."""
+    vector env runs candidate ``r // episodes`` on episode seed ``setup.seeds[r % episodes]``."""
     from frictiongym.envs.rollout import episode_steps, run_episodes
 
     e = setup.episodes
     rows = np.repeat(np.arange(n_candidates), e)
     venv = tuning_scenario(scenario, setup).make_vec(rows.size)
     steps, skip = episode_steps(setup.duration, setup.transient, scenario.control_rate)
-    seeds = [setup.seed + r % e for r in range(rows.size)]
+    seeds = [setup.seeds[r % e] for r in range(rows.size)]
     result = run_episodes(venv, policy_for_rows(rows), steps, skip, seeds)
     venv.close()
     return result.p_dis.reshape(n_candidates, e).mean(axis=1)

@@ -4,7 +4,12 @@ Per agent, each episode's steady-state power is divided by its own scenario's re
 
 * ``best_constant``: the best constant command found on the simulator for that scenario;
 * ``best_classical``: the best classical semi-active law evaluated in that scenario (the
-  highest mean power among switching, modulated, lyapunov, clipped-optimal ... that ran).
+  highest mean power among switching, modulated, lyapunov, clipped-optimal ... that ran); for a
+  scenario without the single tone the best of all of them tuned on its evaluation episodes
+  (``ScenarioResult.best_classical``), if higher;
+* ``optimum``: the achievable (periodic) optimum, with ``--optimum``;
+* ``clairvoyant``: the clairvoyant reference of a scenario without the single tone (a planner
+  that knows the coming force, :mod:`frictiongym.agents.clairvoyant`).
 
 The ratios form a (episodes x scenarios) matrix per agent. Following Agarwal et al., *Deep
 Reinforcement Learning at the Edge of the Statistical Precipice*, NeurIPS 2021, the suite is
@@ -29,7 +34,7 @@ from .evaluate import EvalResult, ScenarioResult
 
 #: Agents counted as "classical laws" for the best_classical reference.
 CLASSICAL_LAWS = ("switching", "modulated", "lyapunov", "clipped-optimal", "clipped-optimal-lugre")
-REFERENCES = ("best_constant", "best_classical", "optimum")
+REFERENCES = ("best_constant", "best_classical", "optimum", "clairvoyant")
 #: Bootstrap replications of the intervals, and of the performance profile's bands (each of
 #: its replications evaluates every tau, so it takes fewer).
 BOOTSTRAP_REPS = 2000
@@ -63,6 +68,8 @@ class Aggregate:
 
 def _classical_reference(s: ScenarioResult) -> float | None:
     powers = [a.power.mean for a in s.agents if a.kind in CLASSICAL_LAWS]
+    if s.best_classical is not None:
+        powers.append(float(s.best_classical["power"]))
     return max(powers) if powers else None
 
 
@@ -83,6 +90,12 @@ def ratio_matrices(result: EvalResult, reference: str) -> dict[str, np.ndarray]:
             if s.optimum is None:
                 raise ValueError(f"no optimum computed for {s.label}: evaluate with the optimum (--optimum)")
             ref = float(s.optimum["power"])
+        elif reference == "clairvoyant":
+            if s.clairvoyant is None:
+                raise ValueError(
+                    f"no clairvoyant reference for {s.label} (computed for scenarios without the single tone)"
+                )
+            ref = float(s.clairvoyant["power"])
         else:
             ref = _classical_reference(s)
         if ref is None:
@@ -187,12 +200,22 @@ def ratio_table(result: EvalResult) -> str:
     for s in result.scenarios:
         agents += [a.agent for a in s.agents if a.agent not in agents]
     width = max(10, *(len(a) for a in agents))
-    head = f"  {'scenario':<34} {'best const (W)':>14} " + " ".join(f"{a:>{width}}" for a in agents)
+    # scenarios without the single tone also have the best tuned classical law and the clairvoyant reference
+    extra = any(s.clairvoyant is not None or s.best_classical is not None for s in result.scenarios)
+    ref_head = f" {'classical (W)':>13} {'clairv. (W)':>11} {'clairv./const':>13}" if extra else ""
+    head = f"  {'scenario':<34} {'best const (W)':>14}{ref_head} " + " ".join(f"{a:>{width}}" for a in agents)
     lines = ["mean P_dis / best constant per scenario:", head, "  " + "-" * (len(head) - 2)]
     for s in result.scenarios:
         by = {a.agent: a for a in s.agents}
         cells = " ".join(
             f"{by[a].ratio_best_constant.mean:>{width}.3f}" if a in by else f"{'-':>{width}}" for a in agents
         )
-        lines.append(f"  {s.label:<34} {float(s.best_constant['power']):>14.3f} {cells}")
+        refs = ""
+        if extra:
+            bc = float(s.best_constant["power"])
+            cl = "-" if s.best_classical is None else f"{float(s.best_classical['power']):.3f}"
+            cv = "-" if s.clairvoyant is None else f"{float(s.clairvoyant['power']):.3f}"
+            ratio = "-" if s.clairvoyant is None or not bc > 0 else f"{float(s.clairvoyant['power']) / bc:.3f}"
+            refs = f" {cl:>13} {cv:>11} {ratio:>13}"
+        lines.append(f"  {s.label:<34} {float(s.best_constant['power']):>14.3f}{refs} {cells}")
     return "\n".join(lines)

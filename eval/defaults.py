@@ -19,6 +19,16 @@ DEFAULT_AGENTS = (
     "optimal",
 )
 #: Seeds and episodes per seed.
+#: The default agents where no scenario has the single tone (the others need its frequency,
+#: amplitude or phase: analytic, open-loop, optimal).
+DEFAULT_BROADBAND_AGENTS = (
+    "best-constant",
+    "switching",
+    "modulated",
+    "lyapunov",
+    "clipped-optimal",
+    "clipped-optimal-lugre",
+)
 DEFAULT_SEEDS = (0, 1, 2)
 DEFAULT_EPISODES = 2
 #: Evaluation episode length and the start-up transient not measured (s): after 0.1 s the

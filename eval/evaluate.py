@@ -23,6 +23,24 @@ several scenarios need their baselines tuned.
 Episode seeds: copy (seed s, episode e) is reset with ``episode_seed(s, e)``, a hash of the pair
 (:class:`numpy.random.SeedSequence`), distinct from the seeds 0, 1, ... the tuning uses, so the
 tuned baselines are scored on episodes they were not tuned on.
+
+Excitations other than the single tone (sum of tones, band-limited and Ornstein-Uhlenbeck
+noise, sweeps, transients, records; :mod:`frictiongym.envs.excitation`) have no steady state,
+no analytic optimum and no periodic optimum. Their references are computed on the
+evaluation's own realizations (the same episode seeds, durations and transient: common random
+numbers, :func:`realization_setup`), and are therefore **in-sample**, the best found on these
+realizations (:func:`scenario_reference`):
+
+* ``best_constant``: the constant command with the largest mean measured dissipation over the
+  episodes (:func:`~frictiongym.agents.best_constant.find_best_constant_over_realizations`);
+* ``best_classical``: every classical law that fits such an excitation (switching, modulated,
+  lyapunov, clipped-optimal, clipped-optimal-lugre) tuned on the same episodes, and the best;
+* ``clairvoyant``: a receding-horizon planner that knows each episode's coming force
+  (:mod:`frictiongym.agents.clairvoyant`): a best found, a lower bound on the clairvoyant optimum.
+
+The classical laws evaluated as agents in such a scenario are tuned on these episodes too (their
+score is then their tuning score); the agents built from the tone (``analytic``, ``open-loop``,
+``optimal``) do not fit and are skipped with a note.
 """
 
 from __future__ import annotations
@@ -37,9 +55,14 @@ from typing import Any
 import numpy as np
 from frictiongym.agents.adapters import as_agent, is_factory
 from frictiongym.agents.base import Agent, AgentDoesNotFit
-from frictiongym.agents.best_constant import QUICK_SWEEP, find_best_constant
+from frictiongym.agents.best_constant import (
+    QUICK_SWEEP,
+    find_best_constant,
+    find_best_constant_over_realizations,
+)
 from frictiongym.agents.cache import TuningCache
-from frictiongym.agents.registry import make_agent, parse_spec
+from frictiongym.agents.registry import TUNABLE, make_agent, parse_spec
+from frictiongym.agents.tuning import QUICK_SETUP, TuningSetup, realization_setup
 from frictiongym.envs.core.analytic import analytic_optimum, sticking_normal_force
 from frictiongym.envs.core.params import DamperParams
 from frictiongym.envs.core.steady_state import steady_state_batch
@@ -70,6 +93,11 @@ def episode_seed(seed: int, episode: int) -> int:
     return int(np.random.SeedSequence([int(seed), int(episode)]).generate_state(1)[0])
 
 
+def episode_seeds(settings: EvalSettings) -> list[int]:
+    """The reset seed of every evaluated episode, in the order of the results."""
+    return [episode_seed(sd, e) for sd in settings.seeds for e in range(settings.episodes)]
+
+
 @dataclass(frozen=True)
 class EvalSettings:
     """How each agent is evaluated (durations in s)."""
@@ -85,6 +113,7 @@ class EvalSettings:
     draws: int = DEFAULT_DRAWS  # fixed draws that stand for a randomized scenario
     draw_seed: int = 0  # seed of those draws
     optimum: bool = False  # also the achievable optimum per scenario (find_optimum) and "/ optimum"
+    clairvoyant: bool = True  # the clairvoyant reference of scenarios other than the single tone
 
     def __post_init__(self) -> None:
         if not self.seeds or len(set(self.seeds)) != len(self.seeds):
@@ -113,7 +142,17 @@ class EvalSettings:
             "draws": self.draws,
             "draw_seed": self.draw_seed,
             "optimum": self.optimum,
+            "clairvoyant": self.clairvoyant,
         }
+
+
+def realization_setup_of(settings: EvalSettings) -> TuningSetup:
+    """The tuning setup that scores candidates on exactly the evaluation's episodes (seeds,
+    duration, transient), with the grids of the (quick) tuning."""
+    grid = QUICK_SETUP if settings.quick else TuningSetup()
+    return realization_setup(
+        episode_seeds(settings), settings.episode_duration, settings.transient, grid.grid, grid.levels
+    )
 
 
 def _or_none(values: Iterable[float] | None) -> list[float | None]:
@@ -169,14 +208,16 @@ class AgentResult:
     f_n_mean: np.ndarray  # N
     saturated_fraction: np.ndarray
     power: MeanCI
-    ratio_analytic: MeanCI
+    ratio_analytic: MeanCI | None  # None where there is no analytic optimum (not a single tone)
     ratio_best_constant: MeanCI
-    a_over_f: float  # mean normal force / F_N,stick
+    a_over_f: float  # mean normal force / F_N,stick (NaN without the single tone: no F_N,stick)
     setup_time: float  # s building (tuning) the agent
     eval_time: float  # s of rollouts
     trace: dict[str, np.ndarray]
     warning: str | None = None
     ratio_optimum: MeanCI | None = None  # with EvalSettings.optimum
+    ratio_best_classical: MeanCI | None = None  # non-tone scenarios: / the best tuned classical law
+    ratio_clairvoyant: MeanCI | None = None  # non-tone scenarios: / the clairvoyant reference
     #: the traced episode at substep resolution (for the figures; see frictiongym.envs.core.trace)
     substeps: dict[str, np.ndarray] = field(default_factory=dict)
 
@@ -185,13 +226,15 @@ class AgentResult:
             "agent": self.agent,
             "kind": self.kind,
             "p_dis_w": self.power.as_dict(),
-            "ratio_analytic": self.ratio_analytic.as_dict(),
+            "ratio_analytic": None if self.ratio_analytic is None else self.ratio_analytic.as_dict(),
             "ratio_best_constant": self.ratio_best_constant.as_dict(),
             "ratio_optimum": None if self.ratio_optimum is None else self.ratio_optimum.as_dict(),
+            "ratio_best_classical": None if self.ratio_best_classical is None else self.ratio_best_classical.as_dict(),
+            "ratio_clairvoyant": None if self.ratio_clairvoyant is None else self.ratio_clairvoyant.as_dict(),
             "x_rms_m": float(self.x_rms.mean()),
             "f_fric_rms_n": float(self.f_fric_rms.mean()),
             "f_n_mean_n": float(self.f_n_mean.mean()),
-            "a_over_f": self.a_over_f,
+            "a_over_f": self.a_over_f if math.isfinite(self.a_over_f) else None,
             "p_inj_w": float(self.p_inj.mean()),
             "saturated_fraction": float(self.saturated_fraction.mean()),
             "setup_time_s": self.setup_time,
@@ -207,12 +250,20 @@ class ScenarioResult:
 
     scenario: Scenario
     group: str  # the scenario as asked for (a randomized one's label for each of its draws)
-    analytic: dict[str, Any]  # AnalyticOptimum fields
-    best_constant: dict[str, Any]  # BestConstant fields
-    sweep: dict[str, list[float]]  # constant-command steady states (Fig. 13)
+    analytic: dict[str, Any]  # AnalyticOptimum fields ({} where there is none: not a single tone)
+    best_constant: dict[str, Any]  # BestConstant fields (RealizationBestConstant for other excitations)
+    sweep: dict[str, list[float]]  # constant-command steady states (Fig. 13); means over the episodes otherwise
     agents: list[AgentResult] = field(default_factory=list)
     optimum: dict[str, Any] | None = None  # OptimumResult fields (EvalSettings.optimum)
     skipped: list[dict[str, str]] = field(default_factory=list)  # agents that do not fit this scenario
+    #: non-tone scenarios: the best classical law tuned on the evaluation realizations, and every law's figure
+    best_classical: dict[str, Any] | None = None
+    #: non-tone scenarios: the clairvoyant reference (ClairvoyantResult fields, without the plans)
+    clairvoyant: dict[str, Any] | None = None
+
+    @property
+    def is_tone(self) -> bool:
+        return self.scenario.is_tone
 
     @property
     def label(self) -> str:
@@ -244,6 +295,8 @@ class ScenarioResult:
             "best_constant": _jsonable(self.best_constant),
             "constant_sweep": self.sweep,
             "optimum": None if self.optimum is None else _jsonable(self.optimum),
+            "best_classical": None if self.best_classical is None else _jsonable(self.best_classical),
+            "clairvoyant": None if self.clairvoyant is None else _jsonable(self.clairvoyant),
             "skipped_agents": list(self.skipped),
         }
 
@@ -288,12 +341,15 @@ def evaluate_agent(
     agent: Agent,
     scenario: Scenario,
     settings: EvalSettings | None = None,
-    reference_power: tuple[float, ...] | None = None,
+    reference_power: tuple[float | None, ...] | None = None,
+    references: Mapping[str, float] | None = None,
 ) -> AgentResult:
     """Roll ``agent`` out in ``scenario`` (one vector-env copy per seed and episode) and measure.
 
     ``reference_power`` = (analytic optimum, best constant[, achievable optimum]) in W for the
-    ratios; the first two computed from the scenario if not given."""
+    ratios; the first two computed from the scenario if not given (the analytic optimum is
+    ``None`` for an excitation other than the single tone: no ratio). ``references``: further
+    references by name, ``best_classical`` and ``clairvoyant`` (W), for their ratios."""
     s = settings or EvalSettings()
     if scenario.is_randomized:
         raise ValueError(
@@ -302,9 +358,13 @@ def evaluate_agent(
         )
     params = scenario.params
     if reference_power is None:
-        reference_power = (analytic_optimum(params).power, find_best_constant(scenario).power)
+        if scenario.is_tone:
+            reference_power = (analytic_optimum(params).power, find_best_constant(scenario).power)
+        else:
+            best = find_best_constant_over_realizations(scenario, realization_setup_of(s), **_sweep(s))
+            reference_power = (None, best.power)
     steps, skip = episode_steps(s.episode_duration, s.transient, scenario.control_rate)
-    seeds = [episode_seed(sd, e) for sd in s.seeds for e in range(s.episodes)]
+    seeds = episode_seeds(s)
     venv = scenario.replace(episode_duration=s.episode_duration).make_vec(len(seeds))
     t0 = time.perf_counter()
     try:
@@ -322,6 +382,12 @@ def evaluate_agent(
     power = mean_ci(r.p_dis, s.confidence)
     p_an, p_best = reference_power[0], reference_power[1]
     p_opt = reference_power[2] if len(reference_power) > 2 else None
+    if p_best is None:
+        raise ValueError("reference_power needs the best constant's power (W) as its second entry")
+    extra = dict(references or {})
+    unknown = set(extra) - {"best_classical", "clairvoyant"}
+    if unknown:
+        raise ValueError(f"references must be among best_classical, clairvoyant; got {sorted(unknown)}")
     stick = sticking_normal_force(params.amplitude, params.mu_c)
     return AgentResult(
         agent=agent.spec,
@@ -336,10 +402,13 @@ def evaluate_agent(
         f_n_mean=r.f_n_mean,
         saturated_fraction=r.saturated_fraction,
         power=power,
-        ratio_analytic=power.scaled(1.0 / p_an),
+        ratio_analytic=None if p_an is None else power.scaled(1.0 / p_an),
         ratio_best_constant=power.scaled(1.0 / p_best),
         ratio_optimum=None if p_opt is None else power.scaled(1.0 / p_opt),
-        a_over_f=float(r.f_n_mean.mean() / stick) if stick > 0 else 0.0,
+        ratio_best_classical=_ratio(power, extra.get("best_classical")),
+        ratio_clairvoyant=_ratio(power, extra.get("clairvoyant")),
+        # a/F needs the tone's sticking force; NaN (None in the JSON) for the other excitations
+        a_over_f=float(r.f_n_mean.mean() / stick) if stick > 0 else math.nan,
         setup_time=0.0,
         eval_time=eval_time,
         trace=r.trace,
@@ -348,25 +417,34 @@ def evaluate_agent(
     )
 
 
+def _ratio(power: MeanCI, reference: float | None) -> MeanCI | None:
+    return None if reference is None or not reference > 0 else power.scaled(1.0 / reference)
+
+
+def _sweep(settings: EvalSettings) -> dict[str, int]:
+    return dict(QUICK_SWEEP) if settings.quick else {}
+
+
 def scenario_reference(
     scenario: Scenario,
     quick: bool = False,
     cache: TuningCache | None = None,
     group: str | None = None,
     with_optimum: bool = False,
+    settings: EvalSettings | None = None,
 ) -> ScenarioResult:
     """The scenario's analytic optimum, best constant and constant sweep (no agents yet), and
-    with ``with_optimum`` its achievable optimum (:func:`~frictiongym.agents.optimum.find_optimum`)."""
+    with ``with_optimum`` its achievable optimum (:func:`~frictiongym.agents.optimum.find_optimum`).
+
+    An excitation other than the single tone gets the references over the realizations of
+    ``settings`` (default ``EvalSettings(quick=quick)``; see the module docstring): best
+    constant, best classical law and (``settings.clairvoyant``) the clairvoyant reference, all
+    in-sample; it has no analytic optimum and no periodic optimum (``with_optimum`` is ignored)."""
     import dataclasses
 
     params = scenario.params
     if not scenario.is_tone:
-        # the analytic optimum, the constant sweep and the best constant are steady states of
-        # one tone; references over realizations are issue 14, item 3
-        raise ValueError(
-            f"scenario {scenario.label}: excitation kind {scenario.excitation.kind!r} has no references yet "
-            "(analytic optimum, best constant and constant sweep are computed for the single tone only)"
-        )
+        return broadband_reference(scenario, settings or EvalSettings(quick=quick), cache, group)
     if not params.amplitude > 0:
         raise ValueError(f"scenario {scenario.label}: amplitude must lie in (0, inf) N to evaluate dissipation")
     best = find_best_constant(scenario, cache=cache, **(QUICK_SWEEP if quick else {}))
@@ -397,16 +475,76 @@ def scenario_reference(
     )
 
 
+def broadband_reference(
+    scenario: Scenario,
+    settings: EvalSettings,
+    cache: TuningCache | None = None,
+    group: str | None = None,
+) -> ScenarioResult:
+    """The references of a scenario driven by anything but the single tone, over the
+    evaluation's realizations (in-sample, see the module docstring): the best constant, every
+    classical law that fits (tuned; those that need the tone are listed with the reason) and
+    the best of them, and with ``settings.clairvoyant`` the clairvoyant reference."""
+    from frictiongym.agents.clairvoyant import QUICK_CLAIRVOYANT, clairvoyant_reference
+
+    if scenario.is_randomized:
+        raise ValueError(f"{scenario.label} is randomized per episode: take its draws (Scenario.draws)")
+    setup = realization_setup_of(settings)
+    best = find_best_constant_over_realizations(scenario, setup, cache=cache, **_sweep(settings))
+    params = scenario.params
+    sweep = {
+        "command": list(best.sweep_command),
+        "normal_force_n": [float(params.normal_force(u)) for u in best.sweep_command],
+        "p_dis_w": list(best.sweep_power),
+    }
+    laws: dict[str, Any] = {}
+    for name, cls in TUNABLE.items():
+        try:
+            tuned = cls.tuned_gains(scenario, setup, cache)
+        except AgentDoesNotFit as exc:
+            laws[name] = {"fits": False, "reason": str(exc)}
+            continue
+        laws[name] = {"fits": True, **tuned}
+    fitting = {k: v for k, v in laws.items() if v["fits"]}
+    classical: dict[str, Any] | None = None
+    if fitting:
+        law = max(fitting, key=lambda k: float(fitting[k]["power"]))
+        classical = {
+            "law": law,
+            "power": float(fitting[law]["power"]),
+            "gains": {g: fitting[law][g] for g in TUNABLE[law].gain_names},
+            "laws": laws,
+            "in_sample": True,
+            "note": "best classical law, each tuned on the evaluation realizations (in-sample)",
+        }
+    clairvoyant = None
+    if settings.clairvoyant:
+        kw = QUICK_CLAIRVOYANT if settings.quick else {}
+        clairvoyant = clairvoyant_reference(scenario, setup, best.command, cache=cache, **kw).as_dict()
+        del clairvoyant["plans"]
+    return ScenarioResult(
+        scenario=scenario,
+        group=group or scenario.label,
+        analytic={},
+        best_constant=best.as_dict(),
+        sweep=sweep,
+        best_classical=classical,
+        clairvoyant=clairvoyant,
+    )
+
+
 def build_agent(agent: AgentLike, scenario: Scenario, settings: EvalSettings, cache: TuningCache | None) -> Agent:
     """An agent for the scenario: a spec is built (and tuned) for it, a factory called, an
-    :class:`Agent` instance used as it is."""
+    :class:`Agent` instance used as it is. For an excitation other than the single tone a
+    baseline is tuned on the evaluation's own episodes (:func:`realization_setup_of`)."""
     if isinstance(agent, Agent):
         check = getattr(agent, "check_scenario", None)
         if callable(check):
             check(scenario)
         return agent
     if isinstance(agent, str):
-        return make_agent(agent, scenario, cache=cache, quick=settings.quick, device=settings.device)
+        setup = None if scenario.is_tone else realization_setup_of(settings)
+        return make_agent(agent, scenario, cache=cache, quick=settings.quick, device=settings.device, setup=setup)
     check = getattr(agent, "check_scenario", None)
     if callable(check):  # an agent object of a trained model: does it fit this scenario?
         check(scenario)
@@ -429,10 +567,16 @@ def evaluate_scenario(
     ``skip_unfit``: an agent that cannot act here (:class:`AgentDoesNotFit`) is left out with a
     note in ``skipped`` instead of failing the evaluation."""
     s = settings or EvalSettings()
-    result = scenario_reference(scenario, s.quick, cache, group, with_optimum=s.optimum)
-    refs: tuple[float, ...] = (float(result.analytic["power"]), float(result.best_constant["power"]))
+    result = scenario_reference(scenario, s.quick, cache, group, with_optimum=s.optimum, settings=s)
+    p_an = float(result.analytic["power"]) if result.analytic else None
+    refs: tuple[float | None, ...] = (p_an, float(result.best_constant["power"]))
     if result.optimum is not None:
         refs += (float(result.optimum["power"]),)
+    extra: dict[str, float] = {}
+    if result.best_classical is not None:
+        extra["best_classical"] = float(result.best_classical["power"])
+    if result.clairvoyant is not None:
+        extra["clairvoyant"] = float(result.clairvoyant["power"])
     for a in agents:
         t0 = time.perf_counter()
         try:
@@ -447,7 +591,7 @@ def evaluate_scenario(
                 progress(f"{result.label} skipped")
             continue
         setup = time.perf_counter() - t0
-        res = evaluate_agent(agent, scenario, s, refs)
+        res = evaluate_agent(agent, scenario, s, refs, extra)
         res.setup_time = setup
         result.agents.append(res)
         if progress is not None:

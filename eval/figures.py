@@ -79,22 +79,34 @@ def bar_chart(s: ScenarioResult, path: Path) -> Path:
     x = np.arange(len(names))
     conf = int(round(100 * s.agents[0].power.confidence)) if s.agents else 95
     ax.bar(x, means, yerr=errs, capsize=4, color="tab:blue", alpha=0.8, label=f"agent, mean +- {conf} % CI")
-    ax.axhline(
-        s.analytic["power"],
-        color="tab:red",
-        ls="--",
-        lw=1,
-        label=f"analytic optimum, Eq. 16 ({s.analytic['power']:.2f} W)",
-    )
+    refs = [s.best_constant["power"]]
+    if s.analytic:
+        refs.append(s.analytic["power"])
+        ax.axhline(
+            s.analytic["power"],
+            color="tab:red",
+            ls="--",
+            lw=1,
+            label=f"analytic optimum, Eq. 16 ({s.analytic['power']:.2f} W)",
+        )
     ax.axhline(
         s.best_constant["power"], color="k", ls=":", lw=1, label=f"best constant ({s.best_constant['power']:.2f} W)"
     )
+    if s.clairvoyant is not None:
+        refs.append(s.clairvoyant["power"])
+        ax.axhline(
+            s.clairvoyant["power"],
+            color="tab:green",
+            ls="-.",
+            lw=1,
+            label=f"clairvoyant, best found ({s.clairvoyant['power']:.2f} W)",
+        )
     ax.set_xticks(x)
     ax.set_xticklabels(names, rotation=30, ha="right")
     ax.set_ylabel(f"dissipated power {P_DIS}")
     ax.set_ylim(
         0.0,
-        1.12 * max([*(m + e for m, e in zip(means, errs, strict=True)), s.analytic["power"], s.best_constant["power"]]),
+        1.12 * max([*(m + e for m, e in zip(means, errs, strict=True)), *refs]),
     )
     ax.set_title(f"{s.label}: mean steady-state power")
     ax.grid(axis="y", alpha=0.3)
@@ -227,7 +239,8 @@ def write_figures(result: EvalResult, folder: str | Path) -> list[Path]:
     for s in result.scenarios:
         name = slug(s.label)
         paths.append(bar_chart(s, out / f"bars_{name}.png"))
-        paths.append(power_vs_normal_force(s, out / f"power_vs_normal_force_{name}.png"))
+        if s.is_tone:  # (Fig. 13 and its a/F axis are the tone's)
+            paths.append(power_vs_normal_force(s, out / f"power_vs_normal_force_{name}.png"))
         paths.append(friction_loops(s, out / f"loops_{name}.png"))
         paths.append(time_histories(s, out / f"time_{name}.png"))
     return paths

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +32,10 @@ SUMMARY_COLUMNS = (
     "ratio_best_constant_ci95",
     "ratio_optimum",
     "ratio_optimum_ci95",
+    "ratio_best_classical",
+    "ratio_best_classical_ci95",
+    "ratio_clairvoyant",
+    "ratio_clairvoyant_ci95",
     "x_rms_um",
     "f_fric_rms_n",
     "f_n_mean_n",
@@ -64,16 +69,20 @@ def summary_row(scenario: ScenarioResult, a: AgentResult) -> dict[str, Any]:
         "agent": a.agent,
         "p_dis_w": a.power.mean,
         "p_dis_ci95_w": _ci(a.power.half_width),
-        "ratio_analytic": a.ratio_analytic.mean,
-        "ratio_analytic_ci95": _ci(a.ratio_analytic.half_width),
+        "ratio_analytic": "" if a.ratio_analytic is None else a.ratio_analytic.mean,
+        "ratio_analytic_ci95": "" if a.ratio_analytic is None else _ci(a.ratio_analytic.half_width),
         "ratio_best_constant": a.ratio_best_constant.mean,
         "ratio_best_constant_ci95": _ci(a.ratio_best_constant.half_width),
         "ratio_optimum": "" if a.ratio_optimum is None else a.ratio_optimum.mean,
         "ratio_optimum_ci95": "" if a.ratio_optimum is None else _ci(a.ratio_optimum.half_width),
+        "ratio_best_classical": "" if a.ratio_best_classical is None else a.ratio_best_classical.mean,
+        "ratio_best_classical_ci95": "" if a.ratio_best_classical is None else _ci(a.ratio_best_classical.half_width),
+        "ratio_clairvoyant": "" if a.ratio_clairvoyant is None else a.ratio_clairvoyant.mean,
+        "ratio_clairvoyant_ci95": "" if a.ratio_clairvoyant is None else _ci(a.ratio_clairvoyant.half_width),
         "x_rms_um": float(a.x_rms.mean() * 1e6),
         "f_fric_rms_n": float(a.f_fric_rms.mean()),
         "f_n_mean_n": float(a.f_n_mean.mean()),
-        "a_over_f": a.a_over_f,
+        "a_over_f": a.a_over_f if math.isfinite(a.a_over_f) else "",
         "n_episodes": a.power.n,
         "setup_time_s": a.setup_time,
         "eval_time_s": a.eval_time,
@@ -122,6 +131,9 @@ def format_table(result: EvalResult) -> str:
     lines: list[str] = []
     notes: list[str] = []
     for s in result.scenarios:
+        if not s.is_tone:
+            _broadband_block(s, lines, notes)
+            continue
         an, bc = s.analytic, s.best_constant
         unit = "V" if s.params.actuator == "piezo" else "N"
         lines.append(
@@ -164,6 +176,43 @@ def format_table(result: EvalResult) -> str:
         notes.append(f"  note [{agent}]: not evaluated on {', '.join(labels)}: {reason}")
     lines.extend(notes)
     return "\n".join(lines)
+
+
+def _ci_text(m: Any, fmt: str) -> str:
+    if m is None:
+        return "-"
+    return f"{m.mean:{fmt}}" + ("" if m.half_width is None else f" +- {m.half_width:{fmt}}")
+
+
+def _broadband_block(s: ScenarioResult, lines: list[str], notes: list[str]) -> None:
+    """The references and agent lines of a scenario without the single tone (in-sample references)."""
+    bc, cl, cv = s.best_constant, s.best_classical, s.clairvoyant
+    unit = "V" if s.params.actuator == "piezo" else "N"
+    refs = [f"best constant u = {bc['command']:.1f} {unit}, P = {bc['power']:.3f} W"]
+    if cl is not None:
+        refs.append(f"best classical law {cl['law']} P = {cl['power']:.3f} W")
+    if cv is not None:
+        refs.append(f"clairvoyant P = {cv['power']:.3f} W ({cv['seconds_per_episode']:.2f} s/episode)")
+    lines.append(f"{s.label} ({s.scenario.excitation.kind}): " + "; ".join(refs))
+    head = (
+        f"  {'agent':<24} {'P_dis (W)':>18} {'/best const':>15} {'/best classical':>15} {'/clairvoyant':>15} "
+        f"{'x_rms (µm)':>10} {'F_f rms (N)':>11} {'F_N (N)':>8}"
+    )
+    lines.append(head)
+    lines.append("  " + "-" * (len(head) - 2))
+    for a in s.agents:
+        lines.append(
+            f"  {a.agent:<24} {_ci_text(a.power, '.3f'):>18} {_ci_text(a.ratio_best_constant, '.3f'):>15} "
+            f"{_ci_text(a.ratio_best_classical, '.3f'):>15} {_ci_text(a.ratio_clairvoyant, '.3f'):>15} "
+            f"{a.x_rms.mean() * 1e6:>10.1f} {a.f_fric_rms.mean():>11.2f} {a.f_n_mean.mean():>8.1f}"
+        )
+        if a.warning:
+            notes.append(f"  note [{s.label} {a.agent}]: {a.warning}")
+    lines.append(
+        "  (references found on these very episodes, in-sample; the clairvoyant one knows the coming force "
+        "and is a best found, a lower bound on the clairvoyant optimum)"
+    )
+    lines.append("")
 
 
 #: Up to this many scenarios, every scenario gets its four figures by default; a larger suite
@@ -235,7 +284,7 @@ def suite_aggregates(result: EvalResult) -> list[Any]:
 
     if result.aggregates is None:
         rows = aggregate(result, "best_constant")
-        for extra in ("best_classical", "optimum"):
+        for extra in ("best_classical", "optimum", "clairvoyant"):
             try:
                 rows += aggregate(result, extra)
             except ValueError:  # no classical law / no optimum in some scenario: no such reference

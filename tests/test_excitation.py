@@ -404,9 +404,7 @@ def test_vector_env_copy_reproduces_the_single_env(record_path: str) -> None:
 
 def test_broadband_suite_has_one_scenario_per_family_and_runs() -> None:
     """The packaged suite: every non-tone family once, ideal preset, the record read from beside
-    the suite file; each scenario's env runs an episode (the evaluation references refuse
-    non-tone scenarios by name until they exist)."""
-    from frictiongym.eval.evaluate import scenario_reference
+    the suite file; each scenario's env runs an episode (its references: tests/test_nontone_references.py)."""
     from frictiongym.eval.suites import load_suite
 
     suite = load_suite("broadband")
@@ -419,8 +417,6 @@ def test_broadband_suite_has_one_scenario_per_family_and_runs() -> None:
         powers = [env.step(np.array([-0.6], np.float32))[4]["p_dis"] for _ in range(40)]
         assert max(powers) > 0.0 or sc.excitation.kind == "transient"
         assert Scenario.from_dict(sc.to_dict()) == sc
-    with pytest.raises(ValueError, match="no references yet"):
-        scenario_reference(suite.scenarios[0], quick=True)
 
 
 @pytest.mark.parametrize("f", [45.0, 200.0, 500.0])

@@ -15,6 +15,7 @@ DEFAULT_CACHE_DIR = "runs/cache"
 def register(sub: argparse._SubParsersAction) -> None:
     from frictiongym.eval.defaults import (
         DEFAULT_AGENTS,
+        DEFAULT_BROADBAND_AGENTS,
         DEFAULT_ENV_IDS,
         DEFAULT_EPISODE_DURATION,
         DEFAULT_EPISODES,
@@ -38,9 +39,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--agents",
         nargs="+",
-        default=list(DEFAULT_AGENTS),
+        default=None,
         metavar="SPEC",
-        help=f"agent specs (default: {' '.join(DEFAULT_AGENTS)})",
+        help=f"agent specs (default: {' '.join(DEFAULT_AGENTS)}; where no scenario has the single-tone excitation, "
+        f"e.g. --suite broadband: {' '.join(DEFAULT_BROADBAND_AGENTS)})",
     )
     p.add_argument(
         "--env",
@@ -75,6 +77,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="also find each scenario's achievable optimum (the best periodic normal-force programme, as "
         "frictiongym optimum) and report every agent's fraction of it",
+    )
+    p.add_argument(
+        "--no-clairvoyant",
+        action="store_true",
+        help="skip the clairvoyant reference of the scenarios without the single tone (a planner that knows the "
+        "coming excitation; the best constant and the best classical law are computed regardless)",
     )
     p.add_argument(
         "--draws",
@@ -191,6 +199,8 @@ def run(args: argparse.Namespace) -> int:
     from frictiongym.agents.registry import parse_spec
     from frictiongym.agents.sb3_loader import ALGORITHMS
     from frictiongym.eval.defaults import (
+        DEFAULT_AGENTS,
+        DEFAULT_BROADBAND_AGENTS,
         DEFAULT_DRAWS,
         DEFAULT_ENV_IDS,
         DEFAULT_EPISODE_DURATION,
@@ -202,12 +212,9 @@ def run(args: argparse.Namespace) -> int:
     from frictiongym.eval.evaluate import EvalSettings, evaluate
     from frictiongym.eval.report import format_table, write_results
 
-    specs = [parse_spec(spec) for spec in args.agents]
+    specs = [parse_spec(spec) for spec in args.agents or ()]
     if args.workers < 1:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
-    agents: list[Any] = list(args.agents)
-    if args.vecnormalize is not None:
-        agents = _with_statistics(agents, specs, args.vecnormalize, args.device, args.workers)
     base: dict[str, Any] = (
         dict(QUICK_SETTINGS)
         if args.quick
@@ -231,6 +238,7 @@ def run(args: argparse.Namespace) -> int:
         device=args.device,
         draws=DEFAULT_DRAWS if args.draws is None else args.draws,
         optimum=bool(args.optimum),
+        clairvoyant=not args.no_clairvoyant,
     )
     for reserved in ("episode_duration", "max_episode_steps", "num_envs"):
         if reserved in parse_key_values(args.env_kwargs, "--env-kwargs"):
@@ -245,6 +253,13 @@ def run(args: argparse.Namespace) -> int:
         scenarios = list(suite.scenarios)
     else:
         scenarios = scenarios_from_args(args, DEFAULT_ENV_IDS)
+    if args.agents is None:  # the default: the baselines that fit some scenario
+        tone = any(sc.is_tone for sc in scenarios)
+        args.agents = list(DEFAULT_AGENTS if tone else DEFAULT_BROADBAND_AGENTS)
+        specs = [parse_spec(spec) for spec in args.agents]
+    agents: list[Any] = list(args.agents)
+    if args.vecnormalize is not None:
+        agents = _with_statistics(agents, specs, args.vecnormalize, args.device, args.workers)
     cache = TuningCache(None if args.no_cache else args.cache_dir)
     result = evaluate(agents, scenarios, settings, cache=cache, progress=not args.no_progress, workers=args.workers)
     print(format_table(result))
