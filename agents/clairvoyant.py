@@ -37,7 +37,9 @@ on the very realizations it is scored on.
 
 Cost: per pass and episode about ``(levels + 1) * steps^2 / (2 block)`` kernel row-steps
 (steps per episode), e.g. 1000 steps, ``block = 10``, 5 levels: 3e5 row-steps; all episodes and
-candidates of a block run as rows of one kernel call per control step. The measured wall time
+candidates of a block run as rows of one kernel call per control step. A pass is a rollout of
+the previous plan, so the score grows with the passes until a plan is a fixed point of the
+block-wise improvement; ``benchmarks/broadband_references.py`` records how much each pass adds. The measured wall time
 is in the result (``compute_wall_s``, ``seconds_per_episode``) and in
 ``benchmarks/results/broadband_references.json``.
 """
@@ -63,9 +65,13 @@ from .tuning import TuningSetup, cached, tuning_scenario
 DEFAULT_BLOCK = 10
 #: Command levels tried for each block (evenly over the range, the extremes included).
 DEFAULT_LEVELS = 5
-DEFAULT_PASSES = 1
+#: Passes of policy iteration on the plans: the second and third still add much, later ones
+#: little (the ``passes`` section of ``benchmarks/results/broadband_references.json``).
+DEFAULT_PASSES = 3
 #: The cheap settings of ``quick`` runs (tests, smoke runs).
-QUICK_CLAIRVOYANT = {"block": 20, "levels": 3, "passes": 1}
+QUICK_CLAIRVOYANT = {"block": 20, "levels": 3, "passes": 2}
+#: The defaults as one mapping (what ``frictiongym eval`` uses without ``--quick``).
+DEFAULT_CLAIRVOYANT = {"block": DEFAULT_BLOCK, "levels": DEFAULT_LEVELS, "passes": DEFAULT_PASSES}
 #: What every result says it is.
 CLAIRVOYANT_NOTE = (
     "best found with the excitation known in advance (a lower bound on the clairvoyant optimum of "
@@ -158,7 +164,7 @@ def plan_episodes(
     score = np.zeros(n)
     for _ in range(passes):
         _copy_rows(start, true, 1)
-        booked = np.zeros(n)  # the true rows' measured dissipation before the block (J/step units)
+        booked = np.zeros(n)  # the true rows' per-step dissipation (W) summed over the measured steps so far
         for k0 in range(0, steps, block):
             k1 = min(k0 + block, steps)
             _copy_rows(true, cand, k)
@@ -174,9 +180,8 @@ def plan_episodes(
             if base_score is None:
                 base_score = total[:, 0].copy()
             best = np.argmax(total, axis=1)  # the first maximum: the plan itself on ties
-            chosen = np.where(best > 0, level_values[np.maximum(best - 1, 0)], np.nan)
-            for i in np.flatnonzero(best > 0):
-                plan[i, k0:k1] = chosen[i]
+            for row in np.flatnonzero(best > 0):
+                plan[row, k0:k1] = level_values[best[row] - 1]
             score = total[np.arange(n), best]
             for j in range(k0, k1):
                 true.step(to_action(plan[:, j]), np.full(n, j))

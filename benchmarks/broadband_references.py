@@ -8,8 +8,11 @@ two episodes each, 0.5 s, the first 0.1 s not measured), the three in-sample ref
 * the best constant over those realizations (W);
 * every classical law tuned on them, and the best (name, W);
 * the clairvoyant reference (:mod:`frictiongym.agents.clairvoyant`, default settings: blocks of
-  10 control steps, 5 levels, one pass), its ratio to the best constant, and its measured cost
+  10 control steps, 5 levels, 3 passes), its ratio to the best constant, and its measured cost
   (s per episode on this machine).
+
+Then (section ``passes``) the clairvoyant reference of the band and the Ornstein-Uhlenbeck
+scenarios with 1, 2, 3 and 5 passes (the rest at the defaults): what each pass adds.
 
 Nothing is cached (a fresh in-memory cache), so every wall time is a computation. The JSON goes
 to ``benchmarks/results/broadband_references.json`` (through ``_results.py``).
@@ -34,6 +37,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="quick evaluation settings (smoke run)")
     ap.add_argument("--no-clairvoyant", action="store_true", help="skip the clairvoyant reference")
+    ap.add_argument("--no-passes", action="store_true", help="skip the study of the clairvoyant's passes")
     args = ap.parse_args()
     run = start("broadband_references_quick" if args.quick else "broadband_references")
     settings = EvalSettings(
@@ -70,6 +74,29 @@ def main() -> None:
             f"{row['best_classical_law']} {row['best_classical_w']:8.3f} W  clairvoyant {cvs}  [{wall:.1f} s]",
             flush=True,
         )
+    passes = []
+    if not args.no_clairvoyant and not args.no_passes:
+        from frictiongym.agents.clairvoyant import DEFAULT_BLOCK, DEFAULT_LEVELS, clairvoyant_reference
+        from frictiongym.eval.evaluate import realization_setup_of
+
+        setup = realization_setup_of(settings)
+        for sc, row in zip(suite.scenarios, rows, strict=True):
+            if sc.excitation.kind not in ("band", "ou"):
+                continue
+            for n_pass in (1, 2, 3, 5):
+                cvp = clairvoyant_reference(
+                    sc, setup, row["best_constant_command"], DEFAULT_BLOCK, DEFAULT_LEVELS, n_pass, TuningCache()
+                )
+                passes.append(
+                    {
+                        "scenario": sc.label,
+                        "passes": n_pass,
+                        "clairvoyant_w": cvp.power,
+                        "clairvoyant_over_best_constant": cvp.power / row["best_constant_w"],
+                        "compute_wall_s": cvp.compute_wall_s,
+                    }
+                )
+                print(f"  passes {n_pass}: {sc.label} {cvp.power:.3f} W [{cvp.compute_wall_s:.1f} s]", flush=True)
     result = {
         "suite": suite.as_dict(),
         "settings": settings.as_dict(),
@@ -77,6 +104,7 @@ def main() -> None:
         "note": "in-sample references: found on the evaluation realizations; the clairvoyant one is a best found "
         "(a lower bound on the clairvoyant optimum), not an upper bound on causal policies",
         "scenarios": rows,
+        "passes": passes,
     }
     path = write(run, result)
     print(f"wrote {path}")

@@ -60,6 +60,8 @@ from frictiongym.agents.best_constant import (
     find_best_constant,
     find_best_constant_over_realizations,
 )
+from frictiongym.agents.best_constant import SWEEP_LEVELS as BEST_CONSTANT_LEVELS
+from frictiongym.agents.best_constant import SWEEP_POINTS as BEST_CONSTANT_POINTS
 from frictiongym.agents.cache import TuningCache
 from frictiongym.agents.registry import TUNABLE, make_agent, parse_spec
 from frictiongym.agents.tuning import QUICK_SETUP, TuningSetup, realization_setup
@@ -361,7 +363,8 @@ def evaluate_agent(
         if scenario.is_tone:
             reference_power = (analytic_optimum(params).power, find_best_constant(scenario).power)
         else:
-            best = find_best_constant_over_realizations(scenario, realization_setup_of(s), **_sweep(s))
+            points, levels = _sweep(s)
+            best = find_best_constant_over_realizations(scenario, realization_setup_of(s), points, levels)
             reference_power = (None, best.power)
     steps, skip = episode_steps(s.episode_duration, s.transient, scenario.control_rate)
     seeds = episode_seeds(s)
@@ -421,8 +424,13 @@ def _ratio(power: MeanCI, reference: float | None) -> MeanCI | None:
     return None if reference is None or not reference > 0 else power.scaled(1.0 / reference)
 
 
-def _sweep(settings: EvalSettings) -> dict[str, int]:
-    return dict(QUICK_SWEEP) if settings.quick else {}
+def _sweep(settings: EvalSettings) -> tuple[int, int]:
+    """(points, levels) of the best-constant search."""
+    return (
+        (QUICK_SWEEP["points"], QUICK_SWEEP["levels"])
+        if settings.quick
+        else (BEST_CONSTANT_POINTS, BEST_CONSTANT_LEVELS)
+    )
 
 
 def scenario_reference(
@@ -485,12 +493,13 @@ def broadband_reference(
     evaluation's realizations (in-sample, see the module docstring): the best constant, every
     classical law that fits (tuned; those that need the tone are listed with the reason) and
     the best of them, and with ``settings.clairvoyant`` the clairvoyant reference."""
-    from frictiongym.agents.clairvoyant import QUICK_CLAIRVOYANT, clairvoyant_reference
+    from frictiongym.agents.clairvoyant import DEFAULT_CLAIRVOYANT, QUICK_CLAIRVOYANT, clairvoyant_reference
 
     if scenario.is_randomized:
         raise ValueError(f"{scenario.label} is randomized per episode: take its draws (Scenario.draws)")
     setup = realization_setup_of(settings)
-    best = find_best_constant_over_realizations(scenario, setup, cache=cache, **_sweep(settings))
+    points, levels = _sweep(settings)
+    best = find_best_constant_over_realizations(scenario, setup, points, levels, cache)
     params = scenario.params
     sweep = {
         "command": list(best.sweep_command),
@@ -519,8 +528,10 @@ def broadband_reference(
         }
     clairvoyant = None
     if settings.clairvoyant:
-        kw = QUICK_CLAIRVOYANT if settings.quick else {}
-        clairvoyant = clairvoyant_reference(scenario, setup, best.command, cache=cache, **kw).as_dict()
+        plan = QUICK_CLAIRVOYANT if settings.quick else DEFAULT_CLAIRVOYANT
+        clairvoyant = clairvoyant_reference(
+            scenario, setup, best.command, plan["block"], plan["levels"], plan["passes"], cache
+        ).as_dict()
         del clairvoyant["plans"]
     return ScenarioResult(
         scenario=scenario,

@@ -74,10 +74,10 @@ class ScenarioOutcome:
             "env_id": self.env_id,
             "ppo_p_dis_w": ppo.power.mean,
             "ppo_p_dis_ci95_w": ppo.power.half_width,
-            "analytic_p_dis_w": float(ref.analytic["power"]),
+            "analytic_p_dis_w": float(ref.analytic["power"]) if ref.analytic else None,
             "best_constant_p_dis_w": float(ref.best_constant["power"]),
             "ratio_best_constant": ppo.ratio_best_constant.mean,
-            "ratio_analytic": ppo.ratio_analytic.mean,
+            "ratio_analytic": None if ppo.ratio_analytic is None else ppo.ratio_analytic.mean,
             "best_classical": None if best is None else best.agent,
             "best_classical_p_dis_w": None if best is None else best.power.mean,
             "ratio_best_classical": None if best is None else ppo.power.mean / best.power.mean,
@@ -274,8 +274,10 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
     )
     ax.plot(frames, mean, "o-", color="C3", markersize=4, zorder=3, label="PPO, held-out mean")
     best_constant = float(ev.best_constant["power"])
-    refs = [("analytic optimum (Eq. 16)", float(ev.analytic["power"]), "C0", ":")]
+    refs = [("analytic optimum (Eq. 16)", float(ev.analytic["power"]), "C0", ":")] if ev.analytic else []
     refs.append(("best constant", best_constant, "C0", "--"))
+    if ev.clairvoyant is not None:
+        refs.append(("clairvoyant (best found)", float(ev.clairvoyant["power"]), "C4", "-."))
     best = outcome.best_classical()
     if best is not None:
         refs.append((f"best classical law ({best.agent})", best.power.mean, "C2", "--"))
@@ -361,7 +363,8 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
             label = "ppo (this run)" if a.agent.split(":")[0] == "ppo" else a.agent
             w(
                 f"| {label} | {a.power.mean:.3f} +- {_fmt(a.power.half_width)} | "
-                f"{_fmt(None if a.ratio_optimum is None else a.ratio_optimum.mean)} | {a.ratio_analytic.mean:.3f} | "
+                f"{_fmt(None if a.ratio_optimum is None else a.ratio_optimum.mean)} | "
+                f"{_fmt(None if a.ratio_analytic is None else a.ratio_analytic.mean)} | "
                 f"{a.ratio_best_constant.mean:.3f} | {a.x_rms.mean() * 1e6:.1f} | {a.f_fric_rms.mean():.2f} | "
                 f"{a.f_n_mean.mean():.1f} | {a.a_over_f:.3f} |\n"
             )
