@@ -35,6 +35,12 @@ it is not an upper bound on causal policies in the strict sense either; it is th
 of "how much is left" with perfect preview. It is in-sample like the other references: planned
 on the very realizations it is scored on.
 
+A **true upper bound** comes with it, ``ceiling`` (:func:`~frictiongym.envs.core.certificates.record_ceiling`):
+the finite-record form of the passive ceiling ``F^2 / (8 c)``, ``(E0 + int f^2 / (4 c) dt) / window``
+per episode, which no controller of any kind (clairvoyant, active) and no friction model
+(Coulomb or LuGre) can exceed. It is loose (it assumes the motion can follow ``v = f / (2 c)``),
+so the clairvoyant optimum lies between ``power`` and ``ceiling``.
+
 Cost: per pass and episode about ``(levels + 1) * steps^2 / (2 block)`` kernel row-steps
 (steps per episode), e.g. 1000 steps, ``block = 10``, 5 levels: 3e5 row-steps; all episodes and
 candidates of a block run as rows of one kernel call per control step. A pass is a rollout of
@@ -52,6 +58,8 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
+from frictiongym.envs.core.certificates import record_ceiling
+from frictiongym.envs.core.kernel import stored_energy
 from frictiongym.envs.info_schema import I_P_DIS
 from frictiongym.envs.rollout import episode_steps, run_episodes
 from frictiongym.envs.scenario import Scenario
@@ -99,8 +107,13 @@ class ClairvoyantResult:
     compute_wall_s: float  # s, measured when computed (not on a cache hit)
     seconds_per_episode: float  # s, compute_wall_s / episodes
     mean_command: float  # V or N, mean of the plans
+    ceiling: float | None  # W, mean of the per-episode upper bounds (record_ceiling; None for the tone)
+    ceiling_per_episode: list[float] | None  # W
     kind: str = "receding-horizon rollout of open-loop plans on the kernel, the excitation known"
     bound: str = "best found (lower bound on the clairvoyant optimum)"
+    ceiling_bound: str = (
+        "upper bound for every controller and friction model (Coulomb, LuGre): (E0 + int f^2/(4c) dt) / window"
+    )
     note: str = CLAIRVOYANT_NOTE
     in_sample: bool = True
     plans: list[list[float]] = field(default_factory=list)  # V or N, one command per control step
@@ -119,6 +132,25 @@ def _copy_rows(src: StepCore, dst: StepCore, k: int) -> None:
     """Row i of ``src`` into rows ``i*k .. i*k + k - 1`` of ``dst`` (everything the kernel reads)."""
     for name in ("p", "s", "out", "ledger", "obs", "info"):
         np.copyto(getattr(dst, name), np.repeat(getattr(src, name), k, axis=0))
+
+
+def realization_ceilings(scenario: Scenario, setup: TuningSetup) -> list[float] | None:
+    """Each episode's :func:`~frictiongym.envs.core.certificates.record_ceiling` (W) on the
+    realizations of ``setup`` (``None`` for the single tone: its bound is ``passive_ceiling``)."""
+    from gymnasium.utils import seeding
+
+    sc = tuning_scenario(scenario, setup)
+    if sc.is_tone:
+        return None
+    steps, skip = episode_steps(setup.duration, setup.transient, sc.control_rate)
+    core = StepCore(sc, 1)
+    assert core.forcing is not None
+    out = []
+    for sd in setup.seeds:
+        core.start_episode(0, seeding.np_random(int(sd))[0], None)
+        e0 = stored_energy(core.p[0], core.s[0])
+        out.append(record_ceiling(core.forcing[0, : steps + 1], sc.control_rate, core.params[0].damping, skip, e0))
+    return out
 
 
 def plan_episodes(
@@ -249,7 +281,12 @@ def clairvoyant_reference(
                 f"the clairvoyant plans replay to {replayed.tolist()} W but were planned at {planned.tolist()} W: "
                 "the kernel rows were not copied exactly"
             )
+        ceilings = realization_ceilings(scenario, setup)
+        if ceilings is not None and not np.all(replayed <= np.asarray(ceilings) * (1 + 1e-9)):
+            raise RuntimeError(f"a plan's power {replayed.tolist()} W exceeds its ceiling {ceilings} W")
         return ClairvoyantResult(
+            ceiling=None if ceilings is None else float(np.mean(ceilings)),
+            ceiling_per_episode=ceilings,
             power=float(replayed.mean()),
             power_per_episode=replayed.tolist(),
             base_command=float(base_command),

@@ -9,7 +9,8 @@ two episodes each, 0.5 s, the first 0.1 s not measured), the three in-sample ref
 * every classical law tuned on them, and the best (name, W);
 * the clairvoyant reference (:mod:`frictiongym.agents.clairvoyant`, default settings: blocks of
   10 control steps, 5 levels, 3 passes), its ratio to the best constant, and its measured cost
-  (s per episode on this machine).
+  (s per episode on this machine), and the upper bound ``ceiling`` that comes with it
+  (:func:`frictiongym.envs.core.certificates.record_ceiling`: any controller, any friction model).
 
 Then (section ``passes``) the clairvoyant reference of the band and the Ornstein-Uhlenbeck
 scenarios with 1, 2, 3 and 5 passes (the rest at the defaults): what each pass adds.
@@ -64,11 +65,16 @@ def main() -> None:
             "clairvoyant_w": None if cv is None else cv["power"],
             "clairvoyant_over_best_constant": None if cv is None else cv["power"] / bc["power"],
             "clairvoyant_s_per_episode": None if cv is None else cv["seconds_per_episode"],
+            "ceiling_w": None if cv is None else cv["ceiling"],
             "clairvoyant_row_steps": None if cv is None else cv["row_steps"],
             "wall_s": wall,
         }
         rows.append(row)
-        cvs = "-" if cv is None else f"{cv['power']:.3f} W ({row['clairvoyant_over_best_constant']:.3f}x)"
+        cvs = (
+            "-"
+            if cv is None
+            else f"{cv['power']:.3f} W ({row['clairvoyant_over_best_constant']:.3f}x), ceiling {cv['ceiling']:.2f} W"
+        )
         print(
             f"{sc.label:<24} {row['family']:<9} best const {bc['power']:8.3f} W  best classical "
             f"{row['best_classical_law']} {row['best_classical_w']:8.3f} W  clairvoyant {cvs}  [{wall:.1f} s]",

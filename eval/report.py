@@ -193,6 +193,8 @@ def _broadband_block(s: ScenarioResult, lines: list[str], notes: list[str]) -> N
         refs.append(f"best classical law {cl['law']} P = {cl['power']:.3f} W")
     if cv is not None:
         refs.append(f"clairvoyant P = {cv['power']:.3f} W ({cv['seconds_per_episode']:.2f} s/episode)")
+        if cv.get("ceiling") is not None:
+            refs.append(f"ceiling (any controller) {cv['ceiling']:.3f} W")
     lines.append(f"{s.label} ({s.scenario.excitation.kind}): " + "; ".join(refs))
     head = (
         f"  {'agent':<24} {'P_dis (W)':>18} {'/best const':>15} {'/best classical':>15} {'/clairvoyant':>15} "
@@ -210,7 +212,8 @@ def _broadband_block(s: ScenarioResult, lines: list[str], notes: list[str]) -> N
             notes.append(f"  note [{s.label} {a.agent}]: {a.warning}")
     lines.append(
         "  (references found on these very episodes, in-sample; the clairvoyant one knows the coming force "
-        "and is a best found, a lower bound on the clairvoyant optimum)"
+        "and is a best found, a lower bound on the clairvoyant optimum; the ceiling is an upper bound for every "
+        "controller and friction model)"
     )
     lines.append("")
 

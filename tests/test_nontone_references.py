@@ -72,6 +72,10 @@ def test_clairvoyant_is_at_least_the_best_constant_on_every_episode() -> None:
     plans = np.asarray(cv.plans)
     assert plans.shape == (2, 300) and plans.min() >= sc.params.u_min and plans.max() <= sc.params.u_max
     assert "lower bound" in cv.bound and cv.in_sample
+    # the ceiling bounds every controller on every episode: the plans and the constant alike
+    assert cv.ceiling_per_episode is not None
+    assert np.all(np.asarray(cv.power_per_episode) <= np.asarray(cv.ceiling_per_episode))
+    assert np.all(base <= np.asarray(cv.ceiling_per_episode))
     assert cv.row_steps > 0 and cv.seconds_per_episode > 0
 
 
@@ -91,6 +95,27 @@ def test_references_are_deterministic_and_depend_on_the_seeds() -> None:
     g1 = TUNABLE["switching"].tuned_gains(sc, a, TuningCache())
     g2 = TUNABLE["switching"].tuned_gains(sc, a, TuningCache())
     assert g1 == g2
+
+
+def test_record_ceiling_of_a_sampled_tone_is_the_passive_ceiling() -> None:
+    """Over whole periods from rest, the finite-record ceiling of a tone's samples is F^2/(8c)
+    up to the interpolant (its mean square is (2 + cos(w / rate)) / 3 of the tone's: 0.4 % less at
+    50 Hz and 2 kHz); stored energy and a shorter window raise it as the bound says."""
+    from frictiongym.envs.core.certificates import passive_ceiling, record_ceiling
+
+    sc = Scenario.from_env_id(IDEAL, frequency=50.0)
+    p = sc.params
+    t = np.arange(2001) / 2000.0
+    f = p.amplitude * np.cos(2 * np.pi * 50.0 * t)
+    ceiling = record_ceiling(f, 2000.0, p.damping, 0)
+    assert ceiling == pytest.approx(passive_ceiling(p), rel=5e-3)
+    assert ceiling <= passive_ceiling(p)
+    assert record_ceiling(f, 2000.0, p.damping, 1000) == pytest.approx(2 * ceiling)
+    assert record_ceiling(f, 2000.0, p.damping, 0, stored_energy=1.0) == pytest.approx(ceiling + 1.0)
+    with pytest.raises(ValueError, match="measured_from"):
+        record_ceiling(f, 2000.0, p.damping, 2000)
+    with pytest.raises(ValueError, match="stored_energy"):
+        record_ceiling(f, 2000.0, p.damping, 0, stored_energy=-1.0)
 
 
 @pytest.mark.parametrize("spec", ["analytic", "open-loop", "optimal"])

@@ -9,6 +9,19 @@ unforced oscillator only dissipates). The power taken by the contact,
 
 * :func:`passive_ceiling`: ``F^2 / (8 c)`` (W), the impedance-matched load; no device of any
   kind (active, passive, any friction model, LuGre included) takes more in steady state.
+* :func:`record_ceiling`: the same argument for a finite record of any force ``f(t)`` (the
+  other excitation families), over a measured window ``[t0, T]`` of an episode from stored
+  energy ``E0``: ``D_window <= (E0 + int_0^T f^2 / (4 c) dt)``, so the mean contact dissipation
+  over the window is at most that divided by ``T - t0``. Proof: the kernel's energy identity
+  (:mod:`frictiongym.envs.core.kernel`) gives per substep (or part of one)
+  ``dE = h vb (f - c vb) - dD`` with ``vb`` the midpoint velocity and ``f`` the force the
+  scheme applies there; ``f vb - c vb^2 <= f^2 / (4 c)`` for every ``vb``, and ``h f(mid)^2 <=
+  int f^2`` over the part because ``f`` is linear there and ``f^2`` convex. Summing, with
+  ``E(T) >= 0`` (kinetic, spring and bristle energy) and the contact's cumulative dissipation
+  up to ``t0`` non-negative (passivity, Coulomb and LuGre), bounds the window's dissipation.
+  It holds for **every friction model and every controller**, clairvoyant ones included, and
+  for a tone equals ``F^2 / (8 c)`` times ``T / (T - t0)`` (the transient's stored energy may
+  be dissipated in the window); it is loose wherever the motion cannot follow ``v = f / (2 c)``.
 * :func:`harmonic_active_bound`: a closed-form bound, certified in continuous time, on every
   friction force with ``|f(t)| <= mu_c F_N,max`` (so every **Coulomb** programme, Eq. 6, of any
   timing): the fundamental of such an ``f`` has amplitude ``<= 4 mu_c F_N,max / pi`` (the square
@@ -55,6 +68,32 @@ SEMI_ACTIVE_INTERVALS = 32
 def passive_ceiling(params: DamperParams) -> float:
     """``F^2 / (8 c)`` (W): the most power any device on the mass can take out in steady state."""
     return power_bound(params.amplitude, params.damping)
+
+
+def record_ceiling(
+    samples: np.ndarray, control_rate: float, damping: float, measured_from: int, stored_energy: float = 0.0
+) -> float:
+    """Upper bound (W) on the mean contact dissipation over control steps ``measured_from ..``
+    of an episode driven by the piecewise-linear force through ``samples`` (N, one per control
+    instant, ``steps + 1`` values) from stored energy ``stored_energy`` (J), for any friction
+    model and any controller: ``(E0 + int f^2 / (4 c) dt) / window`` (see the module docstring).
+    ``int f^2`` of the interpolant is exact: ``dt (a^2 + a b + b^2) / 3`` per step."""
+    f = np.asarray(samples, dtype=np.float64)
+    steps = f.size - 1
+    if f.ndim != 1 or steps < 1 or not np.all(np.isfinite(f)):
+        raise ValueError(f"samples must be a finite 1-D array of at least 2 forces (N), got shape {f.shape}")
+    if not (isinstance(measured_from, (int, np.integer)) and 0 <= measured_from < steps):
+        raise ValueError(f"measured_from must be an integer in [0, {steps}), got {measured_from!r}")
+    if not (math.isfinite(control_rate) and control_rate > 0):
+        raise ValueError(f"control_rate must lie in (0, inf) Hz, got {control_rate!r}")
+    if not (math.isfinite(stored_energy) and stored_energy >= 0):
+        raise ValueError(f"stored_energy must lie in [0, inf) J, got {stored_energy!r}")
+    if not damping > 0:
+        return math.inf  # an undamped oscillator: no finite bound of this kind
+    dt = 1.0 / control_rate
+    a, b = f[:-1], f[1:]
+    injected = float(np.sum(a * a + a * b + b * b)) * dt / 3.0 / (4.0 * damping)
+    return (stored_energy + injected) / ((steps - measured_from) * dt)
 
 
 def _receptance(params: DamperParams) -> complex:
@@ -208,4 +247,11 @@ def scenario_bounds(params: DamperParams, quick: bool = False) -> dict[str, Any]
     return out
 
 
-__all__ = ["CoulombBounds", "coulomb_qp_bounds", "harmonic_active_bound", "passive_ceiling", "scenario_bounds"]
+__all__ = [
+    "CoulombBounds",
+    "coulomb_qp_bounds",
+    "harmonic_active_bound",
+    "passive_ceiling",
+    "record_ceiling",
+    "scenario_bounds",
+]
