@@ -189,3 +189,30 @@ def test_eval_of_a_two_scenario_non_tone_suite_runs_end_to_end(tmp_path, capsys)
         assert {a["agent"] for a in s["agents"]} >= {"best-constant", "switching", "lyapunov"}
     header = (out / "results.csv").read_text().splitlines()[0]
     assert "ratio_clairvoyant" in header and "ratio_best_classical" in header
+
+
+@pytest.mark.slow
+def test_suite_compare_on_non_tone_scenarios_reports_the_new_references(tmp_path, capsys) -> None:
+    """``frictiongym compare --suite`` with the default baselines on a suite without the single
+    tone: the baselines that fit are used (analytic, open-loop, optimal would fit none) and the
+    generalist's rows carry its ratios to the best classical law and the clairvoyant reference."""
+    suite = {
+        "name": "bb",
+        "version": 1,
+        "scenarios": [
+            {"env_id": IDEAL, "episode_duration": 0.15, "excitation": BAND},
+            {"env_id": IDEAL, "episode_duration": 0.15, "excitation": SWEEP},
+        ],
+        "train": [{"env_id": IDEAL, "excitation": BAND}],
+    }
+    path = tmp_path / "bb.yml"
+    path.write_text(yaml.safe_dump(suite))
+    args = ["compare", "--suite", str(path), "--quick", "--timesteps", "1024", "--n-envs", "4"]
+    args += ["--out", str(tmp_path), "--name", "c", "--quiet"]
+    assert main(args) == 0
+    summary = json.loads((tmp_path / "c" / "summary.json").read_text())
+    rows = summary["rows"]
+    assert len(rows) == 2
+    assert all(r["ratio_clairvoyant"] is not None and r["ratio_best_classical"] is not None for r in rows)
+    assert all(0 < r["ratio_clairvoyant"] < 1 for r in rows)  # the planner knows the future
+    assert "/ clairvoyant" in (tmp_path / "c" / "report.md").read_text()

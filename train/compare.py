@@ -137,13 +137,16 @@ def training_config(
     )
 
 
-def baseline_specs(baselines: Sequence[str] | None) -> list[str]:
-    """The baselines to compare with (default: every baseline of ``frictiongym eval``); a model
+def baseline_specs(baselines: Sequence[str] | None, scenarios: Sequence[Any] = ()) -> list[str]:
+    """The baselines to compare with (default: every baseline of ``frictiongym eval``, or where
+    none of ``scenarios`` has the single tone the ones that fit other excitations); a model
     spec is refused, the compared policies are trained here."""
     from frictiongym.agents.registry import ALGORITHMS, parse_spec
-    from frictiongym.eval.defaults import DEFAULT_AGENTS
+    from frictiongym.eval.defaults import DEFAULT_AGENTS, DEFAULT_BROADBAND_AGENTS
 
-    specs = list(DEFAULT_AGENTS if baselines is None else baselines)
+    broadband = bool(scenarios) and not any(sc.is_tone for sc in scenarios)
+    default = DEFAULT_BROADBAND_AGENTS if broadband else DEFAULT_AGENTS
+    specs = list(default if baselines is None else baselines)
     for spec in specs:
         if parse_spec(spec).name in ALGORITHMS:
             raise ValueError(f"--agents takes baselines only (the policies are trained here), got {spec!r}")

@@ -63,6 +63,11 @@ class SuiteCompareResult:
                             "p_dis_w": a.power.mean,
                             "ratio_best_constant": a.ratio_best_constant.mean,
                             "ratio_optimum": None if a.ratio_optimum is None else a.ratio_optimum.mean,
+                            # scenarios without the single tone (in-sample references)
+                            "ratio_best_classical": None
+                            if a.ratio_best_classical is None
+                            else a.ratio_best_classical.mean,
+                            "ratio_clairvoyant": None if a.ratio_clairvoyant is None else a.ratio_clairvoyant.mean,
                         }
                     )
         return rows
@@ -128,7 +133,7 @@ def run_suite_compare(
     from frictiongym.eval.evaluate import evaluate
     from frictiongym.eval.report import format_table, suite_summary, write_results
 
-    specs = baseline_specs(baselines)
+    specs = baseline_specs(baselines, suite.scenarios)
     configs = suite_training_configs(suite, algo, quick, seed, timesteps, n_envs, hyperparams, device)
     settings = evaluation_settings(quick, device, optimum)
     t0 = time.monotonic()
@@ -209,10 +214,19 @@ def _report(result: SuiteCompareResult, quick: bool) -> str:
     w("## Trained policies\n\n| policy | trained on | frames | wall (s) |\n|---|---|---|---|\n")
     for label, tr in zip(result.labels, result.trainings, strict=True):
         w(f"| {label} | {tr.config.scenario.label} | {int(tr.model.num_timesteps)} | {tr.wall_s:.0f} |\n")
-    w("\n## Per scenario\n\n| policy | scenario | P_dis (W) | / best constant | / optimum |\n|---|---|---|---|---|\n")
+    w(
+        "\n## Per scenario\n\n| policy | scenario | P_dis (W) | / best constant | / optimum | / best classical law "
+        "(non-tone) | / clairvoyant (non-tone) |\n|---|---|---|---|---|---|---|\n"
+    )
+
+    def fmt(x: float | None) -> str:
+        return "-" if x is None else f"{x:.3f}"
+
     for r in result.policy_rows():
-        opt = "-" if r["ratio_optimum"] is None else f"{r['ratio_optimum']:.3f}"
-        w(f"| {r['policy']} | {r['scenario']} | {r['p_dis_w']:.3f} | {r['ratio_best_constant']:.3f} | {opt} |\n")
+        w(
+            f"| {r['policy']} | {r['scenario']} | {r['p_dis_w']:.3f} | {r['ratio_best_constant']:.3f} | "
+            f"{fmt(r['ratio_optimum'])} | {fmt(r['ratio_best_classical'])} | {fmt(r['ratio_clairvoyant'])} |\n"
+        )
     w(f"\n## Suite statistics\n\n```\n{result.summary}\n```\n\n## Reproduce\n\n```\n")
     seed = result.trainings[0].config.seed
     w(f"frictiongym compare --suite {result.suite.source} --seed {seed}{' --quick' if quick else ''}\n```\n")
