@@ -252,14 +252,32 @@ def bench_sweep() -> str:
     so = rec["sections"]["scale_out"]
     ro = rec["sections"].get("ray_only")
     f = so["result"]["figures"]
+    n, m = f["small_trials"], f["trials"]
+
+    def walls(name: str, init: str | None = None) -> str:
+        text = f"{f[name + '_small_s']:.1f} s / {f[name + '_s']:.1f} s"
+        return text + (f" (+ {f[init]:.1f} s)" if init else "")
+
     rows = [
-        ["plain loop, 4 trials", f"{f['plain_loop_s']:.1f} s"],
-        ["Ray, 1 worker (+ `ray.init`)", f"{f['ray_1_worker_s']:.1f} s (+ {f['ray_init_1_worker_s']:.1f} s)"],
-        ["Ray, 2 workers (+ `ray.init`)", f"{f['ray_2_workers_s']:.1f} s (+ {f['ray_init_2_workers_s']:.1f} s)"],
-        ["speed-up 1 -> 2 workers (target 1.8x on idle cores)", f"{f['speedup_1_to_2']:.2f}x"],
+        [f"plain loop (a fresh process), {n} / {m} trials", walls("plain_loop")],
+        [f"Ray, 1 worker, {n} / {m} trials (+ `ray.init`)", walls("ray_1_worker", "ray_init_1_worker_s")],
+        [f"Ray, 2 workers, {n} / {m} trials (+ `ray.init`)", walls("ray_2_workers", "ray_init_2_workers_s")],
+        [
+            "per trial: plain / Ray 1 worker / Ray 2 workers",
+            " / ".join(f"{f[k + '_per_trial_s']:.2f} s" for k in ("plain_loop", "ray_1_worker", "ray_2_workers")),
+        ],
+        [
+            "fixed part: plain / Ray 1 worker / Ray 2 workers",
+            " / ".join(f"{f[k + '_fixed_s']:.1f} s" for k in ("plain_loop", "ray_1_worker", "ray_2_workers")),
+        ],
+        ["speed-up 1 -> 2 workers per trial (target 1.8x on idle cores)", f"{f['speedup_1_to_2']:.2f}x"],
         [
             "Ray's overhead per trial (target 10 %)",
-            f"+{f['ray_overhead_per_trial_s']:.1f} s (+{100 * f['ray_overhead_fraction']:.0f} %)",
+            f"{f['ray_overhead_per_trial_s']:+.2f} s ({100 * f['ray_overhead_fraction']:+.1f} %)",
+        ],
+        [
+            f"whole sweep of {m} trials: speed-up / Ray's overhead",
+            f"{f['speedup_1_to_2_whole_sweep']:.2f}x / {100 * f['ray_overhead_fraction_whole_sweep']:+.0f} %",
         ],
     ]
     loads = [f"{so['load_average_before'][0]:.1f} -> {so['load_average_after'][0]:.1f}"]
