@@ -85,10 +85,10 @@ def main() -> None:
         from frictiongym.agents.clairvoyant import DEFAULT_BLOCK, DEFAULT_LEVELS, clairvoyant_reference
         from frictiongym.eval.evaluate import realization_setup_of
 
-        setup = realization_setup_of(settings)
         for sc, row in zip(suite.scenarios, rows, strict=True):
             if sc.excitation.kind not in ("band", "ou"):
                 continue
+            setup = realization_setup_of(settings, sc)
             for n_pass in (1, 2, 3, 5):
                 cvp = clairvoyant_reference(
                     sc, setup, row["best_constant_command"], DEFAULT_BLOCK, DEFAULT_LEVELS, n_pass, TuningCache()

@@ -27,8 +27,9 @@ tuned baselines are scored on episodes they were not tuned on.
 Excitations other than the single tone (sum of tones, band-limited and Ornstein-Uhlenbeck
 noise, sweeps, transients, records; :mod:`frictiongym.envs.excitation`) have no steady state,
 no analytic optimum and no periodic optimum. Their references are computed on the
-evaluation's own realizations (the same episode seeds, durations and transient: common random
-numbers, :func:`realization_setup`), and are therefore **in-sample**, the best found on these
+evaluation's own realizations (the same episode seeds, durations and unmeasured start: common
+random numbers, :func:`realization_setup_of`; an event, the ``transient`` family, is measured
+from t = 0, :func:`unmeasured_start`), and are therefore **in-sample**, the best found on these
 realizations (:func:`scenario_reference`):
 
 * ``best_constant``: the constant command with the largest mean measured dissipation over the
@@ -68,6 +69,7 @@ from frictiongym.agents.tuning import QUICK_SETUP, TuningSetup, realization_setu
 from frictiongym.envs.core.analytic import analytic_optimum, sticking_normal_force
 from frictiongym.envs.core.params import DamperParams
 from frictiongym.envs.core.steady_state import steady_state_batch
+from frictiongym.envs.excitation import Transient
 from frictiongym.envs.rollout import episode_steps, run_episodes
 from frictiongym.envs.scenario import Scenario
 
@@ -148,12 +150,27 @@ class EvalSettings:
         }
 
 
-def realization_setup_of(settings: EvalSettings) -> TuningSetup:
-    """The tuning setup that scores candidates on exactly the evaluation's episodes (seeds,
-    duration, transient), with the grids of the (quick) tuning."""
+def unmeasured_start(settings: EvalSettings, scenario: Scenario) -> float:
+    """The start of each episode that is not measured (s): ``settings.transient`` (the settling
+    of a steady state), except for an *event*, the ``transient`` excitation family (a pulse or
+    a burst, then free decay), which is measured whole from t = 0: its energy arrives in the
+    first tens of ms, and a settle window would measure only the tail of the decay, so a policy
+    that damps the event fast would score nothing (in the first broadband run, PPO dissipated
+    the 4 ms pulse before 0.1 s and scored 0 W in a window from 0.1 s)."""
+    return 0.0 if isinstance(scenario.excitation, Transient) else settings.transient
+
+
+def realization_setup_of(settings: EvalSettings, scenario: Scenario) -> TuningSetup:
+    """The tuning setup that scores candidates on exactly the evaluation's episodes of
+    ``scenario`` (seeds, duration, unmeasured start: :func:`unmeasured_start`), with the grids
+    of the (quick) tuning."""
     grid = QUICK_SETUP if settings.quick else TuningSetup()
     return realization_setup(
-        episode_seeds(settings), settings.episode_duration, settings.transient, grid.grid, grid.levels
+        episode_seeds(settings),
+        settings.episode_duration,
+        unmeasured_start(settings, scenario),
+        grid.grid,
+        grid.levels,
     )
 
 
@@ -364,9 +381,9 @@ def evaluate_agent(
             reference_power = (analytic_optimum(params).power, find_best_constant(scenario).power)
         else:
             points, levels = _sweep(s)
-            best = find_best_constant_over_realizations(scenario, realization_setup_of(s), points, levels)
+            best = find_best_constant_over_realizations(scenario, realization_setup_of(s, scenario), points, levels)
             reference_power = (None, best.power)
-    steps, skip = episode_steps(s.episode_duration, s.transient, scenario.control_rate)
+    steps, skip = episode_steps(s.episode_duration, unmeasured_start(s, scenario), scenario.control_rate)
     seeds = episode_seeds(s)
     venv = scenario.replace(episode_duration=s.episode_duration).make_vec(len(seeds))
     t0 = time.perf_counter()
@@ -497,7 +514,7 @@ def broadband_reference(
 
     if scenario.is_randomized:
         raise ValueError(f"{scenario.label} is randomized per episode: take its draws (Scenario.draws)")
-    setup = realization_setup_of(settings)
+    setup = realization_setup_of(settings, scenario)
     points, levels = _sweep(settings)
     best = find_best_constant_over_realizations(scenario, setup, points, levels, cache)
     params = scenario.params
@@ -554,7 +571,7 @@ def build_agent(agent: AgentLike, scenario: Scenario, settings: EvalSettings, ca
             check(scenario)
         return agent
     if isinstance(agent, str):
-        setup = None if scenario.is_tone else realization_setup_of(settings)
+        setup = None if scenario.is_tone else realization_setup_of(settings, scenario)
         return make_agent(agent, scenario, cache=cache, quick=settings.quick, device=settings.device, setup=setup)
     check = getattr(agent, "check_scenario", None)
     if callable(check):  # an agent object of a trained model: does it fit this scenario?

@@ -41,7 +41,7 @@ def test_best_constant_over_realizations_beats_every_constant_of_a_coarse_sweep(
     episodes, never beat the best constant found on the same episodes; the best-constant agent
     scores exactly the reference there (in-sample: the same realizations)."""
     sc = band()
-    setup = realization_setup_of(SETTINGS)
+    setup = realization_setup_of(SETTINGS, sc)
     best = find_best_constant_over_realizations(sc, setup, cache=TuningCache(), **QUICK_SWEEP)
     p = sc.params
     assert best.in_sample and "evaluation realizations" in best.note
@@ -61,7 +61,7 @@ def test_best_constant_over_realizations_beats_every_constant_of_a_coarse_sweep(
 
 def test_clairvoyant_is_at_least_the_best_constant_on_every_episode() -> None:
     sc = band()
-    setup = realization_setup_of(SETTINGS)
+    setup = realization_setup_of(SETTINGS, sc)
     cache = TuningCache()
     best = find_best_constant_over_realizations(sc, setup, cache=cache, **QUICK_SWEEP)
     cv = clairvoyant_reference(sc, setup, best.command, cache=cache, keep_plans=True, **QUICK_CLAIRVOYANT)
@@ -137,7 +137,7 @@ def test_tone_only_pieces_refuse_by_name() -> None:
             return [Axis("g", 0.0, 1.0)]
 
     with pytest.raises(AgentDoesNotFit, match="single tone only"):
-        ToneOnly.tuned_gains(band(), realization_setup_of(SETTINGS), TuningCache())
+        ToneOnly.tuned_gains(band(), realization_setup_of(SETTINGS, band()), TuningCache())
     with pytest.raises(ValueError, match="episode_seeds must hold 2"):
         TuningSetup(episodes=2, episode_seeds=(1,))
 
@@ -147,7 +147,7 @@ def test_every_classical_law_fits_and_tunes_on_a_non_tone_excitation() -> None:
     sc = band()
     cache = TuningCache()
     for name in TUNABLE:
-        agent = make_agent(name, sc, quick=True, setup=realization_setup_of(SETTINGS), cache=cache)
+        agent = make_agent(name, sc, quick=True, setup=realization_setup_of(SETTINGS, sc), cache=cache)
         assert agent.tuned and agent.tuned_power is not None
         res = evaluate_agent(agent, sc, SETTINGS, reference_power=(None, 1.0))
         assert res.power.mean == pytest.approx(agent.tuned_power, rel=1e-12), name
@@ -216,3 +216,24 @@ def test_suite_compare_on_non_tone_scenarios_reports_the_new_references(tmp_path
     assert all(r["ratio_clairvoyant"] is not None and r["ratio_best_classical"] is not None for r in rows)
     assert all(0 < r["ratio_clairvoyant"] < 1 for r in rows)  # the planner knows the future
     assert "/ clairvoyant" in (tmp_path / "c" / "report.md").read_text()
+
+
+def test_an_event_is_measured_from_the_start() -> None:
+    """A pulse (the transient family) is measured from t = 0, so the energy it brings counts
+    however fast a controller damps it; the settle window stays for the other families."""
+    from dataclasses import replace
+
+    from frictiongym.eval.evaluate import unmeasured_start
+
+    pulse = Scenario.from_env_id(
+        IDEAL, excitation={"kind": "transient", "shape": "pulse", "peak": 400.0, "width": 0.004}
+    )
+    assert unmeasured_start(SETTINGS, pulse) == 0.0 and realization_setup_of(SETTINGS, pulse).transient == 0.0
+    assert unmeasured_start(SETTINGS, band()) == SETTINGS.transient
+    other = replace(SETTINGS, transient=0.1)
+
+    def power(sc: Scenario, settings: EvalSettings) -> float:
+        return evaluate_agent(ConstantAgent(sc, 50.0), sc, settings, reference_power=(None, 1.0)).power.mean
+
+    assert power(pulse, SETTINGS) == power(pulse, other) > 0  # the settle time does not apply
+    assert power(band(), SETTINGS) != power(band(), other)

@@ -54,6 +54,7 @@ class SuiteCompareResult:
     summary: str
     files: list[Path] = field(default_factory=list)
     wall_s: float = 0.0
+    command: str = ""  # the compare --suite line that reproduces it
 
     def policy_rows(self) -> list[dict[str, Any]]:
         """Per trained policy and scenario: its power and its ratios to the references (JSON-able)."""
@@ -225,11 +226,13 @@ def run_suite_compare(
         summary=summary,
         files=files,
         wall_s=time.monotonic() - t0,
+        command=reproduce_command(suite, algo, quick, seed, timesteps, n_envs, hyperparams, frame_stack),
     )
     data = {
         "suite": suite.name,
         "suite_version": suite.version,
         "quick": quick,
+        "command": out_result.command,
         "wall_s": out_result.wall_s,
         "policies": [
             {
@@ -308,10 +311,31 @@ def _report(result: SuiteCompareResult, quick: bool) -> str:
             f"| {r['policy']} | {r['scenario']} | {r['p_dis_w']:.3f} | {r['ratio_best_constant']:.3f} | "
             f"{fmt(r['ratio_optimum'])} | {fmt(r['ratio_best_classical'])} | {fmt(r['ratio_clairvoyant'])} |\n"
         )
-    w(f"\n## Suite statistics\n\n```\n{result.summary}\n```\n\n## Reproduce\n\n```\n")
-    seed = result.trainings[0].config.seed
-    w(f"frictiongym compare --suite {result.suite.source} --seed {seed}{' --quick' if quick else ''}\n```\n")
+    w(f"\n## Suite statistics\n\n```\n{result.summary}\n```\n\n## Reproduce\n\n```\n{result.command}\n```\n")
     return out.getvalue()
+
+
+def reproduce_command(
+    suite: Any,
+    algo: str,
+    quick: bool,
+    seed: int,
+    timesteps: int | None,
+    n_envs: int | None,
+    hyperparams: str | Path | None,
+    frame_stack: int | None,
+) -> str:
+    """The ``frictiongym compare --suite`` line that trains the same policies again."""
+    parts = ["frictiongym compare --suite", str(suite.source)]
+    if algo != "ppo":
+        parts += ["--algo", algo]
+    for flag, value in (("--frame-stack", frame_stack), ("--timesteps", timesteps), ("--n-envs", n_envs)):
+        if value is not None:
+            parts += [flag, str(value)]
+    if hyperparams is not None:
+        parts += ["--hyperparams", str(hyperparams)]
+    parts += ["--seed", str(seed)] + (["--quick"] if quick else [])
+    return " ".join(parts)
 
 
 __all__ = ["Specialists", "SuiteCompareResult", "policy_label", "run_suite_compare", "suite_training_configs"]
