@@ -377,6 +377,31 @@ def bench_reliability() -> str:
     return table(["figure", "measured"], rows) + "\n\n" + source("bench_reliability", rec)
 
 
+def broadband() -> str:
+    rec = load("broadband")
+    r = rec["result"]
+    labels = [v["label"] for v in r["variants"]]
+    header = ["scenario", "best constant", "best classical law", *labels, "clairvoyant (best found)", "ceiling"]
+    rows = []
+    for name, row in r["scenarios"].items():
+        bc = row["best_constant_w"]
+        cells = [name, f"{bc:.2f} W", f"{row['best_classical']} {row['best_classical_w']:.2f} W"]
+        for label in labels:
+            pol = row["policies"][label]
+            cells.append(f"{pol['p_dis_w']['mean']:.2f} W ({pol['ratio_best_constant']:.2f}x)")
+        cells += [f"{row['clairvoyant_w']:.2f} W ({row['clairvoyant_w'] / bc:.2f}x)", f"{row['ceiling_w']:.1f} W"]
+        rows.append(cells)
+    cost = "; ".join(
+        f"{v['label']} {v['frames'] / 1e6:.2f}M frames in {v['training_wall_s'] / 60:.1f} min ({v['policies']} trainings)"
+        for v in r["variants"]
+    )
+    cmds = "; ".join(
+        f"`{v['command']} --out {Path(v['folder']).parent} --name {Path(v['folder']).name}`" for v in r["variants"]
+    )
+    line = f"Training cost on {rec['machine']['cpu_count']} cores: {cost}. The runs: {cmds}. {source('broadband', rec)}"
+    return table(header, rows) + "\n\n" + line
+
+
 #: Block name -> renderer.
 TABLES: dict[str, Callable[[], str]] = {
     "compare": compare,
@@ -391,6 +416,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "paper_calibration": paper_calibration,
     "bench_env": bench_env,
     "bench_reliability": bench_reliability,
+    "broadband": broadband,
 }
 
 

@@ -85,6 +85,14 @@ def load_suite(name_or_path: str | Path) -> Suite:
     return suite_from_dict(load_mapping_file(path, "suite file"), str(path))
 
 
+def suite_argument(suite: Suite) -> str:
+    """What ``--suite`` takes to load ``suite`` again: a packaged suite's name, else its file."""
+    packaged = packaged_suites().get(suite.name)
+    if packaged is not None and Path(str(packaged)) == Path(suite.source):
+        return suite.name
+    return suite.source
+
+
 def _entry(where: str, data: Any, base: Path | None = None) -> Scenario:
     try:
         return Scenario.from_dict(_record_beside(data, base))

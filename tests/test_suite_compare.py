@@ -122,3 +122,12 @@ def test_quick_specialists_one_per_scenario_share_one_row(capsys: pytest.Capture
 def test_frame_stack_is_refused_without_suite(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     assert main(["compare", "--frame-stack", "4", "--quick", "--quiet", "--out", str(tmp_path / "o")]) == 2
     assert "--algo, --frame-stack and --resume apply to --suite" in capsys.readouterr().err
+
+
+def test_suite_argument_names_a_packaged_suite_by_name(tmp_path: Path) -> None:
+    from frictiongym.eval.suites import suite_argument
+
+    assert suite_argument(load_suite("broadband")) == "broadband"
+    path = tmp_path / "mine.yml"
+    path.write_text(yaml.safe_dump(SUITE))
+    assert suite_argument(load_suite(path)) == str(path)

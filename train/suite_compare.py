@@ -326,7 +326,9 @@ def reproduce_command(
     frame_stack: int | None,
 ) -> str:
     """The ``frictiongym compare --suite`` line that trains the same policies again."""
-    parts = ["frictiongym compare --suite", str(suite.source)]
+    from frictiongym.eval.suites import suite_argument
+
+    parts = ["frictiongym compare --suite", suite_argument(suite)]
     if algo != "ppo":
         parts += ["--algo", algo]
     for flag, value in (("--frame-stack", frame_stack), ("--timesteps", timesteps), ("--n-envs", n_envs)):
