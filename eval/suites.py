@@ -16,6 +16,8 @@ own) holds::
     train:                     # optional: what `frictiongym compare --suite` trains on
       - {env_id: frictiongym/FrictionDamperIdeal-v0, randomize: {frequency: [20, 200]}}
     # train: each              # ... or one specialist per scenario, evaluated on its own scenario
+    hyperparams:               # optional: zoo keys per algorithm over the packaged file's, for this suite's training
+      ppo: {gamma: 0.995}
 
 A relative ``excitation.path`` (the ``record`` family) is read from beside the suite file.
 Every evaluated entry becomes a fixed (non-randomized) :class:`~frictiongym.envs.scenario.Scenario`,
@@ -29,7 +31,7 @@ evaluated on its own scenario only, all in one table row.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from itertools import product
 from pathlib import Path
@@ -37,7 +39,7 @@ from typing import Any
 
 from frictiongym.envs.scenario import SCENARIO_KWARGS, Scenario, load_mapping_file
 
-SUITE_KEYS = ("name", "version", "description", "scenarios", "sweeps", "draws", "train")
+SUITE_KEYS = ("name", "version", "description", "scenarios", "sweeps", "draws", "train", "hyperparams")
 
 
 @dataclass(frozen=True)
@@ -53,6 +55,9 @@ class Suite:
     train: tuple[Scenario, ...] = ()
     #: ``train: each``: one specialist per scenario (``train`` is then the scenarios themselves)
     train_each: bool = False
+    #: algorithm -> zoo keys applied over the packaged hyperparameters when ``compare --suite``
+    #: trains (not when ``--hyperparams`` gives a file)
+    hyperparams: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -62,6 +67,7 @@ class Suite:
             "source": self.source,
             "scenarios": [s.to_dict() for s in self.scenarios],
             "train": "each" if self.train_each else [s.to_dict() for s in self.train],
+            "hyperparams": {k: dict(v) for k, v in self.hyperparams.items()},
         }
 
 
@@ -178,6 +184,13 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
         if sc.env_id is None:
             raise ValueError(f"suite {source}, train[{i}]: a training scenario needs an env_id (its hyperparameters)")
         train.append(sc)
+    hyperparams = data.get("hyperparams") or {}
+    if not isinstance(hyperparams, Mapping) or not all(
+        isinstance(k, str) and isinstance(v, Mapping) for k, v in hyperparams.items()
+    ):
+        raise ValueError(
+            f"suite {source}: hyperparams must map algorithm names to zoo keys, e.g. {{ppo: {{gamma: 0.995}}}}"
+        )
     return Suite(
         name=name,
         version=version,
@@ -186,6 +199,7 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
         source=source,
         train=tuple(train),
         train_each=train_each,
+        hyperparams={str(k): dict(v) for k, v in hyperparams.items()},
     )
 
 

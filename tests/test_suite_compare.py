@@ -131,3 +131,21 @@ def test_suite_argument_names_a_packaged_suite_by_name(tmp_path: Path) -> None:
     path = tmp_path / "mine.yml"
     path.write_text(yaml.safe_dump(SUITE))
     assert suite_argument(load_suite(path)) == str(path)
+
+
+def test_a_suite_carries_its_training_hyperparameters(tmp_path: Path) -> None:
+    from frictiongym.train.suite_compare import suite_training_configs
+
+    suite = load_suite("broadband")
+    (config, *_) = suite_training_configs(suite, "ppo")
+    assert config.hyperparams["gamma"] == 0.995 and config.hyperparams["gae_lambda"] == 0.95
+    assert "with {'gamma': 0.995" in config.hyperparams_source
+    (lstm, *_) = suite_training_configs(suite, "ppo_lstm")
+    assert lstm.hyperparams["gamma"] == 0.995 and lstm.policy == "MlpLstmPolicy"
+    # a file of the user's replaces the packaged file, and the suite's keys do not apply over it
+    own = tmp_path / "own.yml"
+    own.write_text(yaml.safe_dump({IDEAL: {"n_envs": 4, "n_timesteps": 1000, "gamma": 0.9}}))
+    (mine, *_) = suite_training_configs(suite, "ppo", hyperparams=own)
+    assert mine.hyperparams["gamma"] == 0.9
+    with pytest.raises(ValueError, match="hyperparams must map algorithm names to zoo keys"):
+        suite_from_dict({**SUITE, "hyperparams": {"ppo": 0.99}}, "x.yml")

@@ -358,16 +358,19 @@ def resolve_config(
     seed: int = 0,
     device: str = "cpu",
     hyperparams_file: str | Path | None = None,
+    overrides: Mapping[str, Any] | None = None,
     **extra: Any,
 ) -> TrainConfig:
     """The resolved config of a new run on ``scenario``: zoo hyperparameters for its ``env_id``
-    (packaged or from ``hyperparams_file``) with the command line's overrides applied. ``extra``
-    sets the remaining :class:`TrainConfig` fields (``eval_freq``, ``checkpoint_freq`` ...)."""
+    (packaged or from ``hyperparams_file``), then the zoo keys of ``overrides`` (a suite's
+    ``hyperparams``), then the command line's values. ``extra`` sets the remaining
+    :class:`TrainConfig` fields (``eval_freq``, ``checkpoint_freq`` ...)."""
     check_algo(algo)
     if scenario.env_id is None:
         raise ValueError("the scenario of a training run must come from a registered id (Scenario.from_env_id)")
     env_id = check_env_id(scenario.env_id)
     hp = load_hyperparams(algo, env_id, hyperparams_file)
+    hp.update(dict(overrides or {}))
     zoo_envs = hp.pop("n_envs", 1)
     n_envs_value = int(zoo_envs) if n_envs is None else n_envs
     zoo_steps = hp.pop("n_timesteps", None)
@@ -398,7 +401,8 @@ def resolve_config(
         policy=policy,
         hyperparams=hp,
         normalize=normalize,
-        hyperparams_source=f"{source}:{algo}.yml[{env_id}]" if hyperparams_file is None else f"{source}[{env_id}]",
+        hyperparams_source=(f"{source}:{algo}.yml[{env_id}]" if hyperparams_file is None else f"{source}[{env_id}]")
+        + (f" with {dict(overrides)}" if overrides else ""),
         versions=_versions(),
         **extra,
     )

@@ -131,6 +131,8 @@ def suite_training_configs(
             seed=seed,
             device=device,
             hyperparams_file=hyperparams,
+            # the suite's own zoo keys apply over the packaged file, not over a file of the user's
+            overrides=None if hyperparams is not None else suite.hyperparams.get(algo),
             eval_freq=timesteps // 2 if quick and timesteps else EVAL_FREQ,
             eval_episodes=2 if quick else 8,
             checkpoint_freq=0 if quick else CHECKPOINT_FREQ,
