@@ -5,8 +5,10 @@
 # exists for the single tone only). The record is synthetic (eval/data/README.md).
 # `frictiongym compare --suite broadband` trains one specialist per family (train: each) and
 # evaluates each on its own family, with the packaged hyperparameters of the ideal id except a
-# longer horizon: gamma 0.98 (tuned on the 80 Hz tone) sees ~25 ms ahead at 2 kHz, less than a
-# period near the 44 Hz resonance; gamma 0.995 and gae_lambda 0.95 raised PPO (200k frames, seed
+# longer horizon: gamma 0.98 (tuned on the 80 Hz tone) looks 1/(1 - gamma) = 50 steps = 25 ms
+# ahead at 2 kHz, about one period at the 44 Hz resonance and shorter than the decay of the
+# lightly damped mode (2m/c = 64 ms, Table 1); gamma 0.995 looks 0.1 s ahead. gamma 0.995 and
+# gae_lambda 0.95 raised PPO (200k frames, seed
 # 0) from 0.76x to 0.97x the best constant on the tones, 0.95x to 1.20x on the pulse, 0.86x to
 # 0.93x on the burst, 1.14x to 1.17x on the band (one hand-run training each, no result file holds
 # these; the figures of the committed runs are in benchmarks/results/broadband.json).
