@@ -64,9 +64,9 @@ Layout for the vector units (issue 16)
 --------------------------------------
 Every entry point runs the same code, :func:`_run_substeps`, on blocks of up to ``_LANES``
 systems held as a structure of arrays (``w[W_FIELD + lane]``, filled from the AoS rows of ``p``
-and ``s`` at the start of a call and written back at its end). Within a substep the loop over
-the lanes is innermost and free of exits (branches become selects), so LLVM vectorizes it
-across systems:
+and ``s`` at the start of a call and written back at its end). A block of LuGre systems wider
+than ``_SCALAR_MAX_LANES`` runs lane loops that are innermost and free of exits within a
+substep (branches become selects), so LLVM vectorizes them across systems:
 
 * LuGre Newton runs up to ``_NEWTON_FIXED`` passes of one evaluation over all lanes; a lane
   that has converged keeps its values (a select, not an exit), so the result is the one of
@@ -74,21 +74,32 @@ across systems:
   its lanes are open; those (a third evaluation, or a bracket bisection near a velocity
   reversal) finish in a scalar pass that continues the same iteration, up to
   ``_NEWTON_MAX_ITER`` evaluations in all (a lane that reaches it is counted in
-  ``out[O_N_NEWTON_FAIL]``). Where a lane finishes does not change its values, so a block of
-  one costs what Newton with an early exit costs.
+  ``out[O_N_NEWTON_FAIL]``).
 * The Stribeck exponential is :func:`_exp_neg`, a polynomial of plain multiplies and adds
-  (no libm call, so it vectorizes and rounds the same in vector and scalar code).
+  (no libm call, so it vectorizes and rounds the same in vector and scalar code), evaluated by
+  Estrin's scheme for a short dependency chain and skipped beyond its cut-off by a branch that
+  the vectorizer if-converts.
+* One division gives both 1/g(v) and the bristle update's 1/(1 + h rho/2), and the
+  acceleration multiplies by 1/h: the divider is the vector code's narrowest unit.
 * The excitation phase is advanced by a rotation (cos, sin) per substep and re-anchored to
   ``cos``/``sin`` of the exact phase every ``_ANCHOR`` substeps and at each call.
-* A block whose lanes are all LuGre (or all Coulomb) runs that model's loops; a mixed block
-  runs one lane after the other (correct, not vectorized). The Coulomb loop vectorizes too
-  (its rare stop split is predicated).
+
+Any other block (a single system, as in :func:`advance` and the single env, or a block with
+Coulomb lanes) runs one lane after the other in scalar code: :func:`_lugre_lane_run` keeps a
+LuGre lane's values in registers over all substeps, with Newton's early exit, and Coulomb
+lanes take their own loop (scalar code beat the predicated Coulomb lane loop, whose rare stop
+split costs two ``cos`` per lane when vectorized). The lane loops and the scalar path call the
+same inlined arithmetic helpers (pure functions of floats) in the same order, and where a lane
+finishes its Newton iteration does not change its values.
 
 Vectorization also needs ``error_model="numpy"`` (no zero-division checks with their exits),
 ternaries instead of numba's ``min``/``max`` (calls, inlined only after the vectorizer ran) and
 no ``math.isinf`` (an fpclass test LLVM does not vectorize). No ``fastmath``: without
-contraction or reassociation the vector loop and its scalar remainder round identically, so a system gives bit-identical results whether it is stepped alone
-(:func:`advance`, a block of one) or in any batch.
+contraction or reassociation the vector loop, its scalar remainder and the scalar path round
+identically, so a system gives bit-identical results whether it is stepped alone
+(:func:`advance`) or in any batch. SVML (numba's vector libm through ``icc_rt``) is not
+used: with ``icc_rt`` 2020.0.133 installed, ``numba -s`` still reports llvmlite 0.50 as not
+SVML-patched and SVML as not operational, so the kernel needs no libm call in its lane loops.
 """
 
 from __future__ import annotations
@@ -157,8 +168,11 @@ _UNBOUNDED = 1e300
 #: open: a pass costs about as much as _SCALAR_SHARE scalar evaluations.
 _SCALAR_SHARE = 8
 _EXP_CUTOFF = 40.0  # exp(-40) < 5e-18: below round-off against mu_c
-_LANES = 32  # systems per block: ~62 fields x 32 x 8 B = 16 kB stays in L1
+_LANES = 32  # systems per block: ~63 fields x 32 x 8 B = 16 kB stays in L1
 _ANCHOR = 32  # substeps between exact evaluations of the excitation phase
+#: Blocks of at most this many lanes run one lane after the other in scalar code
+#: (:func:`_lugre_lane_run`), faster there than the lane loops (benchmarks/bench_simulator.py).
+_SCALAR_MAX_LANES = 1
 
 # ---- offsets of the fields in the flat per-block scratch: w[W_FIELD + lane]. A compile-time
 # stride lets LLVM prove that the fields of one lane never alias (no runtime alias checks).
@@ -230,9 +244,11 @@ W_N_SLOW = 59 * _LANES  # substeps that needed more than _NEWTON_FIXED evaluatio
 # external force of the call, linear in time: f0 at its start, f0 + df at its end (N)
 W_F0 = 60 * _LANES
 W_DF = 61 * _LANES
-N_W = 62 * _LANES  # block size in float64
+W_IH = 62 * _LANES  # 1 / h
+N_W = 63 * _LANES  # block size in float64
 
 # ---- exp(x) for x in [-40, 0] by Cody-Waite reduction x = n ln2 + r, |r| <= ln2/2, Taylor to r^13
+# (the first omitted term, r^14/14!, is below 5e-18)
 _LOG2E = 1.4426950408889634
 _LN2_HI = 6.93147180369123816490e-01  # n * _LN2_HI is exact for |n| < 2^11
 _LN2_LO = 1.90821492927058770002e-10
@@ -254,27 +270,43 @@ def _bits_to_f64(typingctx, bits):  # type: ignore[no-untyped-def]
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _exp_neg(q: float) -> float:
-    """exp(-q) for q >= 0 (0 beyond ``_EXP_CUTOFF``), within 2 ulp of libm, branch-free."""
+    """exp(-q) for q >= 0 (0 beyond ``_EXP_CUTOFF``), within 2 ulp of libm.
+
+    The cut-off is a branch on purpose: scalar code (a block of a few lanes) skips the
+    polynomial in gross slip, so its latency leaves the Newton iteration's dependency chain; in
+    the lane loops LLVM's vectorizer if-converts the branch (both sides, then a select), and the
+    values are the same either way."""
+    if q < _EXP_CUTOFF:
+        return _exp_poly(q)
+    return 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _exp_poly(q: float) -> float:
+    """exp(-q) for q >= 0 (the clamped exp(-40) beyond ``_EXP_CUTOFF``), branch-free."""
     # ternaries, not min/max: numba's min/max are calls that LLVM inlines only after vectorizing
     x = -(q if q < _EXP_CUTOFF else _EXP_CUTOFF)
     n = (x * _LOG2E + _ROUND_MAGIC) - _ROUND_MAGIC
     r = (x - n * _LN2_HI) - n * _LN2_LO
-    poly = 1.0 / 6227020800.0
-    poly = poly * r + 1.0 / 479001600.0
-    poly = poly * r + 1.0 / 39916800.0
-    poly = poly * r + 1.0 / 3628800.0
-    poly = poly * r + 1.0 / 362880.0
-    poly = poly * r + 1.0 / 40320.0
-    poly = poly * r + 1.0 / 5040.0
-    poly = poly * r + 1.0 / 720.0
-    poly = poly * r + 1.0 / 120.0
-    poly = poly * r + 1.0 / 24.0
-    poly = poly * r + 1.0 / 6.0
-    poly = poly * r + 0.5
-    poly = poly * r + 1.0
-    poly = poly * r + 1.0
+    # e^r = 1 + r + r^2 P(r), P by Estrin's scheme (independent pairs combined with r^2, r^4,
+    # r^8): a chain of 10 dependent multiplies and adds against 26 for Horner's rule, which
+    # the scalar path waits for; 1 + (r + r^2 P) keeps the error within 1 ulp
+    r2 = r * r
+    r4 = r2 * r2
+    r8 = r4 * r4
+    c23 = 0.5 + r * (1.0 / 6.0)
+    c45 = 1.0 / 24.0 + r * (1.0 / 120.0)
+    c67 = 1.0 / 720.0 + r * (1.0 / 5040.0)
+    c89 = 1.0 / 40320.0 + r * (1.0 / 362880.0)
+    c1011 = 1.0 / 3628800.0 + r * (1.0 / 39916800.0)
+    c1213 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0)
+    lo4 = c23 + r2 * c45
+    mid4 = c67 + r2 * c89
+    hi4 = c1011 + r2 * c1213
+    big_p = (lo4 + r4 * mid4) + r8 * hi4
+    poly = 1.0 + (r + r2 * big_p)
     scale = _bits_to_f64((np.int64(n) + np.int64(1023)) << np.int64(52))  # 2^n, n in [-58, 0]
-    return poly * scale if q < _EXP_CUTOFF else 0.0
+    return poly * scale
 
 
 @njit(cache=True, error_model="numpy")
@@ -283,18 +315,20 @@ def exp_neg(q: float) -> float:
     return _exp_neg(q)
 
 
-# ---------------------------------------------------------------------------- helpers per lane
+# ---------------------------------------------------------------------------- arithmetic
+# Pure functions of floats, inlined: the block passes (lanes in ``w``) and the scalar path
+# (:func:`_lugre_lane_run`, values in registers) call the same ones, so both do the same
+# floating-point operations in the same order and round alike.
 @njit(cache=True, error_model="numpy", inline="always")
-def _amplifier(w: np.ndarray, j: int) -> float:
-    """Lag then slew limit of the applied command; stores u and F_N, returns max(F_N, 0)."""
-    du = w[W_ALPHA + j] * (w[W_U_TARGET + j] - w[W_U + j])
-    du_max = w[W_DU_MAX + j]
+def _amp_step(
+    u: float, u_target: float, alpha: float, du_max: float, fn0: float, gain: float
+) -> tuple[float, float, float]:
+    """Lag then slew limit of the applied command: new u, F_N and the contact force max(F_N, 0)."""
+    du = alpha * (u_target - u)
     du = du_max if du > du_max else (-du_max if du < -du_max else du)
-    u = w[W_U + j] + du
-    fn = w[W_FN0 + j] + w[W_GAIN + j] * u
-    w[W_U + j] = u
-    w[W_FN + j] = fn
-    return fn if fn > 0.0 else 0.0
+    u = u + du
+    fn = fn0 + gain * u
+    return u, fn, (fn if fn > 0.0 else 0.0)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -307,31 +341,75 @@ def _reseat(z: float, fe_old: float, fe: float, sig0: float) -> tuple[float, flo
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _excitation(famp: float, cs: float, f0: float, df: float, frac: float) -> float:
+    """The excitation force (N) at a substep's midpoint: the tone ``famp cos`` plus the external
+    force, linear over the call (``frac``: the midpoint as a fraction of the call)."""
+    return famp * cs + (f0 + df * frac)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _phase_cs(omega: float, t0: float, i: int, h: float, phase: float) -> tuple[float, float]:
+    """Exact cos and sin of the excitation phase at substep i's midpoint (an anchor)."""
+    ph = omega * (t0 + (i + 0.5) * h) + phase
+    return math.cos(ph), math.sin(ph)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _rotate(cs: float, sn: float, cw: float, sw: float) -> tuple[float, float]:
+    """cos and sin of the phase advanced by one substep (rotation by omega h)."""
+    return cs * cw - sn * sw, sn * cw + cs * sw
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lugre_params(w: np.ndarray, j: int) -> tuple[float, ...]:
+    """Lane j's LuGre constants as one tuple (registers, not memory), in the order
+    (sigma0, 1/v_s, mu_c, mu_s - mu_c, 1/v_d, 2/v_d^2, sigma1, sigma2, (mu_s - mu_c)/sigma0,
+    2/v_s^2, a_lin)."""
+    return (
+        w[W_SIG0 + j],
+        w[W_IVS + j],
+        w[W_MUC + j],
+        w[W_DMU + j],
+        w[W_IVD + j],
+        w[W_TWO_IVD2 + j],
+        w[W_SIG1 + j],
+        w[W_SIG2 + j],
+        w[W_DMU_S0 + j],
+        w[W_TWO_IVS2 + j],
+        w[W_A_LIN + j],
+    )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _lugre_force(
-    vb: float, z: float, h: float, fe: float, w: np.ndarray, j: int, same_vd: bool
+    vb: float, z: float, h: float, fe: float, lp: tuple[float, ...], same_vd: bool
 ) -> tuple[float, float, float, float]:
-    """Midpoint friction force F_f(vb) and deflection zb, with their derivatives in vb."""
-    sig0 = w[W_SIG0 + j]
-    a = vb * w[W_IVS + j]
+    """Midpoint friction force F_f(vb) and deflection zb, with their derivatives in vb
+    (``lp``: :func:`_lugre_params`)."""
+    sig0 = lp[0]
+    a = vb * lp[1]
     e = _exp_neg(a * a)
-    inv_g = sig0 / (w[W_MUC + j] + w[W_DMU + j] * e)  # Eq. (5c): sigma0 g(v) = F_c + (F_s - F_c) e
+    sg = lp[2] + lp[3] * e  # Eq. (5c) per unit F_N: sigma0 g(v) = mu_c + (mu_s - mu_c) e
     av = abs(vb)
+    sgd = sg + 0.5 * h * sig0 * av  # sigma0 g(v) (1 + h rho / 2)
+    rcp = 1.0 / (sg * sgd)  # one division for both 1/g(v) and 1/(1 + h rho / 2)
+    inv_g = sig0 * (sgd * rcp)
     rho = av * inv_g
-    inv_denom = 1.0 / (1.0 + 0.5 * h * rho)
+    inv_denom = sg * (sg * rcp)
     zb = (z + 0.5 * h * vb) * inv_denom
     zd = vb - rho * zb  # Eq. (5b) at the midpoint
     if same_vd:
         e1 = e
     else:  # v_d = inf gives 1/v_d = 0, exp(0) = 1: constant sigma1
-        ad = vb * w[W_IVD + j]
+        ad = vb * lp[4]
         e1 = _exp_neg(ad * ad)
-    s1v = w[W_SIG1 + j] * e1
-    ds1 = -(vb * w[W_TWO_IVD2 + j]) * s1v
-    sig2 = w[W_SIG2 + j]
+    s1v = lp[6] * e1
+    ds1 = -(vb * lp[5]) * s1v
+    sig2 = lp[7]
     ff = fe * (sig0 * zb + s1v * zd + sig2 * vb)  # Eq. (5a)
     sgn = 1.0 if vb > 0.0 else (-1.0 if vb < 0.0 else 0.0)
     # d(1/g)/dv = -g'/g^2 with g' = (F_s - F_c)/sigma0 e (-2 v / v_s^2)
-    d_inv_g = w[W_DMU_S0 + j] * e * (vb * w[W_TWO_IVS2 + j]) * inv_g * inv_g
+    d_inv_g = lp[8] * e * (vb * lp[9]) * inv_g * inv_g
     drho = sgn * inv_g + av * d_inv_g
     dzb = 0.5 * h * (1.0 - zb * drho) * inv_denom
     dzd = 1.0 - drho * zb - rho * dzb
@@ -352,8 +430,7 @@ def _newton_iter(
     b: float,
     h: float,
     fe: float,
-    w: np.ndarray,
-    j: int,
+    lp: tuple[float, ...],
     same_vd: bool,
 ) -> tuple[float, float, float, bool, float, float, float]:
     """One safeguarded Newton step on r(vb) = a_lin vb - b + F_f(vb) (strictly increasing).
@@ -362,8 +439,8 @@ def _newton_iter(
     convergence the last Newton update is applied to F_f and zb to first order (error ~ step^2),
     which keeps the momentum balance exact; a converged lane is then frozen (selects, no exit).
     """
-    ff, dff, zb, dzb = _lugre_force(vb, z, h, fe, w, j, same_vd)
-    a_lin = w[W_A_LIN + j]
+    ff, dff, zb, dzb = _lugre_force(vb, z, h, fe, lp, same_vd)
+    a_lin = lp[10]
     r = a_lin * vb - b + ff
     d = a_lin + dff
     d = d if d > 0.0 else a_lin
@@ -381,6 +458,46 @@ def _newton_iter(
     return vn, lo_n, hi_n, False, vn, ff, zb
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _lugre_finish(
+    z: float, zb: float, fe: float, vb_out: float, b: float, a_lin: float, sig0: float, v: float
+) -> tuple[float, float, float, float]:
+    """End of a LuGre substep once its Newton solve is done: (vb, z, bristle energy change,
+    v) at its end; without contact (fe = 0) the linear solve and z = 0."""
+    contact = fe != 0.0
+    vb = vb_out if contact else b / a_lin
+    z_new = 2.0 * zb - z if contact else 0.0
+    dz_energy = sig0 * fe * zb * (z_new - z) if contact else 0.0
+    return vb, z_new, dz_energy, 2.0 * vb - v
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _ledger_terms(
+    x: float, c: float, hs: float, f_exc: float, vb: float, ff: float
+) -> tuple[float, float, float, float, float, float]:
+    """A (part of a) midpoint step of duration ``hs``: x at its end and its contributions to
+    W_exc, W_visc, W_fric, the integral of x^2 (trapezoid) and of F_f^2."""
+    x_new = x + hs * vb
+    return (
+        x_new,
+        hs * f_exc * vb,
+        hs * c * vb * vb,
+        hs * ff * vb,
+        0.5 * hs * (x * x + x_new * x_new),
+        hs * ff * ff,
+    )
+
+
+# ---------------------------------------------------------------------------- helpers per lane
+@njit(cache=True, error_model="numpy", inline="always")
+def _amplifier(w: np.ndarray, j: int) -> float:
+    """:func:`_amp_step` on lane j: stores u and F_N, returns max(F_N, 0)."""
+    u, fn, fe = _amp_step(w[W_U + j], w[W_U_TARGET + j], w[W_ALPHA + j], w[W_DU_MAX + j], w[W_FN0 + j], w[W_GAIN + j])
+    w[W_U + j] = u
+    w[W_FN + j] = fn
+    return fe
+
+
 # ---------------------------------------------------------------------------- LuGre passes
 @njit(cache=True, error_model="numpy", inline="always")
 def _lugre_prepare_lane(w: np.ndarray, j: int, frac: float) -> None:
@@ -392,7 +509,7 @@ def _lugre_prepare_lane(w: np.ndarray, j: int, frac: float) -> None:
     w[W_FE + j] = fe
     w[W_Z0 + j] = z
     v = w[W_V + j]
-    f_exc = w[W_FAMP + j] * w[W_COS + j] + (w[W_F0 + j] + w[W_DF + j] * frac)
+    f_exc = _excitation(w[W_FAMP + j], w[W_COS + j], w[W_F0 + j], w[W_DF + j], frac)
     w[W_FEXC + j] = f_exc
     w[W_B + j] = w[W_TWO_M_H + j] * v - w[W_K + j] * w[W_X + j] + f_exc  # r(vb) = a_lin vb - b + F_f(vb)
     vb = v + 0.5 * w[W_H + j] * w[W_ACC + j]  # explicit predictor: Newton then needs 1-2 iterations
@@ -420,8 +537,7 @@ def _lugre_iter_lane(w: np.ndarray, j: int, same_vd: bool) -> None:
         w[W_B + j],
         w[W_H + j],
         w[W_FE + j],
-        w,
-        j,
+        _lugre_params(w, j),
         same_vd,
     )
     w[W_VB + j] = vb
@@ -433,31 +549,56 @@ def _lugre_iter_lane(w: np.ndarray, j: int, same_vd: bool) -> None:
     w[W_ZB + j] = zb
 
 
-@njit(cache=True, error_model="numpy")
-def _lugre_newton_rest(w: np.ndarray, j: int, n_done: int) -> None:
-    """Scalar continuation for a lane not converged after its ``n_done`` vectorized evaluations."""
-    z = w[W_Z0 + j]
-    b = w[W_B + j]
-    h = w[W_H + j]
-    fe = w[W_FE + j]
-    vb = w[W_VB + j]
-    lo = w[W_LO + j]
-    hi = w[W_HI + j]
+@njit(cache=True, error_model="numpy", inline="always")
+def _newton_solve(
+    vb: float,
+    lo: float,
+    hi: float,
+    n_done: int,
+    z: float,
+    b: float,
+    h: float,
+    fe: float,
+    lp: tuple[float, ...],
+    same_vd: bool,
+) -> tuple[float, float, float, int, bool]:
+    """Newton with an early exit from the evaluation point ``vb`` and bracket, after ``n_done``
+    evaluations, up to ``_NEWTON_MAX_ITER`` in all: (vb, F_f, zb, evaluations, converged). If
+    it does not converge (bracket exhausted at round-off level) the last iterate is used."""
     done = False
     ff = 0.0
     zb = z
     vb_out = vb
     n_eval = n_done
     for _ in range(_NEWTON_MAX_ITER - n_done):
-        vb, lo, hi, done, vb_out, ff, zb = _newton_iter(vb, lo, hi, done, vb_out, ff, zb, z, b, h, fe, w, j, False)
+        vb, lo, hi, done, vb_out, ff, zb = _newton_iter(vb, lo, hi, done, vb_out, ff, zb, z, b, h, fe, lp, same_vd)
         n_eval += 1
         if done:
             break
+    if not done:
+        ff, _, zb, _ = _lugre_force(vb, z, h, fe, lp, same_vd)
+        vb_out = vb
+    return vb_out, ff, zb, n_eval, done
+
+
+@njit(cache=True, error_model="numpy")
+def _lugre_newton_rest(w: np.ndarray, j: int, n_done: int) -> None:
+    """Scalar continuation for a lane not converged after its ``n_done`` vectorized evaluations."""
+    vb_out, ff, zb, n_eval, done = _newton_solve(
+        w[W_VB + j],
+        w[W_LO + j],
+        w[W_HI + j],
+        n_done,
+        w[W_Z0 + j],
+        w[W_B + j],
+        w[W_H + j],
+        w[W_FE + j],
+        _lugre_params(w, j),
+        False,
+    )
     if n_eval > _NEWTON_FIXED:
         w[W_N_SLOW + j] += 1.0
-    if not done:  # bracket exhausted at round-off level: use the last iterate
-        ff, _, zb, _ = _lugre_force(vb, z, h, fe, w, j, False)
-        vb_out = vb
+    if not done:
         w[W_N_FAIL + j] += 1.0
     w[W_VB_OUT + j] = vb_out
     w[W_NEWTON_FF + j] = ff
@@ -469,43 +610,139 @@ def _ledger(
     w: np.ndarray, j: int, hs: float, f_exc: float, vb: float, ff: float, v_new: float, dz_energy: float
 ) -> None:
     """Book the (last part of the) substep of duration ``hs`` and move x, v to its end."""
-    x = w[W_X + j]
-    c = w[W_C + j]
+    x_new, e_exc, e_visc, pf, x2, ff2 = _ledger_terms(w[W_X + j], w[W_C + j], hs, f_exc, vb, ff)
     h = w[W_H + j]
-    x_new = x + hs * vb
-    w[W_W_EXC + j] += hs * f_exc * vb
-    w[W_W_VISC + j] += hs * c * vb * vb
-    pf = hs * ff * vb
+    w[W_W_EXC + j] += e_exc
+    w[W_W_VISC + j] += e_visc
     w[W_W_FRIC + j] += pf
     w[W_D_FRIC + j] += pf - dz_energy
-    w[W_X2 + j] += 0.5 * hs * (x * x + x_new * x_new)
-    w[W_FF2 + j] += hs * ff * ff
+    w[W_X2 + j] += x2
+    w[W_FF2 + j] += ff2
     w[W_FN_INT + j] += h * w[W_FN + j]
-    w[W_ACC + j] = (v_new - w[W_V + j]) / h
+    w[W_ACC + j] = (v_new - w[W_V + j]) * w[W_IH + j]
     w[W_X + j] = x_new
     w[W_V + j] = v_new
     w[W_FF + j] = ff
     # rotate the excitation phase on to the next substep's midpoint
-    cs = w[W_COS + j]
-    sn = w[W_SIN + j]
-    cw = w[W_CW + j]
-    sw = w[W_SW + j]
-    w[W_COS + j] = cs * cw - sn * sw
-    w[W_SIN + j] = sn * cw + cs * sw
+    cs, sn = _rotate(w[W_COS + j], w[W_SIN + j], w[W_CW + j], w[W_SW + j])
+    w[W_COS + j] = cs
+    w[W_SIN + j] = sn
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _lugre_finish_lane(w: np.ndarray, j: int) -> None:
     """Bristle update and ledger of one LuGre lane once its Newton solve is done."""
     z = w[W_Z0 + j]
-    zb = w[W_ZB + j]
-    fe = w[W_FE + j]
-    contact = fe != 0.0
-    vb = w[W_VB_OUT + j] if contact else w[W_B + j] / w[W_A_LIN + j]
-    z_new = 2.0 * zb - z if contact else 0.0
-    dz_energy = w[W_SIG0 + j] * fe * zb * (z_new - z) if contact else 0.0
+    vb, z_new, dz_energy, v_new = _lugre_finish(
+        z, w[W_ZB + j], w[W_FE + j], w[W_VB_OUT + j], w[W_B + j], w[W_A_LIN + j], w[W_SIG0 + j], w[W_V + j]
+    )
     w[W_Z + j] = z_new
-    _ledger(w, j, w[W_H + j], w[W_FEXC + j], vb, w[W_NEWTON_FF + j], 2.0 * vb - w[W_V + j], dz_energy)
+    _ledger(w, j, w[W_H + j], w[W_FEXC + j], vb, w[W_NEWTON_FF + j], v_new, dz_energy)
+
+
+@njit(cache=True, error_model="numpy")
+def _lugre_lane_run(w: np.ndarray, j: int, n_sub: int) -> None:
+    """All ``n_sub`` substeps of LuGre lane j in scalar code, its values in registers: the same
+    helpers in the same order as the block passes, with Newton's early exit (a lane's values do
+    not depend on where it finishes), so bit-identical to the lane stepped in any block. Faster
+    than a block for a few lanes (``_SCALAR_MAX_LANES``): no lane loops, no round trips through
+    memory on the Newton iteration's dependency chain."""
+    x = w[W_X + j]
+    v = w[W_V + j]
+    z = w[W_Z + j]
+    u = w[W_U + j]
+    fn = w[W_FN + j]
+    fe_old = w[W_FE + j]
+    ff = w[W_FF + j]
+    acc = w[W_ACC + j]
+    cs = w[W_COS + j]
+    sn = w[W_SIN + j]
+    cw = w[W_CW + j]
+    sw = w[W_SW + j]
+    k = w[W_K + j]
+    c = w[W_C + j]
+    h = w[W_H + j]
+    ih = w[W_IH + j]
+    t0 = w[W_T0 + j]
+    omega = w[W_OMEGA + j]
+    phase = w[W_PHASE + j]
+    famp = w[W_FAMP + j]
+    f0 = w[W_F0 + j]
+    df = w[W_DF + j]
+    two_m_h = w[W_TWO_M_H + j]
+    u_target = w[W_U_TARGET + j]
+    alpha = w[W_ALPHA + j]
+    du_max = w[W_DU_MAX + j]
+    fn0 = w[W_FN0 + j]
+    gain = w[W_GAIN + j]
+    lp = _lugre_params(w, j)
+    same_vd = w[W_SAME_VD + j] != 0.0
+    sig0 = lp[0]
+    a_lin = lp[10]
+    w_exc = w[W_W_EXC + j]
+    w_visc = w[W_W_VISC + j]
+    w_fric = w[W_W_FRIC + j]
+    d_fric = w[W_D_FRIC + j]
+    x2 = w[W_X2 + j]
+    ff2 = w[W_FF2 + j]
+    fn_int = w[W_FN_INT + j]
+    n_fail = w[W_N_FAIL + j]
+    n_slow = w[W_N_SLOW + j]
+    for i in range(n_sub):
+        frac = (i + 0.5) / n_sub
+        if i % _ANCHOR == 0:
+            cs, sn = _phase_cs(omega, t0, i, h, phase)
+        u, fn, fe = _amp_step(u, u_target, alpha, du_max, fn0, gain)
+        z, loss = _reseat(z, fe_old, fe, sig0)
+        d_fric += loss
+        fe_old = fe
+        f_exc = _excitation(famp, cs, f0, df, frac)
+        b = two_m_h * v - k * x + f_exc
+        if fe != 0.0:
+            vb_out, ff, zb, n_eval, done = _newton_solve(
+                v + 0.5 * h * acc, -_UNBOUNDED, _UNBOUNDED, 0, z, b, h, fe, lp, same_vd
+            )
+            if n_eval > _NEWTON_FIXED:
+                n_slow += 1.0
+            if not done:
+                n_fail += 1.0
+        else:
+            vb_out = 0.0
+            ff = 0.0
+            zb = z
+        vb, z_new, dz_energy, v_new = _lugre_finish(z, zb, fe, vb_out, b, a_lin, sig0, v)
+        z = z_new
+        x_new, e_exc, e_visc, pf, dx2, dff2 = _ledger_terms(x, c, h, f_exc, vb, ff)
+        w_exc += e_exc
+        w_visc += e_visc
+        w_fric += pf
+        d_fric += pf - dz_energy
+        x2 += dx2
+        ff2 += dff2
+        fn_int += h * fn
+        acc = (v_new - v) * ih
+        x = x_new
+        v = v_new
+        cs, sn = _rotate(cs, sn, cw, sw)
+    w[W_X + j] = x
+    w[W_V + j] = v
+    w[W_Z + j] = z
+    w[W_U + j] = u
+    w[W_FN + j] = fn
+    w[W_FE + j] = fe_old
+    w[W_FF + j] = ff
+    w[W_ACC + j] = acc
+    w[W_COS + j] = cs
+    w[W_SIN + j] = sn
+    w[W_W_EXC + j] = w_exc
+    w[W_W_VISC + j] = w_visc
+    w[W_W_FRIC + j] = w_fric
+    w[W_D_FRIC + j] = d_fric
+    w[W_X2 + j] = x2
+    w[W_FF2 + j] = ff2
+    w[W_FN_INT + j] = fn_int
+    w[W_N_FAIL + j] = n_fail
+    w[W_N_SLOW + j] = n_slow
 
 
 # ---------------------------------------------------------------------------- Coulomb
@@ -525,7 +762,7 @@ def _coulomb_lane(w: np.ndarray, j: int, i: int, n_sub: int, frac: float) -> Non
     stuck = w[W_STUCK + j] != 0.0
     f0 = w[W_F0 + j]
     df = w[W_DF + j]
-    f_exc = w[W_FAMP + j] * w[W_COS + j] + (f0 + df * frac)
+    f_exc = _excitation(w[W_FAMP + j], w[W_COS + j], f0, df, frac)
     hs = h  # duration of the (last part of the) substep booked by _ledger
     b = w[W_TWO_M_H + j] * v - k * x + f_exc
     fc = w[W_MUC + j] * fe
@@ -611,74 +848,67 @@ def _coulomb_lane(w: np.ndarray, j: int, i: int, n_sub: int, frac: float) -> Non
 @njit(cache=True, error_model="numpy", inline="always")
 def _anchor_lane(w: np.ndarray, j: int, i: int) -> None:
     """Exact cos and sin of the excitation phase at substep i's midpoint."""
-    ph = w[W_OMEGA + j] * (w[W_T0 + j] + (i + 0.5) * w[W_H + j]) + w[W_PHASE + j]
-    w[W_COS + j] = math.cos(ph)
-    w[W_SIN + j] = math.sin(ph)
+    cs, sn = _phase_cs(w[W_OMEGA + j], w[W_T0 + j], i, w[W_H + j], w[W_PHASE + j])
+    w[W_COS + j] = cs
+    w[W_SIN + j] = sn
 
 
 @njit(cache=True, error_model="numpy")
 def _run_substeps(w: np.ndarray, nl: int, n_sub: int) -> None:
-    """Advance the ``nl`` lanes of the block ``w`` by ``n_sub`` substeps (the lane loops are
-    innermost and branch-free for a LuGre or a Coulomb block, so LLVM vectorizes them)."""
+    """Advance the ``nl`` lanes of the block ``w`` by ``n_sub`` substeps: a LuGre block of more
+    than ``_SCALAR_MAX_LANES`` lanes in lane loops that are innermost and branch-free, so LLVM
+    vectorizes them; any other block one lane after the other in scalar code."""
     n_coul = 0
     same_vd = True
     for j in range(nl):
         n_coul += w[W_COUL + j] != 0.0
         same_vd = same_vd and w[W_SAME_VD + j] != 0.0
+    if nl <= _SCALAR_MAX_LANES or n_coul != 0:
+        for j in range(nl):
+            if w[W_COUL + j] != 0.0:
+                _coulomb_lane_run(w, j, n_sub)
+            else:
+                _lugre_lane_run(w, j, n_sub)
+        return
     for i in range(n_sub):
         frac = (i + 0.5) / n_sub  # the substep's midpoint in the call (external force)
         if i % _ANCHOR == 0:
             for j in range(nl):
                 _anchor_lane(w, j, i)
-        if n_coul == 0:
-            for j in range(nl):
-                _lugre_prepare_lane(w, j, frac)
-            # at most _NEWTON_FIXED masked passes, no per-lane exit; the block stops when no
-            # more than 1/_SCALAR_SHARE of its lanes are open (those finish in the scalar
-            # pass). The values do not depend on where a lane finishes (converged lanes keep
-            # theirs, the scalar pass continues the same iteration), so a block of one costs
-            # what Newton with an early exit costs.
-            n_eval = 0
-            for _k in range(_NEWTON_FIXED):
-                n_open = 0
-                if same_vd:  # the presets (v_d = v_s): one exponential per evaluation
-                    for j in range(nl):
-                        _lugre_iter_lane(w, j, True)
-                        n_open += w[W_DONE + j] == 0.0
-                else:
-                    for j in range(nl):
-                        _lugre_iter_lane(w, j, False)
-                        n_open += w[W_DONE + j] == 0.0
-                n_eval += 1
-                if n_open * _SCALAR_SHARE <= nl:
-                    break
-            for j in range(nl):  # the few lanes that need more iterations
-                if w[W_DONE + j] == 0.0:
-                    _lugre_newton_rest(w, j, n_eval)
-            for j in range(nl):
-                _lugre_finish_lane(w, j)
-        elif n_coul == nl:
-            for j in range(nl):
-                _coulomb_lane(w, j, i, n_sub, frac)
-        else:  # a mixed block: correct, one lane after the other
-            for j in range(nl):
-                _mixed_lane(w, j, i, n_sub, frac)
+        for j in range(nl):
+            _lugre_prepare_lane(w, j, frac)
+        # at most _NEWTON_FIXED masked passes, no per-lane exit; the block stops when no more
+        # than 1/_SCALAR_SHARE of its lanes are open (those finish in the scalar pass). The
+        # values do not depend on where a lane finishes (converged lanes keep theirs, the
+        # scalar pass continues the same iteration).
+        n_eval = 0
+        for _k in range(_NEWTON_FIXED):
+            n_open = 0
+            if same_vd:  # the presets (v_d = v_s): one exponential per evaluation
+                for j in range(nl):
+                    _lugre_iter_lane(w, j, True)
+                    n_open += w[W_DONE + j] == 0.0
+            else:
+                for j in range(nl):
+                    _lugre_iter_lane(w, j, False)
+                    n_open += w[W_DONE + j] == 0.0
+            n_eval += 1
+            if n_open * _SCALAR_SHARE <= nl:
+                break
+        for j in range(nl):  # the few lanes that need more iterations
+            if w[W_DONE + j] == 0.0:
+                _lugre_newton_rest(w, j, n_eval)
+        for j in range(nl):
+            _lugre_finish_lane(w, j)
 
 
 @njit(cache=True, error_model="numpy")
-def _mixed_lane(w: np.ndarray, j: int, i: int, n_sub: int, frac: float) -> None:
-    """One substep of one lane of a block that mixes the models (a call: keeps code size down)."""
-    if w[W_COUL + j] != 0.0:
-        _coulomb_lane(w, j, i, n_sub, frac)
-    else:
-        _lugre_prepare_lane(w, j, frac)
-        for _k in range(_NEWTON_FIXED):
-            _lugre_iter_lane(w, j, False)
-            if w[W_DONE + j] != 0.0:
-                break
-        if w[W_DONE + j] == 0.0:
-            _lugre_newton_rest(w, j, _NEWTON_FIXED)
-        _lugre_finish_lane(w, j)
+def _coulomb_lane_run(w: np.ndarray, j: int, n_sub: int) -> None:
+    """All ``n_sub`` substeps of Coulomb lane j, one after the other (the block loop's code)."""
+    for i in range(n_sub):
+        if i % _ANCHOR == 0:
+            _anchor_lane(w, j, i)
+        _coulomb_lane(w, j, i, n_sub, (i + 0.5) / n_sub)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -714,6 +944,7 @@ def _load_lane(w: np.ndarray, j: int, p: np.ndarray, s: np.ndarray, u_cmd: float
     w[W_OMEGA + j] = omega
     w[W_PHASE + j] = p[P_PHASE]
     w[W_H + j] = h
+    w[W_IH + j] = 1.0 / h
     w[W_T0 + j] = s[S_TIME]
     w[W_MUC + j] = muc
     w[W_DMU + j] = dmu
