@@ -19,7 +19,7 @@
 
 5. ``kernel_vs_legacy`` (issue 16): substeps per second per core of the vectorized kernel
    against the kernel before it (``benchmarks/legacy_kernel.py``, scalar code, one system after
-   another) at 1, 64, 1024 and 4096 systems, LuGre and Coulomb (paper preset, commands spread
+   another) at 1, 16, 64, 1024 and 4096 systems, LuGre and Coulomb (paper preset, commands spread
    over -200..+200 V, 100 substeps per call, one numba thread, per CPU second of the process so
    that other processes on a shared machine do not count; wall-clock rates beside them; 1
    system goes through ``advance``, the others through ``advance_batch``), their ratio, and
@@ -56,7 +56,7 @@ import legacy_kernel  # noqa: E402  (the kernel before issue 16, for the compari
 from _results import start, write  # noqa: E402
 
 #: System counts of the side-by-side comparison (issue 16).
-COMPARE_SIZES = (1, 64, 1024, 4096)
+COMPARE_SIZES = (1, 16, 64, 1024, 4096)
 #: Substeps per call in the comparison: four control steps of the envs.
 N_SUB_COMPARE = 100
 TARGET_RATIO_1024 = 3.0

@@ -406,14 +406,20 @@ def _lugre_force(
     s1v = lp[6] * e1
     ds1 = -(vb * lp[5]) * s1v
     sig2 = lp[7]
-    ff = fe * (sig0 * zb + s1v * zd + sig2 * vb)  # Eq. (5a)
+    srho = sig0 - s1v * rho
+    ff = fe * (zb * srho + (s1v + sig2) * vb)  # Eq. (5a), sigma0 zb + sigma1 zd + sigma2 vb
     sgn = 1.0 if vb > 0.0 else (-1.0 if vb < 0.0 else 0.0)
-    # d(1/g)/dv = -g'/g^2 with g' = (F_s - F_c)/sigma0 e (-2 v / v_s^2)
-    d_inv_g = lp[8] * e * (vb * lp[9]) * inv_g * inv_g
-    drho = sgn * inv_g + av * d_inv_g
-    dzb = 0.5 * h * (1.0 - zb * drho) * inv_denom
-    dzd = 1.0 - drho * zb - rho * dzb
-    dff = fe * (sig0 * dzb + ds1 * zd + s1v * dzd + sig2)
+    # drho = d(|v|/g)/dv = sgn/g + |v| d(1/g)/dv, with d(1/g)/dv = -g'/g^2 and
+    # g' = (F_s - F_c)/sigma0 e (-2 v / v_s^2)
+    drho = inv_g * (sgn + av * (lp[8] * e * (vb * lp[9])) * inv_g)
+    # from zb (1 + h rho/2) = z + h vb/2: dzb = (h/2) inv_denom (1 - zb drho), and from
+    # zd = vb - rho zb: dzd = (1 - zb drho) - rho dzb; F_f and dF_f/dvb are grouped (zd
+    # substituted, the common factor 1 - zb drho) to keep the dependency chain that the Newton
+    # step waits for short
+    gz = 1.0 - zb * drho
+    hd = 0.5 * h * inv_denom
+    dzb = hd * gz
+    dff = fe * (gz * (srho * hd + s1v) + (ds1 * zd + sig2))
     return ff, dff, zb, dzb
 
 
