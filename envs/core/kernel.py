@@ -170,8 +170,8 @@ _SCALAR_SHARE = 8
 _EXP_CUTOFF = 40.0  # exp(-40) < 5e-18: below round-off against mu_c
 _LANES = 32  # systems per block: ~63 fields x 32 x 8 B = 16 kB stays in L1
 _ANCHOR = 32  # substeps between exact evaluations of the excitation phase
-#: Blocks of at most this many lanes run one lane after the other in scalar code
-#: (:func:`_lugre_lane_run`), faster there than the lane loops (benchmarks/bench_simulator.py).
+#: LuGre blocks of at most this many lanes run one lane after the other in scalar code
+#: (:func:`_lugre_lane_run`): faster for a single system; from two lanes on the lane loops win.
 _SCALAR_MAX_LANES = 1
 
 # ---- offsets of the fields in the flat per-block scratch: w[W_FIELD + lane]. A compile-time
