@@ -80,7 +80,8 @@ substep (branches become selects), so LLVM vectorizes them across systems:
   Estrin's scheme for a short dependency chain and skipped beyond its cut-off by a branch that
   the vectorizer if-converts.
 * One division gives both 1/g(v) and the bristle update's 1/(1 + h rho/2), and the
-  acceleration multiplies by 1/h: the divider is the vector code's narrowest unit.
+  acceleration multiplies by 1/h: divisions are by far the costliest operations of the
+  vector code (and long links in the scalar path's dependency chain).
 * The excitation phase is advanced by a rotation (cos, sin) per substep and re-anchored to
   ``cos``/``sin`` of the exact phase every ``_ANCHOR`` substeps and at each call.
 
@@ -1039,7 +1040,8 @@ def advance(p: np.ndarray, s: np.ndarray, u_cmd: float, n_sub: int, out: np.ndar
 
     ``s`` (state, see :mod:`.layout`) is updated in place; ``out`` receives the integrals of
     the energy ledger and of the signals over the call (overwritten, not accumulated). A block
-    of one lane of the batched code, hence bit-identical to :func:`advance_batch`.
+    of one lane: the scalar path, which does the lane loops' arithmetic in the same order, hence
+    bit-identical to :func:`advance_batch`.
     """
     w = np.empty(N_W)
     _load_lane(w, 0, p, s, u_cmd)
