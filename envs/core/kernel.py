@@ -909,9 +909,10 @@ def _run_substeps(w: np.ndarray, nl: int, n_sub: int) -> None:
             _lugre_finish_lane(w, j)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _coulomb_lane_run(w: np.ndarray, j: int, n_sub: int) -> None:
-    """All ``n_sub`` substeps of Coulomb lane j, one after the other (the block loop's code)."""
+    """All ``n_sub`` substeps of Coulomb lane j, one after the other (inlined into
+    :func:`_run_substeps`, which measured faster than a call)."""
     for i in range(n_sub):
         if i % _ANCHOR == 0:
             _anchor_lane(w, j, i)
