@@ -83,7 +83,7 @@ def _stale_index(files: list[Path]) -> None:
             version = pickle.load(fh)
             stamp, overloads = pickle.loads(fh.read())
         if i == 0:
-            stamp = (stamp[0] - 1000.0, stamp[1] + 1)
+            stamp = ("an older source", stamp)  # any other stamp is stale
         else:
             version = "0.1.0"
         f.write_bytes(pickle.dumps(version, protocol=-1) + pickle.dumps((stamp, overloads), protocol=-1))
@@ -176,3 +176,42 @@ def test_guard_is_installed_and_idempotent() -> None:
     before = caching.IndexDataCacheFile._load_index
     assert guard_numba_cache() is True
     assert caching.IndexDataCacheFile._load_index is before  # not wrapped twice
+
+
+def test_jitted_sources_digest_follows_every_jitted_module(tmp_path: Path) -> None:
+    """The digest changes with any module that holds jitted code, not with the others."""
+    from frictiongym.envs.core.numba_cache import jitted_sources_digest
+
+    core = tmp_path / "envs" / "core"
+    core.mkdir(parents=True)
+    (core / "kernel.py").write_text("from numba import njit\n@njit\ndef f(x): return x\n")
+    (tmp_path / "envs" / "step.py").write_text("from numba import njit\n")
+    (tmp_path / "envs" / "plain.py").write_text("x = 1\n")
+    first = jitted_sources_digest(tmp_path)
+    (tmp_path / "envs" / "plain.py").write_text("x = 2\n")
+    assert jitted_sources_digest(tmp_path) == first
+    (core / "kernel.py").write_text("from numba import njit\n@njit\ndef f(x): return x + 1\n")
+    assert jitted_sources_digest(tmp_path) != first
+
+
+def test_a_kernel_stamp_covers_the_modules_it_inlines(tmp_path: Path) -> None:
+    """The env step (envs/step_kernel.py) inlines envs/core/kernel.py: its cache stamp holds the
+    digest of every jitted module, so an edit of kernel.py recompiles it (numba issue #6845)."""
+    from frictiongym.envs import step_kernel
+    from frictiongym.envs.core.numba_cache import jitted_sources_digest, stamp_with_jitted_siblings
+    from numba import njit
+
+    assert stamp_with_jitted_siblings() is True  # installed at import, not twice
+    stamp = step_kernel.env_step._cache._impl.locator.get_source_stamp()
+    assert isinstance(stamp, tuple) and stamp[1] == jitted_sources_digest()
+    # a jitted function of another package keeps numba's own stamp
+    module = tmp_path / "other_package_module.py"
+    module.write_text("def f(x):\n    return x\n")
+    sys.path.insert(0, str(tmp_path))
+    try:
+        import other_package_module
+
+        other = njit(cache=True)(other_package_module.f)
+        assert not isinstance(other._cache._impl.locator.get_source_stamp(), tuple)
+    finally:
+        sys.path.remove(str(tmp_path))

@@ -24,6 +24,15 @@ its cache classes do not have the expected shape (another numba version).
 available`` while the package is being imported. The kernels then run uncached (compiled in
 every process) after one warning.
 
+:func:`stamp_with_jitted_siblings` closes a hole in numba's invalidation: an entry is stale
+when *its own* source file changes, but a kernel inlines the jitted functions of other modules
+(``envs/step_kernel.py`` compiles ``envs/core/kernel.py``'s substep into its own machine code),
+so after an edit of ``kernel.py`` the cached env step would go on running the old substep
+(numba issue #6845; it broke a bit-identity test once in development). The stamp of every
+function of this package is therefore the digest of all of the package's modules that hold
+jitted code (:func:`jitted_sources_digest`): any edit there recompiles every kernel of the
+package once. Functions of other packages keep numba's own stamp.
+
 :func:`fork_safe_threading` picks numba's fork-safe threading layer unless the user chose one
 (``NUMBA_THREADING_LAYER``): GNU OpenMP, numba's default where it is installed, kills a forked
 child (``SubprocVecEnv``, ``multiprocessing`` with fork) that steps the parallel kernel after the
@@ -125,6 +134,59 @@ def allow_uncached() -> bool:
     return True
 
 
+#: The package's root: the folder above ``envs/`` (``frictiongym`` when installed).
+PACKAGE_ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
+
+
+def jitted_sources_digest(root: Any = None) -> bytes:
+    """SHA-256 over the paths and contents of the ``.py`` files under ``root/envs`` (default:
+    :data:`PACKAGE_ROOT`) that hold jitted code (``njit`` in the text), in path order."""
+    import hashlib
+    from pathlib import Path
+
+    base = Path(root) if root is not None else PACKAGE_ROOT
+    h = hashlib.sha256()
+    for path in sorted((base / "envs").rglob("*.py")):
+        data = path.read_bytes()
+        if b"njit" in data:
+            h.update(str(path.relative_to(base)).encode() + b"\0" + data + b"\0")
+    return h.digest()
+
+
+def stamp_with_jitted_siblings() -> bool:
+    """Make the cache stamp of this package's jitted functions cover every module with jitted
+    code (see the module docstring; idempotent). Returns True if it is in place."""
+    try:
+        from numba.core import caching
+    except ImportError:  # pragma: no cover
+        return False
+    mixin = getattr(caching, "_SourceFileBackedLocatorMixin", None)
+    own = getattr(mixin, "get_source_stamp", None)
+    if not callable(own):
+        return False
+    if getattr(own, _MARK, False):
+        return True
+    root = str(PACKAGE_ROOT) + __import__("os").sep
+    digests: dict[tuple, bytes] = {}
+
+    @functools.wraps(own)
+    def get_source_stamp(self: Any) -> Any:
+        stamp = own(self)
+        if not str(getattr(self, "_py_file", "")).startswith(root):
+            return stamp
+        # one digest per process and state of the files (a changed file changes the key)
+
+        files = sorted((PACKAGE_ROOT / "envs").rglob("*.py"))
+        key = tuple((str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in files)
+        if key not in digests:
+            digests[key] = jitted_sources_digest()
+        return (stamp, digests[key])
+
+    setattr(get_source_stamp, _MARK, True)
+    mixin.get_source_stamp = get_source_stamp  # type: ignore[union-attr]
+    return True
+
+
 #: The threading layer chosen when the user set none: fork-safe (TBB, Intel OpenMP or numba's
 #: own workqueue), never GNU OpenMP.
 DEFAULT_THREADING_LAYER = "forksafe"
@@ -144,4 +206,11 @@ def fork_safe_threading() -> str:
     return DEFAULT_THREADING_LAYER
 
 
-__all__ = ["DEFAULT_THREADING_LAYER", "allow_uncached", "fork_safe_threading", "guard_numba_cache"]
+__all__ = [
+    "DEFAULT_THREADING_LAYER",
+    "allow_uncached",
+    "fork_safe_threading",
+    "guard_numba_cache",
+    "jitted_sources_digest",
+    "stamp_with_jitted_siblings",
+]
