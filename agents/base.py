@@ -79,6 +79,12 @@ class Agent(ABC):
         """What the agent is and how it was set up (gains in SI units), for the reports."""
         return {"agent": self.spec, "kind": self.name, "warning": self.warning}
 
+    def observation_options(self) -> dict[str, Any]:
+        """The observation keywords (:data:`~frictiongym.envs.scenario.OBSERVATION_KWARGS`) the
+        agent acts on, applied to every scenario it is evaluated in (a trained model's, from its
+        run); empty (the default): the scenario's own observation."""
+        return {}
+
 
 class CommandAgent(Agent):
     """A baseline that computes the actuator command u (V for the piezo preset, N for the ideal
@@ -94,6 +100,12 @@ class CommandAgent(Agent):
             raise ValueError(
                 f"{self.name} is bound to one scenario, but {scenario.label} is randomized per episode; "
                 "build it for each draw (Scenario.draws) instead"
+            )
+        if scenario.obs_range != "fixed":
+            # the laws read physical values through spaces.unscale, i.e. the fixed scales
+            raise ValueError(
+                f"{self.name} reads the observation with the fixed scales; {scenario.label} has "
+                f"obs_range={scenario.obs_range!r}: build it for the scenario with obs_range='fixed'"
             )
         self.scenario = scenario
         # the excitation phase is drawn per episode (it is 0 in scenario.params)

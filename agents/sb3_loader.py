@@ -335,6 +335,17 @@ def trained_actuator(env_id: str | None, env_kwargs: dict[str, Any]) -> str | No
         return None
 
 
+def trained_observation(env_id: str | None, env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The observation keywords (:meth:`Scenario.observation_options`) of the scenario a model
+    was trained on; empty when its id and keywords do not make a frictiongym scenario."""
+    if not env_id:
+        return {}
+    try:
+        return Scenario.from_env_id(env_id, **dict(env_kwargs or {})).observation_options()
+    except (TypeError, ValueError):
+        return {}
+
+
 UNITS = {"piezo": "piezo stacks, volts", "ideal": "ideal actuator, newtons"}
 
 
@@ -368,17 +379,27 @@ class SB3ModelAgent(Agent):
         self.frame_stack = frame_stack
         #: size of one env observation (the model sees ``frame_stack`` of them side by side)
         self.obs_dim = width // frame_stack
+        #: the observation keywords of the training scenario (Scenario.observation_options)
+        self.obs_options: dict[str, Any] = {}
+
+    def observation_options(self) -> dict[str, Any]:
+        return dict(self.obs_options)
 
     def check_scenario(self, scenario: Scenario) -> None:
         """:class:`AgentDoesNotFit` (one line) if the model was trained on the other actuator than
-        ``scenario``'s, or on observations of another size."""
-        from frictiongym.envs.spaces import obs_size
-
+        ``scenario``'s, or on observations of another size (``scenario`` observed with the
+        training run's observation options, :meth:`observation_options`)."""
         params = scenario.params
-        if obs_size(scenario.full_state) != self.obs_dim:
+        try:
+            observed = scenario.replace(**self.obs_options) if self.obs_options else scenario
+        except ValueError as exc:
+            raise AgentDoesNotFit(
+                f"{self.spec} observes {self.obs_options}, which {scenario.label} cannot give: {exc}"
+            ) from None
+        if observed.obs_size != self.obs_dim:
             raise AgentDoesNotFit(
                 f"{self.spec} was trained on observations of size {self.obs_dim}; {scenario.label} gives "
-                f"{obs_size(scenario.full_state)} (full_state={scenario.full_state})"
+                f"{observed.obs_size} (full_state={scenario.full_state}, {self.obs_options or 'default observation'})"
             )
         if self.actuator is not None and params.actuator != self.actuator:
             raise AgentDoesNotFit(
@@ -474,6 +495,7 @@ class SB3Agent(SB3ModelAgent):
         self.stats_path = source.stats
         self.env_id = source.env_id
         self.actuator = trained_actuator(source.env_id, source.env_kwargs)
+        self.obs_options = trained_observation(source.env_id, source.env_kwargs)
         if source.stats is None and source.normalized is None:
             self.warning = (
                 f"no VecNormalize statistics found for {source.model.name}; evaluated on raw observations "
@@ -494,4 +516,5 @@ class SB3Agent(SB3ModelAgent):
             "vecnormalize": None if self.stats_path is None else str(self.stats_path),
             "layout": self.source.layout,
             "trained_on": self.env_id,
+            "observation": self.observation_options(),
         }

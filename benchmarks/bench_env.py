@@ -82,7 +82,7 @@ def kernel_rate(venv, steps: int, repeats: int) -> float:
         s[:] = s0  # same start (from rest) as the vector env's timed runs
         t = time.perf_counter()
         for _ in range(steps):
-            env_step_batch(p, s, a, inner.scenario.n_sub, out, led, obs, info)
+            env_step_batch(p, s, a, inner.scenario.n_sub, out, led, core.scale, obs, info)
         return time.perf_counter() - t
 
     run()

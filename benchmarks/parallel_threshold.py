@@ -40,18 +40,19 @@ def rates(n: int, steps: int, repeats: int) -> dict[str, float]:
     led = np.zeros((n, N_LEDGER))
     obs = np.zeros((n, inner.single_observation_space.shape[0]), np.float32)
     info = np.zeros((n, N_INFO))
+    scale = inner._core.scale
     u = np.zeros(n)  # the normalized action: mid-range command, 100 N on the ideal preset
     n_sub = inner.scenario.n_sub
     best = {"parallel": np.inf, "one_thread": np.inf}
     kernels = {"parallel": env_step_batch, "one_thread": env_step_rows}
     for k in kernels.values():  # warm (compile or load from cache)
-        k(p, s, u, n_sub, out, led, obs, info)
+        k(p, s, u, n_sub, out, led, scale, obs, info)
     for _ in range(repeats):
         for name, k in kernels.items():
             s[:] = s0
             t = time.perf_counter()
             for _ in range(steps):
-                k(p, s, u, n_sub, out, led, obs, info)
+                k(p, s, u, n_sub, out, led, scale, obs, info)
             best[name] = min(best[name], time.perf_counter() - t)
     venv.close()
     r = {f"{name}_env_steps_per_s": n * steps / t for name, t in best.items()}

@@ -12,7 +12,7 @@ from gymnasium import spaces
 
 from .core.params import DamperParams
 from .scenario import Scenario, scenario_from_env_kwargs
-from .spaces import OBS_BOUND, obs_size
+from .spaces import OBS_BOUND
 from .step_core import StepCore
 from .step_kernel import ledger_dict
 
@@ -53,12 +53,25 @@ class FrictionDamperEnv(gym.Env):
     ``full_state=True`` two more entries: bristle deflection z / 10 um
     and friction force / 100 N. ``obs_noise`` adds Gaussian noise (std in scaled units).
 
+    For one policy over a wide frequency range (issue 14): ``obs_frequency=True`` appends the
+    excitation frequency, ``log10(f / 80 Hz)`` (-0.60 at 20 Hz, +0.40 at 200 Hz), as the last
+    entry (``Box(-10, 10, (8,))``, or ``(10,)`` with the full state); ``obs_range="adaptive"``
+    divides x, v and a by the episode's tone response with the best constant viscous damper,
+    ``X_ref = F / |k - m omega^2 + j (c + c_v) omega|``, ``omega X_ref`` and ``omega^2 X_ref``,
+    instead of the fixed 1 mm, 0.5 m/s and 250 m/s^2 (which clip x on about 64 % of the steps at
+    44 Hz on the ideal preset near the passive ceiling; the adaptive range stays below 1.1 there).
+    Both need the single tone. Layout table: :mod:`frictiongym.envs.spaces`.
+
     ## Rewards
 
     The friction power over the control step, in W: the exact integral of F_f v over the step
     (from the energy ledger) divided by its duration. With ``reward_normalization="analytic"``
     it is divided by the analytic constant-optimum power P_dis,max (Eq. 16), so 1.0 means "as
-    good as the paper's optimum in harmonic balance".
+    good as the paper's optimum in harmonic balance". With ``reward_normalization="viscous"`` it
+    is divided by the power of the best constant viscous damper at the episode's tone (c
+    included, at most the passive ceiling F^2/(8c)): a scale that follows the achievable power
+    across frequency (5.7-113 W on the ideal preset over 20-200 Hz), where Eq. (16) exceeds the
+    achievable power about 50x near resonance.
 
     ## Info
 
@@ -102,9 +115,11 @@ class FrictionDamperEnv(gym.Env):
     ``preset`` ("paper" | "ideal"), ``frequency`` (Hz), ``amplitude`` (N), ``friction_model``
     ("lugre" | "coulomb"), ``params`` (dict of DamperParams overrides, or a DamperParams),
     ``control_rate`` (Hz, default 2000), ``episode_duration`` (s), ``reward_normalization``
-    ("none" | "analytic"), ``full_state`` (bool), ``obs_noise`` (float), ``start``
+    ("none" | "analytic" | "viscous"), ``full_state`` (bool), ``obs_noise`` (float),
+    ``obs_range`` ("fixed" | "adaptive"), ``obs_frequency`` (bool), ``start``
     ("rest" | "random"), ``randomize`` (False, True for the Random ranges, or a dict of
-    ``name: (low, high)`` over frequency, amplitude, mu_c), ``excitation`` (the single tone by
+    ``name: (low, high)`` over frequency, amplitude, mu_c), ``randomize_log`` (bool: the
+    randomized frequency drawn log-uniformly), ``excitation`` (the single tone by
     default, or a dict ``{"kind": "band", ...}`` of :mod:`frictiongym.envs.excitation`: tones,
     band, ou, sweep, transient, record), ``render_mode``; or
     ``scenario`` (a :class:`~frictiongym.envs.scenario.Scenario`) alone. Admissible ranges are
@@ -131,7 +146,7 @@ class FrictionDamperEnv(gym.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         self.render_mode = render_mode
-        n_obs = obs_size(self.scenario.full_state)
+        n_obs = self.scenario.obs_size
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n_obs,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
         self.params: DamperParams = self.scenario.params

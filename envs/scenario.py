@@ -23,11 +23,14 @@ Admissible values (checked at construction, ``ValueError``/``TypeError`` naming 
 | overrides | DamperParams fields (SI) | see ``DamperParams`` |
 | control_rate | actuator update rate (Hz) | [1, 1/dt] (at most one substep) |
 | episode_duration | episode length (s) | (0, 3600], >= one control step |
-| reward_normalization | ``"none"`` or ``"analytic"`` | one of the two |
+| reward_normalization | ``"none"``, ``"analytic"`` or ``"viscous"`` | one of the three |
 | full_state | add z and F_f to the observation | bool |
 | obs_noise | sensor noise std (scaled units) | [0, 10] |
+| obs_range | observation scales: ``"fixed"`` or ``"adaptive"`` | one of the two (tone only for adaptive) |
+| obs_frequency | add the excitation frequency to the observation | bool (tone only) |
 | start | ``"rest"`` or ``"random"`` | one of the two |
 | randomize | per-episode uniform ranges | keys frequency, amplitude, mu_c |
+| randomize_log | draw the randomized frequency log-uniformly | bool (needs randomize frequency) |
 | excitation | the force family (``kind`` + fields) | see :mod:`.excitation` |
 
 ``excitation`` defaults to the single tone of the physics (``frequency``, ``amplitude``, the
@@ -37,6 +40,26 @@ physics' ``amplitude`` is set to 0, the tone's ``frequency``/``amplitude`` can b
 randomized nor set by reset options, ``reward_normalization="analytic"`` is refused (Eq. 16
 is the optimum for one tone: no sound divisor exists), and each episode draws its realization
 from the episode generator after the draws of the tone scenario (:meth:`Scenario.episode`).
+
+Options for one policy over a wide frequency range (each off by default, and then absent
+from :meth:`Scenario.to_dict`, so existing scenarios keep their dicts and keys):
+
+* ``obs_range="adaptive"``: x, v and a scaled by each episode's tone response instead of
+  the fixed constants of the nominal point (:mod:`.spaces`), so they are not clipped near
+  resonance;
+* ``obs_frequency=True``: the excitation frequency as one more entry,
+  ``log10(f / 80 Hz)``: the phase features give the phase, not how fast it turns;
+* ``reward_normalization="viscous"``: the reward divided by the power of the best constant
+  viscous damper at the episode's tone (:func:`~.core.analytic.best_viscous_damper`), which
+  follows the achievable power across frequency (5.7-113 W on the ideal preset at
+  20-200 Hz; the best of five constant normal forces earns 1.23, 0.99 and 1.16 of it at 20,
+  44 and 200 Hz), where Eq. (16)'s analytic optimum overshoots the achievable power about 50x
+  at resonance (5985 W at 44 Hz);
+* ``randomize_log=True``: the randomized frequency drawn log-uniformly (as many episodes per
+  octave at 20-40 Hz as at 100-200 Hz).
+
+Trained models carry these options in their run's scenario; the evaluation rebuilds the same
+observation in every scenario it runs them in (:meth:`Scenario.observation_options`).
 """
 
 from __future__ import annotations
@@ -54,10 +77,11 @@ from typing import Any
 
 import numpy as np
 
-from .core.analytic import analytic_optimum
+from .core.analytic import analytic_optimum, best_viscous_damper
 from .core.kernel import new_state
 from .core.params import DamperParams, make_params
 from .excitation import Excitation, Record, Tone, excitation_from_dict, excitation_to_dict, realize
+from .spaces import OBS_RANGES, obs_scales, obs_size
 
 #: Default control rate (Hz): 25 control steps per period at 80 Hz; the dSPACE loop of Section 4.1.
 DEFAULT_CONTROL_RATE = 2000.0
@@ -81,7 +105,7 @@ DEFAULT_RANDOMIZATION: dict[str, tuple[float, float]] = {
 }
 
 PRESETS = ("paper", "ideal")
-REWARD_NORMALIZATIONS = ("none", "analytic")
+REWARD_NORMALIZATIONS = ("none", "analytic", "viscous")
 STARTS = ("rest", "random")
 #: Random start: |x0| <= 0.5 mm and |v0| <= 0.25 m/s (half the observation scales).
 RANDOM_START_X = 0.5e-3
@@ -104,12 +128,18 @@ SCENARIO_KWARGS = (
     "reward_normalization",
     "full_state",
     "obs_noise",
+    "obs_range",
+    "obs_frequency",
     "start",
     "randomize",
+    "randomize_log",
     "excitation",
     "env_id",
     "name",
 )
+#: The keywords that shape the observation only (never the physics or the reward): what a
+#: trained policy needs to see the same observation in another scenario.
+OBSERVATION_KWARGS = ("obs_range", "obs_frequency")
 
 
 # ---------------------------------------------------------------------------- checks
@@ -183,11 +213,16 @@ class Scenario:
         overrides: ``(field, value)`` pairs of DamperParams fields that differ from the preset.
         control_rate: actuator update rate (Hz).
         episode_duration: episode length (s); the envs truncate after ``episode_steps``.
-        reward_normalization: ``"none"`` (reward in W) or ``"analytic"`` (divided by Eq. 16's P_max).
+        reward_normalization: ``"none"`` (reward in W), ``"analytic"`` (divided by Eq. 16's P_max)
+            or ``"viscous"`` (divided by the best constant viscous damper's power, W).
         full_state: observation adds the bristle deflection and the friction force.
         obs_noise: Gaussian sensor-noise std in scaled observation units.
+        obs_range: ``"fixed"`` observation scales or ``"adaptive"`` ones (x, v, a scaled by the
+            episode's tone response, :func:`~frictiongym.envs.spaces.obs_scales`).
+        obs_frequency: observation adds the excitation frequency, ``log10(f / 80 Hz)``.
         start: ``"rest"`` or ``"random"`` initial state.
         randomize: ``(name, low, high)`` uniform per-episode ranges (frequency Hz, amplitude N, mu_c).
+        randomize_log: the randomized frequency is drawn log-uniformly (its log uniform).
         excitation: the excitation family (:mod:`.excitation`); the single tone by default.
         env_id: the registered id it was made from (provenance: no effect on the physics).
         name: a label for tables (provenance).
@@ -203,6 +238,9 @@ class Scenario:
     start: str = "rest"
     randomize: tuple[tuple[str, float, float], ...] = ()
     excitation: Excitation = Tone()
+    obs_range: str = "fixed"
+    obs_frequency: bool = False
+    randomize_log: bool = False
     env_id: str | None = field(default=None, compare=False)
     name: str | None = field(default=None, compare=False)
 
@@ -225,6 +263,9 @@ class Scenario:
         excitation: Mapping[str, Any] | Excitation | None = None,
         env_id: str | None = None,
         name: str | None = None,
+        obs_range: str = "fixed",
+        obs_frequency: bool = False,
+        randomize_log: bool = False,
     ) -> Scenario:
         """Validate the env's keyword arguments into a scenario.
 
@@ -300,11 +341,27 @@ class Scenario:
                     f"randomize {tone_keys} apply to the single tone, not to excitation kind {exc.kind!r}; "
                     "randomize only mu_c (e.g. randomize={'mu_c': [0.3, 0.7]})"
                 )
-            if reward_normalization == "analytic":
+            if reward_normalization in ("analytic", "viscous"):
                 raise ValueError(
-                    f"reward_normalization='analytic' divides by the single tone's analytic optimum (Eq. 16), "
+                    f"reward_normalization={reward_normalization!r} divides by a power of the single tone, "
                     f"which has no counterpart for excitation kind {exc.kind!r}; use reward_normalization='none'"
                 )
+            if obs_range == "adaptive":
+                raise ValueError(
+                    f"obs_range='adaptive' scales by the single tone's response, which excitation kind "
+                    f"{exc.kind!r} has not; use obs_range='fixed'"
+                )
+            if obs_frequency is True:
+                raise ValueError(
+                    f"obs_frequency=True observes the single tone's frequency, which excitation kind "
+                    f"{exc.kind!r} has not; use obs_frequency=False"
+                )
+        log_draw = check_bool("randomize_log", randomize_log)
+        if log_draw and "frequency" not in ranges:
+            raise ValueError(
+                "randomize_log=True draws the randomized frequency log-uniformly, but randomize has no frequency "
+                "range; add randomize={'frequency': [low, high]} or set randomize_log=False"
+            )
         if env_id is not None and not isinstance(env_id, str):
             raise TypeError(f"env_id must be a str, got {env_id!r}")
         if name is not None and not isinstance(name, str):
@@ -322,6 +379,9 @@ class Scenario:
             excitation=exc,
             env_id=env_id,
             name=name,
+            obs_range=check_choice("obs_range", obs_range, OBS_RANGES),
+            obs_frequency=check_bool("obs_frequency", obs_frequency),
+            randomize_log=log_draw,
         )
         sc._validate()
         return sc
@@ -368,7 +428,16 @@ class Scenario:
         }
         if not isinstance(self.excitation, Tone):
             kw["excitation"] = excitation_to_dict(self.excitation)
+        for name in (*OBSERVATION_KWARGS, "randomize_log"):  # only where set: older dicts and keys unchanged
+            if getattr(self, name) != getattr(Scenario, name):
+                kw[name] = getattr(self, name)
         return kw
+
+    def observation_options(self) -> dict[str, Any]:
+        """The keywords of :data:`OBSERVATION_KWARGS` this scenario sets (non-default only):
+        ``other.replace(**self.observation_options())`` observes ``other`` as this scenario
+        observes itself (a trained policy's observation in an evaluation scenario)."""
+        return {k: getattr(self, k) for k in OBSERVATION_KWARGS if getattr(self, k) != getattr(Scenario, k)}
 
     def to_dict(self) -> dict[str, Any]:
         """JSON/YAML-able form; :meth:`from_dict` inverts it exactly."""
@@ -421,6 +490,11 @@ class Scenario:
         return params if self.is_tone or params.amplitude == 0.0 else params.replace(amplitude=0.0)
 
     @property
+    def obs_size(self) -> int:
+        """Length of the observation (:func:`~frictiongym.envs.spaces.obs_size`)."""
+        return obs_size(self.full_state, self.obs_frequency)
+
+    @property
     def n_sub(self) -> int:
         """Kernel substeps per control step."""
         return substeps_per_control_step(self.params.dt, self.control_rate)
@@ -457,7 +531,7 @@ class Scenario:
         ]
         if self.control_rate != DEFAULT_CONTROL_RATE:
             parts.append(f"rate={self.control_rate:g}Hz")
-        for name in ("reward_normalization", "full_state", "obs_noise", "start"):
+        for name in ("reward_normalization", "full_state", "obs_noise", "start", *OBSERVATION_KWARGS, "randomize_log"):
             value = getattr(self, name)
             if value != getattr(Scenario, name):
                 parts.append(f"{name}={value}")
@@ -473,11 +547,20 @@ class Scenario:
             raise ValueError(
                 f"episode_duration must be at least one control step ({1.0 / self.control_rate:g} s), got {self.episode_duration!r}"
             )
+        if self.randomize_log and dict((k, lo) for k, lo, _ in self.randomize)["frequency"] <= 0.0:
+            raise ValueError("randomize_log=True needs a frequency range above 0 Hz (its logarithm is drawn)")
         for name, lo, hi in self.randomize:
             for value in (lo, hi):  # fail now, not mid-episode: both ends must be valid physics
-                self.params_with(self._draw_changes(name, value))
-        if self.reward_normalization == "analytic" and not self.randomize:
-            self.reward_divisor(p)
+                end = self.params_with(self._draw_changes(name, value))
+                self._check_episode_params(end)
+        self._check_episode_params(p)
+
+    def _check_episode_params(self, params: DamperParams) -> None:
+        """The reward divisor and the observation scales of an episode of ``params`` exist
+        (ValueError naming ``reward_normalization`` or ``obs_range`` otherwise)."""
+        if self.reward_normalization != "none" and (not self.randomize or params is not self.params):
+            self.reward_divisor(params)
+        obs_scales(params, self.full_state, self.obs_frequency, self.obs_range)
 
     # ------------------------------------------------------------------ episodes
     def params_with(self, changes: Mapping[str, Any]) -> DamperParams:
@@ -512,7 +595,7 @@ class Scenario:
             raise ValueError(f"reset options must be among {', '.join(RESET_OPTIONS)}; got {sorted(unknown)}")
         changes: dict[str, Any] = {}
         for name, lo, hi in self.randomize:
-            changes.update(self._draw_changes(name, float(rng.uniform(lo, hi))))
+            changes.update(self._draw_changes(name, self._draw_value(rng, name, lo, hi)))
         phase = float(rng.uniform(0.0, 2.0 * math.pi))
         if self.start == "random":
             x0 = float(rng.uniform(-RANDOM_START_X, RANDOM_START_X))
@@ -546,14 +629,31 @@ class Scenario:
         forcing = None if self.is_tone else realize(self.excitation, rng, self.control_rate, self.episode_steps)
         return params, state, self.reward_divisor(params), forcing
 
+    def _draw_value(self, rng: np.random.Generator, name: str, lo: float, hi: float) -> float:
+        """One value of a randomized range: uniform, or log-uniform for the frequency with
+        ``randomize_log`` (one uniform draw from ``rng`` either way)."""
+        if name == "frequency" and self.randomize_log:
+            return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+        return float(rng.uniform(lo, hi))
+
     def reward_divisor(self, params: DamperParams) -> float:
-        """1, or the analytic constant-optimum power (Eq. 16) for ``reward_normalization='analytic'``."""
+        """The reward divisor of an episode of ``params`` (W): 1 for ``"none"``, the analytic
+        constant-optimum power (Eq. 16) for ``"analytic"``, the best constant viscous damper's
+        power (c included, :func:`~.core.analytic.best_viscous_damper`) for ``"viscous"``."""
         if self.reward_normalization == "none":
             return 1.0
-        power = analytic_optimum(params).power
+        if self.reward_normalization == "viscous":
+            power = best_viscous_damper(params.amplitude, params.omega, params.mass, params.stiffness, params.damping)[
+                1
+            ]
+            what = "best constant viscous damper's power"
+        else:
+            power = analytic_optimum(params).power
+            what = "analytic optimum power"
         if not math.isfinite(power) or power <= 0.0:
             raise ValueError(
-                f"the analytic optimum power is {power!r} W for this scenario; use reward_normalization='none'"
+                f"reward_normalization={self.reward_normalization!r}: the {what} is {power!r} W at "
+                f"{params.frequency:g} Hz, {params.amplitude:g} N; use reward_normalization='none'"
             )
         return power
 
@@ -561,8 +661,10 @@ class Scenario:
         """One fixed (non-randomized) scenario drawn from the randomization ranges."""
         over = dict(self.overrides)
         for name, lo, hi in self.randomize:
-            over.update(self._draw_changes(name, float(rng.uniform(lo, hi))))
-        return Scenario.from_kwargs(**{**self.env_kwargs(), "params": over, "randomize": False, "env_id": self.env_id})
+            over.update(self._draw_changes(name, self._draw_value(rng, name, lo, hi)))
+        kw = {**self.env_kwargs(), "params": over, "randomize": False, "env_id": self.env_id}
+        kw.pop("randomize_log", None)
+        return Scenario.from_kwargs(**kw)
 
     def draws(self, n: int, seed: int = 0) -> list[Scenario]:
         """``n`` fixed scenarios drawn with ``numpy.random.default_rng(seed)`` (a non-randomized

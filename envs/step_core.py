@@ -30,7 +30,7 @@ from .info_schema import (
     ledger_row_dict,
 )
 from .scenario import Scenario
-from .spaces import OBS_BOUND, obs_size
+from .spaces import OBS_BOUND, obs_scales
 from .step_kernel import PARALLEL_MIN_ROWS, env_step, env_step_batch, env_step_rows, fill_obs, new_ledger
 
 
@@ -52,9 +52,12 @@ class StepCore:
         self.s = np.zeros((n, N_STATE))
         self.out = np.zeros((n, N_OUT))
         self.ledger = np.zeros((n, N_LEDGER))
-        self.obs = np.zeros((n, obs_size(scenario.full_state)), np.float32)
+        self.obs = np.zeros((n, scenario.obs_size), np.float32)
+        #: each row's observation divisors (:func:`~.spaces.obs_scales`; per episode with
+        #: ``obs_range="adaptive"``, else the fixed scales in every row)
+        self.scale = np.tile(self._scales(base), (n, 1))
         self.info = np.zeros((n, N_INFO))
-        self.divisor = np.ones(n)  # reward divisor of each row's episode (1 or the analytic optimum, W)
+        self.divisor = np.ones(n)  # reward divisor of each row's episode (1 or a power in W, Scenario.reward_divisor)
         #: each row's excitation samples at the control instants (N; non-tone families only: the
         #: tone is computed by the kernel), written into the parameter rows before every step
         self.forcing: np.ndarray | None = None if scenario.is_tone else np.zeros((n, scenario.episode_steps + 1))
@@ -63,9 +66,13 @@ class StepCore:
         self._kernel = env_step_batch if n >= PARALLEL_MIN_ROWS else env_step_rows
         self._row0 = self._row_views(0)
 
+    def _scales(self, params: DamperParams) -> np.ndarray:
+        sc = self.scenario
+        return obs_scales(params, sc.full_state, sc.obs_frequency, sc.obs_range)
+
     def _row_views(self, i: int) -> tuple[np.ndarray, ...]:
         # one-row views for the scalar fast path of the single env (the buffers never reallocate)
-        return (self.p[i], self.s[i], self.out[i], self.ledger[i], self.obs[i], self.info[i])
+        return (self.p[i], self.s[i], self.out[i], self.ledger[i], self.scale[i], self.obs[i], self.info[i])
 
     def __getstate__(self) -> dict[str, Any]:
         # views would unpickle as copies detached from the buffers: rebuild them instead
@@ -89,21 +96,23 @@ class StepCore:
             start_force(self.p[i], forcing)
         self.s[i] = state
         self.divisor[i] = divisor
+        if self.scenario.obs_range != "fixed":
+            self.scale[i] = self._scales(params)
         self.ledger[i] = new_ledger(self.p[i], self.s[i])
-        fill_obs(self.p[i], self.s[i], self.obs[i])
+        fill_obs(self.p[i], self.s[i], self.scale[i], self.obs[i])
         return params
 
     # ------------------------------------------------------------------ stepping
     def step(self, actions: np.ndarray, steps: np.ndarray) -> np.ndarray:
         """Step every row with the normalized ``actions`` (float64, shape ``(n,)``); ``steps`` is
         each row's control-step index in its episode (for the excitation samples). Returns the
-        rewards (W, or fractions of the analytic optimum)."""
+        rewards (W, or divided by the scenario's reward divisor, :meth:`Scenario.reward_divisor`)."""
         if not np.isfinite(actions).all():
             bad = np.flatnonzero(~np.isfinite(actions))
             raise ValueError(f"actions must be finite; copies {bad[:8].tolist()} got {actions[bad[:8]].tolist()}")
         if self.forcing is not None:
             step_forces(self.p, self.forcing, steps)
-        self._kernel(self.p, self.s, actions, self.n_sub, self.out, self.ledger, self.obs, self.info)
+        self._kernel(self.p, self.s, actions, self.n_sub, self.out, self.ledger, self.scale, self.obs, self.info)
         return self.info[:, I_P_FRIC] / self.divisor
 
     def step_one(self, action: float, step: int) -> float:
@@ -111,10 +120,10 @@ class StepCore:
         work around the kernel (bit-identical to :meth:`step`); returns the reward."""
         if not math.isfinite(action):
             raise ValueError(f"action must be finite, got {action!r}")
-        p, s, out, ledger, obs, info = self._row0
+        p, s, out, ledger, scale, obs, info = self._row0
         if self.forcing is not None:
             step_force(p, self.forcing[0], step)
-        env_step(p, s, action, self.n_sub, out, ledger, obs, info)
+        env_step(p, s, action, self.n_sub, out, ledger, scale, obs, info)
         return float(info[I_P_FRIC]) / float(self.divisor[0])
 
     # ------------------------------------------------------------------ observation

@@ -64,7 +64,11 @@ from .info_schema import (
     N_LEDGER,
     ledger_row_dict,
 )
-from .spaces import A_SCALE, F_SCALE, OBS_BOUND, V_SCALE, X_SCALE, Z_SCALE
+from .spaces import FREQUENCY_REF, FULL_STATE_NAMES, OBS_BOUND, SENSOR_NAMES
+
+_N_SENSORS = len(SENSOR_NAMES)
+_N_FULL = len(FULL_STATE_NAMES)
+_OMEGA_REF = 2.0 * math.pi * FREQUENCY_REF
 
 
 @njit(cache=True, inline="always")
@@ -73,9 +77,12 @@ def _clip(v: float) -> float:
 
 
 @njit(cache=True)
-def fill_obs(p: np.ndarray, s: np.ndarray, obs: np.ndarray) -> None:
-    """Write the scaled sensor observation (and, if ``obs`` has 9 entries, the full state).
+def fill_obs(p: np.ndarray, s: np.ndarray, scale: np.ndarray, obs: np.ndarray) -> None:
+    """Write the observation in the layout of :mod:`.spaces`, each entry divided by its
+    ``scale`` (the row of :func:`~frictiongym.envs.spaces.obs_scales`) and clipped.
 
+    The layout is read from the length of ``obs``: 7 sensors, 9 with the full state (z, F_f),
+    and one more (8 or 10) with the excitation frequency last, ``ln(omega / omega_ref)``.
     The measured excitation force is the tone's plus the external force now (``p[P_F_EXT1]``,
     the end of the step just taken; the envs set it to the first sample at reset), never a
     later sample. Without a tone (amplitude 0) the phase features are 0: nothing but measured
@@ -83,20 +90,25 @@ def fill_obs(p: np.ndarray, s: np.ndarray, obs: np.ndarray) -> None:
     ph = p[P_OMEGA] * s[S_TIME] + p[P_PHASE]
     c = math.cos(ph)
     amp = p[P_AMPLITUDE]
-    obs[0] = _clip(s[S_X] / X_SCALE)
-    obs[1] = _clip(s[S_V] / V_SCALE)
-    obs[2] = _clip(s[S_ACC] / A_SCALE)
-    obs[3] = _clip((amp * c + p[P_F_EXT1]) / F_SCALE)
-    obs[4] = _clip(max(s[S_FN], 0.0) / F_SCALE)  # a load cell reads contact force only
+    obs[0] = _clip(s[S_X] / scale[0])
+    obs[1] = _clip(s[S_V] / scale[1])
+    obs[2] = _clip(s[S_ACC] / scale[2])
+    obs[3] = _clip((amp * c + p[P_F_EXT1]) / scale[3])
+    obs[4] = _clip(max(s[S_FN], 0.0) / scale[4])  # a load cell reads contact force only
     obs[5] = math.sin(ph) if amp != 0.0 else 0.0
     obs[6] = c if amp != 0.0 else 0.0
-    if obs.shape[0] > 7:
-        obs[7] = _clip(s[S_Z] / Z_SCALE)
-        obs[8] = _clip(s[S_FF] / F_SCALE)
+    n = obs.shape[0]
+    if n >= _N_FULL:
+        obs[7] = _clip(s[S_Z] / scale[7])
+        obs[8] = _clip(s[S_FF] / scale[8])
+    if (n - _N_SENSORS) % 2 == 1:
+        obs[n - 1] = _clip(math.log(p[P_OMEGA] / _OMEGA_REF) / scale[n - 1])
 
 
 @njit(cache=True, inline="always")
-def _book(p: np.ndarray, s: np.ndarray, out: np.ndarray, ledger: np.ndarray, obs: np.ndarray) -> None:
+def _book(
+    p: np.ndarray, s: np.ndarray, out: np.ndarray, ledger: np.ndarray, scale: np.ndarray, obs: np.ndarray
+) -> None:
     """Accumulate the call's integrals into the ledger and observe."""
     ledger[L_W_EXC] += out[O_W_EXC]
     ledger[L_W_VISC] += out[O_W_VISC]
@@ -104,7 +116,7 @@ def _book(p: np.ndarray, s: np.ndarray, out: np.ndarray, ledger: np.ndarray, obs
     ledger[L_D_FRIC] += out[O_D_FRIC]
     ledger[L_E] = stored_energy(p, s)
     ledger[L_RESIDUAL] = ledger[L_W_EXC] - ledger[L_W_VISC] - ledger[L_D_FRIC] - (ledger[L_E] - ledger[L_E0])
-    fill_obs(p, s, obs)
+    fill_obs(p, s, scale, obs)
 
 
 @njit(cache=True, inline="always")
@@ -144,15 +156,16 @@ def env_step(
     n_sub: int,
     out: np.ndarray,
     ledger: np.ndarray,
+    scale: np.ndarray,
     obs: np.ndarray,
     info: np.ndarray,
 ) -> None:
     """One control step for the normalized action ``a`` (finite; checked by the caller): map it
     onto the command, ``advance`` for ``n_sub`` substeps, accumulate the ledger, write the info
-    row and the observation."""
+    row and the observation (divided by the ``scale`` row, :func:`fill_obs`)."""
     u = _command(p, a, info)
     advance(p, s, u, n_sub, out)
-    _book(p, s, out, ledger, obs)
+    _book(p, s, out, ledger, scale, obs)
     _report(s, out, info)
 
 
@@ -165,6 +178,7 @@ def _env_block(
     n_sub: int,
     out: np.ndarray,
     ledger: np.ndarray,
+    scale: np.ndarray,
     obs: np.ndarray,
     info: np.ndarray,
     start: int,
@@ -178,7 +192,7 @@ def _env_block(
         u[i] = _command(p[i * p_stride], a[i], info[i])
     advance_block(p, s, u, n_sub, out, start, stop, w)
     for i in range(start, stop):
-        _book(p[i * p_stride], s[i], out[i], ledger[i], obs[i])
+        _book(p[i * p_stride], s[i], out[i], ledger[i], scale[i], obs[i])
         _report(s[i], out[i], info[i])
 
 
@@ -190,17 +204,19 @@ def env_step_batch(
     n_sub: int,
     out: np.ndarray,
     ledger: np.ndarray,
+    scale: np.ndarray,
     obs: np.ndarray,
     info: np.ndarray,
 ) -> None:
     """:func:`env_step` for every row (``p`` has one shared row or one per copy), in blocks of
-    the vectorized kernel spread over the threads; bit-identical to :func:`env_step` per row."""
+    the vectorized kernel spread over the threads; bit-identical to :func:`env_step` per row
+    (``scale`` and ``obs`` have one row per copy)."""
     n = s.shape[0]
     u = np.empty(n)  # the commands: once per control step, not per substep
     for bi in prange((n + _LANES - 1) // _LANES):
         w = new_block()
         start = bi * _LANES
-        _env_block(p, s, a, u, n_sub, out, ledger, obs, info, start, min(start + _LANES, n), w)
+        _env_block(p, s, a, u, n_sub, out, ledger, scale, obs, info, start, min(start + _LANES, n), w)
 
 
 @njit(cache=True)
@@ -211,6 +227,7 @@ def env_step_rows(
     n_sub: int,
     out: np.ndarray,
     ledger: np.ndarray,
+    scale: np.ndarray,
     obs: np.ndarray,
     info: np.ndarray,
 ) -> None:
@@ -220,7 +237,7 @@ def env_step_rows(
     u = np.empty(n)
     w = new_block()
     for start in range(0, n, _LANES):
-        _env_block(p, s, a, u, n_sub, out, ledger, obs, info, start, min(start + _LANES, n), w)
+        _env_block(p, s, a, u, n_sub, out, ledger, scale, obs, info, start, min(start + _LANES, n), w)
 
 
 #: Smallest batch stepped with the parallel kernel. The kernel steps blocks of ``_LANES`` (32)

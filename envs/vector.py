@@ -14,7 +14,7 @@ from gymnasium.vector.utils import batch_space
 from .core.params import DamperParams
 from .info_schema import INFO_NAMES, LEDGER_NAMES
 from .scenario import Scenario, scenario_from_env_kwargs
-from .spaces import OBS_BOUND, obs_size
+from .spaces import OBS_BOUND
 from .step_core import StepCore
 
 
@@ -65,7 +65,7 @@ class FrictionDamperVectorEnv(VectorEnv):
         limits = [v for v in (max_episode_steps, self.scenario.episode_steps) if v is not None]
         self.max_episode_steps = min(limits)
 
-        n_obs = obs_size(self.scenario.full_state)
+        n_obs = self.scenario.obs_size
         self.single_observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, (n_obs,), np.float32)
         self.single_action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)

@@ -305,7 +305,10 @@ def evaluate_agent(
         reference_power = (analytic_optimum(params).power, find_best_constant(scenario).power)
     steps, skip = episode_steps(s.episode_duration, s.transient, scenario.control_rate)
     seeds = [episode_seed(sd, e) for sd in s.seeds for e in range(s.episodes)]
-    venv = scenario.replace(episode_duration=s.episode_duration).make_vec(len(seeds))
+    # the agent's observation (a trained model's options, e.g. obs_frequency) on this scenario's physics
+    observe = getattr(agent, "observation_options", None)
+    obs_kw = observe() if callable(observe) else {}
+    venv = scenario.replace(episode_duration=s.episode_duration, **obs_kw).make_vec(len(seeds))
     t0 = time.perf_counter()
     try:
         r = run_episodes(

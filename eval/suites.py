@@ -15,6 +15,8 @@ own) holds::
       - {scenario: {env_id: frictiongym/FrictionDamperRandom-v0}, n: 8, seed: 0}
     train:                     # optional: what `frictiongym compare --suite` trains on
       - {env_id: frictiongym/FrictionDamperIdeal-v0, randomize: {frequency: [20, 200]}}
+    hyperparams:               # optional: algo -> hyperparameter file of the training
+      ppo: ppo_generalist.yml  # (beside the suite file, else a packaged one; --hyperparams wins)
 
 A relative ``excitation.path`` (the ``record`` family) is read from beside the suite file.
 Every evaluated entry becomes a fixed (non-randomized) :class:`~frictiongym.envs.scenario.Scenario`,
@@ -34,7 +36,7 @@ from typing import Any
 
 from frictiongym.envs.scenario import SCENARIO_KWARGS, Scenario, load_mapping_file
 
-SUITE_KEYS = ("name", "version", "description", "scenarios", "sweeps", "draws", "train")
+SUITE_KEYS = ("name", "version", "description", "scenarios", "sweeps", "draws", "train", "hyperparams")
 
 
 @dataclass(frozen=True)
@@ -48,6 +50,13 @@ class Suite:
     source: str  # the file it was read from
     #: training scenarios of ``frictiongym compare --suite`` (may be randomized; from registered ids)
     train: tuple[Scenario, ...] = ()
+    #: ``(algo, file name)`` pairs: the hyperparameter file of each algorithm's training
+    #: (resolved by :func:`frictiongym.train.config.resolve_hyperparams_file`)
+    hyperparams: tuple[tuple[str, str], ...] = ()
+
+    def hyperparams_for(self, algo: str) -> str | None:
+        """The suite's hyperparameter file name for ``algo`` (None: the packaged default)."""
+        return dict(self.hyperparams).get(algo)
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -57,6 +66,7 @@ class Suite:
             "source": self.source,
             "scenarios": [s.to_dict() for s in self.scenarios],
             "train": [s.to_dict() for s in self.train],
+            "hyperparams": dict(self.hyperparams),
         }
 
 
@@ -157,6 +167,11 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
         if sc.env_id is None:
             raise ValueError(f"suite {source}, train[{i}]: a training scenario needs an env_id (its hyperparameters)")
         train.append(sc)
+    hp = data.get("hyperparams") or {}
+    if not isinstance(hp, Mapping) or not all(isinstance(k, str) and isinstance(v, str) and v for k, v in hp.items()):
+        raise ValueError(f"suite {source}: hyperparams must map algorithm names to file names, got {hp!r}")
+    if hp and not train:
+        raise ValueError(f"suite {source}: hyperparams apply to the train: section, which the suite lacks")
     return Suite(
         name=name,
         version=version,
@@ -164,6 +179,7 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
         scenarios=tuple(out),
         source=source,
         train=tuple(train),
+        hyperparams=tuple(sorted(hp.items())),
     )
 
 

@@ -21,6 +21,7 @@ import pytest
 from frictiongym.envs.core.kernel import new_state
 from frictiongym.envs.core.layout import N_OUT
 from frictiongym.envs.core.params import make_params
+from frictiongym.envs.spaces import FREQUENCY_SCALE, SCALES
 from frictiongym.envs.step_kernel import N_INFO, env_step, env_step_batch, new_ledger
 
 #: A rollout of the Random id's vector env (per-copy scenarios) and of a single LuGre env with
@@ -101,7 +102,7 @@ def _row_params(n: int) -> np.ndarray:
     return np.array(rows)
 
 
-@pytest.mark.parametrize("obs_size", [7, 9])
+@pytest.mark.parametrize("obs_size", [7, 8, 9, 10])
 def test_batched_step_kernel_equals_scalar_kernel_row_by_row(obs_size: int) -> None:
     n, n_sub, steps = 12, 25, 120
     p = _row_params(n)
@@ -112,11 +113,15 @@ def test_batched_step_kernel_equals_scalar_kernel_row_by_row(obs_size: int) -> N
     out, out_ref = np.zeros((n, N_OUT)), np.zeros((n, N_OUT))
     obs, obs_ref = np.zeros((n, obs_size), np.float32), np.zeros((n, obs_size), np.float32)
     info, info_ref = np.zeros((n, N_INFO)), np.zeros((n, N_INFO))
+    # per-row observation scales (as obs_range="adaptive" gives them), the layout from the size
+    base = SCALES[: 9 if obs_size >= 9 else 7]
+    scale = np.tile(np.append(base, FREQUENCY_SCALE) if obs_size in (8, 10) else base, (n, 1))
+    scale[:, :3] *= rng.uniform(0.2, 5.0, (n, 1))
     for _ in range(steps):
         a = rng.uniform(-1.25, 1.25, n)  # beyond [-1, 1]: the saturation is exercised too
-        env_step_batch(p, s, a, n_sub, out, led, obs, info)
+        env_step_batch(p, s, a, n_sub, out, led, scale, obs, info)
         for i in range(n):
-            env_step(p[i], s_ref[i], a[i], n_sub, out_ref[i], led_ref[i], obs_ref[i], info_ref[i])
+            env_step(p[i], s_ref[i], a[i], n_sub, out_ref[i], led_ref[i], scale[i], obs_ref[i], info_ref[i])
         assert np.array_equal(s, s_ref) and np.array_equal(out, out_ref)
         assert np.array_equal(led, led_ref) and np.array_equal(obs, obs_ref)
         assert np.array_equal(info, info_ref)

@@ -50,6 +50,22 @@ def packaged_hyperparams_path(algo: str) -> Path:
     return Path(str(resources.files("frictiongym.train").joinpath("hyperparams").joinpath(f"{algo}.yml")))
 
 
+def resolve_hyperparams_file(name: str | Path, beside: str | Path | None = None) -> Path:
+    """A hyperparameter file named by a suite: ``name`` as a path (relative to the folder
+    ``beside``, the suite file's), else a file of that name shipped in ``train/hyperparams``;
+    FileNotFoundError naming both places otherwise."""
+    path = Path(name)
+    candidates = [path] if path.is_absolute() else ([Path(beside) / path] if beside is not None else []) + [path]
+    packaged = Path(str(resources.files("frictiongym.train").joinpath("hyperparams").joinpath(path.name)))
+    for c in [*candidates, packaged]:
+        if c.is_file():
+            return c
+    raise FileNotFoundError(
+        f"hyperparameter file {str(name)!r} is neither at {', '.join(str(c) for c in candidates)} "
+        f"nor packaged ({packaged.parent})"
+    )
+
+
 def check_algo(algo: str) -> str:
     if algo not in ALGOS:
         raise ValueError(f"--algo must be one of {', '.join(ALGOS)}, got {algo!r}")

@@ -3,8 +3,10 @@
 For a suite with a ``train:`` section (see :mod:`frictiongym.eval.suites`):
 
 1. one policy is trained per training scenario (typically one randomized scenario per
-   actuator, e.g. the ideal actuator over 20-200 Hz) with the packaged hyperparameters of
-   its env id (or ``--hyperparams``), into ``ROOT/train/<k>_<env>``;
+   actuator, e.g. the ideal actuator over 20-200 Hz) with the hyperparameters of its env id
+   from ``--hyperparams``, else the suite's ``hyperparams`` file for the algorithm (the
+   frequency suite's ``ppo_generalist.yml``), else the packaged file, into
+   ``ROOT/train/<k>_<env>``;
 2. the policies and the baselines are evaluated on every scenario of the suite with that
    scenario's own references (best constant, classical laws tuned there, the achievable
    optimum); a policy is left out of the scenarios it cannot act in (the other actuator);
@@ -24,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from .compare import baseline_specs, evaluation_settings
-from .config import TrainConfig, resolve_config
+from .config import TrainConfig, resolve_config, resolve_hyperparams_file
 from .run_dir import RunDir, atomic_write_text
 from .trainer import TrainResult, thread_counts, train
 
@@ -84,6 +86,11 @@ def suite_training_configs(
             f"suite {suite.name} has no train: section; compare --suite needs the scenarios to train on "
             "(see frictiongym/eval/suites/frequency.yml)"
         )
+    own = suite.hyperparams_for(algo)
+    if hyperparams is None and own is not None:
+        # the suite's own file for this algorithm (e.g. ppo_generalist.yml), beside the suite or packaged
+        source = Path(suite.source)
+        hyperparams = resolve_hyperparams_file(own, source.parent if source.is_file() else None)
     if quick:
         timesteps = timesteps or QUICK_TIMESTEPS
         n_envs = n_envs or QUICK_N_ENVS
