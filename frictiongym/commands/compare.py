@@ -56,7 +56,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--n-envs", default=None, help="parallel env copies (default: the hyperparameter file's)")
     p.add_argument("--seed", default=0, help="training seed (default: 0)")
     p.add_argument(
-        "--hyperparams", default=None, metavar="FILE.yml", help="rl-zoo format PPO hyperparameters (default: packaged)"
+        "--hyperparams",
+        default=None,
+        metavar="FILE.yml",
+        help="rl-zoo format PPO hyperparameters (default: with --suite the suite's hyperparams file, "
+        "e.g. ppo_generalist.yml for frequency; else packaged)",
     )
     p.add_argument("--device", default="cpu", help="torch device: cpu or auto (default: cpu)")
     p.add_argument(
