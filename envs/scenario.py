@@ -547,20 +547,14 @@ class Scenario:
             raise ValueError(
                 f"episode_duration must be at least one control step ({1.0 / self.control_rate:g} s), got {self.episode_duration!r}"
             )
-        if self.randomize_log and dict((k, lo) for k, lo, _ in self.randomize)["frequency"] <= 0.0:
+        if self.randomize_log and min(lo for k, lo, _ in self.randomize if k == "frequency") <= 0.0:
             raise ValueError("randomize_log=True needs a frequency range above 0 Hz (its logarithm is drawn)")
-        for name, lo, hi in self.randomize:
-            for value in (lo, hi):  # fail now, not mid-episode: both ends must be valid physics
-                end = self.params_with(self._draw_changes(name, value))
-                self._check_episode_params(end)
-        self._check_episode_params(p)
-
-    def _check_episode_params(self, params: DamperParams) -> None:
-        """The reward divisor and the observation scales of an episode of ``params`` exist
-        (ValueError naming ``reward_normalization`` or ``obs_range`` otherwise)."""
-        if self.reward_normalization != "none" and (not self.randomize or params is not self.params):
+        # fail now, not mid-episode: both ends of every range (or the one fixed episode) must be
+        # valid physics with a reward divisor and observation scales
+        ends = [self.params_with(self._draw_changes(name, v)) for name, lo, hi in self.randomize for v in (lo, hi)]
+        for params in ends or [p]:
             self.reward_divisor(params)
-        obs_scales(params, self.full_state, self.obs_frequency, self.obs_range)
+            obs_scales(params, self.full_state, self.obs_frequency, self.obs_range)
 
     # ------------------------------------------------------------------ episodes
     def params_with(self, changes: Mapping[str, Any]) -> DamperParams:
@@ -643,9 +637,8 @@ class Scenario:
         if self.reward_normalization == "none":
             return 1.0
         if self.reward_normalization == "viscous":
-            power = best_viscous_damper(params.amplitude, params.omega, params.mass, params.stiffness, params.damping)[
-                1
-            ]
+            p = params
+            _, power = best_viscous_damper(p.amplitude, p.omega, p.mass, p.stiffness, p.damping)
             what = "best constant viscous damper's power"
         else:
             power = analytic_optimum(params).power

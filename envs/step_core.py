@@ -53,9 +53,10 @@ class StepCore:
         self.out = np.zeros((n, N_OUT))
         self.ledger = np.zeros((n, N_LEDGER))
         self.obs = np.zeros((n, scenario.obs_size), np.float32)
-        #: each row's observation divisors (:func:`~.spaces.obs_scales`; per episode with
-        #: ``obs_range="adaptive"``, else the fixed scales in every row)
-        self.scale = np.tile(self._scales(base), (n, 1))
+        #: each row's observation divisors (:func:`~.spaces.obs_scales`): the fixed scales, or
+        #: with ``obs_range="adaptive"`` those of each row's episode (written at its start)
+        fixed = obs_scales(base, scenario.full_state, scenario.obs_frequency, "fixed")
+        self.scale = np.tile(fixed, (n, 1))
         self.info = np.zeros((n, N_INFO))
         self.divisor = np.ones(n)  # reward divisor of each row's episode (1 or a power in W, Scenario.reward_divisor)
         #: each row's excitation samples at the control instants (N; non-tone families only: the
@@ -65,10 +66,6 @@ class StepCore:
         self.obs_noise = scenario.obs_noise
         self._kernel = env_step_batch if n >= PARALLEL_MIN_ROWS else env_step_rows
         self._row0 = self._row_views(0)
-
-    def _scales(self, params: DamperParams) -> np.ndarray:
-        sc = self.scenario
-        return obs_scales(params, sc.full_state, sc.obs_frequency, sc.obs_range)
 
     def _row_views(self, i: int) -> tuple[np.ndarray, ...]:
         # one-row views for the scalar fast path of the single env (the buffers never reallocate)
@@ -96,8 +93,9 @@ class StepCore:
             start_force(self.p[i], forcing)
         self.s[i] = state
         self.divisor[i] = divisor
-        if self.scenario.obs_range != "fixed":
-            self.scale[i] = self._scales(params)
+        sc = self.scenario
+        if sc.obs_range != "fixed":
+            self.scale[i] = obs_scales(params, sc.full_state, sc.obs_frequency, sc.obs_range)
         self.ledger[i] = new_ledger(self.p[i], self.s[i])
         fill_obs(self.p[i], self.s[i], self.scale[i], self.obs[i])
         return params
