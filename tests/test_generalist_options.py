@@ -306,3 +306,44 @@ def test_options_travel_with_a_saved_model_into_its_evaluation(tmp_path: Path) -
     # a band excitation cannot give the adaptive range: the model is left out of it, in one line
     with pytest.raises(AgentDoesNotFit, match="obs_range"):
         agent.check_scenario(Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", excitation=BAND))
+
+
+# ---------------------------------------------------------------------- the frequency suite
+def test_the_frequency_suite_trains_its_generalists_with_the_options_and_ppo_generalist(tmp_path: Path) -> None:
+    pytest.importorskip("stable_baselines3")
+    from frictiongym.eval.suites import load_suite, suite_from_dict
+    from frictiongym.train.suite_compare import suite_training_configs
+    from train_helpers import write_tiny_hyperparams
+
+    suite = load_suite("frequency")
+    assert suite.hyperparams_for("ppo") == "ppo_generalist.yml" and suite.hyperparams_for("sac") is None
+    configs = suite_training_configs(suite, quick=True)
+    assert [c.scenario.params.actuator for c in configs] == ["ideal", "piezo"]
+    for c in configs:
+        assert c.hyperparams["gamma"] == 0.995 and c.hyperparams["gae_lambda"] == 0.95
+        assert c.hyperparams_source.endswith(f"ppo_generalist.yml[{c.env_id}]")
+        sc = c.scenario
+        assert (sc.obs_range, sc.obs_frequency, sc.reward_normalization, sc.randomize_log) == (
+            "adaptive",
+            True,
+            "viscous",
+            True,
+        )
+        assert sc.randomize == (("frequency", 20.0, 200.0),)
+    # --hyperparams wins over the suite's file
+    tiny = write_tiny_hyperparams(tmp_path)
+    assert suite_training_configs(suite, quick=True, hyperparams=tiny)[0].hyperparams["gamma"] == 0.95
+    # a suite's file is looked up beside the suite first
+    (tmp_path / "mine.yml").write_text(tiny.read_text())
+    data = {"sweeps": [{"base": {"preset": "ideal"}, "vary": {"frequency": [40, 80]}}]}
+    train = [{"env_id": "frictiongym/FrictionDamperIdeal-v0"}]
+    own = suite_from_dict({**data, "train": train, "hyperparams": {"ppo": "mine.yml"}}, str(tmp_path / "s.yml"))
+    (tmp_path / "s.yml").write_text("")
+    assert suite_training_configs(own, quick=True)[0].hyperparams["gamma"] == 0.95
+    missing = suite_from_dict({**data, "train": train, "hyperparams": {"ppo": "none.yml"}}, str(tmp_path / "s.yml"))
+    with pytest.raises(FileNotFoundError, match="none.yml"):
+        suite_training_configs(missing, quick=True)
+    with pytest.raises(ValueError, match="hyperparams"):
+        suite_from_dict({**data, "train": train, "hyperparams": ["ppo_generalist.yml"]})
+    with pytest.raises(ValueError, match="hyperparams"):
+        suite_from_dict({**data, "hyperparams": {"ppo": "ppo_generalist.yml"}})
