@@ -16,8 +16,8 @@ own) holds::
     train:                     # optional: what `frictiongym compare --suite` trains on
       - {env_id: frictiongym/FrictionDamperIdeal-v0, randomize: {frequency: [20, 200]}}
     # train: each              # ... or one specialist per scenario, evaluated on its own scenario
-    hyperparams:               # optional: zoo keys per algorithm over the packaged file's, for this suite's training
-      ppo: {gamma: 0.995}
+    hyperparams:               # optional: algo -> hyperparameter file of the training
+      ppo: ppo_long_horizon.yml  # (beside the suite file, else a packaged one; --hyperparams wins)
 
 A relative ``excitation.path`` (the ``record`` family) is read from beside the suite file.
 Every evaluated entry becomes a fixed (non-randomized) :class:`~frictiongym.envs.scenario.Scenario`,
@@ -31,7 +31,7 @@ evaluated on its own scenario only, all in one table row.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import resources
 from itertools import product
 from pathlib import Path
@@ -55,9 +55,13 @@ class Suite:
     train: tuple[Scenario, ...] = ()
     #: ``train: each``: one specialist per scenario (``train`` is then the scenarios themselves)
     train_each: bool = False
-    #: algorithm -> zoo keys applied over the packaged hyperparameters when ``compare --suite``
-    #: trains (not when ``--hyperparams`` gives a file)
-    hyperparams: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    #: ``(algo, file name)`` pairs: the hyperparameter file of each algorithm's training
+    #: (resolved by :func:`frictiongym.train.config.resolve_hyperparams_file`)
+    hyperparams: tuple[tuple[str, str], ...] = ()
+
+    def hyperparams_for(self, algo: str) -> str | None:
+        """The suite's hyperparameter file name for ``algo`` (None: the packaged default)."""
+        return dict(self.hyperparams).get(algo)
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -67,7 +71,7 @@ class Suite:
             "source": self.source,
             "scenarios": [s.to_dict() for s in self.scenarios],
             "train": "each" if self.train_each else [s.to_dict() for s in self.train],
-            "hyperparams": {k: dict(v) for k, v in self.hyperparams.items()},
+            "hyperparams": dict(self.hyperparams),
         }
 
 
@@ -184,13 +188,11 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
         if sc.env_id is None:
             raise ValueError(f"suite {source}, train[{i}]: a training scenario needs an env_id (its hyperparameters)")
         train.append(sc)
-    hyperparams = data.get("hyperparams") or {}
-    if not isinstance(hyperparams, Mapping) or not all(
-        isinstance(k, str) and isinstance(v, Mapping) for k, v in hyperparams.items()
-    ):
-        raise ValueError(
-            f"suite {source}: hyperparams must map algorithm names to zoo keys, e.g. {{ppo: {{gamma: 0.995}}}}"
-        )
+    hp = data.get("hyperparams") or {}
+    if not isinstance(hp, Mapping) or not all(isinstance(k, str) and isinstance(v, str) and v for k, v in hp.items()):
+        raise ValueError(f"suite {source}: hyperparams must map algorithm names to file names, got {hp!r}")
+    if hp and not train:
+        raise ValueError(f"suite {source}: hyperparams apply to the train: section, which the suite lacks")
     return Suite(
         name=name,
         version=version,
@@ -199,7 +201,7 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
         source=source,
         train=tuple(train),
         train_each=train_each,
-        hyperparams={str(k): dict(v) for k, v in hyperparams.items()},
+        hyperparams=tuple(sorted(hp.items())),
     )
 
 

@@ -133,19 +133,17 @@ def test_suite_argument_names_a_packaged_suite_by_name(tmp_path: Path) -> None:
     assert suite_argument(load_suite(path)) == str(path)
 
 
-def test_a_suite_carries_its_training_hyperparameters(tmp_path: Path) -> None:
+def test_the_broadband_specialists_train_with_the_long_horizon_files(tmp_path: Path) -> None:
     from frictiongym.train.suite_compare import suite_training_configs
 
     suite = load_suite("broadband")
     (config, *_) = suite_training_configs(suite, "ppo")
     assert config.hyperparams["gamma"] == 0.995 and config.hyperparams["gae_lambda"] == 0.95
-    assert "with {'gamma': 0.995" in config.hyperparams_source
+    assert config.hyperparams_source.endswith("ppo_long_horizon.yml[frictiongym/FrictionDamperIdeal-v0]")
     (lstm, *_) = suite_training_configs(suite, "ppo_lstm")
     assert lstm.hyperparams["gamma"] == 0.995 and lstm.policy == "MlpLstmPolicy"
-    # a file of the user's replaces the packaged file, and the suite's keys do not apply over it
+    # a file of the user's wins over the suite's
     own = tmp_path / "own.yml"
     own.write_text(yaml.safe_dump({IDEAL: {"n_envs": 4, "n_timesteps": 1000, "gamma": 0.9}}))
     (mine, *_) = suite_training_configs(suite, "ppo", hyperparams=own)
     assert mine.hyperparams["gamma"] == 0.9
-    with pytest.raises(ValueError, match="hyperparams must map algorithm names to zoo keys"):
-        suite_from_dict({**SUITE, "hyperparams": {"ppo": 0.99}}, "x.yml")

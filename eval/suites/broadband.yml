@@ -5,13 +5,13 @@
 # exists for the single tone only). The record is synthetic (eval/data/README.md).
 # `frictiongym compare --suite broadband` trains one specialist per family (train: each) and
 # evaluates each on its own family, with the packaged hyperparameters of the ideal id except a
-# longer horizon: gamma 0.98 (tuned on the 80 Hz tone) looks 1/(1 - gamma) = 50 steps = 25 ms
-# ahead at 2 kHz, about one period at the 44 Hz resonance and shorter than the decay of the
-# lightly damped mode (2m/c = 64 ms, Table 1); gamma 0.995 looks 0.1 s ahead. gamma 0.995 and
-# gae_lambda 0.95 raised PPO (200k frames, seed
-# 0) from 0.76x to 0.97x the best constant on the tones, 0.95x to 1.20x on the pulse, 0.86x to
-# 0.93x on the burst, 1.14x to 1.17x on the band (one hand-run training each, no result file holds
-# these; the figures of the committed runs are in benchmarks/results/broadband.json).
+# longer horizon (ppo_long_horizon.yml, ppo_lstm_long_horizon.yml): gamma 0.98 (tuned on the
+# 80 Hz tone) looks 1/(1 - gamma) = 50 steps = 25 ms ahead at 2 kHz, about one period at the
+# 44 Hz resonance and shorter than the decay of the lightly damped mode (2m/c = 64 ms, Table 1);
+# gamma 0.995 looks 0.1 s ahead. With gamma 0.995 and gae_lambda 0.95 PPO (200k frames, seed 0)
+# reaches 0.97x the best constant on the tones, 1.20x on the pulse, 0.93x on the burst and 1.17x
+# on the band (benchmarks/results/broadband.json), against 0.76x, 0.95x, 0.86x and 1.14x with
+# the packaged gamma 0.98 (one run each, kept in no result file).
 name: broadband
 version: 1
 description: Sum of tones, band-limited noise, Ornstein-Uhlenbeck, linear and log sweeps, pulse, burst and a record (ideal preset, near the 44 Hz resonance).
@@ -44,5 +44,5 @@ scenarios:
     excitation: {kind: record, path: ../data/broadband_record.csv, random_offset: true}
 train: each
 hyperparams:
-  ppo: {gamma: 0.995, gae_lambda: 0.95}
-  ppo_lstm: {gamma: 0.995, gae_lambda: 0.95}
+  ppo: ppo_long_horizon.yml
+  ppo_lstm: ppo_lstm_long_horizon.yml
