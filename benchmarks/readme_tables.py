@@ -402,6 +402,45 @@ def broadband() -> str:
     return table(header, rows) + "\n\n" + line
 
 
+def generalist() -> str:
+    rec = load("generalist")
+    r = rec["result"]
+    labels = [x["label"] for x in r["policies"]]
+    baselines = [
+        a for a in ("switching", "clipped-optimal") if any(a in sc["agents"] for sc in r["scenarios"].values())
+    ]
+    header = ["scenario", "best constant", "optimum", *baselines, "generalist / best constant", "generalist / optimum"]
+    rows = []
+    for name, sc in r["scenarios"].items():
+        pol = next((sc["agents"][x] for x in labels if x in sc["agents"]), None)
+        cells = [name, f"{sc['best_constant_w']:.3f} W", f"{sc['optimum_w']:.3f} W"]
+        cells += [f"{sc['agents'][a]['ratio_best_constant']:.3f}" for a in baselines]
+        cells += ["-", "-"] if pol is None else [f"{pol['ratio_best_constant']:.3f}", f"{pol['ratio_optimum']:.3f}"]
+        rows.append(cells)
+    agg_rows = [
+        [
+            a["agent"],
+            a["reference"].replace("_", " "),
+            f"{a['iqm']:.3f} [{a['iqm_low']:.3f}, {a['iqm_high']:.3f}]",
+            f"{a['worst']:.3f} ({a['worst_scenario']})",
+            str(a["n_scenarios"]),
+        ]
+        for a in r["aggregates"]
+        if a["agent"] in labels or a["agent"] in baselines
+    ]
+    cost = "; ".join(
+        f"{x['label']} (trained on {x['training_scenario']['env_id'].split('/')[-1]}) {x['frames'] / 1e6:.2f}M frames in"
+        f" {x['training_wall_s']:.0f} s"
+        for x in r["policies"]
+    )
+    line = (
+        f"Generalists: {cost}. The run: `{r['command']} --out {Path(r['folder']).parent}"
+        f" --name {Path(r['folder']).name}`. {source('generalist', rec)}"
+    )
+    aggregate = table(["agent", "ratio to", "IQM [95 % CI]", "worst (scenario)", "scenarios"], agg_rows)
+    return table(header, rows) + "\n\n" + aggregate + "\n\n" + line
+
+
 #: Block name -> renderer.
 TABLES: dict[str, Callable[[], str]] = {
     "compare": compare,
@@ -417,6 +456,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "bench_env": bench_env,
     "bench_reliability": bench_reliability,
     "broadband": broadband,
+    "generalist": generalist,
 }
 
 

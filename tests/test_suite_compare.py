@@ -96,7 +96,7 @@ def test_quick_specialists_one_per_scenario_share_one_row(capsys: pytest.Capture
     assert trained_on == [40.0, 90.0] and {p["frame_stack"] for p in summary["policies"]} == {2}
     assert (
         summary["command"]
-        == f"frictiongym compare --suite {suite_file} --frame-stack 2 --timesteps 512 --n-envs 4 --seed 0 --quick"
+        == f"frictiongym compare --suite {suite_file} --frame-stack 2 --timesteps 512 --n-envs 4 --seed 0 --quick --agents best-constant"
     )
     assert [(r["policy"], r["scenario"]) for r in summary["rows"]] == [
         ("ppo-stack2", "ideal-40Hz"),

@@ -233,7 +233,7 @@ def run_suite_compare(
         summary=summary,
         files=files,
         wall_s=time.monotonic() - t0,
-        command=reproduce_command(suite, algo, quick, seed, timesteps, n_envs, hyperparams, frame_stack),
+        command=reproduce_command(suite, algo, quick, seed, timesteps, n_envs, hyperparams, frame_stack, baselines),
     )
     data = {
         "suite": suite.name,
@@ -331,6 +331,7 @@ def reproduce_command(
     n_envs: int | None,
     hyperparams: str | Path | None,
     frame_stack: int | None,
+    baselines: Sequence[str] | None = None,
 ) -> str:
     """The ``frictiongym compare --suite`` line that trains the same policies again."""
     from frictiongym.eval.suites import suite_argument
@@ -344,6 +345,8 @@ def reproduce_command(
     if hyperparams is not None:
         parts += ["--hyperparams", str(hyperparams)]
     parts += ["--seed", str(seed)] + (["--quick"] if quick else [])
+    if baselines:
+        parts += ["--agents", *baselines]
     return " ".join(parts)
 
 
