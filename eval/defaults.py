@@ -18,17 +18,11 @@ DEFAULT_AGENTS = (
     "open-loop",
     "optimal",
 )
+#: The default agents that need the single tone (its frequency, amplitude or phase).
+TONE_ONLY_AGENTS = ("analytic", "open-loop", "optimal")
+#: The default agents where no scenario has the single tone.
+DEFAULT_BROADBAND_AGENTS = tuple(a for a in DEFAULT_AGENTS if a not in TONE_ONLY_AGENTS)
 #: Seeds and episodes per seed.
-#: The default agents where no scenario has the single tone (the others need its frequency,
-#: amplitude or phase: analytic, open-loop, optimal).
-DEFAULT_BROADBAND_AGENTS = (
-    "best-constant",
-    "switching",
-    "modulated",
-    "lyapunov",
-    "clipped-optimal",
-    "clipped-optimal-lugre",
-)
 DEFAULT_SEEDS = (0, 1, 2)
 DEFAULT_EPISODES = 2
 #: Evaluation episode length and the start-up transient not measured (s): after 0.1 s the
