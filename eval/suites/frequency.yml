@@ -12,14 +12,14 @@ sweeps:
 # What `frictiongym compare --suite frequency` trains: one generalist per actuator, each over the
 # suite's whole frequency range, with the options of issue 14's diagnosis (Scenario docstring):
 # - obs_range adaptive: x, v, a scaled by each episode's tone response (with the fixed scales the
-#   displacement is clipped at +-10 on 74 % of the steps at 44 Hz, ideal preset);
+#   displacement is clipped on 64 % of the steps at 44 Hz, ideal preset, at a constant 20 N);
 # - obs_frequency: the policy sees log10(f / 80 Hz) (the phase features give no frequency);
 # - reward_normalization viscous: the reward over the best constant viscous damper's power, which
 #   follows the achievable power across frequency (watts vary 20x over 20-200 Hz, and the
 #   analytic optimum of Eq. 16 overshoots it about 50x near resonance);
 # - randomize_log: as many episodes per octave at 20-40 Hz as at 100-200 Hz;
-# - hyperparams: ppo_long_horizon.yml (gamma 0.995, gae_lambda 0.95: the ring-up near resonance
-#   takes about 0.15 s, beyond gamma 0.98's 25 ms horizon at 2 kHz).
+# - hyperparams: ppo_long_horizon.yml (gamma 0.995, gae_lambda 0.95: near resonance the mode
+#   decays with 2m/c = 64 ms (Table 1), beyond gamma 0.98's 25 ms horizon at 2 kHz).
 # Trained models carry these options; the evaluation observes every suite scenario as they did.
 train:
   - env_id: frictiongym/FrictionDamperIdeal-v0
