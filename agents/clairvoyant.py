@@ -129,8 +129,8 @@ def _check_int(name: str, value: Any, low: int) -> int:
 
 
 def _copy_rows(src: StepCore, dst: StepCore, k: int) -> None:
-    """Row i of ``src`` into rows ``i*k .. i*k + k - 1`` of ``dst`` (everything the kernel reads)."""
-    for name in ("p", "s", "out", "ledger", "obs", "info"):
+    """Row i of ``src`` into rows ``i*k .. i*k + k - 1`` of ``dst`` (everything a step reads)."""
+    for name in ("p", "s", "out", "ledger", "scale", "divisor", "obs", "info"):
         np.copyto(getattr(dst, name), np.repeat(getattr(src, name), k, axis=0))
 
 

@@ -26,6 +26,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import yaml
 from _results import result_path, start, write
 
 #: Relative tolerance of the check that two folders hold the same references.
@@ -49,6 +50,7 @@ def collect(folders: list[Path]) -> dict[str, Any]:
         elif results["settings"] != settings:
             raise ValueError(f"{folder} was evaluated with other settings than {folders[0]}")
         label = summary["policies"][0]["label"]
+        trained = yaml.safe_load((Path(summary["policies"][0]["run"]) / "config.yaml").read_text())
         variants.append(
             {
                 "label": label,
@@ -58,6 +60,10 @@ def collect(folders: list[Path]) -> dict[str, Any]:
                 "training_wall_s": sum(p["training_wall_s"] for p in summary["policies"]),
                 "policies": len(summary["policies"]),
                 "frame_stack": summary["policies"][0].get("frame_stack", 1),
+                # how the policies were trained (the hyperparameters resolved at the time)
+                "hyperparams_source": trained.get("hyperparams_source"),
+                "gamma": trained["hyperparams"].get("gamma"),
+                "gae_lambda": trained["hyperparams"].get("gae_lambda"),
             }
         )
         for sc in results["scenarios"]:
@@ -102,7 +108,10 @@ def main(argv: list[str] | None = None) -> int:
         cells = " ".join(f"{row['policies'][x]['p_dis_w']['mean']:12.3f}" for x in labels)
         print(f"{name:24s} {row['best_constant_w']:10.3f} {law:>24s} {cells}  {row['clairvoyant_w']:.3f}")
     for v in data["variants"]:
-        print(f"{v['label']}: {v['frames']} frames in {v['training_wall_s']:.0f} s over {v['policies']} trainings")
+        print(
+            f"{v['label']}: {v['frames']} frames in {v['training_wall_s']:.0f} s over {v['policies']} trainings"
+            f" (gamma {v['gamma']}, gae_lambda {v['gae_lambda']})"
+        )
     print(f"wrote {write(run, data, path=args.out)}")
     return 0
 

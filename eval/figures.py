@@ -15,6 +15,9 @@ Per scenario (``LABEL`` the scenario label):
 * ``time_LABEL.png``: time histories of the last three periods (Fig. 8): displacement,
   excitation and friction forces, normal force.
 
+Without the single tone there is no period: both figures show the last :data:`NON_TONE_WINDOW`
+of the episode, and the loops carry no energy per cycle.
+
 Names and units are those of :mod:`frictiongym.eval.paper`'s figures (``F_N``, ``F_N,block``,
 ``P_dis``, µm/mm). Legends sit outside the axes. Signals are sampled at the control rate (the
 env's observation instants), as the time-history figure states.
@@ -79,28 +82,15 @@ def bar_chart(s: ScenarioResult, path: Path) -> Path:
     x = np.arange(len(names))
     conf = int(round(100 * s.agents[0].power.confidence)) if s.agents else 95
     ax.bar(x, means, yerr=errs, capsize=4, color="tab:blue", alpha=0.8, label=f"agent, mean +- {conf} % CI")
-    refs = [s.best_constant["power"]]
+    # the references as horizontal lines: (power W, colour, line style, label), those that exist
+    lines = [(s.best_constant["power"], "k", ":", "best constant")]
     if s.analytic:
-        refs.append(s.analytic["power"])
-        ax.axhline(
-            s.analytic["power"],
-            color="tab:red",
-            ls="--",
-            lw=1,
-            label=f"analytic optimum, Eq. 16 ({s.analytic['power']:.2f} W)",
-        )
-    ax.axhline(
-        s.best_constant["power"], color="k", ls=":", lw=1, label=f"best constant ({s.best_constant['power']:.2f} W)"
-    )
+        lines.insert(0, (s.analytic["power"], "tab:red", "--", "analytic optimum, Eq. 16"))
     if s.clairvoyant is not None:
-        refs.append(s.clairvoyant["power"])
-        ax.axhline(
-            s.clairvoyant["power"],
-            color="tab:green",
-            ls="-.",
-            lw=1,
-            label=f"clairvoyant, best found ({s.clairvoyant['power']:.2f} W)",
-        )
+        lines.append((s.clairvoyant["power"], "tab:green", "-.", "clairvoyant, best found"))
+    for power, color, style, name in lines:
+        ax.axhline(power, color=color, ls=style, lw=1, label=f"{name} ({power:.2f} W)")
+    refs = [line[0] for line in lines]
     ax.set_xticks(x)
     ax.set_xticklabels(names, rotation=30, ha="right")
     ax.set_ylabel(f"dissipated power {P_DIS}")
@@ -108,7 +98,7 @@ def bar_chart(s: ScenarioResult, path: Path) -> Path:
         0.0,
         1.12 * max([*(m + e for m, e in zip(means, errs, strict=True)), *refs]),
     )
-    ax.set_title(f"{s.label}: mean steady-state power")
+    ax.set_title(f"{s.label}: mean {'steady-state' if s.scenario.is_tone else 'measured'} power")
     ax.grid(axis="y", alpha=0.3)
     ax.legend(
         loc="upper center", bbox_to_anchor=(0.5, -0.32 if len(names) > 1 else -0.2), ncol=2, fontsize=8, frameon=False
@@ -155,11 +145,25 @@ def power_vs_normal_force(s: ScenarioResult, path: Path) -> Path:
     return _save(fig, path)
 
 
-def _last_periods(s: ScenarioResult, trace: dict[str, np.ndarray], periods: float) -> slice:
+#: Window of the loop and time-history figures without the single tone (s): no period to count,
+#: so about two periods of the ideal preset's 44 Hz resonance, where the suites put the power.
+NON_TONE_WINDOW = 0.05
+
+
+def _window(s: ScenarioResult, periods: float) -> tuple[float, str]:
+    """The plotted end of the episode: (duration s, its words): ``periods`` excitation periods
+    for the single tone, :data:`NON_TONE_WINDOW` otherwise."""
+    if s.scenario.is_tone:
+        return periods / s.params.frequency, f"last {periods:g} periods"
+    return NON_TONE_WINDOW, f"last {1e3 * NON_TONE_WINDOW:g} ms"
+
+
+def _last(s: ScenarioResult, trace: dict[str, np.ndarray], duration: float) -> slice:
+    """The samples of the last ``duration`` s of the traced episode."""
     t = trace["time"][:, 0]
     n = t.shape[0]
     rate = (n - 1) / (t[-1] - t[0]) if n > 1 and t[-1] > t[0] else s.control_rate  # samples per s
-    k = int(round(periods * rate / s.params.frequency))
+    k = int(round(duration * rate))
     return slice(max(0, n - k - 1), n)
 
 
@@ -174,18 +178,20 @@ def friction_loops(s: ScenarioResult, path: Path) -> Path:
     cols = min(n, 3)
     rows = int(math.ceil(n / cols))
     fig, axes = _new_figure(3.3 * cols + 0.4, 3.0 * rows + 0.6, rows=rows, cols=cols)
+    duration, window = _window(s, 2.0)
     for i, ax in enumerate(axes):
         if i >= len(agents):
             ax.set_visible(False)
             continue
         ag = agents[i]
         tr = _fine(ag)
-        w = _last_periods(s, tr, 2.0)
+        w = _last(s, tr, duration)
         x_mm, f = tr["x"][w, 0] * 1e3, tr["f_fric"][w, 0]
         ax.plot(x_mm, f, lw=1.2, color=f"C{i}")
-        # the energy per cycle (the loop's area) from the measured power, not from the sampled loop
-        energy = ag.power.mean / s.params.frequency
-        ax.set_title(f"{ag.agent}\n{ag.power.mean:.2f} W = {1e3 * energy:.0f} mJ per cycle", fontsize=9)
+        title = f"{ag.agent}\n{ag.power.mean:.2f} W"
+        if s.scenario.is_tone:  # the energy per cycle (the loop's area) from the measured power
+            title += f" = {1e3 * ag.power.mean / s.params.frequency:.0f} mJ per cycle"
+        ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3)
         ax.axhline(0.0, color="k", lw=0.5)
         ax.axvline(0.0, color="k", lw=0.5)
@@ -194,7 +200,7 @@ def friction_loops(s: ScenarioResult, path: Path) -> Path:
         if i >= len(agents) - cols:
             ax.set_xlabel(X_MM)
     fig.suptitle(
-        f"{s.label}: friction force against displacement, last 2 periods (cf. Fig. 7b, 11); own axis limits per agent",
+        f"{s.label}: friction force against displacement, {window} (cf. Fig. 7b, 11); own axis limits per agent",
         fontsize=10,
     )
     return _save(fig, path)
@@ -203,18 +209,20 @@ def friction_loops(s: ScenarioResult, path: Path) -> Path:
 def time_histories(s: ScenarioResult, path: Path) -> Path:
     fig, axes = _new_figure(7.5, 7.0, rows=3)
     resolution = f"samples at the {s.control_rate / 1e3:g} kHz control rate"
+    duration, window = _window(s, 3.0)
+    excitation = r"excitation $F\cos(\omega t)$" if s.scenario.is_tone else "excitation force"
     for i, ag in enumerate(s.agents[:MAX_CURVES]):
         tr = _fine(ag)
         if not tr:
             continue
         if ag.substeps:
             resolution = "every integrator substep; the command changes at the control rate"
-        w = _last_periods(s, tr, 3.0)
+        w = _last(s, tr, duration)
         t = tr["time"][w, 0] * 1e3
         line = axes[0].plot(t, tr["x"][w, 0] * 1e3, lw=1, label=ag.agent)[0]
         axes[1].plot(t, tr["f_fric"][w, 0], lw=1, color=line.get_color(), label=f"$F_\\mathrm{{f}}$, {ag.agent}")
         if i == 0:
-            axes[1].plot(t, tr["f_exc"][w, 0], "k--", lw=0.8, label=r"excitation $F\cos(\omega t)$")
+            axes[1].plot(t, tr["f_exc"][w, 0], "k--", lw=0.8, label=excitation)
         axes[2].plot(t, tr["f_n"][w, 0], lw=1, color=line.get_color(), label=ag.agent)
     axes[0].set_ylabel(r"$x$ (mm)")
     axes[1].set_ylabel("force (N)")
@@ -226,7 +234,7 @@ def time_histories(s: ScenarioResult, path: Path) -> Path:
         ax.grid(alpha=0.3)
         _legend_right(ax)
     fig.suptitle(
-        f"{s.label}: time histories, last 3 periods (cf. Fig. 8); {resolution}",
+        f"{s.label}: time histories, {window} (cf. Fig. 8); {resolution}",
         fontsize=10,
     )
     return _save(fig, path)

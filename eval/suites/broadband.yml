@@ -11,7 +11,8 @@
 # gamma 0.995 looks 0.1 s ahead. With gamma 0.995 and gae_lambda 0.95 PPO (200k frames, seed 0)
 # reaches 0.97x the best constant on the tones, 1.20x on the pulse, 0.93x on the burst and 1.17x
 # on the band (benchmarks/results/broadband.json), against 0.76x, 0.95x, 0.86x and 1.14x with
-# the packaged gamma 0.98 (one run each, kept in no result file).
+# the packaged ppo.yml's gamma 0.98 (benchmarks/results/broadband_gamma098.json: the same runs
+# trained before this file named its own, i.e. with --hyperparams train/hyperparams/ppo.yml).
 name: broadband
 version: 1
 description: Sum of tones, band-limited noise, Ornstein-Uhlenbeck, linear and log sweeps, pulse, burst and a record (ideal preset, near the 44 Hz resonance).
