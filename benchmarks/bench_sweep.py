@@ -134,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--trials", type=int, default=8, help="trials of the larger study (default 8)")
     p.add_argument("--small", type=int, default=2, help="trials of the smaller study (default 2)")
-    p.add_argument("--frames", type=int, default=8192)
+    p.add_argument("--frames", type=int, default=8192, help="training frames per trial (default 8192)")
     p.add_argument(
         "--only-ray", type=int, default=None, metavar="WORKERS", help="time only the Ray sweep on this many workers"
     )

@@ -39,7 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--algo",
         default="ppo",
-        help="with --suite: the algorithm of the generalists, ppo or ppo_lstm (default: ppo)",
+        help="with --suite: the algorithm of the trained policies, ppo or ppo_lstm (default: ppo)",
     )
     p.add_argument(
         "--frame-stack",
