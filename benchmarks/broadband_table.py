@@ -95,7 +95,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("folders", nargs="+", type=Path, help="comparison folders of compare --suite broadband")
     p.add_argument("--out", type=Path, default=result_path("broadband"))
     args = p.parse_args(argv)
-    run = start("broadband", None if argv is None else [sys.argv[0], *argv])
+    # the record is named after its file (benchmarks/results/<name>.json)
+    run = start(args.out.stem, None if argv is None else [sys.argv[0], *argv])
     data = collect(args.folders)
     labels = [v["label"] for v in data["variants"]]
     print(

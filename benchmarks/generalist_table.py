@@ -68,7 +68,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("folder", type=Path, help="comparison folder of compare --suite frequency")
     p.add_argument("--out", type=Path, default=result_path("generalist"))
     args = p.parse_args(argv)
-    run = start("generalist", None if argv is None else [sys.argv[0], *argv])
+    # the record is named after its file (benchmarks/results/<name>.json)
+    run = start(args.out.stem, None if argv is None else [sys.argv[0], *argv])
     data = collect(args.folder)
     labels = [x["label"] for x in data["policies"]]
     for name, row in data["scenarios"].items():
