@@ -441,6 +441,25 @@ def generalist() -> str:
     return table(header, rows) + "\n\n" + aggregate + "\n\n" + line
 
 
+def specialists() -> str:
+    rec = load("specialists")
+    r = rec["result"]
+    rows = [
+        [
+            v["variant"],
+            f"{v['frames'] / 1e6:.1f}M",
+            f"{v['training_wall_s']:.0f} s",
+            f"{v['p_dis_w']:.3f} W",
+            f"{v['ratio_best_constant']:.3f}",
+            f"{v['best_constant_agent_ratio']:.3f}",
+            f"{v['f_n_mean_n']:.1f} N",
+        ]
+        for v in r["variants"]
+    ]
+    header = ["specialist", "frames", "training", "P_dis", "/ best constant", "best-constant agent", "mean F_N"]
+    return table(header, rows) + "\n\n" + f"Base file `{r['base_file']}`. {source('specialists', rec)}"
+
+
 #: Block name -> renderer.
 TABLES: dict[str, Callable[[], str]] = {
     "compare": compare,
@@ -457,6 +476,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "bench_reliability": bench_reliability,
     "broadband": broadband,
     "generalist": generalist,
+    "specialists": specialists,
 }
 
 

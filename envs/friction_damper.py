@@ -119,7 +119,8 @@ class FrictionDamperEnv(gym.Env):
     ``obs_range`` ("fixed" | "adaptive"), ``obs_frequency`` (bool), ``start``
     ("rest" | "random"), ``randomize`` (False, True for the Random ranges, or a dict of
     ``name: (low, high)`` over frequency, amplitude, mu_c), ``randomize_log`` (bool: the
-    randomized frequency drawn log-uniformly), ``excitation`` (the single tone by
+    randomized frequency drawn log-uniformly), ``randomize_resonance`` (float in [0, 1]: the
+    share of episodes drawn in the resonance band), ``excitation`` (the single tone by
     default, or a dict ``{"kind": "band", ...}`` of :mod:`frictiongym.envs.excitation`: tones,
     band, ou, sweep, transient, record), ``render_mode``; or
     ``scenario`` (a :class:`~frictiongym.envs.scenario.Scenario`) alone. Admissible ranges are

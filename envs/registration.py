@@ -31,6 +31,15 @@ def register_envs() -> None:
             register(id=env_id, entry_point=ENTRY_POINT, vector_entry_point=VECTOR_ENTRY_POINT, kwargs=dict(kwargs))
 
 
+def preset_env_id(preset: str) -> str:
+    """The id registered for ``preset`` alone (``"paper"`` or ``"ideal"``): the id a scenario
+    file without ``env_id`` trains under (it keys the zoo hyperparameter files)."""
+    for env_id, kwargs in ENV_KWARGS.items():
+        if kwargs == {"preset": preset}:
+            return env_id
+    raise ValueError(f"no frictiongym id has preset {preset!r}; the presets are paper, ideal")
+
+
 def registered_kwargs(env_id: str) -> dict[str, Any]:
     """The scenario keywords of a frictiongym id; ValueError listing the ids for any other."""
     if not isinstance(env_id, str):

@@ -31,6 +31,7 @@ Admissible values (checked at construction, ``ValueError``/``TypeError`` naming 
 | start | ``"rest"`` or ``"random"`` | one of the two |
 | randomize | per-episode uniform ranges | keys frequency, amplitude, mu_c |
 | randomize_log | draw the randomized frequency log-uniformly | bool (needs randomize frequency) |
+| randomize_resonance | share of episodes drawn in the resonance band | [0, 1] (needs randomize frequency) |
 | excitation | the force family (``kind`` + fields) | see :mod:`.excitation` |
 
 ``excitation`` defaults to the single tone of the physics (``frequency``, ``amplitude``, the
@@ -56,7 +57,12 @@ from :meth:`Scenario.to_dict`, so existing scenarios keep their dicts and keys):
   44 and 200 Hz), where Eq. (16)'s analytic optimum overshoots the achievable power about 50x
   at resonance (5985 W at 44 Hz);
 * ``randomize_log=True``: the randomized frequency drawn log-uniformly (as many episodes per
-  octave at 20-40 Hz as at 100-200 Hz).
+  octave at 20-40 Hz as at 100-200 Hz);
+* ``randomize_resonance=s``: a share ``s`` of the episodes draws its frequency log-uniformly
+  from the resonance band, ``f_n / RESONANCE_BAND`` to ``f_n * RESONANCE_BAND`` (within the
+  randomized range; ``f_n = sqrt(k/m) / 2 pi``), the others from the whole range. Near resonance
+  a policy must hold a nearly constant normal force, away from it a strongly modulated one,
+  and the band is where it switches.
 
 Trained models carry these options in their run's scenario; the evaluation rebuilds the same
 observation in every scenario it runs them in (:meth:`Scenario.observation_options`).
@@ -107,6 +113,11 @@ DEFAULT_RANDOMIZATION: dict[str, tuple[float, float]] = {
 PRESETS = ("paper", "ideal")
 REWARD_NORMALIZATIONS = ("none", "analytic", "viscous")
 STARTS = ("rest", "random")
+#: Half-width factor of the resonance band of ``randomize_resonance``: f_n/1.25 to 1.25 f_n,
+#: 35-55 Hz on the ideal preset (f_n = 44.1 Hz), between the frequency suite's 30 and 60 Hz
+#: scenarios, where the modulated laws earn 1.7-2.1x the best constant, while at 44 Hz none
+#: beats it (README, the frequency suite's table).
+RESONANCE_BAND = 1.25
 #: Random start: |x0| <= 0.5 mm and |v0| <= 0.25 m/s (half the observation scales).
 RANDOM_START_X = 0.5e-3
 RANDOM_START_V = 0.25
@@ -133,6 +144,7 @@ SCENARIO_KWARGS = (
     "start",
     "randomize",
     "randomize_log",
+    "randomize_resonance",
     "excitation",
     "env_id",
     "name",
@@ -140,6 +152,8 @@ SCENARIO_KWARGS = (
 #: The keywords that shape the observation only (never the physics or the reward): what a
 #: trained policy needs to see the same observation in another scenario.
 OBSERVATION_KWARGS = ("obs_range", "obs_frequency")
+#: The keywords that shape how a randomized range is drawn (absent once a draw is fixed).
+SAMPLING_KWARGS = ("randomize_log", "randomize_resonance")
 
 
 # ---------------------------------------------------------------------------- checks
@@ -223,6 +237,8 @@ class Scenario:
         start: ``"rest"`` or ``"random"`` initial state.
         randomize: ``(name, low, high)`` uniform per-episode ranges (frequency Hz, amplitude N, mu_c).
         randomize_log: the randomized frequency is drawn log-uniformly (its log uniform).
+        randomize_resonance: share of the episodes whose frequency is drawn from the resonance
+            band (:data:`RESONANCE_BAND`), in [0, 1].
         excitation: the excitation family (:mod:`.excitation`); the single tone by default.
         env_id: the registered id it was made from (provenance: no effect on the physics).
         name: a label for tables (provenance).
@@ -241,6 +257,7 @@ class Scenario:
     obs_range: str = "fixed"
     obs_frequency: bool = False
     randomize_log: bool = False
+    randomize_resonance: float = 0.0
     env_id: str | None = field(default=None, compare=False)
     name: str | None = field(default=None, compare=False)
 
@@ -266,6 +283,7 @@ class Scenario:
         obs_range: str = "fixed",
         obs_frequency: bool = False,
         randomize_log: bool = False,
+        randomize_resonance: float = 0.0,
     ) -> Scenario:
         """Validate the env's keyword arguments into a scenario.
 
@@ -362,6 +380,12 @@ class Scenario:
                 "randomize_log=True draws the randomized frequency log-uniformly, but randomize has no frequency "
                 "range; add randomize={'frequency': [low, high]} or set randomize_log=False"
             )
+        resonance_share = check_real("randomize_resonance", randomize_resonance, 0.0, 1.0)
+        if resonance_share > 0.0 and "frequency" not in ranges:
+            raise ValueError(
+                "randomize_resonance draws a share of the randomized frequencies near resonance, but randomize has "
+                "no frequency range; add randomize={'frequency': [low, high]} or set randomize_resonance=0"
+            )
         if env_id is not None and not isinstance(env_id, str):
             raise TypeError(f"env_id must be a str, got {env_id!r}")
         if name is not None and not isinstance(name, str):
@@ -382,6 +406,7 @@ class Scenario:
             obs_range=check_choice("obs_range", obs_range, OBS_RANGES),
             obs_frequency=check_bool("obs_frequency", obs_frequency),
             randomize_log=log_draw,
+            randomize_resonance=resonance_share,
         )
         sc._validate()
         return sc
@@ -428,7 +453,7 @@ class Scenario:
         }
         if not isinstance(self.excitation, Tone):
             kw["excitation"] = excitation_to_dict(self.excitation)
-        for name in (*OBSERVATION_KWARGS, "randomize_log"):  # only where set: older dicts and keys unchanged
+        for name in (*OBSERVATION_KWARGS, *SAMPLING_KWARGS):  # only where set: older dicts and keys unchanged
             if getattr(self, name) != getattr(Scenario, name):
                 kw[name] = getattr(self, name)
         return kw
@@ -531,7 +556,7 @@ class Scenario:
         ]
         if self.control_rate != DEFAULT_CONTROL_RATE:
             parts.append(f"rate={self.control_rate:g}Hz")
-        for name in ("reward_normalization", "full_state", "obs_noise", "start", *OBSERVATION_KWARGS, "randomize_log"):
+        for name in ("reward_normalization", "full_state", "obs_noise", "start", *OBSERVATION_KWARGS, *SAMPLING_KWARGS):
             value = getattr(self, name)
             if value != getattr(Scenario, name):
                 parts.append(f"{name}={value}")
@@ -625,10 +650,23 @@ class Scenario:
 
     def _draw_value(self, rng: np.random.Generator, name: str, lo: float, hi: float) -> float:
         """One value of a randomized range: uniform, or log-uniform for the frequency with
-        ``randomize_log`` (one uniform draw from ``rng`` either way)."""
+        ``randomize_log`` (one uniform draw from ``rng`` either way). With
+        ``randomize_resonance`` the frequency first draws whether this episode lies in the
+        resonance band (two draws), then its value there or in the whole range."""
+        if name == "frequency" and self.randomize_resonance > 0.0:
+            if rng.uniform() < self.randomize_resonance:
+                lo, hi = self.resonance_band(lo, hi)
+                return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
         if name == "frequency" and self.randomize_log:
             return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
         return float(rng.uniform(lo, hi))
+
+    def resonance_band(self, lo: float, hi: float) -> tuple[float, float]:
+        """The resonance band (Hz) of ``randomize_resonance`` within the range ``[lo, hi]``:
+        ``f_n / RESONANCE_BAND`` to ``f_n * RESONANCE_BAND``; the whole range where it misses them."""
+        f_n = self.params.natural_frequency
+        band = (max(lo, f_n / RESONANCE_BAND), min(hi, f_n * RESONANCE_BAND))
+        return band if band[0] < band[1] else (lo, hi)
 
     def reward_divisor(self, params: DamperParams) -> float:
         """The reward divisor of an episode of ``params`` (W): 1 for ``"none"``, the analytic
@@ -656,7 +694,8 @@ class Scenario:
         for name, lo, hi in self.randomize:
             over.update(self._draw_changes(name, self._draw_value(rng, name, lo, hi)))
         kw = {**self.env_kwargs(), "params": over, "randomize": False, "env_id": self.env_id}
-        kw.pop("randomize_log", None)
+        for name in SAMPLING_KWARGS:
+            kw.pop(name, None)
         return Scenario.from_kwargs(**kw)
 
     def draws(self, n: int, seed: int = 0) -> list[Scenario]:

@@ -17,7 +17,7 @@ own) holds::
       - {env_id: frictiongym/FrictionDamperIdeal-v0, randomize: {frequency: [20, 200]}}
     # train: each              # ... or one specialist per scenario, evaluated on its own scenario
     hyperparams:               # optional: algo -> hyperparameter file of the training
-      ppo: ppo_long_horizon.yml  # (beside the suite file, else a packaged one; --hyperparams wins)
+      ppo: ppo_generalist.yml  # (beside the suite file, else a packaged one; --hyperparams wins)
 
 A relative ``excitation.path`` (the ``record`` family) is read from beside the suite file.
 Every evaluated entry becomes a fixed (non-randomized) :class:`~frictiongym.envs.scenario.Scenario`,

@@ -62,6 +62,17 @@ def _rollout(scenario: Scenario, action: float, seed: int = 0) -> tuple[np.ndarr
         ({"randomize_log": 1}, TypeError, "randomize_log"),
         ({"randomize_log": True}, ValueError, "randomize_log"),
         ({"randomize_log": True, "randomize": {"amplitude": [40, 100]}}, ValueError, "randomize_log"),
+        ({"randomize_resonance": 0.5}, ValueError, "randomize_resonance"),
+        (
+            {"randomize_resonance": 1.5, "randomize": {"frequency": [20, 200]}},
+            ValueError,
+            r"randomize_resonance.*\[0, 1\]",
+        ),
+        (
+            {"randomize_resonance": float("nan"), "randomize": {"frequency": [20, 200]}},
+            ValueError,
+            "randomize_resonance",
+        ),
         ({"reward_normalization": "passive"}, ValueError, "reward_normalization"),
         ({"obs_range": "adaptive", "amplitude": 0.0}, ValueError, "obs_range"),
         ({"reward_normalization": "viscous", "amplitude": 0.0}, ValueError, "reward_normalization"),
@@ -234,6 +245,32 @@ def test_randomize_log_draws_the_frequency_log_uniformly() -> None:
     assert 0.3 < np.mean([d.params.frequency < geo for d in draws]) < 0.7
 
 
+def test_randomize_resonance_draws_its_share_in_the_resonance_band() -> None:
+    from frictiongym.envs.scenario import RESONANCE_BAND
+
+    kw = {"preset": "ideal", "randomize": {"frequency": [20, 200]}, "randomize_log": True}
+    share = 0.4
+    sc = Scenario.from_kwargs(randomize_resonance=share, **kw)
+    f_n = sc.params.natural_frequency
+    assert f_n == pytest.approx(44.1, abs=0.05)  # Table 1: sqrt(k/m) / 2 pi
+    rng = np.random.default_rng(3)
+    f = np.array([sc.episode(rng)[0].frequency for _ in range(2000)])
+    in_band = (f > f_n / RESONANCE_BAND) & (f < f_n * RESONANCE_BAND)
+    # the share drawn in the band, plus the rest's log-uniform share of it
+    expected = share + (1 - share) * math.log(RESONANCE_BAND**2) / math.log(10.0)
+    assert abs(in_band.mean() - expected) < 4 * math.sqrt(expected * (1 - expected) / f.size)
+    assert f.min() >= 20.0 and f.max() <= 200.0
+    # seeded: the same draws again; and the band is cut to the range (50-200 Hz: 50-55 Hz)
+    rng = np.random.default_rng(3)
+    assert [sc.episode(rng)[0].frequency for _ in range(5)] == list(f[:5])
+    assert sc.resonance_band(50.0, 200.0) == (50.0, pytest.approx(f_n * RESONANCE_BAND))
+    assert sc.resonance_band(100.0, 200.0) == (100.0, 200.0)  # no band inside: the whole range
+    # it round-trips, names itself, and fixed draws drop it
+    assert Scenario.from_dict(sc.to_dict()) == sc and "randomize_resonance=0.4" in sc.label
+    assert all(d.randomize_resonance == 0.0 for d in sc.draws(4, seed=0))
+    assert "randomize_resonance" not in Scenario.from_kwargs(**kw).to_dict()
+
+
 # ---------------------------------------------------------------------- round trips
 def test_options_round_trip_and_leave_default_scenarios_unchanged() -> None:
     sc = Scenario.from_kwargs(preset="paper", randomize={"frequency": [20, 200]}, randomize_log=True, **GENERALIST)
@@ -309,19 +346,21 @@ def test_options_travel_with_a_saved_model_into_its_evaluation(tmp_path: Path) -
 
 
 # ---------------------------------------------------------------------- the frequency suite
-def test_the_frequency_suite_trains_its_generalists_with_the_options_and_ppo_long_horizon(tmp_path: Path) -> None:
+def test_the_frequency_suite_trains_its_generalists_with_the_options_and_ppo_generalist(tmp_path: Path) -> None:
     pytest.importorskip("stable_baselines3")
     from frictiongym.eval.suites import load_suite, suite_from_dict
     from frictiongym.train.suite_compare import suite_training_configs
     from train_helpers import write_tiny_hyperparams
 
     suite = load_suite("frequency")
-    assert suite.hyperparams_for("ppo") == "ppo_long_horizon.yml" and suite.hyperparams_for("sac") is None
+    assert suite.hyperparams_for("ppo") == "ppo_generalist.yml" and suite.hyperparams_for("sac") is None
     configs = suite_training_configs(suite, quick=True)
     assert [c.scenario.params.actuator for c in configs] == ["ideal", "piezo"]
     for c in configs:
-        assert c.hyperparams["gamma"] == 0.995 and c.hyperparams["gae_lambda"] == 0.95
-        assert c.hyperparams_source.endswith(f"ppo_long_horizon.yml[{c.env_id}]")
+        # the lightly damped ideal preset looks further ahead (its mode rings up over 2m/c = 64 ms)
+        assert c.hyperparams["gamma"] == {"ideal": 0.998, "piezo": 0.995}[c.scenario.params.actuator]
+        assert c.hyperparams["gae_lambda"] == 0.95 and "net_arch=[256, 256]" in c.hyperparams["policy_kwargs"]
+        assert c.hyperparams_source.endswith(f"ppo_generalist.yml[{c.env_id}]")
         sc = c.scenario
         assert (sc.obs_range, sc.obs_frequency, sc.reward_normalization, sc.randomize_log) == (
             "adaptive",
@@ -329,7 +368,8 @@ def test_the_frequency_suite_trains_its_generalists_with_the_options_and_ppo_lon
             "viscous",
             True,
         )
-        assert sc.randomize == (("frequency", 20.0, 200.0),)
+        assert sc.randomize == (("frequency", 14.0, 280.0),)  # a margin beyond the suite's 20-200 Hz
+        assert sc.episode_duration == {"ideal": 0.5, "piezo": 0.25}[sc.params.actuator]
     # --hyperparams wins over the suite's file
     tiny = write_tiny_hyperparams(tmp_path)
     assert suite_training_configs(suite, quick=True, hyperparams=tiny)[0].hyperparams["gamma"] == 0.95

@@ -68,7 +68,11 @@ def test_the_frequency_suite_trains_one_generalist_per_actuator_over_its_range()
     freqs = [s.params.frequency for s in suite.scenarios]
     assert [t.env_id for t in suite.train] == [IDEAL, PAPER]
     for t in suite.train:
-        assert dict((k, (lo, hi)) for k, lo, hi in t.randomize)["frequency"] == (min(freqs), max(freqs))
+        lo, hi = dict((k, (lo, hi)) for k, lo, hi in t.randomize)["frequency"]
+        # the suite's range with a margin of about 1.4x at both ends
+        assert min(freqs) / lo == pytest.approx(1.4, rel=0.03) and hi / max(freqs) == pytest.approx(1.4, rel=0.03)
+    # the ideal preset's sharp resonance gets a quarter of its episodes
+    assert [t.randomize_resonance for t in suite.train] == [0.25, 0.0]
 
 
 def test_train_each_makes_the_scenarios_the_training_set() -> None:

@@ -126,3 +126,30 @@ def test_sigterm_leaves_a_usable_model_and_config(tmp_path: Path) -> None:
     assert model.num_timesteps == status["timesteps"] and norm is not None and config.total_timesteps == 100_000_000
     assert run.last_checkpoint() == status["timesteps"]
     assert not list(run.path.rglob(".*.tmp*"))
+
+
+def test_a_scenario_file_without_env_id_trains_under_its_presets_id(tmp_path: Path) -> None:
+    """A file written from ``Scenario.to_dict()`` of a scenario built from keywords has no
+    ``env_id``; training takes the id of its preset (which keys the hyperparameter file), and
+    ``--env-kwargs`` takes YAML's ``true`` as the scenario files do."""
+    import yaml
+    from frictiongym.envs.scenario import Scenario
+
+    from frictiongym.cli import build_parser
+    from frictiongym.commands.train import config_from_args
+
+    hp = write_tiny_hyperparams(tmp_path)
+    for preset, env_id in (("paper", "frictiongym/FrictionDamper-v0"), ("ideal", "frictiongym/FrictionDamperIdeal-v0")):
+        data = Scenario.from_kwargs(preset=preset, frequency=30.0).to_dict()
+        assert "env_id" not in data
+        path = tmp_path / f"{preset}.yml"
+        path.write_text(yaml.safe_dump(data))
+        argv = ["train", "--scenario", str(path), "--env-kwargs", "obs_frequency=true", "--hyperparams", str(hp)]
+        args = build_parser().parse_args(argv)
+        config = config_from_args(args, args.algo, args.env)
+        assert config.scenario.env_id == env_id
+        assert (config.scenario.preset, config.scenario.params.frequency, config.scenario.obs_frequency) == (
+            preset,
+            30.0,
+            True,
+        )

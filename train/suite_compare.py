@@ -3,9 +3,9 @@
 For a suite with a ``train:`` section (see :mod:`frictiongym.eval.suites`):
 
 1. one policy is trained per training scenario (typically one randomized scenario per
-   actuator, e.g. the ideal actuator over 20-200 Hz) with the hyperparameters of its env id
+   actuator, e.g. the ideal actuator over 14-280 Hz) with the hyperparameters of its env id
    from ``--hyperparams``, else the suite's ``hyperparams`` file for the algorithm (the
-   frequency suite's ``ppo_long_horizon.yml``), else the packaged file, into
+   frequency suite's ``ppo_generalist.yml``), else the packaged file, into
    ``ROOT/train/<k>_<env>``;
 2. the policies and the baselines are evaluated on every scenario of the suite with that
    scenario's own references (best constant, classical laws tuned there, the achievable
@@ -123,7 +123,7 @@ def suite_training_configs(
         )
     own = suite.hyperparams_for(algo)
     if hyperparams is None and own is not None:
-        # the suite's own file for this algorithm (e.g. ppo_long_horizon.yml), beside the suite or packaged
+        # the suite's own file for this algorithm (e.g. ppo_generalist.yml), beside the suite or packaged
         source = Path(suite.source)
         hyperparams = resolve_hyperparams_file(own, source.parent if source.is_file() else None)
     if quick:

@@ -304,6 +304,12 @@ class DamperParams:
         return 2.0 * math.pi * self.frequency
 
     @property
+    def natural_frequency(self) -> float:
+        """Undamped natural frequency sqrt(k/m)/(2 pi) (Hz): 44.1 Hz for Table 1, 28.2 Hz for
+        the calibrated paper preset's effective mass."""
+        return math.sqrt(self.stiffness / self.mass) / (2.0 * math.pi)
+
+    @property
     def actuator_offset(self) -> float:
         """Pad normal force at u = 0 (N): the preload F0 less ``pad_force_loss`` for the piezo
         stacks, 0 for the ideal actuator."""

@@ -67,7 +67,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         metavar="FILE.yml",
         help="rl-zoo format PPO hyperparameters (default: with --suite the suite's hyperparams file, "
-        "e.g. ppo_long_horizon.yml for frequency; else packaged)",
+        "e.g. ppo_generalist.yml for frequency; else packaged)",
     )
     p.add_argument("--device", default="cpu", help="torch device: cpu or auto (default: cpu)")
     p.add_argument(

@@ -6,9 +6,12 @@ import argparse
 import ast
 from typing import Any
 
+#: lower-case YAML literals accepted as values besides Python's (``obs_frequency=true``)
+YAML_LITERALS: dict[str, Any] = {"true": True, "false": False, "null": None}
+
 
 def parse_key_values(items: list[str] | None, flag: str = "--env-kwargs") -> dict[str, Any]:
-    """Parse ``key=value`` pairs (values as Python literals, else strings), rl-zoo style.
+    """Parse ``key=value`` pairs (values as Python literals or YAML's true/false/null, else strings), rl-zoo style.
 
     Raises ``ValueError`` with a one-line message naming the malformed item."""
     result: dict[str, Any] = {}
@@ -19,7 +22,8 @@ def parse_key_values(items: list[str] | None, flag: str = "--env-kwargs") -> dic
         try:
             value: Any = ast.literal_eval(raw)
         except (ValueError, SyntaxError):
-            value = raw
+            # YAML spellings, as in the scenario and hyperparameter files
+            value = YAML_LITERALS.get(raw.strip().lower(), raw)
         result[key.strip()] = value
     return result
 
