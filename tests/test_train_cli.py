@@ -153,3 +153,38 @@ def test_a_scenario_file_without_env_id_trains_under_its_presets_id(tmp_path: Pa
             30.0,
             True,
         )
+
+
+def test_a_signal_during_a_save_takes_effect_once_the_files_are_written(tmp_path: Path) -> None:
+    """Ctrl-C or SIGTERM while a checkpoint or model is written is held until the write is
+    whole, then raised as KeyboardInterrupt (inside torch.save it left the zip writer raising a
+    RuntimeError that no interrupt path caught, and the run ended without its final save)."""
+    from frictiongym.train.callbacks import save_model
+    from frictiongym.train.signals import interrupts_deferred
+
+    class Model:  # what save_model uses of an SB3 model
+        def save(self, path: Path) -> None:
+            with open(path, "wb") as f:
+                f.write(b"first half ")
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(0.05)  # delivered (and held) before the write goes on
+                f.write(b"second half")
+
+        def get_env(self) -> None:
+            return None
+
+    target = tmp_path / "model.zip"
+    with pytest.raises(KeyboardInterrupt, match="SIGINT"):
+        save_model(Model(), target, tmp_path / "vecnormalize.pkl")
+    assert target.read_bytes() == b"first half second half"
+    # nested blocks hold nothing of their own: the outermost re-delivers, once, at its end
+    reached = False
+    with pytest.raises(KeyboardInterrupt, match="SIGTERM"):
+        with interrupts_deferred():
+            with interrupts_deferred():
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(0.05)
+            reached = True
+    assert reached
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL

@@ -29,6 +29,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from . import resume_state
 from .config import TrainConfig
 from .run_dir import RunDir, atomic_write
+from .signals import interrupts_deferred
 
 #: Steps (per copy) averaged by the progress bar's P_dis: 500 = one default episode (0.25 s).
 PROGRESS_WINDOW = 500
@@ -47,11 +48,13 @@ def vecnormalize_of(model: Any) -> VecNormalize | None:
 
 
 def save_model(model: Any, model_path: Any, vecnormalize_path: Any) -> None:
-    """Save ``model`` and its VecNormalize statistics, each atomically."""
-    atomic_write(model_path, lambda p: model.save(p))
-    norm = vecnormalize_of(model)
-    if norm is not None:
-        atomic_write(vecnormalize_path, lambda p: norm.save(str(p)))
+    """Save ``model`` and its VecNormalize statistics, each atomically; Ctrl-C or SIGTERM
+    meanwhile takes effect once both are written."""
+    with interrupts_deferred():
+        atomic_write(model_path, lambda p: model.save(p))
+        norm = vecnormalize_of(model)
+        if norm is not None:
+            atomic_write(vecnormalize_path, lambda p: norm.save(str(p)))
 
 
 class ProgressCallback(BaseCallback):
@@ -274,7 +277,12 @@ class CheckpointCallback(BaseCallback):
         return True
 
     def save(self, steps: int, exact: bool) -> None:
-        """Write the checkpoint of ``steps`` (with the resume state when ``exact``)."""
+        """Write the checkpoint of ``steps`` (with the resume state when ``exact``); Ctrl-C or
+        SIGTERM meanwhile takes effect once it is written whole."""
+        with interrupts_deferred():
+            self._write(steps, exact)
+
+    def _write(self, steps: int, exact: bool) -> None:
         run = self.run
         save_replay_buffer = getattr(self.model, "save_replay_buffer", None)  # off-policy algorithms only
         if save_replay_buffer is not None:

@@ -27,11 +27,20 @@ def terminate_as_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
+#: Whether an :func:`interrupts_deferred` block is open (main thread): an inner block then
+#: leaves the holding, and the re-delivery, to the outermost one.
+_deferring = False
+
+
 @contextmanager
 def interrupts_deferred() -> Iterator[None]:
     """Within the block, SIGINT and SIGTERM are held back and re-delivered as one
-    ``KeyboardInterrupt`` at its end: the final save is not cut short by a second Ctrl-C."""
-    if threading.current_thread() is not threading.main_thread():
+    ``KeyboardInterrupt`` at its end: a checkpoint or the final save is not cut short by
+    Ctrl-C (a ``KeyboardInterrupt`` inside ``torch.save`` leaves its zip writer raising a
+    ``RuntimeError`` instead, which no interrupt path catches). Re-entrant: a nested block
+    holds nothing of its own."""
+    global _deferring
+    if threading.current_thread() is not threading.main_thread() or _deferring:
         yield
         return
     received: list[int] = []
@@ -41,9 +50,11 @@ def interrupts_deferred() -> Iterator[None]:
 
     old_int = signal.signal(signal.SIGINT, hold)
     old_term = signal.signal(signal.SIGTERM, hold)
+    _deferring = True
     try:
         yield
     finally:
+        _deferring = False
         signal.signal(signal.SIGINT, old_int)
         signal.signal(signal.SIGTERM, old_term)
     if received:
