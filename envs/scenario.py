@@ -116,7 +116,7 @@ STARTS = ("rest", "random")
 #: Half-width factor of the resonance band of ``randomize_resonance``: f_n/1.25 to 1.25 f_n,
 #: 35-55 Hz on the ideal preset (f_n = 44.1 Hz), between the frequency suite's 30 and 60 Hz
 #: scenarios, where the modulated laws earn 1.7-2.1x the best constant, while at 44 Hz none
-#: beats it (README, the frequency suite's table).
+#: beats it (switching and clipped-optimal in benchmarks/results/generalist.json).
 RESONANCE_BAND = 1.25
 #: Random start: |x0| <= 0.5 mm and |v0| <= 0.25 m/s (half the observation scales).
 RANDOM_START_X = 0.5e-3

@@ -134,6 +134,7 @@ def test_a_scenario_file_without_env_id_trains_under_its_presets_id(tmp_path: Pa
     ``--env-kwargs`` takes YAML's ``true`` as the scenario files do."""
     import yaml
     from frictiongym.envs.scenario import Scenario
+    from frictiongym.train.config import resolve_config
 
     from frictiongym.cli import build_parser
     from frictiongym.commands.train import config_from_args
@@ -153,6 +154,9 @@ def test_a_scenario_file_without_env_id_trains_under_its_presets_id(tmp_path: Pa
             30.0,
             True,
         )
+        # the same for the API: resolve_config on a scenario built from keywords
+        direct = resolve_config("ppo", Scenario.from_kwargs(preset=preset), hyperparams_file=hp)
+        assert direct.env_id == env_id and direct.scenario.env_id == env_id
 
 
 def test_a_signal_during_a_save_takes_effect_once_the_files_are_written(tmp_path: Path) -> None:

@@ -377,11 +377,13 @@ def resolve_config(
     **extra: Any,
 ) -> TrainConfig:
     """The resolved config of a new run on ``scenario``: zoo hyperparameters for its ``env_id``
-    (packaged or from ``hyperparams_file``) with the command line's overrides applied. ``extra``
+    (the id of its preset where it has none; packaged or from ``hyperparams_file``) with the command line's overrides applied. ``extra``
     sets the remaining :class:`TrainConfig` fields (``eval_freq``, ``checkpoint_freq`` ...)."""
     check_algo(algo)
-    if scenario.env_id is None:
-        raise ValueError("the scenario of a training run must come from a registered id (Scenario.from_env_id)")
+    if scenario.env_id is None:  # built from keywords (or a file without env_id): its preset's id
+        from frictiongym.envs.registration import preset_env_id
+
+        scenario = scenario.replace(env_id=preset_env_id(scenario.preset))
     env_id = check_env_id(scenario.env_id)
     hp = load_hyperparams(algo, env_id, hyperparams_file)
     zoo_envs = hp.pop("n_envs", 1)

@@ -112,11 +112,6 @@ def config_from_args(args: argparse.Namespace, algo: str, env_id: str) -> TrainC
     if getattr(args, "scenario", None) is None:
         check_env_id(env_id)
     scenario = scenario_from_cli(env_id, getattr(args, "env_kwargs", None), getattr(args, "scenario", None))
-    if scenario.env_id is None:  # a scenario file without env_id: the id of its preset
-        from frictiongym.envs.registration import preset_env_id
-
-        scenario = scenario.replace(env_id=preset_env_id(scenario.preset))
-    check_env_id(str(scenario.env_id))
     extra = {}
     frame_stack = positive_int(getattr(args, "frame_stack", None), "--frame-stack")
     if frame_stack is not None:
