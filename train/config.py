@@ -384,7 +384,7 @@ def resolve_config(
         from frictiongym.envs.registration import preset_env_id
 
         scenario = scenario.replace(env_id=preset_env_id(scenario.preset))
-    env_id = check_env_id(scenario.env_id)
+    env_id = check_env_id(str(scenario.env_id))
     hp = load_hyperparams(algo, env_id, hyperparams_file)
     zoo_envs = hp.pop("n_envs", 1)
     n_envs_value = int(zoo_envs) if n_envs is None else n_envs
