@@ -17,9 +17,9 @@ Learning*, Athena 2020, ch. 2) on the project's batched kernel, one open-loop pl
    a copy of the true state (every kernel row: parameters, state, ledger), every candidate is
    simulated **to the end of the episode**: candidate 0 is the plan itself; candidate j holds
    one of ``levels`` commands evenly spaced over ``[u_min, u_max]`` (the extremes included)
-   for the block, then follows the plan's tail. Its score is the contact dissipation booked in
-   the measured window (the steps from ``transient`` on, as
-   :func:`~frictiongym.envs.rollout.run_episodes` measures). The best candidate's block is
+   for the block, then follows the plan's tail. Its score is the measured score of the
+   window (the steps from ``transient`` on: the contact dissipation less any drop of stored
+   energy, as :func:`~frictiongym.envs.rollout.run_episodes` measures). The best candidate's block is
    written into the plan (candidate 0 on ties) and the true state advances by the block.
 3. ``passes`` > 1 repeats 2 with the improved plan as the base (policy iteration on plans).
 
@@ -60,7 +60,7 @@ from typing import Any
 import numpy as np
 from frictiongym.envs.core.certificates import record_ceiling
 from frictiongym.envs.core.kernel import stored_energy
-from frictiongym.envs.info_schema import I_P_DIS
+from frictiongym.envs.info_schema import I_P_DIS, L_E
 from frictiongym.envs.rollout import episode_steps, run_episodes
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import command_to_action
@@ -194,21 +194,29 @@ def plan_episodes(
     row_steps = 0
     base_score: np.ndarray | None = None
     score = np.zeros(n)
+    window = (steps - skip) / float(sc.control_rate)
     for _ in range(passes):
         _copy_rows(start, true, 1)
         booked = np.zeros(n)  # the true rows' per-step dissipation (W) summed over the measured steps so far
+        # stored energy (J) of the true rows at the measured window's start (the score's charge)
+        e_start_true = true.ledger[:, L_E].copy()
         for k0 in range(0, steps, block):
             k1 = min(k0 + block, steps)
             _copy_rows(true, cand, k)
             acts = to_action(np.repeat(plan[:, k0:], k, axis=0))  # (n k, steps - k0)
             acts.reshape(n, k, -1)[:, 1:, : k1 - k0] = to_action(level_values)[None, :, None]
             total = np.zeros(n * k)
+            e_start = np.repeat(e_start_true, k)
             for j in range(k0, steps):
                 cand.step(acts[:, j - k0], np.full(n * k, j))
+                if j == skip - 1:
+                    e_start = cand.ledger[:, L_E].copy()
                 if j >= skip:
                     total += cand.info[:, I_P_DIS]
             row_steps += n * k * (steps - k0)
-            total = (total.reshape(n, k) + booked[:, None]) / (steps - skip)
+            # the measured score (window_score): the window's stored-energy drop is charged
+            drop = np.maximum(0.0, e_start - cand.ledger[:, L_E]).reshape(n, k) / window
+            total = (total.reshape(n, k) + booked[:, None]) / (steps - skip) - drop
             if base_score is None:
                 base_score = total[:, 0].copy()
             best = np.argmax(total, axis=1)  # the first maximum: the plan itself on ties
@@ -217,6 +225,8 @@ def plan_episodes(
             score = total[np.arange(n), best]
             for j in range(k0, k1):
                 true.step(to_action(plan[:, j]), np.full(n, j))
+                if j == skip - 1:
+                    e_start_true = true.ledger[:, L_E].copy()
                 if j >= skip:
                     booked += true.info[:, I_P_DIS]
             row_steps += n * (k1 - k0)
@@ -225,7 +235,7 @@ def plan_episodes(
 
 
 def replay_plans(scenario: Scenario, setup: TuningSetup, plans: np.ndarray) -> np.ndarray:
-    """Each episode's measured contact dissipation (W) under its open-loop plan, through
+    """Each episode's measured score (W, ``window_score``) under its open-loop plan, through
     :func:`~frictiongym.envs.rollout.run_episodes` on the native vector env (the evaluation's path)."""
     sc = tuning_scenario(scenario, setup)
     p = sc.params
@@ -240,7 +250,7 @@ def replay_plans(scenario: Scenario, setup: TuningSetup, plans: np.ndarray) -> n
 
     venv = sc.make_vec(len(setup.seeds))
     try:
-        return run_episodes(venv, policy, steps, skip, setup.seeds).p_dis
+        return run_episodes(venv, policy, steps, skip, setup.seeds).score
     finally:
         venv.close()
 

@@ -1,75 +1,74 @@
-"""The achievable optimum: the best periodic normal-force programme at the control rate.
+"""The best known periodic normal-force programme at the control rate (a lower bound on the optimum).
 
-:func:`find_optimum` searches, on the project's own batched kernel
+:func:`find_best_known` searches, on the project's own batched kernel
 (:func:`~frictiongym.envs.core.kernel.advance_schedule_batch`), the command programme that
-maximizes the steady-state contact dissipation of a scenario when the command may change
-once per control step (the env's timing: ``n_sub`` substeps of a ``dt`` slightly adjusted so
-that they fill a control period, derived by :func:`frictiongym.envs.scenario.build_config`).
-It is the reference that a feedback law or a trained policy locked onto the periodic steady
-state can at best reach.
+maximizes the steady-state **measured score** of a single-tone scenario (the contact
+dissipation less any drop of stored energy over the window,
+:func:`~frictiongym.envs.rollout.window_score`) when the command may change once per control
+step (the env's timing: ``n_sub`` substeps of a ``dt`` adjusted so that they fill a control
+period, :func:`frictiongym.envs.scenario.build_config`). What it returns is **best known**: a
+programme that was found, hence a lower bound on the optimum of the class, never a proof that
+nothing scores more. The proved upper bounds are in :mod:`frictiongym.envs.core.certificates`.
 
 The programme
 -------------
-A *phase-locked table*: the command of control step ``j`` is ``table[b]`` where ``b`` is the
-bin of the excitation phase at the start of the step. With ``P = control_rate / f`` control
-steps per excitation period and ``H = P / 2`` per half-period:
+A *half-period table* of ``S`` bins: the command of a control step is ``table[b]`` with ``b``
+the bin of the excitation phase (mod pi) at the step's start, bins of width ``pi / S`` (phase
+0 = the excitation's maximum, ``F cos(w t + phase)``). The normal force is half-wave
+symmetric (``F_N(t + T/2) = F_N(t)``): the motion at ``t + T/2`` mirrors that at ``t`` and the
+normal force is even in it.
 
-* ``H`` a whole number (e.g. 2 kHz at 100 Hz): ``M = H`` bins over the half-period, the
-  normal force repeats every half-period (half-wave symmetric, ``F_N(t + T/2) = F_N(t)``: the
-  motion at ``t + T/2`` is the mirror of the motion at ``t`` and the normal force is even in
-  it). Each bin is exactly one control step: a free per-step programme of ``H`` commands.
-* else ``P`` a whole number (e.g. 2 kHz at 80 Hz, ``P = 25``): ``M = P`` bins over the period,
-  one per control step: a free per-step programme over one excitation period (no symmetry
-  imposed, since half a period is not a whole number of steps).
-* else, when ``q H`` is a whole number ``K <= max_knots`` for some ``q`` (e.g. 2 kHz at
-  120 Hz: ``3 H = 25`` steps; 1 kHz at 80 Hz: ``4 H = 25``): a free per-step programme over
-  that **common period** of ``q`` half-periods (``M = K`` bins, one per step; the normal force
-  repeats every ``q`` half-periods, so the grid may fall differently in each of them).
-* else (e.g. 2 kHz at 45 Hz, ``P = 44.4``, ``9 H = 200``): a **phase-locked** half-wave-symmetric programme,
-  ``M = ceil(H)`` bins over the half-period; step ``j`` gets the command of the bin its
-  excitation phase (mod pi) falls in, so the per-step sequence is periodic only over the common
-  period of the grid and the half-period (e.g. 9 half-periods = 200 steps at 45 Hz, 2 kHz), and
-  bins are slightly narrower than a step.
+* **per-step** mode: when ``q`` half-periods are a whole number ``S`` of control steps for
+  some ``q <= 80`` (2 kHz: 80 Hz ``q = 2, S = 25``; 120 Hz ``q = 3, S = 25``; 44 Hz
+  ``q = 11, S = 250``; 100 Hz ``q = 1, S = 10``), the grid repeats every ``S`` steps and the
+  steps' phases (mod pi) fall one in each bin (``gcd(q, S) = 1`` for the smallest ``q``): the
+  table is a free command per control step over the whole grid period, whatever the number of
+  steps per excitation period (an integer or not). Step ``j`` after a grid-aligned start plays
+  ``table[(q j) mod S]``.
+* **phase-locked** mode otherwise: ``S = ceil(H)`` bins (``H`` control steps per half-period),
+  each step plays the bin its phase falls in; the per-step sequence is not periodic.
 
-In every case the bins are at most one control step wide, so the table can express any
-grid-aligned bang-bang programme of the class.
+The grid phase
+--------------
+Where the control instants fall inside the bins, ``theta = frac(S (phase mod pi) / pi)`` in
+``[0, 1)`` (the *grid phase*; the env draws it at random with the excitation phase), shifts
+every switching instant by up to one bin against the motion. A policy sees the phase, so it
+can play a programme tuned to the grid phase of its episode: the search re-optimizes one table
+per grid phase ``theta_k = (k + 1/2) / K`` (``offsets = K``), and the **best known power** is
+the mean of the ``K`` re-optimized programmes' scores (the midpoint rule over ``theta``; the
+spread over ``theta`` is reported). The best *single* table played at every grid phase (the
+"fixed-table mean") is reported beside it. In phase-locked mode ``theta`` has no exact meaning
+(the grid does not repeat): one table, averaged over ``K`` grid offsets of the start.
 
 Search
 ------
-1. *Structured*: a half-wave-symmetric bang-bang programme, ``F_N,high`` while the position
-   within the half-period (in control steps from the excitation's phase 0, i.e. its
-   maximum) lies in ``[on, on + duration)``, ``F_N,low`` otherwise: a grid over (on, duration)
-   at the actuator's extreme levels, then a compass search over (on, duration, high, low).
-2. *Free*: CMA-ES (Hansen, "The CMA Evolution Strategy: A Tutorial", arXiv:1604.00772; the
-   ``cma`` package) over the table, started from the bang-bang table (or, with
-   ``start="constant"``, from the best constant). Tables longer than ``max_knots`` bins are
-   refined as a clipped bang-bang table plus a periodic piecewise-linear correction on
-   ``max_knots`` knots (stated in :attr:`OptimumResult.parameterization`).
+1. *Structured*: a half-wave-symmetric bang-bang programme, ``high`` while the position within
+   the half-period (in control steps from the excitation's phase 0) lies in
+   ``[on, on + duration)``, ``low`` otherwise: a grid over (on, duration) at the actuator's
+   extreme levels and a line of constants, then a compass search over (on, duration, high,
+   low); scored as the mean over two grid phases, from rest.
+2. *Per grid phase*: from each ``theta_k``'s steady state under the bang-bang table (the
+   *anchor*), CMA-ES (Hansen, "The CMA Evolution Strategy: A Tutorial", arXiv:1604.00772; the
+   ``cma`` package, box-constrained by its bound transform) over one command per bin (tables of
+   at most ``max_knots`` bins) or over a periodic piecewise-linear correction on ``max_knots``
+   knots added to the bang-bang table (longer tables); all ``K`` strategies advance together,
+   every candidate of every grid phase a row of one batched kernel call. A candidate is scored
+   from its grid phase's anchor over ``warm_settle_cycles`` periods of settling and
+   ``warm_measure_cycles`` measured (whole grid periods), a fraction of a run from rest; the
+   anchor moves to the steady state of each new best. A coordinate search (each bin +- a step
+   that halves when nothing improves) polishes the result.
+3. *Final*: every grid phase's best table (and the bang-bang table, so that the result is never
+   below it) is scored from rest over the full windows (``settle_time``, then at least
+   ``measure_cycles`` periods of whole grid periods); the better is that grid phase's programme.
 
-Every candidate of a stage (and of each CMA generation) is one row per grid offset of one
-batched kernel call.
-
-Power and grid phase
---------------------
-Power is the contact dissipation (``O_D_FRIC``: friction work less the rise of bristle
-energy) measured in steady state: from rest, a settle window, then a measure window of whole
-excitation periods (extended to the smallest whole number of periods that is also a whole
-number of control steps, when one exists within 40 periods). The excitation's phase relative
-to the control grid (the *grid offset*, in ``[0, 1)`` control step) moves the switching
-instants relative to the motion by up to one step; for a fixed table the power varies by a
-few % across a step (a sawtooth: the commands lag more and more until they snap back a bin).
-A candidate's score is therefore the mean over ``offsets`` equally spaced grid offsets
-(midpoints of ``[0, 1)`` step), i.e. the expected power of the phase-locked programme under
-a random grid phase, as the env draws it; the final evaluation uses ``final_offsets`` (16 by
-default, a midpoint-rule error well below 0.1 % here). The offsets are taken from the whole
-control step at or before ``params.phase``, so a fractional excitation phase changes only
-the time origin, not the result. The result lists the power at each final offset (a policy
-that adapts to the grid offset could reach the per-offset optimum, which is higher than the
-mean of one fixed table by at most about half the reported spread).
+Every score is the measured score, so a programme cannot gain by spending stored energy; in
+these whole-period steady-state windows it equals the contact dissipation to the steady state's
+accuracy (``settle_check``: the relative difference of the two halves of the window).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import asdict, dataclass, field
@@ -80,9 +79,8 @@ from frictiongym.agents.cache import TuningCache
 from frictiongym.agents.cache import code_fingerprint as shared_fingerprint
 from frictiongym.agents.tuning import cached
 from frictiongym.envs.core.analytic import power_bound
-from frictiongym.envs.core.kernel import advance_schedule_batch, new_state
+from frictiongym.envs.core.kernel import advance_schedule_batch, new_state, stored_energy
 from frictiongym.envs.core.layout import N_OUT, N_STATE, O_D_FRIC, P_PHASE
-from frictiongym.envs.core.params import DamperParams
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import excitation_phase
 
@@ -91,51 +89,60 @@ from .base import CommandAgent, require_tone
 #: Starting points of the CMA-ES stage.
 STARTS = ("bang-bang", "constant")
 #: Longest schedule chunk per kernel call (control steps): bounds the (rows, steps, N_OUT) output buffer.
-CHUNK_STEPS = 2048
-#: Measure windows are stretched to whole control steps over at most this many periods.
+CHUNK_STEPS = 1024
+#: The grid period may span at most this many half-periods (per-step mode).
+MAX_HALF_PERIODS = 80
+#: ... and at most this many control steps (a longer one is played phase-locked).
+MAX_SEQUENCE_STEPS = 2000
+#: Measure windows are stretched to whole control steps over at most this many periods (phase-locked mode).
 MAX_COMMON_PERIODS = 40
 
 
 @dataclass(frozen=True)
-class OptimumSettings:
-    """Budget and windows of :func:`find_optimum` (part of the cache key).
+class BestKnownSettings:
+    """Budget and windows of :func:`find_best_known` (part of the cache key).
 
-    ``settle_time`` (s) from rest before measuring; ``measure_cycles`` whole excitation periods
-    measured (stretched, see the module docstring); ``offsets`` grid offsets per candidate in
-    the search, ``final_offsets`` in the final evaluation; ``grid`` points per axis of the
-    (on, duration) grid; ``compass_iterations`` of the structured refinement;
-    ``cma_generations`` and ``cma_popsize`` (0: CMA's default 4 + 3 ln n) of the free stage,
-    initial step ``cma_sigma`` (fraction of the command range); ``max_knots`` the largest
-    number of free CMA variables; ``adapt_offsets`` grid offsets and ``adapt_iterations``
-    coordinate-search iterations of the per-offset re-tuning (0: none)."""
+    ``settle_time`` (s) from rest before the final measure window of at least
+    ``measure_cycles`` excitation periods (whole grid periods); ``offsets`` grid phases, each
+    with its own re-optimized table; ``grid`` points per axis of the bang-bang (on, duration)
+    grid and ``compass_iterations`` of its refinement, scored after ``search_settle_time`` (s)
+    from rest; ``cma_generations`` and ``cma_popsize`` (0: CMA's default ``4 + 3 ln n``) of the
+    per-grid-phase CMA-ES, initial step ``cma_sigma`` (fraction of the command range), at most
+    ``max_knots`` free variables; candidates scored from the anchor over ``warm_settle_cycles``
+    + ``warm_measure_cycles`` periods; ``polish_iterations`` of the coordinate search."""
 
     settle_time: float = 0.4
     measure_cycles: int = 10
-    offsets: int = 4
-    final_offsets: int = 16
+    offsets: int = 8
     grid: int = 12
     compass_iterations: int = 24
-    cma_generations: int = 120
-    cma_popsize: int = 0
-    cma_sigma: float = 0.15
+    search_settle_time: float = 0.2
+    cma_generations: int = 200
+    cma_popsize: int = 16
+    cma_sigma: float = 0.1
     max_knots: int = 64
-    adapt_offsets: int = 8
-    adapt_iterations: int = 6
+    warm_settle_cycles: int = 4
+    warm_measure_cycles: int = 4
+    polish_iterations: int = 30
+    rounds: int = 2
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.settle_time) and self.settle_time >= 0):
-            raise ValueError(f"settle_time must lie in [0, inf) s, got {self.settle_time!r}")
+        for name in ("settle_time", "search_settle_time"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must lie in [0, inf) s, got {value!r}")
         for name, low in (
             ("measure_cycles", 1),
             ("offsets", 1),
-            ("final_offsets", 1),
             ("grid", 2),
             ("compass_iterations", 0),
             ("cma_generations", 0),
             ("cma_popsize", 0),
             ("max_knots", 2),
-            ("adapt_offsets", 1),
-            ("adapt_iterations", 0),
+            ("warm_settle_cycles", 0),
+            ("warm_measure_cycles", 1),
+            ("polish_iterations", 0),
+            ("rounds", 1),
         ):
             value = getattr(self, name)
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= low):
@@ -148,64 +155,62 @@ class OptimumSettings:
 
 
 #: Quick settings for tests and smoke runs (shorter windows, small budgets).
-QUICK_SETTINGS = OptimumSettings(
+QUICK_SETTINGS = BestKnownSettings(
     settle_time=0.25,
     measure_cycles=4,
-    offsets=2,
-    final_offsets=4,
+    offsets=4,
     grid=8,
     compass_iterations=8,
-    cma_generations=8,
-    adapt_offsets=4,
-    adapt_iterations=2,
+    search_settle_time=0.15,
+    cma_generations=12,
+    warm_settle_cycles=3,
+    warm_measure_cycles=2,
+    polish_iterations=3,
 )
 
 
 @dataclass(frozen=True)
-class OptimumResult:
-    """The best periodic programme of a scenario (SI units; commands in V or N).
+class BestKnownResult:
+    """The best known periodic programme of a scenario (SI units; commands in V or N).
 
-    ``power`` (W): its steady-state contact dissipation, the mean over ``final_offsets`` grid
-    offsets, listed in ``power_offsets`` (W) at ``offsets_steps`` (the excitation's phase at
-    the start of step 0, in control steps); ``offset_spread`` = (max - min) / mean of those.
-    ``structured_power`` (W): the best bang-bang programme's power, evaluated the same way.
-    ``table`` (M commands) and ``table_normal_force`` (N): the programme, bin ``b`` covering
-    the excitation phase ``[b, b+1) * bin_width_rad`` (phase 0 = the excitation's maximum,
-    ``F cos(w t + phase)``), i.e. ``[b, b+1) * bin_width_steps`` control steps; ``span`` is
-    ``"half-period"`` (the table repeats every half-period) or ``"period"``. ``mode`` says how
-    steps map onto bins (module docstring). ``commands_per_step``: the commands of the first
-    ``sequence_steps`` control steps (one period of the per-step sequence), step 0 starting at
-    the excitation phase ``floor(phase / (w T_c)) * w T_c``.
-    ``bang_bang``: the structured programme (``on_steps``/``off_steps`` in control steps after
-    the excitation's phase 0 within the half-period, the same in rad, levels as commands and
-    normal forces). Windows: ``settle_time``/``settle_steps``, ``measure_time``/
-    ``measure_steps``/``measure_cycles``; ``settle_check``: relative difference of the power in
-    the two halves of the measure window (how steady the steady state was).
-    ``power_adapted`` (W): the mean over ``adapted_offsets_steps`` of the table re-tuned at
-    each grid offset separately (``adapted_tables``, powers ``power_adapted_offsets``, spread
-    ``adapted_spread``): what a controller that knows the grid offset (a feedback law does,
-    implicitly) can reach; at least ``power`` up to the offsets' sampling.
-    """
+    ``power`` (W): the **best known power**, the mean over the grid phases ``offsets`` (``[0, 1)``
+    of a bin, :mod:`module docstring <frictiongym.agents.optimum>`) of the measured score of
+    each grid phase's own table (``tables``), listed in ``power_offsets``; ``offset_spread`` =
+    (max - min) / mean of those. ``power_fixed`` (W): the best single table (``table``) played
+    at every grid phase, its per-phase scores ``power_fixed_offsets``. ``structured_power`` (W):
+    the bang-bang table at every grid phase. ``power_bound`` (W): ``F^2 / (8 c)``.
+    Tables: ``bins`` commands, bin ``b`` covering the excitation phase ``[b, b+1) pi / bins``;
+    ``half_periods`` (``q``) and ``sequence_steps`` (``S``) the grid period in per-step mode
+    (0 and the measure window in phase-locked mode). ``commands_per_step``: the fixed table's
+    commands over one grid period from a grid-aligned start. ``bang_bang``: the structured
+    programme (``on_steps``/``off_steps`` in control steps after the excitation's phase 0
+    within the half-period, the same in rad, levels as commands and normal forces).
+    ``source_offsets``: per grid phase, ``"search"`` or ``"bang-bang"`` (which table won the
+    final scoring). Windows: ``settle_time``/``settle_steps``, ``measure_time``/
+    ``measure_steps``/``measure_cycles`` (periods); ``settle_check``: largest relative
+    difference of the score in the window's two halves."""
 
     power: float
     power_offsets: list[float]
-    offsets_steps: list[float]
+    offsets: list[float]
     offset_spread: float
+    power_fixed: float
+    power_fixed_offsets: list[float]
     structured_power: float
     power_bound: float
+    tables: list[list[float]]
     table: list[float]
     table_normal_force: list[float]
-    span: str
     mode: str
     bins: int
+    half_periods: int
     bin_width_rad: float
-    bin_width_steps: float
     steps_per_period: float
     commands_per_step: list[float]
     sequence_steps: int
     bang_bang: dict[str, float]
     parameterization: str
-    source: str  # which stage gave the final programme: "cma" or "bang-bang"
+    source_offsets: list[str]
     control_rate: float
     n_sub: int
     dt: float
@@ -213,29 +218,34 @@ class OptimumResult:
     settle_steps: int
     measure_time: float
     measure_steps: int
-    measure_cycles: int
+    measure_cycles: float
     settle_check: float
     evaluations: int
     structured_evaluations: int
-    cma_evaluations: int
+    search_evaluations: int
+    row_steps: int
     seed: int
     start: str
     settings: dict[str, Any] = field(default_factory=dict)
     fingerprint: str = ""
     wall_time: float = 0.0
-    power_adapted: float = math.nan
-    power_adapted_offsets: list[float] = field(default_factory=list)
-    adapted_offsets_steps: list[float] = field(default_factory=list)
-    adapted_spread: float = math.nan
-    adapted_tables: list[list[float]] = field(default_factory=list)
-    adapt_evaluations: int = 0
+
+    @property
+    def power_adapted(self) -> float:
+        """Alias of :attr:`power` (its name before 0.3)."""
+        return self.power
+
+    @property
+    def source(self) -> str:
+        """``"search"`` where any grid phase's table came from the search, else ``"bang-bang"``."""
+        return "search" if "search" in self.source_offsets else "bang-bang"
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
 
 
 def code_fingerprint() -> str:
-    """The fingerprint of the code behind a cached optimum: the simulator's, the envs' and the
+    """The fingerprint of the code behind a cached result: the simulator's, the envs' and the
     agents' source, this module included (:func:`frictiongym.agents.cache.code_fingerprint`)."""
     return shared_fingerprint()
 
@@ -243,22 +253,28 @@ def code_fingerprint() -> str:
 # ---------------------------------------------------------------------------- geometry
 @dataclass(frozen=True)
 class _Layout:
-    params: DamperParams  # with the control-rate-adjusted dt
+    params: Any  # DamperParams with the control-rate-adjusted dt
     n_sub: int
     control_period: float  # s
     steps_per_period: float  # P
-    span_steps: float  # steps covered by the table (H or P)
-    bins: int
-    span: str
+    bins: int  # S
+    half_periods: int  # q (0: phase-locked)
     mode: str
+    sequence_steps: int  # S in per-step mode; the measure window otherwise
     settle_steps: int
     measure_steps: int
-    measure_cycles: int
-    sequence_steps: int
+    search_settle_steps: int
+    warm_settle_steps: int
+    warm_measure_steps: int
 
     @property
     def half_steps(self) -> float:
         return 0.5 * self.steps_per_period
+
+    @property
+    def w_tc(self) -> float:
+        """Excitation phase advance per control step (rad)."""
+        return 2.0 * math.pi * self.params.frequency * self.control_period
 
 
 def _whole(x: float) -> int | None:
@@ -266,187 +282,221 @@ def _whole(x: float) -> int | None:
     return int(r) if abs(x - r) <= 1e-9 * max(1.0, abs(x)) and r > 0 else None
 
 
-def _layout(scenario: Scenario, s: OptimumSettings) -> _Layout:
+def _grid_period(half: float) -> tuple[int, int] | None:
+    """``(q, S)``: the fewest half-periods ``q`` that are a whole number ``S`` of control steps."""
+    for q in range(1, MAX_HALF_PERIODS + 1):
+        s = _whole(q * half)
+        if s is not None:
+            return (q, s) if s <= MAX_SEQUENCE_STEPS else None
+    return None
+
+
+def _layout(scenario: Scenario, s: BestKnownSettings) -> _Layout:
     p = scenario.params
-    control_rate = scenario.control_rate
     tc = scenario.control_period
     period_steps = 1.0 / (p.frequency * tc)
-    half = 0.5 * period_steps
     if period_steps < 2.0:
         raise ValueError(
-            f"control_rate must be at least 2 control steps per excitation period ({2 * p.frequency:g} Hz), got {control_rate!r}"
+            f"control_rate must be at least 2 control steps per excitation period ({2 * p.frequency:g} Hz), "
+            f"got {scenario.control_rate!r}"
         )
-    if _whole(half) is not None:
-        span_steps, bins, span, mode = half, int(round(half)), "half-period", "per-step-half-period"
-    elif _whole(period_steps) is not None:
-        span_steps, bins, span, mode = period_steps, int(round(period_steps)), "period", "per-step-period"
+    half = 0.5 * period_steps
+    grid = _grid_period(half)
+
+    def whole_sequences(cycles: float, seq: int, per_seq_periods: float) -> int:
+        return max(1, math.ceil(cycles / per_seq_periods - 1e-9)) * seq
+
+    if grid is not None:
+        q, seq = grid
+        mode, bins = "per-step", seq
+        per_seq = 0.5 * q  # periods per grid period
+        measure = whole_sequences(s.measure_cycles, seq, per_seq)
+        settle = whole_sequences(s.settle_time / (tc * period_steps), seq, per_seq) if s.settle_time > 0 else 0
+        search_settle = (
+            whole_sequences(s.search_settle_time / (tc * period_steps), seq, per_seq) if s.search_settle_time > 0 else 0
+        )
+        warm_settle = whole_sequences(s.warm_settle_cycles, seq, per_seq) if s.warm_settle_cycles else 0
+        warm_measure = whole_sequences(s.warm_measure_cycles, seq, per_seq)
     else:
-        common = None
-        for q in range(1, 2 * MAX_COMMON_PERIODS + 1):
-            common = _whole(q * half)
-            if common is not None:
+        q, mode, bins = 0, "phase-locked", int(math.ceil(half - 1e-9))
+        cycles = s.measure_cycles
+        for c in range(s.measure_cycles, s.measure_cycles + MAX_COMMON_PERIODS + 1):
+            if _whole(c * period_steps) is not None:
+                cycles = c
                 break
-        if common is not None and common <= s.max_knots:
-            span_steps, bins, span, mode = float(common), common, "common-period", "per-step-common-period"
-        else:
-            span_steps, bins, span, mode = half, int(math.ceil(half - 1e-9)), "half-period", "phase-locked"
-    cycles = s.measure_cycles
-    for c in range(s.measure_cycles, s.measure_cycles + MAX_COMMON_PERIODS + 1):
-        if _whole(c * period_steps) is not None:
-            cycles = c
-            break
-    measure_steps = max(1, int(round(cycles * period_steps)))
-    seq = None
-    for q in range(1, 2 * MAX_COMMON_PERIODS + 1):
-        seq = _whole(q * span_steps)
-        if seq is not None:
-            break
+        measure = max(1, int(round(cycles * period_steps)))
+        seq = measure
+        settle = int(round(s.settle_time / tc))
+        search_settle = int(round(s.search_settle_time / tc))
+        warm_settle = int(round(s.warm_settle_cycles * period_steps))
+        warm_measure = max(1, int(round(s.warm_measure_cycles * period_steps)))
     return _Layout(
         params=p,
         n_sub=scenario.n_sub,
         control_period=tc,
         steps_per_period=period_steps,
-        span_steps=span_steps,
         bins=bins,
-        span=span,
+        half_periods=q,
         mode=mode,
-        settle_steps=int(round(s.settle_time / tc)),
-        measure_steps=measure_steps,
-        measure_cycles=cycles,
-        sequence_steps=seq if seq is not None else measure_steps,
+        sequence_steps=seq,
+        settle_steps=settle,
+        measure_steps=measure,
+        search_settle_steps=search_settle,
+        warm_settle_steps=warm_settle,
+        warm_measure_steps=warm_measure,
     )
 
 
-def _bin_index(lay: _Layout, n_steps: int, offset_steps: float) -> np.ndarray:
-    """Bin of each control step ``j`` whose start lies ``j + offset_steps`` steps after the
-    excitation's phase 0 (phase measured in control steps)."""
-    pos = np.mod(np.arange(n_steps, dtype=np.float64) + offset_steps, lay.span_steps)
-    b = np.floor(pos * (lay.bins / lay.span_steps)).astype(np.int64)
-    return np.clip(b, 0, lay.bins - 1)
+def start_phase(lay: _Layout, theta: float) -> float:
+    """The excitation phase (rad) at step 0 of a run at grid phase ``theta`` (fraction of a bin
+    in per-step mode, of a control step in phase-locked mode)."""
+    if lay.mode == "per-step":
+        return theta * math.pi / lay.bins
+    return theta * lay.w_tc
+
+
+def step_bins(lay: _Layout, first: int, n_steps: int, theta: float) -> np.ndarray:
+    """The table bin of control steps ``first .. first + n_steps - 1`` of a run started at grid
+    phase ``theta``: ``(q j) mod S`` per step (per-step mode), the bin of the step's phase
+    (mod pi) otherwise."""
+    j = np.arange(first, first + n_steps, dtype=np.int64)
+    if lay.mode == "per-step":
+        return (lay.half_periods * j) % lay.bins
+    phase = np.mod(start_phase(lay, theta) + j * lay.w_tc, math.pi)
+    return np.clip(np.floor(phase * (lay.bins / math.pi)).astype(np.int64), 0, lay.bins - 1)
 
 
 def bang_bang_table(lay: _Layout, on: float, duration: float, high: float, low: float) -> np.ndarray:
     """The bang-bang table: ``high`` in the bins whose centre lies in ``[on, on + duration)``
     control steps (mod the half-period) after the excitation's phase 0, ``low`` elsewhere."""
-    centres = (np.arange(lay.bins) + 0.5) * (lay.span_steps / lay.bins)
+    centres = (np.arange(lay.bins) + 0.5) * (lay.half_steps / lay.bins)
     rel = np.mod(centres - on, lay.half_steps)
     return np.where(rel < duration, high, low)
 
 
 # ---------------------------------------------------------------------------- evaluation
+@dataclass
+class _Runs:
+    """Outcome of :meth:`_Evaluator.run` per row: score (W), end states, end step, halves check."""
+
+    score: np.ndarray
+    states: np.ndarray
+    end_step: np.ndarray
+    check: np.ndarray
+
+
 class _Evaluator:
-    """Steady-state power of tables, many at once (one batched kernel call per chunk)."""
+    """Measured scores of tables, many at once (one batched kernel call per chunk)."""
 
     def __init__(self, lay: _Layout) -> None:
         self.lay = lay
         self.p_row = lay.params.to_array()
         self.evaluations = 0
-        self._index_cache: dict[float, np.ndarray] = {}
-        self._memo: dict[tuple[bytes, int], float] = {}
-        # The grid offsets are sampled from the whole control step at or before the excitation
-        # phase given: a phase that is not a whole number of steps only moves the time origin,
-        # so the sampled set of grid offsets (and the result) does not depend on it.
-        w_tc = 2.0 * math.pi * lay.params.frequency * lay.control_period
-        self.base_steps = float(math.floor(lay.params.phase / w_tc + 1e-9))
+        self.row_steps = 0
 
-    def offsets(self, n: int) -> np.ndarray:
-        return (np.arange(n) + 0.5) / n
+    def params_rows(self, thetas: np.ndarray) -> np.ndarray:
+        pa = np.repeat(self.p_row[None, :], thetas.size, axis=0)
+        pa[:, P_PHASE] = [start_phase(self.lay, float(t)) for t in thetas]
+        return pa
 
-    def _index(self, offset: float) -> np.ndarray:
-        if offset not in self._index_cache:
-            lay = self.lay
-            base = self.base_steps
-            self._index_cache[offset] = _bin_index(lay, lay.settle_steps + lay.measure_steps, base + offset)
-        return self._index_cache[offset]
-
-    def power(self, tables: np.ndarray, n_offsets: int, detail: bool = False) -> Any:
-        """Mean power (W) over ``n_offsets`` grid offsets of each table row (commands, (n, M)).
-
-        With ``detail``: also the (n, n_offsets) powers and the (n, n_offsets) halves-check."""
-        tables = np.atleast_2d(np.asarray(tables, dtype=np.float64))
-        if not detail:  # identical tables (e.g. compass moves that cross no bin centre) are scored once
-            keys = [(t.tobytes(), n_offsets) for t in tables]
-            todo = [i for i, k in enumerate(keys) if k not in self._memo]
-            todo = list({keys[i]: i for i in todo}.values())
-            if todo:
-                fresh = self._power(tables[todo], n_offsets, False)
-                for i, v in zip(todo, fresh, strict=True):
-                    self._memo[keys[i]] = float(v)
-            return np.array([self._memo[k] for k in keys])
-        return self._power(tables, n_offsets, True)
-
-    def _power(self, tables: np.ndarray, n_offsets: int, detail: bool) -> Any:
-        n = tables.shape[0]
-        offs = self.offsets(n_offsets)
-        e1, e2 = self.run_rows(np.repeat(tables, n_offsets, axis=0), np.tile(offs, n))
-        self.evaluations += n
-        return self._reduce(e1, e2, n, n_offsets, detail)
-
-    def run_rows(self, tables: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Contact energy (J) in the two halves of the measure window, row ``r`` running the
-        table ``tables[r]`` at the grid offset ``offsets[r]`` (fraction of a step)."""
+    def run(
+        self,
+        tables: np.ndarray,
+        thetas: np.ndarray,
+        settle: int,
+        measure: int,
+        states: np.ndarray | None = None,
+        first: np.ndarray | None = None,
+    ) -> _Runs:
+        """Run row ``r`` (table ``tables[r]`` at grid phase ``thetas[r]``) for ``settle`` then
+        ``measure`` control steps, from rest at step 0 or from ``states[r]`` at step ``first[r]``
+        (a state reached by an earlier run of the same grid phase), and score the measured part."""
         lay = self.lay
+        tables = np.atleast_2d(np.asarray(tables, dtype=np.float64))
         rows = tables.shape[0]
-        pa = np.repeat(self.p_row[None, :], rows, axis=0)
-        w_tc = 2.0 * math.pi * lay.params.frequency * lay.control_period
-        pa[:, P_PHASE] = (self.base_steps + offsets) * w_tc
-        total = lay.settle_steps + lay.measure_steps
-        u_all = np.stack([tables[r, self._index(float(offsets[r]))] for r in range(rows)])
-        states = np.empty((rows, N_STATE))
+        thetas = np.asarray(thetas, dtype=np.float64).reshape(rows)
+        pa = self.params_rows(thetas)
+        total = settle + measure
+        start = np.zeros(rows, dtype=np.int64) if first is None else np.asarray(first, dtype=np.int64).copy()
+        u_all = np.empty((rows, total))
         for r in range(rows):
-            states[r] = new_state(self.p_row, u0=float(u_all[r, 0]))
-        half = lay.measure_steps // 2
+            u_all[r] = tables[r, step_bins(lay, int(start[r]), total, float(thetas[r]))]
+        if states is None:
+            st = np.stack([new_state(pa[r], u0=float(u_all[r, 0])) for r in range(rows)])
+        else:
+            st = np.array(states, dtype=np.float64, copy=True).reshape(rows, N_STATE)
+        half = measure // 2
         e1 = np.zeros(rows)
         e2 = np.zeros(rows)
-        outs = np.empty((rows, min(CHUNK_STEPS, total), N_OUT))
-        for start in range(0, total, CHUNK_STEPS):
-            stop = min(start + CHUNK_STEPS, total)
-            k = stop - start
-            buf = outs[:, :k, :] if k < outs.shape[1] else outs
-            advance_schedule_batch(pa, states, np.ascontiguousarray(u_all[:, start:stop]), lay.n_sub, buf)
-            d = buf[:, :, O_D_FRIC]
-            j = np.arange(start, stop) - lay.settle_steps
-            e1 += d[:, (j >= 0) & (j < half)].sum(axis=1)
-            e2 += d[:, j >= half].sum(axis=1)
-        return e1, e2
-
-    def _reduce(self, e1: np.ndarray, e2: np.ndarray, n: int, n_offsets: int, detail: bool) -> Any:
-        lay = self.lay
-        half = lay.measure_steps // 2
-        t_meas = lay.measure_steps * lay.control_period
-        p = ((e1 + e2) / t_meas).reshape(n, n_offsets)
-        if not np.all(np.isfinite(p)):
+        e_start = self.energy(pa, st) if settle == 0 else np.zeros(rows)
+        e_mid = np.zeros(rows)
+        buf = np.empty((rows, min(CHUNK_STEPS, total), N_OUT))
+        # chunks end at the window's start and middle, so the stored energy there can be read
+        edges = sorted({0, total, *range(0, total, CHUNK_STEPS), settle, settle + half})
+        for a, b in zip(edges[:-1], edges[1:], strict=True):
+            out = buf[:, : b - a, :]
+            advance_schedule_batch(pa, st, np.ascontiguousarray(u_all[:, a:b]), lay.n_sub, out)
+            d = out[:, :, O_D_FRIC].sum(axis=1)
+            if a >= settle + half:
+                e2 += d
+            elif a >= settle:
+                e1 += d
+            if b == settle:
+                e_start = self.energy(pa, st)
+            if b == settle + half:
+                e_mid = self.energy(pa, st)
+        e_end = self.energy(pa, st)
+        tc = lay.control_period
+        t_meas = measure * tc
+        score = (e1 + e2 - np.maximum(0.0, e_start - e_end)) / t_meas
+        if not np.all(np.isfinite(score)):
             raise ValueError("a programme scored NaN or inf; the simulator is broken for this scenario")
-        mean = p.mean(axis=1)
-        if not detail:
-            return mean
-        t1 = half * lay.control_period
-        t2 = t_meas - t1
-        p1 = (e1 / t1).reshape(n, n_offsets) if half else p
-        p2 = (e2 / t2).reshape(n, n_offsets)
-        check = np.abs(p2 - p1) / np.maximum(np.abs(p), 1e-300)
-        return mean, p, check
+        if half:
+            s1 = (e1 - np.maximum(0.0, e_start - e_mid)) / (half * tc)
+            s2 = (e2 - np.maximum(0.0, e_mid - e_end)) / ((measure - half) * tc)
+            check = np.abs(s2 - s1) / np.maximum(np.abs(score), 1e-300)
+        else:
+            check = np.zeros(rows)
+        self.evaluations += rows
+        self.row_steps += rows * total
+        return _Runs(score=score, states=st, end_step=start + total, check=check)
+
+    @staticmethod
+    def energy(pa: np.ndarray, st: np.ndarray) -> np.ndarray:
+        return np.array([stored_energy(pa[r], st[r]) for r in range(st.shape[0])])
+
+    def mean_score(self, tables: np.ndarray, thetas: np.ndarray, settle: int, measure: int) -> np.ndarray:
+        """Mean score (W) of each table over the grid phases ``thetas``, from rest."""
+        tables = np.atleast_2d(tables)
+        n, k = tables.shape[0], thetas.size
+        r = self.run(np.repeat(tables, k, axis=0), np.tile(thetas, n), settle, measure)
+        return r.score.reshape(n, k).mean(axis=1)
+
+
+def grid_phases(n: int) -> np.ndarray:
+    """The ``n`` grid phases of the search: midpoints of ``[0, 1)``."""
+    return (np.arange(n) + 0.5) / n
 
 
 # ---------------------------------------------------------------------------- stages
-def _structured(ev: _Evaluator, s: OptimumSettings) -> tuple[np.ndarray, dict[str, float], float]:
-    """Grid over (on, duration) at the extreme levels, then a compass search over
-    (on, duration, high, low). Returns the table, its parameters and its search power."""
+def _structured(ev: _Evaluator, s: BestKnownSettings) -> tuple[np.ndarray, dict[str, float]]:
+    """Grid over (on, duration) at the extreme levels and a line of constants, then a compass
+    search over (on, duration, high, low). Returns the table and its parameters."""
     lay = ev.lay
     p = lay.params
     u_lo, u_hi = p.u_min, p.u_max
     h = lay.half_steps
+    thetas = grid_phases(2)
+    settle, measure = lay.search_settle_steps, lay.warm_measure_steps
     ons = np.arange(s.grid) * (h / s.grid)
-    durs = (np.arange(1, s.grid + 1)) * (h / s.grid)  # the last = always high (a constant)
+    durs = (np.arange(1, s.grid + 1)) * (h / s.grid)
     cand = [(on, d, u_hi, u_lo) for on in ons for d in durs[:-1]] + [
         (0.0, h, u, u) for u in np.linspace(u_lo, u_hi, s.grid)
     ]
-    tables = np.stack([bang_bang_table(lay, *c) for c in cand])
-    scores = ev.power(tables, s.offsets)
+    scores = ev.mean_score(np.stack([bang_bang_table(lay, *c) for c in cand]), thetas, settle, measure)
     i = int(np.argmax(scores))
     x = np.array(cand[i], dtype=np.float64)
     best = float(scores[i])
-    # compass search: steps in (on, duration) of a grid spacing, in levels a quarter range
     steps = np.array([h / s.grid, h / s.grid, 0.25 * (u_hi - u_lo), 0.25 * (u_hi - u_lo)])
     lo_b = np.array([-math.inf, 0.0, u_lo, u_lo])
     hi_b = np.array([math.inf, h, u_hi, u_hi])
@@ -462,20 +512,18 @@ def _structured(ev: _Evaluator, s: OptimumSettings) -> tuple[np.ndarray, dict[st
         if not trials:
             break
         tr = np.stack(trials)
-        sc = ev.power(np.stack([bang_bang_table(lay, *t) for t in tr]), s.offsets)
+        sc = ev.mean_score(np.stack([bang_bang_table(lay, *t) for t in tr]), thetas, settle, measure)
         j = int(np.argmax(sc))
         if sc[j] > best:
-            best = float(sc[j])
-            x = tr[j]
+            best, x = float(sc[j]), tr[j]
         else:
             steps = steps * 0.5
             if np.all(steps < min_steps):
                 break
     on, dur, hi, lo = (float(v) for v in x)
     on = on % h
-    table = bang_bang_table(lay, on, dur, hi, lo)
     info = {"on_steps": on, "duration_steps": dur, "off_steps": (on + dur) % h, "command_high": hi, "command_low": lo}
-    return table, info, best
+    return bang_bang_table(lay, on, dur, hi, lo), info
 
 
 def _interp_periodic(knots: np.ndarray, bins: int) -> np.ndarray:
@@ -487,186 +535,273 @@ def _interp_periodic(knots: np.ndarray, bins: int) -> np.ndarray:
     return knots[:, i0 % d] * (1.0 - t) + knots[:, (i0 + 1) % d] * t
 
 
-def _free(
-    ev: _Evaluator, s: OptimumSettings, start_table: np.ndarray, base_table: np.ndarray, seed: int
-) -> tuple[np.ndarray, float, int, str]:
-    """CMA-ES over the table (or a knot correction of ``base_table``), from ``start_table``."""
+class _Anchors:
+    """Per grid phase: the state (and its step) of the steady state of the incumbent table,
+    from which candidates are scored."""
+
+    def __init__(self, states: np.ndarray, steps: np.ndarray) -> None:
+        self.states = states.copy()
+        self.steps = steps.copy()
+
+    def move(self, k: int, state: np.ndarray, step: int) -> None:
+        self.states[k] = state
+        self.steps[k] = step
+
+
+def _warm(ev: _Evaluator, tables: np.ndarray, owner: np.ndarray, thetas: np.ndarray, anchors: _Anchors) -> _Runs:
+    lay = ev.lay
+    return ev.run(
+        tables,
+        thetas[owner],
+        lay.warm_settle_steps,
+        lay.warm_measure_steps,
+        states=anchors.states[owner],
+        first=anchors.steps[owner],
+    )
+
+
+def _search(
+    ev: _Evaluator,
+    s: BestKnownSettings,
+    starts: np.ndarray,
+    base_table: np.ndarray,
+    thetas: np.ndarray,
+    anchors: _Anchors,
+    seed: int,
+    second: bool = False,
+) -> tuple[np.ndarray, str]:
+    """CMA-ES per grid phase (all phases' candidates in one kernel call per generation), then a
+    coordinate polish. ``starts``: (K, S) start tables. Returns the (K, S) best tables. The
+    ``second`` round starts from refined tables: half the generations, a third of the step."""
     import cma
 
     lay = ev.lay
     p = lay.params
     span = p.u_max - p.u_min
+    k_n = thetas.size
     direct = lay.bins <= s.max_knots
     if direct:
         dim = lay.bins
-        x0 = (start_table - p.u_min) / span
-        lo, hi = 0.0, 1.0
-        desc = f"free table of {lay.bins} bins (one command per bin)"
+        desc = f"a free command per bin ({lay.bins} bins), re-optimized per grid phase"
 
-        def to_tables(x: np.ndarray) -> np.ndarray:
+        def to_tables(x: np.ndarray, k: int) -> np.ndarray:
             return p.u_min + np.clip(x, 0.0, 1.0) * span
+
+        x0s = [(starts[k] - p.u_min) / span for k in range(k_n)]
+        bounds: list[float] = [0.0, 1.0]
     else:
         dim = s.max_knots
-        x0 = np.zeros(dim)
-        lo, hi = -1.0, 1.0
-        desc = f"bang-bang table of {lay.bins} bins plus a periodic piecewise-linear correction on {dim} knots"
+        desc = (
+            f"a table of {lay.bins} bins (the bang-bang one, then the first round's) plus a periodic "
+            f"piecewise-linear correction on {dim} knots, re-optimized per grid phase"
+        )
 
-        def to_tables(x: np.ndarray) -> np.ndarray:
-            corr = _interp_periodic(np.clip(x, lo, hi), lay.bins) * span
-            return np.clip(base_table[None, :] + corr, p.u_min, p.u_max)
+        def to_tables(x: np.ndarray, k: int) -> np.ndarray:
+            corr = _interp_periodic(np.clip(np.atleast_2d(x), -1.0, 1.0), lay.bins) * span
+            return np.clip(starts[k][None, :] + corr, p.u_min, p.u_max)[0]
 
-    if s.cma_generations == 0:
-        return start_table, -math.inf, 0, desc
-    opts: dict[str, Any] = {
-        "seed": seed + 1,
-        "verbose": -9,
-        "maxiter": s.cma_generations,
-        "tolfun": 0.0,
-        "tolx": 1e-6,
-        "tolfunhist": 0.0,
-        "tolstagnation": 10**9,
-    }
-    if s.cma_popsize:
-        opts["popsize"] = s.cma_popsize
-    es = cma.CMAEvolutionStrategy(np.asarray(x0, dtype=np.float64), s.cma_sigma, opts)
-    best_x = np.asarray(x0, dtype=np.float64)
-    best = -math.inf
-    n_eval = 0
-    penalty = 10.0 * max(power_bound(p.amplitude, p.damping) if p.damping > 0 else 1.0, 1e-3)
-    first = True
-    while not es.stop():
-        xs = np.asarray(es.ask())
-        if first:
-            xs[0] = x0  # the start itself is scored (elitism from generation 0)
-            first = False
-        xs2 = np.atleast_2d(xs)
-        tables = to_tables(xs2) if not direct else np.stack([to_tables(x) for x in xs2])
-        sc = ev.power(tables, s.offsets)
-        n_eval += len(xs2)
-        out = np.sum((xs2 - np.clip(xs2, lo, hi)) ** 2, axis=1)
-        es.tell(list(xs2), list(-sc + penalty * out))
-        j = int(np.argmax(sc))
-        if sc[j] > best:
-            best = float(sc[j])
-            best_x = np.clip(xs2[j], lo, hi)
-    final = to_tables(best_x[None, :])[0] if not direct else to_tables(best_x)
-    return final, best, n_eval, desc
+        # a correction of each phase's start table (the bang-bang one, then the first round's)
+        x0s = [np.zeros(dim) for _ in range(k_n)]
+        bounds = [-1.0, 1.0]
+    best_tables = np.array(starts, dtype=np.float64, copy=True)
+    first = _warm(ev, best_tables, np.arange(k_n), thetas, anchors)
+    best = first.score.copy()
+    for k in range(k_n):
+        anchors.move(k, first.states[k], int(first.end_step[k]))
+    generations = s.cma_generations // 2 if second else s.cma_generations
+    sigma = s.cma_sigma / 3.0 if second else s.cma_sigma
+    if generations:
+        opts: dict[str, Any] = {
+            "verbose": -9,
+            "maxiter": generations,
+            "tolfun": 0.0,
+            "tolx": 1e-7,
+            "tolfunhist": 0.0,
+            "tolstagnation": 10**9,
+            "bounds": bounds,
+        }
+        if s.cma_popsize:
+            opts["popsize"] = s.cma_popsize
+        strategies = []
+        for k in range(k_n):
+            strategies.append(cma.CMAEvolutionStrategy(x0s[k], sigma, {**opts, "seed": seed * 1000 + k + 1}))
+        for _ in range(generations):
+            live = [k for k in range(k_n) if not strategies[k].stop()]
+            if not live:
+                break
+            asks = {k: np.asarray(strategies[k].ask()) for k in live}
+            tables, owner = [], []
+            for k in live:
+                for x in asks[k]:
+                    tables.append(to_tables(x, k))
+                    owner.append(k)
+            own = np.array(owner)
+            res = _warm(ev, np.stack(tables), own, thetas, anchors)
+            for k in live:
+                rows = np.flatnonzero(own == k)
+                strategies[k].tell(list(asks[k]), list(-res.score[rows]))
+                j = rows[int(np.argmax(res.score[rows]))]
+                if res.score[j] > best[k]:
+                    best[k] = res.score[j]
+                    best_tables[k] = tables[j]
+                    anchors.move(k, res.states[j], int(res.end_step[j]))
+    best_tables = _polish(ev, s, best_tables, best, thetas, anchors)
+    return best_tables, desc
 
 
-def _adapt(ev: _Evaluator, s: OptimumSettings, table: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
-    """The table re-tuned separately at each of ``adapt_offsets`` grid offsets: a greedy
-    coordinate search (per offset and iteration, the best single-bin move of +-delta, all
-    offsets and moves as rows of one kernel call; delta halves when no offset improves). Only
-    the bins at the table's largest jumps (at most 32) move when it has more than 32 bins.
-    Returns (offsets, per-offset tables, per-offset powers (W), programmes scored)."""
+def _share(ev: _Evaluator, tables: np.ndarray, thetas: np.ndarray, anchors: _Anchors) -> np.ndarray:
+    """Every grid phase tries every phase's table, as it is and shifted by one bin either way
+    (a table tuned at ``theta`` is the same programme at ``theta + 1`` rolled by one bin, so the
+    phases near 1 learn from those near 0), and keeps the best."""
+    k_n = thetas.size
+    pool = np.concatenate([tables, np.roll(tables, 1, axis=1), np.roll(tables, -1, axis=1)])
+    cand = np.tile(pool, (k_n, 1))
+    own = np.repeat(np.arange(k_n), pool.shape[0])
+    res = _warm(ev, cand, own, thetas, anchors)
+    out = tables.copy()
+    for k in range(k_n):
+        rows = np.flatnonzero(own == k)
+        j = rows[int(np.argmax(res.score[rows]))]
+        out[k] = cand[j]
+        anchors.move(k, res.states[j], int(res.end_step[j]))
+    return out
+
+
+def _polish(
+    ev: _Evaluator, s: BestKnownSettings, tables: np.ndarray, best: np.ndarray, thetas: np.ndarray, anchors: _Anchors
+) -> np.ndarray:
+    """Coordinate search per grid phase: each free bin +- delta (the bins at the table's
+    largest jumps, at most 32, when it has more), the best move per phase kept; delta halves
+    when no phase improves."""
     lay = ev.lay
     p = lay.params
-    n_off = s.adapt_offsets
-    offs = ev.offsets(n_off)
     span = p.u_max - p.u_min
-    tabs = np.repeat(table[None, :], n_off, axis=0)
-    e1, e2 = ev.run_rows(tabs, offs)
-    t_meas = lay.measure_steps * lay.control_period
-    pw = (e1 + e2) / t_meas
-    if lay.bins <= 32:
-        free = np.arange(lay.bins)
-    else:
-        jump = np.abs(table - np.roll(table, 1)) + np.abs(table - np.roll(table, -1))
-        free = np.sort(np.argsort(-jump, kind="stable")[:32])
-    delta = 0.25 * span
-    n_eval = n_off
-    for _ in range(s.adapt_iterations):
+    k_n = thetas.size
+    tables = tables.copy()
+    delta = 0.1 * span
+    for _ in range(s.polish_iterations):
         cand, owner = [], []
-        for k in range(n_off):
+        for k in range(k_n):
+            t0 = tables[k]
+            if lay.bins <= 32:
+                free = np.arange(lay.bins)
+            else:
+                jump = np.abs(t0 - np.roll(t0, 1)) + np.abs(t0 - np.roll(t0, -1))
+                free = np.sort(np.argsort(-jump, kind="stable")[:32])
             for b in free:
                 for sgn in (1.0, -1.0):
-                    t = tabs[k].copy()
+                    t = t0.copy()
                     t[b] = min(max(t[b] + sgn * delta, p.u_min), p.u_max)
-                    if t[b] != tabs[k, b]:
+                    if t[b] != t0[b]:
                         cand.append(t)
                         owner.append(k)
         if not cand:
             break
+        own = np.array(owner)
         ct = np.stack(cand)
-        ow = np.array(owner)
-        e1, e2 = ev.run_rows(ct, offs[ow])
-        cp = (e1 + e2) / t_meas
-        n_eval += len(ct)
+        res = _warm(ev, ct, own, thetas, anchors)
         improved = False
-        for k in range(n_off):
-            rows = np.flatnonzero(ow == k)
-            j = rows[int(np.argmax(cp[rows]))]
-            if cp[j] > pw[k]:
-                pw[k] = cp[j]
-                tabs[k] = ct[j]
+        for k in range(k_n):
+            rows = np.flatnonzero(own == k)
+            if rows.size == 0:
+                continue
+            j = rows[int(np.argmax(res.score[rows]))]
+            if res.score[j] > best[k]:
+                best[k] = res.score[j]
+                tables[k] = ct[j]
+                anchors.move(k, res.states[j], int(res.end_step[j]))
                 improved = True
         if not improved:
             delta *= 0.5
-    return offs, tabs, pw, n_eval
+    return tables
 
 
 # ---------------------------------------------------------------------------- entry point
-def optimum_settings_key(settings: OptimumSettings, seed: int, start: str, fingerprint: str) -> dict[str, Any]:
+def best_known_settings_key(settings: BestKnownSettings, seed: int, start: str, fingerprint: str) -> dict[str, Any]:
     """The settings part of the cache key (with this module's fingerprint; the scenario and the
     simulator's source are in the key already)."""
     return {"settings": settings.as_dict(), "seed": int(seed), "start": start, "fingerprint": fingerprint}
 
 
-def find_optimum(
+def find_best_known(
     scenario: Scenario,
     *,
     cache: TuningCache | None = None,
     quick: bool = False,
     seed: int = 0,
     start: str = "bang-bang",
-    settings: OptimumSettings | None = None,
-) -> OptimumResult:
-    """The best periodic normal-force programme of ``scenario`` (see the module docstring): its
-    physics (SI units) at its control rate (Hz, how often the command may change). ``quick`` uses :data:`QUICK_SETTINGS` (unless ``settings`` is given);
-    ``seed`` seeds CMA-ES; ``start`` is ``"bang-bang"`` (CMA-ES from the structured optimum) or
-    ``"constant"`` (from the best constant command of the structured grid).
+    settings: BestKnownSettings | None = None,
+) -> BestKnownResult:
+    """The best known periodic normal-force programme of ``scenario`` (module docstring): its
+    physics (SI units) at its control rate (Hz, how often the command may change). ``quick``
+    uses :data:`QUICK_SETTINGS` (unless ``settings`` is given); ``seed`` seeds CMA-ES; ``start``
+    is ``"bang-bang"`` (the search starts from the structured programme) or ``"constant"``
+    (from the best constant command of the structured grid).
 
     Cached per scenario, settings and :func:`code_fingerprint` (``cache``: a
     :class:`~frictiongym.agents.cache.TuningCache`, default the process-wide one)."""
     if not isinstance(scenario, Scenario):
-        raise TypeError(f"find_optimum needs a Scenario, got {type(scenario).__name__}")
+        raise TypeError(f"find_best_known needs a Scenario, got {type(scenario).__name__}")
     if scenario.is_randomized:
-        raise ValueError(f"{scenario.label} is randomized per episode: it has an optimum per draw (Scenario.draws)")
-    params, control_rate = scenario.params, scenario.control_rate
+        raise ValueError(f"{scenario.label} is randomized per episode: it has a best programme per draw (Scenario.draws)")
+    require_tone(scenario, "best-known", "its programme is periodic in the excitation's phase")
+    params = scenario.params
     if start not in STARTS:
         raise ValueError(f"start must be one of {', '.join(STARTS)}, got {start!r}")
     if not (isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0):
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     if not params.amplitude > 0:
-        raise ValueError(f"amplitude must lie in (0, inf) N for an optimum, got {params.amplitude!r}")
-    s = settings or (QUICK_SETTINGS if quick else OptimumSettings())
+        raise ValueError(f"amplitude must lie in (0, inf) N for a best programme, got {params.amplitude!r}")
+    s = settings or (QUICK_SETTINGS if quick else BestKnownSettings())
     lay = _layout(scenario, s)  # validates control_rate against the excitation period
     fp = code_fingerprint()
-    key_settings = optimum_settings_key(s, int(seed), start, fp)
 
     def compute() -> dict[str, Any]:
         t0 = time.perf_counter()
         ev = _Evaluator(lay)
-        bb_table, bb_info, _ = _structured(ev, s)
-        n_struct = ev.evaluations
-        if start == "bang-bang":
-            start_table = bb_table
-        else:
-            consts = np.linspace(lay.params.u_min, lay.params.u_max, s.grid)
-            sc = ev.power(np.repeat(consts[:, None], lay.bins, axis=1), s.offsets)
-            start_table = np.full(lay.bins, consts[int(np.argmax(sc))])
-        free_table, _, n_cma, desc = _free(ev, s, start_table, bb_table, int(seed))
-        mean, per, check = ev.power(np.stack([bb_table, free_table]), s.final_offsets, detail=True)
-        k = 1 if mean[1] > mean[0] else 0
-        table = free_table if k else bb_table
-        n_fixed = ev.evaluations
-        if s.adapt_iterations:
-            a_offs, a_tabs, a_pw, n_adapt = _adapt(ev, s, table)
-        else:
-            a_offs, a_tabs, a_pw, n_adapt = np.zeros(0), np.zeros((0, lay.bins)), np.array([float(mean[k])]), 0
         p = lay.params
-        w_tc = 2.0 * math.pi * p.frequency * lay.control_period
-        seq_idx = _bin_index(lay, lay.sequence_steps, ev.base_steps)
+        bb_table, bb_info = _structured(ev, s)
+        n_struct = ev.evaluations
+        thetas = grid_phases(s.offsets)
+        k_n = thetas.size
+        # the anchors: each grid phase's steady state under the bang-bang table, from rest
+        base = ev.run(np.repeat(bb_table[None, :], k_n, axis=0), thetas, lay.settle_steps, lay.measure_steps)
+        if start == "bang-bang":
+            starts = np.repeat(bb_table[None, :], k_n, axis=0)
+        else:
+            consts = np.linspace(p.u_min, p.u_max, s.grid)
+            sc = ev.mean_score(np.repeat(consts[:, None], lay.bins, axis=1), thetas[:1], lay.settle_steps, lay.warm_measure_steps)
+            starts = np.full((k_n, lay.bins), consts[int(np.argmax(sc))])
+        n_search0 = ev.evaluations
+        if lay.mode == "per-step":
+            anchors = _Anchors(base.states, base.end_step)
+            # from a constant the search has far to go: a wider first step
+            first = s if start == "bang-bang" else dataclasses.replace(s, cma_sigma=max(s.cma_sigma, 0.3))
+            tables, desc = _search(ev, first, starts, bb_table, thetas, anchors, int(seed))
+            # further rounds from the best of every phase's tables (each phase's own included)
+            for r in range(1, s.rounds):
+                tables = _share(ev, tables, thetas, anchors)
+                tables, _ = _search(ev, s, tables, bb_table, thetas, anchors, int(seed) + r, second=True)
+        else:  # no grid period: one table, searched at every grid offset from rest
+            tables, desc = _phase_locked_search(ev, s, starts[0], bb_table, thetas, int(seed))
+        n_search = ev.evaluations - n_search0
+        # final scoring from rest over the full windows: each phase's table, and the bang-bang one
+        final = ev.run(tables, thetas, lay.settle_steps, lay.measure_steps)
+        win = final.score >= base.score
+        power_k = np.where(win, final.score, base.score)
+        tables = np.where(win[:, None], tables, bb_table[None, :])
+        check = np.where(win, final.check, base.check)
+        # the best single table over every grid phase (cross-scoring of the K tables)
+        cross = ev.run(np.repeat(tables, k_n, axis=0), np.tile(thetas, k_n), lay.settle_steps, lay.measure_steps)
+        cross_k = cross.score.reshape(k_n, k_n)
+        fixed_i = int(np.argmax(cross_k.mean(axis=1)))
+        if cross_k[fixed_i].mean() < base.score.mean():
+            fixed_table, fixed_k = bb_table, base.score
+        else:
+            fixed_table, fixed_k = tables[fixed_i], cross_k[fixed_i]
+        if lay.mode != "per-step":  # one table: the per-phase tables are that table
+            power_k, tables = fixed_k, np.repeat(fixed_table[None, :], k_n, axis=0)
+        w_tc = lay.w_tc
         bb = dict(bb_info)
         bb.update(
             on_rad=bb["on_steps"] * w_tc,
@@ -674,57 +809,96 @@ def find_optimum(
             normal_force_high=float(p.normal_force(bb["command_high"])),
             normal_force_low=float(p.normal_force(bb["command_low"])),
         )
-        res = OptimumResult(
-            power=float(mean[k]),
-            power_offsets=[float(v) for v in per[k]],
-            offsets_steps=[float(ev.base_steps + o) for o in ev.offsets(s.final_offsets)],
-            offset_spread=float((per[k].max() - per[k].min()) / mean[k]) if mean[k] > 0 else 0.0,
-            structured_power=float(mean[0]),
+        mean = float(np.mean(power_k))
+        seq = step_bins(lay, 0, min(lay.sequence_steps, MAX_SEQUENCE_STEPS), 0.5)
+        res = BestKnownResult(
+            power=mean,
+            power_offsets=[float(v) for v in power_k],
+            offsets=[float(t) for t in thetas],
+            offset_spread=float((power_k.max() - power_k.min()) / mean) if mean > 0 else 0.0,
+            power_fixed=float(np.mean(fixed_k)),
+            power_fixed_offsets=[float(v) for v in fixed_k],
+            structured_power=float(np.mean(base.score)),
             power_bound=power_bound(p.amplitude, p.damping),
-            table=[float(v) for v in table],
-            table_normal_force=[float(max(p.normal_force(v), 0.0)) for v in table],
-            span=lay.span,
+            tables=[[float(v) for v in t] for t in tables],
+            table=[float(v) for v in fixed_table],
+            table_normal_force=[float(max(p.normal_force(v), 0.0)) for v in fixed_table],
             mode=lay.mode,
             bins=lay.bins,
-            bin_width_rad=float(w_tc * lay.span_steps / lay.bins),
-            bin_width_steps=float(lay.span_steps / lay.bins),
+            half_periods=lay.half_periods,
+            bin_width_rad=float(math.pi / lay.bins),
             steps_per_period=float(lay.steps_per_period),
-            commands_per_step=[float(table[b]) for b in seq_idx],
+            commands_per_step=[float(fixed_table[b]) for b in seq],
             sequence_steps=lay.sequence_steps,
             bang_bang=bb,
             parameterization=desc,
-            source="cma" if k else "bang-bang",
-            control_rate=float(control_rate),
+            source_offsets=["search" if w else "bang-bang" for w in win],
+            control_rate=float(scenario.control_rate),
             n_sub=lay.n_sub,
             dt=float(p.dt),
             settle_time=lay.settle_steps * lay.control_period,
             settle_steps=lay.settle_steps,
             measure_time=lay.measure_steps * lay.control_period,
             measure_steps=lay.measure_steps,
-            measure_cycles=lay.measure_cycles,
-            settle_check=float(np.max(check[k])),
-            evaluations=n_fixed,
+            measure_cycles=float(lay.measure_steps / lay.steps_per_period),
+            settle_check=float(np.max(check)),
+            evaluations=ev.evaluations,
             structured_evaluations=n_struct,
-            cma_evaluations=n_cma,
+            search_evaluations=n_search,
+            row_steps=ev.row_steps,
             seed=int(seed),
             start=start,
             settings=s.as_dict(),
             fingerprint=fp,
             wall_time=time.perf_counter() - t0,
-            power_adapted=float(np.mean(a_pw)),
-            power_adapted_offsets=[float(v) for v in a_pw] if n_adapt else [],
-            adapted_offsets_steps=[float(ev.base_steps + o) for o in a_offs],
-            adapted_spread=float((a_pw.max() - a_pw.min()) / np.mean(a_pw)) if n_adapt else 0.0,
-            adapted_tables=[[float(v) for v in t] for t in a_tabs],
-            adapt_evaluations=n_adapt,
         )
         return res.as_dict()
 
-    return OptimumResult(**cached("optimum", scenario, key_settings, compute, cache))
+    key = best_known_settings_key(s, int(seed), start, fp)
+    return BestKnownResult(**cached("best-known", scenario, key, compute, cache))
 
 
-def describe_programme(result: OptimumResult, unit: str) -> str:
-    """A compact one-line description: bang-bang phases and levels, and the table."""
+def _phase_locked_search(
+    ev: _Evaluator, s: BestKnownSettings, start: np.ndarray, base_table: np.ndarray, thetas: np.ndarray, seed: int
+) -> tuple[np.ndarray, str]:
+    """Phase-locked mode (no grid period): CMA-ES over one table scored as the mean over the grid
+    offsets from rest (short windows); returns that table for every grid offset."""
+    import cma
+
+    lay = ev.lay
+    p = lay.params
+    span = p.u_max - p.u_min
+    direct = lay.bins <= s.max_knots
+    dim = lay.bins if direct else s.max_knots
+    lo, hi = (0.0, 1.0) if direct else (-1.0, 1.0)
+
+    def to_tables(xs: np.ndarray) -> np.ndarray:
+        xs = np.clip(np.atleast_2d(xs), lo, hi)
+        if direct:
+            return p.u_min + xs * span
+        return np.clip(base_table[None, :] + _interp_periodic(xs, lay.bins) * span, p.u_min, p.u_max)
+
+    x0 = (start - p.u_min) / span if direct else np.zeros(dim)
+    best_x, best = np.asarray(x0, dtype=np.float64), -math.inf
+    if s.cma_generations:
+        opts = {"seed": seed + 1, "verbose": -9, "maxiter": s.cma_generations, "bounds": [lo, hi], "tolfun": 0.0}
+        if s.cma_popsize:
+            opts["popsize"] = s.cma_popsize
+        es = cma.CMAEvolutionStrategy(np.asarray(x0, dtype=np.float64), s.cma_sigma, opts)
+        sub = thetas[:: max(1, thetas.size // 2)]
+        while not es.stop():
+            xs = np.asarray(es.ask())
+            sc = ev.mean_score(to_tables(xs), sub, lay.search_settle_steps, lay.warm_measure_steps)
+            es.tell(list(xs), list(-sc))
+            j = int(np.argmax(sc))
+            if sc[j] > best:
+                best, best_x = float(sc[j]), xs[j]
+    desc = f"one phase-locked table of {lay.bins} bins" + ("" if direct else f" (bang-bang plus {dim} knots)")
+    return np.repeat(to_tables(best_x), thetas.size, axis=0), desc
+
+
+def describe_programme(result: BestKnownResult, unit: str) -> str:
+    """A compact one-line description: bang-bang phases and levels."""
     bb = result.bang_bang
     return (
         f"bang-bang: {bb['command_high']:.4g} {unit} from {bb['on_steps']:.2f} to {bb['off_steps']:.2f} control steps "
@@ -733,54 +907,77 @@ def describe_programme(result: OptimumResult, unit: str) -> str:
     )
 
 
-class OptimalAgent(CommandAgent):
-    """Plays its scenario's optimum programme (:func:`find_optimum`) from the observed phase.
+class BestKnownAgent(CommandAgent):
+    """Plays its scenario's best known programme (:func:`find_best_known`) from the observed phase.
 
-    The command of a control step is the programme's entry for the excitation phase at the
-    step's start (the observation's sin/cos entries): the bin of the phase within the table's
-    span, or, for a table over several half-periods (``per-step-common-period``), the step of
-    the programme whose phase is nearest. Evaluated like every agent, it shows what the ceiling
-    of the ``/ optimum`` column is in the env itself."""
+    Per-step mode: the observed excitation phase ``phi`` at the step's start gives the bin
+    position ``x = S (phi mod pi) / pi``; its fractional part is the episode's grid phase, the
+    nearest of the search's grid phases ``theta_k`` (circularly) picks that phase's table and
+    ``round(x - theta_k) mod S`` its bin, so every step plays exactly the command the finder
+    scored for it. Phase-locked mode: the bin the phase falls in. Evaluated like every agent, it
+    shows in the env itself where the ``/ best known`` column's reference lies."""
 
-    name = "optimal"
+    name = "best-known"
 
     def __init__(self, scenario: Scenario, cache: TuningCache | None = None, quick: bool = False) -> None:
         require_tone(scenario, self.name, "its programme is periodic in the excitation's phase")
         super().__init__(scenario)
-        self.result = find_optimum(scenario, cache=cache, quick=quick)
+        self.result = find_best_known(scenario, cache=cache, quick=quick)
         r = self.result
-        self._w_tc = 2.0 * math.pi * self.params.frequency / self.control_rate  # rad per control step
-        self._table = np.asarray(r.table, dtype=np.float64)
-        self._span_steps = r.bin_width_steps * r.bins
-        if r.mode == "per-step-common-period":
-            self._phases = np.mod(np.arange(r.sequence_steps) * self._w_tc, 2.0 * math.pi)
-            self._sequence = np.asarray(r.commands_per_step, dtype=np.float64)
+        self._tables = np.asarray(r.tables, dtype=np.float64)
+        self._thetas = np.asarray(r.offsets, dtype=np.float64)
+        self._fixed = np.asarray(r.table, dtype=np.float64)
         self.spec = self.name
 
     def commands(self, obs: np.ndarray, state: Any) -> tuple[np.ndarray, Any]:
-        phi = excitation_phase(obs)
         r = self.result
-        if r.mode == "per-step-common-period":
-            d = np.abs(np.angle(np.exp(1j * (phi[:, None] - self._phases[None, :]))))
-            return self._sequence[np.argmin(d, axis=1)], state
-        pos = np.mod(phi / self._w_tc, self._span_steps)
-        b = np.clip(np.floor(pos * (r.bins / self._span_steps)).astype(np.int64), 0, r.bins - 1)
-        return self._table[b], state
+        x = np.mod(excitation_phase(obs), math.pi) * (r.bins / math.pi)
+        if r.mode != "per-step":
+            b = np.clip(np.floor(x).astype(np.int64), 0, r.bins - 1)
+            return self._fixed[b], state
+        frac = x - np.floor(x)
+        d = np.abs(frac[:, None] - self._thetas[None, :])
+        k = np.argmin(np.minimum(d, 1.0 - d), axis=1)
+        b = np.mod(np.rint(x - self._thetas[k]).astype(np.int64), r.bins)
+        return self._tables[k, b], state
 
     def describe(self) -> dict[str, Any]:
         r = self.result
-        return {**super().describe(), "optimum_power": r.power, "mode": r.mode, "bins": r.bins, "table": list(r.table)}
+        return {**super().describe(), "best_known_power": r.power, "mode": r.mode, "bins": r.bins, "table": list(r.table)}
+
+
+# ---------------------------------------------------------------------------- names before 0.3
+#: Aliases kept for one release: the reference was called the "achievable optimum" before 0.3;
+#: it is best known (a lower bound), so the new names say so.
+OptimumSettings = BestKnownSettings
+OptimumResult = BestKnownResult
+find_optimum = find_best_known
+optimum_settings_key = best_known_settings_key
+
+
+class OptimalAgent(BestKnownAgent):
+    """The agent ``optimal`` of 0.2, now :class:`BestKnownAgent` (``best-known``); kept for one release."""
+
+    name = "optimal"
 
 
 __all__ = [
+    "BestKnownAgent",
+    "BestKnownResult",
+    "BestKnownSettings",
     "OptimalAgent",
     "OptimumResult",
     "OptimumSettings",
     "QUICK_SETTINGS",
     "STARTS",
     "bang_bang_table",
+    "best_known_settings_key",
     "code_fingerprint",
     "describe_programme",
+    "find_best_known",
     "find_optimum",
+    "grid_phases",
     "optimum_settings_key",
+    "start_phase",
+    "step_bins",
 ]

@@ -13,7 +13,7 @@ Grammar: ``NAME`` or ``NAME:ARGUMENT``.
 | ``clipped-optimal`` | clipped power-matched linear force, F_N = abs(f_d)/mu_c | ``k_d`` (N/m), ``c_d`` (N s/m) |
 | ``clipped-optimal-lugre`` | the same, F_N = abs(f_d) / (LuGre sliding force per F_N) | ``k_d``, ``c_d`` |
 | ``open-loop`` | optimized periodic schedule | ``harmonics``, ``coefficients`` |
-| ``optimal`` | the best periodic programme found (:func:`~frictiongym.agents.optimum.find_optimum`) | |
+| ``best-known`` | the best known periodic programme (:func:`~frictiongym.agents.optimum.find_best_known`), played per grid phase; ``optimal`` is its old name (kept for one release) | |
 | ``ppo:PATH`` | a trained SB3 model (also ``sac``, ``td3``, ``a2c``, ``ddpg``; ``sb3:PATH`` reads the algorithm from the run), see :mod:`.sb3_loader` | |
 | ``mod:Name`` | user code, ``module.path:Name[:key=value,...]`` or ``file.py:Name[...]``, see :mod:`.adapters` | |
 
@@ -50,7 +50,9 @@ TUNABLE: dict[str, type[TunableLaw]] = {
     for cls in (SwitchingAgent, ModulatedFrictionAgent, LyapunovAgent, ClippedOptimalAgent, LuGreClippedOptimalAgent)
 }
 #: Every baseline name, in the order the reports list them.
-BASELINES = ("constant", "analytic", "best-constant", *TUNABLE, "open-loop", "optimal")
+BASELINES = ("constant", "analytic", "best-constant", *TUNABLE, "open-loop", "best-known")
+#: Old names still accepted (one release): old -> new.
+ALIASES = {"optimal": "best-known"}
 #: Quick open-loop search (tests, ``--quick``): harmonics, generations, population.
 QUICK_OPEN_LOOP = {"harmonics": 4, "generations": 6, "population": 16}
 
@@ -95,7 +97,7 @@ def parse_spec(spec: str) -> AgentSpec:
     text = spec.strip()
     name, sep, arg = text.partition(":")
     name = name.strip().lower()
-    if name not in BASELINES and name not in ALGORITHMS and name != AUTO_ALGO:
+    if name not in BASELINES and name not in ALIASES and name not in ALGORITHMS and name != AUTO_ALGO:
         from .adapters import CUSTOM, split_code_spec
 
         code = split_code_spec(text)
@@ -118,7 +120,7 @@ def parse_spec(spec: str) -> AgentSpec:
         return AgentSpec(text, name, arg.strip(), {"command": value})
     if not sep:
         return AgentSpec(text, name)
-    if name in ("analytic", "best-constant", "optimal"):
+    if name in ("analytic", "best-constant", "best-known", "optimal"):
         raise ValueError(f"agent {text!r}: {name} takes no arguments")
     options: dict[str, Any] = {}
     for item in _split_top_level(arg):
@@ -191,10 +193,10 @@ def make_agent(
         agent = AnalyticOptimumAgent(scenario)
     elif s.name == "best-constant":
         agent = BestConstantAgent(scenario, cache=cache, quick=quick, setup=setup)
-    elif s.name == "optimal":
-        from .optimum import OptimalAgent
+    elif s.name in ("best-known", "optimal"):
+        from .optimum import BestKnownAgent, OptimalAgent
 
-        agent = OptimalAgent(scenario, cache=cache, quick=quick)
+        agent = (BestKnownAgent if s.name == "best-known" else OptimalAgent)(scenario, cache=cache, quick=quick)
     elif s.name in TUNABLE:
         agent = TUNABLE[s.name](scenario, gains=s.options or None, setup=tuning, cache=cache)
     else:

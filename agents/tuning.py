@@ -127,7 +127,7 @@ def score_candidates(
     n_candidates: int,
     setup: TuningSetup,
 ) -> np.ndarray:
-    """Mean measured contact dissipation (W) of each of ``n_candidates`` candidates.
+    """Mean measured score (W, :func:`~frictiongym.envs.rollout.window_score`) of each of ``n_candidates`` candidates.
 
     ``policy_for_rows(candidate_index_of_each_row)`` returns the batched policy; row ``r`` of the
     vector env runs candidate ``r // episodes`` on episode seed ``setup.seeds[r % episodes]``."""
@@ -140,7 +140,7 @@ def score_candidates(
     seeds = [setup.seeds[r % e] for r in range(rows.size)]
     result = run_episodes(venv, policy_for_rows(rows), steps, skip, seeds)
     venv.close()
-    return result.p_dis.reshape(n_candidates, e).mean(axis=1)
+    return result.score.reshape(n_candidates, e).mean(axis=1)
 
 
 @dataclass(frozen=True)

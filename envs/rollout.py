@@ -7,6 +7,13 @@ start-up transient and are not measured. Over the remaining window:
 * ``p_dis``: the contact dissipation (W), the exact integral from the energy ledger
   (``info["p_dis"]`` of each step, a time average over equal steps); ``p_fric`` (the
   integral of F_f v), ``p_inj`` (excitation) and ``p_visc`` (viscous term c) likewise;
+* ``score`` (W): the **measured score**, ``(D - max(0, E(t0) - E(T))) / (T - t0)`` with ``D`` the
+  window's contact dissipation and ``E`` the stored energy (kinetic, spring and bristle, from
+  the ledger) at the window's start ``t0`` and end ``T`` (:func:`window_score`). Any energy
+  the window takes out of storage is charged, a rise is not credited, so no action sequence
+  can score above the window's own ceiling (``F^2/(8c)`` over whole periods of a tone) by
+  spending energy stored during the unmeasured start. In a steady state ``E(t0) = E(T)`` on
+  average and the score is ``p_dis`` up to the (small, one-sided) end-point fluctuation;
 * ``x_rms`` (m), ``f_fric_rms`` (N), ``f_n_mean`` (N): sampled at the end of every control
   step (25 samples per period at 80 Hz and 2 kHz), ``x`` from the simulator state (not the
   clipped, possibly noisy observation).
@@ -55,6 +62,9 @@ class RolloutResult:
     f_n_mean: np.ndarray
     saturated_fraction: np.ndarray
     measure_time: float  # s
+    #: the measured score (W, :func:`window_score`) and the stored energy it charged (J)
+    score: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    stored_energy_drop: np.ndarray = field(default_factory=lambda: np.zeros(0))
     #: time histories of the traced copies: signal -> array (steps, len(trace_rows))
     trace: dict[str, np.ndarray] = field(default_factory=dict)
     #: the same copies at substep resolution (:data:`~frictiongym.envs.core.trace.TRACE_COLUMNS`):
@@ -75,6 +85,22 @@ def episode_steps(duration: float, transient: float, control_rate: float) -> tup
             f"the measurement window {duration:g} - {transient:g} s holds no control step at {control_rate:g} Hz"
         )
     return steps, skip
+
+
+def window_score(dissipated: np.ndarray, e_start: np.ndarray, e_end: np.ndarray, window: float) -> np.ndarray:
+    """The measured score (W) of windows of ``window`` s: the contact dissipation ``dissipated``
+    (J) less any drop of stored energy from ``e_start`` to ``e_end`` (J), per time.
+
+    Why it cannot be gamed: over any window the energy identity gives
+    ``D = W_exc - W_visc - (E(T) - E(t0))`` and pointwise ``f v - c v^2 <= f^2 / (4c)`` for the
+    excitation ``f``, so ``D - (E(t0) - E(T)) <= int f^2 / (4c) dt``: with the drop charged
+    (and ``max(0, .)`` only making it smaller) the score is at most the window's ceiling
+    (:func:`~frictiongym.envs.core.certificates.record_ceiling` with no stored energy; for a
+    tone over whole periods ``F^2 / (8c)``) whatever the policy did before or inside it."""
+    if not (math.isfinite(window) and window > 0):
+        raise ValueError(f"window must lie in (0, inf) s, got {window!r}")
+    drop = np.maximum(0.0, np.asarray(e_start, dtype=np.float64) - np.asarray(e_end, dtype=np.float64))
+    return (np.asarray(dissipated, dtype=np.float64) - drop) / window
 
 
 def run_episodes(
@@ -115,6 +141,8 @@ def _run(
     rows: list[int],
 ) -> RolloutResult:
     obs, _ = venv.reset(seed=[int(s) for s in seeds])
+    # stored energy at the start of the measured window (J): at reset, or after the transient
+    e_start, d_start = _ledger_now(base) if transient_steps == 0 else (np.zeros(n), np.zeros(n))
     state: Any = None
     start = np.ones(n, dtype=bool)
     acc = {k: np.zeros(n) for k in ("p_dis", "p_fric", "p_inj", "p_visc", "x2", "ff2", "fn", "sat")}
@@ -134,6 +162,8 @@ def _run(
             replay_s[j] = base.states[rows]
         obs, _, _, _, info = venv.step(np.asarray(actions, dtype=np.float32).reshape(n, 1))
         s = base.states
+        if j == transient_steps - 1:
+            e_start, d_start = _ledger_now(base)
         if j >= transient_steps:
             for key in ("p_dis", "p_fric", "p_inj", "p_visc"):
                 acc[key] += info[key]
@@ -154,6 +184,8 @@ def _run(
             replay_u[j] = np.asarray(info["u_cmd"])[rows]
     substeps = _substeps(replay_p, replay_s, replay_u, int(base.scenario.n_sub)) if rows else {}
     m = steps - transient_steps
+    measure_time = m / float(base.scenario.control_rate)
+    e_end, d_end = _ledger_now(base)
     return RolloutResult(
         p_dis=acc["p_dis"] / m,
         p_fric=acc["p_fric"] / m,
@@ -163,9 +195,21 @@ def _run(
         f_fric_rms=np.sqrt(acc["ff2"] / m),
         f_n_mean=acc["fn"] / m,
         saturated_fraction=acc["sat"] / m,
-        measure_time=m / float(base.scenario.control_rate),
+        measure_time=measure_time,
         trace=trace,
         substeps=substeps,
+        score=window_score(d_end - d_start, e_start, e_end, measure_time),
+        stored_energy_drop=np.maximum(0.0, e_start - e_end),
+    )
+
+
+def _ledger_now(base: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Each copy's stored energy (kinetic + spring + bristle) and cumulative contact dissipation
+    since its reset, now (J), from its ledger."""
+    led = base.ledger()
+    return (
+        np.array(led["stored_energy"], dtype=np.float64, copy=True),
+        np.array(led["d_fric"], dtype=np.float64, copy=True),
     )
 
 

@@ -16,10 +16,10 @@ DEFAULT_AGENTS = (
     "clipped-optimal",
     "clipped-optimal-lugre",
     "open-loop",
-    "optimal",
+    "best-known",
 )
 #: The default agents that need the single tone (its frequency, amplitude or phase).
-TONE_ONLY_AGENTS = ("analytic", "open-loop", "optimal")
+TONE_ONLY_AGENTS = ("analytic", "open-loop", "best-known", "optimal")
 #: The default agents where no scenario has the single tone.
 DEFAULT_BROADBAND_AGENTS = tuple(a for a in DEFAULT_AGENTS if a not in TONE_ONLY_AGENTS)
 #: Seeds and episodes per seed.
@@ -34,3 +34,14 @@ DEFAULT_TRANSIENT = 0.1
 DEFAULT_DRAWS = 8
 #: --quick: one seed of two short episodes, cheap tuning.
 QUICK_SETTINGS: dict[str, Any] = {"seeds": (0,), "episodes": 2, "episode_duration": 0.25, "transient": 0.1}
+
+#: The two definitions every report states (W).
+SCORE_DEFINITION = (
+    "Score: the measured score of an episode, (D - max(0, E(t0) - E(T))) / (T - t0): the contact dissipation D "
+    "over the measured window [t0, T] less any drop of the stored energy E (kinetic, spring and bristle, from the "
+    "energy ledger) across it, so no policy can score by spending energy stored before the window; in a steady state "
+    "it equals the mean dissipated power P_dis. The RL reward is the dissipated power p_dis of each control step. "
+    "Best known: the best periodic programme the project's search has found at the control rate (a lower bound on "
+    "the optimum, re-optimized per grid phase). Bound: F^2/(8c), proved for every device and friction model in "
+    "steady state (for a single tone, no score can exceed it)."
+)

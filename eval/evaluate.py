@@ -67,6 +67,7 @@ from frictiongym.agents.cache import TuningCache
 from frictiongym.agents.registry import TUNABLE, make_agent, parse_spec
 from frictiongym.agents.tuning import QUICK_SETUP, TuningSetup, realization_setup
 from frictiongym.envs.core.analytic import analytic_optimum, sticking_normal_force
+from frictiongym.envs.core.certificates import passive_ceiling
 from frictiongym.envs.core.params import DamperParams
 from frictiongym.envs.core.steady_state import steady_state_batch
 from frictiongym.envs.excitation import Transient
@@ -116,7 +117,7 @@ class EvalSettings:
     device: str = "cpu"  # torch device of SB3 models
     draws: int = DEFAULT_DRAWS  # fixed draws that stand for a randomized scenario
     draw_seed: int = 0  # seed of those draws
-    optimum: bool = False  # also the achievable optimum per scenario (find_optimum) and "/ optimum"
+    optimum: bool = False  # also the best known programme per scenario (find_best_known) and "/ best known"
     clairvoyant: bool = True  # the clairvoyant reference of scenarios other than the single tone
 
     def __post_init__(self) -> None:
@@ -220,7 +221,7 @@ class AgentResult:
     description: dict[str, Any]
     seeds: list[int]
     episode_index: list[int]
-    p_dis: np.ndarray  # W, per episode
+    p_dis: np.ndarray  # W, per episode: the contact dissipation over the measured window
     p_inj: np.ndarray
     x_rms: np.ndarray  # m
     f_fric_rms: np.ndarray  # N
@@ -234,20 +235,31 @@ class AgentResult:
     eval_time: float  # s of rollouts
     trace: dict[str, np.ndarray]
     warning: str | None = None
-    ratio_optimum: MeanCI | None = None  # with EvalSettings.optimum
+    ratio_optimum: MeanCI | None = None  # / the best known programme (EvalSettings.optimum); the name is kept
+    #: / the proved bound F^2/(8c) (single tone; any device, any friction model): at most 1 up to the interval
+    ratio_bound: MeanCI | None = None
     ratio_best_classical: MeanCI | None = None  # non-tone scenarios: / the best tuned classical law
     ratio_clairvoyant: MeanCI | None = None  # non-tone scenarios: / the clairvoyant reference
     #: the traced episode at substep resolution (for the figures; see frictiongym.envs.core.trace)
     substeps: dict[str, np.ndarray] = field(default_factory=dict)
+    #: W, per episode: the measured score (``p_dis`` less any drop of stored energy over the
+    #: window, :func:`~frictiongym.envs.rollout.window_score`); ``power`` is its mean and interval
+    score: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: J, per episode: the stored energy the window took out of storage (charged in ``score``)
+    stored_energy_drop: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def summary(self) -> dict[str, Any]:
         return {
             "agent": self.agent,
             "kind": self.kind,
-            "p_dis_w": self.power.as_dict(),
+            "score_w": self.power.as_dict(),
+            "p_dis_w": float(self.p_dis.mean()),
+            "stored_energy_drop_j": float(self.stored_energy_drop.mean()) if self.stored_energy_drop.size else 0.0,
             "ratio_analytic": None if self.ratio_analytic is None else self.ratio_analytic.as_dict(),
             "ratio_best_constant": self.ratio_best_constant.as_dict(),
-            "ratio_optimum": None if self.ratio_optimum is None else self.ratio_optimum.as_dict(),
+            "ratio_best_known": None if self.ratio_optimum is None else self.ratio_optimum.as_dict(),
+            "ratio_optimum": None if self.ratio_optimum is None else self.ratio_optimum.as_dict(),  # 0.2 name
+            "ratio_bound": None if self.ratio_bound is None else self.ratio_bound.as_dict(),
             "ratio_best_classical": None if self.ratio_best_classical is None else self.ratio_best_classical.as_dict(),
             "ratio_clairvoyant": None if self.ratio_clairvoyant is None else self.ratio_clairvoyant.as_dict(),
             "x_rms_m": float(self.x_rms.mean()),
@@ -402,7 +414,7 @@ def evaluate_agent(
     finally:
         venv.close()
     eval_time = time.perf_counter() - t0
-    power = mean_ci(r.p_dis, s.confidence)
+    power = mean_ci(r.score, s.confidence)
     p_an, p_best = reference_power[0], reference_power[1]
     p_opt = reference_power[2] if len(reference_power) > 2 else None
     if p_best is None:
@@ -428,6 +440,7 @@ def evaluate_agent(
         ratio_analytic=None if p_an is None else power.scaled(1.0 / p_an),
         ratio_best_constant=power.scaled(1.0 / p_best),
         ratio_optimum=None if p_opt is None else power.scaled(1.0 / p_opt),
+        ratio_bound=power.scaled(1.0 / passive_ceiling(params)) if scenario.is_tone and params.damping > 0 else None,
         ratio_best_classical=_ratio(power, extra.get("best_classical")),
         ratio_clairvoyant=_ratio(power, extra.get("clairvoyant")),
         # a/F needs the tone's sticking force; NaN (None in the JSON) for the other excitations
@@ -437,6 +450,8 @@ def evaluate_agent(
         trace=r.trace,
         substeps=r.substeps,
         warning=agent.warning,
+        score=r.score,
+        stored_energy_drop=r.stored_energy_drop,
     )
 
 
@@ -462,7 +477,7 @@ def scenario_reference(
     settings: EvalSettings | None = None,
 ) -> ScenarioResult:
     """The scenario's analytic optimum, best constant and constant sweep (no agents yet), and
-    with ``with_optimum`` its achievable optimum (:func:`~frictiongym.agents.optimum.find_optimum`).
+    with ``with_optimum`` its best known programme (:func:`~frictiongym.agents.optimum.find_best_known`).
 
     An excitation other than the single tone gets the references over the realizations of
     ``settings`` (default ``EvalSettings(quick=quick)``; see the module docstring): best
@@ -490,9 +505,9 @@ def scenario_reference(
     }
     optimum = None
     if with_optimum:
-        from frictiongym.agents.optimum import find_optimum
+        from frictiongym.agents.optimum import find_best_known
 
-        optimum = find_optimum(scenario, cache=cache, quick=quick).as_dict()
+        optimum = find_best_known(scenario, cache=cache, quick=quick).as_dict()
     return ScenarioResult(
         scenario=scenario,
         group=group or scenario.label,

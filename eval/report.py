@@ -17,6 +17,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from frictiongym.envs.core.certificates import passive_ceiling
 from frictiongym.envs.io import atomic_write_json, atomic_write_text
 
 from .evaluate import AgentResult, EvalResult, ScenarioResult
@@ -143,11 +144,12 @@ def format_table(result: EvalResult) -> str:
             + (
                 ""
                 if s.optimum is None
-                else f"; achievable optimum ({s.optimum['mode']}) P = {s.optimum['power']:.3f} W"
+                else f"; best known programme ({s.optimum['mode']}) {s.optimum['power']:.3f} W"
             )
+            + f"; bound F^2/8c = {s.optimum['power_bound'] if s.optimum else passive_ceiling(s.params):.3f} W"
         )
-        opt_col = f" {'/optimum':>15}" if s.optimum is not None else ""
-        head = f"  {'agent':<24} {'P_dis (W)':>18} {'/analytic':>15} {'/best const':>15}{opt_col} {'x_rms (µm)':>10} {'F_f rms (N)':>11} {'F_N (N)':>8} {'a/F':>6}"
+        opt_col = f" {'/best known':>15}" if s.optimum is not None else ""
+        head = f"  {'agent':<24} {'score (W)':>18} {'/analytic':>15} {'/best const':>15}{opt_col} {'/bound':>7} {'x_rms (µm)':>10} {'F_f rms (N)':>11} {'F_N (N)':>8} {'a/F':>6}"
         lines.append(head)
         lines.append("  " + "-" * (len(head) - 2))
         for a in s.agents:
@@ -156,8 +158,9 @@ def format_table(result: EvalResult) -> str:
                 return f"{m.mean:{fmt}}" + ("" if m.half_width is None else f" +- {m.half_width:{fmt}}")
 
             opt = f" {ci(a.ratio_optimum, '.3f'):>15}" if a.ratio_optimum is not None else ""
+            bound = f" {a.ratio_bound.mean:>7.3f}" if a.ratio_bound is not None else f" {'-':>7}"
             lines.append(
-                f"  {a.agent:<24} {ci(a.power, '.3f'):>18} {ci(a.ratio_analytic, '.3f'):>15} {ci(a.ratio_best_constant, '.3f'):>15}{opt} "
+                f"  {a.agent:<24} {ci(a.power, '.3f'):>18} {ci(a.ratio_analytic, '.3f'):>15} {ci(a.ratio_best_constant, '.3f'):>15}{opt}{bound} "
                 f"{a.x_rms.mean() * 1e6:>10.1f} {a.f_fric_rms.mean():>11.2f} {a.f_n_mean.mean():>8.1f} {a.a_over_f:>6.3f}"
             )
             if a.warning:

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from frictiongym.eval.aggregate import CLASSICAL_LAWS
+from frictiongym.eval.defaults import SCORE_DEFINITION
 
 from .config import TrainConfig, resolve_config
 from .run_dir import RunDir, atomic_write, atomic_write_text
@@ -81,8 +82,12 @@ class ScenarioOutcome:
             "best_classical": None if best is None else best.agent,
             "best_classical_p_dis_w": None if best is None else best.power.mean,
             "ratio_best_classical": None if best is None else ppo.power.mean / best.power.mean,
-            "optimum_p_dis_w": None if ref.optimum is None else float(ref.optimum["power"]),
+            "optimum_p_dis_w": None if ref.optimum is None else float(ref.optimum["power"]),  # 0.2 name
+            "best_known_w": None if ref.optimum is None else float(ref.optimum["power"]),
+            "bound_w": None if ref.optimum is None else float(ref.optimum["power_bound"]),
             "ratio_optimum": None if ppo.ratio_optimum is None else ppo.ratio_optimum.mean,
+            "ratio_best_known": None if ppo.ratio_optimum is None else ppo.ratio_optimum.mean,
+            "ratio_bound": None if ppo.ratio_bound is None else ppo.ratio_bound.mean,
             "open_loop_p_dis_w": None if open_loop is None else open_loop.power.mean,
             "ratio_open_loop": None if open_loop is None else ppo.power.mean / open_loop.power.mean,
             "training_frames": int(self.training.model.num_timesteps),
@@ -288,7 +293,7 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
     if open_loop is not None:
         refs.append(("open-loop schedule", open_loop.power.mean, "C1", "-."))
     if ev.optimum is not None:
-        refs.append(("achievable optimum", float(ev.optimum["power"]), "k", "-"))
+        refs.append(("best known programme", float(ev.optimum["power"]), "k", "-"))
     for label, value, color, style in refs:
         ax.axhline(
             value,
@@ -338,14 +343,14 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
     w(" (**--quick smoke budget: the figures are not meaningful**)" if quick else "")
     w(".\n\n## Headline\n\n")
     w(
-        "| scenario | PPO P_dis (W) | / optimum | / best constant | / analytic optimum | / best classical law | / open-loop schedule | training |\n"
+        "| scenario | PPO score (W) | / best known | / bound | / best constant | / analytic optimum | / best classical law | / open-loop schedule | training |\n"
     )
-    w("|---|---|---|---|---|---|---|---|\n")
+    w("|---|---|---|---|---|---|---|---|---|\n")
     for o in result.outcomes:
         h = o.headline()
         best = f"{_fmt(h['ratio_best_classical'])} ({h['best_classical']})" if h["best_classical"] else "-"
         w(
-            f"| {h['scenario']} | {_fmt(h['ppo_p_dis_w'])} +- {_fmt(h['ppo_p_dis_ci95_w'])} | {_fmt(h['ratio_optimum'])} | {_fmt(h['ratio_best_constant'])} | "
+            f"| {h['scenario']} | {_fmt(h['ppo_p_dis_w'])} +- {_fmt(h['ppo_p_dis_ci95_w'])} | {_fmt(h['ratio_optimum'])} | {_fmt(h['ratio_bound'])} | {_fmt(h['ratio_best_constant'])} | "
             f"{_fmt(h['ratio_analytic'])} | {best} | {_fmt(h['ratio_open_loop'])} | "
             f"{h['training_frames']} frames in {h['training_wall_s']:.0f} s ({h['training_frames_per_s']:.0f} frames/s) |\n"
         )
@@ -354,19 +359,21 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
         f"\nEvaluation: {st.n_episodes} episodes per agent ({len(st.seeds)} seeds x {st.episodes}), {st.episode_duration:g} s each "
         f"from rest, the first {st.transient:g} s not measured; +- is the {int(round(100 * st.confidence))} % Student-t half-width. "
         "The best constant is searched on the simulator; the analytic optimum is the paper's harmonic balance (Eq. 14-16).\n\n"
+        f"{SCORE_DEFINITION}\n\n"
     )
     for o in result.outcomes:
         ev = o.evaluation
         w(f"## {ev.label} ({o.env_id})\n\n")
         w(
-            "| agent | P_dis (W) | / optimum | / analytic | / best constant | x_rms (µm) | F_f rms (N) | F_N mean (N) | a/F |\n"
+            "| agent | score (W) | / best known | / bound | / analytic | / best constant | x_rms (µm) | F_f rms (N) | F_N mean (N) | a/F |\n"
         )
-        w("|---|---|---|---|---|---|---|---|---|\n")
+        w("|---|---|---|---|---|---|---|---|---|---|\n")
         for a in ev.agents:
             label = "ppo (this run)" if a.agent.split(":")[0] == "ppo" else a.agent
             w(
                 f"| {label} | {a.power.mean:.3f} +- {_fmt(a.power.half_width)} | "
                 f"{_fmt(None if a.ratio_optimum is None else a.ratio_optimum.mean)} | "
+                f"{_fmt(None if a.ratio_bound is None else a.ratio_bound.mean)} | "
                 f"{_fmt(None if a.ratio_analytic is None else a.ratio_analytic.mean)} | "
                 f"{a.ratio_best_constant.mean:.3f} | {a.x_rms.mean() * 1e6:.1f} | {a.f_fric_rms.mean():.2f} | "
                 f"{a.f_n_mean.mean():.1f} | {a.a_over_f:.3f} |\n"

@@ -237,10 +237,30 @@ def coulomb_qp_bounds(
     )
 
 
+def certified_bound(params: DamperParams) -> tuple[float, str]:
+    """The tightest **proved** upper bound (W) on the steady-state power of the scenario's
+    contact and its name: for the Coulomb model (every friction force with
+    ``|f| <= mu_c F_N,max``) :func:`harmonic_active_bound`, otherwise (LuGre, whose sliding force
+    exceeds ``mu_c F_N`` through stiction, the viscous term and the bristle release)
+    :func:`passive_ceiling`. The QP values of :func:`coulomb_qp_bounds` are not in it: they
+    bound classes of piecewise-constant forces on a grid, not the simulated model."""
+    if params.friction_model == "coulomb":
+        return min(harmonic_active_bound(params), passive_ceiling(params)), "harmonic_active_bound"
+    return passive_ceiling(params), "passive_ceiling"
+
+
 def scenario_bounds(params: DamperParams, quick: bool = False) -> dict[str, Any]:
-    """Every bound that applies to the scenario: the passive ceiling always, the Coulomb bounds
-    (with ``quick``: coarser grids) only for ``friction_model="coulomb"``."""
-    out: dict[str, Any] = {"passive_ceiling": passive_ceiling(params), "friction_model": params.friction_model}
+    """Every bound that applies to the scenario: ``bound`` (the certified one,
+    :func:`certified_bound`, named in ``bound_name``), the passive ceiling always, and for
+    ``friction_model="coulomb"`` only the Coulomb values (with ``quick``: coarser grids; the QPs
+    bound grid classes of piecewise-constant forces, see the module docstring)."""
+    value, name = certified_bound(params)
+    out: dict[str, Any] = {
+        "bound": value,
+        "bound_name": name,
+        "passive_ceiling": passive_ceiling(params),
+        "friction_model": params.friction_model,
+    }
     if params.friction_model == "coulomb":
         b = coulomb_qp_bounds(params, *((48, 16) if quick else (ACTIVE_INTERVALS, SEMI_ACTIVE_INTERVALS)))
         out.update(b.as_dict())
@@ -249,6 +269,7 @@ def scenario_bounds(params: DamperParams, quick: bool = False) -> dict[str, Any]
 
 __all__ = [
     "CoulombBounds",
+    "certified_bound",
     "coulomb_qp_bounds",
     "harmonic_active_bound",
     "passive_ceiling",

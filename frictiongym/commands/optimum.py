@@ -14,11 +14,12 @@ from .options import parse_key_values
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "optimum",
-        help="find the best periodic normal-force programme at the control rate (the achievable reference)",
+        help="find the best known periodic normal-force programme at the control rate, and the proved bound",
         description="Search the best periodic normal-force programme of one scenario on the simulator's batched "
-        "kernel (half-wave-symmetric bang-bang grid and compass search, then CMA-ES over one command per control "
-        "step), and print it with its steady-state power, the upper bounds (F^2/8c; for the Coulomb model the "
-        "harmonic and QP bounds), the settle and measure windows and the wall time.",
+        "kernel (half-wave-symmetric bang-bang grid and compass search, then CMA-ES and a coordinate search over one "
+        "command per bin, re-optimized at each grid phase), and print it with its best known power (a lower bound "
+        "on the optimum), the proved upper bound (F^2/8c; for the Coulomb model the harmonic bound) and their "
+        "ratio, the settle and measure windows and the wall time.",
     )
     p.add_argument(
         "--env",
@@ -76,7 +77,7 @@ def _runs(commands: list[float]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiongym.agents.optimum import STARTS, describe_programme, find_optimum
+    from frictiongym.agents.optimum import STARTS, describe_programme, find_best_known
     from frictiongym.envs.core.certificates import scenario_bounds
 
     from .options import scenario_from_cli
@@ -92,10 +93,11 @@ def run(args: argparse.Namespace) -> int:
         scenario = scenario.replace(control_rate=rate_arg)
     t0 = time.perf_counter()
     params = scenario.params
-    res = find_optimum(scenario, quick=args.quick, seed=seed, start=args.start)
+    res = find_best_known(scenario, quick=args.quick, seed=seed, start=args.start)
     bounds = scenario_bounds(params, quick=args.quick)
     wall = time.perf_counter() - t0
     unit = "V" if params.actuator == "piezo" else "N"
+    bound = float(bounds["bound"])
     out: dict[str, Any] = {
         "env": args.env,
         "env_kwargs": {k: v for k, v in kwargs.items()},
@@ -103,13 +105,20 @@ def run(args: argparse.Namespace) -> int:
         "amplitude_n": params.amplitude,
         "friction_model": params.friction_model,
         "command_unit": unit,
-        "power_w": res.power,
-        "structured_power_w": res.structured_power,
-        "power_adapted_w": res.power_adapted,
+        "best_known_w": res.power,
+        "best_known_fixed_table_w": res.power_fixed,
+        "bang_bang_w": res.structured_power,
+        "bound_w": bound,
+        "bound_name": bounds["bound_name"],
+        "gap": bound / res.power if res.power > 0 else math.inf,
         "bounds_w": bounds,
-        "ratio_to_passive_ceiling": res.power / bounds["passive_ceiling"],
         "wall_time_s": wall,
-        "optimum": res.as_dict(),
+        "best_known": res.as_dict(),
+        # the names of 0.2, kept for one release
+        "power_w": res.power,
+        "power_adapted_w": res.power,
+        "structured_power_w": res.structured_power,
+        "ratio_to_passive_ceiling": res.power / bounds["passive_ceiling"],
     }
     if args.json:
         print(json.dumps(out, default=float))
@@ -118,30 +127,36 @@ def run(args: argparse.Namespace) -> int:
         f"frictiongym optimum: {args.env} {params.friction_model}, {params.frequency:g} Hz, F = {params.amplitude:g} N, "
         f"control rate {res.control_rate:g} Hz ({res.steps_per_period:g} steps/period, n_sub {res.n_sub}, dt {res.dt:.4g} s)"
     )
-    print(
-        f"  programme   {res.mode}: {res.bins} bins over the {res.span} ({res.bin_width_steps:.3f} steps each); {res.parameterization}; final from {res.source}"
+    grid = (
+        f"{res.bins} bins over the half-period, the grid repeating every {res.sequence_steps} steps "
+        f"({res.half_periods} half-periods)"
+        if res.mode == "per-step"
+        else f"{res.bins} bins over the half-period, phase-locked (the grid does not repeat)"
     )
+    print(f"  programme   {res.mode}: {grid}; {res.parameterization}")
     print(f"  structured  {describe_programme(res, unit)}")
+    print(f"  per step    {_runs(res.commands_per_step)} ({unit} x steps; the fixed table from a grid-aligned start)")
     print(
-        f"  per step    {_runs(res.commands_per_step)} ({unit} x steps; {res.sequence_steps} steps from the "
-        f"excitation phase {res.offsets_steps[0] - 0.5 / len(res.offsets_steps):g} steps)"
+        f"  best known  {res.power:.4f} W: the mean over {len(res.offsets)} grid phases of each phase's own table "
+        f"(spread {100 * res.offset_spread:.2f} %); one table at every phase {res.power_fixed:.4f} W; "
+        f"bang-bang {res.structured_power:.4f} W"
     )
+    extra = ""
+    if params.friction_model == "coulomb":
+        extra = (
+            f"; grid-class QPs (not certificates): active {bounds['active_qp']:.4f} W, "
+            f"semi-active {bounds['semi_active_qp']:.4f} W"
+        )
     print(
-        f"  power       {res.power:.4f} W (mean of {len(res.power_offsets)} grid offsets, spread {100 * res.offset_spread:.2f} %); bang-bang {res.structured_power:.4f} W"
-    )
-    print(
-        f"  adapted     {res.power_adapted:.4f} W re-tuned at each of {len(res.adapted_offsets_steps)} grid offsets "
-        f"(spread {100 * res.adapted_spread:.2f} %, {res.adapt_evaluations} programmes)"
-    )
-    b = ", ".join(f"{k} {v:.4f} W" for k, v in bounds.items() if isinstance(v, float) and k != "passive_ceiling")
-    print(
-        f"  bounds      F^2/8c {bounds['passive_ceiling']:.4f} W ({100 * res.power / bounds['passive_ceiling']:.1f} %){'; Coulomb: ' + b if b else ''}"
+        f"  bound       {bound:.4f} W ({bounds['bound_name']}, proved), gap bound / best known = {out['gap']:.3f}; "
+        f"F^2/8c {bounds['passive_ceiling']:.4f} W{extra}"
     )
     print(
         f"  windows     settle {res.settle_time:g} s ({res.settle_steps} steps), measure {res.measure_time:g} s "
-        f"({res.measure_cycles} periods, {res.measure_steps} steps); halves differ by {res.settle_check:.1e}"
+        f"({res.measure_cycles:g} periods, {res.measure_steps} steps); halves differ by {res.settle_check:.1e}"
     )
     print(
-        f"  budget      {res.evaluations} programmes ({res.structured_evaluations} bang-bang, {res.cma_evaluations} CMA-ES), wall {wall:.1f} s (search {res.wall_time:.1f} s)"
+        f"  budget      {res.evaluations} programmes ({res.structured_evaluations} bang-bang, "
+        f"{res.search_evaluations} search), {res.row_steps} row-steps, wall {wall:.1f} s (search {res.wall_time:.1f} s)"
     )
     return 0
