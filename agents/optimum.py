@@ -75,6 +75,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
+from frictiongym.agents.best_known_table import shipped_best_known
 from frictiongym.agents.cache import TuningCache
 from frictiongym.agents.cache import code_fingerprint as shared_fingerprint
 from frictiongym.agents.tuning import cached
@@ -109,7 +110,12 @@ class BestKnownSettings:
     from rest; ``cma_generations`` and ``cma_popsize`` (0: CMA's default ``4 + 3 ln n``) of the
     per-grid-phase CMA-ES, initial step ``cma_sigma`` (fraction of the command range), at most
     ``max_knots`` free variables; candidates scored from the anchor over ``warm_settle_cycles``
-    + ``warm_measure_cycles`` periods; ``polish_iterations`` of the coordinate search."""
+    + ``warm_measure_cycles`` periods; ``polish_iterations`` of the coordinate search;
+    ``rounds`` of CMA-ES (the later ones from tables shared between phases, half the
+    generations, a third of the step). ``stage_row_steps`` caps each CMA-ES round and the polish
+    at that many simulated control steps (rows x steps), so that scenarios with many steps per
+    period (low frequencies) cost about as much as the others: the generations (iterations) are
+    cut to fit."""
 
     settle_time: float = 0.4
     measure_cycles: int = 10
@@ -125,6 +131,7 @@ class BestKnownSettings:
     warm_measure_cycles: int = 4
     polish_iterations: int = 30
     rounds: int = 2
+    stage_row_steps: int = 6_000_000
 
     def __post_init__(self) -> None:
         for name in ("settle_time", "search_settle_time"):
@@ -143,6 +150,7 @@ class BestKnownSettings:
             ("warm_measure_cycles", 1),
             ("polish_iterations", 0),
             ("rounds", 1),
+            ("stage_row_steps", 1),
         ):
             value = getattr(self, name)
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= low):
@@ -609,6 +617,9 @@ def _search(
     for k in range(k_n):
         anchors.move(k, first.states[k], int(first.end_step[k]))
     generations = s.cma_generations // 2 if second else s.cma_generations
+    lam = s.cma_popsize or 4 + int(3 * math.log(dim))
+    per_generation = k_n * lam * (lay.warm_settle_steps + lay.warm_measure_steps)
+    generations = min(generations, max(1, s.stage_row_steps // per_generation))
     sigma = s.cma_sigma / 3.0 if second else s.cma_sigma
     if generations:
         opts: dict[str, Any] = {
@@ -679,7 +690,8 @@ def _polish(
     k_n = thetas.size
     tables = tables.copy()
     delta = 0.1 * span
-    for _ in range(s.polish_iterations):
+    per_iteration = k_n * 2 * min(lay.bins, 32) * (lay.warm_settle_steps + lay.warm_measure_steps)
+    for _ in range(min(s.polish_iterations, max(1, s.stage_row_steps // per_iteration))):
         cand, owner = [], []
         for k in range(k_n):
             t0 = tables[k]
@@ -731,6 +743,7 @@ def find_best_known(
     seed: int = 0,
     start: str = "bang-bang",
     settings: BestKnownSettings | None = None,
+    shipped: bool = True,
 ) -> BestKnownResult:
     """The best known periodic normal-force programme of ``scenario`` (module docstring): its
     physics (SI units) at its control rate (Hz, how often the command may change). ``quick``
@@ -739,11 +752,15 @@ def find_best_known(
     (from the best constant command of the structured grid).
 
     Cached per scenario, settings and :func:`code_fingerprint` (``cache``: a
-    :class:`~frictiongym.agents.cache.TuningCache`, default the process-wide one)."""
+    :class:`~frictiongym.agents.cache.TuningCache`, default the process-wide one). With
+    ``shipped`` a suite scenario searched with the default settings is read from the packaged
+    table (:mod:`frictiongym.agents.best_known_table`) instead of searched."""
     if not isinstance(scenario, Scenario):
         raise TypeError(f"find_best_known needs a Scenario, got {type(scenario).__name__}")
     if scenario.is_randomized:
-        raise ValueError(f"{scenario.label} is randomized per episode: it has a best programme per draw (Scenario.draws)")
+        raise ValueError(
+            f"{scenario.label} is randomized per episode: it has a best programme per draw (Scenario.draws)"
+        )
     require_tone(scenario, "best-known", "its programme is periodic in the excitation's phase")
     params = scenario.params
     if start not in STARTS:
@@ -770,7 +787,9 @@ def find_best_known(
             starts = np.repeat(bb_table[None, :], k_n, axis=0)
         else:
             consts = np.linspace(p.u_min, p.u_max, s.grid)
-            sc = ev.mean_score(np.repeat(consts[:, None], lay.bins, axis=1), thetas[:1], lay.settle_steps, lay.warm_measure_steps)
+            sc = ev.mean_score(
+                np.repeat(consts[:, None], lay.bins, axis=1), thetas[:1], lay.settle_steps, lay.warm_measure_steps
+            )
             starts = np.full((k_n, lay.bins), consts[int(np.argmax(sc))])
         n_search0 = ev.evaluations
         if lay.mode == "per-step":
@@ -855,6 +874,9 @@ def find_best_known(
         return res.as_dict()
 
     key = best_known_settings_key(s, int(seed), start, fp)
+    entry = shipped_best_known(scenario, key) if shipped else None
+    if entry is not None:  # a suite scenario: the packaged table (benchmarks/best_known_table.py)
+        return BestKnownResult(**entry)
     return BestKnownResult(**cached("best-known", scenario, key, compute, cache))
 
 
@@ -943,7 +965,13 @@ class BestKnownAgent(CommandAgent):
 
     def describe(self) -> dict[str, Any]:
         r = self.result
-        return {**super().describe(), "best_known_power": r.power, "mode": r.mode, "bins": r.bins, "table": list(r.table)}
+        return {
+            **super().describe(),
+            "best_known_power": r.power,
+            "mode": r.mode,
+            "bins": r.bins,
+            "table": list(r.table),
+        }
 
 
 # ---------------------------------------------------------------------------- names before 0.3

@@ -75,7 +75,7 @@ COMPARE_AGENTS = {
     "clipped-optimal": "clipped-optimal (force / mu_c)",
     "clipped-optimal-lugre": "clipped-optimal-lugre (force / LuGre sliding law)",
     "open-loop": "open-loop Fourier schedule (optimized)",
-    "optimal": "optimal (the programme, played in the env)",
+    "best-known": "best-known (the programmes, played in the env)",
     "ppo": "PPO",
 }
 
@@ -88,25 +88,28 @@ def _agent_rows(rec: dict[str, Any]) -> dict[tuple[str, str], dict[str, Any]]:
 def compare() -> str:
     rec = load("compare")
     rows_by = _agent_rows(rec)
-    opt = {s["scenario"]: s["optimum_w"] for s in rec["result"]["scenarios"]}
+    refs = {s["scenario"]: s for s in rec["result"]["scenarios"]}
     rows = []
     for agent, label in COMPARE_AGENTS.items():
         cells = [label]
         for scenario, digits in (("ideal-80Hz", 2), ("paper-80Hz", 3)):
             r = rows_by[scenario, agent]
             cells += [
-                f"{r['p_dis_w']:.{digits}f} +- {r['p_dis_ci95_w']:.{digits}f}",
+                f"{r['score_w']:.{digits}f} +- {r['score_ci95_w']:.{digits}f}",
                 f"{r['ratio_best_constant']:.3f}",
-                f"{r['ratio_optimum']:.3f}",
+                f"{r['ratio_best_known']:.3f}",
+                f"{r['ratio_bound']:.3f}",
             ]
         if agent == "ppo":
             cells = [f"**{c}**" for c in cells]
         rows.append(cells)
-    header = ["agent", "ideal 80 Hz P_dis (W)", "/ best constant", "/ optimum"]
-    header += ["paper 80 Hz P_dis (W)", "/ best constant", "/ optimum"]
+    header = ["agent", "ideal 80 Hz score (W)", "/ best constant", "/ best known", "/ bound"]
+    header += ["paper 80 Hz score (W)", "/ best constant", "/ best known", "/ bound"]
+    ideal, paper = refs["ideal-80Hz"], refs["paper-80Hz"]
     extra = (
-        f"Achievable optimum: {opt['ideal-80Hz']:.2f} W ideal, {opt['paper-80Hz']:.3f} W paper;"
-        f" evaluation wall time {rec['result']['eval_wall_s']:.0f} s."
+        f"Best known: {ideal['best_known_w']:.3f} W ideal, {paper['best_known_w']:.4f} W paper; bound F^2/(8c):"
+        f" {ideal['bound_w']:.2f} W ideal, {paper['bound_w']:.2f} W paper; evaluation wall time"
+        f" {rec['result']['eval_wall_s']:.0f} s."
     )
     return table(header, rows) + "\n\n" + source("compare", rec, extra)
 
@@ -120,8 +123,8 @@ def compare_harmonic() -> str:
     return (
         f"Harmonic balance (Eq. 13-16) on the ideal preset predicts {s['analytic_w']:.2f} W at"
         f" a/F = {an['a_over_f']:.3f}; the simulator (LuGre, c = 7.1 N s/m, stick-slip) puts the best constant"
-        f" at a/F = {bc['a_over_f']:.3f} with {s['best_constant_w']:.2f} W (the analytic optimum gives"
-        f" {an['p_dis_w']:.2f} W in simulation; `benchmarks/results/compare.json`)."
+        f" at a/F = {bc['a_over_f']:.3f} with {s['best_constant_w']:.2f} W (the analytic optimum scores"
+        f" {an['score_w']:.2f} W in simulation; `benchmarks/results/compare.json`)."
     )
 
 
@@ -460,8 +463,28 @@ def specialists() -> str:
     return table(header, rows) + "\n\n" + f"Base file `{r['base_file']}`. {source('specialists', rec)}"
 
 
+def best_known() -> str:
+    """The shipped best known programmes per suite scenario, with the proved bound."""
+    rec = load("best_known")
+    rows = [
+        [
+            f"{r['suite']} {r['scenario']}",
+            f"{r['best_known_w']:.4g}",
+            f"{r['fixed_table_w']:.4g}",
+            f"{r['bang_bang_w']:.4g}",
+            f"{r['bound_w']:.4g}",
+            f"{r['gap']:.3f}",
+            f"{r['wall_s']:.0f}",
+        ]
+        for r in rec["result"]["rows"]
+    ]
+    header = ["scenario", "best known (W)", "one table (W)", "bang-bang (W)", "bound (W)", "bound / best known", "wall (s)"]
+    return table(header, rows) + "\n\n" + source("best_known", rec)
+
+
 #: Block name -> renderer.
 TABLES: dict[str, Callable[[], str]] = {
+    "best_known": best_known,
     "compare": compare,
     "compare_harmonic": compare_harmonic,
     "optimum_control_rate": optimum_control_rate,

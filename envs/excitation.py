@@ -295,22 +295,29 @@ SWEEP_LAWS = ("linear", "log")
 
 @dataclass(frozen=True)
 class Sweep:
-    """A frequency sweep ``A cos(phi(t))`` over the episode (duration T), its instantaneous
-    frequency ``phi'(t) / 2 pi`` going from ``f_start`` at t = 0 to ``f_end`` at t = T, linearly
+    """A frequency sweep ``A cos(phi(t))`` of its own duration T, its instantaneous frequency
+    ``phi'(t) / 2 pi`` going from ``f_start`` at t = 0 to ``f_end`` at t = T, linearly
     (``f = f_start + (f_end - f_start) t/T``) or logarithmically (``f = f_start (f_end/f_start)^{t/T}``,
-    the exponential chirp); the start phase is uniform in [0, 2 pi).
+    the exponential chirp), then held at ``f_end``; the start phase is uniform in [0, 2 pi).
+
+    The sweep's time base is ``duration``, not the episode's length: a scenario built without
+    one gets its ``episode_duration`` at construction (:class:`~frictiongym.envs.scenario.Scenario`),
+    and keeps it when an episode of another length is run, so the same scenario is the same
+    sweep in training, tuning and evaluation.
 
     Attributes:
         f_start: frequency at the start (Hz), below control_rate/2.
         f_end: frequency at the end (Hz), below control_rate/2.
         amplitude: A (N).
         law: ``"linear"`` or ``"log"``.
+        duration: T (s), in (0, 1e4]; ``None``: the episode's length (resolved by the scenario).
     """
 
     f_start: float = 20.0
     f_end: float = 120.0
     amplitude: float = 80.0
     law: str = "linear"
+    duration: float | None = None
     kind: ClassVar[str] = "sweep"
 
     def __post_init__(self) -> None:
@@ -319,10 +326,13 @@ class Sweep:
         object.__setattr__(self, "amplitude", _real("amplitude", self.amplitude, 0.0, MAX_FORCE))
         if self.law not in SWEEP_LAWS:
             raise ValueError(f"excitation law must be one of {', '.join(SWEEP_LAWS)}, got {self.law!r}")
+        if self.duration is not None:
+            object.__setattr__(self, "duration", _real("duration", self.duration, 0.0, 1e4, True))
 
     def frequency(self, t: np.ndarray, duration: float) -> np.ndarray:
-        """Instantaneous frequency (Hz) at the times ``t`` (s) of a sweep over ``duration`` s."""
-        u = np.asarray(t, dtype=np.float64) / duration
+        """Instantaneous frequency (Hz) at the times ``t`` (s) of a sweep over ``duration`` s
+        (``f_end`` after it)."""
+        u = np.minimum(np.asarray(t, dtype=np.float64) / duration, 1.0)
         if self.law == "linear":
             return self.f_start + (self.f_end - self.f_start) * u
         return self.f_start * (self.f_end / self.f_start) ** u
@@ -330,19 +340,24 @@ class Sweep:
     def phase(self, t: np.ndarray, duration: float) -> np.ndarray:
         """``phi(t) - phi(0)`` (rad): 2 pi times the integral of :meth:`frequency`."""
         t = np.asarray(t, dtype=np.float64)
+        tin = np.minimum(t, duration)
+        after = 2.0 * math.pi * self.f_end * (t - tin)  # held at f_end after the sweep
         if self.law == "linear":
-            return 2.0 * math.pi * (self.f_start * t + 0.5 * (self.f_end - self.f_start) * t * t / duration)
+            return (
+                2.0 * math.pi * (self.f_start * tin + 0.5 * (self.f_end - self.f_start) * tin * tin / duration) + after
+            )
         ln_k = math.log(self.f_end / self.f_start)
         if abs(ln_k) < 1e-12:
             return 2.0 * math.pi * self.f_start * t
-        return 2.0 * math.pi * self.f_start * duration / ln_k * np.expm1(ln_k * t / duration)
+        return 2.0 * math.pi * self.f_start * duration / ln_k * np.expm1(ln_k * tin / duration) + after
 
     def realize(self, rng: np.random.Generator, control_rate: float, episode_steps: int) -> np.ndarray:
         _below_nyquist("f_start", self.f_start, control_rate)
         _below_nyquist("f_end", self.f_end, control_rate)
         phase0 = float(rng.uniform(0.0, 2.0 * math.pi))
         t = _times(control_rate, episode_steps)
-        return self.amplitude * np.cos(self.phase(t, episode_steps / control_rate) + phase0)
+        duration = self.duration if self.duration is not None else episode_steps / control_rate
+        return self.amplitude * np.cos(self.phase(t, duration) + phase0)
 
     @property
     def label(self) -> str:

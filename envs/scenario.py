@@ -86,7 +86,16 @@ import numpy as np
 from .core.analytic import analytic_optimum, best_viscous_damper
 from .core.kernel import new_state
 from .core.params import DamperParams, make_params
-from .excitation import Excitation, Record, Tone, excitation_from_dict, excitation_to_dict, realize
+from .excitation import (
+    Excitation,
+    Record,
+    Sweep,
+    Tone,
+    Transient,
+    excitation_from_dict,
+    excitation_to_dict,
+    realize,
+)
 from .spaces import OBS_RANGES, obs_scales, obs_size
 
 #: Default control rate (Hz): 25 control steps per period at 80 Hz; the dSPACE loop of Section 4.1.
@@ -352,6 +361,8 @@ class Scenario:
         else:
             raise TypeError(f"randomize must be a bool or a dict name -> (low, high), got {type(randomize).__name__}")
         exc = excitation_from_dict(excitation)
+        if isinstance(exc, Sweep) and exc.duration is None:  # the sweep's own time base, fixed here
+            exc = dataclasses.replace(exc, duration=duration)
         if not isinstance(exc, Tone):
             tone_keys = sorted(set(ranges) & {"frequency", "amplitude"})
             if tone_keys:
@@ -510,6 +521,14 @@ class Scenario:
     def is_tone(self) -> bool:
         """True for the single-tone excitation (the kernel's own, with phase features)."""
         return isinstance(self.excitation, Tone)
+
+    @property
+    def is_stationary(self) -> bool:
+        """True where the excitation's statistics do not depend on time (the tone, sums of tones,
+        band-limited and Ornstein-Uhlenbeck noise): only there may an episode of another length
+        than ``episode_duration`` be evaluated as the same experiment. A sweep, a transient and a
+        record are indexed by time: their scenario is evaluated over its own ``episode_duration``."""
+        return not isinstance(self.excitation, (Sweep, Transient, Record))
 
     def _tone_off(self, params: DamperParams) -> DamperParams:
         return params if self.is_tone or params.amplitude == 0.0 else params.replace(amplitude=0.0)

@@ -3,13 +3,15 @@
 Every agent, a baseline or a trained model, is rolled out the same way: through the
 registered Gymnasium env's native vector env (``gymnasium.make_vec(id, num_envs=N,
 vectorization_mode="vector_entry_point")``), one copy per (seed, episode), from rest, for
-``episode_duration`` seconds, with the first ``transient`` seconds not measured
-(:func:`frictiongym.envs.rollout.run_episodes`). Defaults: 0.5 s episodes, 0.1 s transient
+``episode_duration`` seconds (the scenario's own for a time-indexed excitation:
+:func:`evaluation_duration`; evaluation never rewrites a scenario), with the first
+``transient`` seconds not measured (:func:`frictiongym.envs.rollout.run_episodes`). Defaults: 0.5 s episodes, 0.1 s transient
 (at 80 Hz the start-up transient is over after 0.1 s to better than 0.1 % of the power, see
 :class:`~frictiongym.agents.tuning.TuningSetup`), so 0.4 s = 32 periods are measured.
 
-Per agent and scenario: the mean steady-state contact dissipation with its 95 % Student-t
-interval over the episodes (:mod:`frictiongym.eval.statistics`), its ratio to the analytic
+Per agent and scenario: the mean **score** (the window's contact dissipation less any drop of
+stored energy across it, :func:`~frictiongym.envs.rollout.window_score`; the raw dissipated
+power ``p_dis`` beside it) with its 95 % Student-t interval over the episodes (:mod:`frictiongym.eval.statistics`), its ratio to the analytic
 constant optimum (Eq. 16) and to the best constant on the simulator
 (:func:`~frictiongym.agents.best_constant.find_best_constant`), x_rms, the friction-force rms
 and the mean normal force (a/F = F_N / F_N,stick, the abscissa of the paper's Fig. 13).
@@ -161,6 +163,15 @@ def unmeasured_start(settings: EvalSettings, scenario: Scenario) -> float:
     return 0.0 if isinstance(scenario.excitation, Transient) else settings.transient
 
 
+def evaluation_duration(settings: EvalSettings, scenario: Scenario) -> float:
+    """The length (s) of the evaluated episodes of ``scenario``: ``settings.episode_duration``
+    for a stationary excitation (:attr:`~frictiongym.envs.scenario.Scenario.is_stationary`; a
+    longer window only averages more of the same experiment), the scenario's own
+    ``episode_duration`` for a time-indexed one (a sweep, a transient, a record), so that the
+    evaluation runs the experiment the scenario describes and trains on, never another one."""
+    return settings.episode_duration if scenario.is_stationary else scenario.episode_duration
+
+
 def realization_setup_of(settings: EvalSettings, scenario: Scenario) -> TuningSetup:
     """The tuning setup that scores candidates on exactly the evaluation's episodes of
     ``scenario`` (seeds, duration, unmeasured start: :func:`unmeasured_start`), with the grids
@@ -168,7 +179,7 @@ def realization_setup_of(settings: EvalSettings, scenario: Scenario) -> TuningSe
     grid = QUICK_SETUP if settings.quick else TuningSetup()
     return realization_setup(
         episode_seeds(settings),
-        settings.episode_duration,
+        evaluation_duration(settings, scenario),
         unmeasured_start(settings, scenario),
         grid.grid,
         grid.levels,
@@ -325,7 +336,8 @@ class ScenarioResult:
             "analytic_optimum": _jsonable(self.analytic),
             "best_constant": _jsonable(self.best_constant),
             "constant_sweep": self.sweep,
-            "optimum": None if self.optimum is None else _jsonable(self.optimum),
+            "best_known": None if self.optimum is None else _jsonable(self.optimum),
+            "optimum": None if self.optimum is None else _jsonable(self.optimum),  # its name before 0.3
             "best_classical": None if self.best_classical is None else _jsonable(self.best_classical),
             "clairvoyant": None if self.clairvoyant is None else _jsonable(self.clairvoyant),
             "skipped_agents": list(self.skipped),
@@ -377,7 +389,7 @@ def evaluate_agent(
 ) -> AgentResult:
     """Roll ``agent`` out in ``scenario`` (one vector-env copy per seed and episode) and measure.
 
-    ``reference_power`` = (analytic optimum, best constant[, achievable optimum]) in W for the
+    ``reference_power`` = (analytic optimum, best constant[, best known programme]) in W for the
     ratios; the first two computed from the scenario if not given (the analytic optimum is
     ``None`` for an excitation other than the single tone: no ratio). ``references``: further
     references by name, ``best_classical`` and ``clairvoyant`` (W), for their ratios."""
@@ -395,12 +407,17 @@ def evaluate_agent(
             points, levels = _sweep(s)
             best = find_best_constant_over_realizations(scenario, realization_setup_of(s, scenario), points, levels)
             reference_power = (None, best.power)
-    steps, skip = episode_steps(s.episode_duration, unmeasured_start(s, scenario), scenario.control_rate)
+    duration = evaluation_duration(s, scenario)
+    steps, skip = episode_steps(duration, unmeasured_start(s, scenario), scenario.control_rate)
     seeds = episode_seeds(s)
     # the agent's observation (a trained model's options, e.g. obs_frequency) on this scenario's physics
     observe = getattr(agent, "observation_options", None)
     obs_kw = observe() if callable(observe) else {}
-    venv = scenario.replace(episode_duration=s.episode_duration, **obs_kw).make_vec(len(seeds))
+    venv = (
+        scenario.replace(episode_duration=duration, **obs_kw)
+        if obs_kw or duration != scenario.episode_duration
+        else scenario
+    ).make_vec(len(seeds))
     t0 = time.perf_counter()
     try:
         r = run_episodes(

@@ -21,16 +21,23 @@ from frictiongym.envs.core.certificates import passive_ceiling
 from frictiongym.envs.io import atomic_write_json, atomic_write_text
 
 from .evaluate import AgentResult, EvalResult, ScenarioResult
+from .statistics import mean_ci
 
 SUMMARY_COLUMNS = (
     "scenario",
     "agent",
+    "score_w",
+    "score_ci95_w",
     "p_dis_w",
     "p_dis_ci95_w",
+    "stored_energy_drop_j",
     "ratio_analytic",
     "ratio_analytic_ci95",
     "ratio_best_constant",
     "ratio_best_constant_ci95",
+    "ratio_best_known",
+    "ratio_best_known_ci95",
+    "ratio_bound",
     "ratio_optimum",
     "ratio_optimum_ci95",
     "ratio_best_classical",
@@ -51,7 +58,9 @@ EPISODE_COLUMNS = (
     "agent",
     "seed",
     "episode",
+    "score_w",
     "p_dis_w",
+    "stored_energy_drop_j",
     "p_inj_w",
     "x_rms_um",
     "f_fric_rms_n",
@@ -65,15 +74,24 @@ def _ci(x: float | None) -> Any:
 
 
 def summary_row(scenario: ScenarioResult, a: AgentResult) -> dict[str, Any]:
+    """One agent in one scenario: the score (the headline, W), the raw P_dis beside it, the
+    ratios (``ratio_optimum`` is ``ratio_best_known``'s name before 0.3, kept for one release)."""
+    raw = mean_ci(a.p_dis, a.power.confidence) if a.p_dis.size else a.power
     return {
         "scenario": scenario.label,
         "agent": a.agent,
-        "p_dis_w": a.power.mean,
-        "p_dis_ci95_w": _ci(a.power.half_width),
+        "score_w": a.power.mean,
+        "score_ci95_w": _ci(a.power.half_width),
+        "p_dis_w": raw.mean,
+        "p_dis_ci95_w": _ci(raw.half_width),
+        "stored_energy_drop_j": float(a.stored_energy_drop.mean()) if a.stored_energy_drop.size else 0.0,
         "ratio_analytic": "" if a.ratio_analytic is None else a.ratio_analytic.mean,
         "ratio_analytic_ci95": "" if a.ratio_analytic is None else _ci(a.ratio_analytic.half_width),
         "ratio_best_constant": a.ratio_best_constant.mean,
         "ratio_best_constant_ci95": _ci(a.ratio_best_constant.half_width),
+        "ratio_best_known": "" if a.ratio_optimum is None else a.ratio_optimum.mean,
+        "ratio_best_known_ci95": "" if a.ratio_optimum is None else _ci(a.ratio_optimum.half_width),
+        "ratio_bound": "" if a.ratio_bound is None else a.ratio_bound.mean,
         "ratio_optimum": "" if a.ratio_optimum is None else a.ratio_optimum.mean,
         "ratio_optimum_ci95": "" if a.ratio_optimum is None else _ci(a.ratio_optimum.half_width),
         "ratio_best_classical": "" if a.ratio_best_classical is None else a.ratio_best_classical.mean,
@@ -106,7 +124,9 @@ def episode_rows(result: EvalResult) -> list[dict[str, Any]]:
                         "agent": a.agent,
                         "seed": a.seeds[i],
                         "episode": a.episode_index[i],
+                        "score_w": float(a.score[i]) if a.score.size else float(a.p_dis[i]),
                         "p_dis_w": float(a.p_dis[i]),
+                        "stored_energy_drop_j": float(a.stored_energy_drop[i]) if a.stored_energy_drop.size else 0.0,
                         "p_inj_w": float(a.p_inj[i]),
                         "x_rms_um": float(a.x_rms[i] * 1e6),
                         "f_fric_rms_n": float(a.f_fric_rms[i]),
@@ -141,11 +161,7 @@ def format_table(result: EvalResult) -> str:
             f"{s.label}: analytic optimum F_N = {an['normal_force']:.1f} N (u = {an['command']:.1f} {unit}{', clipped' if an['clipped'] else ''}), "
             f"P = {an['power']:.3f} W (Eq. 16); best constant u = {bc['command']:.1f} {unit}, F_N = {bc['normal_force']:.1f} N, "
             f"a/F = {bc['a_over_f']:.3f}, P = {bc['power']:.3f} W"
-            + (
-                ""
-                if s.optimum is None
-                else f"; best known programme ({s.optimum['mode']}) {s.optimum['power']:.3f} W"
-            )
+            + ("" if s.optimum is None else f"; best known programme ({s.optimum['mode']}) {s.optimum['power']:.3f} W")
             + f"; bound F^2/8c = {s.optimum['power_bound'] if s.optimum else passive_ceiling(s.params):.3f} W"
         )
         opt_col = f" {'/best known':>15}" if s.optimum is not None else ""

@@ -25,7 +25,7 @@ def test_quick_compare_writes_report_table_and_figures(capsys: pytest.CaptureFix
     assert "ideal-80Hz" in out and "best-constant" in out and "switching" in out
     assert re.search(r"^\s+ppo\s+\d", out, re.MULTILINE)  # the trained model's row
     assert re.search(
-        r"PPO on ideal-80Hz: \d+\.\d{3}x the achievable optimum, \d+\.\d{3}x the best constant, "
+        r"PPO on ideal-80Hz: \d+\.\d{3}x the best known programme, \d+\.\d{3}x the bound F\^2/8c, \d+\.\d{3}x the best constant, "
         r"\d+\.\d{3}x the best classical law \(switching\)",
         out,
     )
@@ -62,16 +62,17 @@ def test_quick_compare_writes_report_table_and_figures(capsys: pytest.CaptureFix
     ppo = results["ppo"]
     assert h["run"] == str(root / "train" / "ideal")  # where the evaluated model lives
     # the headline ratios are the evaluation's own figures
-    assert h["ppo_p_dis_w"] == pytest.approx(ppo["p_dis_w"]["mean"], rel=1e-12)
+    assert h["ppo_score_w"] == pytest.approx(ppo["score_w"]["mean"], rel=1e-12)
+    assert h["ppo_p_dis_w"] == pytest.approx(ppo["p_dis_w"], rel=1e-12)
     assert h["ratio_best_constant"] == pytest.approx(ppo["ratio_best_constant"]["mean"], rel=1e-12)
     assert h["ratio_best_classical"] == pytest.approx(
-        ppo["p_dis_w"]["mean"] / results["switching"]["p_dis_w"]["mean"], rel=1e-12
+        ppo["score_w"]["mean"] / results["switching"]["score_w"]["mean"], rel=1e-12
     )
     assert h["ratio_open_loop"] == pytest.approx(
-        ppo["p_dis_w"]["mean"] / results["open-loop"]["p_dis_w"]["mean"], rel=1e-12
+        ppo["score_w"]["mean"] / results["open-loop"]["score_w"]["mean"], rel=1e-12
     )
     assert h["training_frames"] == 2048 and h["best_classical"] == "switching"
-    assert f"| {h['scenario']} | {h['ppo_p_dis_w']:.3f}" in report and "--quick smoke budget" in report
+    assert f"| {h['scenario']} | {h['ppo_score_w']:.3f}" in report and "--quick smoke budget" in report
 
 
 @pytest.mark.parametrize(

@@ -118,7 +118,7 @@ def test_record_ceiling_of_a_sampled_tone_is_the_passive_ceiling() -> None:
         record_ceiling(f, 2000.0, p.damping, 0, stored_energy=-1.0)
 
 
-@pytest.mark.parametrize("spec", ["analytic", "open-loop", "optimal"])
+@pytest.mark.parametrize("spec", ["analytic", "open-loop", "best-known", "optimal"])
 def test_agents_built_from_the_tone_refuse_other_excitations(spec: str) -> None:
     with pytest.raises(AgentDoesNotFit, match="single-tone"):
         make_agent(spec, band(), quick=True, cache=TuningCache())

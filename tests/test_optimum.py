@@ -156,7 +156,9 @@ def test_cache_keyed_by_code_fingerprint(monkeypatch):
 
 def test_two_seeds_and_starts_agree():
     p = ideal_params(frequency=80.0)
-    s = BestKnownSettings(settle_time=0.2, measure_cycles=2, offsets=2, grid=8, cma_generations=80, polish_iterations=10)
+    s = BestKnownSettings(
+        settle_time=0.2, measure_cycles=2, offsets=2, grid=8, cma_generations=80, polish_iterations=10
+    )
     a = find_best_known(S(p), cache=TuningCache(), settings=s, seed=0, start="bang-bang")
     b = find_best_known(S(p), cache=TuningCache(), settings=s, seed=1, start="constant")
     assert abs(a.power - b.power) / a.power < 2e-3

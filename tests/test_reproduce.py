@@ -26,10 +26,10 @@ def _reproduce_lines(report: str) -> list[list[str]]:
 
 
 def _powers(results_json: Path) -> dict[str, float]:
-    """Agent (the trained model as ``ppo``) -> mean P_dis (W), full precision."""
+    """Agent (the trained model as ``ppo``) -> mean score (W), full precision."""
     (scenario,) = json.loads(results_json.read_text())["scenarios"]
     return {
-        a["agent"].split(":")[0] if a["agent"].startswith("ppo") else a["agent"]: a["p_dis_w"]["mean"]
+        a["agent"].split(":")[0] if a["agent"].startswith("ppo") else a["agent"]: a["score_w"]["mean"]
         for a in scenario["agents"]
     }
 

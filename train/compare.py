@@ -73,8 +73,9 @@ class ScenarioOutcome:
         return {
             "scenario": ref.label,
             "env_id": self.env_id,
-            "ppo_p_dis_w": ppo.power.mean,
-            "ppo_p_dis_ci95_w": ppo.power.half_width,
+            "ppo_score_w": ppo.power.mean,
+            "ppo_score_ci95_w": ppo.power.half_width,
+            "ppo_p_dis_w": float(ppo.p_dis.mean()),
             "analytic_p_dis_w": float(ref.analytic["power"]) if ref.analytic else None,
             "best_constant_p_dis_w": float(ref.best_constant["power"]),
             "ratio_best_constant": ppo.ratio_best_constant.mean,
@@ -194,7 +195,7 @@ def run_compare(
         raise ValueError(f"--scenarios needs at least one of {', '.join(SCENARIOS)}")
     specs = baseline_specs(baselines)
     configs = [training_config(s, quick, seed, timesteps, n_envs, hyperparams, device) for s in scenarios]
-    # every agent also as a fraction of the scenario's achievable optimum (the ceiling)
+    # every agent also as a fraction of the scenario's best known programme
     settings = evaluation_settings(quick, device, optimum=True)
     t0 = time.monotonic()
     root = RunDir.create(out, name or f"compare_{time.strftime('%Y%m%d-%H%M%S')}").path
@@ -257,7 +258,7 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
 
     PPO's held-out mean with a band of +- one standard deviation over the held-out episodes;
     each reference (analytic optimum, best constant, best classical law, open-loop schedule,
-    achievable optimum) a labelled horizontal line, its power in W and its ratio to the best
+    best known programme) a labelled horizontal line, its power in W and its ratio to the best
     constant in the legend, which sits outside the axes so it never covers the curve."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -350,7 +351,7 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
         h = o.headline()
         best = f"{_fmt(h['ratio_best_classical'])} ({h['best_classical']})" if h["best_classical"] else "-"
         w(
-            f"| {h['scenario']} | {_fmt(h['ppo_p_dis_w'])} +- {_fmt(h['ppo_p_dis_ci95_w'])} | {_fmt(h['ratio_optimum'])} | {_fmt(h['ratio_bound'])} | {_fmt(h['ratio_best_constant'])} | "
+            f"| {h['scenario']} | {_fmt(h['ppo_score_w'])} +- {_fmt(h['ppo_score_ci95_w'])} | {_fmt(h['ratio_optimum'])} | {_fmt(h['ratio_bound'])} | {_fmt(h['ratio_best_constant'])} | "
             f"{_fmt(h['ratio_analytic'])} | {best} | {_fmt(h['ratio_open_loop'])} | "
             f"{h['training_frames']} frames in {h['training_wall_s']:.0f} s ({h['training_frames_per_s']:.0f} frames/s) |\n"
         )

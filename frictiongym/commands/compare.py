@@ -117,7 +117,9 @@ def run(args: argparse.Namespace) -> int:
             if h["best_classical"]
             else ""
         )
-        opt = f"{h['ratio_optimum']:.3f}x the achievable optimum, " if h.get("ratio_optimum") is not None else ""
+        opt = f"{h['ratio_optimum']:.3f}x the best known programme, " if h.get("ratio_optimum") is not None else ""
+        if h.get("ratio_bound") is not None:
+            opt += f"{h['ratio_bound']:.3f}x the bound F^2/8c, "
         print(f"PPO on {h['scenario']}: {opt}{h['ratio_best_constant']:.3f}x the best constant{best}")
     print(f"report: {result.root / 'report.md'}")
     return 0

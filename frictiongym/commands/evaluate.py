@@ -75,7 +75,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--optimum",
         action="store_true",
-        help="also find each scenario's achievable optimum (the best periodic normal-force programme, as "
+        help="also find each scenario's best known programme (the best periodic normal-force programme found, as "
         "frictiongym optimum) and report every agent's fraction of it",
     )
     p.add_argument(
