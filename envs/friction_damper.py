@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 from collections.abc import Mapping
 from typing import Any
@@ -9,6 +10,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
 
 from .core.params import DamperParams
 from .scenario import Scenario, scenario_from_env_kwargs
@@ -108,7 +110,10 @@ class FrictionDamperEnv(gym.Env):
 
     Never terminates. Truncated after ``episode_duration`` seconds (default 0.25 s, i.e. 500
     control steps at 2 kHz) on every id; the registered ids set no ``max_episode_steps`` of
-    their own (``gym.make(id, max_episode_steps=N)`` adds Gymnasium's TimeLimit on top).
+    their own (``gym.make(id, max_episode_steps=N)`` adds Gymnasium's TimeLimit on top), but
+    every made env's ``spec.max_episode_steps`` is its scenario's episode length
+    (``episode_duration * control_rate``: 1000 for ``episode_duration=1.0``,
+    ``control_rate=1000``), for the wrappers and libraries that read it (``TimeAwareObservation``).
 
     ## Arguments
 
@@ -141,6 +146,8 @@ class FrictionDamperEnv(gym.Env):
     # (the core install has none; rgb_array needs numpy alone)
     metadata = {"render_modes": (["human"] if _HAS_MATPLOTLIB else []) + ["rgb_array"], "render_fps": 30}
 
+    _spec: EnvSpec | None = None
+
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         #: the scenario this env runs (every keyword argument, validated)
         self.scenario: Scenario = scenario_from_env_kwargs(kwargs)
@@ -157,6 +164,19 @@ class FrictionDamperEnv(gym.Env):
         self._truncate_at = self.scenario.episode_steps
         self._renderer: Any = None
 
+    @property  # type: ignore[override]
+    def spec(self) -> EnvSpec | None:
+        """The spec ``gym.make`` gave this env, with ``max_episode_steps`` set to the scenario's
+        episode length (``episode_duration * control_rate`` steps) where the registered spec
+        has none (the ids register none: the length depends on the keywords of each make)."""
+        return self._spec
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        if value is not None and value.max_episode_steps is None:
+            value = dataclasses.replace(value, max_episode_steps=int(self.scenario.episode_steps))
+        self._spec = value
+
     # ------------------------------------------------------------------ API
     def reset(
         self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
@@ -172,10 +192,15 @@ class FrictionDamperEnv(gym.Env):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if not self._started:
             raise RuntimeError("call reset() before step()")
-        if type(action) is np.ndarray and action.shape == (1,):
+        if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind in "fiu":
             a = float(action[0])  # fast path for the usual (1,) array
         else:
-            arr = np.asarray(action, dtype=np.float64)
+            if np.iscomplexobj(action):
+                raise ValueError(f"action must be a real number, got {str(action)[:200]}")
+            try:
+                arr = np.asarray(action, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ValueError(f"action must be a number of shape (1,), got {str(action)[:200]}") from None
             if arr.size != 1:
                 raise ValueError(f"action must have shape (1,), got shape {arr.shape}")
             a = float(arr.reshape(-1)[0])

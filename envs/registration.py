@@ -4,6 +4,8 @@ Each id is a preset of :class:`~frictiongym.envs.scenario.Scenario` keywords. No
 ``max_episode_steps``: the episode length is the scenario's ``episode_duration`` (0.25 s by
 default), which the env truncates itself, so ``gym.make(id, episode_duration=1.0)`` gives 1 s
 episodes on every id. (``gym.make(id, max_episode_steps=N)`` still adds Gymnasium's TimeLimit.)
+Every made env's ``spec.max_episode_steps`` is nevertheless its resolved scenario's episode length
+(the envs' ``spec`` setters fill it in), for ``TimeAwareObservation`` and the libraries that read it.
 """
 
 from __future__ import annotations

@@ -5,6 +5,15 @@ interface: same-step autoreset with ``infos[i]["terminal_observation"]`` and
 ``infos[i]["TimeLimit.truncated"]``, a list of per-copy info dicts (every entry of the one
 schema of :mod:`.info_schema`, the ``ledger`` included), ``seed()`` applied at the
 next ``reset()``. stable-baselines3 is imported here only: the core install does not need it.
+
+It behaves as ``DummyVecEnv([lambda: gym.make(id, ...)] * n)`` (``tests/test_peer_sb3.py``
+compares them): the info of the step an episode ends is that step's (its energy ledger the
+finished episode's), ``reset_infos[i]`` the single env's reset info (``params``, ``time``),
+indices may be negative. One contract is refused by design: ``set_attr``. The copies share one
+batched simulator built from one frozen Scenario, so no attribute can change for one copy (or
+for all) without rebuilding it: make a new adapter from ``scenario.replace(...)`` instead, or
+give per-episode parameters with ``set_options([{"params": {...}}, ...])`` (one dict per copy)
+before ``reset()``.
 """
 
 from __future__ import annotations
@@ -63,7 +72,7 @@ class FrictionDamperSB3VecEnv(VecEnv):
         self._reset_seeds()
         self._reset_options()
         self._ever_reset = True
-        self.reset_infos = [{} for _ in range(self.num_envs)]
+        self.reset_infos = self.venv.reset_info_dicts()
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -75,24 +84,31 @@ class FrictionDamperSB3VecEnv(VecEnv):
         obs, rewards, terminated, truncated, info = self.venv.step(self._actions.reshape(self.num_envs, -1))
         self._actions = None
         dones = terminated | truncated
-        # every entry of the one info schema (envs/info_schema.py), as scalars per copy
+        # every entry of the one info schema (envs/info_schema.py), as scalars per copy: those of
+        # the step just taken (for a copy that ended, its last step's, read before the reset)
         infos = self.venv.info_dicts()
+        time_limit = (truncated & ~terminated).tolist()
+        for i in range(self.num_envs):
+            infos[i]["TimeLimit.truncated"] = time_limit[i]
         if dones.any():
             final = info["final_obs"]
+            resets = self.venv.reset_info_dicts()
             for i in np.flatnonzero(dones):
                 infos[i]["terminal_observation"] = final[i]
-                infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+                self.reset_infos[i] = resets[i]
         return obs, rewards.astype(np.float32), dones, infos
 
     def close(self) -> None:
         self.venv.close()
 
     def _checked_indices(self, indices: VecEnvIndices) -> list[int]:
+        """The copies named by ``indices`` (None: all; an int or a sequence of ints; negative ints
+        count from the end, as list indices and ``DummyVecEnv`` do)."""
         idx = [int(i) for i in self._get_indices(indices)]
-        bad = [i for i in idx if not 0 <= i < self.num_envs]
+        bad = [i for i in idx if not -self.num_envs <= i < self.num_envs]
         if bad:
-            raise IndexError(f"indices must lie in [0, {self.num_envs}), got {bad}")
-        return idx
+            raise IndexError(f"indices must lie in [-{self.num_envs}, {self.num_envs}), got {bad}")
+        return [i % self.num_envs for i in idx]
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         idx = self._checked_indices(indices)
@@ -104,9 +120,14 @@ class FrictionDamperSB3VecEnv(VecEnv):
         return [value for _ in idx]
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        """Refused by design (see the module docstring): the copies share one batched simulator
+        of one frozen Scenario. The error says what to do instead."""
         self._checked_indices(indices)
         raise AttributeError(
-            f"{type(self).__name__} shares one batched simulator; attribute {attr_name!r} cannot be set per copy"
+            f"{type(self).__name__}.set_attr({attr_name!r}) is not supported: the copies share one batched "
+            "simulator of one frozen Scenario, so no attribute can be set per copy. Make a new adapter from "
+            "scenario.replace(...) instead, or set per-episode parameters with "
+            "set_options([{'params': {...}}, ...]) (one dict per copy) before reset()"
         )
 
     def env_method(
@@ -120,7 +141,8 @@ class FrictionDamperSB3VecEnv(VecEnv):
             mask[idx] = True
             opts = dict(method_kwargs.get("options") or {})
             obs, _ = self.venv.reset(seed=method_kwargs.get("seed"), options={**opts, "reset_mask": mask})
-            return [(obs[i], {}) for i in idx]
+            resets = self.venv.reset_info_dicts()
+            return [(obs[i], resets[i]) for i in idx]
         result = getattr(self.venv, method_name)(*method_args, **method_kwargs)
         return [result for _ in idx]
 

@@ -157,14 +157,16 @@ class StepCore:
         cols["ledger"] = self.ledger_columns()
         return cols
 
-    def info_dicts(self) -> list[dict[str, Any]]:
-        """The step info of every row as one dict of typed scalars per row (the SB3 convention)."""
+    def info_dicts(self, info: np.ndarray | None = None, ledger: np.ndarray | None = None) -> list[dict[str, Any]]:
+        """The step info of every row as one dict of typed scalars per row (the SB3 convention);
+        ``info`` and ``ledger`` are rows to read instead of the live ones (a copy taken before a
+        same-step reset overwrote them)."""
+        rows = self.info if info is None else info
         columns = [
-            (self.info[:, j] if f.kind is float else self.info[:, j].astype(f.kind)).tolist()
-            for j, f in enumerate(INFO_FIELDS)
+            (rows[:, j] if f.kind is float else rows[:, j].astype(f.kind)).tolist() for j, f in enumerate(INFO_FIELDS)
         ]
         names = [f.name for f in INFO_FIELDS]
-        ledgers = self.ledger.tolist()
+        ledgers = (self.ledger if ledger is None else ledger).tolist()
         return [
             {**dict(zip(names, values, strict=True)), "ledger": ledger_row_dict(led)}
             for *values, led in zip(*columns, ledgers, strict=True)

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
@@ -34,9 +36,29 @@ class FrictionDamperVectorEnv(VectorEnv):
     :mod:`.info_schema`) as arrays of one value per copy, ``info["ledger"]`` a dict of per-copy
     arrays (J), each with Gymnasium's ``"_name"`` mask; ``ledger()`` returns the same ledgers.
     Keyword arguments are the single env's.
+
+    The infos follow :class:`gymnasium.vector.SyncVectorEnv` over the single env entry for entry
+    (``tests/test_peer_gymnasium.py`` compares them with ``data_equivalence``):
+
+    * ``reset()`` gives the single env's reset info per copy reset (``params``, the episode's
+      :class:`~frictiongym.envs.core.params.DamperParams`, and ``time`` 0.0), with masks.
+    * ``NEXT_STEP``: a copy that starts its new episode in this step carries its reset info
+      (``params``, ``time`` 0.0); its step entries are masked out (``_p_dis`` False, value 0).
+    * ``SAME_STEP``: a copy whose episode ended carries its reset info at the top level, and the
+      last step's info (the ledger of the finished episode included) in ``info["final_info"]``,
+      masked by ``info["_final_info"]``.
+
+    One difference, kept on purpose: where every copy was reset in a step, ``SyncVectorEnv`` has
+    no step entries at all, this env keeps them with all-False masks (so ``info["p_dis"]`` never
+    raises a KeyError; Gymnasium's consumers read the masks).
+
+    ``np_random_seed`` is the int passed to ``reset(seed=...)`` (as Gymnasium's CartPole vector
+    env; copy ``i`` is seeded with ``seed + i``), or the tuple of per-copy seeds after a
+    ``reset(seed=[...])`` (as ``SyncVectorEnv``).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    _spec: EnvSpec | None = None
 
     def __init__(
         self,
@@ -80,6 +102,24 @@ class FrictionDamperVectorEnv(VectorEnv):
         self._all = np.ones(n, bool)
         self._started = False
         self._last_obs = self._core.obs.copy()
+        # the last step's info and ledger rows as the kernel left them, before any same-step
+        # reset overwrote them (read by info_dicts(): the SB3 adapter's terminal-step info)
+        self._step_info = self._core.info.copy()
+        self._step_ledger = self._core.ledger.copy()
+
+    # ------------------------------------------------------------------ spec
+    @property
+    def spec(self) -> EnvSpec | None:
+        """The spec ``gym.make_vec`` gave this env, with ``max_episode_steps`` set to the episode
+        length of the resolved scenario (``episode_duration * control_rate``, or the shorter
+        ``max_episode_steps`` given) where the registered spec has none."""
+        return self._spec
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        if value is not None and value.max_episode_steps is None:
+            value = dataclasses.replace(value, max_episode_steps=int(self.max_episode_steps))
+        self._spec = value
 
     # ------------------------------------------------------------------ seeding / reset
     def _reset_copy(self, i: int, options: Mapping[str, Any] | None) -> None:
@@ -101,12 +141,43 @@ class FrictionDamperVectorEnv(VectorEnv):
             if seeds[i] is not None:
                 self._rngs[i] = seeding.np_random(seeds[i])[0]
             self._reset_copy(int(i), opts)
+        if isinstance(seed, (int, np.integer)):
+            self._np_random, self._np_random_seed = seeding.np_random(int(seed))
+        elif seed is not None and all(sd is not None for sd in seeds):
+            self._np_random_seed = tuple(int(sd) for sd in seeds)  # type: ignore[assignment]
         self._started = True
         # only the copies reset now draw their reset observation's noise (as the single env)
         obs = self._observe(np.flatnonzero(mask))
         obs[~mask] = self._last_obs[~mask]
         self._last_obs = obs
-        return obs.copy(), {}
+        self._step_info = self._core.info.copy()
+        self._step_ledger = self._core.ledger.copy()
+        return obs.copy(), self._reset_info(mask)
+
+    def _reset_info(self, rows: np.ndarray) -> dict[str, Any]:
+        """The single env's reset info (``params``, ``time`` 0.0) of the copies in the boolean
+        mask ``rows``, batched as ``SyncVectorEnv`` batches it (object array and masks)."""
+        params = np.full(self.num_envs, None, dtype=object)
+        for i in np.flatnonzero(rows):
+            params[i] = self.params[i]
+        return {"params": params, "_params": rows.copy(), "time": np.zeros(self.num_envs), "_time": rows.copy()}
+
+    def _mask_out(self, info: dict[str, Any], rows: np.ndarray) -> None:
+        """Mask the step entries of the copies in ``rows`` out of ``info`` (value 0, mask False)
+        and give those copies their reset info instead, as ``SyncVectorEnv`` does for a copy reset
+        in this step (its info is the reset info alone)."""
+        keep = ~rows
+        for key in INFO_NAMES:
+            info[key][rows] = 0
+            info["_" + key] = keep.copy()
+        for key in LEDGER_NAMES:
+            info["ledger"][key][rows] = 0.0
+            info["ledger"]["_" + key] = keep.copy()
+        info["_ledger"] = keep.copy()
+        reset = self._reset_info(rows)
+        info["params"], info["_params"] = reset["params"], reset["_params"]
+        info["time"][rows] = 0.0
+        info["_time"] = np.ones(self.num_envs, bool)
 
     def _seed_list(self, seed: Any) -> list[int | None]:
         if seed is None:
@@ -129,42 +200,46 @@ class FrictionDamperVectorEnv(VectorEnv):
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if not self._started:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
-        if a.shape[1] != 1:
-            raise ValueError(f"actions must have shape ({self.num_envs}, 1), got {np.shape(actions)}")
+        a = check_actions(actions, self.num_envs)
         restarting = self._needs_reset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
-        rewards = self._core.step(np.ascontiguousarray(a[:, 0]), self._steps)
+        rewards = self._core.step(a, self._steps)
         self._steps += 1
         terminated = np.zeros(self.num_envs, bool)
         truncated = self._steps >= self.max_episode_steps
+        self._step_info = self._core.info.copy()
+        self._step_ledger = self._core.ledger.copy()
         info: dict[str, Any] = self._core.info_columns()
         for key in INFO_NAMES:
-            info["_" + key] = self._all
+            info["_" + key] = self._all.copy()
         for key in LEDGER_NAMES:
-            info["ledger"]["_" + key] = self._all
-        info["_ledger"] = self._all
+            info["ledger"]["_" + key] = self._all.copy()
+        info["_ledger"] = self._all.copy()
 
         if restarting is not None:
-            # NEXT_STEP: copies that ended last step start their new episode now
+            # NEXT_STEP: copies that ended last step start their new episode now (the kernel
+            # stepped them too, one step past the end: that step's reward and info are dropped)
             if restarting.any():
                 for i in np.flatnonzero(restarting):
                     self._reset_copy(int(i), None)
                 rewards[restarting] = 0.0
                 truncated = truncated & ~restarting
+                self._mask_out(info, restarting)
             self._needs_reset = truncated | terminated
             self._last_obs = self._observe()
             return self._last_obs.copy(), rewards, terminated, truncated, info
 
         done = truncated | terminated
         if done.any():
-            info["final_obs"] = np.full(self.num_envs, None, dtype=object)
-            info["final_info"] = {}
-            info["_final_obs"] = done
             idx = np.flatnonzero(done)
             obs = self._observe()
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            final_info = _masked_copy(info, done)
             for i in idx:
-                info["final_obs"][i] = obs[i].copy()
+                final_obs[i] = obs[i].copy()
                 self._reset_copy(int(i), None)
+            self._mask_out(info, done)
+            info["final_obs"], info["_final_obs"] = final_obs, done.copy()
+            info["final_info"], info["_final_info"] = final_info, done.copy()
             # the reset copies' new observations (with their noise drawn after the reset)
             obs[idx] = self._observe(idx)[idx]
         else:
@@ -180,8 +255,14 @@ class FrictionDamperVectorEnv(VectorEnv):
         return self._core.observations(self._rngs, rows)
 
     def info_dicts(self) -> list[dict[str, Any]]:
-        """The last step's info as one dict of scalars per copy (the stable-baselines3 convention)."""
-        return self._core.info_dicts()
+        """The last step's info as one dict of scalars per copy (the stable-baselines3 convention):
+        for a copy reset in that step (``SAME_STEP``), the info of its episode's last step, ledger
+        included, as the single env returned it."""
+        return self._core.info_dicts(self._step_info, self._step_ledger)
+
+    def reset_info_dicts(self) -> list[dict[str, Any]]:
+        """Each copy's reset info as the single env returns it (``params``, ``time`` 0.0)."""
+        return [{"params": self.params[i], "time": 0.0} for i in range(self.num_envs)]
 
     def ledger(self) -> dict[str, np.ndarray]:
         """Per-copy cumulative ledgers since each copy's reset (J)."""
@@ -197,3 +278,35 @@ class FrictionDamperVectorEnv(VectorEnv):
     def states(self) -> np.ndarray:
         """A copy of the simulator states, shape (num_envs, N_STATE)."""
         return self._core.s.copy()
+
+
+def check_actions(actions: Any, num_envs: int) -> np.ndarray:
+    """The actions of ``num_envs`` copies as a contiguous float64 vector; ``actions`` must have
+    shape ``(num_envs, 1)`` or ``(num_envs,)`` and a real dtype (a complex action is refused, not
+    taken as its real part; ``(2, 2)`` for 4 copies is refused, not reshaped)."""
+    if np.iscomplexobj(actions):
+        raise ValueError("actions must be real numbers, got complex values")
+    try:
+        a = np.asarray(actions, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"actions must be numbers of shape ({num_envs}, 1), got {str(actions)[:200]}") from None
+    if a.shape not in ((num_envs, 1), (num_envs,)):
+        raise ValueError(f"actions must have shape ({num_envs}, 1) or ({num_envs},), got {a.shape}")
+    return np.ascontiguousarray(a.reshape(num_envs))
+
+
+def _masked_copy(info: Mapping[str, Any], rows: np.ndarray) -> dict[str, Any]:
+    """A copy of the batched step ``info`` holding only the copies in ``rows`` (the others 0 and
+    masked out): ``SyncVectorEnv``'s ``final_info``."""
+    out: dict[str, Any] = {}
+    for key, value in info.items():
+        if key.startswith("_"):
+            continue
+        if isinstance(value, Mapping):
+            out[key] = _masked_copy(value, rows)
+        else:
+            arr = np.array(value, copy=True)
+            arr[~rows] = 0
+            out[key] = arr
+        out["_" + key] = rows.copy()
+    return out

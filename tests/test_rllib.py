@@ -7,13 +7,22 @@ import importlib.util
 import pytest
 from frictiongym.envs.scenario import Scenario
 
-pytestmark = [
-    pytest.mark.rllib,
-    pytest.mark.skipif(
-        importlib.util.find_spec("ray") is None or importlib.util.find_spec("ray.rllib") is None,
-        reason="needs ray[rllib]",
-    ),
-]
+
+def _rllib_missing() -> str | None:
+    """Why RLlib cannot run here (None: it can). Probed by importing it: ``ray[tune]`` installs
+    ``ray.rllib`` but not its own dependencies (``tree``, i.e. dm-tree), so a spec lookup is not
+    enough."""
+    if importlib.util.find_spec("ray") is None:
+        return "needs ray[rllib] (ray is not installed)"
+    try:
+        import ray.rllib  # noqa: F401
+    except ImportError as exc:  # e.g. No module named 'tree'
+        return f"needs ray[rllib]: importing ray.rllib fails ({exc})"
+    return None
+
+
+_MISSING = _rllib_missing()
+pytestmark = [pytest.mark.rllib, pytest.mark.skipif(_MISSING is not None, reason=_MISSING or "")]
 
 
 @pytest.fixture()

@@ -73,7 +73,8 @@ def test_sb3_adapter_forwards_every_schema_entry() -> None:
         _, _, _, infos = venv.step(np.array([[a], [0.0], [0.5]], np.float32))
         assert len(infos) == 3
         assert set(infos[0]) - {"terminal_observation", "TimeLimit.truncated"} == SCHEMA
-        assert infos[0] == ref  # copy 0 is seeded with 3, as the single env
+        # copy 0 is seeded with 3, as the single env; TimeLimit.truncated on every step, as DummyVecEnv
+        assert infos[0] == {**ref, "TimeLimit.truncated": False}
 
 
 def test_schema_is_documented_in_the_module_and_the_env_docstring() -> None:
