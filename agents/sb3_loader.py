@@ -51,6 +51,7 @@ from typing import Any
 
 import numpy as np
 from frictiongym.envs.scenario import Scenario
+from frictiongym.envs.userfiles import load_user_data
 
 from .base import Agent, AgentDoesNotFit
 from .frame_stack import stack_observations
@@ -116,12 +117,7 @@ def _safe_yaml(path: Path) -> Any:
         return {str(k): v for k, v in items}
 
     Loader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict", ordered_dict)
-    try:
-        return yaml.load(path.read_text(), Loader=Loader)  # noqa: S506 - SafeLoader subclass
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise ValueError(
-            f"cannot read the run config {str(path)!r} ({type(exc).__name__}: {' '.join(str(exc).split())})"
-        ) from None
+    return load_user_data(path, "run config", loader=Loader)
 
 
 def _normalizes_obs(value: Any) -> bool:

@@ -43,6 +43,7 @@ import csv
 import dataclasses
 import hashlib
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
@@ -421,45 +422,146 @@ class Transient:
         return f"{self.shape}{abs(self.peak):g}N"
 
 
+#: Largest record file read (bytes): a CSV of about 5 million samples.
+MAX_RECORD_BYTES = 100 * (1 << 20)
+
+
+def _read_record_npy(path: str, where: str) -> np.ndarray:
+    """The (n, 2) array of an .npy record: real dtype only (a complex array is refused, not
+    cut to its real part), no pickles, an .npz archive refused by name."""
+    with open(path, "rb") as fh:
+        magic = fh.read(6)
+    if magic[:4] == b"PK\x03\x04":
+        raise ValueError(f"{where} is an .npz archive; save the (n, 2) array with np.save as one .npy file")
+    if magic != b"\x93NUMPY":
+        raise ValueError(f"{where} is not an .npy file (no NumPy header); a record is a .npy or a .csv file")
+    try:
+        data = np.load(path, allow_pickle=False, mmap_mode="r")
+    except Exception as exc:  # a corrupt file: numpy's own error, named with the file
+        raise ValueError(f"{where} is not a readable .npy file: {str(exc)[:200]}") from None
+    if data.ndim != 2 or data.shape[1] != 2:
+        raise ValueError(f"{where} must hold an array of shape (n, 2) (columns time, force), got {data.shape}")
+    if data.dtype.kind not in "fiu":
+        raise ValueError(f"{where} must hold real numbers (a float or integer dtype), got dtype {data.dtype}")
+    return np.array(data, dtype=np.float64)
+
+
+#: Longest line of a record CSV (characters): a (time, force) pair needs far fewer.
+MAX_RECORD_LINE = 1000
+#: Bytes of a record CSV parsed per block (whole lines, by numpy; a block that fails is parsed
+#: again line by line, for the error's line number).
+_CSV_BLOCK_BYTES = 1 << 20
+
+
+def _csv_rows_slow(lines: list[bytes], first: int, where: str, header_seen: bool) -> tuple[list[float], bool]:
+    """Parse ``lines`` (line ``first`` onwards) one by one: the values, and whether the header
+    was seen. Every error names the file and the line."""
+    values: list[float] = []
+    for k, raw in enumerate(lines):
+        line = first + k
+        if len(raw) > MAX_RECORD_LINE:
+            raise ValueError(f"{where}, line {line}: longer than {MAX_RECORD_LINE} characters ({len(raw)})")
+        try:
+            text = raw.decode("utf-8-sig" if line == 1 else "utf-8")
+        except UnicodeDecodeError:
+            raise ValueError(f"{where}, line {line}: not UTF-8 text; is it a binary file?") from None
+        try:
+            row = next(csv.reader([text]), [])
+        except csv.Error as exc:
+            raise ValueError(f"{where}, line {line}: not a valid CSV line ({str(exc)[:200]})") from None
+        # blank lines and lines starting with '#' (provenance notes) are skipped
+        if not row or not any(c.strip() for c in row) or row[0].lstrip().startswith("#"):
+            continue
+        if not header_seen:
+            if [c.strip().lower() for c in row] != ["time", "force"]:
+                raise ValueError(f"{where} must have the header row 'time,force' (two columns), got {repr(row)[:200]}")
+            header_seen = True
+            continue
+        if len(row) != 2:
+            raise ValueError(f"{where}, line {line}: expected 2 columns (time, force), got {len(row)}")
+        try:
+            values += [float(row[0]), float(row[1])]
+        except ValueError:
+            raise ValueError(f"{where}, line {line}: not a number: {repr(row)[:200]}") from None
+    return values, header_seen
+
+
+def _read_record_csv(path: str, where: str) -> np.ndarray:
+    """The (n, 2) array of a CSV record, read in blocks of whole lines parsed by numpy (peak
+    memory about twice the values' size, under the file's size: no list of rows); a block numpy
+    cannot parse is parsed again line by line, so every error names the file and the line."""
+    import io
+
+    with open(path, "rb") as fh:
+        head = fh.read(4)
+    if head[:4] == b"PK\x03\x04" or head[:4] == b"\x93NUM" or b"\x00" in head:
+        raise ValueError(f"{where} is a binary file, not a CSV with the header row 'time,force'")
+    chunks: list[np.ndarray] = []
+    header_seen = False
+    first = 1  # the line number of the block's first line
+    rest = b""
+    with open(path, "rb") as fh:
+        while True:
+            data = fh.read(_CSV_BLOCK_BYTES)
+            buf = rest + data
+            cut = len(buf) if not data else buf.rfind(b"\n") + 1
+            if cut == 0 and data:  # no line end yet: a long line, read on
+                rest = buf
+                if len(rest) > MAX_RECORD_LINE:
+                    _csv_rows_slow([rest], first, where, header_seen)
+                continue
+            block, rest = buf[:cut], buf[cut:]
+            if not block:
+                break
+            while block and not header_seen:  # up to the header, line by line
+                end = block.find(b"\n") + 1 or len(block)
+                _, header_seen = _csv_rows_slow([block[:end]], first, where, False)
+                block, first = block[end:], first + 1
+            parsed: np.ndarray | None = None
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")  # numpy's "empty input" warning for a comment-only block
+                    parsed = np.loadtxt(
+                        io.StringIO(block.decode("utf-8")), delimiter=",", comments="#", ndmin=2, dtype=np.float64
+                    )
+                if parsed.size and (parsed.shape[1] != 2 or not np.isfinite(parsed).all()):
+                    parsed = None
+            except (UnicodeDecodeError, ValueError):
+                parsed = None
+            if parsed is None:
+                values, header_seen = _csv_rows_slow(block.splitlines(keepends=True), first, where, header_seen)
+                parsed = np.array(values, dtype=np.float64).reshape(-1, 2)
+            if parsed.size:
+                chunks.append(parsed.reshape(-1, 2))
+            first += block.count(b"\n")
+            if not data:
+                break
+    if not header_seen:
+        raise ValueError(f"{where} must have the header row 'time,force' (two columns), got an empty file")
+    return np.concatenate(chunks) if chunks else np.zeros((0, 2))
+
+
 @lru_cache(maxsize=16)
 def _read_record(path: str, mtime_ns: int, size: int) -> tuple[np.ndarray, np.ndarray]:
-    """(time, force) of a record file, checked (cached on the path, mtime and size)."""
+    """(time, force) of a record file, checked (cached on the path, mtime and size): a .npy
+    array or a CSV, at most :data:`MAX_RECORD_BYTES`, forces within +-:data:`MAX_FORCE`."""
     where = f"excitation record {path!r}"
-    if path.lower().endswith(".npy"):
-        try:
-            data = np.load(path, allow_pickle=False)
-        except Exception as exc:  # a corrupt file: numpy's own error, named with the file
-            raise ValueError(f"{where} is not a readable .npy file: {exc}") from None
-        if data.ndim != 2 or data.shape[1] != 2:
-            raise ValueError(f"{where} must hold an array of shape (n, 2) (columns time, force), got {data.shape}")
-        try:
-            data = data.astype(np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"{where} must hold numbers, got dtype {data.dtype}") from None
-    else:
-        with open(path, newline="") as fh:
-            # blank lines and lines starting with '#' (provenance notes) are skipped
-            rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
-        header = [c.strip().lower() for c in rows[0]] if rows else []
-        if header != ["time", "force"]:
-            raise ValueError(
-                f"{where} must have the header row 'time,force' (two columns), got {rows[0] if rows else 'an empty file'}"
-            )
-        values = []
-        for i, r in enumerate(rows[1:], start=2):
-            if len(r) != 2:
-                raise ValueError(f"{where}, line {i}: expected 2 columns (time, force), got {len(r)}")
-            try:
-                values.append((float(r[0]), float(r[1])))
-            except ValueError:
-                raise ValueError(f"{where}, line {i}: not a number: {r!r}") from None
-        data = np.array(values, dtype=np.float64).reshape(-1, 2)
+    if size > MAX_RECORD_BYTES:
+        raise ValueError(f"{where} is {size} bytes; a record may hold at most {MAX_RECORD_BYTES}")
+    if path.lower().endswith(".npz"):
+        raise ValueError(f"{where} is an .npz archive; save the (n, 2) array with np.save as one .npy file")
+    data = _read_record_npy(path, where) if path.lower().endswith(".npy") else _read_record_csv(path, where)
     if data.shape[0] < 2:
         raise ValueError(f"{where} must hold at least 2 samples, got {data.shape[0]}")
     if not np.isfinite(data).all():
         bad = int(np.flatnonzero(~np.isfinite(data).all(axis=1))[0])
         raise ValueError(f"{where} holds a NaN or inf value (sample {bad})")
     t, f = data[:, 0].copy(), data[:, 1].copy()
+    if np.abs(f).max() > MAX_FORCE:
+        bad = int(np.argmax(np.abs(f) > MAX_FORCE))
+        raise ValueError(
+            f"{where}: force {float(f[bad]):g} N at sample {bad} is beyond the bound of any excitation, {MAX_FORCE:g} N in magnitude"
+        )
     if not (np.diff(t) > 0.0).all():
         bad = int(np.flatnonzero(np.diff(t) <= 0.0)[0])
         raise ValueError(
@@ -491,7 +593,7 @@ class Record:
 
     Attributes:
         path: the file (.csv or .npy).
-        scale: factor on the force, in [-1e3, 1e3].
+        scale: factor on the force, in [-1e3, 1e3]; the scaled force must stay within +-MAX_FORCE (1e4 N).
         offset: start within the record (s), >= 0.
         random_offset: draw the offset uniformly over what the record leaves after the episode
             (then ``offset`` is ignored).
@@ -511,7 +613,13 @@ class Record:
         object.__setattr__(self, "offset", _real("offset", self.offset, 0.0, math.inf))
         if not isinstance(self.random_offset, (bool, np.bool_)):
             raise TypeError(f"excitation random_offset must be a bool, got {self.random_offset!r}")
-        load_record(self.path)  # fail at construction, naming the file
+        _, force = load_record(self.path)  # fail at construction, naming the file
+        peak = float(np.abs(force).max()) * abs(self.scale)
+        if peak > MAX_FORCE:
+            raise ValueError(
+                f"excitation record {self.path!r} scaled by {self.scale:g} peaks at {peak:g} N, beyond the bound of "
+                f"any excitation, +-{MAX_FORCE:g} N; lower scale"
+            )
 
     def digest(self) -> str:
         """sha256 of the file's bytes (so a changed record changes a scenario's key)."""

@@ -88,6 +88,7 @@ from .core.kernel import new_state
 from .core.params import DamperParams, make_params
 from .excitation import Excitation, Record, Tone, excitation_from_dict, excitation_to_dict, realize
 from .spaces import OBS_RANGES, obs_scales, obs_size
+from .userfiles import load_mapping_file, short
 
 #: Default control rate (Hz): 25 control steps per period at 80 Hz; the dSPACE loop of Section 4.1.
 DEFAULT_CONTROL_RATE = 2000.0
@@ -160,24 +161,24 @@ SAMPLING_KWARGS = ("randomize_log", "randomize_resonance")
 def check_real(name: str, value: Any, lo: float = -math.inf, hi: float = math.inf, lo_open: bool = False) -> float:
     """``value`` as a float if it is a real number (not a bool) in the range, else an error naming ``name``."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {short(value)}")
     v = float(value)
     bad_lo = v <= lo if lo_open else v < lo
     if not math.isfinite(v) or bad_lo or v > hi:
         left = "(" if lo_open else "["
-        raise ValueError(f"{name} must lie in {left}{lo:g}, {hi:g}], got {value!r}")
+        raise ValueError(f"{name} must lie in {left}{lo:g}, {hi:g}], got {short(value)}")
     return v
 
 
 def check_bool(name: str, value: Any) -> bool:
     if not isinstance(value, (bool, np.bool_)):
-        raise TypeError(f"{name} must be a bool (True or False), got {type(value).__name__} {value!r}")
+        raise TypeError(f"{name} must be a bool (True or False), got {type(value).__name__} {short(value)}")
     return bool(value)
 
 
 def check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
     if not isinstance(value, str) or value not in choices:
-        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
+        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {short(value)}")
     return value
 
 
@@ -305,7 +306,7 @@ class Scenario:
             over = {}
             for k, v in params.items():
                 if not isinstance(k, str):
-                    raise TypeError(f"params keys must be DamperParams field names (str), got {k!r}")
+                    raise TypeError(f"params keys must be DamperParams field names (str), got {short(k)}")
                 over[k] = _plain(v)
         else:
             raise TypeError(
@@ -317,7 +318,7 @@ class Scenario:
             value = _plain(value)
             if key in over and over[key] != value:
                 raise ValueError(
-                    f"{key} given twice with different values: {key}={value!r} and params[{key!r}]={over[key]!r}"
+                    f"{key} given twice with different values: {key}={short(value)} and params[{key!r}]={short(over[key])}"
                 )
             over[key] = value
         if "phase" in over:
@@ -327,9 +328,11 @@ class Scenario:
         for key, value in over.items():
             if key in ("friction_model", "actuator"):
                 if not isinstance(value, str):
-                    raise TypeError(f"params[{key!r}] must be a str, got {type(value).__name__} {value!r}")
+                    raise TypeError(f"params[{short(key)}] must be a str, got {type(value).__name__} {short(value)}")
             elif isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float)):
-                raise TypeError(f"params[{key!r}] must be a real number, got {type(value).__name__} {value!r}")
+                raise TypeError(
+                    f"params[{short(key)}] must be a real number, got {type(value).__name__} {short(value)}"
+                )
         rate = check_real("control_rate", control_rate, MIN_CONTROL_RATE, math.inf)
         duration = DEFAULT_EPISODE_DURATION if episode_duration is None else episode_duration
         duration = check_real("episode_duration", duration, 0.0, MAX_EPISODE_DURATION, lo_open=True)
@@ -341,9 +344,9 @@ class Scenario:
             ranges = {}
             for k, pair in randomize.items():
                 if k not in DEFAULT_RANDOMIZATION:
-                    raise ValueError(f"randomize keys must be among {sorted(DEFAULT_RANDOMIZATION)}, got {k!r}")
+                    raise ValueError(f"randomize keys must be among {sorted(DEFAULT_RANDOMIZATION)}, got {short(k)}")
                 if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
-                    raise ValueError(f"randomize[{k!r}] must be a (low, high) pair, got {pair!r}")
+                    raise ValueError(f"randomize[{k!r}] must be a (low, high) pair, got {short(pair)}")
                 lo = check_real(f"randomize[{k!r}][0]", pair[0])
                 hi = check_real(f"randomize[{k!r}][1]", pair[1])
                 if lo > hi:
@@ -387,9 +390,9 @@ class Scenario:
                 "no frequency range; add randomize={'frequency': [low, high]} or set randomize_resonance=0"
             )
         if env_id is not None and not isinstance(env_id, str):
-            raise TypeError(f"env_id must be a str, got {env_id!r}")
+            raise TypeError(f"env_id must be a str, got {short(env_id)}")
         if name is not None and not isinstance(name, str):
-            raise TypeError(f"name must be a str, got {name!r}")
+            raise TypeError(f"name must be a str, got {short(name)}")
         sc = cls(
             preset=preset,
             overrides=tuple(sorted(over.items())),
@@ -426,15 +429,21 @@ class Scenario:
             raise TypeError(f"a scenario must be a mapping of env keyword arguments, got {type(data).__name__}")
         unknown = sorted(set(data) - set(SCENARIO_KWARGS))
         if unknown:
-            raise ValueError(f"unknown scenario key(s) {unknown}; the keys are {list(SCENARIO_KWARGS)}")
+            raise ValueError(f"unknown scenario key(s) {short(unknown)}; the keys are {list(SCENARIO_KWARGS)}")
         kw = dict(data)
         env_id = kw.pop("env_id", None)
         return cls.from_env_id(env_id, **kw) if env_id is not None else cls.from_kwargs(**kw)
 
     @classmethod
     def from_file(cls, path: str | Path) -> Scenario:
-        """A scenario from a YAML (``.yml``/``.yaml``) or JSON file holding :meth:`to_dict`'s mapping."""
-        return cls.from_dict(load_mapping_file(path, "scenario file"))
+        """A scenario from a YAML (``.yml``/``.yaml``) or JSON file holding :meth:`to_dict`'s mapping,
+        read by the safe reader of :mod:`.userfiles`; a relative record ``excitation.path`` is
+        read from beside the file. Every error names the file (``ValueError``)."""
+        data = load_mapping_file(path, "scenario file")
+        try:
+            return cls.from_dict(resolve_record_path(data, Path(path).parent))
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"scenario file {str(path)!r}: {exc}") from None
 
     # ------------------------------------------------------------------ serialization
     def env_kwargs(self) -> dict[str, Any]:
@@ -576,7 +585,16 @@ class Scenario:
             raise ValueError("randomize_log=True needs a frequency range above 0 Hz (its logarithm is drawn)")
         # fail now, not mid-episode: both ends of every range (or the one fixed episode) must be
         # valid physics with a reward divisor and observation scales
-        ends = [self.params_with(self._draw_changes(name, v)) for name, lo, hi in self.randomize for v in (lo, hi)]
+        ends = []
+        for name, lo, hi in self.randomize:
+            for v in (lo, hi):
+                try:
+                    ends.append(self.params_with(self._draw_changes(name, v)))
+                except ValueError as exc:
+                    # blame the range the user wrote, not the parameter it derives (mu_c scales sigma0)
+                    raise ValueError(
+                        f"randomize[{name!r}] = [{lo:g}, {hi:g}]: its end {v:g} gives invalid physics ({exc})"
+                    ) from None
         for params in ends or [p]:
             self.reward_divisor(params)
             obs_scales(params, self.full_state, self.obs_frequency, self.obs_range)
@@ -747,23 +765,13 @@ def scenario_from_env_kwargs(kwargs: Mapping[str, Any]) -> Scenario:
     return given
 
 
-def load_mapping_file(path: str | Path, what: str) -> dict[str, Any]:
-    """A YAML or JSON file's top-level mapping; errors name the file."""
-    p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"{what} {str(p)!r} does not exist")
-    text = p.read_text()
-    try:
-        if p.suffix.lower() == ".json":
-            data = json.loads(text)
-        else:
-            import yaml
-
-            data = yaml.safe_load(text)
-    except Exception as exc:  # yaml.YAMLError / json.JSONDecodeError
-        raise ValueError(
-            f"{what} {str(p)!r} is not valid {'JSON' if p.suffix.lower() == '.json' else 'YAML'}: {str(exc).splitlines()[0]}"
-        ) from None
-    if not isinstance(data, dict):
-        raise ValueError(f"{what} {str(p)!r} must hold a mapping at the top level")
-    return data
+def resolve_record_path(data: Any, base: Path | None) -> Any:
+    """``data`` (a scenario mapping) with a relative ``excitation.path`` (a recorded force)
+    resolved against ``base``, the folder of the file that names it (a scenario or suite file),
+    never against the working folder."""
+    exc = data.get("excitation") if isinstance(data, Mapping) else None
+    if base is None or not isinstance(exc, Mapping) or not isinstance(exc.get("path"), str):
+        return data
+    if not exc["path"] or Path(exc["path"]).is_absolute():
+        return data
+    return {**data, "excitation": {**exc, "path": str((base / exc["path"]).resolve())}}

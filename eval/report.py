@@ -14,6 +14,10 @@ from __future__ import annotations
 import csv
 import io
 import math
+import os
+import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -221,6 +225,56 @@ def _broadband_block(s: ScenarioResult, lines: list[str], notes: list[str]) -> N
 #: Up to this many scenarios, every scenario gets its four figures by default; a larger suite
 #: gets its summary figures only (``all_figures=True`` for every one).
 PER_SCENARIO_FIGURES_MAX = 4
+
+
+#: The files and folders an evaluation writes into its --out (what --overwrite replaces).
+RESULT_NAMES = ("results.csv", "episodes.csv", "results.json", "suite.csv", "suite.json", "figures")
+#: The claim an evaluation holds on its --out while it runs (and leaves as the mark of its results).
+CLAIM_NAME = ".frictiongym-eval"
+
+
+@contextmanager
+def claimed_output(out_dir: str | Path, overwrite: bool = False, flag: str = "--out") -> Iterator[Path]:
+    """Claim the output folder ``out_dir`` for one evaluation, before anything is computed.
+
+    A folder that holds earlier results (or another evaluation's claim) is refused unless
+    ``overwrite``, which removes the earlier results (:data:`RESULT_NAMES`, nothing else) first;
+    the claim is a file created exclusively, so two evaluations started at once into one folder
+    cannot both write there (the second is refused). If the body raises, the claim is released
+    and a folder created here is removed again: a refused or failed run leaves no trace."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise NotADirectoryError(f"{flag} {out} exists and is not a folder")
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    earlier = sorted(p.name for p in out.iterdir() if p.name in (*RESULT_NAMES, CLAIM_NAME))
+    if earlier and not overwrite:
+        raise ValueError(
+            f"{flag} {out} already holds results ({', '.join(earlier)}); pass --overwrite to replace them, "
+            f"or give another {flag}"
+        )
+    claim = out / CLAIM_NAME
+    if overwrite:
+        for name in RESULT_NAMES:
+            target = out / name
+            if target.is_dir():
+                shutil.rmtree(target)
+            elif target.exists():
+                target.unlink()
+        claim.unlink(missing_ok=True)
+    try:
+        fd = os.open(claim, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+    except FileExistsError:
+        raise ValueError(f"{flag} {out} is being written by another evaluation; give another {flag}") from None
+    with os.fdopen(fd, "w") as fh:
+        fh.write(f"pid {os.getpid()}\n")
+    try:
+        yield out
+    except BaseException:
+        claim.unlink(missing_ok=True)
+        if created and not any(out.iterdir()):
+            out.rmdir()
+        raise
 
 
 def write_results(

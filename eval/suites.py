@@ -37,7 +37,7 @@ from itertools import product
 from pathlib import Path
 from typing import Any
 
-from frictiongym.envs.scenario import SCENARIO_KWARGS, Scenario, load_mapping_file
+from frictiongym.envs.scenario import SCENARIO_KWARGS, Scenario, load_mapping_file, resolve_record_path
 
 SUITE_KEYS = ("name", "version", "description", "scenarios", "sweeps", "draws", "train", "hyperparams")
 
@@ -112,12 +112,7 @@ def _entry(where: str, data: Any, base: Path | None = None) -> Scenario:
 
 def _record_beside(data: Any, base: Path | None) -> Any:
     """A relative ``excitation.path`` (a recorded force) read from beside the suite file."""
-    exc = data.get("excitation") if isinstance(data, Mapping) else None
-    if base is None or not isinstance(exc, Mapping) or not isinstance(exc.get("path"), str):
-        return data
-    if Path(exc["path"]).is_absolute():
-        return data
-    return {**data, "excitation": {**exc, "path": str((base / exc["path"]).resolve())}}
+    return resolve_record_path(data, base)
 
 
 def _with_value(base: Mapping[str, Any], key: str, value: Any) -> dict[str, Any]:

@@ -25,6 +25,7 @@ from typing import Any
 
 import yaml
 from frictiongym.envs.scenario import Scenario
+from frictiongym.envs.userfiles import load_user_data
 
 #: Algorithms ``frictiongym train`` knows: stable-baselines3's PPO, SAC, TD3 and sb3-contrib's
 #: RecurrentPPO (an LSTM policy) under rl-baselines3-zoo's name ``ppo_lstm``.
@@ -42,6 +43,8 @@ UNSUPPORTED_ZOO_KEYS = ("env_wrapper", "vec_env_wrapper", "callback", "monitor_k
 #: is seeded ``seed + i`` (< seed + 10_000 for any practical ``n_envs``), so evaluation
 #: episodes never replay a training episode's initial draw.
 EVAL_SEED_OFFSET = 10_000
+#: Largest training seed (see :attr:`TrainConfig.seed`).
+MAX_SEED = 2**31 - 1
 
 
 def packaged_hyperparams_path(algo: str) -> Path:
@@ -89,10 +92,7 @@ def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> 
     source = packaged_hyperparams_path(algo) if path is None else Path(path)
     if not source.is_file():
         raise FileNotFoundError(f"--hyperparams file {str(source)!r} does not exist")
-    try:
-        data = yaml.safe_load(source.read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"--hyperparams file {str(source)!r} is not valid YAML: {str(exc).splitlines()[0]}") from None
+    data = load_user_data(source, "--hyperparams file")
     if not isinstance(data, dict):
         raise ValueError(f"--hyperparams file {str(source)!r} must map env ids to hyperparameters (rl-zoo format)")
     if env_id not in data:
@@ -269,6 +269,10 @@ class TrainConfig:
                 raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
         if self.frame_stack > FRAME_STACK_MAX:
             raise ValueError(f"frame_stack must lie in [1, {FRAME_STACK_MAX}], got {self.frame_stack}")
+        if self.seed > MAX_SEED:
+            # copy i trains on seed + i, the held-out evaluation on eval_seed + i: numpy's legacy
+            # seeding (SB3's set_random_seed) takes at most 2**32 - 1
+            raise ValueError(f"seed must lie in [0, {MAX_SEED}] (2**31 - 1), got {self.seed}")
         if self.device not in DEVICES:
             raise ValueError(f"--device must be one of {', '.join(DEVICES)}, got {self.device!r}")
 
@@ -329,10 +333,15 @@ class TrainConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> TrainConfig:
-        data = yaml.safe_load(Path(path).read_text())
+        """The config of a run's ``config.yaml`` (read safely: :mod:`frictiongym.envs.userfiles`);
+        every error is a ``ValueError`` naming the file."""
+        data = load_user_data(path, "training config")
         if not isinstance(data, dict):
-            raise ValueError(f"{str(path)!r} is not a training config (expected a mapping)")
-        return cls.from_dict(data)
+            raise ValueError(f"training config {str(path)!r} is not a training config (expected a mapping)")
+        try:
+            return cls.from_dict(data)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"training config {str(path)!r}: {exc}") from None
 
 
 def _plain(value: Any) -> Any:

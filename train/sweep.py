@@ -40,6 +40,7 @@ from typing import Any
 import yaml
 from frictiongym.envs.io import atomic_write_json, atomic_write_text
 from frictiongym.envs.scenario import Scenario
+from frictiongym.envs.userfiles import load_user_data, short
 
 from .config import ALGOS, TrainConfig, check_algo, resolve_config
 
@@ -227,7 +228,7 @@ def _zoo(value: Any, algos: Sequence[str], base: Path | None, where: str) -> dic
             path = base / path
         if not path.is_file():
             raise ValueError(f"{where}: hyperparams file {str(path)!r} does not exist")
-        value = yaml.safe_load(path.read_text())
+        value = load_user_data(path, f"{where}: hyperparams file")
     if not isinstance(value, Mapping) or not value:
         raise ValueError(f"{where}: hyperparams must be a zoo file or a mapping of env ids to zoo entries")
     if set(map(str, value)) <= set(ALGOS):
@@ -359,6 +360,8 @@ def study_from_dict(data: Mapping[str, Any], source: str = "<dict>", base: Path 
     grid = data.get("grid") or {}
     if not isinstance(grid, Mapping) or not all(isinstance(v, list) and v for v in grid.values()):
         raise ValueError(f"{source}: grid must map hyperparameters to non-empty lists of values")
+    for a in algos:
+        check_hyperparameter_names(str(a), [str(k) for k in grid], f"{source}: grid")
     search = None if data.get("search") is None else _search(data["search"], source)
     if search is not None:
         if grid:
@@ -384,15 +387,50 @@ def study_from_dict(data: Mapping[str, Any], source: str = "<dict>", base: Path 
     )
 
 
+#: The zoo keys a grid may set besides the algorithm's constructor arguments.
+GRID_ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "frame_stack", "noise_type", "noise_std")
+
+
+def hyperparameter_names(algo: str) -> set[str] | None:
+    """The hyperparameters a zoo entry for ``algo`` may set: the algorithm's constructor
+    arguments (read from its signature) and the zoo keys; None where the class cannot be
+    imported here (then nothing is checked)."""
+    import importlib
+    import inspect
+
+    from frictiongym.agents.sb3_loader import ALGORITHMS
+
+    spec = ALGORITHMS.get(algo)
+    if spec is None:
+        return None
+    module, _, name = spec.rpartition(".")
+    try:
+        cls = getattr(importlib.import_module(module or "stable_baselines3"), name)
+    except (ImportError, AttributeError):
+        return None
+    params = set(inspect.signature(cls.__init__).parameters) - {"self", "policy", "env", "args", "kwargs"}
+    return params | set(GRID_ZOO_KEYS)
+
+
+def check_hyperparameter_names(algo: str, names: Sequence[str], where: str) -> None:
+    """Refuse, before any trial starts, a hyperparameter ``algo`` does not take (every trial
+    would fail on it); the message names it and lists the admissible names."""
+    known = hyperparameter_names(algo)
+    if known is None:
+        return
+    unknown = sorted(set(names) - known)
+    if unknown:
+        raise ValueError(
+            f"{where}: unknown hyperparameter(s) {short(unknown)} for {algo}; {algo} takes {', '.join(sorted(known))}"
+        )
+
+
 def load_study(path: str | Path) -> Study:
     """The study of a YAML file (relative ``hyperparams``/``suite`` paths resolve against its folder)."""
     p = Path(path)
     if not p.is_file():
         raise ValueError(f"study file {str(p)!r} does not exist")
-    try:
-        data = yaml.safe_load(p.read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"study file {str(p)!r} is not valid YAML: {str(exc).splitlines()[0]}") from None
+    data = load_user_data(p, "study file")
     return study_from_dict(data if data is not None else {}, str(p), p.parent)
 
 

@@ -144,6 +144,11 @@ def train(
                 return _learn(model, config, run, quiet, resumed=False, on_evaluation=on_evaluation)
 
 
+class NothingToResume(Exception):
+    """``resume`` of a run that has already trained as many frames as asked for: not an error
+    (the CLI says so and exits 0); nothing in the run folder was changed."""
+
+
 class TrainingDiverged(RuntimeError):
     """The policy's weights became NaN or infinite."""
 
@@ -184,16 +189,26 @@ def resume(
     (every periodic and final checkpoint, not one taken at an interrupt) the run continues
     exactly as an uninterrupted one would."""
     run = RunDir.open(path)
-    config = TrainConfig.from_yaml(run.config)
-    if timesteps is not None:
-        if timesteps < 1:
-            raise ValueError(f"--timesteps must be a positive integer, got {timesteps}")
-        config.total_timesteps = int(timesteps)
-        atomic_write_text(run.config, config.to_yaml())
+    config = TrainConfig.from_yaml(run.config)  # a damaged file: ValueError naming it
+    if timesteps is not None and (isinstance(timesteps, bool) or not isinstance(timesteps, int) or timesteps < 1):
+        raise ValueError(f"--timesteps must be a positive integer, got {timesteps!r}")
+    target = config.total_timesteps if timesteps is None else int(timesteps)
+    # every check first: a refused resume leaves config.yaml and status.json as they were
     steps = run.last_checkpoint()
     if steps is None:
         raise ValueError(
             f"--resume: run folder {str(run.path)!r} has no checkpoint in {run.checkpoints.name}/ to resume from"
+        )
+    try:
+        status = run.read_status()
+    except ValueError:  # a damaged status.json (json.JSONDecodeError): the checkpoints still tell
+        status = {}
+    trained = max(steps, int(status.get("timesteps", 0) or 0)) if status.get("state") == "finished" else steps
+    if trained >= target:
+        raise NothingToResume(
+            f"run {str(run.path)!r} has already trained {trained} frames"
+            + (" and finished" if status.get("state") == "finished" else "")
+            + f" (asked for {target}); nothing to do. Pass --timesteps N with N > {trained} to extend it"
         )
     norm_path = run.checkpoint_vecnormalize(steps)
     if config.normalize is not None and not norm_path.is_file():
@@ -201,6 +216,13 @@ def resume(
             f"--resume: the run normalizes observations but {str(norm_path)!r} is missing; "
             "resuming would restart the statistics from zero"
         )
+    if target != config.total_timesteps:
+        if not quiet:
+            print(
+                f"frictiongym train: extending run {str(run.path)!r} from {config.total_timesteps} to {target} frames"
+            )
+        config.total_timesteps = target
+        atomic_write_text(run.config, config.to_yaml())
     with thread_counts(config):
         env = make_training_env(config, run, vecnormalize_path=norm_path)
         model = load_model(

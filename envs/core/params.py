@@ -207,10 +207,13 @@ class DamperParams:
             if math.isinf(getattr(self, name)):
                 raise ValueError(f"{name} must lie in [0, inf) (finite), got {getattr(self, name)!r}")
         _check_range("phase", self.phase, -1e6, 1e6)
-        if self.friction_model not in FRICTION_MODELS:
-            raise ValueError(f"friction_model must be one of {sorted(FRICTION_MODELS)}, got {self.friction_model!r}")
-        if self.actuator not in ACTUATORS:
-            raise ValueError(f"actuator must be one of {sorted(ACTUATORS)}, got {self.actuator!r}")
+        # isinstance first: an unhashable value ({} or [1]) would raise "unhashable type" naming no field
+        if not isinstance(self.friction_model, str) or self.friction_model not in FRICTION_MODELS:
+            raise ValueError(
+                f"friction_model must be one of {sorted(FRICTION_MODELS)}, got {repr(self.friction_model)[:200]}"
+            )
+        if not isinstance(self.actuator, str) or self.actuator not in ACTUATORS:
+            raise ValueError(f"actuator must be one of {sorted(ACTUATORS)}, got {repr(self.actuator)[:200]}")
         _check_range("mu_c", self.mu_c, 0.0, 10.0, lo_open=True)
         _check_range("mu_s", self.mu_s, self.mu_c, 10.0)
         _check_positive("v_d", self.v_d, allow_inf=True)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .train import DEFAULT_OUT, non_negative_int, positive_int
+from .train import DEFAULT_OUT, positive_int, seed_value
 
 #: Tuning cache of the baselines, under the output folder (shared with ``frictiongym eval``'s default).
 CACHE_SUBDIR = "cache"
@@ -153,7 +153,7 @@ def run_suite(args: argparse.Namespace, cache_dir: Path | None) -> int:
 def _shared_options(args: argparse.Namespace, cache_dir: Path | None) -> dict:
     """The options ``compare`` and ``compare --suite`` take alike, validated."""
     return {
-        "seed": non_negative_int(args.seed, "--seed") or 0,
+        "seed": seed_value(args.seed),
         "timesteps": positive_int(args.timesteps, "--timesteps"),
         "n_envs": positive_int(args.n_envs, "--n-envs"),
         "hyperparams": args.hyperparams,

@@ -139,7 +139,17 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="S",
         help=f"start-up time not measured, s (default: {DEFAULT_TRANSIENT})",
     )
-    p.add_argument("--out", type=Path, default=Path("runs/eval"), help="output folder (default: runs/eval)")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("runs/eval"),
+        help="output folder (default: runs/eval); one that holds earlier results is refused unless --overwrite",
+    )
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the earlier results in --out (results.csv/json, episodes.csv, suite.*, figures/; nothing else)",
+    )
     p.add_argument(
         "--cache-dir",
         type=Path,
@@ -210,7 +220,7 @@ def run(args: argparse.Namespace) -> int:
         QUICK_SETTINGS,
     )
     from frictiongym.eval.evaluate import EvalSettings, evaluate
-    from frictiongym.eval.report import format_table, write_results
+    from frictiongym.eval.report import claimed_output, format_table, write_results
 
     specs = [parse_spec(spec) for spec in args.agents or ()]
     if args.workers < 1:
@@ -261,20 +271,23 @@ def run(args: argparse.Namespace) -> int:
     if args.vecnormalize is not None:
         agents = _with_statistics(agents, specs, args.vecnormalize, args.device, args.workers)
     cache = TuningCache(None if args.no_cache else args.cache_dir)
-    result = evaluate(agents, scenarios, settings, cache=cache, progress=not args.no_progress, workers=args.workers)
-    print(format_table(result))
-    for sc in result.scenarios:
-        for a in sc.agents:
-            if a.warning and a.kind in ALGORITHMS:
-                print(f"frictiongym eval: warning: {a.agent}: {a.warning}", file=sys.stderr)
-    # once for all scenarios (the figures of a suite are the slow part)
-    paths = write_results(
-        result,
-        args.out,
-        figures=figures_possible("eval", not args.no_figures),
-        suite=suite,
-        all_figures=args.all_figures,
-    )
+    # the output folder is claimed before anything is computed: earlier results are refused
+    # (unless --overwrite) and a second evaluation into the same folder at once is refused
+    with claimed_output(args.out, overwrite=args.overwrite):
+        result = evaluate(agents, scenarios, settings, cache=cache, progress=not args.no_progress, workers=args.workers)
+        print(format_table(result))
+        for sc in result.scenarios:
+            for a in sc.agents:
+                if a.warning and a.kind in ALGORITHMS:
+                    print(f"frictiongym eval: warning: {a.agent}: {a.warning}", file=sys.stderr)
+        # once for all scenarios (the figures of a suite are the slow part)
+        paths = write_results(
+            result,
+            args.out,
+            figures=figures_possible("eval", not args.no_figures),
+            suite=suite,
+            all_figures=args.all_figures,
+        )
     if len(result.scenarios) > 1:
         from frictiongym.eval.report import suite_summary
 

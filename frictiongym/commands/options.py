@@ -65,12 +65,19 @@ def scenario_from_cli(env_id: str | None, env_kwargs: list[str] | None, scenario
     for reserved in ("env_id", "name", "scenario"):
         if reserved in kwargs:
             raise ValueError(f"--env-kwargs cannot set {reserved}")
+    if scenario_file is not None:
+        # the file's own errors name the file (Scenario.from_file); only what --env-kwargs adds
+        # on top is blamed on --env-kwargs
+        base = Scenario.from_file(scenario_file)
+        if not kwargs:
+            return base
+        try:
+            return base.replace(**kwargs)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"--env-kwargs (on top of --scenario {scenario_file}): {exc}") from None
+    if env_id is None:
+        raise ValueError("give --env ID or --scenario FILE")
     try:
-        if scenario_file is not None:
-            base = Scenario.from_file(scenario_file)
-            return base.replace(**kwargs) if kwargs else base
-        if env_id is None:
-            raise ValueError("give --env ID or --scenario FILE")
         return Scenario.from_env_id(env_id, **kwargs)
     except TypeError as exc:  # a keyword of the wrong type: still the user's input
         raise ValueError(f"--env-kwargs: {exc}") from None

@@ -42,6 +42,22 @@ def non_negative_int(value: str | int | None, flag: str) -> int | None:
     return number
 
 
+#: Largest training seed: copy i of the training env is seeded ``seed + i`` and the held-out
+#: evaluation ``seed + EVAL_SEED_OFFSET + i``; numpy's legacy seeding (SB3's set_random_seed)
+#: takes at most 2**32 - 1, so the seed stays well below it.
+MAX_SEED = 2**31 - 1
+
+
+def seed_value(value: str | int | None) -> int:
+    """``--seed`` as an integer in [0, MAX_SEED] (default 0), ValueError naming the flag and range."""
+    number = non_negative_int(value, "--seed")
+    if number is None:
+        return 0
+    if number > MAX_SEED:
+        raise ValueError(f"--seed must lie in [0, {MAX_SEED}] (2**31 - 1), got {value!r}")
+    return number
+
+
 def add_training_arguments(p: argparse.ArgumentParser, with_env: bool = True) -> None:
     """Flags shared by ``train`` and ``compare`` (validated later, with one-line errors)."""
     if with_env:
@@ -125,7 +141,7 @@ def config_from_args(args: argparse.Namespace, algo: str, env_id: str) -> TrainC
         scenario,
         n_envs=positive_int(args.n_envs, "--n-envs"),
         timesteps=positive_int(args.timesteps, "--timesteps"),
-        seed=non_negative_int(args.seed, "--seed") or 0,
+        seed=seed_value(args.seed),
         device=args.device,
         hyperparams_file=args.hyperparams,
         **extra,
@@ -147,7 +163,13 @@ def run(args: argparse.Namespace) -> int:
                 "--resume continues a run with its own config; drop --hyperparams, --env-kwargs, --scenario, "
                 "--n-envs and --frame-stack"
             )
-        result = trainer.resume(args.resume, timesteps=positive_int(args.timesteps, "--timesteps"), quiet=args.quiet)
+        try:
+            result = trainer.resume(
+                args.resume, timesteps=positive_int(args.timesteps, "--timesteps"), quiet=args.quiet
+            )
+        except trainer.NothingToResume as done:
+            print(f"frictiongym train: {done}")
+            return 0
     else:
         config = config_from_args(args, args.algo, args.env)
         result = trainer.train(config, out=args.out, name=args.name, quiet=args.quiet)
