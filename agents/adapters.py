@@ -62,8 +62,21 @@ _TARGET = re.compile(
 )
 
 
+def _as_numbers(value: Any, label: str) -> np.ndarray:
+    """A plug-in's return value as float64 numbers; anything else (a string, a dict, a complex
+    number) is a ValueError naming the agent, not numpy's message naming nothing."""
+    if isinstance(value, (str, bytes, dict)) or np.iscomplexobj(value):
+        raise ValueError(f"{label} returned {type(value).__name__} {repr(value)[:200]}; it must return real numbers")
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{label} returned {type(value).__name__} {repr(value)[:200]}; it must return real numbers"
+        ) from None
+
+
 def _finish(actions: Any, n: int, single: bool, label: str) -> np.ndarray:
-    a = np.asarray(actions, dtype=np.float64)
+    a = _as_numbers(actions, label)
     if a.size != n:
         raise ValueError(f"{label} returned {a.size} actions for {n} observations (shape {a.shape})")
     if not np.all(np.isfinite(a)):
@@ -91,7 +104,7 @@ class CallableAgent(Agent):
         if self.batched:
             actions = self.fn(obs)
         else:
-            actions = [np.asarray(self.fn(row), dtype=np.float64).reshape(-1) for row in obs]
+            actions = [_as_numbers(self.fn(row), self.spec).reshape(-1) for row in obs]
             if any(a.size != 1 for a in actions):
                 raise ValueError(
                     f"{self.spec} must return one action per observation (pass batched=True for a batched law)"

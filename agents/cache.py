@@ -10,6 +10,12 @@ of the simulator, the envs and the agents), so a result from other code is never
 
 The default cache (:func:`default_cache`) keeps results in memory only, or also under the
 folder named by the environment variable ``FRICTIONGYM_CACHE_DIR``.
+
+An entry on disk is validated before use: it must be a JSON object with its key, a ``result``
+object of finite JSON values, and the SHA-256 of that result (:func:`result_digest`) as written.
+A damaged or edited entry is a miss: the result is computed again and the file rewritten, after
+one warning naming the file. A cache folder that cannot be written (read-only, full) is a
+warning too: the result is kept in memory and the evaluation goes on.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ import functools
 import hashlib
 import json
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -61,6 +68,15 @@ def cache_key(kind: str, scenario: Scenario, settings: dict[str, Any], fingerpri
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
+def result_digest(result: dict[str, Any]) -> str:
+    """SHA-256 of a result's canonical JSON (sorted keys, no NaN): what an entry on disk carries."""
+    return hashlib.sha256(json.dumps(result, sort_keys=True, allow_nan=False).encode()).hexdigest()
+
+
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a finite number")
+
+
 class TuningCache:
     """In-memory (and optionally on-disk) store of JSON-able tuning results."""
 
@@ -79,20 +95,44 @@ class TuningCache:
         if path is None or not path.is_file():
             return None
         try:
-            stored = json.loads(path.read_text())
-        except (OSError, ValueError):
+            stored = json.loads(path.read_text(encoding="utf-8"), parse_constant=_no_constant)
+        except (OSError, ValueError) as exc:  # unreadable, not UTF-8, not JSON, NaN/inf
+            return self._miss(path, f"it is not a readable JSON file ({type(exc).__name__})")
+        if not isinstance(stored, dict) or stored.get("key") != key:
+            return self._miss(path, "it is not an entry of this key")
+        result = stored.get("result")
+        if not isinstance(result, dict):
+            return self._miss(path, "its result is not a JSON object")
+        if "digest" not in stored:  # written before entries carried a digest: recompute quietly
             return None
-        if not isinstance(stored, dict) or stored.get("key") != key or not isinstance(stored.get("result"), dict):
-            return None
-        self._memory[key] = stored["result"]
-        return dict(stored["result"])
+        if stored["digest"] != result_digest(result):
+            return self._miss(path, "its result does not match its digest (damaged or edited)")
+        self._memory[key] = result
+        return dict(result)
+
+    @staticmethod
+    def _miss(path: Path, why: str) -> None:
+        warnings.warn(
+            f"tuning cache entry {str(path)!r} ignored: {why}; computing it again", RuntimeWarning, stacklevel=3
+        )
+        return None
 
     def put(self, kind: str, key: str, result: dict[str, Any]) -> None:
-        """Store ``result`` (JSON-able, finite floats) in memory and, if configured, on disk."""
+        """Store ``result`` (JSON-able, finite floats) in memory and, if configured, on disk; a
+        folder that cannot be written is a warning (the result stays in memory)."""
         self._memory[key] = dict(result)
         path = self._path(kind, key)
         if path is not None:
-            atomic_write_json(path, {"kind": kind, "key": key, "code": code_fingerprint(), "result": result})
+            entry = {"kind": kind, "key": key, "code": code_fingerprint(), "digest": result_digest(result)}
+            try:
+                atomic_write_json(path, {**entry, "result": result})
+            except OSError as exc:
+                warnings.warn(
+                    f"tuning cache folder {str(path.parent)!r} cannot be written ({type(exc).__name__}: "
+                    f"{exc.strerror or exc}); the result is kept in memory only",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
 
     def clear(self) -> None:
         """Forget the in-memory results (files on disk stay)."""

@@ -263,8 +263,15 @@ def load_vecnormalize(path: str | Path) -> Any:
     """The saved ``VecNormalize`` (without its env) from ``path``."""
     from stable_baselines3.common.vec_env import VecNormalize
 
-    with open(path, "rb") as fh:
-        vn = pickle.load(fh)  # a run folder the user named (see the module docstring)
+    try:
+        with open(path, "rb") as fh:
+            vn = pickle.load(fh)  # a run folder the user named (see the module docstring)
+    except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError, ValueError) as exc:
+        # a truncated or damaged file: name it (pickle's own message names no file)
+        raise ValueError(
+            f"VecNormalize statistics {str(path)!r} are unreadable ({type(exc).__name__}: {str(exc)[:200]}); "
+            "the file is damaged or truncated"
+        ) from None
     if not isinstance(vn, VecNormalize):
         raise ValueError(f"{path} does not hold VecNormalize statistics (got {type(vn).__name__})")
     vn.training = False

@@ -42,12 +42,22 @@ class CommandError(Exception):
     """An expected failure of a subcommand: printed as one line, exit code 2."""
 
 
+#: Said once, in ``frictiongym --help`` and docs/cli.md (issue 24): what runs code when loaded.
+TRUST_NOTE = (
+    "Trust what you load: plug-in agents (module:Name, file.py:Name), stable-baselines3 model zips "
+    "and pickled statistics (vecnormalize.pkl, resume states) run code when loaded; load only files "
+    "you trust. Scenario, suite, study, hyperparameter and record files are data: they are read "
+    "with safe parsers and never execute code."
+)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from frictiongym import __version__
 
     parser = argparse.ArgumentParser(
         prog="frictiongym",
         description="Semi-active dry-friction damper: simulate, train, evaluate and reproduce the paper.",
+        epilog=TRUST_NOTE,
     )
     parser.add_argument("--version", action="version", version=f"frictiongym {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the full traceback of any error")

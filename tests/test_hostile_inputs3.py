@@ -249,3 +249,64 @@ def test_study_grid_with_an_unknown_hyperparameter_is_refused_up_front() -> None
     with pytest.raises(ValueError, match=r"grid: unknown hyperparameter\(s\) \['learnin_rate'\] for ppo"):
         study_from_dict({"name": "s", "scenarios": [IDEAL], "grid": {"learnin_rate": [1e-3]}}, "study.yml")
     study_from_dict({"name": "s", "scenarios": [IDEAL], "grid": {"learning_rate": [1e-3], "n_envs": [2]}}, "study.yml")
+
+
+# ---------------------------------------------------------------------- tuning cache
+def test_a_broken_tuning_cache_entry_is_a_miss_naming_the_file(tmp_path: Path) -> None:
+    import json
+    import warnings
+
+    from frictiongym.agents.cache import TuningCache
+
+    cache = TuningCache(tmp_path)
+    cache.put("best-constant", "k" * 64, {"u": 0.5, "power": 12.0})
+    path = next(tmp_path.glob("best-constant-*.json"))
+    assert TuningCache(tmp_path).get("best-constant", "k" * 64) == {"u": 0.5, "power": 12.0}
+    entry = json.loads(path.read_text())
+    entry["result"] = {"u": "broken"}  # valid JSON, a broken result
+    path.write_text(json.dumps(entry))
+    with pytest.warns(RuntimeWarning, match=rf"{path.name}' ignored: .*digest"):
+        assert TuningCache(tmp_path).get("best-constant", "k" * 64) is None
+    path.write_text('{"key": "' + "k" * 64 + '", "result": {"u": NaN}}')
+    with pytest.warns(RuntimeWarning, match=rf"{path.name}' ignored: it is not a readable JSON"):
+        assert TuningCache(tmp_path).get("best-constant", "k" * 64) is None
+    path.write_bytes(b"\xff\xfe garbage")
+    with pytest.warns(RuntimeWarning, match=path.name):
+        assert TuningCache(tmp_path).get("best-constant", "k" * 64) is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        TuningCache(tmp_path).put("best-constant", "k" * 64, {"u": 0.5})  # rewritten: a hit again
+        assert TuningCache(tmp_path).get("best-constant", "k" * 64) == {"u": 0.5}
+
+
+def test_an_unwritable_tuning_cache_is_a_warning(tmp_path: Path) -> None:
+    from frictiongym.agents.cache import TuningCache
+
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    cache = TuningCache(blocker / "cache")  # cannot be created: a file is in the way
+    with pytest.warns(RuntimeWarning, match="cannot be written.*kept in memory"):
+        cache.put("best-constant", "k" * 64, {"u": 0.5})
+    assert cache.get("best-constant", "k" * 64) == {"u": 0.5}
+
+
+@pytest.mark.parametrize("returned", ["fast", {"u": 1}, 1 + 2j, [object()]])
+def test_a_plug_in_returning_garbage_is_named(returned: object) -> None:
+    from frictiongym.agents.adapters import as_agent
+
+    def law(obs: np.ndarray) -> object:
+        return returned
+
+    agent = as_agent(law, name="my_law")
+    with pytest.raises(ValueError, match=r"(my_law|law) returned .*must return real numbers"):
+        agent.predict(np.zeros(7, np.float32))
+
+
+def test_a_truncated_vecnormalize_names_the_file(tmp_path: Path) -> None:
+    pytest.importorskip("stable_baselines3")
+    from frictiongym.agents.sb3_loader import load_vecnormalize
+
+    path = tmp_path / "vecnormalize.pkl"
+    path.write_bytes(b"\x80\x04\x95\x10\x00\x00")
+    with pytest.raises(ValueError, match=r"vecnormalize\.pkl' are unreadable.*damaged or truncated"):
+        load_vecnormalize(path)

@@ -194,6 +194,33 @@ def test_jitted_sources_digest_follows_every_jitted_module(tmp_path: Path) -> No
     assert jitted_sources_digest(tmp_path) != first
 
 
+def test_digest_covers_the_modules_whose_constants_the_kernels_capture(tmp_path: Path) -> None:
+    """From the import graph (issue 24): a change of OBS_BOUND in a copy of envs/spaces.py (no
+    njit there, imported by envs/step_kernel.py) changes the digest; an unimported module not."""
+    import shutil
+
+    from frictiongym.envs.core.numba_cache import PACKAGE_ROOT, jitted_closure, jitted_sources_digest
+
+    shutil.copytree(PACKAGE_ROOT / "envs", tmp_path / "envs", ignore=shutil.ignore_patterns("__pycache__"))
+    names = {p.relative_to(tmp_path).as_posix() for p in jitted_closure(tmp_path)}
+    assert {"envs/spaces.py", "envs/core/layout.py", "envs/info_schema.py", "envs/step_kernel.py"} <= names
+    assert "envs/rendering.py" not in names and "envs/scenario.py" not in names
+    first = jitted_sources_digest(tmp_path)
+    spaces = tmp_path / "envs" / "spaces.py"
+    text = spaces.read_text()
+    assert "OBS_BOUND = 10.0" in text
+    spaces.write_text(text.replace("OBS_BOUND = 10.0", "OBS_BOUND = 20.0"))
+    assert jitted_sources_digest(tmp_path) != first
+    spaces.write_text(text)
+    assert jitted_sources_digest(tmp_path) == first
+    rendering = tmp_path / "envs" / "rendering.py"
+    rendering.write_text(rendering.read_text() + "\nUNUSED = 1\n")
+    assert jitted_sources_digest(tmp_path) == first
+    layout = tmp_path / "envs" / "core" / "layout.py"
+    layout.write_text(layout.read_text() + "\nEXTRA = 1\n")
+    assert jitted_sources_digest(tmp_path) != first
+
+
 def test_a_kernel_stamp_covers_the_modules_it_inlines(tmp_path: Path) -> None:
     """The env step (envs/step_kernel.py) inlines envs/core/kernel.py: its cache stamp holds the
     digest of every jitted module, so an edit of kernel.py recompiles it (numba issue #6845)."""

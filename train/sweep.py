@@ -408,7 +408,8 @@ def hyperparameter_names(algo: str) -> set[str] | None:
         cls = getattr(importlib.import_module(module or "stable_baselines3"), name)
     except (ImportError, AttributeError):
         return None
-    params = set(inspect.signature(cls.__init__).parameters) - {"self", "policy", "env", "args", "kwargs"}
+    params = {n for n in inspect.signature(cls.__init__).parameters if not n.startswith("_")}
+    params -= {"self", "policy", "env", "args", "kwargs"}
     return params | set(GRID_ZOO_KEYS)
 
 

@@ -203,11 +203,14 @@ def resume(
         status = run.read_status()
     except ValueError:  # a damaged status.json (json.JSONDecodeError): the checkpoints still tell
         status = {}
-    trained = max(steps, int(status.get("timesteps", 0) or 0)) if status.get("state") == "finished" else steps
+    # the last checkpoint is what a resume continues from (a finished run's final checkpoint is
+    # its last frame); status.json only words the message
+    trained = steps
     if trained >= target:
+        finished = status.get("state") == "finished" and int(status.get("timesteps", -1) or -1) == trained
         raise NothingToResume(
             f"run {str(run.path)!r} has already trained {trained} frames"
-            + (" and finished" if status.get("state") == "finished" else "")
+            + (" and finished" if finished else "")
             + f" (asked for {target}); nothing to do. Pass --timesteps N with N > {trained} to extend it"
         )
     norm_path = run.checkpoint_vecnormalize(steps)

@@ -30,8 +30,10 @@ when *its own* source file changes, but a kernel inlines the jitted functions of
 so after an edit of ``kernel.py`` the cached env step would go on running the old substep
 (numba issue #6845; it broke a bit-identity test once in development). The stamp of every
 function of this package is therefore the digest of all of the package's modules that hold
-jitted code (:func:`jitted_sources_digest`): any edit there recompiles every kernel of the
-package once. Functions of other packages keep numba's own stamp.
+jitted code *and of every module they import* (:func:`jitted_closure`, from the import graph:
+the kernels also freeze the constants of ``envs/spaces.py``, ``envs/core/layout.py`` and
+``envs/info_schema.py``; :func:`jitted_sources_digest`): any edit there recompiles every
+kernel of the package once. Functions of other packages keep numba's own stamp.
 
 :func:`fork_safe_threading` picks numba's fork-safe threading layer unless the user chose one
 (``NUMBA_THREADING_LAYER``): GNU OpenMP, numba's default where it is installed, kills a forked
@@ -138,18 +140,103 @@ def allow_uncached() -> bool:
 PACKAGE_ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
 
 
+def _imports_numba(tree: Any) -> bool:
+    import ast
+
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import) and any(a.name.split(".")[0] == "numba" for a in node.names):
+            return True
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").split(".")[0] == "numba":
+            return True
+    return False
+
+
+def _module_file(base: Any, parts: list[str]) -> Any:
+    """The file of module ``parts`` (relative to ``base``, the folder above ``envs/``): a
+    ``.py`` file or a package's ``__init__.py``; None outside ``envs/`` or where none exists."""
+    if not parts or parts[0] != "envs":
+        return None
+    path = base.joinpath(*parts)
+    for candidate in (path.with_suffix(".py"), path / "__init__.py"):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def _imported_files(base: Any, path: Any, tree: Any) -> set[Any]:
+    """The files of ``envs/`` that module ``path`` imports (relative imports, and absolute ones
+    through ``frictiongym.envs``), with the ``__init__.py`` of every package on the way."""
+    import ast
+
+    own = list(path.relative_to(base).with_suffix("").parts)
+    package = own[:-1] if own[-1] != "__init__" else own[:-1]
+    targets: list[list[str]] = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                names = alias.name.split(".")
+                if names[0] == "frictiongym":
+                    targets.append(names[1:])
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                anchor = package[: len(package) - (node.level - 1)] if node.level > 1 else package
+                mod = anchor + (node.module.split(".") if node.module else [])
+            elif (node.module or "").split(".")[0] == "frictiongym":
+                mod = (node.module or "").split(".")[1:]
+            else:
+                continue
+            targets.append(mod)
+            targets += [mod + [alias.name] for alias in node.names]  # ``from . import spaces``
+    found = set()
+    for target in targets:
+        for k in range(1, len(target) + 1):  # the packages on the way are imported too
+            f = _module_file(base, target[:k])
+            if f is not None:
+                found.add(f)
+    return found
+
+
+def jitted_closure(root: Any = None) -> list[Any]:
+    """The ``.py`` files under ``root/envs`` (default: :data:`PACKAGE_ROOT`) whose values the
+    jitted kernels may capture: every module that imports numba, and, transitively, every module
+    of ``envs/`` it imports (from the import graph, parsed with :mod:`ast`), in path order.
+
+    A kernel freezes the module-level constants it reads (``OBS_BOUND`` of ``envs/spaces.py``,
+    the row layout of ``envs/core/layout.py``, the info columns of ``envs/info_schema.py``) into
+    its machine code, so an edit of any of them must invalidate the cache (issue 24)."""
+    import ast
+    from pathlib import Path
+
+    base = Path(root) if root is not None else PACKAGE_ROOT
+    trees = {}
+    for path in sorted((base / "envs").rglob("*.py")):
+        try:
+            trees[path] = ast.parse(path.read_bytes(), filename=str(path))
+        except SyntaxError:  # a module that does not parse cannot be imported either: hash it
+            trees[path] = None
+    todo = [p for p, t in trees.items() if t is None or _imports_numba(t)]
+    seen = set(todo)
+    while todo:
+        path = todo.pop()
+        tree = trees.get(path)
+        if tree is None:
+            continue
+        for dep in _imported_files(base, path, tree):
+            if dep not in seen:
+                seen.add(dep)
+                todo.append(dep)
+    return sorted(seen)
+
+
 def jitted_sources_digest(root: Any = None) -> bytes:
-    """SHA-256 over the paths and contents of the ``.py`` files under ``root/envs`` (default:
-    :data:`PACKAGE_ROOT`) that hold jitted code (``njit`` in the text), in path order."""
+    """SHA-256 over the paths and contents of :func:`jitted_closure`'s files, in path order."""
     import hashlib
     from pathlib import Path
 
     base = Path(root) if root is not None else PACKAGE_ROOT
     h = hashlib.sha256()
-    for path in sorted((base / "envs").rglob("*.py")):
-        data = path.read_bytes()
-        if b"njit" in data:
-            h.update(str(path.relative_to(base)).encode() + b"\0" + data + b"\0")
+    for path in jitted_closure(base):
+        h.update(str(path.relative_to(base)).encode() + b"\0" + path.read_bytes() + b"\0")
     return h.digest()
 
 
@@ -211,6 +298,7 @@ __all__ = [
     "allow_uncached",
     "fork_safe_threading",
     "guard_numba_cache",
+    "jitted_closure",
     "jitted_sources_digest",
     "stamp_with_jitted_siblings",
 ]
