@@ -24,7 +24,8 @@ CORE_TESTS := tests/test_analytic.py tests/test_batched.py tests/test_convergenc
 	tests/test_envs.py tests/test_kernel_vector.py tests/test_params.py tests/test_properties.py \
 	tests/test_scenario.py tests/test_determinism.py tests/test_adversarial.py \
 	tests/test_agents.py tests/test_optimum.py tests/test_core_install.py tests/test_simulate_cli.py \
-	tests/test_cli_robustness.py tests/test_eval.py tests/test_numba_cache.py tests/test_process_safety.py
+	tests/test_cli_robustness.py tests/test_eval.py tests/test_numba_cache.py tests/test_process_safety.py \
+	tests/test_peer_gymnasium.py
 RLLIB_VENV := .venv-rllib
 
 .PHONY: install format-check lint types imports site test test-fast test-core test-ray test-rllib test-zoo docs ci
