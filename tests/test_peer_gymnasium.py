@@ -10,6 +10,10 @@ Ported from Farama-Foundation/Gymnasium (1.x):
 * ``tests/vector/test_vector_env.py``: ``test_vector_env_equal`` (native vs ``SyncVectorEnv``
   instead of async vs sync, both autoreset modes, infos compared with ``data_equivalence``),
   ``test_final_obs_info``, ``test_random_seeding_basics``, ``test_partial_reset``.
+* ``tests/wrappers/``: the single-env wrappers that apply to a Box env (TimeAwareObservation,
+  FrameStackObservation, NormalizeObservation, NormalizeReward, RecordEpisodeStatistics,
+  ClipAction, RescaleAction, FlattenObservation) over each id pass ``check_env`` (but the two
+  with running statistics, whose seeded resets cannot repeat) and run across episode ends.
 * ``tests/wrappers/vector/``: each vector wrapper of Gymnasium that applies to a Box env gives
   the same results over the native env as over ``SyncVectorEnv`` (RecordEpisodeStatistics,
   NormalizeObservation, NormalizeReward, ClipReward, DictInfoToList, ClipAction, RescaleAction,
@@ -46,8 +50,11 @@ NUM_STEPS = 50
 #: short episodes, so that the vector tests cross several autoresets in few steps
 SHORT = {"episode_duration": 0.005}  # 10 control steps at 2 kHz
 
-# the warnings Gymnasium's own test tolerates (none of them concerns these envs)
-CHECK_ENV_IGNORE = re.compile(r"out of date|mujoco-py")
+# the warnings Gymnasium's own tests tolerate (infinite Box bounds, a non-normalized action space:
+# ClipAction's and RescaleAction's spaces), plus check_env saying that it checks a wrapper
+CHECK_ENV_IGNORE = re.compile(
+    r"out of date|mujoco-py|has a wrapper applied to it|value is -?infinity|symmetric and normalized space"
+)
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -322,3 +329,42 @@ def test_vector_wrapper_over_native_equals_over_sync(name: str) -> None:
     native = wrap(_native(IDS[2], 2, AutoresetMode.NEXT_STEP))
     sync = wrap(_sync(IDS[2], 2, AutoresetMode.NEXT_STEP))
     _assert_same_wrapped_run(native, sync, steps=22)
+
+
+# ---------------------------------------------------------------------- single-env wrappers
+SINGLE_WRAPPERS: dict[str, Callable[[gym.Env], gym.Env]] = {
+    "TimeAwareObservation": gym.wrappers.TimeAwareObservation,
+    "FrameStackObservation": lambda e: gym.wrappers.FrameStackObservation(e, 3),
+    "NormalizeObservation": gym.wrappers.NormalizeObservation,
+    "NormalizeReward": gym.wrappers.NormalizeReward,
+    "RecordEpisodeStatistics": gym.wrappers.RecordEpisodeStatistics,
+    "ClipAction": gym.wrappers.ClipAction,
+    "RescaleAction": lambda e: gym.wrappers.RescaleAction(e, np.float32(0.0), np.float32(1.0)),
+    "FlattenObservation": gym.wrappers.FlattenObservation,
+}
+
+
+#: running statistics: a seeded reset cannot repeat its observation, so check_env's determinism
+#: check does not apply (Gymnasium's own tests do not run check_env over them either)
+STATEFUL_WRAPPERS = ("NormalizeObservation", "NormalizeReward")
+
+
+@pytest.mark.parametrize("name", list(SINGLE_WRAPPERS))
+@pytest.mark.parametrize("env_id", IDS)
+def test_single_env_wrappers_pass_the_env_checker(env_id: str, name: str) -> None:
+    """Gymnasium's ``tests/wrappers``: each wrapper over the env passes ``check_env`` and runs
+    across an episode end (the wrappers that read ``spec.max_episode_steps`` included)."""
+    env = SINGLE_WRAPPERS[name](gym.make(env_id, **SHORT))
+    if name not in STATEFUL_WRAPPERS:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            check_env(env, skip_render_check=True)
+        assert not [str(w.message) for w in caught if not CHECK_ENV_IGNORE.search(str(w.message))]
+    env.reset(seed=0)
+    ends = 0
+    for _ in range(25):
+        *_, truncated, info = env.step(env.action_space.sample())
+        if truncated:
+            ends += 1
+            env.reset()
+    assert ends == 2

@@ -12,6 +12,8 @@ Ported from DLR-RM/stable-baselines3 ``tests/test_vec_envs.py``, with ``DummyVec
   the adapter and over ``DummyVecEnv``.
 * ``test_vec_seeding`` (``seed()`` then ``reset()``) and ``test_vec_env_set_options``
   (per-copy options).
+* ``tests/test_vec_normalize.py`` (statistics saved and loaded over the adapter) and
+  ``tests/test_vec_check_nan.py`` (``VecCheckNan`` over it raises nothing).
 
 Left out, with the reason: ``SubprocVecEnv`` and its start methods (the adapter is one process;
 SB3's own class), the Dict/Tuple/discrete spaces (the env's spaces are Boxes), the image
@@ -144,3 +146,25 @@ def test_vec_seeding_and_options() -> None:
     a.reset()
     assert [p.frequency for p in a.get_attr("params")][1] == 50.0
     assert a.reset_infos[1]["params"].frequency == 50.0
+
+
+def test_vec_normalize_save_and_load_over_the_adapter(tmp_path) -> None:
+    """SB3's ``tests/test_vec_normalize.py``: statistics saved and loaded over the adapter
+    normalize alike, and a ``VecCheckNan`` over it sees no NaN (``tests/test_vec_check_nan.py``)."""
+    from stable_baselines3.common.vec_env import VecCheckNan
+
+    venv = VecNormalize(_adapter(IDS[1]))
+    venv.seed(0)
+    venv.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(15):
+        venv.step(rng.uniform(-1, 1, (N_ENVS, 1)).astype(np.float32))
+    path = tmp_path / "vecnormalize.pkl"
+    venv.save(str(path))
+    loaded = VecNormalize.load(str(path), _adapter(IDS[1]))
+    obs = rng.normal(size=(N_ENVS, venv.observation_space.shape[0])).astype(np.float32)
+    assert np.array_equal(venv.normalize_obs(obs), loaded.normalize_obs(obs))
+    checked = VecCheckNan(_adapter(IDS[2]), raise_exception=True)
+    checked.reset()
+    for _ in range(12):
+        checked.step(rng.uniform(-1, 1, (N_ENVS, 1)).astype(np.float32))
