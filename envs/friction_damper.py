@@ -168,7 +168,11 @@ class FrictionDamperEnv(gym.Env):
     def spec(self) -> EnvSpec | None:
         """The spec ``gym.make`` gave this env, with ``max_episode_steps`` set to the scenario's
         episode length (``episode_duration * control_rate`` steps) where the registered spec
-        has none (the ids register none: the length depends on the keywords of each make)."""
+        has none (the ids register none: the length depends on the keywords of each make).
+
+        ``gym.make(env.spec)`` therefore adds a TimeLimit at that length, which truncates where
+        the env does; to change the episode length make the env again from its id
+        (``gym.make(id, episode_duration=...)``), not from this spec."""
         return self._spec
 
     @spec.setter
