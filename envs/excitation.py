@@ -66,12 +66,18 @@ MAX_TONES = 64
 MIN_PULSE_PERIODS = 4
 
 
+def _cut(value: Any) -> str:
+    """``repr(value)`` cut to 200 characters for an error message (a file may hold huge values)."""
+    text = repr(value)
+    return text if len(text) <= 200 else f"{text[:200]}... ({len(text)} characters)"
+
+
 def _real(name: str, value: Any, lo: float, hi: float, lo_open: bool = False) -> float:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"excitation {name} must be a real number, got {type(value).__name__} {value!r}")
+        raise TypeError(f"excitation {name} must be a real number, got {type(value).__name__} {_cut(value)}")
     v = float(value)
     if not math.isfinite(v) or (v <= lo if lo_open else v < lo) or v > hi:
-        raise ValueError(f"excitation {name} must lie in {'(' if lo_open else '['}{lo:g}, {hi:g}], got {value!r}")
+        raise ValueError(f"excitation {name} must lie in {'(' if lo_open else '['}{lo:g}, {hi:g}], got {_cut(value)}")
     return v
 
 
@@ -120,7 +126,7 @@ class Tones:
         for name in ("frequencies", "amplitudes"):
             value = getattr(self, name)
             if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
-                raise TypeError(f"excitation {name} must be a list of numbers, got {value!r}")
+                raise TypeError(f"excitation {name} must be a list of numbers, got {_cut(value)}")
         if not 1 <= len(self.frequencies) <= MAX_TONES:
             raise ValueError(f"excitation frequencies must hold 1 to {MAX_TONES} values, got {len(self.frequencies)}")
         if len(self.amplitudes) != len(self.frequencies):
@@ -319,7 +325,7 @@ class Sweep:
         object.__setattr__(self, "f_end", _real("f_end", self.f_end, 0.0, MAX_FREQUENCY, True))
         object.__setattr__(self, "amplitude", _real("amplitude", self.amplitude, 0.0, MAX_FORCE))
         if self.law not in SWEEP_LAWS:
-            raise ValueError(f"excitation law must be one of {', '.join(SWEEP_LAWS)}, got {self.law!r}")
+            raise ValueError(f"excitation law must be one of {', '.join(SWEEP_LAWS)}, got {_cut(self.law)}")
 
     def frequency(self, t: np.ndarray, duration: float) -> np.ndarray:
         """Instantaneous frequency (Hz) at the times ``t`` (s) of a sweep over ``duration`` s."""
@@ -381,7 +387,7 @@ class Transient:
 
     def __post_init__(self) -> None:
         if self.shape not in TRANSIENT_SHAPES:
-            raise ValueError(f"excitation shape must be one of {', '.join(TRANSIENT_SHAPES)}, got {self.shape!r}")
+            raise ValueError(f"excitation shape must be one of {', '.join(TRANSIENT_SHAPES)}, got {_cut(self.shape)}")
         object.__setattr__(self, "peak", _real("peak", self.peak, -MAX_FORCE, MAX_FORCE))
         object.__setattr__(self, "width", _real("width", self.width, 0.0, 3600.0, True))
         object.__setattr__(self, "frequency", _real("frequency", self.frequency, 0.0, MAX_FREQUENCY, True))
@@ -390,7 +396,7 @@ class Transient:
             or not isinstance(self.cycles, (int, np.integer))
             or not 1 <= self.cycles <= 10**4
         ):
-            raise ValueError(f"excitation cycles must be an integer in [1, 10000], got {self.cycles!r}")
+            raise ValueError(f"excitation cycles must be an integer in [1, 10000], got {_cut(self.cycles)}")
         object.__setattr__(self, "cycles", int(self.cycles))
         object.__setattr__(self, "delay", _real("delay", self.delay, 0.0, 3600.0))
         object.__setattr__(self, "delay_jitter", _real("delay_jitter", self.delay_jitter, 0.0, 3600.0))
@@ -607,12 +613,12 @@ class Record:
 
     def __post_init__(self) -> None:
         if not isinstance(self.path, (str, Path)) or not str(self.path):
-            raise ValueError(f"excitation path must name a .csv or .npy file, got {self.path!r}")
+            raise ValueError(f"excitation path must name a .csv or .npy file, got {_cut(self.path)}")
         object.__setattr__(self, "path", str(self.path))
         object.__setattr__(self, "scale", _real("scale", self.scale, -1e3, 1e3))
         object.__setattr__(self, "offset", _real("offset", self.offset, 0.0, math.inf))
         if not isinstance(self.random_offset, (bool, np.bool_)):
-            raise TypeError(f"excitation random_offset must be a bool, got {self.random_offset!r}")
+            raise TypeError(f"excitation random_offset must be a bool, got {_cut(self.random_offset)}")
         _, force = load_record(self.path)  # fail at construction, naming the file
         peak = float(np.abs(force).max()) * abs(self.scale)
         if peak > MAX_FORCE:
@@ -664,16 +670,16 @@ def excitation_from_dict(data: Mapping[str, Any] | Excitation | None) -> Excitat
     if isinstance(data, tuple(FAMILIES.values())):
         return data  # type: ignore[return-value]
     if not isinstance(data, Mapping):
-        raise TypeError(f"excitation must be a dict with a 'kind' key, got {type(data).__name__} {data!r}")
+        raise TypeError(f"excitation must be a dict with a 'kind' key, got {type(data).__name__} {_cut(data)}")
     kw = dict(data)
     kind = kw.pop("kind", None)
     if kind not in FAMILIES:
-        raise ValueError(f"excitation kind must be one of {', '.join(KINDS)}, got {kind!r}")
+        raise ValueError(f"excitation kind must be one of {', '.join(KINDS)}, got {_cut(kind)}")
     cls = FAMILIES[kind]
     names = [f.name for f in dataclasses.fields(cls)]
     unknown = sorted(set(kw) - set(names))
     if unknown:
-        raise ValueError(f"excitation kind {kind!r} has the fields {names}; unknown: {unknown}")
+        raise ValueError(f"excitation kind {kind!r} has the fields {names}; unknown: {_cut(unknown)}")
     for name in ("frequencies", "amplitudes"):
         if name in kw and isinstance(kw[name], list):
             kw[name] = tuple(kw[name])

@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from frictiongym.envs.scenario import SCENARIO_KWARGS, Scenario, load_mapping_file, resolve_record_path
+from frictiongym.envs.userfiles import short
 
 SUITE_KEYS = ("name", "version", "description", "scenarios", "sweeps", "draws", "train", "hyperparams")
 
@@ -128,13 +129,13 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
     """A :class:`Suite` from a suite file's mapping (see the module docstring)."""
     unknown = sorted(set(data) - set(SUITE_KEYS))
     if unknown:
-        raise ValueError(f"suite {source}: unknown key(s) {unknown}; the keys are {list(SUITE_KEYS)}")
+        raise ValueError(f"suite {source}: unknown key(s) {short(unknown)}; the keys are {list(SUITE_KEYS)}")
     name = data.get("name", Path(source).stem)
     version = data.get("version", 1)
     if not isinstance(name, str) or not name:
         raise ValueError(f"suite {source}: name must be a non-empty string")
     if isinstance(version, bool) or not isinstance(version, int):
-        raise ValueError(f"suite {source}: version must be an integer, got {version!r}")
+        raise ValueError(f"suite {source}: version must be an integer, got {short(version)}")
     out: list[Scenario] = []
     base = Path(source).parent if source != "<dict>" else None
     for i, entry in enumerate(_list(data, "scenarios", source)):
@@ -185,7 +186,7 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
         train.append(sc)
     hp = data.get("hyperparams") or {}
     if not isinstance(hp, Mapping) or not all(isinstance(k, str) and isinstance(v, str) and v for k, v in hp.items()):
-        raise ValueError(f"suite {source}: hyperparams must map algorithm names to file names, got {hp!r}")
+        raise ValueError(f"suite {source}: hyperparams must map algorithm names to file names, got {short(hp)}")
     if hp and not train:
         raise ValueError(f"suite {source}: hyperparams apply to the train: section, which the suite lacks")
     return Suite(
