@@ -255,6 +255,9 @@ def claimed_output(out_dir: str | Path, overwrite: bool = False, flag: str = "--
         )
     claim = out / CLAIM_NAME
     if overwrite:
+        holder = _claim_holder(claim)
+        if holder is not None:
+            raise ValueError(f"{flag} {out} is being written by another evaluation (pid {holder}); give another {flag}")
         for name in RESULT_NAMES:
             target = out / name
             if target.is_dir():
@@ -275,6 +278,25 @@ def claimed_output(out_dir: str | Path, overwrite: bool = False, flag: str = "--
         if created and not any(out.iterdir()):
             out.rmdir()
         raise
+
+
+def _claim_holder(claim: Path) -> int | None:
+    """The pid of a running process that holds ``claim`` (None: no claim, a finished run's, or
+    one of this process)."""
+    try:
+        words = claim.read_text().split()
+        pid = int(words[1]) if len(words) == 2 and words[0] == "pid" else None
+    except (OSError, ValueError):
+        return None
+    if pid is None or pid == os.getpid():
+        return None
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return None
+    except PermissionError:  # alive, another user's
+        return pid
+    return pid
 
 
 def write_results(

@@ -121,6 +121,23 @@ def test_a_concurrent_eval_into_a_claimed_out_is_refused(tmp_path: Path) -> None
         with pytest.raises(ValueError, match=r"already holds results \(\.frictiongym-eval\)"):
             with claimed_output(out):
                 pass
+    # --overwrite does not take the folder from an evaluation still running (a live pid)
+    import subprocess
+    import sys
+
+    busy = tmp_path / "busy"
+    busy.mkdir()
+    holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    try:
+        (busy / CLAIM_NAME).write_text(f"pid {holder.pid}\n")
+        with pytest.raises(ValueError, match=rf"being written by another evaluation \(pid {holder.pid}\)"):
+            with claimed_output(busy, overwrite=True):
+                pass
+    finally:
+        holder.kill()
+        holder.wait()
+    with claimed_output(busy, overwrite=True):  # the holder is gone: a finished run's claim
+        pass
     # a failed run releases its claim and removes the folder it created
     fresh = tmp_path / "fresh"
     with pytest.raises(RuntimeError):
