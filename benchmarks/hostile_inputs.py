@@ -134,6 +134,7 @@ def sb3_terminal_ledger() -> str:
     from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv
 
     v = FrictionDamperSB3VecEnv(2, env_id=IDEAL, episode_duration=0.005)
+    v.seed(0)
     v.reset()
     for _ in range(10):
         *_, dones, infos = v.step(np.zeros((2, 1), np.float32))
