@@ -37,7 +37,8 @@ from itertools import product
 from pathlib import Path
 from typing import Any
 
-from frictiongym.envs.scenario import SCENARIO_KWARGS, Scenario, load_mapping_file
+from frictiongym.envs.scenario import SCENARIO_KWARGS, Scenario, load_mapping_file, resolve_record_path
+from frictiongym.envs.userfiles import short
 
 SUITE_KEYS = ("name", "version", "description", "scenarios", "sweeps", "draws", "train", "hyperparams")
 
@@ -112,12 +113,7 @@ def _entry(where: str, data: Any, base: Path | None = None) -> Scenario:
 
 def _record_beside(data: Any, base: Path | None) -> Any:
     """A relative ``excitation.path`` (a recorded force) read from beside the suite file."""
-    exc = data.get("excitation") if isinstance(data, Mapping) else None
-    if base is None or not isinstance(exc, Mapping) or not isinstance(exc.get("path"), str):
-        return data
-    if Path(exc["path"]).is_absolute():
-        return data
-    return {**data, "excitation": {**exc, "path": str((base / exc["path"]).resolve())}}
+    return resolve_record_path(data, base)
 
 
 def _with_value(base: Mapping[str, Any], key: str, value: Any) -> dict[str, Any]:
@@ -133,13 +129,13 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
     """A :class:`Suite` from a suite file's mapping (see the module docstring)."""
     unknown = sorted(set(data) - set(SUITE_KEYS))
     if unknown:
-        raise ValueError(f"suite {source}: unknown key(s) {unknown}; the keys are {list(SUITE_KEYS)}")
+        raise ValueError(f"suite {source}: unknown key(s) {short(unknown)}; the keys are {list(SUITE_KEYS)}")
     name = data.get("name", Path(source).stem)
     version = data.get("version", 1)
     if not isinstance(name, str) or not name:
         raise ValueError(f"suite {source}: name must be a non-empty string")
     if isinstance(version, bool) or not isinstance(version, int):
-        raise ValueError(f"suite {source}: version must be an integer, got {version!r}")
+        raise ValueError(f"suite {source}: version must be an integer, got {short(version)}")
     out: list[Scenario] = []
     base = Path(source).parent if source != "<dict>" else None
     for i, entry in enumerate(_list(data, "scenarios", source)):
@@ -190,7 +186,7 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
         train.append(sc)
     hp = data.get("hyperparams") or {}
     if not isinstance(hp, Mapping) or not all(isinstance(k, str) and isinstance(v, str) and v for k, v in hp.items()):
-        raise ValueError(f"suite {source}: hyperparams must map algorithm names to file names, got {hp!r}")
+        raise ValueError(f"suite {source}: hyperparams must map algorithm names to file names, got {short(hp)}")
     if hp and not train:
         raise ValueError(f"suite {source}: hyperparams apply to the train: section, which the suite lacks")
     return Suite(
