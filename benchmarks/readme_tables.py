@@ -478,7 +478,15 @@ def best_known() -> str:
         ]
         for r in rec["result"]["rows"]
     ]
-    header = ["scenario", "best known (W)", "one table (W)", "bang-bang (W)", "bound (W)", "bound / best known", "wall (s)"]
+    header = [
+        "scenario",
+        "best known (W)",
+        "one table (W)",
+        "bang-bang (W)",
+        "bound (W)",
+        "bound / best known",
+        "wall (s)",
+    ]
     return table(header, rows) + "\n\n" + source("best_known", rec)
 
 
