@@ -57,9 +57,11 @@ Search
    ``warm_measure_cycles`` measured (whole grid periods), a fraction of a run from rest; the
    anchor moves to the steady state of each new best. A coordinate search (each bin +- a step
    that halves when nothing improves) polishes the result.
-3. *Final*: every grid phase's best table (and the bang-bang table, so that the result is never
-   below it) is scored from rest over the full windows (``settle_time``, then at least
-   ``measure_cycles`` periods of whole grid periods); the better is that grid phase's programme.
+3. *Final*: every grid phase's best table and the bang-bang table are scored at every grid
+   phase from rest over the full windows (``settle_time``, then at least ``measure_cycles``
+   periods of whole grid periods); each grid phase keeps the best of them (so the result is
+   never below the bang-bang table, nor below any one table played at every phase), and the
+   best single table over all phases is the fixed-table figure.
 
 Every score is the measured score, so a programme cannot gain by spending stored energy; in
 these whole-period steady-state windows it equals the contact dissipation to the steady state's
@@ -804,22 +806,24 @@ def find_best_known(
         else:  # no grid period: one table, searched at every grid offset from rest
             tables, desc = _phase_locked_search(ev, s, starts[0], bb_table, thetas, int(seed))
         n_search = ev.evaluations - n_search0
-        # final scoring from rest over the full windows: each phase's table, and the bang-bang one
-        final = ev.run(tables, thetas, lay.settle_steps, lay.measure_steps)
-        win = final.score >= base.score
-        power_k = np.where(win, final.score, base.score)
-        tables = np.where(win[:, None], tables, bb_table[None, :])
-        check = np.where(win, final.check, base.check)
-        # the best single table over every grid phase (cross-scoring of the K tables)
-        cross = ev.run(np.repeat(tables, k_n, axis=0), np.tile(thetas, k_n), lay.settle_steps, lay.measure_steps)
-        cross_k = cross.score.reshape(k_n, k_n)
+        # final scoring from rest over the full windows: every phase's table at every phase (the
+        # bang-bang table among them), so each phase keeps the best of all and the best single
+        # table over every phase is known
+        pool = np.concatenate([tables, bb_table[None, :]])
+        n_pool = pool.shape[0]
+        cross = ev.run(np.repeat(pool, k_n, axis=0), np.tile(thetas, n_pool), lay.settle_steps, lay.measure_steps)
+        cross_k = cross.score.reshape(n_pool, k_n)
+        check_k = cross.check.reshape(n_pool, k_n)
+        pick = np.argmax(cross_k, axis=0)
+        power_k = cross_k[pick, np.arange(k_n)]
+        check = check_k[pick, np.arange(k_n)]
+        win = pick < k_n  # a searched table, not the bang-bang one
+        tables = pool[pick]
         fixed_i = int(np.argmax(cross_k.mean(axis=1)))
-        if cross_k[fixed_i].mean() < base.score.mean():
-            fixed_table, fixed_k = bb_table, base.score
-        else:
-            fixed_table, fixed_k = tables[fixed_i], cross_k[fixed_i]
+        fixed_table, fixed_k = pool[fixed_i], cross_k[fixed_i]
         if lay.mode != "per-step":  # one table: the per-phase tables are that table
             power_k, tables = fixed_k, np.repeat(fixed_table[None, :], k_n, axis=0)
+            check = check_k[fixed_i]
         w_tc = lay.w_tc
         bb = dict(bb_info)
         bb.update(
@@ -837,7 +841,7 @@ def find_best_known(
             offset_spread=float((power_k.max() - power_k.min()) / mean) if mean > 0 else 0.0,
             power_fixed=float(np.mean(fixed_k)),
             power_fixed_offsets=[float(v) for v in fixed_k],
-            structured_power=float(np.mean(base.score)),
+            structured_power=float(np.mean(cross_k[-1])),
             power_bound=power_bound(p.amplitude, p.damping),
             tables=[[float(v) for v in t] for t in tables],
             table=[float(v) for v in fixed_table],
