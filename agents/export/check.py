@@ -1,0 +1,114 @@
+"""Checks of an exported controller against the SB3 policy it came from: on recorded
+observations and in closed loop on the simulator.
+
+An exported controller takes the rig's readings in SI units; the simulator gives scaled
+observations. :func:`readings_from_obs` undoes the env's scaling (``r = y * scale``, and
+``r = 80 Hz * exp(y * ln 10)`` for the frequency entry), so the controller reads what the
+rig's sensors would have read (an entry clipped by the env reads as its bound, which the
+controller clips to the same value). :class:`ExportedAgent` puts any controller with
+``step``/``reset`` (:class:`~.runner.NumpyPolicy`, :class:`~.c_runtime.CPolicy`,
+:class:`~.onnx_graph.OnnxPolicy`) behind the agents' ``predict``, so the project's rollouts
+drive the env with it; :func:`closed_loop` runs it and the SB3 policy from the same seeds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from frictiongym.envs.rollout import episode_steps, run_episodes
+from frictiongym.envs.scenario import Scenario
+from frictiongym.envs.spaces import FREQUENCY_REF
+
+from ..base import Agent, episode_mask
+from ..sb3_loader import SB3ModelAgent
+from .policy import PolicySpec
+
+
+def readings_from_obs(obs: np.ndarray, scale: np.ndarray, log_entry: np.ndarray) -> np.ndarray:
+    """The readings (SI units, float64) that the env's scaled observations ``obs`` stand for."""
+    y = np.asarray(obs, dtype=np.float64)
+    r = y * scale
+    if log_entry.any():
+        r[..., log_entry] = FREQUENCY_REF * np.exp(y[..., log_entry] * scale[log_entry])
+    return r
+
+
+class ExportedAgent(Agent):
+    """An exported controller (``batch`` rows) behind the agents' ``predict``: observations to
+    readings, one controller step, its normalized action (float32).
+
+    Args:
+        controller: a NumpyPolicy, CPolicy or OnnxPolicy built with one row per env copy.
+        spec: the exported policy (layout and scales).
+        scale: the divisors the env used (default the spec's; the episode's for ``obs_range="adaptive"``).
+    """
+
+    name = "exported"
+
+    def __init__(self, controller: Any, spec: PolicySpec, scale: np.ndarray | None = None) -> None:
+        self.controller = controller
+        self.spec = "exported"
+        self.scale = spec.scale if scale is None else np.asarray(scale, dtype=np.float64)
+        self.log_entry = spec.log_entry
+        #: every step's flags (rows stacked), for the checks
+        self.flag_history: list[np.ndarray] = []
+
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = False
+    ) -> tuple[np.ndarray, Any]:
+        obs = np.asarray(observation, dtype=np.float64)
+        single = obs.ndim == 1
+        obs = obs.reshape(-1, obs.shape[-1])
+        start = episode_mask(episode_start, obs.shape[0])
+        if start.any():
+            self.controller.reset(start)
+        _, flags = self.controller.step(readings_from_obs(obs, self.scale, self.log_entry))
+        self.flag_history.append(np.atleast_1d(np.asarray(flags)).copy())
+        actions = np.asarray(self.controller.action, dtype=np.float32).reshape(-1, 1)
+        return (actions[0] if single else actions), None
+
+
+@dataclass
+class ClosedLoop:
+    """Steady-state contact dissipation (W) per episode of the SB3 policy and the controller."""
+
+    p_dis_sb3: np.ndarray
+    p_dis_exported: np.ndarray
+
+    @property
+    def ratio(self) -> float:
+        """Mean exported P_dis over mean SB3 P_dis."""
+        return float(np.mean(self.p_dis_exported) / np.mean(self.p_dis_sb3))
+
+
+def closed_loop(
+    agent: ExportedAgent,
+    model: Any,
+    vecnormalize: Any,
+    scenario: Scenario,
+    seeds: list[int],
+    frame_stack: int = 1,
+    duration: float = 0.25,
+    transient: float = 0.05,
+) -> ClosedLoop:
+    """Run the SB3 policy (``predict(deterministic=True)`` with its statistics, as the
+    evaluation does) and ``agent`` (one controller row per seed) on ``scenario`` from the same
+    seeds, ``duration`` s each with ``transient`` s unmeasured."""
+    scenario = scenario.replace(episode_duration=max(duration, scenario.episode_duration))
+    steps, skip = episode_steps(duration, transient, scenario.control_rate)
+    sb3 = SB3ModelAgent(model, vecnormalize, frame_stack=frame_stack)
+
+    def run(a: Agent) -> np.ndarray:
+        venv = scenario.make_vec(len(seeds))
+        try:
+            res = run_episodes(venv, lambda o, s, e: a.predict(o, s, e, deterministic=True), steps, skip, seeds)
+        finally:
+            venv.close()
+        return res.p_dis
+
+    return ClosedLoop(p_dis_sb3=run(sb3), p_dis_exported=run(agent))
+
+
+__all__ = ["ClosedLoop", "ExportedAgent", "closed_loop", "readings_from_obs"]
