@@ -31,10 +31,11 @@ from frictiongym.agents.export.runner import FLAG_CLIPPED, FLAG_FAULT, FLAG_SATU
 from frictiongym.agents.export.source import load_run, spec_of_run  # noqa: E402
 from frictiongym.agents.export.write import write_format  # noqa: E402
 from frictiongym.agents.sb3_loader import SB3ModelAgent  # noqa: E402
-from frictiongym.cli import main  # noqa: E402
 from frictiongym.envs.scenario import Scenario  # noqa: E402
 from frictiongym.envs.spaces import obs_scales  # noqa: E402
 from frictiongym.eval.suites import load_suite  # noqa: E402
+
+from frictiongym.cli import main  # noqa: E402
 
 HAS_CC = c_runtime.c_compiler() is not None
 try:
