@@ -1,6 +1,6 @@
 # Task runner: every check CI runs is one target here; `.ci/run` creates the venv and calls `make ci`.
 #
-#   make install test     set up (the train and test extras, CPU torch) and run the full suite
+#   make install test     set up (the train, test and export extras, CPU torch) and run the full suite
 #   make test-fast        the fast subset (-m "not slow"): under a minute with a warm numba cache
 #   make ci               format-check, lint, types, imports, test, then the docs site and the
 #                         zoo, torch-free core, Ray and RLlib jobs
@@ -30,7 +30,7 @@ RLLIB_VENV := .venv-rllib
 .PHONY: install format-check lint types imports site test test-fast test-core test-ray test-rllib test-zoo docs ci
 
 install:
-	$(PY) -m pip install -q $(CONSTRAINTS) -e ".[train,test]"
+	$(PY) -m pip install -q $(CONSTRAINTS) -e ".[train,test,export]"
 
 format-check:
 	$(PY) -m ruff format --check .

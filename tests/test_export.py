@@ -25,14 +25,19 @@ import pytest
 pytest.importorskip("stable_baselines3")
 import torch  # noqa: E402
 from frictiongym.agents.export import c_runtime  # noqa: E402
-from frictiongym.agents.export.check import ExportedAgent, closed_loop, readings_from_obs  # noqa: E402
+from frictiongym.agents.export.check import (  # noqa: E402
+    ExportedAgent,
+    closed_loop,
+    max_action_error,
+    readings_from_obs,
+    record_episode,
+)
 from frictiongym.agents.export.policy import PolicySpec, sb3_reference_actions  # noqa: E402
 from frictiongym.agents.export.runner import FLAG_CLIPPED, FLAG_FAULT, FLAG_SATURATED, NumpyPolicy  # noqa: E402
 from frictiongym.agents.export.source import load_run, spec_of_run  # noqa: E402
 from frictiongym.agents.export.write import write_format  # noqa: E402
 from frictiongym.agents.sb3_loader import SB3ModelAgent  # noqa: E402
 from frictiongym.envs.scenario import Scenario  # noqa: E402
-from frictiongym.envs.spaces import obs_scales  # noqa: E402
 from frictiongym.eval.suites import load_suite  # noqa: E402
 
 from frictiongym.cli import main  # noqa: E402
@@ -100,15 +105,7 @@ def make_run(
 
 def record(agent: SB3ModelAgent, scenario: Scenario, steps: int = STEPS, seed: int = 1) -> np.ndarray:
     """The raw observations of one episode driven by the SB3 policy (the first at reset)."""
-    env = scenario.make_env()
-    obs, _ = env.reset(seed=seed)
-    seq = [obs]
-    state = None
-    for t in range(steps - 1):
-        action, state = agent.predict(obs, state, np.array([t == 0]), deterministic=True)
-        obs, *_ = env.step(action)
-        seq.append(obs)
-    return np.asarray(seq)
+    return record_episode(agent, scenario, steps, seed)
 
 
 class Controllers:
@@ -152,29 +149,6 @@ def needs(key: str) -> None:
         pytest.skip(NO_ORT)
 
 
-def set_scale(controller: Any, spec: PolicySpec, scale: np.ndarray) -> None:
-    """The divisors the env used (adaptive: the scenario's tone) into a controller."""
-    if spec.obs_range != "adaptive":
-        return
-    x_ref = float(scale[0])
-    omega = float(scale[1] / scale[0])
-    if hasattr(controller, "set_scale"):  # ONNX: the scale input
-        controller.set_scale(scale)
-    else:
-        assert controller.set_reference(x_ref, omega) in (None, 0)
-
-
-def exported_actions(controller: Any, spec: PolicySpec, obs: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    controller.reset()
-    set_scale(controller, spec, scale)
-    readings = readings_from_obs(obs, scale, spec.log_entry)
-    out = []
-    for r in readings:
-        controller.step(r)
-        out.append(float(np.asarray(controller.action).reshape(-1)[0]))
-    return np.asarray(out)
-
-
 @pytest.fixture(scope="module")
 def nominal(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     """A [64, 64] ReLU PPO run (ppo.yml) on the ideal preset, its exports and the nominal suite's sequences."""
@@ -203,13 +177,7 @@ def nominal(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
 
 # ---------------------------------------------------------------------------- equivalence
 def max_error(loaded: Any, spec: PolicySpec, controllers: Controllers, key: str, seqs: list[Any]) -> float:
-    err = 0.0
-    for sc, obs in seqs:
-        scale = obs_scales(sc.params, sc.full_state, sc.obs_frequency, sc.obs_range)
-        ref = sb3_reference_actions(loaded.model, loaded.vecnormalize, obs, spec.frame_stack)
-        got = exported_actions(controllers.make(key), spec, obs, scale)
-        err = max(err, float(np.max(np.abs(got - ref))) / ACTION_RANGE)
-    return err
+    return max_action_error(loaded.model, loaded.vecnormalize, spec, controllers.make(key), seqs)
 
 
 @pytest.mark.parametrize("key", ALL_FORMATS)

@@ -70,6 +70,57 @@ class ExportedAgent(Agent):
         return (actions[0] if single else actions), None
 
 
+def record_episode(agent: Agent, scenario: Scenario, steps: int, seed: int = 1) -> np.ndarray:
+    """The raw env observations of one episode of ``scenario`` driven by ``agent``
+    (deterministic), shape ``(steps, obs_size)``, the first at reset."""
+    env = scenario.make_env()
+    try:
+        obs, _ = env.reset(seed=seed)
+        seq = [obs]
+        state = None
+        for t in range(steps - 1):
+            action, state = agent.predict(obs, state, np.array([t == 0]), deterministic=True)
+            obs, *_ = env.step(action)
+            seq.append(obs)
+    finally:
+        env.close()
+    return np.asarray(seq)
+
+
+def exported_actions(controller: Any, spec: PolicySpec, obs: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """The normalized actions of a one-row ``controller`` along one episode of raw env
+    observations ``obs`` scaled by ``scale`` (reset first; an adaptive policy gets the scales)."""
+    controller.reset()
+    if spec.obs_range == "adaptive":
+        if hasattr(controller, "set_scale"):  # ONNX: the scale input
+            controller.set_scale(scale)
+        elif controller.set_reference(float(scale[0]), float(scale[1] / scale[0])) not in (None, 0):
+            raise ValueError("the controller refused the adaptive scales")
+    out = []
+    for r in readings_from_obs(obs, scale, spec.log_entry):
+        controller.step(r)
+        out.append(float(np.asarray(controller.action).reshape(-1)[0]))
+    return np.asarray(out)
+
+
+def max_action_error(
+    model: Any, vecnormalize: Any, spec: PolicySpec, controller: Any, episodes: list[tuple[Scenario, np.ndarray]]
+) -> float:
+    """The largest difference between the controller's actions and the float64 SB3 policy's
+    (:func:`~.policy.sb3_reference_actions`) over recorded ``(scenario, observations)``
+    episodes, as a fraction of the action range (2)."""
+    from frictiongym.envs.spaces import obs_scales
+
+    from .policy import sb3_reference_actions
+
+    err = 0.0
+    for sc, obs in episodes:
+        scale = obs_scales(sc.params, sc.full_state, sc.obs_frequency, sc.obs_range)
+        ref = sb3_reference_actions(model, vecnormalize, obs, spec.frame_stack)
+        err = max(err, float(np.max(np.abs(exported_actions(controller, spec, obs, scale) - ref))) / 2.0)
+    return err
+
+
 @dataclass
 class ClosedLoop:
     """Steady-state contact dissipation (W) per episode of the SB3 policy and the controller."""
@@ -111,4 +162,12 @@ def closed_loop(
     return ClosedLoop(p_dis_sb3=run(sb3), p_dis_exported=run(agent))
 
 
-__all__ = ["ClosedLoop", "ExportedAgent", "closed_loop", "readings_from_obs"]
+__all__ = [
+    "ClosedLoop",
+    "ExportedAgent",
+    "closed_loop",
+    "exported_actions",
+    "max_action_error",
+    "readings_from_obs",
+    "record_episode",
+]
