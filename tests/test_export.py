@@ -90,12 +90,18 @@ def make_run(
     if hasattr(norm, "obs_rms"):
         norm.obs_rms.mean = rng.normal(0.0, 0.3, n)
         norm.obs_rms.var = rng.uniform(0.05, 2.0, n)
-    if algo in ("ppo", "a2c"):
-        with torch.no_grad():  # a head that sweeps the range about its middle
-            head = model.policy.action_net
-            head.weight.mul_(head_gain)
-            z = torch.as_tensor(rng.normal(0.0, 1.0, (256, n * frame_stack)), dtype=torch.float32)
-            head.bias.sub_(head(model.policy.mlp_extractor.forward_actor(z)).mean())
+    with torch.no_grad():  # an action head that sweeps the range about its middle
+        pol = model.policy
+        if hasattr(pol, "action_net"):  # PPO, A2C, RecurrentPPO
+            head, latent = pol.action_net, pol.mlp_extractor.forward_actor
+            width = pol.lstm_actor.hidden_size if hasattr(pol, "lstm_actor") else n * frame_stack
+        elif hasattr(pol.actor, "latent_pi"):  # SAC: tanh(mu)
+            head, latent, width = pol.actor.mu, pol.actor.latent_pi, n * frame_stack
+        else:  # TD3: mu = [..., Linear, Tanh]
+            head, latent, width = pol.actor.mu[-2], pol.actor.mu[:-2], n * frame_stack
+        head.weight.mul_(head_gain)
+        z = torch.as_tensor(rng.uniform(-1.0, 1.0, (256, width)), dtype=torch.float32)
+        head.bias.sub_(head(latent(z)).mean())
     run = RunDir.create(root, f"{algo}_s{seed}_k{frame_stack}")
     run.config.write_text(config.to_yaml())
     save_model(model, run.model, run.vecnormalize)
@@ -386,6 +392,50 @@ def test_the_numpy_runner_loads_and_runs_without_torch(nominal: dict[str, Any], 
     assert json.loads(done.stdout) == pytest.approx([float(in_process.step(x)[0]) for x in r], abs=0.0)
 
 
+@pytest.fixture(scope="module", params=[("sac", 1), ("td3", 1), ("ppo_lstm", 1), ("ppo_lstm", 2)], ids=str)
+def other_algo(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """A run of every other algorithm ``frictiongym train`` knows (RecurrentPPO also frame-stacked),
+    its exports and one recorded episode on the ideal preset."""
+    algo, k = request.param
+    root = tmp_path_factory.mktemp(f"{algo}_{k}")
+    sc = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0")
+    loaded = load_run(make_run(root, sc, algo=algo, frame_stack=k, head_gain=80.0 if algo == "ppo_lstm" else 20.0))
+    spec = spec_of_run(loaded)
+    obs = record(SB3ModelAgent(loaded.model, loaded.vecnormalize, frame_stack=k), sc)
+    return {"loaded": loaded, "spec": spec, "seqs": [(sc, obs)], "controllers": Controllers(spec, root / "export")}
+
+
+@pytest.mark.parametrize("key", ALL_FORMATS)
+def test_sac_td3_and_recurrent_ppo_export_equal_their_sb3_policy(other_algo: dict[str, Any], key: str) -> None:
+    needs(key)
+    loaded, spec = other_algo["loaded"], other_algo["spec"]
+    assert spec.kind == {"sac": "sac", "td3": "td3", "ppo_lstm": "recurrent"}[loaded.algo]
+    assert (spec.lstm is not None) == (loaded.algo == "ppo_lstm")
+    ref = sb3_reference_actions(loaded.model, loaded.vecnormalize, other_algo["seqs"][0][1], spec.frame_stack)
+    assert np.ptp(ref) > 0.2, "the test policy should move the action"
+    err = max_error(loaded, spec, other_algo["controllers"], key, other_algo["seqs"])
+    assert err <= TOL[other_algo["controllers"].formats[key][1]], f"{loaded.algo}/{key}: {err:.3g} of the range"
+
+
+@pytest.mark.skipif(not HAS_CC, reason=NO_CC)
+def test_the_c_controllers_of_sac_td3_and_recurrent_ppo_match_in_closed_loop(other_algo: dict[str, Any]) -> None:
+    loaded, spec = other_algo["loaded"], other_algo["spec"]
+    seeds = [21, 22]
+    agent = ExportedAgent(other_algo["controllers"].make("c-float64", batch=len(seeds)), spec)
+    result = closed_loop(
+        agent, loaded.model, loaded.vecnormalize, loaded.scenario, seeds, frame_stack=spec.frame_stack, duration=0.1
+    )
+    assert abs(result.ratio - 1.0) <= 1e-3, f"P_dis ratio C / SB3 = {result.ratio:.6f}"
+    # a faulty reading leaves the state (LSTM, frames) as it was: the next sound step acts as without it
+    _, obs = other_algo["seqs"][0]
+    readings = readings_from_obs(obs[:8], spec.scale, spec.log_entry)
+    clean, faulty = other_algo["controllers"].make("c-float64"), other_algo["controllers"].make("c-float64")
+    for i, r in enumerate(readings):
+        if i == 4:
+            assert faulty.step(np.full(spec.n_obs, np.nan))[1] == FLAG_FAULT
+        assert faulty.step(r)[0] == clean.step(r)[0]
+
+
 def test_unsupported_runs_are_refused_naming_what_is_unsupported(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -393,13 +443,32 @@ def test_unsupported_runs_are_refused_naming_what_is_unsupported(
     cases = {
         "pretrained:ideal-80hz": "no pretrained policies",
         str(tmp_path / "missing"): "no trained model",
-        str(make_run(tmp_path, sc, algo="sac")): "sac",
     }
-    lstm = make_run(tmp_path, sc, algo="ppo")
-    cfg = (lstm / "config.yaml").read_text().replace("algo: ppo", "algo: ppo_lstm")
-    (lstm / "config.yaml").write_text(cfg)
-    cases[str(lstm)] = "RecurrentPPO"
+    other = make_run(tmp_path, sc, algo="ppo")
+    (other / "config.yaml").write_text((other / "config.yaml").read_text().replace("algo: ppo", "algo: dqn"))
+    cases[str(other)] = "the run trained dqn"
     for run, words in cases.items():
         assert main(["export", run, "--format", "numpy", "--out", str(tmp_path / "out")]) == 2
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and words in err, err
+
+
+def test_unsupported_policies_are_refused_naming_the_part(tmp_path: Path) -> None:
+    from frictiongym.agents.export.policy import spec_from_sb3
+    from sb3_contrib import RecurrentPPO
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.torch_layers import FlattenExtractor
+
+    class MyExtractor(FlattenExtractor):
+        pass
+
+    sc = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0")
+    env = sc.make_env()
+    cases = [
+        (PPO("MlpPolicy", env, policy_kwargs={"features_extractor_class": MyExtractor}, device="cpu"), "MyExtractor"),
+        (PPO("MlpPolicy", env, policy_kwargs={"activation_fn": torch.nn.GELU}, device="cpu"), "GELU"),
+        (RecurrentPPO("MlpLstmPolicy", env, policy_kwargs={"n_lstm_layers": 2}, device="cpu"), "2 layers"),
+    ]
+    for model, words in cases:
+        with pytest.raises(ValueError, match=words):
+            spec_from_sb3(model, None, sc)

@@ -71,7 +71,9 @@ def header_comment(spec: PolicySpec, name: str) -> str:
         ),
         f"Output: the command in {spec.command_unit}, in [{spec.u_min:g}, {spec.u_max:g}]"
         f" ({'piezo stack voltage' if spec.command_unit == 'V' else 'normal force of the ideal actuator'}).",
-        f"Network: {spec.frame_stack} stacked frame(s) of {spec.n_obs} -> {spec.net_arch} "
+        f"Network ({spec.kind}): {spec.frame_stack} stacked frame(s) of {spec.n_obs} -> "
+        + (f"LSTM({spec.lstm.hidden}) -> " if spec.lstm is not None else "")
+        + f"{spec.net_arch} "
         f"({spec.layers[0].activation}) -> 1; {spec.parameter_count()} parameters, about {spec.flops()} flops per step.",
         f"Observation range: {spec.obs_range}"
         + (" (call set_reference with the tone's X_ref and omega)." if spec.obs_range == "adaptive" else "."),
@@ -90,6 +92,13 @@ def c_sources(spec: PolicySpec, name: str = "fg_policy") -> dict[str, str]:
     k = spec.frame_stack
     n_in = n * k
     widths = [int(d.weight.shape[0]) for d in spec.layers]
+    hidden = 0 if spec.lstm is None else spec.lstm.hidden
+    lstm_fields = (
+        f"    {name}_real h[{up}_N_HIDDEN];      /* LSTM output, zeros at reset */\n"
+        f"    {name}_real c[{up}_N_HIDDEN];      /* LSTM cell state, zeros at reset */\n"
+        if hidden
+        else ""
+    )
     freq = [i for i, is_log in enumerate(spec.log_entry) if is_log]
     header = f"""{header_comment(spec, name)}
 #ifndef {up}_H
@@ -105,6 +114,7 @@ typedef double {name}_real;
 #define {up}_N_OBS {n}
 #define {up}_N_STACK {k}
 #define {up}_N_INPUT {n_in}
+#define {up}_N_HIDDEN {hidden}   /* LSTM state size (0: a feed-forward policy) */
 /* flags returned by {name}_step (a bit set) */
 #define {up}_FAULT 1      /* a reading was NaN or infinite: the command is the safe command */
 #define {up}_CLIPPED 2    /* a scaled reading was outside +-{OBS_BOUND:g} and was clipped */
@@ -113,6 +123,7 @@ typedef double {name}_real;
 typedef struct {{
     {name}_real scale[{up}_N_OBS];     /* divisor of each reading (SI units per scaled unit) */
     {name}_real stack[{up}_N_INPUT];   /* the last {k} normalized frame(s), oldest first */
+{lstm_fields}
     {name}_real safe_command;          /* command of a faulty step ({spec.command_unit}) */
     {name}_real action;                /* last normalized action in [-1, 1] */
     int flags;                         /* last step's flags */
@@ -147,7 +158,7 @@ unsigned long {name}_state_size(void);
     )
     buffers = "\n".join(f"    {name}_real h{i}[{w}];" for i, w in enumerate(widths))
     calls = []
-    src = "x"
+    src = "FIRST"
     for i, d in enumerate(spec.layers):
         out_w, in_w = d.weight.shape
         calls.append(
@@ -169,6 +180,38 @@ unsigned long {name}_state_size(void);
     )
     bound = _num(OBS_BOUND)
     adaptive = 1 if spec.obs_range == "adaptive" else 0
+    lstm_reset = "    memset(s->h, 0, sizeof s->h);\n    memset(s->c, 0, sizeof s->c);\n" if hidden else ""
+    if spec.lstm is not None:
+        weights += (
+            _array(f"{name}_lstm_wih", spec.lstm.weight_ih, name)
+            + _array(f"{name}_lstm_whh", spec.lstm.weight_hh, name)
+            + _array(f"{name}_lstm_b", spec.lstm.bias_ih + spec.lstm.bias_hh, name)
+        )
+        first = "hn"
+        lstm_code = f"""    /* the LSTM (torch's gates i, f, g, o): its new state in hn, cn, kept only if the step is sound */
+    for (j = 0; j < {up}_N_HIDDEN; ++j) {{
+        {name}_real gi = {name}_lstm_b[j], gf = {name}_lstm_b[{hidden} + j];
+        {name}_real gg = {name}_lstm_b[{2 * hidden} + j], go = {name}_lstm_b[{3 * hidden} + j];
+        for (i = 0; i < {up}_N_INPUT; ++i) {{
+            gi += {name}_lstm_wih[(long)j * {up}_N_INPUT + i] * x[i];
+            gf += {name}_lstm_wih[(long)({hidden} + j) * {up}_N_INPUT + i] * x[i];
+            gg += {name}_lstm_wih[(long)({2 * hidden} + j) * {up}_N_INPUT + i] * x[i];
+            go += {name}_lstm_wih[(long)({3 * hidden} + j) * {up}_N_INPUT + i] * x[i];
+        }}
+        for (i = 0; i < {up}_N_HIDDEN; ++i) {{
+            gi += {name}_lstm_whh[(long)j * {up}_N_HIDDEN + i] * s->h[i];
+            gf += {name}_lstm_whh[(long)({hidden} + j) * {up}_N_HIDDEN + i] * s->h[i];
+            gg += {name}_lstm_whh[(long)({2 * hidden} + j) * {up}_N_HIDDEN + i] * s->h[i];
+            go += {name}_lstm_whh[(long)({3 * hidden} + j) * {up}_N_HIDDEN + i] * s->h[i];
+        }}
+        cn[j] = 1 / (1 + R_EXP(-gf)) * s->c[j] + 1 / (1 + R_EXP(-gi)) * R_TANH(gg);
+        hn[j] = 1 / (1 + R_EXP(-go)) * R_TANH(cn[j]);
+    }}
+"""
+        lstm_locals = f"    {name}_real hn[{up}_N_HIDDEN], cn[{up}_N_HIDDEN];\n    int j;\n"
+        lstm_commit = "    memcpy(s->h, hn, sizeof(hn));\n    memcpy(s->c, cn, sizeof(cn));\n"
+    else:
+        first, lstm_code, lstm_locals, lstm_commit = "x", "", "", ""
     source = f"""{header_comment(spec, name)}
 #include <math.h>
 #include <string.h>
@@ -218,7 +261,7 @@ static void {name}_dense(const {name}_real *w, const {name}_real *b, const {name
 void {name}_reset({name}_state *s)
 {{
     memset(s->stack, 0, sizeof s->stack);
-    s->action = 0;
+{lstm_reset}    s->action = 0;
     s->flags = 0;
     s->steps = 0;
 }}
@@ -265,7 +308,7 @@ int {name}_step({name}_state *s, const {name}_real obs[{up}_N_OBS], {name}_real 
     {name}_real x[{up}_N_INPUT];
 {buffers}
     {name}_real a, u;
-    int i, flags = 0;
+{lstm_locals}    int i, flags = 0;
     /* the stacked input: the older frames, then this step's */
     if ({up}_N_STACK > 1) memcpy(x, s->stack + {up}_N_OBS, sizeof(x) - {up}_N_OBS * sizeof(x[0]));
     for (i = 0; i < {up}_N_OBS; ++i) {{
@@ -277,7 +320,7 @@ int {name}_step({name}_state *s, const {name}_real obs[{up}_N_OBS], {name}_real 
         v = (v - {name}_mean[i]) / {name}_std[i];
 {clip_code}        x[{up}_N_INPUT - {up}_N_OBS + i] = v;
     }}
-{chr(10).join(calls)}
+{lstm_code}{chr(10).join(calls).replace("FIRST", first)}
     a = {last};
     if (!isfinite(a)) return {name}_fault(s, command);
     if (a > 1) {{ a = 1; flags |= {up}_SATURATED; }}
@@ -286,7 +329,7 @@ int {name}_step({name}_state *s, const {name}_real obs[{up}_N_OBS], {name}_real 
     if (u > {up}_U_MAX) u = {up}_U_MAX;
     if (u < {up}_U_MIN) u = {up}_U_MIN;
     memcpy(s->stack, x, sizeof(x));
-    s->action = a;
+{lstm_commit}    s->action = a;
     s->flags = flags;
     s->steps += 1;
     *command = u;

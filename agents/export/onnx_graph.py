@@ -21,6 +21,10 @@ flags      (B,) int32             1 fault (non-finite reading: safe command), 2 
 stack_out  (B, K*N) float         the frames to feed as ``stack`` next step; only for K > 1
 ========== ====================== =============================================================
 
+A recurrent policy (RecurrentPPO) has two more inputs ``h`` and ``c`` (B, H), its LSTM state
+(zeros at reset), and two more outputs ``h_out`` and ``c_out`` to feed back next step; a faulty
+row keeps its state (as the frame stack).
+
 The model's ``metadata_props`` hold ``frictiongym.meta`` (the JSON metadata of the ``.npz``
 format: layout, units, command range, flags) and ``frictiongym.provenance`` (run, commit,
 scenario, hyperparameters). Needs the ``export`` extra (``pip install 'frictiongym[export]'``).
@@ -115,6 +119,34 @@ def onnx_model(spec: PolicySpec, dtype: Any = np.float32) -> Any:
     else:
         h = z
     frames = h
+    if spec.lstm is not None:
+        lstm, hid = spec.lstm, spec.lstm.hidden
+        inputs += [
+            helper.make_tensor_value_info("h", elem, ["batch", hid]),
+            helper.make_tensor_value_info("c", elem, ["batch", hid]),
+        ]
+        gx = node(
+            "Gemm",
+            [frames, const("lstm_wih", lstm.weight_ih), const("lstm_b", lstm.bias_ih + lstm.bias_hh)],
+            "gates_x",
+            transB=1,
+        )
+        gates = node("Add", [gx, node("MatMul", ["h", const("lstm_whh_t", lstm.weight_hh.T)], "gates_h")], "gates")
+        parts = ["gate_i", "gate_f", "gate_g", "gate_o"]
+        nodes.append(
+            helper.make_node(
+                "Split", [gates, const("lstm_split", [hid] * 4, np.int64)], parts, name="gates_split", axis=1
+            )
+        )
+        c_new = node(
+            "Add",
+            [
+                node("Mul", [node("Sigmoid", ["gate_f"], "sig_f"), "c"], "fc"),
+                node("Mul", [node("Sigmoid", ["gate_i"], "sig_i"), node("Tanh", ["gate_g"], "tanh_g")], "ig"),
+            ],
+            "c_new",
+        )
+        h = node("Mul", [node("Sigmoid", ["gate_o"], "sig_o"), node("Tanh", [c_new], "tanh_c")], "h_new")
     for i, d in enumerate(spec.layers):
         h = node("Gemm", [h, const(f"w{i}", d.weight), const(f"b{i}", d.bias)], f"dense{i}", transB=1)
         if d.activation in ("elu", "leaky_relu"):
@@ -174,10 +206,18 @@ def onnx_model(spec: PolicySpec, dtype: Any = np.float32) -> Any:
         helper.make_tensor_value_info("action", elem, ["batch"]),
         helper.make_tensor_value_info("flags", i32, ["batch"]),
     ]
-    if k > 1:
+    if k > 1 or spec.lstm is not None:
         keep = node("Unsqueeze", [fault, const("axis1", [1], np.int64)], "fault_col")
+    if k > 1:
         node("Where", [keep, "stack", frames], "stack_out")
         outputs.append(helper.make_tensor_value_info("stack_out", elem, ["batch", k * n]))
+    if spec.lstm is not None:
+        node("Where", [keep, "h", "h_new"], "h_out")
+        node("Where", [keep, "c", "c_new"], "c_out")
+        outputs += [
+            helper.make_tensor_value_info("h_out", elem, ["batch", spec.lstm.hidden]),
+            helper.make_tensor_value_info("c_out", elem, ["batch", spec.lstm.hidden]),
+        ]
     graph = helper.make_graph(nodes, "frictiongym_policy", inputs, outputs, initializer=inits)
     model = helper.make_model(
         graph,
@@ -221,12 +261,19 @@ class OnnxPolicy:
         self.n_stack = int(self.meta["frame_stack"])
         self.batch = batch
         self.feeds: dict[str, np.ndarray] = {}
+        self.outputs = [o.name for o in self.session.get_outputs()]
         self.stack = np.zeros((batch, self.n_stack * self.n_obs), self.dtype)
+        self.hidden = int(self.meta.get("lstm_hidden") or 0)
+        self.h = np.zeros((batch, self.hidden), self.dtype)
+        self.c = np.zeros((batch, self.hidden), self.dtype)
         self.action = np.zeros(batch, self.dtype)
 
     def reset(self, rows: Any = None) -> None:
         """Zero the frame stack (all rows, or the boolean mask / indices ``rows``)."""
-        self.stack[slice(None) if rows is None else rows] = 0.0
+        sel = slice(None) if rows is None else rows
+        self.stack[sel] = 0.0
+        self.h[sel] = 0.0
+        self.c[sel] = 0.0
 
     def set_scale(self, scale: Any) -> None:
         """Feed ``scale`` (the divisors, e.g. the adaptive ones of the rig's tone) from now on."""
@@ -238,10 +285,14 @@ class OnnxPolicy:
         feeds = {"obs": r.reshape(self.batch, self.n_obs), **self.feeds}
         if self.n_stack > 1:
             feeds["stack"] = self.stack
-        out = self.session.run(None, feeds)
-        command, self.action, flags = out[0], out[1], out[2]
+        if self.hidden:
+            feeds["h"], feeds["c"] = self.h, self.c
+        out = dict(zip(self.outputs, self.session.run(self.outputs, feeds), strict=True))
+        command, self.action, flags = out["command"], out["action"], out["flags"]
         if self.n_stack > 1:
-            self.stack = out[3]
+            self.stack = out["stack_out"]
+        if self.hidden:
+            self.h, self.c = out["h_out"], out["c_out"]
         return (command[0], int(flags[0])) if single else (command, flags)
 
 

@@ -3,13 +3,23 @@
 A :class:`PolicySpec` is extracted from an SB3 model and its VecNormalize statistics in memory
 (:func:`spec_from_sb3`) and is the one source of the three formats (NumPy ``.npz``, C99,
 ONNX); the per-step semantics are those of :mod:`.runner` (its module docstring is the
-definition). Supported: the actor of SB3's ``ActorCriticPolicy`` (PPO and A2C with
-``MlpPolicy``: ``mlp_extractor.policy_net`` then ``action_net``, the deterministic action
-being the Gaussian's mean) with the activations of :data:`ACTIVATIONS`, over a flat Box
-observation, with or without frame stacking. Refused with a one-line ValueError naming
-what is unsupported: SAC and TD3 (squashed actors), RecurrentPPO (an LSTM state), a
-state-dependent exploration policy with ``squash_output``, a features extractor other than
-``FlattenExtractor`` and an activation not listed.
+definition). The deterministic actor of every policy ``frictiongym train`` makes exports, over
+a flat Box observation, with or without frame stacking:
+
+========================= ====================================================================
+policy                    deterministic action
+========================= ====================================================================
+PPO, A2C (MlpPolicy)      ``action_net(policy_net(x))``: the Gaussian's mean, clipped to [-1, 1]
+SAC (MlpPolicy)           ``tanh(mu(latent_pi(x)))``: the squashed Gaussian's mode
+TD3, DDPG (MlpPolicy)     ``mu(x)`` (its last layer a tanh)
+RecurrentPPO (ppo_lstm)   ``action_net(policy_net(h))`` with ``h`` the one-layer LSTM's output,
+                          its ``(h, c)`` carried from step to step (zeros at reset)
+========================= ====================================================================
+
+Refused with a one-line ValueError naming what is unsupported: gSDE (``use_sde``) actors, a
+features extractor other than ``FlattenExtractor``, an LSTM of more than one layer or shared
+with the critic's features in another way than SB3's default, an activation not in
+:data:`ACTIVATIONS`.
 """
 
 from __future__ import annotations
@@ -74,6 +84,21 @@ class Dense:
 
 
 @dataclass(frozen=True)
+class Lstm:
+    """A one-layer LSTM as torch's ``nn.LSTM`` (gates in the order i, f, g, o): ``weight_ih``
+    (4H, in), ``weight_hh`` (4H, H), ``bias_ih`` and ``bias_hh`` (4H,), float64."""
+
+    weight_ih: np.ndarray
+    weight_hh: np.ndarray
+    bias_ih: np.ndarray
+    bias_hh: np.ndarray
+
+    @property
+    def hidden(self) -> int:
+        return int(self.weight_hh.shape[1])
+
+
+@dataclass(frozen=True)
 class PolicySpec:
     """The exported policy (see the module docstring and :mod:`.runner` for one step)."""
 
@@ -102,6 +127,10 @@ class PolicySpec:
     command_unit: str
     #: provenance and description (JSON-able): run, commit, scenario, hyperparameters ...
     metadata: dict[str, Any] = field(default_factory=dict)
+    #: the recurrent layer before ``layers`` (RecurrentPPO), None for feed-forward policies
+    lstm: Lstm | None = None
+    #: the policy family: "actor_critic", "sac", "td3" or "recurrent"
+    kind: str = "actor_critic"
 
     @property
     def n_obs(self) -> int:
@@ -125,13 +154,18 @@ class PolicySpec:
     def flops(self) -> int:
         """Floating-point operations per step (a multiply-add counted as 2; activations as 1 each)."""
         n = 2 * self.frame_stack * self.n_obs * 3  # scale, clip and normalize
+        if self.lstm is not None:
+            four_h, inp = self.lstm.weight_ih.shape
+            n += 2 * four_h * (inp + self.lstm.hidden) + 2 * four_h + 6 * self.lstm.hidden
         for d in self.layers:
             out, inp = d.weight.shape
             n += 2 * out * inp + out + (out if d.activation != "identity" else 0)
         return n + 6
 
     def parameter_count(self) -> int:
-        return int(sum(d.weight.size + d.bias.size for d in self.layers))
+        lstm = self.lstm
+        extra = 0 if lstm is None else lstm.weight_ih.size + lstm.weight_hh.size + lstm.bias_ih.size + lstm.bias_hh.size
+        return int(sum(d.weight.size + d.bias.size for d in self.layers) + extra)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The numeric arrays of the ``.npz`` format."""
@@ -144,6 +178,11 @@ class PolicySpec:
         for i, d in enumerate(self.layers):
             out[f"w{i}"] = d.weight
             out[f"b{i}"] = d.bias
+        if self.lstm is not None:
+            out["lstm_wih"] = self.lstm.weight_ih
+            out["lstm_whh"] = self.lstm.weight_hh
+            out["lstm_bih"] = self.lstm.bias_ih
+            out["lstm_bhh"] = self.lstm.bias_hh
         return out
 
     def meta(self) -> dict[str, Any]:
@@ -157,6 +196,8 @@ class PolicySpec:
             "log_ref": FREQUENCY_REF,
             "obs_clip": self.obs_clip,
             "frame_stack": self.frame_stack,
+            "kind": self.kind,
+            "lstm_hidden": None if self.lstm is None else self.lstm.hidden,
             "layers": [
                 {"activation": d.activation, "alpha": d.alpha, "shape": list(d.weight.shape)} for d in self.layers
             ],
@@ -184,36 +225,55 @@ def _replace(spec: PolicySpec, **changes: Any) -> PolicySpec:
 
 
 # ---------------------------------------------------------------------------- SB3
-def _refuse_algorithm(model: Any) -> None:
-    """ValueError naming what is unsupported unless ``model``'s policy is an MLP ActorCriticPolicy."""
+def policy_kind(model: Any) -> str:
+    """``"actor_critic"``, ``"sac"``, ``"td3"`` or ``"recurrent"`` for an exportable SB3 model;
+    ValueError naming what is unsupported otherwise (module docstring)."""
     policy = getattr(model, "policy", None)
-    cls = type(policy).__name__
-    algo = type(model).__name__
-    if "Recurrent" in cls or hasattr(policy, "lstm_actor"):
+    cls, algo = type(policy).__name__, type(model).__name__
+    actor = getattr(policy, "actor", None)
+    if hasattr(policy, "lstm_actor"):
+        kind = "recurrent"
+        lstm = policy.lstm_actor
+        if lstm.num_layers != 1 or getattr(lstm, "bidirectional", False) or getattr(lstm, "proj_size", 0):
+            raise ValueError(
+                f"exporting a {algo} policy with an LSTM of {lstm.num_layers} layers is not supported (only n_lstm_layers=1)"
+            )
+        if getattr(policy, "shared_lstm", False):
+            raise ValueError(f"exporting a {algo} policy with shared_lstm=True is not supported")
+    elif hasattr(policy, "mlp_extractor") and hasattr(policy, "action_net"):
+        kind = "actor_critic"
+    elif actor is not None and hasattr(actor, "latent_pi") and hasattr(actor, "mu"):
+        kind = "sac"
+        if getattr(actor, "use_sde", False):
+            raise ValueError(f"exporting a {algo} policy with use_sde=True (gSDE) is not supported")
+    elif actor is not None and hasattr(actor, "mu"):
+        kind = "td3"
+    else:
         raise ValueError(
-            f"exporting a {algo} policy ({cls}, an LSTM) is not supported yet: only feed-forward PPO/A2C "
-            "MlpPolicy actors (with or without frame_stack) export"
+            f"exporting a {algo} policy ({cls}) is not supported: only the MlpPolicy actors of PPO, A2C, SAC, "
+            "TD3/DDPG and RecurrentPPO export"
         )
-    if algo in ("SAC", "TD3", "DDPG") or not hasattr(policy, "mlp_extractor") or not hasattr(policy, "action_net"):
-        raise ValueError(
-            f"exporting a {algo} policy ({cls}) is not supported: only PPO/A2C MlpPolicy actors "
-            "(ActorCriticPolicy: mlp_extractor.policy_net + action_net) export"
-        )
-    if getattr(policy, "squash_output", False):
+    if kind in ("actor_critic", "recurrent") and getattr(policy, "squash_output", False):
         raise ValueError(f"exporting a {algo} policy with squash_output=True (gSDE) is not supported")
-    extractor = type(getattr(policy, "pi_features_extractor", policy.features_extractor)).__name__
-    if extractor != "FlattenExtractor":
+    if kind in ("actor_critic", "recurrent"):
+        extractor = getattr(policy, "pi_features_extractor", policy.features_extractor)
+    else:
+        extractor = actor.features_extractor
+    if type(extractor).__name__ != "FlattenExtractor":
         raise ValueError(
-            f"exporting a {algo} policy with the features extractor {extractor} is not supported (only FlattenExtractor)"
+            f"exporting a {algo} policy with the features extractor {type(extractor).__name__} is not supported "
+            "(only FlattenExtractor)"
         )
+    return kind
 
 
-def _dense_layers(policy: Any) -> tuple[Dense, ...]:
+def _sequential(modules: Any, where: str) -> list[Dense]:
+    """Dense layers of a sequence of ``nn.Linear`` and activation modules."""
     import torch
 
     layers: list[Dense] = []
     pending: tuple[np.ndarray, np.ndarray] | None = None
-    for module in policy.mlp_extractor.policy_net:
+    for module in modules:
         name = type(module).__name__
         if isinstance(module, torch.nn.Linear):
             if pending is not None:  # two Linear in a row: the first has no activation
@@ -221,22 +281,45 @@ def _dense_layers(policy: Any) -> tuple[Dense, ...]:
             pending = (_f64(module.weight), _f64(module.bias))
         elif name in ACTIVATIONS:
             if pending is None:
-                raise ValueError(f"exporting: an activation {name} without a dense layer before it is not supported")
+                raise ValueError(f"exporting: an activation {name} without a dense layer before it in {where}")
             alpha = float(getattr(module, "negative_slope", getattr(module, "alpha", 0.0)))
             layers.append(Dense(*pending, ACTIVATIONS[name], alpha))
             pending = None
         else:
             raise ValueError(
-                f"exporting: the layer {name} of the policy network is not supported "
-                f"(dense layers with {', '.join(ACTIVATIONS)})"
+                f"exporting: the layer {name} of {where} is not supported (dense layers with {', '.join(ACTIVATIONS)})"
             )
     if pending is not None:
         layers.append(Dense(*pending, "identity"))
-    head = policy.action_net
-    if not isinstance(head, torch.nn.Linear) or head.out_features != 1:
-        raise ValueError(f"exporting: the action head {type(head).__name__} is not one dense output")
-    layers.append(Dense(_f64(head.weight), _f64(head.bias), "identity"))
+    return layers
+
+
+def _head(module: Any, activation: str, where: str) -> Dense:
+    import torch
+
+    if not isinstance(module, torch.nn.Linear) or module.out_features != 1:
+        raise ValueError(f"exporting: the action head {where} ({type(module).__name__}) is not one dense output")
+    return Dense(_f64(module.weight), _f64(module.bias), activation)
+
+
+def _layers(policy: Any, kind: str) -> tuple[Dense, ...]:
+    """The actor's dense layers, the action layer last (module docstring)."""
+    if kind in ("actor_critic", "recurrent"):
+        return (
+            *_sequential(policy.mlp_extractor.policy_net, "policy_net"),
+            _head(policy.action_net, "identity", "action_net"),
+        )
+    if kind == "sac":
+        return (*_sequential(policy.actor.latent_pi, "latent_pi"), _head(policy.actor.mu, "tanh", "mu"))
+    layers = _sequential(policy.actor.mu, "mu")
+    if layers[-1].weight.shape[0] != 1:
+        raise ValueError("exporting: the last layer of the actor's mu is not one output")
     return tuple(layers)
+
+
+def _lstm(policy: Any) -> Lstm:
+    lstm = policy.lstm_actor
+    return Lstm(_f64(lstm.weight_ih_l0), _f64(lstm.weight_hh_l0), _f64(lstm.bias_ih_l0), _f64(lstm.bias_hh_l0))
 
 
 def _f64(t: Any) -> np.ndarray:
@@ -254,7 +337,7 @@ def spec_from_sb3(
     """The :class:`PolicySpec` of an SB3 model trained on ``scenario`` (its observation options
     give the layout and the scales), with its frozen ``VecNormalize`` (or None) and
     ``frame_stack``. ValueError naming what is unsupported (module docstring)."""
-    _refuse_algorithm(model)
+    kind = policy_kind(model)
     names = obs_names(scenario.full_state, scenario.obs_frequency)
     n = len(names)
     width = int(model.observation_space.shape[0])
@@ -273,11 +356,11 @@ def spec_from_sb3(
     else:
         mean, std, clip = np.zeros(n), np.ones(n), None
     p = scenario.params
-    layers = _dense_layers(model.policy)
-    if layers[0].weight.shape[1] != width:
-        raise ValueError(
-            f"exporting: the first layer takes {layers[0].weight.shape[1]} inputs, the model observes {width}"
-        )
+    layers = _layers(model.policy, kind)
+    lstm = _lstm(model.policy) if kind == "recurrent" else None
+    takes = lstm.weight_ih.shape[1] if lstm is not None else layers[0].weight.shape[1]
+    if takes != width:
+        raise ValueError(f"exporting: the actor takes {takes} inputs, the model observes {width}")
     spec = PolicySpec(
         names=names,
         scale=np.asarray(scale, dtype=np.float64),
@@ -292,6 +375,8 @@ def spec_from_sb3(
         safe_command=0.5 * (float(p.u_min) + float(p.u_max)),
         command_unit="V" if p.actuator == "piezo" else "N",
         metadata=dict(metadata or {}),
+        lstm=lstm,
+        kind=kind,
     )
     return spec if safe_command is None else spec.with_safe_command(safe_command)
 
@@ -300,12 +385,14 @@ def sb3_reference_actions(model: Any, vecnormalize: Any, episode_obs: np.ndarray
     """The SB3 policy's own deterministic actions in float64 along one episode of raw env
     observations (shape ``(steps, n_obs)``, the first at reset): VecNormalize's formula in
     float64, the frames stacked as ``VecFrameStack`` does (zeros before the first), then the
-    policy's modules converted with ``.double()`` (a deep copy; the model is left as it is),
-    the Gaussian's mean, clipped to [-1, 1] as ``predict`` does for a Box space."""
+    policy's own modules converted with ``.double()`` (a deep copy; the model is left as it
+    is) composed as its deterministic ``predict`` composes them (module docstring; the LSTM
+    run step by step from zero state), clipped to [-1, 1] as ``predict`` does for a Box space."""
     import copy
 
     import torch
 
+    kind = policy_kind(model)
     obs = np.asarray(episode_obs, dtype=np.float64)
     if vecnormalize is not None and getattr(vecnormalize, "norm_obs", True):
         rms = vecnormalize.obs_rms
@@ -317,10 +404,23 @@ def sb3_reference_actions(model: Any, vecnormalize: Any, episode_obs: np.ndarray
     policy = copy.deepcopy(model.policy).double()
     with torch.no_grad():
         x = torch.as_tensor(stacked, dtype=torch.float64)
-        features = policy.pi_features_extractor(x) if hasattr(policy, "pi_features_extractor") else x
-        latent = policy.mlp_extractor.forward_actor(features)
-        actions = policy.action_net(latent).numpy()[:, 0]
-    return np.clip(actions, -1.0, 1.0)
+        if kind == "sac":
+            actor = policy.actor
+            actions = torch.tanh(actor.mu(actor.latent_pi(actor.features_extractor(x))))
+        elif kind == "td3":
+            actions = policy.actor.mu(policy.actor.features_extractor(x))
+        else:
+            features = policy.pi_features_extractor(x)
+            if kind == "recurrent":
+                lstm = policy.lstm_actor
+                state = (torch.zeros(1, 1, lstm.hidden_size, dtype=torch.float64),) * 2
+                outs = []
+                for t in range(steps):
+                    out, state = lstm(features[t].reshape(1, 1, -1), state)
+                    outs.append(out.reshape(1, -1))
+                features = torch.cat(outs)
+            actions = policy.action_net(policy.mlp_extractor.forward_actor(features))
+    return np.clip(actions.numpy()[:, 0], -1.0, 1.0)
 
 
-__all__ = ["ACTIVATIONS", "Dense", "PolicySpec", "sb3_reference_actions", "spec_from_sb3"]
+__all__ = ["ACTIVATIONS", "Dense", "Lstm", "PolicySpec", "policy_kind", "sb3_reference_actions", "spec_from_sb3"]

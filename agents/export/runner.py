@@ -19,17 +19,21 @@ One step maps the rig's readings (SI units, :attr:`NumpyPolicy.names`) to the ac
    ``std = sqrt(var + epsilon)`` (skipped for a run without observation normalization);
 4. the frame stack (``n_stack`` frames of ``z`` side by side, oldest first, zeros before the
    first step after :meth:`reset`), as ``VecFrameStack``;
-5. the actor MLP (dense layers with the run's activation; the last layer is SB3's ``action_net``,
-   no activation), giving the deterministic action (the Gaussian's mean);
-6. the action clipped to ``[-1, 1]`` as SB3's ``predict`` does for a Box space
+5. for a recurrent policy (RecurrentPPO), the one-layer LSTM of torch (gates i, f, g, o;
+   ``c = f c + i g``, ``h = o tanh(c)``) whose ``(h, c)`` the runner keeps (zeros at reset), its
+   ``h`` the input of the MLP;
+6. the actor MLP (dense layers with the run's activation; the last layer is SB3's ``action_net``
+   without activation for PPO/A2C/RecurrentPPO, ``tanh`` for SAC's ``mu`` and TD3's last
+   layer), giving the deterministic action;
+7. the action clipped to ``[-1, 1]`` as SB3's ``predict`` does for a Box space
    (``FLAG_SATURATED`` where it was outside);
-7. the map of the env, ``u = u_min + (a + 1)/2 (u_max - u_min)`` (volts for the piezo
+8. the map of the env, ``u = u_min + (a + 1)/2 (u_max - u_min)`` (volts for the piezo
    preset, newtons for the ideal one), saturated to ``[u_min, u_max]``.
 
 Fault (``FLAG_FAULT``): a reading that is NaN or infinite, a frequency reading <= 0, or a
 non-finite action. The command is then ``safe_command`` (stored in the file, by default the
-middle of the command range, the env's command at reset), the frame stack is left as it was
-(the bad sample never enters it) and :attr:`NumpyPolicy.action` is the safe command's action.
+middle of the command range, the env's command at reset), the frame stack and the LSTM state
+are left as they were (the bad sample never enters them) and :attr:`NumpyPolicy.action` is the safe command's action.
 
 The flags are a bit set: ``FLAG_FAULT`` 1, ``FLAG_CLIPPED`` 2, ``FLAG_SATURATED`` 4.
 """
@@ -111,6 +115,11 @@ class NumpyPolicy:
             )
             for i, layer in enumerate(meta["layers"])
         ]
+        self.hidden = int(meta.get("lstm_hidden") or 0)
+        if self.hidden:
+            self.lstm = tuple(
+                np.asarray(arrays[k], dtype=self.dtype) for k in ("lstm_wih", "lstm_whh", "lstm_bih", "lstm_bhh")
+            )
         self.u_min = t(meta["u_min"])
         self.u_max = t(meta["u_max"])
         #: the command of a faulty step (V or N)
@@ -118,6 +127,9 @@ class NumpyPolicy:
         self.batch = batch
         self.scale = np.tile(self.default_scale.astype(self.dtype), (batch, 1))
         self.stack = np.zeros((batch, self.n_stack * self.n_obs), dtype=self.dtype)
+        #: the LSTM state (h, c) per row (recurrent policies; width 0 otherwise)
+        self.h = np.zeros((batch, self.hidden), dtype=self.dtype)
+        self.c = np.zeros((batch, self.hidden), dtype=self.dtype)
         #: the last step's normalized action in [-1, 1] per row
         self.action = np.zeros(batch, dtype=self.dtype)
         #: the last step's flags per row (FLAG_* bits)
@@ -137,6 +149,8 @@ class NumpyPolicy:
         """Zero the frame stack (all rows, or the boolean mask / indices ``rows``)."""
         sel = slice(None) if rows is None else rows
         self.stack[sel] = 0.0
+        self.h[sel] = 0.0
+        self.c[sel] = 0.0
         self.action[sel] = 0.0
         self.flags[sel] = 0
 
@@ -153,6 +167,15 @@ class NumpyPolicy:
         self.scale[sel, 2] = omega * omega * x_ref
 
     # ------------------------------------------------------------------ step
+    def _lstm_step(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The LSTM's new ``(h, c)`` for the input ``x`` from the kept state (torch's equations)."""
+        w_ih, w_hh, b_ih, b_hh = self.lstm
+        gates = x @ w_ih.T + b_ih + self.h @ w_hh.T + b_hh
+        i, f, g, o = np.split(gates, 4, axis=1)
+        sig = lambda v: 1.0 / (1.0 + np.exp(-v))  # noqa: E731
+        c = sig(f) * self.c + sig(i) * np.tanh(g)
+        return sig(o) * np.tanh(c), c
+
     def step(self, readings: Any) -> tuple[Any, Any]:
         """One control step: ``(command, flags)`` for the readings (shape ``(n_obs,)`` for a
         one-row policy, or ``(batch, n_obs)``); scalars for a single reading vector."""
@@ -172,6 +195,9 @@ class NumpyPolicy:
             n = self.n_obs
             stack = np.concatenate([self.stack[:, n:], z], axis=1) if self.n_stack > 1 else z
             h = stack
+            if self.hidden:
+                h, c = self._lstm_step(stack)
+                h_new = h
             for w, b, act, alpha in self.layers:
                 h = activate(h @ w.T + b, act, alpha)
             a = h[:, 0]
@@ -183,6 +209,9 @@ class NumpyPolicy:
         u = np.where(fault, self.safe_command, u).astype(self.dtype)
         self.action = np.where(fault, safe_action, a).astype(self.dtype)
         self.stack = np.where(fault[:, None], self.stack, stack).astype(self.dtype)
+        if self.hidden:
+            self.h = np.where(fault[:, None], self.h, h_new).astype(self.dtype)
+            self.c = np.where(fault[:, None], self.c, c).astype(self.dtype)
         flags = np.where(fault, FLAG_FAULT, FLAG_CLIPPED * clipped + FLAG_SATURATED * saturated).astype(np.int32)
         self.flags = flags
         if single:

@@ -29,8 +29,8 @@ from ..sb3_loader import (
 )
 from .policy import PolicySpec, spec_from_sb3
 
-#: The algorithms whose policies export (an ActorCriticPolicy with an MLP actor).
-EXPORTABLE_ALGOS = ("ppo", "a2c")
+#: The algorithms whose policies export (their MlpPolicy actors; see :mod:`.policy`).
+EXPORTABLE_ALGOS = ("ppo", "a2c", "sac", "td3", "ddpg", "ppo_lstm")
 PRETRAINED_PREFIX = "pretrained:"
 
 
@@ -124,15 +124,10 @@ def load_run(run: str | Path, vecnormalize: str | Path | None = None) -> LoadedR
         )
     source = locate_model(run, vecnormalize)
     algo = source.algo or algorithm_of_zip(source.model)
-    if algo == "ppo_lstm":
-        raise ValueError(
-            f"{text}: the run trained RecurrentPPO (ppo_lstm); exporting an LSTM policy is not supported yet "
-            "(only feed-forward PPO/A2C MlpPolicy actors, with or without frame_stack)"
-        )
     if algo not in EXPORTABLE_ALGOS:
         raise ValueError(
             f"{text}: the run trained {algo or 'an unknown algorithm'}; exporting is supported for "
-            f"{', '.join(EXPORTABLE_ALGOS)} (MlpPolicy actors) only, not SAC/TD3/DDPG's squashed actors"
+            f"{', '.join(EXPORTABLE_ALGOS)} (MlpPolicy actors) only"
         )
     if source.env_id is None:
         raise ValueError(
