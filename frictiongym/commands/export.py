@@ -17,8 +17,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "artefact carrying its provenance. See docs/deploying.md.",
         epilog="Formats: numpy (policy.npz + policy_runner.py, loads without torch), c (NAME.h + NAME.c, C99, no "
         "allocation, libm only, float32 with -DNAME_FLOAT32), onnx (policy.onnx float32 + policy_float64.onnx, "
-        "opset 17; the onnx extra: pip install 'frictiongym[export]'). Exported: PPO and A2C MlpPolicy actors, with "
-        "or without frame_stack; SAC, TD3 and RecurrentPPO are refused.",
+        "opset 17; the onnx extra: pip install 'frictiongym[export]'). Exported: the MlpPolicy actors of PPO, A2C, SAC, "
+        "TD3/DDPG and RecurrentPPO (one-layer LSTM), with or without frame_stack; anything else is refused naming "
+        "what is unsupported.",
     )
     p.add_argument(
         "run", metavar="RUN", help="a run folder of frictiongym train or rl-zoo3 (pretrained:NAME: none exist yet)"
