@@ -23,6 +23,7 @@ nav:
   - Agents: agents.md
   - Evaluation & suites: evaluation.md
   - Training & compare: training.md
+  - Deploying a policy: deploying.md
   - CLI reference: cli.md
   - API reference:
       - api/index.md

@@ -149,7 +149,7 @@ unsigned long {name}_state_size(void);
 #endif /* {up}_H */
 """
     weights = "".join(
-        _array(f"{name}_w{i}", d.weight, name) + _array(f"{name}_b{i}", d.bias, name) for i, d in enumerate(spec.layers)
+        _array(f"{name}_w{i}", d.weight.T, name) + _array(f"{name}_b{i}", d.bias, name) for i, d in enumerate(spec.layers)
     )
     consts = (
         _array(f"{name}_scale0", spec.scale, name)
@@ -237,24 +237,29 @@ unsigned long {name}_state_size(void);
 #define {up}_U_MAX (({name}_real){_num(spec.u_max)})
 #define {up}_ADAPTIVE {adaptive}
 
-/* y = act(W x + b), W row-major (n_out, n_in); act: 0 identity, 1 tanh, 2 relu, 3 elu, 4 leaky relu, 5 sigmoid */
-static void {name}_dense(const {name}_real *w, const {name}_real *b, const {name}_real *x, {name}_real *y,
+/* y = act(W x + b) with W stored transposed, wt[i * n_out + o] = W[o][i]: the inner loop runs over
+   the outputs (contiguous, independent sums the compiler can vectorize), each output summed over
+   the inputs in order; act: 0 identity, 1 tanh, 2 relu, 3 elu, 4 leaky relu, 5 sigmoid */
+static void {name}_dense(const {name}_real *wt, const {name}_real *b, const {name}_real *x, {name}_real *y,
                          int n_out, int n_in, int act, {name}_real alpha)
 {{
     int o, i;
+    for (o = 0; o < n_out; ++o) y[o] = b[o];
+    for (i = 0; i < n_in; ++i) {{
+        const {name}_real xi = x[i], *col = wt + (long)i * n_out;
+        for (o = 0; o < n_out; ++o) y[o] += col[o] * xi;
+    }}
     for (o = 0; o < n_out; ++o) {{
-        const {name}_real *row = w + (long)o * n_in;
-        {name}_real acc = b[o];
-        for (i = 0; i < n_in; ++i) acc += row[i] * x[i];
+        {name}_real v = y[o];
         switch (act) {{
-        case 1: acc = R_TANH(acc); break;
-        case 2: acc = acc > 0 ? acc : 0; break;
-        case 3: acc = acc > 0 ? acc : alpha * R_EXPM1(acc); break;
-        case 4: acc = acc >= 0 ? acc : alpha * acc; break;
-        case 5: acc = 1 / (1 + R_EXP(-acc)); break;
+        case 1: v = R_TANH(v); break;
+        case 2: v = v > 0 ? v : 0; break;
+        case 3: v = v > 0 ? v : alpha * R_EXPM1(v); break;
+        case 4: v = v >= 0 ? v : alpha * v; break;
+        case 5: v = 1 / (1 + R_EXP(-v)); break;
         default: break;
         }}
-        y[o] = acc;
+        y[o] = v;
     }}
 }}
 
