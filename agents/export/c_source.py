@@ -149,7 +149,8 @@ unsigned long {name}_state_size(void);
 #endif /* {up}_H */
 """
     weights = "".join(
-        _array(f"{name}_w{i}", d.weight.T, name) + _array(f"{name}_b{i}", d.bias, name) for i, d in enumerate(spec.layers)
+        _array(f"{name}_w{i}", d.weight.T, name) + _array(f"{name}_b{i}", d.bias, name)
+        for i, d in enumerate(spec.layers)
     )
     consts = (
         _array(f"{name}_scale0", spec.scale, name)

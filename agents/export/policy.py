@@ -228,9 +228,9 @@ def _replace(spec: PolicySpec, **changes: Any) -> PolicySpec:
 def policy_kind(model: Any) -> str:
     """``"actor_critic"``, ``"sac"``, ``"td3"`` or ``"recurrent"`` for an exportable SB3 model;
     ValueError naming what is unsupported otherwise (module docstring)."""
-    policy = getattr(model, "policy", None)
+    policy: Any = getattr(model, "policy", None)
     cls, algo = type(policy).__name__, type(model).__name__
-    actor = getattr(policy, "actor", None)
+    actor: Any = getattr(policy, "actor", None)
     if hasattr(policy, "lstm_actor"):
         kind = "recurrent"
         lstm = policy.lstm_actor

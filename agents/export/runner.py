@@ -188,10 +188,10 @@ class NumpyPolicy:
             y = np.where(self.log_entry, np.log(r / self.log_ref), r) / self.scale
             fault = ~np.isfinite(y).all(axis=1)
             clipped = (np.abs(y) > self.obs_bound).any(axis=1)
-            y = np.clip(y, -self.obs_bound, self.obs_bound)
+            y = np.minimum(np.maximum(y, -self.obs_bound), self.obs_bound)  # np.clip costs 5x more per call
             z = (y - self.mean) / self.std
             if self.obs_clip is not None:
-                z = np.clip(z, -self.obs_clip, self.obs_clip)
+                z = np.minimum(np.maximum(z, -self.obs_clip), self.obs_clip)
             n = self.n_obs
             stack = np.concatenate([self.stack[:, n:], z], axis=1) if self.n_stack > 1 else z
             h = stack
@@ -203,8 +203,9 @@ class NumpyPolicy:
             a = h[:, 0]
             fault |= ~np.isfinite(a)
         saturated = (a < -1.0) | (a > 1.0)
-        a = np.clip(a, -1.0, 1.0)
-        u = np.clip(self.u_min + (self.dtype.type(0.5) * (a + 1.0)) * (self.u_max - self.u_min), self.u_min, self.u_max)
+        a = np.minimum(np.maximum(a, -1.0), 1.0)
+        u = self.u_min + (self.dtype.type(0.5) * (a + 1.0)) * (self.u_max - self.u_min)
+        u = np.minimum(np.maximum(u, self.u_min), self.u_max)
         safe_action = 2.0 * (self.safe_command - self.u_min) / (self.u_max - self.u_min) - 1.0
         u = np.where(fault, self.safe_command, u).astype(self.dtype)
         self.action = np.where(fault, safe_action, a).astype(self.dtype)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -33,7 +34,8 @@ ONNX_FILES = {"float32": "policy.onnx", "float64": "policy_float64.onnx"}
 
 def write_numpy(spec: PolicySpec, out: Path) -> list[Path]:
     npz = out / NPZ_FILE
-    np.savez(npz, meta=np.array(json.dumps(spec.meta(), default=str)), **spec.arrays())
+    arrays: dict[str, Any] = {"meta": np.array(json.dumps(spec.meta(), default=str)), **spec.arrays()}
+    np.savez(npz, **arrays)
     runner = out / RUNNER_FILE
     runner.write_text(Path(__file__).with_name("runner.py").read_text())
     return [npz, runner]
