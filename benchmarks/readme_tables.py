@@ -461,7 +461,46 @@ def specialists() -> str:
 
 
 #: Block name -> renderer.
+def export() -> str:
+    """Per-step time of each exported policy beside SB3's predict (bench_export.py)."""
+    rec = load("export")
+    rows = []
+    for n in rec["result"]["nets"]:
+        t, err = n["step_time_us"], n["max_action_error_fraction_of_range"]
+        f64 = max(err["c_float64"], err["numpy_float64"], err["onnx_float64"])
+        f32 = max(err["c_float32"], err["numpy_float32"], err["onnx_float32"])
+        rows.append(
+            [
+                "x".join(map(str, n["net_arch"]))
+                + (f" (trained {n['trained_frames']} frames)" if n["trained_frames"] else ""),
+                f"{n['flops_per_step']}",
+                f"{t['c_float64_O2']:.2f}",
+                f"{t['c_float32_O2']:.2f}",
+                f"{t['numpy_float64']:.1f}",
+                f"{t['onnxruntime_float32']:.1f}",
+                f"{t['sb3_predict']:.1f}",
+                f"{100 * n['fraction_of_control_period']['c_float64_O2']:.2f} %",
+                f"{f64:.1e} / {f32:.1e}",
+                f"{n['closed_loop_c_float64']['ratio']:.6f}",
+            ]
+        )
+    header = [
+        "net",
+        "flops/step",
+        "C f64 -O2 (us)",
+        "C f32 -O2 (us)",
+        "NumPy (us)",
+        "onnxruntime (us)",
+        "SB3 predict (us)",
+        "C f64 / 500 us",
+        "max action error f64 / f32",
+        "closed-loop P_dis C / SB3",
+    ]
+    return table(header, rows) + "\n\n" + source("export", rec)
+
+
 TABLES: dict[str, Callable[[], str]] = {
+    "export": export,
     "compare": compare,
     "compare_harmonic": compare_harmonic,
     "optimum_control_rate": optimum_control_rate,
