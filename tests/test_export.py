@@ -214,13 +214,14 @@ def test_the_exported_command_is_the_envs_map_of_the_action(nominal: dict[str, A
             )
 
 
-@pytest.fixture(scope="module")
-def generalist(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
-    """A [256, 256] PPO run (ppo_generalist.yml) with obs_range=adaptive and the frequency entry,
-    and its sequences on every scenario of the frequency suite (ideal preset)."""
-    root = tmp_path_factory.mktemp("generalist")
+@pytest.fixture(scope="module", params=["ideal", "piezo"])
+def generalist(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """A [256, 256] PPO run (ppo_generalist.yml) with obs_range=adaptive and the frequency entry on
+    the frequency suite's training scenario of one actuator, and its sequences on every scenario
+    of the suite with that actuator (9 each: the suite's 18 over both parameters)."""
+    root = tmp_path_factory.mktemp(f"generalist_{request.param}")
     suite = load_suite("frequency")
-    train = next(sc for sc in suite.train if sc.params.actuator == "ideal")
+    train = next(sc for sc in suite.train if sc.params.actuator == request.param)
     run = make_run(root, train, hyperparams="ppo_generalist.yml", head_gain=20.0)
     loaded = load_run(run)
     spec = spec_of_run(loaded)
@@ -229,7 +230,7 @@ def generalist(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     seqs = [
         (sc.replace(**options), record(agent, sc.replace(**options), steps=60))
         for sc in suite.scenarios
-        if sc.params.actuator == "ideal"
+        if sc.params.actuator == request.param
     ]
     return {"loaded": loaded, "spec": spec, "seqs": seqs, "controllers": Controllers(spec, root / "export")}
 
@@ -272,6 +273,13 @@ def test_the_compiled_c_controller_reaches_the_sb3_policys_power_in_closed_loop(
     assert abs(result.ratio - 1.0) <= 1e-3, f"P_dis ratio C / SB3 = {result.ratio:.6f}"
     flags = np.concatenate(agent.flag_history)
     assert not (flags & FLAG_FAULT).any()
+    # the paper preset (volts) in closed loop, through its own run's export
+    paper_loaded, paper_spec, paper_folder = nominal["paper"]
+    paper = Controllers(paper_spec, paper_folder / "closed_loop")
+    agent = ExportedAgent(paper.make("c-float64", batch=len(seeds)), paper_spec)
+    result = closed_loop(agent, paper_loaded.model, paper_loaded.vecnormalize, paper_loaded.scenario, seeds)
+    assert np.all(result.p_dis_sb3 > 1.0)
+    assert abs(result.ratio - 1.0) <= 1e-3, f"paper preset: P_dis ratio C / SB3 = {result.ratio:.6f}"
 
 
 # ---------------------------------------------------------------------------- NaN, clipping, saturation
