@@ -7,7 +7,10 @@ only a policy whose every part matters. The references are the SB3 policy in flo
 (:func:`~frictiongym.agents.export.policy.sb3_reference_actions`); the observation sequences
 are recorded from the env driven by the SB3 policy, on the ``nominal`` suite and (for a
 generalist with ``obs_range="adaptive"`` and the frequency entry) on the ``frequency`` suite.
-Errors are compared in the normalized action space, as a fraction of its range (2).
+Errors are compared in the normalized action space, as a fraction of its range (2). The
+frequency suite, the other algorithms and the closed loops are ``slow`` (about 2 minutes of the
+file's 3 on a busy 2-core machine); ``-m "not slow"`` keeps the nominal suite, the frame stack,
+the NaN/saturation answers, the artefacts and the refusals.
 """
 
 from __future__ import annotations
@@ -222,7 +225,7 @@ def generalist(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPath
     root = tmp_path_factory.mktemp(f"generalist_{request.param}")
     suite = load_suite("frequency")
     train = next(sc for sc in suite.train if sc.params.actuator == request.param)
-    run = make_run(root, train, hyperparams="ppo_generalist.yml", head_gain=20.0)
+    run = make_run(root, train, hyperparams="ppo_generalist.yml", head_gain=200.0)
     loaded = load_run(run)
     spec = spec_of_run(loaded)
     agent = SB3ModelAgent(loaded.model, loaded.vecnormalize)
@@ -235,12 +238,16 @@ def generalist(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPath
     return {"loaded": loaded, "spec": spec, "seqs": seqs, "controllers": Controllers(spec, root / "export")}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key", ALL_FORMATS)
 def test_exports_equal_the_sb3_generalist_on_the_frequency_suite(generalist: dict[str, Any], key: str) -> None:
     needs(key)
     spec = generalist["spec"]
     assert spec.obs_range == "adaptive" and spec.names[-1] == "frequency" and spec.net_arch == [256, 256]
     assert len(generalist["seqs"]) == 9
+    loaded = generalist["loaded"]
+    refs = [sb3_reference_actions(loaded.model, loaded.vecnormalize, o) for _, o in generalist["seqs"]]
+    assert min(np.ptp(r) for r in refs) > 0.2, "the test policy should move the action in every scenario"
     err = max_error(generalist["loaded"], spec, generalist["controllers"], key, generalist["seqs"])
     assert err <= TOL[generalist["controllers"].formats[key][1]], f"{key}: max error {err:.3g} of the action range"
 
@@ -262,6 +269,7 @@ def test_a_frame_stacked_export_equals_the_sb3_policy(tmp_path: Path, key: str) 
 
 
 # ---------------------------------------------------------------------------- closed loop
+@pytest.mark.slow
 @pytest.mark.skipif(not HAS_CC, reason=NO_CC)
 def test_the_compiled_c_controller_reaches_the_sb3_policys_power_in_closed_loop(nominal: dict[str, Any]) -> None:
     loaded, spec, controllers = nominal["loaded"], nominal["spec"], nominal["controllers"]
@@ -413,6 +421,7 @@ def other_algo(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPath
     return {"loaded": loaded, "spec": spec, "seqs": [(sc, obs)], "controllers": Controllers(spec, root / "export")}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key", ALL_FORMATS)
 def test_sac_td3_and_recurrent_ppo_export_equal_their_sb3_policy(other_algo: dict[str, Any], key: str) -> None:
     needs(key)
@@ -425,6 +434,7 @@ def test_sac_td3_and_recurrent_ppo_export_equal_their_sb3_policy(other_algo: dic
     assert err <= TOL[other_algo["controllers"].formats[key][1]], f"{loaded.algo}/{key}: {err:.3g} of the range"
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not HAS_CC, reason=NO_CC)
 def test_the_c_controllers_of_sac_td3_and_recurrent_ppo_match_in_closed_loop(other_algo: dict[str, Any]) -> None:
     loaded, spec = other_algo["loaded"], other_algo["spec"]
