@@ -390,6 +390,23 @@ def test_the_cli_writes_each_format_with_its_provenance(
     assert len(prov["model_sha256"]) == 64 and "export_commit" in prov
 
 
+@pytest.mark.skipif(not HAS_CC, reason=NO_CC)
+def test_the_c_name_and_the_safe_command_are_options(
+    nominal: dict[str, Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    run = str(nominal["run"])
+    argv = ["export", run, "--format", "c", "--out", str(tmp_path), "--name", "damper_ctl", "--safe-command", "20"]
+    assert main(argv) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["damper_ctl.c", "damper_ctl.h"]
+    lib = c_runtime.compile_shared(tmp_path / "damper_ctl.c", tmp_path / "libdamper.so", float32=True)
+    ctl = c_runtime.CPolicy(lib, "damper_ctl", nominal["spec"].n_obs, float32=True)
+    assert ctl.step(np.full(nominal["spec"].n_obs, np.nan)) == (pytest.approx(20.0), FLAG_FAULT)
+    capsys.readouterr()
+    assert main([*argv[:-1], "250"]) == 2
+    err = capsys.readouterr().err
+    assert "safe command must lie in the command range [0, 200] N" in err and len(err.strip().splitlines()) == 1
+
+
 def test_the_numpy_runner_loads_and_runs_without_torch(nominal: dict[str, Any], tmp_path: Path) -> None:
     write_format(nominal["spec"], "numpy", tmp_path)
     spec = nominal["spec"]

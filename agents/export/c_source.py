@@ -78,7 +78,8 @@ def header_comment(spec: PolicySpec, name: str) -> str:
         f"Observation range: {spec.obs_range}"
         + (" (call set_reference with the tone's X_ref and omega)." if spec.obs_range == "adaptive" else "."),
         f"Fault answer: a non-finite reading (or a frequency <= 0) gives the safe command "
-        f"({spec.safe_command:g} {spec.command_unit} unless changed) and the FAULT flag; the frame stack is kept.",
+        f"({spec.safe_command:g} {spec.command_unit} unless changed) and the FAULT flag; the frame stack "
+        "and the LSTM state are kept.",
     ]
     return "/*\n" + "\n".join(_comment((" * " + line).rstrip()) for line in lines) + "\n */\n"
 

@@ -24,6 +24,7 @@ with the critic's features in another way than SB3's default, an activation not 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -116,7 +117,7 @@ class PolicySpec:
     obs_clip: float | None
     #: frames stacked by the run (1: none)
     frame_stack: int
-    #: the actor: hidden layers, then the action layer (activation ``identity``)
+    #: the actor: hidden layers, then the action layer (``identity``; ``tanh`` for SAC and TD3)
     layers: tuple[Dense, ...]
     #: the command range (V for the piezo preset, N for the ideal one)
     u_min: float
@@ -153,7 +154,7 @@ class PolicySpec:
 
     def flops(self) -> int:
         """Floating-point operations per step (a multiply-add counted as 2; activations as 1 each)."""
-        n = 2 * self.frame_stack * self.n_obs * 3  # scale, clip and normalize
+        n = 6 * self.n_obs  # this step's frame: scale, clip, normalize, clip
         if self.lstm is not None:
             four_h, inp = self.lstm.weight_ih.shape
             n += 2 * four_h * (inp + self.lstm.hidden) + 2 * four_h + 6 * self.lstm.hidden
@@ -215,13 +216,7 @@ class PolicySpec:
             raise ValueError(
                 f"the safe command must lie in the command range [{self.u_min:g}, {self.u_max:g}] {self.command_unit}, got {command!r}"
             )
-        return _replace(self, safe_command=float(command))
-
-
-def _replace(spec: PolicySpec, **changes: Any) -> PolicySpec:
-    import dataclasses
-
-    return dataclasses.replace(spec, **changes)
+        return dataclasses.replace(self, safe_command=float(command))
 
 
 # ---------------------------------------------------------------------------- SB3
