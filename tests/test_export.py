@@ -407,6 +407,27 @@ def test_the_c_name_and_the_safe_command_are_options(
     assert "safe command must lie in the command range [0, 200] N" in err and len(err.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("fmt", ["numpy", "c", "onnx"])
+def test_the_cli_closed_loop_check_on_another_scenario(
+    nominal: dict[str, Any], tmp_path: Path, fmt: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    if fmt == "c" and not HAS_CC:
+        pytest.skip(NO_CC)
+    if fmt == "onnx" and not HAS_ORT:
+        pytest.skip(NO_ORT)
+    scenario = tmp_path / "scenario.json"
+    scenario.write_text(json.dumps({"env_id": "frictiongym/FrictionDamperIdeal-v0", "frequency": 100.0}))
+    argv = ["export", str(nominal["run"]), "--format", fmt, "--out", str(tmp_path / fmt), "--check"]
+    assert main([*argv, "--scenario", str(scenario), "--seeds", "2", "--duration", "0.1"]) == 0
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    assert line.startswith("closed loop, 2 episodes of 0.1 s") and "(within 0.1 %)" in line, line
+    paper = tmp_path / "paper.json"
+    paper.write_text(json.dumps({"env_id": "frictiongym/FrictionDamper-v0"}))
+    assert main([*argv, "--scenario", str(paper)]) == 2
+    assert "another actuator" in capsys.readouterr().err
+
+
 def test_the_numpy_runner_loads_and_runs_without_torch(nominal: dict[str, Any], tmp_path: Path) -> None:
     write_format(nominal["spec"], "numpy", tmp_path)
     spec = nominal["spec"]

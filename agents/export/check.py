@@ -14,6 +14,7 @@ drive the env with it; :func:`closed_loop` runs it and the SB3 policy from the s
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -162,8 +163,74 @@ def closed_loop(
     return ClosedLoop(p_dis_sb3=run(sb3), p_dis_exported=run(agent))
 
 
+def controller_for(fmt: str, folder: str | Path, spec: PolicySpec, batch: int, name: str = "fg_policy") -> Any:
+    """The controller of the artefact of format ``fmt`` written in ``folder`` with ``batch``
+    rows: the NumPy runner (float64), the C file compiled with the system compiler (float64,
+    into a temporary folder), or ``policy.onnx`` in onnxruntime (float32)."""
+    folder = Path(folder)
+    if fmt == "numpy":
+        from .runner import NumpyPolicy
+
+        return NumpyPolicy.load(folder / "policy.npz", batch=batch)
+    if fmt == "c":
+        import tempfile
+
+        from .c_runtime import CPolicy, compile_shared
+
+        build = Path(tempfile.mkdtemp(prefix="frictiongym-export-"))
+        lib = compile_shared(folder / f"{name}.c", build / f"lib{name}.so")
+        return CPolicy(lib, name, spec.n_obs, batch=batch)
+    if fmt == "onnx":
+        from .onnx_graph import OnnxPolicy
+
+        return OnnxPolicy(folder / "policy.onnx", batch=batch)
+    raise ValueError(f"no controller for the format {fmt!r}")
+
+
+def check_artefact(
+    fmt: str,
+    folder: str | Path,
+    loaded: Any,
+    spec: PolicySpec,
+    scenario: Scenario | None = None,
+    seeds: list[int] | None = None,
+    duration: float = 0.5,
+    transient: float = 0.1,
+    name: str = "fg_policy",
+) -> ClosedLoop:
+    """The closed-loop check of a written artefact against the run's SB3 policy on ``scenario``
+    (default: the run's own, which must not randomize the tone for an adaptive policy), with
+    the SB3 policy's observation options applied (:func:`closed_loop`)."""
+    from frictiongym.envs.spaces import obs_scales
+
+    sc = loaded.scenario if scenario is None else scenario.replace(**loaded.scenario.observation_options())
+    if spec.obs_range == "adaptive" and sc.is_randomized:
+        raise ValueError(
+            f"the closed-loop check of an obs_range='adaptive' policy needs a scenario with a fixed tone "
+            f"({sc.label} is randomized per episode); pass --scenario FILE"
+        )
+    p = sc.params
+    if (p.u_min, p.u_max) != (spec.u_min, spec.u_max):
+        raise ValueError(
+            f"the policy commands [{spec.u_min:g}, {spec.u_max:g}] {spec.command_unit}; {sc.label} has the command "
+            f"range [{p.u_min:g}, {p.u_max:g}] (another actuator): check it on a scenario of its own actuator"
+        )
+    seeds = list(seeds or [1, 2, 3, 4])
+    controller = controller_for(fmt, folder, spec, len(seeds), name)
+    scale = obs_scales(sc.params, sc.full_state, sc.obs_frequency, sc.obs_range)
+    if spec.obs_range == "adaptive":
+        if hasattr(controller, "set_scale"):
+            controller.set_scale(scale)
+        else:
+            controller.set_reference(float(scale[0]), float(scale[1] / scale[0]))
+    agent = ExportedAgent(controller, spec, scale=scale)
+    return closed_loop(agent, loaded.model, loaded.vecnormalize, sc, seeds, spec.frame_stack, duration, transient)
+
+
 __all__ = [
     "ClosedLoop",
+    "check_artefact",
+    "controller_for",
     "ExportedAgent",
     "closed_loop",
     "exported_actions",

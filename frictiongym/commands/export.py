@@ -37,15 +37,47 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--vecnormalize", default=None, metavar="PATH", help="the run's VecNormalize statistics (if not found)"
     )
+    p.add_argument(
+        "--check",
+        action="store_true",
+        help="then run the artefact (C compiled with the system compiler, NumPy, or onnxruntime) and the SB3 policy "
+        "in closed loop from the same seeds and print both P_dis; exit 1 if they differ by more than 0.1 %%",
+    )
+    p.add_argument(
+        "--scenario",
+        default=None,
+        metavar="FILE",
+        help="scenario file (YAML/JSON) of the check (default: the run's own scenario)",
+    )
+    p.add_argument("--seeds", type=int, default=4, metavar="N", help="episodes of the check (default 4)")
+    p.add_argument("--duration", type=float, default=0.5, help="episode length of the check, s (default 0.5)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiongym.agents.export.write import export_run
+    from frictiongym.agents.export.source import load_run, spec_of_run
+    from frictiongym.agents.export.write import write_format
 
-    paths = export_run(
-        args.run, args.format, args.out, name=args.name, safe_command=args.safe_command, vecnormalize=args.vecnormalize
-    )
-    for path in paths:
+    if args.seeds < 1:
+        raise ValueError(f"--seeds must be >= 1, got {args.seeds}")
+    loaded = load_run(args.run, args.vecnormalize)
+    spec = spec_of_run(loaded, safe_command=args.safe_command)
+    for path in write_format(spec, args.format, args.out, name=args.name):
         print(path)
-    return 0
+    if not args.check:
+        return 0
+    from frictiongym.agents.export.check import check_artefact
+    from frictiongym.envs.scenario import Scenario
+
+    scenario = Scenario.from_file(args.scenario) if args.scenario else None
+    seeds = list(range(1, args.seeds + 1))
+    result = check_artefact(
+        args.format, args.out, loaded, spec, scenario, seeds, args.duration, min(0.1, args.duration / 5), args.name
+    )
+    ok = abs(result.ratio - 1.0) <= 1e-3
+    print(
+        f"closed loop, {len(seeds)} episodes of {args.duration:g} s: P_dis SB3 {result.p_dis_sb3.mean():.6g} W, "
+        f"{args.format} {result.p_dis_exported.mean():.6g} W, ratio {result.ratio:.6f} "
+        f"({'within' if ok else 'NOT within'} 0.1 %)"
+    )
+    return 0 if ok else 1
