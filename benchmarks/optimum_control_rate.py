@@ -53,7 +53,7 @@ def main() -> None:
                     "power_w": res.power,
                     "structured_power_w": res.structured_power,
                     "power_adapted_w": res.power_adapted,
-                    "adapted_spread": res.adapted_spread,
+                    "adapted_spread": res.offset_spread,
                     "source": res.source,
                     "offset_spread": res.offset_spread,
                     "best_constant_w": best_const,
