@@ -15,6 +15,11 @@ Per scenario (``LABEL`` the scenario label):
 * ``time_LABEL.png``: time histories of the last three periods (Fig. 8): displacement,
   excitation and friction forces, normal force.
 
+Every figure shows every evaluated agent, each in the same colour in all of them. With more
+than :data:`MAX_CURVES` agents the time histories are grouped: one column of panels per group,
+every group holding the subject agents (:func:`subject_agents`: the trained policies and the
+reference, ``optimal`` or else ``best-constant``) and its share of the others.
+
 Without the single tone there is no period: both figures show the last :data:`NON_TONE_WINDOW`
 of the episode, and the loops carry no energy per cycle.
 
@@ -37,8 +42,10 @@ from frictiongym.envs.io import atomic_write_bytes
 
 from .evaluate import EvalResult, ScenarioResult
 
-#: Agents drawn in the loop and time-history plots (the first ones of the list).
-MAX_CURVES = 8
+#: The most curves one panel of the time-history figure holds; more agents are grouped.
+MAX_CURVES = 6
+#: The reference agent a report is about: the achievable optimum, else the best constant.
+REFERENCE_AGENTS = ("optimal", "best-constant")
 DPI = 120
 #: Axis labels shared with :mod:`frictiongym.eval.paper` (one name per quantity).
 P_DIS = r"$P_\mathrm{dis}$ (W)"
@@ -51,6 +58,44 @@ X_MM = r"displacement $x$ (mm)"
 def slug(label: str) -> str:
     """A file-name-safe version of a scenario label."""
     return re.sub(r"[^A-Za-z0-9._=-]+", "_", label).strip("_") or "scenario"
+
+
+def _base_name(agent: str) -> str:
+    """The agent's kind: ``ppo`` of ``ppo:runs/x`` or ``ppo-stack8``."""
+    return agent.split(":")[0].split("-stack")[0]
+
+
+def subject_agents(names: list[str]) -> list[str]:
+    """The agents a report is about, drawn in every group: the trained policies (any algorithm
+    of :data:`frictiongym.agents.sb3_loader.ALGORITHMS`) and the first of
+    :data:`REFERENCE_AGENTS` that was evaluated."""
+    from frictiongym.agents.sb3_loader import ALGORITHMS, AUTO_ALGO
+
+    trained = [n for n in names if _base_name(n) in (*ALGORITHMS, AUTO_ALGO)]
+    reference = next((r for r in REFERENCE_AGENTS if r in names), None)
+    return [n for n in names if n in trained or n == reference]
+
+
+def agent_groups(names: list[str], size: int = MAX_CURVES) -> list[list[str]]:
+    """``names`` in groups of at most ``size`` (more only where the subjects alone are more):
+    one group when they fit, else every group has the subject agents and an even share of the
+    others, each in the order of ``names``. Every name is in at least one group."""
+    if len(names) <= size:
+        return [list(names)]
+    subjects = subject_agents(names)
+    others = [n for n in names if n not in subjects]
+    room = max(1, size - len(subjects))
+    n_groups = math.ceil(len(others) / room)
+    per = math.ceil(len(others) / n_groups)
+    return [[n for n in names if n in subjects or n in others[g * per : (g + 1) * per]] for g in range(n_groups)]
+
+
+def agent_colors(names: list[str]) -> dict[str, Any]:
+    """One colour per agent, the same in every figure of a scenario (tab10, tab20 past ten)."""
+    from matplotlib import colormaps
+
+    cmap = colormaps["tab10" if len(names) <= 10 else "tab20"]
+    return {n: cmap(i % cmap.N) for i, n in enumerate(names)}
 
 
 def _new_figure(width: float, height: float, rows: int = 1, cols: int = 1) -> tuple[Any, Any]:
@@ -100,9 +145,7 @@ def bar_chart(s: ScenarioResult, path: Path) -> Path:
     )
     ax.set_title(f"{s.label}: mean {'steady-state' if s.scenario.is_tone else 'measured'} power")
     ax.grid(axis="y", alpha=0.3)
-    ax.legend(
-        loc="upper center", bbox_to_anchor=(0.5, -0.32 if len(names) > 1 else -0.2), ncol=2, fontsize=8, frameon=False
-    )
+    _legend_right(ax)  # beside the axes: long agent names below it never run into the legend
     return _save(fig, path)
 
 
@@ -120,13 +163,15 @@ def power_vs_normal_force(s: ScenarioResult, path: Path) -> Path:
     )
     ax.plot(s.sweep["a_over_f"], s.sweep["p_dis_w"], "ko-", ms=3, lw=0.8, label="simulated constant command")
     ax.axvline(1.0 / math.sqrt(2.0), color="tab:gray", ls="--", lw=1, label="a/F = 0.707, Eq. 15")
-    markers = "sD^v<>ph*"
+    markers = "sD^v<>ph*PX"
+    colors = agent_colors([ag.agent for ag in s.agents])
     for i, ag in enumerate(s.agents):
         ax.errorbar(
             ag.a_over_f,
             ag.power.mean,
             yerr=ag.power.half_width or 0.0,
             fmt=markers[i % len(markers)],
+            color=colors[ag.agent],
             ms=6,
             capsize=3,
             label=f"{ag.agent} (at its mean $F_\\mathrm{{N}}$)",
@@ -173,9 +218,10 @@ def _fine(ag: Any) -> dict[str, np.ndarray]:
 
 
 def friction_loops(s: ScenarioResult, path: Path) -> Path:
-    agents = [ag for ag in s.agents[:MAX_CURVES] if ag.trace]
+    colors = agent_colors([ag.agent for ag in s.agents])
+    agents = [ag for ag in s.agents if ag.trace]
     n = max(1, len(agents))
-    cols = min(n, 3)
+    cols = min(n, 3 if n <= 9 else 4)
     rows = int(math.ceil(n / cols))
     fig, axes = _new_figure(3.3 * cols + 0.4, 3.0 * rows + 0.6, rows=rows, cols=cols)
     duration, window = _window(s, 2.0)
@@ -187,7 +233,7 @@ def friction_loops(s: ScenarioResult, path: Path) -> Path:
         tr = _fine(ag)
         w = _last(s, tr, duration)
         x_mm, f = tr["x"][w, 0] * 1e3, tr["f_fric"][w, 0]
-        ax.plot(x_mm, f, lw=1.2, color=f"C{i}")
+        ax.plot(x_mm, f, lw=1.2, color=colors[ag.agent])
         title = f"{ag.agent}\n{ag.power.mean:.2f} W"
         if s.scenario.is_tone:  # the energy per cycle (the loop's area) from the measured power
             title += f" = {1e3 * ag.power.mean / s.params.frequency:.0f} mJ per cycle"
@@ -207,34 +253,52 @@ def friction_loops(s: ScenarioResult, path: Path) -> Path:
 
 
 def time_histories(s: ScenarioResult, path: Path) -> Path:
-    fig, axes = _new_figure(7.5, 7.0, rows=3)
+    agents = [ag for ag in s.agents if _fine(ag)]
+    colors = agent_colors([ag.agent for ag in s.agents])
+    groups = agent_groups([ag.agent for ag in agents])
+    cols = len(groups)
+    fig, axes = _new_figure(7.5 if cols == 1 else 5.6 * cols + 1.6, 7.0, rows=3, cols=cols)
+    grid = np.asarray(axes).reshape(3, cols)
     resolution = f"samples at the {s.control_rate / 1e3:g} kHz control rate"
     duration, window = _window(s, 3.0)
     excitation = r"excitation $F\cos(\omega t)$" if s.scenario.is_tone else "excitation force"
-    for i, ag in enumerate(s.agents[:MAX_CURVES]):
-        tr = _fine(ag)
-        if not tr:
-            continue
-        if ag.substeps:
-            resolution = "every integrator substep; the command changes at the control rate"
-        w = _last(s, tr, duration)
-        t = tr["time"][w, 0] * 1e3
-        line = axes[0].plot(t, tr["x"][w, 0] * 1e3, lw=1, label=ag.agent)[0]
-        axes[1].plot(t, tr["f_fric"][w, 0], lw=1, color=line.get_color(), label=f"$F_\\mathrm{{f}}$, {ag.agent}")
-        if i == 0:
-            axes[1].plot(t, tr["f_exc"][w, 0], "k--", lw=0.8, label=excitation)
-        axes[2].plot(t, tr["f_n"][w, 0], lw=1, color=line.get_color(), label=ag.agent)
-    axes[0].set_ylabel(r"$x$ (mm)")
-    axes[1].set_ylabel("force (N)")
-    axes[2].set_ylabel(F_N)
-    axes[2].set_xlabel("time $t$ (ms)")
+    by_name = {ag.agent: ag for ag in agents}
     titles = ("(a) displacement", "(b) friction force and excitation", "(c) normal force on the pads")
-    for ax, title in zip(axes, titles, strict=True):
-        ax.set_title(title, fontsize=9, loc="left")
-        ax.grid(alpha=0.3)
-        _legend_right(ax)
+    for c, group in enumerate(groups):
+        col = grid[:, c]
+        for i, name in enumerate(group):
+            ag = by_name[name]
+            tr = _fine(ag)
+            if ag.substeps:
+                resolution = "every integrator substep; the command changes at the control rate"
+            w = _last(s, tr, duration)
+            t = tr["time"][w, 0] * 1e3
+            color = colors[name]
+            col[0].plot(t, tr["x"][w, 0] * 1e3, lw=1, color=color, label=name)
+            col[1].plot(t, tr["f_fric"][w, 0], lw=1, color=color, label=f"$F_\\mathrm{{f}}$, {name}")
+            if i == 0:
+                col[1].plot(t, tr["f_exc"][w, 0], "k--", lw=0.8, label=excitation)
+            col[2].plot(t, tr["f_n"][w, 0], lw=1, color=color, label=name)
+        col[2].set_xlabel("time $t$ (ms)")
+        part = "" if cols == 1 else f", group {c + 1} of {cols}"
+        for ax, title in zip(col, titles, strict=True):
+            ax.set_title(title + part, fontsize=9, loc="left")
+            ax.grid(alpha=0.3)
+            _legend_right(ax)
+    for row in range(3):  # one scale per quantity across the groups
+        lows, highs = zip(*(ax.get_ylim() for ax in grid[row]), strict=True)
+        for ax in grid[row]:
+            ax.set_ylim(min(lows), max(highs))
+    grid[0, 0].set_ylabel(r"$x$ (mm)")
+    grid[1, 0].set_ylabel("force (N)")
+    grid[2, 0].set_ylabel(F_N)
+    grouped = (
+        ""
+        if cols == 1
+        else f"\n{len(agents)} agents in {cols} groups, each with {', '.join(subject_agents([ag.agent for ag in agents])) or 'no subject'}"
+    )
     fig.suptitle(
-        f"{s.label}: time histories, {window} (cf. Fig. 8); {resolution}",
+        f"{s.label}: time histories, {window} (cf. Fig. 8); {resolution}{grouped}",
         fontsize=10,
     )
     return _save(fig, path)

@@ -14,6 +14,7 @@ pytestmark = pytest.mark.slow  # renders every figure with matplotlib
 
 pytest.importorskip("matplotlib")
 
+from frictiongym.agents.adapters import as_agent  # noqa: E402
 from frictiongym.envs import rendering  # noqa: E402
 from frictiongym.envs.core.params import paper_params  # noqa: E402
 from frictiongym.envs.scenario import Scenario  # noqa: E402
@@ -89,6 +90,76 @@ def test_loops_have_one_panel_per_agent_with_own_limits(captured_eval: dict[str,
     ]
     spans = [np.diff(a.get_ylim())[0] for a in axes]
     assert max(spans) / min(spans) > 1.5  # the 20 N loop is not drawn on the 200 N loop's scale
+
+
+#: More agents than one panel of curves holds (figures.MAX_CURVES), custom labels among them.
+MANY_AGENTS = [f"constant:{u}" for u in (10, 20, 30, 40, 60, 80, 120)] + [
+    "switching:f_high=200,f_low=0",
+    "best-constant",
+]
+
+
+def test_agent_groups_keep_the_subjects_in_every_group() -> None:
+    from frictiongym.eval.defaults import DEFAULT_AGENTS
+
+    names = [*DEFAULT_AGENTS, "ppo"]  # what frictiongym compare evaluates
+    groups = figures.agent_groups(names)
+    assert len(groups) > 1
+    assert {n for g in groups for n in g} == set(names)
+    for g in groups:
+        assert "ppo" in g and "optimal" in g and len(g) <= figures.MAX_CURVES
+        assert g == [n for n in names if n in g]  # the order of the evaluation
+    assert figures.agent_groups(["a", "b"]) == [["a", "b"]]
+    assert figures.subject_agents(["switching", "best-constant", "ppo-stack8", "sac:runs/x"]) == [
+        "best-constant",
+        "ppo-stack8",
+        "sac:runs/x",
+    ]
+
+
+@pytest.fixture(scope="module")
+def captured_many() -> tuple[list[str], dict[str, Any]]:
+    settings = EvalSettings(seeds=(0,), episodes=1, episode_duration=0.12, transient=0.05, quick=True)
+    law = as_agent(lambda obs: np.array([0.3], np.float32), name="my law: 30 % of full scale")
+    result = evaluate([*MANY_AGENTS, law], [Scenario.from_env_id(IDEAL)], settings)
+    names = [a.agent for a in result.scenarios[0].agents]
+    captured: dict[str, Any] = {}
+    mp = pytest.MonkeyPatch()
+    mp.setattr(
+        figures, "_save", lambda fig, path: captured.setdefault(Path(path).stem.split("_ideal")[0], fig) and path
+    )
+    try:
+        figures.write_figures(result, Path("unused"))
+    finally:
+        mp.undo()
+    return names, captured
+
+
+def _legend_texts(fig: Any) -> list[str]:
+    return [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+
+
+def test_every_figure_names_every_evaluated_agent(captured_many: tuple[list[str], dict[str, Any]]) -> None:
+    names, figs = captured_many
+    assert len(names) == len(MANY_AGENTS) + 1 > figures.MAX_CURVES
+    assert "my law: 30 % of full scale" in names  # the custom label, not <lambda>
+    assert set(figs) == {"bars", "power_vs_normal_force", "loops", "time"}
+    for fig in figs.values():
+        _check_common(fig)
+    bars = [t.get_text() for ax in figs["bars"].axes for t in ax.get_xticklabels()]
+    assert bars == names
+    pvnf = _legend_texts(figs["power_vs_normal_force"])
+    assert all(f"{n} (at its mean $F_\\mathrm{{N}}$)" in pvnf for n in names)
+    loops = [ax.get_title().splitlines()[0] for ax in figs["loops"].axes if ax.get_visible()]
+    assert loops == names
+    # the time histories: every agent in a legend; the reference in every group of panels
+    time_legend = _legend_texts(figs["time"])
+    assert set(names) <= set(time_legend)
+    top_row = [ax for ax in figs["time"].axes if ax.get_title(loc="left").startswith("(a)")]
+    assert len(top_row) > 1
+    for ax in top_row:
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert "best-constant" in labels and len(labels) <= figures.MAX_CURVES
 
 
 def test_paper_figures_share_the_names_of_eval(monkeypatch: pytest.MonkeyPatch) -> None:

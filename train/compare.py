@@ -295,14 +295,17 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
             color=color,
             linestyle=style,
             linewidth=1.2,
-            label=f"{label}: {value:.2f} W = {value / best_constant:.3f}x",
+            label=f"{label}: {value:.2f} W, {value / best_constant:.3f}x",
         )
     ax.xaxis.set_major_formatter(EngFormatter(sep=""))
     ax.set_xlim(left=0)
     ax.set_xlabel("training frames, all env copies")
     ax.set_ylabel("held-out mean dissipated power $P_{dis}$ (W)")
-    wall = rows[-1]["wall_s"] - rows[-1].get("eval_s", 0.0)
-    ax.set_title(f"{ev.label}: PPO learning curve ({wall:.0f} s of training)", fontsize=10)
+    # the time base of the report's headline: the frames and wall time of the whole training run
+    tr = outcome.training
+    ax.set_title(
+        f"{ev.label}: PPO learning curve ({int(tr.model.num_timesteps)} frames in {tr.wall_s:.0f} s)", fontsize=10
+    )
     ax.grid(alpha=0.3)
     ax.legend(
         loc="upper left",
@@ -310,7 +313,7 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
         borderaxespad=0.0,
         fontsize=7,
         frameon=False,
-        title="P_dis (W) = ratio to the best constant",
+        title="reference: $P_{dis}$ (W), ratio to the best constant",
         title_fontsize=7,
         alignment="left",
     )
