@@ -8,8 +8,10 @@ rate, observation options; its provenance ``env_id``/``name`` left out), the set
 search, and the fingerprint of the code that produced it (:func:`code_fingerprint`: the source
 of the simulator, the envs and the agents), so a result from other code is never reused.
 
-The default cache (:func:`default_cache`) keeps results in memory only, or also under the
-folder named by the environment variable ``FRICTIONGYM_CACHE_DIR``.
+The default cache of the API (:func:`default_cache`) keeps results in memory only, or also
+under the folder named by the environment variable ``FRICTIONGYM_CACHE_DIR``. The commands
+(``frictiongym eval``, ``compare``) keep them on disk by default, in :func:`user_cache_dir`, so
+that every run of the same user shares them.
 """
 
 from __future__ import annotations
@@ -26,8 +28,22 @@ from frictiongym.envs.scenario import Scenario
 
 #: Environment variable naming the default on-disk cache folder.
 CACHE_DIR_ENV = "FRICTIONGYM_CACHE_DIR"
+#: The tuning results' folder inside the per-user cache folder of frictiongym.
+USER_CACHE_SUBDIR = "tuning"
 #: Packages whose source decides every cached result (simulator, envs, rollout, agents).
 FINGERPRINTED_PACKAGES = ("envs", "agents")
+
+
+def user_cache_dir() -> Path:
+    """The commands' default cache folder: ``$FRICTIONGYM_CACHE_DIR`` where set, else the
+    per-user cache folder of the platform (platformdirs; on Linux
+    ``~/.cache/frictiongym/tuning``, or under ``$XDG_CACHE_HOME``)."""
+    configured = os.environ.get(CACHE_DIR_ENV)
+    if configured:
+        return Path(configured)
+    import platformdirs
+
+    return Path(platformdirs.user_cache_dir("frictiongym", appauthor=False)) / USER_CACHE_SUBDIR
 
 
 @functools.lru_cache(maxsize=1)
@@ -64,12 +80,22 @@ def cache_key(kind: str, scenario: Scenario, settings: dict[str, Any], fingerpri
 class TuningCache:
     """In-memory (and optionally on-disk) store of JSON-able tuning results."""
 
-    def __init__(self, directory: str | os.PathLike[str] | None = None) -> None:
+    def __init__(self, directory: str | os.PathLike[str] | None = None, announce: str | None = None) -> None:
+        """``announce``: a line printed on stderr the first time the folder is used (a command's
+        "tuning cache in DIR"), so that nothing is said when the run fails before any tuning."""
         self.directory = Path(directory) if directory is not None else None
         self._memory: dict[str, dict[str, Any]] = {}
+        self._announce = announce if directory is not None else None
 
     def _path(self, kind: str, key: str) -> Path | None:
-        return None if self.directory is None else self.directory / f"{kind}-{key[:20]}.json"
+        if self.directory is None:
+            return None
+        if self._announce is not None:
+            import sys
+
+            print(self._announce, file=sys.stderr)
+            self._announce = None
+        return self.directory / f"{kind}-{key[:20]}.json"
 
     def get(self, kind: str, key: str) -> dict[str, Any] | None:
         """The stored result, or None. An unreadable file on disk counts as a miss."""

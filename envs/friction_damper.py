@@ -53,7 +53,7 @@ class FrictionDamperEnv(gym.Env):
     ``full_state=True`` two more entries: bristle deflection z / 10 um
     and friction force / 100 N. ``obs_noise`` adds Gaussian noise (std in scaled units).
 
-    For one policy over a wide frequency range (issue 14): ``obs_frequency=True`` appends the
+    For one policy over a wide frequency range: ``obs_frequency=True`` appends the
     excitation frequency, ``log10(f / 80 Hz)`` (-0.60 at 20 Hz, +0.40 at 200 Hz), as the last
     entry (``Box(-10, 10, (8,))``, or ``(10,)`` with the full state); ``obs_range="adaptive"``
     divides x, v and a by the episode's tone response with the best constant viscous damper,

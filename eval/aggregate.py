@@ -183,11 +183,12 @@ def performance_profile(result: EvalResult, reference: str = "best_constant", po
 
 def format_aggregate(rows: list[Aggregate]) -> str:
     """The suite table: one line per agent and reference."""
-    head = f"  {'agent':<28} {'ratio to':<15} {'IQM [95% CI]':>24} {'worst [95% CI]':>24}  worst scenario"
+    aw = max(28, *(len(r.agent) for r in rows)) if rows else 28
+    head = f"  {'agent':<{aw}} {'ratio to':<15} {'IQM [95% CI]':>24} {'worst [95% CI]':>24}  worst scenario"
     lines = [head, "  " + "-" * (len(head) - 2)]
     for r in rows:
         lines.append(
-            f"  {r.agent:<28} {r.reference:<15} {r.iqm:>7.3f} [{r.iqm_low:.3f}, {r.iqm_high:.3f}] "
+            f"  {r.agent:<{aw}} {r.reference:<15} {r.iqm:>7.3f} [{r.iqm_low:.3f}, {r.iqm_high:.3f}] "
             f"{r.worst:>7.3f} [{r.worst_low:.3f}, {r.worst_high:.3f}]  {r.worst_scenario}"
         )
     return "\n".join(lines)
@@ -203,7 +204,8 @@ def ratio_table(result: EvalResult) -> str:
     # scenarios without the single tone also have the best tuned classical law and the clairvoyant reference
     extra = any(s.clairvoyant is not None or s.best_classical is not None for s in result.scenarios)
     ref_head = f" {'classical (W)':>13} {'clairv. (W)':>11} {'clairv./const':>13}" if extra else ""
-    head = f"  {'scenario':<34} {'best const (W)':>14}{ref_head} " + " ".join(f"{a:>{width}}" for a in agents)
+    sw = max(34, *(len(s.label) for s in result.scenarios)) if result.scenarios else 34
+    head = f"  {'scenario':<{sw}} {'best const (W)':>14}{ref_head} " + " ".join(f"{a:>{width}}" for a in agents)
     lines = ["mean P_dis / best constant per scenario:", head, "  " + "-" * (len(head) - 2)]
     for s in result.scenarios:
         by = {a.agent: a for a in s.agents}
@@ -217,5 +219,5 @@ def ratio_table(result: EvalResult) -> str:
             cv = "-" if s.clairvoyant is None else f"{float(s.clairvoyant['power']):.3f}"
             ratio = "-" if s.clairvoyant is None or not bc > 0 else f"{float(s.clairvoyant['power']) / bc:.3f}"
             refs = f" {cl:>13} {cv:>11} {ratio:>13}"
-        lines.append(f"  {s.label:<34} {float(s.best_constant['power']):>14.3f}{refs} {cells}")
+        lines.append(f"  {s.label:<{sw}} {float(s.best_constant['power']):>14.3f}{refs} {cells}")
     return "\n".join(lines)

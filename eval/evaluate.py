@@ -92,6 +92,10 @@ SWEEP_POINTS = 17
 AgentLike = str | Agent | Callable[..., Any]
 
 
+def _mean_ci_text(m: MeanCI) -> str:
+    return f"{m.mean:.4g}" + ("" if m.half_width is None else f" +- {m.half_width:.2g}")
+
+
 def episode_seed(seed: int, episode: int) -> int:
     """The reset seed of episode ``episode`` of seed ``seed`` (a 32-bit hash of the pair)."""
     return int(np.random.SeedSequence([int(seed), int(episode)]).generate_state(1)[0])
@@ -240,6 +244,12 @@ class AgentResult:
     #: the traced episode at substep resolution (for the figures; see frictiongym.envs.core.trace)
     substeps: dict[str, np.ndarray] = field(default_factory=dict)
 
+    def __repr__(self) -> str:  # short: the per-episode arrays and traces are in the fields
+        return (
+            f"AgentResult(agent={self.agent!r}, p_dis={_mean_ci_text(self.power)} W, "
+            f"ratio_best_constant={_mean_ci_text(self.ratio_best_constant)}, episodes={len(self.p_dis)})"
+        )
+
     def summary(self) -> dict[str, Any]:
         return {
             "agent": self.agent,
@@ -279,6 +289,12 @@ class ScenarioResult:
     best_classical: dict[str, Any] | None = None
     #: non-tone scenarios: the clairvoyant reference (ClairvoyantResult fields, without the plans)
     clairvoyant: dict[str, Any] | None = None
+
+    def __repr__(self) -> str:  # short: the traces and the sweep are in the fields
+        return (
+            f"ScenarioResult(label={self.label!r}, best_constant={float(self.best_constant['power']):.3f} W, "
+            f"agents={[a.agent for a in self.agents]!r})"
+        )
 
     @property
     def is_tone(self) -> bool:
@@ -327,6 +343,15 @@ class EvalResult:
     wall_time: float
     #: the suite statistics once computed (frictiongym.eval.aggregate.Aggregate rows)
     aggregates: list[Any] | None = None
+
+    def __repr__(self) -> str:  # short: each scenario's results are in ``scenarios``
+        agents: list[str] = []
+        for sc in self.scenarios:
+            agents += [a.agent for a in sc.agents if a.agent not in agents]
+        return (
+            f"EvalResult(scenarios={[sc.label for sc in self.scenarios]!r}, agents={agents!r}, "
+            f"episodes_per_agent={self.settings.n_episodes}, wall_time={self.wall_time:.1f} s)"
+        )
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -624,10 +649,22 @@ def evaluate_scenario(
         setup = time.perf_counter() - t0
         res = evaluate_agent(agent, scenario, s, refs, extra)
         res.setup_time = setup
+        res.agent = _unique_label(res.agent, [r.agent for r in result.agents])
         result.agents.append(res)
         if progress is not None:
             progress(f"{result.label} {res.agent}")
     return result
+
+
+def _unique_label(label: str, taken: list[str]) -> str:
+    """``label``, or ``label (2)``, ``label (3)`` ... where an earlier agent has it (two
+    unnamed lambdas): every row, legend entry and CSV line names one agent."""
+    if label not in taken:
+        return label
+    k = 2
+    while f"{label} ({k})" in taken:
+        k += 1
+    return f"{label} ({k})"
 
 
 def _scenario_job(

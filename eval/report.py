@@ -125,6 +125,15 @@ def to_csv(rows: list[dict[str, Any]], columns: tuple[str, ...]) -> str:
     return buf.getvalue()
 
 
+#: The narrowest agent column of the text tables (a longer name widens it).
+AGENT_WIDTH = 24
+
+
+def agent_width(s: ScenarioResult) -> int:
+    """The agent column's width for ``s``: :data:`AGENT_WIDTH`, or the longest agent name."""
+    return max(AGENT_WIDTH, *(len(a.agent) for a in s.agents)) if s.agents else AGENT_WIDTH
+
+
 def format_table(result: EvalResult) -> str:
     """The text table: per scenario, the references and one line per agent."""
     conf = int(round(100 * result.settings.confidence))
@@ -147,7 +156,8 @@ def format_table(result: EvalResult) -> str:
             )
         )
         opt_col = f" {'/optimum':>15}" if s.optimum is not None else ""
-        head = f"  {'agent':<24} {'P_dis (W)':>18} {'/analytic':>15} {'/best const':>15}{opt_col} {'x_rms (µm)':>10} {'F_f rms (N)':>11} {'F_N (N)':>8} {'a/F':>6}"
+        aw = agent_width(s)
+        head = f"  {'agent':<{aw}} {'P_dis (W)':>18} {'/analytic':>15} {'/best const':>15}{opt_col} {'x_rms (µm)':>10} {'F_f rms (N)':>11} {'F_N (N)':>8} {'a/F':>6}"
         lines.append(head)
         lines.append("  " + "-" * (len(head) - 2))
         for a in s.agents:
@@ -157,7 +167,7 @@ def format_table(result: EvalResult) -> str:
 
             opt = f" {ci(a.ratio_optimum, '.3f'):>15}" if a.ratio_optimum is not None else ""
             lines.append(
-                f"  {a.agent:<24} {ci(a.power, '.3f'):>18} {ci(a.ratio_analytic, '.3f'):>15} {ci(a.ratio_best_constant, '.3f'):>15}{opt} "
+                f"  {a.agent:<{aw}} {ci(a.power, '.3f'):>18} {ci(a.ratio_analytic, '.3f'):>15} {ci(a.ratio_best_constant, '.3f'):>15}{opt} "
                 f"{a.x_rms.mean() * 1e6:>10.1f} {a.f_fric_rms.mean():>11.2f} {a.f_n_mean.mean():>8.1f} {a.a_over_f:>6.3f}"
             )
             if a.warning:
@@ -196,15 +206,16 @@ def _broadband_block(s: ScenarioResult, lines: list[str], notes: list[str]) -> N
         if cv.get("ceiling") is not None:
             refs.append(f"ceiling (any controller) {cv['ceiling']:.3f} W")
     lines.append(f"{s.label} ({s.scenario.excitation.kind}): " + "; ".join(refs))
+    aw = agent_width(s)
     head = (
-        f"  {'agent':<24} {'P_dis (W)':>18} {'/best const':>15} {'/best classical':>15} {'/clairvoyant':>15} "
+        f"  {'agent':<{aw}} {'P_dis (W)':>18} {'/best const':>15} {'/best classical':>15} {'/clairvoyant':>15} "
         f"{'x_rms (µm)':>10} {'F_f rms (N)':>11} {'F_N (N)':>8}"
     )
     lines.append(head)
     lines.append("  " + "-" * (len(head) - 2))
     for a in s.agents:
         lines.append(
-            f"  {a.agent:<24} {_ci_text(a.power, '.3f'):>18} {_ci_text(a.ratio_best_constant, '.3f'):>15} "
+            f"  {a.agent:<{aw}} {_ci_text(a.power, '.3f'):>18} {_ci_text(a.ratio_best_constant, '.3f'):>15} "
             f"{_ci_text(a.ratio_best_classical, '.3f'):>15} {_ci_text(a.ratio_clairvoyant, '.3f'):>15} "
             f"{a.x_rms.mean() * 1e6:>10.1f} {a.f_fric_rms.mean():>11.2f} {a.f_n_mean.mean():>8.1f}"
         )

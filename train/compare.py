@@ -104,6 +104,12 @@ class CompareResult:
     #: (one ``eval`` per scenario, the trained model named by its run folder)
     reproduce: list[str] = field(default_factory=list)
 
+    def __repr__(self) -> str:  # short: the table, files and results are in the fields
+        return (
+            f"CompareResult(root={str(self.root)!r}, scenarios={[o.name for o in self.outcomes]!r}, "
+            f"files={len(self.files)}, wall_s={self.wall_s:.1f})"
+        )
+
 
 def training_config(
     scenario: str,
@@ -174,12 +180,14 @@ def run_compare(
     hyperparams: str | Path | None = None,
     device: str = "cpu",
     cache_dir: str | Path | None = None,
+    cache_announcement: str | None = None,
     quiet: bool = False,
     figures: bool = True,
     baselines: Sequence[str] | None = None,
 ) -> CompareResult:
     """Train, evaluate and report (see the module docstring); returns what was written.
-    ``baselines``: agent specs to compare with (default: every baseline of ``frictiongym eval``)."""
+    ``baselines``: agent specs to compare with (default: every baseline of ``frictiongym eval``);
+    ``cache_announcement``: a line printed on stderr when the tuning cache folder is first used."""
     from frictiongym.agents.cache import TuningCache
     from frictiongym.agents.registry import make_agent
     from frictiongym.eval.evaluate import AgentLike, EvalResult, evaluate
@@ -193,12 +201,12 @@ def run_compare(
     settings = evaluation_settings(quick, device, optimum=True)
     t0 = time.monotonic()
     root = RunDir.create(out, name or f"compare_{time.strftime('%Y%m%d-%H%M%S')}").path
-    cache = TuningCache(cache_dir) if cache_dir is not None else TuningCache()
+    cache = TuningCache(cache_dir, announce=cache_announcement)
     outcomes: list[ScenarioOutcome] = []
     for scen, config in zip(scenarios, configs, strict=True):
         if not quiet:
             print(
-                f"frictiongym compare: training PPO on {config.env_id} ({config.total_timesteps} frames, seed {config.seed})"
+                f"frictiongym compare: training PPO on {config.env_id} ({config.trained_frames} frames, seed {config.seed})"
             )
         tr = train(config, out=root / "train", name=scen, quiet=quiet)
         if tr.interrupted:

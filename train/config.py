@@ -36,6 +36,9 @@ ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "frame_stack")
 #: Most observations stacked for the policy (50 ms of history at 2 kHz; beyond that a recurrent
 #: policy, ``ppo_lstm``, is the tool).
 FRAME_STACK_MAX = 100
+#: n_steps of the on-policy algorithms where the hyperparameters give none (SB3's defaults):
+#: they collect whole rollouts of n_steps x n_envs frames, so a budget rounds up to one
+ON_POLICY_N_STEPS = {"ppo": 2048, "a2c": 5, "ppo_lstm": 128}
 #: Zoo keys this trainer does not implement (Gym wrappers, custom callbacks).
 UNSUPPORTED_ZOO_KEYS = ("env_wrapper", "vec_env_wrapper", "callback", "monitor_kwargs")
 #: Offset of the held-out evaluation seeds from the training seed: copy i of the training env
@@ -276,6 +279,31 @@ class TrainConfig:
     def env_id(self) -> str:
         """The registered id the scenario was made from (keys the zoo hyperparameter files)."""
         return str(self.scenario.env_id)
+
+    @property
+    def rollout_frames(self) -> int | None:
+        """Frames of one rollout (n_steps x n_envs) of an on-policy algorithm, which trains whole
+        rollouts only; None for the off-policy ones (they stop at the budget)."""
+        if self.algo not in ON_POLICY_N_STEPS:
+            return None
+        return int(self.hyperparams.get("n_steps", ON_POLICY_N_STEPS[self.algo])) * self.n_envs
+
+    @property
+    def trained_frames(self) -> int:
+        """The frames a training runs: ``total_timesteps`` rounded up to whole rollouts."""
+        rollout = self.rollout_frames
+        return self.total_timesteps if rollout is None else -(-self.total_timesteps // rollout) * rollout
+
+    def budget_note(self) -> str | None:
+        """One line where the training runs more frames than its budget (None where exactly those)."""
+        rollout = self.rollout_frames
+        if rollout is None or self.trained_frames == self.total_timesteps:
+            return None
+        n_steps = rollout // self.n_envs
+        return (
+            f"a budget of {self.total_timesteps} frames rounds up to {self.trained_frames}: {self.algo} trains "
+            f"whole rollouts of n_steps {n_steps} x {self.n_envs} env copies = {rollout} frames"
+        )
 
     # ------------------------------------------------------------------ objects for SB3
     def algo_kwargs(self) -> dict[str, Any]:

@@ -159,6 +159,7 @@ def run_suite_compare(
     hyperparams: str | Path | None = None,
     device: str = "cpu",
     cache_dir: str | Path | None = None,
+    cache_announcement: str | None = None,
     quiet: bool = False,
     figures: bool = True,
     baselines: Sequence[str] | None = None,
@@ -170,7 +171,8 @@ def run_suite_compare(
     with the baselines on every scenario of the suite, and write the report (see the module
     docstring). ``resume_root``: continue the comparison folder ``out/name`` of an earlier call
     (after Ctrl-C, say): finished trainings are reused, interrupted ones resumed from their last
-    checkpoint, the rest trained."""
+    checkpoint, the rest trained. ``cache_announcement``: a line printed on stderr when the tuning
+    cache folder is first used."""
     from frictiongym.agents.cache import TuningCache
     from frictiongym.agents.registry import make_agent
     from frictiongym.eval.evaluate import evaluate
@@ -217,7 +219,7 @@ def run_suite_compare(
         print(
             f"frictiongym compare: evaluating {len(agents)} agents on the {len(suite.scenarios)} scenarios of {suite.name}"
         )
-    cache = TuningCache(cache_dir) if cache_dir is not None else TuningCache()
+    cache = TuningCache(cache_dir, announce=cache_announcement)
     with thread_counts(configs[0]):
         result = evaluate(agents, list(suite.scenarios), settings, cache=cache, progress=not quiet)
     files = write_results(result, root / "eval", figures=figures, suite=suite)

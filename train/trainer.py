@@ -56,6 +56,13 @@ class TrainResult:
     def frames_per_second(self) -> float:
         return float("nan") if self.wall_s <= 0 else self.timesteps / self.wall_s
 
+    def __repr__(self) -> str:  # short: the model, config and evaluation rows are in the fields
+        state = ", interrupted" if self.interrupted else ""
+        return (
+            f"TrainResult(run={str(self.run.path)!r}, algo={self.config.algo!r}, timesteps={self.timesteps}, "
+            f"wall_s={self.wall_s:.1f}, evaluations={len(self.evaluations)}{state})"
+        )
+
 
 # ---------------------------------------------------------------------- envs
 def eval_vector_env(config: TrainConfig, num_envs: int) -> Any:
@@ -237,6 +244,9 @@ def _learn(
         callbacks.insert(1, evaluator)
     start_steps = int(model.num_timesteps)
     remaining = config.total_timesteps - start_steps
+    note = config.budget_note()
+    if note is not None and remaining > 0 and not quiet:
+        print(f"frictiongym train: {note}")
     interrupted = False
     t0 = time.monotonic()
     run.write_status("running", start_steps)

@@ -60,8 +60,8 @@ Amplifier
 The commanded ``u`` is clipped to ``[u_min, u_max]`` and passed through an optional first-order
 lag (bandwidth in Hz) followed by a slew-rate limit, updated at the start of every substep.
 
-Layout for the vector units (issue 16)
---------------------------------------
+Layout for the vector units
+---------------------------
 Every entry point runs the same code, :func:`_run_substeps`, on blocks of up to ``_LANES``
 systems held as a structure of arrays (``w[W_FIELD + lane]``, filled from the AoS rows of ``p``
 and ``s`` at the start of a call and written back at its end). A block of LuGre systems wider

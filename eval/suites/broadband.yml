@@ -1,4 +1,4 @@
-# frictiongym suite: one scenario per excitation family beyond the single tone (issue 14).
+# frictiongym suite: one scenario per excitation family beyond the single tone.
 # Ideal preset (force command 0-200 N), whose undamped resonance is sqrt(k/m)/(2 pi) = 44.1 Hz:
 # every family puts its power near it. The realization is drawn per episode from the episode
 # seed (see frictiongym.envs.excitation); rewards are in W (reward_normalization "analytic"

@@ -10,7 +10,7 @@ sweeps:
   - base: {env_id: frictiongym/FrictionDamper-v0}
     vary: {frequency: [20, 30, 44, 60, 80, 100, 120, 160, 200]}
 # What `frictiongym compare --suite frequency` trains: one generalist per actuator, each over the
-# suite's frequency range with a margin, with the options of issue 14's diagnosis (Scenario docstring):
+# suite's frequency range with a margin, with the options that make a wide range learnable (Scenario docstring):
 # - obs_range adaptive: x, v, a scaled by each episode's tone response (with the fixed scales the
 #   displacement is clipped on 64 % of the steps at 44 Hz, ideal preset, at a constant 20 N);
 # - obs_frequency: the policy sees log10(f / 80 Hz) (the phase features give no frequency);
@@ -18,8 +18,7 @@ sweeps:
 #   follows the achievable power across frequency (watts vary 20x over 20-200 Hz, and the
 #   analytic optimum of Eq. 16 overshoots it about 50x near resonance);
 # - randomize frequency 14-280 Hz: a margin of 1.4x beyond the suite's 20-200 Hz, since a policy is
-#   weakest at the edges of its training range (the runs with and without it: the closing note
-#   of issue 14);
+#   weakest at the edges of its training range (compared with and without the margin in training);
 # - randomize_resonance 0.25 on the ideal preset: the margin thins the episodes at its sharp
 #   44 Hz resonance, where the policy must switch to a nearly constant force; a quarter of them
 #   is drawn in the resonance band f_n/1.25 to 1.25 f_n (about 36 % with the log-uniform rest);

@@ -5,10 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from .options import add_cache_arguments, cache_announcement, cache_dir_from_args
 from .train import DEFAULT_OUT, non_negative_int, positive_int
-
-#: Tuning cache of the baselines, under the output folder (shared with ``frictiongym eval``'s default).
-CACHE_SUBDIR = "cache"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -80,8 +78,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="with --suite and --name: continue that comparison folder (finished trainings reused, interrupted ones "
         "resumed from their last checkpoint)",
     )
-    p.add_argument("--cache-dir", default=None, help="tuning cache of the baselines (default: OUT/cache)")
-    p.add_argument("--no-cache", action="store_true", help="do not read or write the tuning cache on disk")
+    add_cache_arguments(p)
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress output; print only the table")
     p.set_defaults(func=run)
@@ -92,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.device not in ("cpu", "auto"):
         raise ValueError(f"--device must be one of cpu, auto, got {args.device!r}")
-    cache_dir = None if args.no_cache else Path(args.cache_dir) if args.cache_dir else Path(args.out) / CACHE_SUBDIR
+    cache_dir = cache_dir_from_args(args)
     if args.suite is not None:
         return run_suite(args, cache_dir)
     if args.algo != "ppo" or args.frame_stack is not None or args.resume:
@@ -159,6 +156,7 @@ def _shared_options(args: argparse.Namespace, cache_dir: Path | None) -> dict:
         "hyperparams": args.hyperparams,
         "device": args.device,
         "cache_dir": cache_dir,
+        "cache_announcement": cache_announcement("compare", cache_dir, quiet=args.quiet),
         "quiet": args.quiet,
         "figures": not args.no_figures,
         "baselines": args.agents,

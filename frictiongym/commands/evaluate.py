@@ -7,9 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .options import figures_possible, parse_key_values
-
-DEFAULT_CACHE_DIR = "runs/cache"
+from .options import add_cache_arguments, cache_announcement, cache_dir_from_args, figures_possible, parse_key_values
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -140,13 +138,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help=f"start-up time not measured, s (default: {DEFAULT_TRANSIENT})",
     )
     p.add_argument("--out", type=Path, default=Path("runs/eval"), help="output folder (default: runs/eval)")
-    p.add_argument(
-        "--cache-dir",
-        type=Path,
-        default=Path(DEFAULT_CACHE_DIR),
-        help=f"tuning cache folder (default: {DEFAULT_CACHE_DIR})",
-    )
-    p.add_argument("--no-cache", action="store_true", help="do not read or write the tuning cache on disk")
+    add_cache_arguments(p)
     p.add_argument(
         "--workers",
         type=int,
@@ -260,7 +252,12 @@ def run(args: argparse.Namespace) -> int:
     agents: list[Any] = list(args.agents)
     if args.vecnormalize is not None:
         agents = _with_statistics(agents, specs, args.vecnormalize, args.device, args.workers)
-    cache = TuningCache(None if args.no_cache else args.cache_dir)
+    cache_dir = cache_dir_from_args(args)
+    announce = cache_announcement("eval", cache_dir)
+    if announce is not None and args.workers > 1:  # the worker processes use it: say it now
+        print(announce, file=sys.stderr)
+        announce = None
+    cache = TuningCache(cache_dir, announce=announce)
     result = evaluate(agents, scenarios, settings, cache=cache, progress=not args.no_progress, workers=args.workers)
     print(format_table(result))
     for sc in result.scenarios:

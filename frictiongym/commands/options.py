@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+from pathlib import Path
 from typing import Any
 
 #: lower-case YAML literals accepted as values besides Python's (``obs_frequency=true``)
@@ -92,3 +93,39 @@ def figures_possible(command: str, wanted: bool = True) -> bool:
         )
         return False
     return True
+
+
+def _home_relative(path: Path) -> str:
+    home = str(Path.home())
+    text = str(path)
+    return "~" + text[len(home) :] if home not in ("", "/") and text.startswith(home + "/") else text
+
+
+def add_cache_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--cache-dir`` and ``--no-cache``: the tuning cache of the baselines (best constants,
+    tuned gains, schedules), by default the per-user folder that every run shares."""
+    from frictiongym.agents.cache import CACHE_DIR_ENV, user_cache_dir
+
+    parser.add_argument(
+        "--cache-dir",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help=f"tuning cache of the baselines, shared by every run that names it (default: ${CACHE_DIR_ENV} if set, "
+        f"else the per-user cache folder, here {_home_relative(user_cache_dir())})",
+    )
+    parser.add_argument("--no-cache", action="store_true", help="do not read or write the tuning cache on disk")
+
+
+def cache_dir_from_args(args: argparse.Namespace) -> Path | None:
+    """The cache folder the options name (None with ``--no-cache``)."""
+    from frictiongym.agents.cache import user_cache_dir
+
+    if args.no_cache:
+        return None
+    return Path(args.cache_dir) if args.cache_dir is not None else user_cache_dir()
+
+
+def cache_announcement(command: str, folder: Path | None, quiet: bool = False) -> str | None:
+    """The line a command prints once, when it first uses the cache folder (None: say nothing)."""
+    return None if folder is None or quiet else f"frictiongym {command}: tuning cache in {folder}"

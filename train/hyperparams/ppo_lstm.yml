@@ -5,7 +5,7 @@
 # Starting point: the tuned PPO settings of ppo.yml (same rollout size, discount, learning rate,
 # network and ReLU), plus an LSTM of 64 units shared by actor and critic (sb3-contrib's default
 # enable_critic_lstm). Untuned beyond that: a memory is for excitations whose frequency or
-# spectrum the policy must infer (issue 14), so compare it with PPO on those scenarios.
+# spectrum the policy must infer, so compare it with PPO on those scenarios.
 frictiongym/FrictionDamperIdeal-v0: &ppo-lstm-default
   n_envs: 32
   n_timesteps: !!float 5e5
