@@ -1,6 +1,9 @@
 # The documentation site: python -m mkdocs build --strict (needs the docs extra:
-# python -m pip install -e ".[docs]"); python -m mkdocs serve for a live preview.
+# python -m pip install -e ".[docs]"); python -m mkdocs serve for a live preview. The build writes
+# only into site_dir (the API sources are staged in a temporary folder, docs/hooks/source_tree.py).
 site_name: frictiongym
+# the placeholder of pyproject.toml's [project.urls]: replace both with the published address
+site_url: https://example.invalid/frictiongym/
 site_description: Reinforcement learning on a semi-active dry-friction vibration damper
 docs_dir: docs
 site_dir: site
@@ -53,7 +56,7 @@ markdown_extensions:
   - pymdownx.superfences
   - pymdownx.details
   - pymdownx.snippets:
-      base_path: ["."]
+      base_path: ["."]  # made the folder of this file by docs/hooks/source_tree.py
       check_paths: true
 
 plugins:
@@ -63,7 +66,7 @@ plugins:
       default_handler: python
       handlers:
         python:
-          paths: [build/docs-src]
+          paths: []  # the staged package, set by docs/hooks/source_tree.py
           options:
             docstring_style: google
             show_source: false

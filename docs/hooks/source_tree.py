@@ -3,10 +3,15 @@
 The repository maps its top-level folders ``envs/``, ``agents/``, ``eval/`` and ``train/``
 into ``frictiongym.*`` (``[tool.setuptools] package-dir`` in pyproject.toml). griffe, which
 mkdocstrings uses to read the source without importing it, follows that mapping only for the
-top-level package, so this hook builds ``build/docs-src/frictiongym/``: links to the files of
-``frictiongym/`` and to the folder of each mapped subpackage, found through the import system
-(so it is right for an editable and a regular install alike). ``mkdocs.yml`` points the
-Python handler at ``build/docs-src``.
+top-level package, so this hook builds ``frictiongym/`` in a temporary folder: links to the
+files of ``frictiongym/`` and to the folder of each mapped subpackage, found through the import
+system (so it is right for an editable and a regular install alike), and points the Python
+handler of mkdocstrings at it. The folder is removed when the build ends: a build writes
+nothing outside its ``site_dir``.
+
+The hook also makes the snippet paths (``--8<-- "README.md:quickstart"``) relative to the
+folder of ``mkdocs.yml``, not to the working directory, so ``mkdocs build -f PATH/mkdocs.yml``
+works from anywhere.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ from __future__ import annotations
 import importlib
 import os
 import shutil
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +27,8 @@ from mkdocs.plugins import event_priority
 
 #: Subpackages of frictiongym whose source does not live under ``frictiongym/``.
 MAPPED = ("envs", "agents", "eval", "train")
-STAGING = Path("build") / "docs-src"
+#: The temporary folder of this build (one per process, reused by ``mkdocs serve``'s rebuilds).
+_staging: Path | None = None
 
 
 def _package_dir(name: str) -> Path:
@@ -49,5 +56,19 @@ def lay_out(root: Path) -> Path:
 
 @event_priority(100)  # before mkdocstrings, whose handler globs its paths in on_config
 def on_config(config: Any) -> Any:
-    lay_out(Path(config["config_file_path"]).resolve().parent / STAGING)
+    global _staging
+    if _staging is None:
+        _staging = Path(tempfile.mkdtemp(prefix="frictiongym-docs-src-"))
+    lay_out(_staging)
+    handlers = config["plugins"]["mkdocstrings"].config["handlers"]
+    handlers.setdefault("python", {})["paths"] = [str(_staging)]
+    root = Path(config["config_file_path"]).resolve().parent
+    config["mdx_configs"].setdefault("pymdownx.snippets", {})["base_path"] = [str(root)]
     return config
+
+
+def on_shutdown() -> None:
+    global _staging
+    if _staging is not None:
+        shutil.rmtree(_staging, ignore_errors=True)
+        _staging = None
