@@ -2,8 +2,9 @@
 #
 #   make install test     set up (the train and test extras, CPU torch) and run the full suite
 #   make test-fast        the fast subset (-m "not slow"): under a minute with a warm numba cache
-#   make ci               format-check, lint, types, imports, test, then the docs site and the
-#                         zoo, torch-free core, Ray and RLlib jobs
+#   make ci               format-check, lint, types, imports, test, then the docs site (fresh
+#                         venv), the notebook and video extras, the wheel installed in a fresh
+#                         venv, and the zoo, torch-free core, Python 3.10/3.13, Ray and RLlib jobs
 #
 # PYTHON is the interpreter of the venv to use (default: the `python` on PATH, e.g. an activated
 # venv); `make PYTHON=.venv/bin/python test` runs with another one.
@@ -26,8 +27,14 @@ CORE_TESTS := tests/test_analytic.py tests/test_batched.py tests/test_convergenc
 	tests/test_agents.py tests/test_optimum.py tests/test_core_install.py tests/test_simulate_cli.py \
 	tests/test_cli_robustness.py tests/test_eval.py tests/test_numba_cache.py tests/test_process_safety.py
 RLLIB_VENV := .venv-rllib
+DOCS_VENV := .venv-docs
+DIST := build/dist
+OTHER_PYTHONS := 3.10 3.13
+PYTHONS_TESTS := tests/test_envs.py tests/test_scenario.py tests/test_kernel_vector.py tests/test_energy.py \
+	tests/test_agents.py tests/test_params.py tests/test_analytic.py
 
-.PHONY: install format-check lint types imports site test test-fast test-core test-ray test-rllib test-zoo docs ci
+.PHONY: install format-check lint types imports site test test-fast test-core test-ray test-rllib test-zoo docs \
+	test-extras wheel-install test-pythons ci
 
 install:
 	$(PY) -m pip install -q $(CONSTRAINTS) -e ".[train,test]"
@@ -65,10 +72,20 @@ test-core:
 	! $(CORE_VENV)/bin/python -c 'import torch' 2>/dev/null
 	$(CORE_VENV)/bin/python -m pytest $(PYTEST_ARGS) $(CORE_TESTS)
 
-# the documentation site, built strictly (a warning is an error): the docs extra, then mkdocs
+# the documentation site as README builds it: a fresh venv, `pip install -e ".[docs]"`, then
+# `mkdocs build --strict` (a warning is an error) into site/; the build may write nothing else
+# in the clone (bytecode caches aside)
 docs:
-	$(PY) -m pip install -q $(CONSTRAINTS) -e ".[docs]"
-	$(PY) -m mkdocs build --strict --site-dir build/docs-site
+	rm -rf $(DOCS_VENV) site
+	$(PY) -m venv $(DOCS_VENV)
+	$(DOCS_VENV)/bin/python -m pip install -q --upgrade pip
+	$(DOCS_VENV)/bin/python -m pip install -q $(CONSTRAINTS) -e ".[docs]"
+	touch $(DOCS_VENV)/stamp
+	. $(DOCS_VENV)/bin/activate && python -m mkdocs build --strict
+	@test -f site/index.html
+	@written=$$(find . \( -path ./.git -o -path './.venv*' -o -path ./site -o -name __pycache__ \) -prune \
+		-o -type f -newer $(DOCS_VENV)/stamp -print); \
+		if [ -n "$$written" ]; then echo "the docs build wrote outside site/: $$written"; exit 1; fi
 
 # models made by rl-baselines3-zoo: the zoo extra, then the loading tests on a real zoo run folder
 test-zoo:
@@ -90,4 +107,38 @@ test-rllib:
 	$(RLLIB_VENV)/bin/python -m pip install -q $(CONSTRAINTS) -e ".[rllib,test]" "gymnasium==1.2.2"
 	$(RLLIB_VENV)/bin/python -m pytest $(PYTEST_ARGS) tests/test_rllib.py tests/test_envs.py tests/test_scenario.py
 
-ci: format-check lint types imports test docs test-zoo test-core test-ray test-rllib
+# the extras the docs and examples use, in the main venv: the notebook extra (the tutorial
+# notebook executed on a tiny budget) and the video extra (RecordVideo), then the examples' tests
+test-extras:
+	$(PY) -m pip install -q $(CONSTRAINTS) -e ".[notebook,video]"
+	$(PY) -m pytest $(PYTEST_ARGS) tests/test_examples.py
+
+# the package as users get it: the sdist, the wheel built from it, the wheel installed with its
+# dependencies (the train extra) into a fresh venv outside the clone, and there the smallest
+# end-to-end compare (a tiny budget, one baseline), run from a folder without the sources
+wheel-install:
+	rm -rf $(DIST)
+	mkdir -p build
+	$(PY) -m build --no-isolation --outdir $(DIST) . >build/dist.log 2>&1 || (cat build/dist.log; exit 1)
+	@ls $(DIST)/frictiongym-*.tar.gz $(DIST)/frictiongym-*-py3-none-any.whl
+	tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && \
+		$(PY) -m venv $$tmp/venv && \
+		$$tmp/venv/bin/python -m pip install -q --upgrade pip && \
+		$$tmp/venv/bin/python -m pip install -q $(CONSTRAINTS) "$$(ls $(CURDIR)/$(DIST)/frictiongym-*.whl)[train]" && \
+		cd $$tmp && FRICTIONGYM_CACHE_DIR=$$tmp/cache venv/bin/frictiongym compare --quick --agents best-constant \
+			--timesteps 1024 --n-envs 4 --out $$tmp/runs --name smoke && \
+		test -s $$tmp/runs/smoke/report.md && ls $$tmp/runs/smoke/eval/figures/time_*.png >/dev/null
+
+# the core tests (without the train extra) on the oldest and newest Python the package declares,
+# where those interpreters are installed
+test-pythons:
+	@for v in $(OTHER_PYTHONS); do \
+		if command -v python$$v >/dev/null; then \
+			rm -rf .venv-py$$v && python$$v -m venv .venv-py$$v && \
+			.venv-py$$v/bin/python -m pip install -q --upgrade pip && \
+			.venv-py$$v/bin/python -m pip install -q $(CONSTRAINTS) -e ".[test]" && \
+			.venv-py$$v/bin/python -m pytest $(PYTEST_ARGS) -m "not slow" $(PYTHONS_TESTS) || exit 1; \
+		else echo "python$$v not installed: skipped"; fi; \
+	done
+
+ci: format-check lint types imports test docs test-extras wheel-install test-zoo test-core test-pythons test-ray test-rllib
