@@ -10,12 +10,13 @@ from .train import DEFAULT_OUT, non_negative_int, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    from frictiongym.eval.defaults import DEFAULT_AGENTS
+
     p = sub.add_parser(
         "compare",
         help="train PPO and compare it with the constant optimum and the classical laws (the headline result)",
         description="Train PPO on the default scenarios (ideal actuator and paper preset at 80 Hz, fixed seed), "
-        "evaluate it with the baselines (analytic constant optimum, best constant, switching, modulated, Lyapunov, "
-        "clipped-optimal, open-loop schedule), print the table and write report.md, CSV/JSON and PNG figures into "
+        f"evaluate it with the baselines ({', '.join(DEFAULT_AGENTS)}), print the table and write report.md, CSV/JSON and PNG figures into "
         "a new folder under --out. The full budget (500k frames per scenario) takes about a minute on 2 idle cores, "
         "a few minutes on busy ones; --quick is a smoke test.",
     )
@@ -50,13 +51,16 @@ def register(sub: argparse._SubParsersAction) -> None:
         nargs="+",
         default=None,
         metavar="SPEC",
-        help="baselines to compare with (default: every baseline of frictiongym eval)",
+        help=f"baselines to compare with (default: {' '.join(DEFAULT_AGENTS)})",
     )
     p.add_argument(
         "--quick", action="store_true", help="tiny training and evaluation budget (a smoke test, well under a minute)"
     )
     p.add_argument(
-        "--timesteps", default=None, help="PPO training frames per scenario (default: the hyperparameter file's)"
+        "--timesteps",
+        default=None,
+        help="PPO training frames per scenario (default: the hyperparameter file's), rounded up to whole "
+        "rollouts of n_steps x n-envs frames (said when it rounds)",
     )
     p.add_argument("--n-envs", default=None, help="parallel env copies (default: the hyperparameter file's)")
     p.add_argument("--seed", default=0, help="training seed (default: 0)")

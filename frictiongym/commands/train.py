@@ -66,7 +66,10 @@ def add_training_arguments(p: argparse.ArgumentParser, with_env: bool = True) ->
         )
     p.add_argument("--n-envs", default=None, help="parallel env copies (default: the hyperparameter file's n_envs)")
     p.add_argument(
-        "--timesteps", default=None, help="training frames over all copies (default: the file's n_timesteps)"
+        "--timesteps",
+        default=None,
+        help="training frames over all copies (default: the file's n_timesteps); on-policy algorithms "
+        "(ppo, a2c, ppo_lstm) train whole rollouts of n_steps x n-envs frames, and a budget that rounds up says so",
     )
     p.add_argument("--seed", default=0, help="random seed (default: 0)")
     p.add_argument(
