@@ -115,30 +115,34 @@ test-extras:
 
 # the package as users get it: the sdist, the wheel built from it, the wheel installed with its
 # dependencies (the train extra) into a fresh venv outside the clone, and there the smallest
-# end-to-end compare (a tiny budget, one baseline), run from a folder without the sources
+# end-to-end compare (a tiny budget, one baseline), run from a folder without the sources (the
+# build backend is this venv's setuptools, as in tests/test_packaging.py)
 wheel-install:
 	rm -rf $(DIST)
 	mkdir -p build
-	$(PY) -m build --no-isolation --outdir $(DIST) . >build/dist.log 2>&1 || (cat build/dist.log; exit 1)
+	$(PY) -m build --no-isolation --skip-dependency-check --outdir $(DIST) . >build/dist.log 2>&1 || (cat build/dist.log; exit 1)
 	@ls $(DIST)/frictiongym-*.tar.gz $(DIST)/frictiongym-*-py3-none-any.whl
 	tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && \
 		$(PY) -m venv $$tmp/venv && \
 		$$tmp/venv/bin/python -m pip install -q --upgrade pip && \
 		$$tmp/venv/bin/python -m pip install -q $(CONSTRAINTS) "$$(ls $(CURDIR)/$(DIST)/frictiongym-*.whl)[train]" && \
-		cd $$tmp && FRICTIONGYM_CACHE_DIR=$$tmp/cache venv/bin/frictiongym compare --quick --agents best-constant \
-			--timesteps 1024 --n-envs 4 --out $$tmp/runs --name smoke && \
-		test -s $$tmp/runs/smoke/report.md && ls $$tmp/runs/smoke/eval/figures/time_*.png >/dev/null
+		cd $$tmp && env -u FRICTIONGYM_CACHE_DIR XDG_CACHE_HOME=$$tmp/xdg venv/bin/frictiongym compare --quick \
+			--agents best-constant --timesteps 1024 --n-envs 4 --out $$tmp/runs --name smoke && \
+		test -s $$tmp/runs/smoke/report.md && ls $$tmp/runs/smoke/eval/figures/time_*.png >/dev/null && \
+		ls $$tmp/xdg/frictiongym/tuning/*.json >/dev/null
 
 # the core tests (without the train extra) on the oldest and newest Python the package declares,
-# where those interpreters are installed
+# where those interpreters are installed (on PATH, or as pyenv versions that are not selected)
 test-pythons:
 	@for v in $(OTHER_PYTHONS); do \
-		if command -v python$$v >/dev/null; then \
-			rm -rf .venv-py$$v && python$$v -m venv .venv-py$$v && \
-			.venv-py$$v/bin/python -m pip install -q --upgrade pip && \
-			.venv-py$$v/bin/python -m pip install -q $(CONSTRAINTS) -e ".[test]" && \
-			.venv-py$$v/bin/python -m pytest $(PYTEST_ARGS) -m "not slow" $(PYTHONS_TESTS) || exit 1; \
-		else echo "python$$v not installed: skipped"; fi; \
+		py=""; for c in python$$v $${PYENV_ROOT:-$$HOME/.pyenv}/versions/$$v*/bin/python$$v; do \
+			if $$c -c pass >/dev/null 2>&1; then py=$$c; break; fi; done; \
+		if [ -z "$$py" ]; then echo "Python $$v not installed: skipped"; continue; fi; \
+		echo "core tests on $$($$py --version)"; \
+		rm -rf .venv-py$$v && $$py -m venv .venv-py$$v && \
+		.venv-py$$v/bin/python -m pip install -q --upgrade pip && \
+		.venv-py$$v/bin/python -m pip install -q $(CONSTRAINTS) -e ".[test]" && \
+		.venv-py$$v/bin/python -m pytest $(PYTEST_ARGS) -m "not slow" $(PYTHONS_TESTS) || exit 1; \
 	done
 
 ci: format-check lint types imports test docs test-extras wheel-install test-zoo test-core test-pythons test-ray test-rllib

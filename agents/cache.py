@@ -91,9 +91,7 @@ class TuningCache:
         if self.directory is None:
             return None
         if self._announce is not None:
-            import sys
-
-            print(self._announce, file=sys.stderr)
+            _say(self._announce)
             self._announce = None
         return self.directory / f"{kind}-{key[:20]}.json"
 
@@ -123,6 +121,18 @@ class TuningCache:
     def clear(self) -> None:
         """Forget the in-memory results (files on disk stay)."""
         self._memory.clear()
+
+
+def _say(line: str) -> None:
+    """``line`` on stderr, above a running progress bar where there is one (tqdm.write)."""
+    import sys
+
+    try:
+        from tqdm import tqdm
+    except ImportError:  # the core install: no progress bars either
+        print(line, file=sys.stderr)
+    else:
+        tqdm.write(line, file=sys.stderr)
 
 
 _DEFAULT_CACHE: TuningCache | None = None

@@ -76,7 +76,9 @@ def test_the_commands_keep_the_tuning_cache_per_user_and_say_where(
     assert "tuning cache" not in capsys.readouterr().err
 
 
-def test_the_cache_help_names_the_default_folder(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_cache_help_names_the_default_folder(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     from frictiongym.agents.cache import user_cache_dir
 
     monkeypatch.delenv("FRICTIONGYM_CACHE_DIR", raising=False)
@@ -84,10 +86,12 @@ def test_the_cache_help_names_the_default_folder(monkeypatch: pytest.MonkeyPatch
     assert user_cache_dir() == Path("/var/cache/someone/frictiongym/tuning")
     monkeypatch.setenv("FRICTIONGYM_CACHE_DIR", "/elsewhere")
     assert user_cache_dir() == Path("/elsewhere")
+    monkeypatch.delenv("FRICTIONGYM_CACHE_DIR")
     for command in ("eval", "compare"):
-        parser = build_parser()
         with pytest.raises(SystemExit):
-            parser.parse_args([command, "--help"])
+            build_parser().parse_args([command, "--help"])
+        text = " ".join(capsys.readouterr().out.split())
+        assert "per-user cache folder, here /var/cache/someone/frictiongym/tuning" in text, command
 
 
 # ------------------------------------------------------------------ tables and reprs
