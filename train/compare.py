@@ -308,7 +308,7 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
     ax.xaxis.set_major_formatter(EngFormatter(sep=""))
     ax.set_xlim(left=0)
     ax.set_xlabel("training frames, all env copies")
-    ax.set_ylabel("held-out mean dissipated power $P_{dis}$ (W)")
+    ax.set_ylabel(r"held-out mean dissipated power $P_\mathrm{dis}$ (W)")
     # the time base of the report's headline: the frames and wall time of the whole training run
     tr = outcome.training
     ax.set_title(
@@ -321,7 +321,7 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
         borderaxespad=0.0,
         fontsize=7,
         frameon=False,
-        title="reference: $P_{dis}$ (W), ratio to the best constant",
+        title=r"the references: $P_\mathrm{dis}$ (W), ratio to the best constant",
         title_fontsize=7,
         alignment="left",
     )
