@@ -108,10 +108,11 @@ test-rllib:
 	$(RLLIB_VENV)/bin/python -m pytest $(PYTEST_ARGS) tests/test_rllib.py tests/test_envs.py tests/test_scenario.py
 
 # the extras the docs and examples use, in the main venv: the notebook extra (the tutorial
-# notebook executed on a tiny budget) and the video extra (RecordVideo), then the examples' tests
+# notebook executed on a tiny budget) and the video extra (RecordVideo), then their tests (the
+# example scripts already ran in `make test`)
 test-extras:
 	$(PY) -m pip install -q $(CONSTRAINTS) -e ".[notebook,video]"
-	$(PY) -m pytest $(PYTEST_ARGS) tests/test_examples.py
+	$(PY) -m pytest $(PYTEST_ARGS) tests/test_examples.py -k "notebook or video"
 
 # the package as users get it: the sdist, the wheel built from it, the wheel installed with its
 # dependencies (the train extra) into a fresh venv outside the clone, and there the smallest
