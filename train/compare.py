@@ -388,7 +388,13 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
         cfg = o.training.config
         hp = ", ".join(f"{k}={v}" for k, v in cfg.hyperparams.items())
         w(
-            f"Training: PPO, {cfg.n_envs} env copies, {cfg.total_timesteps} frames, seed {cfg.seed}, "
+            f"Training: PPO, {cfg.n_envs} env copies, {cfg.trained_frames} frames"
+            + (
+                ""
+                if cfg.trained_frames == cfg.total_timesteps
+                else f" (a budget of {cfg.total_timesteps}, rounded up to whole rollouts)"
+            )
+            + f", seed {cfg.seed}, "
             f"VecNormalize {cfg.normalize}, {hp}. Run folder: `{o.training.run.path.relative_to(result.root).as_posix()}`.\n\n"
         )
     w("## Reproduce\n\n")
