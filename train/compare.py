@@ -110,6 +110,12 @@ class CompareResult:
     #: (one ``eval`` per scenario, the trained model named by its run folder)
     reproduce: list[str] = field(default_factory=list)
 
+    def __repr__(self) -> str:  # short: the table, files and results are in the fields
+        return (
+            f"CompareResult(root={str(self.root)!r}, scenarios={[o.name for o in self.outcomes]!r}, "
+            f"files={len(self.files)}, wall_s={self.wall_s:.1f})"
+        )
+
 
 def training_config(
     scenario: str,
@@ -180,12 +186,14 @@ def run_compare(
     hyperparams: str | Path | None = None,
     device: str = "cpu",
     cache_dir: str | Path | None = None,
+    cache_announcement: str | None = None,
     quiet: bool = False,
     figures: bool = True,
     baselines: Sequence[str] | None = None,
 ) -> CompareResult:
     """Train, evaluate and report (see the module docstring); returns what was written.
-    ``baselines``: agent specs to compare with (default: every baseline of ``frictiongym eval``)."""
+    ``baselines``: agent specs to compare with (default: every baseline of ``frictiongym eval``);
+    ``cache_announcement``: a line printed on stderr when the tuning cache folder is first used."""
     from frictiongym.agents.cache import TuningCache
     from frictiongym.agents.registry import make_agent
     from frictiongym.eval.evaluate import AgentLike, EvalResult, evaluate
@@ -199,12 +207,12 @@ def run_compare(
     settings = evaluation_settings(quick, device, optimum=True)
     t0 = time.monotonic()
     root = RunDir.create(out, name or f"compare_{time.strftime('%Y%m%d-%H%M%S')}").path
-    cache = TuningCache(cache_dir) if cache_dir is not None else TuningCache()
+    cache = TuningCache(cache_dir, announce=cache_announcement)
     outcomes: list[ScenarioOutcome] = []
     for scen, config in zip(scenarios, configs, strict=True):
         if not quiet:
             print(
-                f"frictiongym compare: training PPO on {config.env_id} ({config.total_timesteps} frames, seed {config.seed})"
+                f"frictiongym compare: training PPO on {config.env_id} ({config.trained_frames} frames, seed {config.seed})"
             )
         tr = train(config, out=root / "train", name=scen, quiet=quiet)
         if tr.interrupted:
@@ -301,14 +309,17 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
             color=color,
             linestyle=style,
             linewidth=1.2,
-            label=f"{label}: {value:.2f} W = {value / best_constant:.3f}x",
+            label=f"{label}: {value:.2f} W, {value / best_constant:.3f}x",
         )
     ax.xaxis.set_major_formatter(EngFormatter(sep=""))
     ax.set_xlim(left=0)
     ax.set_xlabel("training frames, all env copies")
-    ax.set_ylabel("held-out mean dissipated power $P_{dis}$ (W)")
-    wall = rows[-1]["wall_s"] - rows[-1].get("eval_s", 0.0)
-    ax.set_title(f"{ev.label}: PPO learning curve ({wall:.0f} s of training)", fontsize=10)
+    ax.set_ylabel(r"held-out mean dissipated power $P_\mathrm{dis}$ (W)")
+    # the time base of the report's headline: the frames and wall time of the whole training run
+    tr = outcome.training
+    ax.set_title(
+        f"{ev.label}: PPO learning curve ({int(tr.model.num_timesteps)} frames in {tr.wall_s:.0f} s)", fontsize=10
+    )
     ax.grid(alpha=0.3)
     ax.legend(
         loc="upper left",
@@ -316,7 +327,7 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
         borderaxespad=0.0,
         fontsize=7,
         frameon=False,
-        title="P_dis (W) = ratio to the best constant",
+        title=r"the references: $P_\mathrm{dis}$ (W), ratio to the best constant",
         title_fontsize=7,
         alignment="left",
     )
@@ -385,7 +396,13 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
         cfg = o.training.config
         hp = ", ".join(f"{k}={v}" for k, v in cfg.hyperparams.items())
         w(
-            f"Training: PPO, {cfg.n_envs} env copies, {cfg.total_timesteps} frames, seed {cfg.seed}, "
+            f"Training: PPO, {cfg.n_envs} env copies, {cfg.trained_frames} frames"
+            + (
+                ""
+                if cfg.trained_frames == cfg.total_timesteps
+                else f" (a budget of {cfg.total_timesteps}, rounded up to whole rollouts)"
+            )
+            + f", seed {cfg.seed}, "
             f"VecNormalize {cfg.normalize}, {hp}. Run folder: `{o.training.run.path.relative_to(result.root).as_posix()}`.\n\n"
         )
     w("## Reproduce\n\n")
