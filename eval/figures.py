@@ -18,7 +18,7 @@ Per scenario (``LABEL`` the scenario label):
 Every figure shows every evaluated agent, each in the same colour in all of them. With more
 than :data:`MAX_CURVES` agents the time histories are grouped: one column of panels per group,
 every group holding the subject agents (:func:`subject_agents`: the trained policies and the
-reference, ``optimal`` or else ``best-constant``) and its share of the others.
+reference, ``best-known`` (``optimal``) or else ``best-constant``) and its share of the others.
 
 Without the single tone there is no period: both figures show the last :data:`NON_TONE_WINDOW`
 of the episode, and the loops carry no energy per cycle.
@@ -45,7 +45,7 @@ from .evaluate import EvalResult, ScenarioResult
 #: The most curves one panel of the time-history figure holds; more agents are grouped.
 MAX_CURVES = 6
 #: The reference agent a report is about: the achievable optimum, else the best constant.
-REFERENCE_AGENTS = ("optimal", "best-constant")
+REFERENCE_AGENTS = ("best-known", "optimal", "best-constant")
 DPI = 120
 #: Axis labels shared with :mod:`frictiongym.eval.paper` (one name per quantity).
 P_DIS = r"$P_\mathrm{dis}$ (W)"

@@ -107,7 +107,7 @@ def test_agent_groups_keep_the_subjects_in_every_group() -> None:
     assert len(groups) > 1
     assert {n for g in groups for n in g} == set(names)
     for g in groups:
-        assert "ppo" in g and "optimal" in g and len(g) <= figures.MAX_CURVES
+        assert "ppo" in g and "best-known" in g and len(g) <= figures.MAX_CURVES
         assert g == [n for n in names if n in g]  # the order of the evaluation
     assert figures.agent_groups(["a", "b"]) == [["a", "b"]]
     assert figures.subject_agents(["switching", "best-constant", "ppo-stack8", "sac:runs/x"]) == [
