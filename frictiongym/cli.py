@@ -31,6 +31,7 @@ COMMAND_MODULES = (
     "frictiongym.commands.sweep",
     "frictiongym.commands.paper",
     "frictiongym.commands.optimum",
+    "frictiongym.commands.identify",
 )
 
 

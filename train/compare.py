@@ -105,6 +105,11 @@ class CompareResult:
     reproduce: list[str] = field(default_factory=list)
 
 
+def is_scenario_file(name: str) -> bool:
+    """Whether a ``--scenarios`` entry names a scenario file (YAML or JSON) rather than a preset."""
+    return Path(name).suffix.lower() in (".yml", ".yaml", ".json") and Path(name).is_file()
+
+
 def training_config(
     scenario: str,
     quick: bool,
@@ -115,8 +120,8 @@ def training_config(
     device: str,
 ) -> TrainConfig:
     """The PPO config of one scenario (packaged hyperparameters unless a file is given)."""
-    if scenario not in SCENARIOS:
-        raise ValueError(f"--scenarios must be among {', '.join(SCENARIOS)}, got {scenario!r}")
+    if scenario not in SCENARIOS and not is_scenario_file(scenario):
+        raise ValueError(f"--scenarios must be among {', '.join(SCENARIOS)} or a scenario file, got {scenario!r}")
     if quick:
         timesteps = timesteps or QUICK_TIMESTEPS
         n_envs = n_envs or QUICK_N_ENVS
@@ -125,7 +130,7 @@ def training_config(
 
     return resolve_config(
         "ppo",
-        Scenario.from_env_id(SCENARIOS[scenario]),
+        Scenario.from_env_id(SCENARIOS[scenario]) if scenario in SCENARIOS else Scenario.from_file(scenario),
         n_envs=n_envs,
         timesteps=steps,
         seed=seed,

@@ -88,7 +88,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiongym.train.compare import DEFAULT_SCENARIOS, SCENARIOS, run_compare
+    from frictiongym.train.compare import DEFAULT_SCENARIOS, SCENARIOS, is_scenario_file, run_compare
 
     if args.device not in ("cpu", "auto"):
         raise ValueError(f"--device must be one of cpu, auto, got {args.device!r}")
@@ -99,9 +99,12 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--algo, --frame-stack and --resume apply to --suite; the headline comparison trains PPO")
 
     scenarios = args.scenarios or (["ideal"] if args.quick else list(DEFAULT_SCENARIOS))
-    bad = [s for s in scenarios if s not in SCENARIOS]
+    # a scenario file (e.g. frictiongym identify's scenario.yml) stands for itself
+    bad = [s for s in scenarios if s not in SCENARIOS and not is_scenario_file(s)]
     if bad or len(set(scenarios)) != len(scenarios):
-        raise ValueError(f"--scenarios expects distinct names among {', '.join(SCENARIOS)}, got {' '.join(scenarios)}")
+        raise ValueError(
+            f"--scenarios expects distinct names among {', '.join(SCENARIOS)} or scenario files, got {' '.join(scenarios)}"
+        )
     result = run_compare(
         out=args.out,
         name=args.name,

@@ -33,6 +33,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="KEY=VALUE",
         help="env keyword arguments, e.g. frequency=45 friction_model='coulomb'",
     )
+    p.add_argument(
+        "--scenario",
+        default=None,
+        metavar="FILE",
+        help="a scenario file (YAML/JSON, e.g. from frictiongym identify) instead of --env; --env-kwargs apply on top",
+    )
     p.add_argument("--control-rate", default=None, metavar="HZ", help="control rate in Hz (default: the env's, 2000)")
     p.add_argument("--quick", action="store_true", help="small budget and short windows (a smoke test, a few seconds)")
     p.add_argument("--seed", default="0", metavar="N", help="CMA-ES seed (default: 0)")
@@ -86,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     if args.start not in STARTS:
         raise ValueError(f"--start must be one of {', '.join(STARTS)}, got {args.start!r}")
     kwargs = parse_key_values(args.env_kwargs)
-    scenario = scenario_from_cli(args.env, args.env_kwargs)
+    scenario = scenario_from_cli(args.env, args.env_kwargs, args.scenario)
     if rate_arg is not None:
         kwargs["control_rate"] = rate_arg
         scenario = scenario.replace(control_rate=rate_arg)

@@ -26,10 +26,79 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--settle", type=float, default=None, help="settling time before measuring, s (default 0.5)")
     p.add_argument("--cycles", type=int, default=None, help="excitation cycles measured (default 20)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    r = p.add_argument_group("synthetic recording (frictiongym identify's input format)")
+    r.add_argument(
+        "--record",
+        default=None,
+        metavar="FILE.csv",
+        help="write a synthetic rig recording (CSV + YAML side file) instead of the steady-state table",
+    )
+    r.add_argument("--scenario", default=None, metavar="FILE", help="scenario file of the recorded physics")
+    r.add_argument("--duration", type=float, default=1.0, help="record length in s (default 1)")
+    r.add_argument("--sample-rate", type=float, default=10_000.0, help="sampling rate in Hz (default 10000)")
+    r.add_argument(
+        "--command", choices=("constant", "steps", "random"), default="steps", help="command signal (default steps)"
+    )
+    r.add_argument("--levels", type=float, nargs="*", default=None, help="command levels (V, or N for ideal)")
+    r.add_argument("--hold", type=float, default=0.05, help="hold time of random levels in s (default 0.05)")
+    r.add_argument(
+        "--excitation", choices=("tone", "multisine"), default="tone", help="excitation force (default tone)"
+    )
+    r.add_argument(
+        "--noise",
+        nargs="*",
+        default=None,
+        metavar="COLUMN=STD",
+        help="sensor noise std per column, SI (default x=5e-7 a=0.2 F_exc=0.01 F_N=0.1)",
+    )
+    r.add_argument(
+        "--quantization", nargs="*", default=None, metavar="COLUMN=LSB", help="LSB per column, SI (default 16 bit)"
+    )
+    r.add_argument("--acceleration", action="store_true", help="also record the acceleration column a")
+    r.add_argument("--seed", type=int, default=0, help="seed of the noise and random levels (default 0)")
     p.set_defaults(func=run)
 
 
+def record(args: argparse.Namespace) -> int:
+    """``simulate --record``: a synthetic recording of the scenario's physics."""
+    from frictiongym.envs.core import make_params
+    from frictiongym.envs.scenario import Scenario
+    from frictiongym.eval.recording import synthesize, true_params_dict, write_recording
+
+    from .options import parse_key_values
+
+    if args.scenario is not None:
+        sc = Scenario.from_file(args.scenario)
+        over = scenario_overrides(args)
+        params = sc.params.replace(**over) if over else sc.params
+        source = {"scenario_file": args.scenario}
+    else:
+        params = make_params(args.preset, **scenario_overrides(args))
+        source = {"preset": args.preset}
+    noise = parse_key_values(args.noise, "--noise") if args.noise is not None else None
+    quant = parse_key_values(args.quantization, "--quantization") if args.quantization is not None else None
+    rec = synthesize(
+        params,
+        duration=args.duration,
+        sample_rate=args.sample_rate,
+        command=args.command,
+        levels=args.levels,
+        hold=args.hold,
+        excitation=args.excitation,
+        noise=noise,
+        quantization=quant,
+        acceleration=args.acceleration,
+        seed=args.seed,
+        name=str(args.record),
+    )
+    csv_path, side = write_recording(args.record, rec, {**source, "true_params": true_params_dict(params)})
+    print(f"wrote {csv_path} ({rec.time.size} samples at {args.sample_rate:g} Hz) and {side}")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
+    if args.record is not None:
+        return record(args)
     from frictiongym.envs.core import make_params
     from frictiongym.envs.core.analytic import analytic_optimum, analytic_power_at_normal_force
     from frictiongym.envs.core.steady_state import DEFAULT_MEASURE_CYCLES, DEFAULT_SETTLE_TIME, steady_state

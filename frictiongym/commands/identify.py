@@ -1,0 +1,123 @@
+"""``frictiongym identify``: from a rig's recordings to a scenario, with intervals."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+from .options import parse_key_values
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "identify",
+        help="fit the damper model to measured time series and write a scenario with intervals",
+        description="Identify m, k, c, the actuator map (Eq. 24) and the LuGre parameters from recordings "
+        "(CSV or NPY: time, x and/or a, F_exc, U_N and/or F_N; see docs/identification.md) by output-error "
+        "least squares on the batched kernel. Writes DIR/scenario.yml (for --scenario of train, eval, compare, "
+        "optimum), DIR/identification.json, DIR/report.txt and DIR/validation.png.",
+    )
+    p.add_argument("data", nargs="+", metavar="DATA", help="recordings fitted jointly (shared physics)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument(
+        "--validate",
+        nargs="*",
+        default=(),
+        metavar="FILE",
+        help="held-out recordings: simulated with the fitted model, not fitted",
+    )
+    p.add_argument(
+        "--scenario",
+        default=None,
+        metavar="FILE",
+        help="base scenario: starting values and the fixed parameters (default: the paper preset with "
+        "U_N recorded, else the ideal preset)",
+    )
+    p.add_argument("--preset", choices=("paper", "ideal"), default=None, help="base preset when no --scenario is given")
+    p.add_argument(
+        "--free",
+        default=None,
+        help="comma-separated parameters to fit (default: mass,stiffness,damping,mu_c,mu_s,v_s,sigma0,sigma2, "
+        "plus pad_force_loss, preload, actuator_gain where F_N and U_N are recorded)",
+    )
+    p.add_argument("--start", nargs="*", default=None, metavar="KEY=VALUE", help="starting values (SI), e.g. mass=0.3")
+    p.add_argument("--max-nfev", type=int, default=60, help="evaluation budget per least-squares stage (default 60)")
+    p.add_argument("--no-figures", action="store_true", help="skip validation.png")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import json
+
+    from frictiongym.envs.core import make_params
+    from frictiongym.envs.scenario import Scenario
+    from frictiongym.eval.identification import FITTABLE, identify, validate
+    from frictiongym.eval.identify_report import (
+        correlation_table,
+        estimates_table,
+        plot_validation,
+        scenario_of,
+        scenario_text,
+        validation_json,
+        validation_table,
+    )
+    from frictiongym.eval.recording import read_recording
+
+    from .options import figures_possible
+
+    if not 1 <= args.max_nfev <= 10_000:
+        raise ValueError(f"--max-nfev must lie in [1, 10000], got {args.max_nfev}")
+    recs = [read_recording(d) for d in args.data]
+    held = [read_recording(d) for d in args.validate]
+    names = [r.name for r in recs + held]
+    if len(set(names)) != len(names):
+        raise ValueError(f"recordings must have distinct file names (stems), got {names}")
+    if args.scenario is not None:
+        base_scenario = Scenario.from_file(args.scenario)
+        base = base_scenario.params
+    else:
+        preset = args.preset or ("paper" if all(r.u_n is not None for r in recs) else "ideal")
+        base = make_params(preset)
+        base_scenario = None
+    free = None
+    if args.free is not None:
+        free = [f.strip() for f in args.free.split(",") if f.strip()]
+        for f in free:
+            if f not in FITTABLE:
+                raise ValueError(f"--free: cannot fit {f!r}; the fittable parameters are {', '.join(FITTABLE)}")
+    start = parse_key_values(args.start, "--start")
+    for k, v in start.items():
+        if k not in FITTABLE or isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ValueError(f"--start {k}={v!r}: give a number for one of {', '.join(FITTABLE)}")
+    result = identify(recs, base, free=free, start=start or None, max_nfev=args.max_nfev)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    control_rate = base_scenario.control_rate if base_scenario is not None else None
+    scenario = scenario_of(result, recs, control_rate)
+    command = "frictiongym " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "identify()"
+    text = scenario_text(scenario, result, recs, [*args.data], command)
+    (out / "scenario.yml").write_text(text)
+    Scenario.from_file(out / "scenario.yml")  # the file reads back as it is
+    states = result.initial_states + [(0.0, 0.0)] * len(held)
+    rows = validate(result.params, recs + held, [True] * len(recs) + [False] * len(held), states)
+    report = "\n\n".join(
+        [
+            f"frictiongym identify: {len(recs)} recording(s) fitted, {len(held)} held out; "
+            f"{'converged' if result.converged else 'NOT CONVERGED'}; s^2 = {result.residual_variance:.4g}; "
+            f"{result.n_obs} residuals; {result.n_eval} kernel calls; wall {result.wall_s:.1f} s",
+            estimates_table(result),
+            "correlation of the free parameters:\n" + correlation_table(result),
+            "\n".join(result.undetermined) or "every free parameter is determined by these data",
+            "\n".join(result.message),
+            validation_table(rows),
+        ]
+    )
+    (out / "report.txt").write_text(report + "\n")
+    (out / "identification.json").write_text(json.dumps(validation_json(result, rows), indent=2, default=str))
+    if figures_possible("identify", not args.no_figures):
+        plot_validation(rows, out / "validation.png")
+    print(report)
+    print(f"\nwrote {out / 'scenario.yml'}, {out / 'report.txt'}, {out / 'identification.json'}")
+    return 0 if result.converged else 1
