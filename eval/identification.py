@@ -110,6 +110,8 @@ V0_SCALE = 1e-2
 UNDETERMINED_HALF_WIDTH = 0.5
 #: Singular values below this share of the largest mark a near-singular direction.
 SINGULAR_SHARE = 1e-6
+#: Monte Carlo draws of the recorded inputs' noise for its share of the covariance.
+INPUT_NOISE_DRAWS = 64
 #: Central-difference step in the fit coordinates.
 FD_STEP = 1e-5
 
@@ -452,6 +454,37 @@ class _Problem:
             blocks.append(jac)
         return np.concatenate(blocks, axis=0)
 
+    def input_noise_effect(self, q: np.ndarray, n_draws: int = INPUT_NOISE_DRAWS, seed: int = 0) -> np.ndarray | None:
+        """Residual perturbations (n_draws, n_obs) caused by the stated noise of the recorded
+        inputs (``F_exc``, and ``F_N`` where it drives the model): the model runs on the
+        measured inputs, so their noise acts as (colored) process noise that the residual
+        variance alone does not describe. None where no input noise is stated."""
+        rng = np.random.default_rng(seed)
+        vals = self.values_of(q)
+        blocks = []
+        any_noise = False
+        for i, m in enumerate(self.models):
+            sf = m.rec.stated_std("F_exc") or 0.0
+            sn = (m.rec.stated_std("F_N") or 0.0) if m.force_input else 0.0
+            row = self.row(m, vals)
+            state = self.initial_state(q, i)
+            self._row_preload = np.full(n_draws + 1, vals["preload"])
+            rows = np.repeat(row[None, :], n_draws + 1, axis=0)
+            f_ext = np.repeat(m.f_ext, n_draws + 1, axis=0)
+            f_ext[1:] += rng.normal(0.0, sf, size=f_ext[1:].shape) if sf > 0 else 0.0
+            u = np.repeat(m.u, n_draws + 1, axis=0)
+            if sn > 0:
+                u[1:] += rng.normal(0.0, sn, size=u[1:].shape)
+            any_noise = any_noise or sf > 0 or sn > 0
+            s0 = np.stack([new_state(rows[j], x0=state[0], v0=state[1], u0=float(u[j, 0])) for j in range(n_draws + 1)])
+            traj = np.empty((n_draws + 1, m.u.shape[1], N_REC))
+            fails = np.zeros(n_draws + 1)
+            record_batch(rows, s0, u, f_ext, m.n_sub, traj, fails)
+            self.n_eval += 1
+            w = self._weighted(m, traj, rows)
+            blocks.append(w[1:] - w[:1])
+        return np.concatenate(blocks, axis=1) if any_noise else None
+
     def n_obs(self) -> int:
         return sum(len(m.targets) * m.u.shape[1] for m in self.models)
 
@@ -632,7 +665,7 @@ def identify(
     n_obs = r.size
     dof = max(1, n_obs - q.size)
     s2 = float(r @ r) / dof
-    estimates, corr, undetermined = _intervals(prob, q, jac, s2, dof)
+    estimates, corr, undetermined = _intervals(prob, q, jac, s2, dof, prob.input_noise_effect(q))
     lo, hi = prob.lower_bounds(), prob.upper_bounds()
     for i, name in enumerate(prob.free):
         if q[i] <= lo[i] + 1e-9 or q[i] >= hi[i] - 1e-9:
@@ -664,16 +697,24 @@ def identify(
 
 
 def _intervals(
-    prob: _Problem, q: np.ndarray, jac: np.ndarray, s2: float, dof: int
+    prob: _Problem, q: np.ndarray, jac: np.ndarray, s2: float, dof: int, input_effect: np.ndarray | None = None
 ) -> tuple[list[ParameterEstimate], np.ndarray, list[str]]:
-    """95 % intervals, correlation and the undetermined parameters from the Jacobian."""
+    """95 % intervals, correlation and the undetermined parameters from the Jacobian.
+
+    The covariance is ``s^2 (J^T J)^-1`` plus, where the inputs' noise is stated, the
+    linearized spread of the estimate under that noise: each draw's residual perturbation
+    ``dr`` moves the optimum by ``-J^+ dr``, and the draws' mean outer product is added."""
     from scipy.stats import t as student_t
 
     z = float(student_t.ppf(0.975, dof))
-    _, sv, vt = np.linalg.svd(jac, full_matrices=False)
+    u, sv, vt = np.linalg.svd(jac, full_matrices=False)
     keep = sv > sv[0] * 1e-12
     inv_s2 = np.where(keep, 1.0 / np.where(keep, sv, 1.0) ** 2, 0.0)
     cov = s2 * (vt.T * inv_s2) @ vt
+    if input_effect is not None:
+        pinv = (vt.T * np.where(keep, 1.0 / np.where(keep, sv, 1.0), 0.0)) @ u.T
+        dq = input_effect @ pinv.T  # (draws, n_coords)
+        cov = cov + dq.T @ dq / dq.shape[0]
     singular = sv < sv[0] * SINGULAR_SHARE
     weak: set[int] = set()
     for k in np.flatnonzero(singular):

@@ -1,0 +1,131 @@
+"""Coverage of the identification's 95 % intervals (issue 27): synthetic recordings with a known
+answer, identified from a perturbed start, and the share of intervals that hold the truth.
+
+Three parameter sets (the paper preset; a Coulomb-like one with stiff bristles and almost no
+Stribeck peak; a strongly pre-sliding one with soft bristles), each recorded with several noise
+seeds (0.4 s at 10 kHz: a multisine excitation and voltage steps, the default sensor noise and
+16-bit quantization), each fitted from a start 15 % off the truth in every free parameter.
+Written to ``benchmarks/results/identify_coverage.json``. Usage::
+
+    python benchmarks/identify_coverage.py            # 3 sets x 8 seeds = 24 data sets
+    python benchmarks/identify_coverage.py --seeds 2  # a quick look
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+
+import numpy as np
+from _results import start, write
+
+from frictiongym.envs.core import paper_params
+from frictiongym.eval.identification import identify
+from frictiongym.eval.recording import synthesize
+
+#: The parameter sets (changes to the paper preset, SI).
+SETS: dict[str, dict[str, float]] = {
+    "paper": {},
+    # stiff bristles (pre-sliding deflection mu_c/sigma0 = 0.5 um) and a 5 % stiction peak
+    "coulomb-like": {"sigma0": 1.0e6, "mu_s": 0.5413 * 1.05},
+    # soft bristles: 54 um of pre-sliding deflection, of the order of x itself
+    "presliding": {"sigma0": 1.0e4},
+}
+#: Relative offset of the start from the truth in every free parameter.
+START_OFFSET = 0.15
+#: Stated maxima of the relative 95 % interval half-widths on these data sets.
+WIDTH_MAXIMA = {"mass": 0.01, "stiffness": 0.01, "damping": 0.02, "mu_c": 0.01}
+
+
+def truth_value(p: object, name: str) -> float:
+    return float(getattr(p, name))
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=8, help="noise seeds per parameter set (default 8)")
+    ap.add_argument("--duration", type=float, default=0.4, help="record length in s (default 0.4)")
+    args = ap.parse_args(argv)
+    run = start("identify_coverage", None if argv is None else [sys.argv[0], *argv])
+    cases = []
+    t0 = time.perf_counter()
+    for set_name, changes in SETS.items():
+        truth = paper_params(**changes)
+        for seed in range(args.seeds):
+            rec = synthesize(
+                truth, duration=args.duration, command="steps", excitation="multisine", seed=100 * seed + 7
+            )
+            sign = np.where(np.random.default_rng(seed).random(12) < 0.5, -1.0, 1.0)
+            free = ("mass", "stiffness", "damping", "mu_c", "mu_s", "v_s", "sigma0", "sigma2", "pad_force_loss")
+            start_vals = {
+                n: truth_value(truth, n) * (1.0 + START_OFFSET * sign[i]) for i, n in enumerate(free) if n != "mu_s"
+            }
+            start_vals["mu_s"] = start_vals["mu_c"] * truth.mu_s / truth.mu_c
+            res = identify([rec], truth.replace(**{k: v for k, v in start_vals.items()}), start=start_vals)
+            rows = []
+            for e in res.estimates:
+                tv = truth.actuator_gain if e.name == "actuator_gain" else truth_value(truth, e.name)
+                rows.append(
+                    {
+                        "name": e.name,
+                        "true": tv,
+                        "value": e.value,
+                        "low": e.low,
+                        "high": e.high,
+                        "covered": bool(e.covers(tv)),
+                        "relative_half_width": e.relative_half_width,
+                        "determined": e.determined,
+                    }
+                )
+            cases.append(
+                {
+                    "set": set_name,
+                    "seed": seed,
+                    "converged": res.converged,
+                    "residual_variance": res.residual_variance,
+                    "wall_s": res.wall_s,
+                    "estimates": rows,
+                }
+            )
+            hits = sum(r["covered"] for r in rows)
+            print(
+                f"{set_name:13s} seed {seed}: {hits}/{len(rows)} covered, s^2 {res.residual_variance:.3f}, "
+                f"{res.wall_s:.1f} s, converged {res.converged}",
+                flush=True,
+            )
+    names = [r["name"] for r in cases[0]["estimates"]]
+    per_param = {
+        n: float(np.mean([r["covered"] for c in cases for r in c["estimates"] if r["name"] == n])) for n in names
+    }
+    max_width = {
+        n: float(max(r["relative_half_width"] for c in cases for r in c["estimates"] if r["name"] == n)) for n in names
+    }
+    overall = float(np.mean([r["covered"] for c in cases for r in c["estimates"]]))
+    per_set = {s: float(np.mean([r["covered"] for c in cases if c["set"] == s for r in c["estimates"]])) for s in SETS}
+    widths_ok = {n: max_width[n] <= WIDTH_MAXIMA[n] for n in WIDTH_MAXIMA if n in max_width}
+    summary = {
+        "data_sets": len(cases),
+        "converged": sum(c["converged"] for c in cases),
+        "coverage_overall": overall,
+        "coverage_per_parameter": per_param,
+        "coverage_per_set": per_set,
+        "max_relative_half_width": max_width,
+        "width_maxima": WIDTH_MAXIMA,
+        "widths_within_maxima": widths_ok,
+        "wall_s_total": time.perf_counter() - t0,
+        "wall_s_per_fit_median": float(np.median([c["wall_s"] for c in cases])),
+    }
+    out = write(run, {"summary": summary, "cases": cases, "sets": SETS, "start_offset": START_OFFSET})
+    print(
+        f"coverage of the 95 % intervals: {overall:.3f} over {len(cases)} data sets "
+        f"({sum(len(c['estimates']) for c in cases)} intervals); per parameter "
+        + ", ".join(f"{n} {v:.2f}" for n, v in per_param.items())
+    )
+    print(f"wrote {out}")
+    return 0 if not math.isnan(overall) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
