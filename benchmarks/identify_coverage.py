@@ -20,7 +20,6 @@ import time
 
 import numpy as np
 from _results import start, write
-
 from frictiongym.envs.core import paper_params
 from frictiongym.eval.identification import identify
 from frictiongym.eval.recording import synthesize

@@ -110,6 +110,10 @@ V0_SCALE = 1e-2
 UNDETERMINED_HALF_WIDTH = 0.5
 #: Singular values below this share of the largest mark a near-singular direction.
 SINGULAR_SHARE = 1e-6
+#: Residual variance (per dof, stated noise) above which the last stage is restarted.
+S2_RETRY = 1.5
+#: Restarts of least squares from its own result while they lower the cost.
+RESTARTS = 3
 #: Monte Carlo draws of the recorded inputs' noise for its share of the covariance.
 INPUT_NOISE_DRAWS = 64
 #: Central-difference step in the fit coordinates.
@@ -269,8 +273,10 @@ class _Problem:
         base: DamperParams,
         free: Sequence[str],
         fit_x0: bool = True,
+        fixed_states: Sequence[tuple[float, float]] | None = None,
     ):
         self.base = base
+        self.fixed_states = list(fixed_states) if fixed_states is not None else [(0.0, 0.0)] * len(recs)
         self.free = tuple(free)
         self.fit_x0 = fit_x0
         self.tie_vd = base.v_d == base.v_s
@@ -347,7 +353,7 @@ class _Problem:
 
     def initial_state(self, q: np.ndarray, i: int) -> tuple[float, float]:
         if not self.fit_x0:
-            return 0.0, 0.0
+            return self.fixed_states[i]
         j = self.n_global + 2 * i
         return float(q[j]) * X0_SCALE, float(q[j + 1]) * V0_SCALE
 
@@ -527,9 +533,43 @@ def _least_squares(prob: _Problem, q0: np.ndarray, max_nfev: int) -> Any:
 
     lo, hi = prob.lower_bounds(), prob.upper_bounds()
     q0 = np.clip(q0, lo + 1e-12, hi - 1e-12)
-    return least_squares(
-        prob.residuals, q0, jac=lambda q: prob.jacobian(q), bounds=(lo, hi), method="trf", max_nfev=max_nfev
-    )
+    # restarted while a restart still lowers the cost: trust-region reflective can stop on ftol
+    # in a narrow curved valley (LuGre's sigma0-v_s-mu_s coupling) well above the noise level
+    res = None
+    nfev = 0
+    for _ in range(RESTARTS + 1):
+        new = least_squares(
+            prob.residuals,
+            q0,
+            jac=lambda q: prob.jacobian(q),
+            bounds=(lo, hi),
+            method="trf",
+            x_scale="jac",
+            ftol=1e-10,
+            xtol=1e-10,
+            max_nfev=max(1, max_nfev - nfev),
+        )
+        nfev += new.nfev
+        improved = res is None or new.cost < res.cost * (1.0 - 1e-6)
+        if res is None or new.cost < res.cost:
+            res = new
+        if not improved or nfev >= max_nfev or res.status == 0:
+            break
+        q0 = np.clip(res.x, lo + 1e-12, hi - 1e-12)
+    res.nfev = nfev
+    return res
+
+
+def data_states(recs: Sequence[Recording]) -> list[tuple[float, float]]:
+    """Initial displacement and velocity of each recording from its smoothed first samples."""
+    out = []
+    for r in recs:
+        if r.x is None:
+            out.append((0.0, 0.0))
+            continue
+        xs, v, _ = _smooth_derivatives(r.x, r.sample_period)
+        out.append((float(xs[0]), float(v[0])))
+    return out
 
 
 def _stage(
@@ -542,7 +582,7 @@ def _stage(
     fit_x0: bool,
 ) -> tuple[_Problem, Any]:
     b = _params_with(base, vals, check=False)
-    prob = _Problem(recs, b, free, fit_x0=fit_x0)
+    prob = _Problem(recs, b, free, fit_x0=fit_x0, fixed_states=states)
     res = _least_squares(prob, prob.coords_of(vals, states), max_nfev)
     return prob, res
 
@@ -572,6 +612,7 @@ def identify(
     max_nfev: int = 60,
     fit_x0: bool = True,
     fit_actuator: bool = True,
+    level: float = 0.95,
 ) -> IdentificationResult:
     """Fit the damper model to ``recs`` by output error (module docstring).
 
@@ -584,7 +625,10 @@ def identify(
         max_nfev: evaluation budget of each output-error stage.
         fit_x0: fit each recording's initial displacement and velocity (else from rest).
         fit_actuator: fit Eq. 24's preload and gain from ``U_N`` and ``F_N`` where both are recorded.
+        level: confidence level of the intervals, in (0, 1).
     """
+    if not (isinstance(level, float) and 0.0 < level < 1.0):
+        raise ValueError(f"level must lie in (0, 1), got {level!r}")
     t_start = time.perf_counter()
     if not recs:
         raise ValueError("identify needs at least one recording")
@@ -625,11 +669,14 @@ def identify(
     n_eval = 0
     # stage 3: the linear structure with friction modelled
     lin_free = [n for n in free if n in LINEAR or n in ("preload", "actuator_gain")]
-    states: list[tuple[float, float]] | None = None
+    # the initial states from the data, held in the linear stage (where they would absorb the
+    # friction parameters' errors), fitted with the rest in the last one
+    states = data_states(recs)
+    vals_linear = dict(vals)
     if lin_free and len(lin_free) < len(free):
-        prob, res = _stage(recs, base, lin_free, vals, None, max_nfev, fit_x0)
+        prob, res = _stage(recs, base, lin_free, vals, states, max_nfev, False)
         vals = prob.values_of(res.x)
-        states = [prob.initial_state(res.x, i) for i in range(len(recs))]
+        vals_linear = dict(vals)
         stages.append(("linear m, k, c, mu_c", float(2.0 * res.cost)))
         n_eval += prob.n_eval
     # stage 4: all free parameters, noise std re-estimated once if none was stated
@@ -637,6 +684,20 @@ def identify(
     n_eval += prob.n_eval
     stages.append(("all free", float(2.0 * res.cost)))
     stated = all(m.rec.stated_std(col) is not None for m in prob.models for _, _, _, col in m.targets)
+    if stated and 2.0 * res.cost / max(1, prob.n_obs() - res.x.size) > S2_RETRY:
+        # well above the stated noise: a local minimum is likely; restart from the linear stage's
+        # values and from the result, each with the initial states of the data, keep the best
+        fitted = prob.values_of(res.x)
+        for label, start_vals in (("linear-stage values", vals_linear), ("the result", fitted)):
+            p2, r2 = _stage(recs, base, free, start_vals, states, max_nfev, fit_x0)
+            n_eval += p2.n_eval
+            stages.append((f"restart from {label}", float(2.0 * r2.cost)))
+            if r2.cost < res.cost:
+                prob, res = p2, r2
+        messages.append(
+            f"the first fit ended at s^2 = {stages[-3][1] / max(1, prob.n_obs() - res.x.size):.3g} (stated noise: 1); "
+            "restarted twice, the best kept"
+        )
     if not stated:
         r = res.fun
         off = 0
@@ -665,7 +726,12 @@ def identify(
     n_obs = r.size
     dof = max(1, n_obs - q.size)
     s2 = float(r @ r) / dof
-    estimates, corr, undetermined = _intervals(prob, q, jac, s2, dof, prob.input_noise_effect(q))
+    if stated and s2 > S2_RETRY:
+        messages.append(
+            f"POOR FIT: the residual variance is {s2:.3g} times the stated noise (a local minimum, a wrong noise "
+            "statement or physics the model lacks); the intervals are scaled by it"
+        )
+    estimates, corr, undetermined = _intervals(prob, q, jac, s2, dof, prob.input_noise_effect(q), level)
     lo, hi = prob.lower_bounds(), prob.upper_bounds()
     for i, name in enumerate(prob.free):
         if q[i] <= lo[i] + 1e-9 or q[i] >= hi[i] - 1e-9:
@@ -697,7 +763,13 @@ def identify(
 
 
 def _intervals(
-    prob: _Problem, q: np.ndarray, jac: np.ndarray, s2: float, dof: int, input_effect: np.ndarray | None = None
+    prob: _Problem,
+    q: np.ndarray,
+    jac: np.ndarray,
+    s2: float,
+    dof: int,
+    input_effect: np.ndarray | None = None,
+    level: float = 0.95,
 ) -> tuple[list[ParameterEstimate], np.ndarray, list[str]]:
     """95 % intervals, correlation and the undetermined parameters from the Jacobian.
 
@@ -706,7 +778,7 @@ def _intervals(
     ``dr`` moves the optimum by ``-J^+ dr``, and the draws' mean outer product is added."""
     from scipy.stats import t as student_t
 
-    z = float(student_t.ppf(0.975, dof))
+    z = float(student_t.ppf(0.5 + 0.5 * level, dof))
     u, sv, vt = np.linalg.svd(jac, full_matrices=False)
     keep = sv > sv[0] * 1e-12
     inv_s2 = np.where(keep, 1.0 / np.where(keep, sv, 1.0) ** 2, 0.0)
@@ -728,7 +800,7 @@ def _intervals(
         kind, scale = FITTABLE[name]
         value = vals[name]
         if kind == "log":
-            low, high = math.exp(q[i] - z * se), math.exp(q[i] + z * se)
+            low, high = math.exp(min(q[i] - z * se, 700.0)), math.exp(min(q[i] + z * se, 700.0))
         elif kind == "lin":
             low, high = (q[i] - z * se) * scale, (q[i] + z * se) * scale
         else:  # mu_s = mu_c + exp(q): delta method over (log mu_c, q) where mu_c is free
@@ -744,7 +816,8 @@ def _intervals(
         estimates.append(est)
         if not determined:
             why = (
-                f"its 95 % interval [{low:.4g}, {high:.4g}] {UNITS[name]} spans more than +-{UNDETERMINED_HALF_WIDTH:.0%}"
+                f"its {level:.0%} interval [{low:.4g}, {high:.4g}] {UNITS[name]} spans more than "
+                f"+-{UNDETERMINED_HALF_WIDTH:.0%}"
                 if est.relative_half_width > UNDETERMINED_HALF_WIDTH
                 else "it dominates a near-singular direction of the Jacobian"
             )
