@@ -62,7 +62,9 @@ def main(argv: list[str] | None = None) -> int:
                 n: truth_value(truth, n) * (1.0 + START_OFFSET * sign[i]) for i, n in enumerate(free) if n != "mu_s"
             }
             start_vals["mu_s"] = start_vals["mu_c"] * truth.mu_s / truth.mu_c
-            res = identify([rec], truth.replace(**{k: v for k, v in start_vals.items()}), start=start_vals)
+            # the base (the user's first guess) is off; m, k, c, mu_c and the pad-force loss then
+            # start from the equation-error regression, the other parameters from the base
+            res = identify([rec], truth.replace(**start_vals))
             rows = []
             for e in res.estimates:
                 tv = truth.actuator_gain if e.name == "actuator_gain" else truth_value(truth, e.name)

@@ -212,9 +212,9 @@ def _to_coord(name: str, value: float, mu_c: float) -> float:
 def _from_coord(name: str, q: float, mu_c: float) -> float:
     kind, scale = FITTABLE[name]
     if kind == "log":
-        return math.exp(q)
+        return math.exp(min(max(q, -700.0), 700.0))
     if kind == "excess":
-        return mu_c + math.exp(q)
+        return mu_c + math.exp(min(max(q, -700.0), 700.0))
     return q * scale
 
 
@@ -498,9 +498,11 @@ class _Problem:
 # ---------------------------------------------------------------------------- starting values
 def equation_error_start(recs: Sequence[Recording], base: DamperParams) -> dict[str, float]:
     """m, c, k, mu_c from ``F_exc = m a + c v + k x + mu_c F_pad sgn(v)`` on smoothed derivatives
-    (the linear regression that gives the output-error fit its start); the base value wherever
-    the regression gives a non-positive one."""
+    (the linear regression that gives the output-error fit its start), with ``F_pad = F_N - loss``
+    and the pad-force loss as one more unknown where every recording measures ``F_N``; the base
+    value wherever the regression gives an inadmissible one."""
     rows, rhs = [], []
+    with_loss = base.actuator == "piezo" and all(r.f_n is not None for r in recs if r.x is not None)
     for r in recs:
         if r.x is None:
             continue
@@ -508,22 +510,31 @@ def equation_error_start(recs: Sequence[Recording], base: DamperParams) -> dict[
         x, v, a = _smooth_derivatives(r.x, ts)
         if r.a is not None:
             a = r.a
-        if r.f_n is not None:
+        if with_loss:
+            assert r.f_n is not None
+            fpad = r.f_n  # the loss is one more regressor: mu_c (F_N - loss) sgn(v)
+        elif r.f_n is not None:
             fpad = r.f_n - base.pad_force_loss
         else:
             assert r.u_n is not None
             fpad = np.asarray(base.normal_force(r.u_n))
         vscale = max(1e-6, 0.05 * float(np.std(v)))
         sl = slice(20, -20)
-        rows.append(np.column_stack([a, v, x, fpad * np.tanh(v / vscale)])[sl])
+        sgn = np.tanh(v / vscale)
+        cols = [a, v, x, fpad * sgn] + ([-sgn] if with_loss else [])
+        rows.append(np.column_stack(cols)[sl])
         rhs.append(r.f_exc[sl])
     start = {n: param_value(base, n) for n in LINEAR}
     if not rows:
         return start
     coef, *_ = np.linalg.lstsq(np.concatenate(rows), np.concatenate(rhs), rcond=None)
-    for name, c in zip(("mass", "damping", "stiffness", "mu_c"), coef, strict=True):
+    for name, c in zip(("mass", "damping", "stiffness", "mu_c"), coef[:4], strict=True):
         if c > 0 and math.isfinite(c):
             start[name] = float(c)
+    if with_loss and coef[3] > 0:
+        loss = float(coef[4] / coef[3])
+        if 0.0 <= loss < base.preload:
+            start["pad_force_loss"] = loss
     return start
 
 
@@ -660,7 +671,7 @@ def identify(
     # stage 2: starting values
     vals = {n: param_value(base, n) for n in FITTABLE}
     eq = equation_error_start(recs, base)
-    vals.update({k: v for k, v in eq.items() if k in free})
+    vals.update({k: v for k, v in eq.items() if k in free or k in LINEAR})
     if start:
         vals.update({k: float(v) for k, v in start.items()})
     if vals["mu_s"] <= vals["mu_c"]:
@@ -679,7 +690,14 @@ def identify(
         vals_linear = dict(vals)
         stages.append(("linear m, k, c, mu_c", float(2.0 * res.cost)))
         n_eval += prob.n_eval
-    # stage 4: all free parameters, noise std re-estimated once if none was stated
+    # stage 4: the friction parameters at the linear stage's m, k, c
+    fric_free = [n for n in free if n not in LINEAR or n == "mu_c"]
+    if len(fric_free) < len(free):
+        prob, res = _stage(recs, base, fric_free, vals, states, max_nfev, False)
+        vals = prob.values_of(res.x)
+        stages.append(("friction", float(2.0 * res.cost)))
+        n_eval += prob.n_eval
+    # stage 5: all free parameters, noise std re-estimated once if none was stated
     prob, res = _stage(recs, base, free, vals, states, max_nfev, fit_x0)
     n_eval += prob.n_eval
     stages.append(("all free", float(2.0 * res.cost)))
@@ -720,8 +738,8 @@ def identify(
     if prob.newton_fails > 0:
         messages.append(f"{prob.newton_fails:g} substeps hit the Newton iteration cap at the last evaluation")
     q = res.x
+    before = prob.n_eval
     jac = prob.jacobian(q)
-    n_eval += prob.n_eval
     r = prob.residuals(q)
     n_obs = r.size
     dof = max(1, n_obs - q.size)
@@ -736,6 +754,7 @@ def identify(
     for i, name in enumerate(prob.free):
         if q[i] <= lo[i] + 1e-9 or q[i] >= hi[i] - 1e-9:
             messages.append(f"{name} ended at a bound of its admissible range; its interval is not reliable")
+    n_eval += prob.n_eval - before
     vals = prob.values_of(q)
     try:
         params = _params_with(base, vals, check=True)

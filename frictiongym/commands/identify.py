@@ -69,6 +69,16 @@ def run(args: argparse.Namespace) -> int:
 
     if not 1 <= args.max_nfev <= 10_000:
         raise ValueError(f"--max-nfev must lie in [1, 10000], got {args.max_nfev}")
+    free = None
+    if args.free is not None:
+        free = [f.strip() for f in args.free.split(",") if f.strip()]
+        for f in free:
+            if f not in FITTABLE:
+                raise ValueError(f"--free: cannot fit {f!r}; the fittable parameters are {', '.join(FITTABLE)}")
+    start = parse_key_values(args.start, "--start")
+    for k, v in start.items():
+        if k not in FITTABLE or isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ValueError(f"--start {k}={v!r}: give a number for one of {', '.join(FITTABLE)}")
     recs = [read_recording(d) for d in args.data]
     held = [read_recording(d) for d in args.validate]
     names = [r.name for r in recs + held]
@@ -81,16 +91,6 @@ def run(args: argparse.Namespace) -> int:
         preset = args.preset or ("paper" if all(r.u_n is not None for r in recs) else "ideal")
         base = make_params(preset)
         base_scenario = None
-    free = None
-    if args.free is not None:
-        free = [f.strip() for f in args.free.split(",") if f.strip()]
-        for f in free:
-            if f not in FITTABLE:
-                raise ValueError(f"--free: cannot fit {f!r}; the fittable parameters are {', '.join(FITTABLE)}")
-    start = parse_key_values(args.start, "--start")
-    for k, v in start.items():
-        if k not in FITTABLE or isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise ValueError(f"--start {k}={v!r}: give a number for one of {', '.join(FITTABLE)}")
     result = identify(recs, base, free=free, start=start or None, max_nfev=args.max_nfev)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

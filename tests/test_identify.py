@@ -1,0 +1,247 @@
+"""Identification from time series (issue 27): the recording format and its reader's errors, the
+sampled-trajectory kernel, recovery of known parameters within the stated intervals, and the
+round trip scenario -> synthetic recording -> identify -> scenario.
+
+Recordings are short (0.25-0.3 s at 10 kHz) so that each fit takes a few seconds.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from frictiongym.envs.core import paper_params
+from frictiongym.envs.core.kernel import advance_schedule_batch, new_state
+from frictiongym.envs.core.layout import N_OUT, N_STATE, P_AMPLITUDE
+from frictiongym.envs.core.record import N_REC, R_X, record_batch
+from frictiongym.envs.scenario import Scenario
+from frictiongym.eval.identification import identify
+from frictiongym.eval.recording import read_recording, synthesize, write_recording
+
+from frictiongym.cli import main
+
+#: Start of the fits: every free parameter off the truth (SI).
+START = {"mass": 0.5, "stiffness": 16000.0, "damping": 44.0, "mu_c": 0.5, "sigma0": 7.5e4, "v_s": 0.023}
+
+
+@pytest.fixture(scope="module")
+def recording() -> object:
+    """0.3 s of the paper preset: multisine excitation, five voltage steps, default sensor noise."""
+    return synthesize(paper_params(), duration=0.3, command="steps", excitation="multisine", seed=5)
+
+
+# ---------------------------------------------------------------------------- kernel
+def test_record_batch_matches_the_schedule_kernel_and_is_batch_independent() -> None:
+    """With no external force, record_batch's final state equals advance_schedule_batch's (same
+    substeps), and a row gives the same trajectory alone or in a batch."""
+    p = paper_params().to_array()
+    u = np.array([[-200.0, 0.0, 150.0, 150.0] * 5])
+    k = u.shape[1]
+    f_ext = np.zeros((1, k + 1))
+    s1 = new_state(p, u0=u[0, 0])[None, :].copy()
+    traj = np.empty((1, k, N_REC))
+    record_batch(p[None, :], s1, u, f_ext, 10, traj, np.zeros(1))
+    s2 = new_state(p, u0=u[0, 0])[None, :].copy()
+    advance_schedule_batch(p[None, :], s2, u, 10, np.zeros((1, k, N_OUT)))
+    assert np.array_equal(s1, s2)
+    rows = np.repeat(p[None, :], 3, axis=0)
+    rows[1, P_AMPLITUDE] = 30.0
+    s3 = np.stack([new_state(p, u0=u[0, 0])] * 3)
+    traj3 = np.empty((3, k, N_REC))
+    record_batch(rows, s3, u, f_ext, 10, traj3, np.zeros(3))
+    assert np.array_equal(traj3[0], traj[0]) and np.array_equal(traj3[2], traj[0])
+    assert not np.array_equal(traj3[1, :, R_X], traj[0, :, R_X])
+    assert s3.shape == (3, N_STATE)
+
+
+# ---------------------------------------------------------------------------- format
+def test_write_read_round_trip(tmp_path: Path, recording: object) -> None:
+    csv_path, side = write_recording(tmp_path / "rec.csv", recording)
+    back = read_recording(csv_path)
+    assert side.is_file() and back.name == "rec"
+    for name in ("time", "x", "F_exc", "U_N", "F_N"):
+        a, b = recording.column(name), back.column(name)
+        assert np.allclose(a, b, rtol=1e-8, atol=1e-12), name
+    assert back.noise == pytest.approx(dict(recording.noise))
+    assert back.sample_period == pytest.approx(1e-4)
+
+
+def _csv(tmp_path: Path, text: str, name: str = "bad.csv") -> Path:
+    p = tmp_path / name
+    rows = [text.splitlines()[0]] + text.splitlines()[1:]
+    p.write_text("\n".join(rows) + "\n")
+    return p
+
+
+def _good_rows(n: int = 120, t_of: object = None) -> list[str]:
+    return [f"{i * 1e-4 if t_of is None else t_of(i)},{1e-6 * i},{math.cos(i / 10)},0" for i in range(n)]
+
+
+@pytest.mark.parametrize(
+    ("header", "mutate", "expected"),
+    [
+        ("time,x,F_exc,U_N", lambda r: r.__setitem__(40, "0.004,abc,1,0"), ["bad.csv", "row 42", "'x'", "abc"]),
+        ("time,x,F_exc", None, ["bad.csv", "U_N", "F_N"]),
+        ("time,x,force,U_N", None, ["bad.csv", "column 3", "force"]),
+        ("time,x,F_exc,U_N", lambda r: r.__setitem__(10, "0.0005,1e-6,1,0"), ["bad.csv", "row 12", "'time'"]),
+        ("time,x,F_exc,U_N", lambda r: r.__setitem__(10, "0.00102,1e-6,1,0"), ["bad.csv", "uniform"]),
+        ("time,x [inch],F_exc,U_N", None, ["bad.csv", "'x'", "inch", "um"]),
+        ("time,x,F_exc,U_N", lambda r: r.__setitem__(5, "0.0005,1e-6,1"), ["bad.csv", "row 7", "3 fields"]),
+        ("time,x,F_exc,U_N", lambda r: r.__setitem__(7, "0.0007,nan,1,0"), ["bad.csv", "row 9", "'x'", "finite"]),
+        ("time,F_exc,U_N", None, ["bad.csv", "'x'", "'a'"]),
+    ],
+)
+def test_reader_errors_name_file_column_and_row(
+    tmp_path: Path, header: str, mutate: object, expected: list[str]
+) -> None:
+    rows = _good_rows()
+    ncol = len(header.split(","))
+    rows = [",".join(r.split(",")[:ncol]) if ncol < 4 else r for r in rows]
+    if mutate is not None:
+        mutate(rows)
+    p = _csv(tmp_path, "\n".join([header, *rows]))
+    with pytest.raises(ValueError) as info:
+        read_recording(p)
+    for text in expected:
+        assert text in str(info.value), (text, str(info.value))
+
+
+def test_reader_other_errors(tmp_path: Path) -> None:
+    p = _csv(tmp_path, "\n".join(["time,x,F_exc,U_N", *_good_rows(20)]), "short.csv")
+    with pytest.raises(ValueError, match=r"short\.csv.*20 samples, at least 100"):
+        read_recording(p)
+    np.save(tmp_path / "arr.npy", np.zeros((200, 4)))
+    with pytest.raises(ValueError, match=r"arr\.npy.*columns"):
+        read_recording(tmp_path / "arr.npy")
+    (tmp_path / "arr.yml").write_text("columns: [time, x, F_exc, U_N]\nunits: {x: um}\n")
+    data = np.column_stack([np.arange(200) * 1e-4, np.ones(200), np.ones(200), np.zeros(200)])
+    np.save(tmp_path / "arr.npy", data)
+    assert read_recording(tmp_path / "arr.npy").x[0] == pytest.approx(1e-6)
+    (tmp_path / "arr.yml").write_text("colums: [time]\n")
+    with pytest.raises(ValueError, match=r"arr\.yml.*unknown key.*colums"):
+        read_recording(tmp_path / "arr.npy")
+    with pytest.raises(FileNotFoundError, match="nothere.csv"):
+        read_recording(tmp_path / "nothere.csv")
+
+
+# ---------------------------------------------------------------------------- recovery
+def test_recovery_within_intervals(recording: object) -> None:
+    """From a start 5-15 % off, every free parameter is determined and recovered: all truths lie
+    inside the 99.9 % intervals, at least 9 of the 11 inside the 95 % ones, and the widths of
+    m, k, c and mu_c stay below 1 % (relative half-width)."""
+    truth = paper_params()
+    base = truth.replace(**START, mu_s=START["mu_c"] * 1.5, sigma2=0.25, pad_force_loss=45.0)
+    res = identify([recording], base, start=START)
+    assert res.converged, res.message
+    assert 0.7 < res.residual_variance < 1.4
+    assert not res.undetermined
+    names = [e.name for e in res.estimates]
+    assert set(names) >= {"mass", "stiffness", "damping", "mu_c", "mu_s", "v_s", "sigma0", "sigma2", "pad_force_loss"}
+    truths = {
+        e.name: (truth.actuator_gain if e.name == "actuator_gain" else getattr(truth, e.name)) for e in res.estimates
+    }
+    covered = sum(e.covers(truths[e.name]) for e in res.estimates)
+    assert covered >= len(res.estimates) - 2, [(e.name, e.low, e.value, e.high, truths[e.name]) for e in res.estimates]
+    for name in ("mass", "stiffness", "damping", "mu_c"):
+        assert res.estimate(name).relative_half_width < 0.01
+    wide = identify([recording], base, start=START, level=0.999)
+    for e in wide.estimates:
+        assert e.covers(truths[e.name]), (e.name, e.low, e.value, e.high, truths[e.name])
+    assert np.allclose(np.diag(res.correlation), 1.0)
+
+
+def test_undetermined_parameters_are_named() -> None:
+    """A pure 80 Hz tone at -200 V (low normal force, gross sliding, no stick) cannot resolve the
+    stiction level, the bristle damping or split the viscous damping between c and sigma2: the
+    fit says so, and still determines m, k and mu_c."""
+    truth = paper_params()
+    rec = synthesize(truth, duration=0.25, command="constant", levels=[-200.0], excitation="tone", seed=1)
+    free = ["mass", "stiffness", "damping", "mu_c", "mu_s", "v_s", "sigma0", "sigma1", "sigma2"]
+    res = identify([rec], truth, free=free)
+    text = " ".join(res.undetermined)
+    for name in ("mu_s", "sigma1"):
+        assert f"{name} is not determined" in text, text
+        assert not res.estimate(name).determined
+    for name in ("mass", "stiffness", "mu_c"):
+        assert res.estimate(name).determined
+
+
+def test_not_converged_says_so(recording: object) -> None:
+    truth = paper_params()
+    res = identify([recording], truth.replace(mass=0.4, damping=30.0), free=["mass", "damping"], max_nfev=1)
+    assert not res.converged
+    assert any("NOT CONVERGED" in m for m in res.message)
+
+
+def test_identify_rejects_bad_input(recording: object) -> None:
+    with pytest.raises(ValueError, match="cannot fit 'k_pzt'"):
+        identify([recording], paper_params(), free=["k_pzt"])
+    with pytest.raises(ValueError, match="level must lie in"):
+        identify([recording], paper_params(), level=1.5)
+    with pytest.raises(ValueError, match="at least one recording"):
+        identify([], paper_params())
+
+
+# ---------------------------------------------------------------------------- round trip
+def test_round_trip_scenario_recording_identify_scenario(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """scenario file -> simulate --record -> identify -> scenario file: the identified scenario
+    loads as it is, its physics within the stated intervals of the truth, and the report files
+    are written."""
+    truth_sc = Scenario.from_kwargs(preset="paper", params={"mu_c": 0.45, "mu_s": 0.6, "sigma0": 5e4})
+    sc_file = tmp_path / "truth.yml"
+    import yaml
+
+    sc_file.write_text(yaml.safe_dump(truth_sc.to_dict()))
+    rec = tmp_path / "rig.csv"
+    assert (
+        main(
+            [
+                "simulate",
+                "--record",
+                str(rec),
+                "--scenario",
+                str(sc_file),
+                "--duration",
+                "0.25",
+                "--excitation",
+                "multisine",
+                "--command",
+                "steps",
+                "--seed",
+                "3",
+            ]
+        )
+        == 0
+    )
+    assert rec.is_file() and rec.with_suffix(".yml").is_file()
+    out = tmp_path / "id"
+    rc = main(["identify", str(rec), "--out", str(out), "--scenario", str(sc_file), "--no-figures"])
+    printed = capsys.readouterr().out
+    assert rc == 0, printed
+    assert "converged" in printed
+    identified = Scenario.from_file(out / "scenario.yml")
+    text = (out / "scenario.yml").read_text()
+    assert "95 % intervals" in text and "rig" in text
+    truth = truth_sc.params
+    import json
+
+    summary = json.loads((out / "identification.json").read_text())
+    for e in summary["estimates"]:
+        tv = truth.actuator_gain if e["name"] == "actuator_gain" else getattr(truth, e["name"])
+        assert abs(e["value"] - tv) <= 3.0 * (e["high"] - e["low"]), e
+    for name in ("mass", "stiffness", "damping", "mu_c"):
+        assert getattr(identified.params, name) == pytest.approx(getattr(truth, name), rel=0.01)
+    assert (out / "report.txt").is_file()
+    assert summary["recordings"][0]["nrmse_x"] < 0.01
+
+
+def test_cli_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    p = _csv(tmp_path, "\n".join(["time,x,F_exc,U_N", *_good_rows(), "0.012,oops,1,0"]))
+    rc = main(["identify", str(p), "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert "bad.csv" in err and "row 122" in err and "'x'" in err
+    rc = main(["identify", str(p), "--out", str(tmp_path / "o"), "--free", "mass,bogus"])
+    assert rc == 2 and "bogus" in capsys.readouterr().err
