@@ -23,6 +23,7 @@ nav:
   - Agents: agents.md
   - Evaluation & suites: evaluation.md
   - Training & compare: training.md
+  - Identification: identification.md
   - CLI reference: cli.md
   - API reference:
       - api/index.md

@@ -21,7 +21,7 @@ import time
 import numpy as np
 from _results import start, write
 from frictiongym.envs.core import paper_params
-from frictiongym.eval.identification import identify
+from frictiongym.eval.identification import S2_RETRY, identify
 from frictiongym.eval.recording import synthesize
 
 #: The parameter sets (changes to the paper preset, SI).
@@ -106,12 +106,21 @@ def main(argv: list[str] | None = None) -> int:
     overall = float(np.mean([r["covered"] for c in cases for r in c["estimates"]]))
     per_set = {s: float(np.mean([r["covered"] for c in cases if c["set"] == s for r in c["estimates"]])) for s in SETS}
     widths_ok = {n: max_width[n] <= WIDTH_MAXIMA[n] for n in WIDTH_MAXIMA if n in max_width}
+    # the fits without identify's POOR FIT warning (s^2 above 1.5 times the stated noise)
+    good = [c for c in cases if c["residual_variance"] <= S2_RETRY]
+    coverage_good = float(np.mean([r["covered"] for c in good for r in c["estimates"]])) if good else math.nan
+    per_param_good = {
+        n: float(np.mean([r["covered"] for c in good for r in c["estimates"] if r["name"] == n])) for n in names
+    }
     summary = {
         "data_sets": len(cases),
         "converged": sum(c["converged"] for c in cases),
         "coverage_overall": overall,
         "coverage_per_parameter": per_param,
         "coverage_per_set": per_set,
+        "poor_fits": len(cases) - len(good),
+        "coverage_without_poor_fits": coverage_good,
+        "coverage_per_parameter_without_poor_fits": per_param_good,
         "max_relative_half_width": max_width,
         "width_maxima": WIDTH_MAXIMA,
         "widths_within_maxima": widths_ok,
@@ -124,6 +133,7 @@ def main(argv: list[str] | None = None) -> int:
         f"({sum(len(c['estimates']) for c in cases)} intervals); per parameter "
         + ", ".join(f"{n} {v:.2f}" for n, v in per_param.items())
     )
+    print(f"without the {len(cases) - len(good)} POOR FIT data sets: {coverage_good:.3f}")
     print(f"wrote {out}")
     return 0 if not math.isnan(overall) else 1
 
