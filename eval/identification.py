@@ -110,6 +110,8 @@ V0_SCALE = 1e-2
 UNDETERMINED_HALF_WIDTH = 0.5
 #: Singular values below this share of the largest mark a near-singular direction.
 SINGULAR_SHARE = 1e-6
+#: Factors of the coarse grid of starting values over sigma0, v_s and the stiction excess.
+GRID_FACTORS = (0.5, 1.0, 2.0)
 #: Residual variance (per dof, stated noise) above which the last stage is restarted.
 S2_RETRY = 1.5
 #: Restarts of least squares from its own result while they lower the cost.
@@ -583,6 +585,42 @@ def data_states(recs: Sequence[Recording]) -> list[tuple[float, float]]:
     return out
 
 
+def _grid_start(
+    recs: Sequence[Recording],
+    base: DamperParams,
+    vals: Mapping[str, float],
+    states: Sequence[tuple[float, float]],
+    names: Sequence[str],
+) -> tuple[dict[str, float], float, float]:
+    """The best of the grid ``vals[n] * GRID_FACTORS`` over ``names`` (for mu_s: its excess over
+    mu_c), every point one kernel row: (values, cost at ``vals``, best cost)."""
+    import itertools
+
+    prob = _Problem(recs, _params_with(base, vals, check=False), (), fit_x0=False, fixed_states=states)
+    points = []
+    for combo in itertools.product(GRID_FACTORS, repeat=len(names)):
+        v = dict(vals)
+        for n, f in zip(names, combo, strict=True):
+            if n == "mu_s":
+                v["mu_s"] = vals["mu_c"] + f * max(vals["mu_s"] - vals["mu_c"], 1e-3 * vals["mu_c"])
+            else:
+                v[n] = vals[n] * f
+        points.append(v)
+    costs = np.zeros(len(points))
+    for i, m in enumerate(prob.models):
+        rows = np.stack([prob.row(m, v) for v in points])
+        prob._row_preload = np.array([v["preload"] for v in points])
+        traj = prob.simulate_rows(m, rows, [states[i]] * len(points))
+        w = prob._weighted(m, traj, rows)
+        costs += np.sum(w * w, axis=1)
+    costs = np.where(np.isfinite(costs), costs, np.inf)
+    centre = int(
+        np.argmin([sum(abs(math.log(f)) for f in c) for c in itertools.product(GRID_FACTORS, repeat=len(names))])
+    )
+    best = int(np.argmin(costs))
+    return dict(points[best]), float(costs[centre]), float(costs[best])
+
+
 def _stage(
     recs: Sequence[Recording],
     base: DamperParams,
@@ -690,7 +728,19 @@ def identify(
         vals_linear = dict(vals)
         stages.append(("linear m, k, c, mu_c", float(2.0 * res.cost)))
         n_eval += prob.n_eval
-    # stage 4: the friction parameters at the linear stage's m, k, c
+    # stage 4: the friction parameters at the linear stage's m, k, c, from the best point of a
+    # coarse grid over the bristle stiffness, the Stribeck velocity and the stiction excess (one
+    # kernel call of all grid rows per recording)
+    grid_free = [n for n in ("sigma0", "v_s", "mu_s") if n in free]
+    if grid_free:
+        vals, cost0, cost1 = _grid_start(recs, base, vals, states, grid_free)
+        n_eval += len(recs)
+        stages.append(("grid start", cost1))
+        if cost1 < cost0:
+            messages.append(
+                f"grid start over {', '.join(grid_free)} (x{', x'.join(f'{f:g}' for f in GRID_FACTORS)}): "
+                f"cost {cost0:.4g} -> {cost1:.4g}"
+            )
     fric_free = [n for n in free if n not in LINEAR or n == "mu_c"]
     if len(fric_free) < len(free):
         prob, res = _stage(recs, base, fric_free, vals, states, max_nfev, False)
