@@ -1,0 +1,294 @@
+"""Tables 2 and 3 with one parameter set (issue 27, item 5): a joint steady-state fit.
+
+One rig, re-set between the two tables: the mechanics and the contact (``mass``, ``damping``,
+``mu_c`` with ``mu_s`` and ``sigma2`` at their ratios to it, ``sigma0``; ``stiffness`` at Table
+1's 17.5 kN/m) are shared, and each table has its own excitation amplitude and pad-force loss
+(the preload and the gain of Eq. 24 come from each table's measured normal force, by linear
+least squares, :func:`~frictiongym.eval.calibration.fit_actuator_map`). The observations are the
+steady-state summaries, P_dis and x_rms per voltage (and P_inj where the table has it), each
+divided by its table's largest measured value; the simulated sweeps of both tables, and of every
+finite-difference row of the Jacobian, run in one parallel ``steady_state_batch`` call.
+
+Table 1's mass and damping (0.228 kg, 7.10 N s/m) can enter as a stated prior (``prior_sd``:
+relative standard deviations, residuals ``(log value - log Table 1) / sd``); without one the
+fit reports how far it lands from them. Intervals come from the Jacobian with the residual
+variance, as in :mod:`.identification`; a leave-one-voltage-out refit per point gives the
+prediction error of points the fit has not seen.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..envs.core.params import DAMPING_N_S_PER_M, MASS_KG, STIFFNESS_N_PER_M, DamperParams
+from ..envs.core.steady_state import steady_state_batch
+from .calibration import FIT_MEASURE_CYCLES, FIT_SETTLE_TIME, apply_values, fit_actuator_map
+from .paper_data import MeasuredTable
+
+SHARED = ("mass", "damping", "mu_c", "sigma0")
+PER_TABLE = ("amplitude", "pad_force_loss")
+#: Parameters fitted in log coordinates (the pad-force loss in N/10, linear, >= 0).
+_LOG = {"mass", "damping", "mu_c", "sigma0", "amplitude", "v_s"}
+TABLE1 = {"mass": MASS_KG, "damping": DAMPING_N_S_PER_M, "stiffness": STIFFNESS_N_PER_M}
+#: Residual of every entry for a trial point outside the admissible parameters.
+INVALID = 1.0
+JAC_STEP = 1e-3
+
+
+@dataclass
+class JointResult:
+    """The joint fit: values (SI) with 95 % intervals, residuals per table and voltage (fraction
+    of the table's largest measured value), leave-one-out errors where computed."""
+
+    values: dict[str, float]
+    intervals: dict[str, tuple[float, float]]
+    residuals: dict[str, dict[str, list[float]]]
+    voltages: dict[str, list[float]]
+    max_residual_nonneg: dict[str, float]
+    max_residual_neg: dict[str, float]
+    cost: float
+    converged: bool
+    message: str
+    wall_s: float
+    n_obs: int
+    loo: dict[str, Any] = field(default_factory=dict)
+    best_voltage: dict[str, tuple[float, float]] = field(default_factory=dict)
+
+
+class _Joint:
+    def __init__(
+        self,
+        tables: Sequence[MeasuredTable],
+        base: DamperParams,
+        shared: Sequence[str],
+        per_table: Sequence[str],
+        targets: Sequence[str],
+        prior_sd: Mapping[str, float] | None,
+        exclude: set[tuple[int, int]],
+    ):
+        self.tables = list(tables)
+        self.bases = []
+        for t in self.tables:
+            p = base.replace(frequency=t.frequency)
+            amap = fit_actuator_map(t, p)
+            self.bases.append(p.replace(preload=amap.offset, k_e=amap.k_e, stiffness=TABLE1["stiffness"]))
+        self.shared = tuple(shared)
+        self.per_table = tuple(per_table)
+        self.names = list(self.shared) + [f"{n}@{t.name}" for t in self.tables for n in self.per_table]
+        self.targets = [tg for tg in targets if all(t.has(tg) for t in self.tables) or tg != "p_inj"]
+        self.prior_sd = dict(prior_sd or {})
+        self.exclude = exclude
+        self.n_calls = 0
+
+    def values(self, q: np.ndarray) -> dict[str, float]:
+        out = {}
+        for i, n in enumerate(self.names):
+            key = n.split("@")[0]
+            out[n] = math.exp(min(max(q[i], -700.0), 700.0)) if key in _LOG else 10.0 * q[i]
+        return out
+
+    def coords(self, vals: Mapping[str, float]) -> np.ndarray:
+        return np.array([math.log(vals[n]) if n.split("@")[0] in _LOG else vals[n] / 10.0 for n in self.names])
+
+    def params_of(self, vals: Mapping[str, float]) -> list[DamperParams | None]:
+        out: list[DamperParams | None] = []
+        for t, b in zip(self.tables, self.bases, strict=True):
+            v = {n: vals[n] for n in self.shared}
+            v.update({n: vals[f"{n}@{t.name}"] for n in self.per_table})
+            try:
+                out.append(apply_values(b, v))
+            except ValueError:
+                out.append(None)
+        return out
+
+    def simulate(self, qs: Sequence[np.ndarray]) -> list[list[dict[str, np.ndarray] | None]]:
+        """Figures per (point, table): one steady_state_batch call for all points and voltages."""
+        flat_p, flat_u, where = [], [], []
+        plist = [self.params_of(self.values(q)) for q in qs]
+        for k, ps in enumerate(plist):
+            for ti, p in enumerate(ps):
+                if p is None:
+                    continue
+                for u in self.tables[ti].voltages:
+                    flat_p.append(p)
+                    flat_u.append(u)
+                    where.append((k, ti))
+        states = steady_state_batch(flat_p, flat_u, FIT_SETTLE_TIME, FIT_MEASURE_CYCLES) if flat_p else []
+        self.n_calls += 1
+        out: list[list[dict[str, np.ndarray] | None]] = [[None] * len(self.tables) for _ in qs]
+        acc: dict[tuple[int, int], list[Any]] = {}
+        for (k, ti), s in zip(where, states, strict=True):
+            acc.setdefault((k, ti), []).append(s)
+        for (k, ti), ss in acc.items():
+            out[k][ti] = {
+                "p_dis": np.array([s.p_dis for s in ss]),
+                "x_rms": np.array([s.x_rms for s in ss]),
+                "p_inj": np.array([s.p_inj for s in ss]),
+            }
+        return out
+
+    def residual_of(self, figs: list[dict[str, np.ndarray] | None], vals: Mapping[str, float]) -> np.ndarray:
+        parts = []
+        for ti, t in enumerate(self.tables):
+            keep = np.array([(ti, i) not in self.exclude for i in range(len(t))])
+            for tg in self.targets:
+                if not t.has(tg):
+                    continue
+                meas = t.column(tg)
+                f = figs[ti]
+                r = np.full(len(t), INVALID) if f is None else (f[tg] - meas) / np.max(np.abs(meas))
+                parts.append(r[keep])
+        for n, sd in self.prior_sd.items():
+            parts.append(np.array([(math.log(vals[n]) - math.log(TABLE1[n])) / sd]))
+        return np.concatenate(parts)
+
+    def residuals(self, q: np.ndarray) -> np.ndarray:
+        return self.residual_of(self.simulate([q])[0], self.values(q))
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        qs = [q] + [q + JAC_STEP * np.eye(q.size)[i] for i in range(q.size)]
+        figs = self.simulate(qs)
+        r0 = self.residual_of(figs[0], self.values(q))
+        cols = [(self.residual_of(figs[i + 1], self.values(qs[i + 1])) - r0) / JAC_STEP for i in range(q.size)]
+        return np.column_stack(cols)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        lo = np.array([-np.inf if n.split("@")[0] in _LOG else 0.0 for n in self.names])
+        hi = np.full(len(self.names), np.inf)
+        return lo, hi
+
+
+def _start(
+    tables: Sequence[MeasuredTable], base: DamperParams, shared: Sequence[str], per_table: Sequence[str]
+) -> dict[str, float]:
+    vals = {n: float(getattr(base, n)) for n in shared}
+    for t in tables:
+        for n in per_table:
+            vals[f"{n}@{t.name}"] = float(getattr(base, n))
+    return vals
+
+
+def joint_fit(
+    tables: Sequence[MeasuredTable],
+    base: DamperParams,
+    shared: Sequence[str] = SHARED,
+    per_table: Sequence[str] = PER_TABLE,
+    targets: Sequence[str] = ("p_dis", "x_rms", "p_inj"),
+    prior_sd: Mapping[str, float] | None = None,
+    start: Mapping[str, float] | None = None,
+    max_nfev: int = 40,
+    exclude: Sequence[tuple[int, int]] = (),
+    leave_one_out: bool = False,
+) -> JointResult:
+    """Fit ``tables`` jointly (module docstring). ``exclude``: (table index, row index) pairs left
+    out; ``leave_one_out``: refit without each point in turn and report its prediction error."""
+    from scipy.optimize import least_squares
+    from scipy.stats import t as student_t
+
+    t0 = time.perf_counter()
+    prob = _Joint(tables, base, shared, per_table, targets, prior_sd, set(exclude))
+    vals0 = _start(tables, base, shared, per_table)
+    if start:
+        vals0.update(start)
+    lo, hi = prob.bounds()
+    res = least_squares(
+        prob.residuals, prob.coords(vals0), jac=prob.jacobian, bounds=(lo, hi), method="trf", max_nfev=max_nfev
+    )
+    q = res.x
+    jac = prob.jacobian(q)
+    r = res.fun
+    dof = max(1, r.size - q.size)
+    s2 = float(r @ r) / dof
+    _, sv, vt = np.linalg.svd(jac, full_matrices=False)
+    keep = sv > sv[0] * 1e-12
+    cov = s2 * (vt.T * np.where(keep, 1.0 / np.where(keep, sv, 1.0) ** 2, 0.0)) @ vt
+    z = float(student_t.ppf(0.975, dof))
+    vals = prob.values(q)
+    intervals = {}
+    for i, n in enumerate(prob.names):
+        se = math.sqrt(max(cov[i, i], 0.0))
+        if n.split("@")[0] in _LOG:
+            intervals[n] = (math.exp(min(q[i] - z * se, 700.0)), math.exp(min(q[i] + z * se, 700.0)))
+        else:
+            intervals[n] = (10.0 * (q[i] - z * se), 10.0 * (q[i] + z * se))
+    full = _Joint(tables, base, shared, per_table, targets, None, set())
+    figs = full.simulate([q])[0]
+    residuals: dict[str, dict[str, list[float]]] = {}
+    voltages: dict[str, list[float]] = {}
+    mx_pos: dict[str, float] = {}
+    mx_neg: dict[str, float] = {}
+    best: dict[str, tuple[float, float]] = {}
+    for ti, t in enumerate(tables):
+        u = t.voltages
+        voltages[t.name] = u.tolist()
+        residuals[t.name] = {}
+        f = figs[ti]
+        for tg in ("p_dis", "x_rms", "p_inj"):
+            if not t.has(tg) or f is None:
+                continue
+            rr = (f[tg] - t.column(tg)) / np.max(np.abs(t.column(tg)))
+            residuals[t.name][tg] = rr.tolist()
+            if tg in ("p_dis", "x_rms"):
+                mx_pos[f"{t.name}:{tg}"] = float(np.max(np.abs(rr[u >= 0])))
+                if np.any(u < 0):
+                    mx_neg[f"{t.name}:{tg}"] = float(np.max(np.abs(rr[u < 0])))
+        if f is not None:
+            best[t.name] = (float(u[int(np.argmax(f["p_dis"]))]), t.optimum_voltage)
+    out = JointResult(
+        values=vals,
+        intervals=intervals,
+        residuals=residuals,
+        voltages=voltages,
+        max_residual_nonneg=mx_pos,
+        max_residual_neg=mx_neg,
+        cost=float(r @ r),
+        converged=bool(res.status > 0),
+        message=str(res.message),
+        wall_s=0.0,
+        n_obs=int(r.size),
+        best_voltage=best,
+    )
+    if leave_one_out:
+        errs = []
+        for ti, t in enumerate(tables):
+            for i in range(len(t)):
+                sub = joint_fit(
+                    tables, base, shared, per_table, targets, prior_sd, vals, max(5, max_nfev // 3), [(ti, i)]
+                )
+                rr = {tg: sub.residuals[t.name][tg][i] for tg in ("p_dis", "x_rms") if tg in sub.residuals[t.name]}
+                errs.append({"table": t.name, "voltage": float(t.voltages[i]), **rr})
+        out.loo = {
+            "points": errs,
+            "max_abs_nonneg": {
+                tg: float(max(abs(e[tg]) for e in errs if e["voltage"] >= 0 and tg in e)) for tg in ("p_dis", "x_rms")
+            },
+            "rms_nonneg": {
+                tg: float(np.sqrt(np.mean([e[tg] ** 2 for e in errs if e["voltage"] >= 0 and tg in e])))
+                for tg in ("p_dis", "x_rms")
+            },
+        }
+    out.wall_s = time.perf_counter() - t0
+    return out
+
+
+def format_joint(res: JointResult) -> str:
+    """The residual table per voltage (% of each table's peak) and the fitted values."""
+    lines = [
+        "joint fit of " + " + ".join(res.voltages) + f": cost {res.cost:.4g}, {res.n_obs} residuals, "
+        f"{'converged' if res.converged else 'NOT CONVERGED'} ({res.message}), wall {res.wall_s:.0f} s"
+    ]
+    for name, (lo, hi) in res.intervals.items():
+        lines.append(f"  {name:28s} {res.values[name]:12.5g}  [{lo:.5g}, {hi:.5g}]")
+    for t, u in res.voltages.items():
+        lines.append(f"  table {t}: residual % of peak (U_N V: P_dis / x_rms)")
+        for i, v in enumerate(u):
+            pd = res.residuals[t].get("p_dis", [math.nan] * len(u))[i] * 100
+            xr = res.residuals[t].get("x_rms", [math.nan] * len(u))[i] * 100
+            lines.append(f"    {v:+7.0f}  {pd:+6.1f}  {xr:+6.1f}")
+    return "\n".join(lines)
