@@ -245,3 +245,41 @@ def test_cli_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert "bad.csv" in err and "row 122" in err and "'x'" in err
     rc = main(["identify", str(p), "--out", str(tmp_path / "o"), "--free", "mass,bogus"])
     assert rc == 2 and "bogus" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------------------- shipped example
+@pytest.mark.slow
+def test_shipped_example_gives_a_scenario_optimum_takes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``frictiongym identify examples/data/...`` writes the scenario and the report, and
+    ``optimum --scenario`` runs on it as it is."""
+    root = Path(__file__).resolve().parents[1]
+    data = root / "examples" / "data" / "paper_tone80_random.csv"
+    out = tmp_path / "id"
+    assert main(["identify", str(data), "--out", str(out), "--no-figures"]) == 0
+    assert (out / "scenario.yml").is_file() and (out / "report.txt").is_file()
+    sc = Scenario.from_file(out / "scenario.yml")
+    assert sc.params.frequency == pytest.approx(80.0, rel=1e-3)
+    capsys.readouterr()
+    assert main(["optimum", "--scenario", str(out / "scenario.yml"), "--quick", "--json"]) == 0
+    assert '"power' in capsys.readouterr().out
+
+
+# ---------------------------------------------------------------------------- joint tables
+def test_joint_table_fit_figures() -> None:
+    """The joint Table 2 + 3 fit reports residuals per voltage for both tables (fractions of each
+    table's peak), the worst ones at U_N >= 0 and below, the best voltages, and lowers the cost
+    (a tiny budget: two parameters)."""
+    from frictiongym.eval.joint_tables import joint_fit
+    from frictiongym.eval.paper_data import paper_table
+
+    tables = [paper_table(2), paper_table(3)]
+    res0 = joint_fit(tables, paper_params(), shared=("mu_c",), per_table=("amplitude",), max_nfev=1)
+    res = joint_fit(tables, paper_params(), shared=("mu_c",), per_table=("amplitude",), max_nfev=4)
+    assert res.cost <= res0.cost
+    assert set(res.residuals) == {"2", "3"}
+    assert len(res.residuals["2"]["p_dis"]) == 5 and len(res.residuals["3"]["x_rms"]) == 9
+    assert "p_inj" in res.residuals["3"] and "p_inj" not in res.residuals["2"]
+    assert set(res.max_residual_nonneg) == {"2:p_dis", "2:x_rms", "3:p_dis", "3:x_rms"}
+    for name, (lo, hi) in res.intervals.items():
+        assert lo <= res.values[name] <= hi, name
+    assert res.best_voltage["2"][1] == 0.0 and res.best_voltage["3"][1] == -50.0
