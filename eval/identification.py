@@ -585,6 +585,24 @@ def data_states(recs: Sequence[Recording]) -> list[tuple[float, float]]:
     return out
 
 
+def _costs(
+    recs: Sequence[Recording],
+    base: DamperParams,
+    points: Sequence[Mapping[str, float]],
+    states: Sequence[tuple[float, float]],
+) -> np.ndarray:
+    """Weighted sums of squares of ``points`` (value mappings), every point one kernel row."""
+    prob = _Problem(recs, _params_with(base, points[0], check=False), (), fit_x0=False, fixed_states=states)
+    costs = np.zeros(len(points))
+    for i, m in enumerate(prob.models):
+        rows = np.stack([prob.row(m, v) for v in points])
+        prob._row_preload = np.array([v["preload"] for v in points])
+        traj = prob.simulate_rows(m, rows, [states[i]] * len(points))
+        w = prob._weighted(m, traj, rows)
+        costs += np.sum(w * w, axis=1)
+    return np.where(np.isfinite(costs), costs, np.inf)
+
+
 def _grid_start(
     recs: Sequence[Recording],
     base: DamperParams,
@@ -596,7 +614,6 @@ def _grid_start(
     mu_c), every point one kernel row: (values, cost at ``vals``, best cost)."""
     import itertools
 
-    prob = _Problem(recs, _params_with(base, vals, check=False), (), fit_x0=False, fixed_states=states)
     points = []
     for combo in itertools.product(GRID_FACTORS, repeat=len(names)):
         v = dict(vals)
@@ -606,14 +623,7 @@ def _grid_start(
             else:
                 v[n] = vals[n] * f
         points.append(v)
-    costs = np.zeros(len(points))
-    for i, m in enumerate(prob.models):
-        rows = np.stack([prob.row(m, v) for v in points])
-        prob._row_preload = np.array([v["preload"] for v in points])
-        traj = prob.simulate_rows(m, rows, [states[i]] * len(points))
-        w = prob._weighted(m, traj, rows)
-        costs += np.sum(w * w, axis=1)
-    costs = np.where(np.isfinite(costs), costs, np.inf)
+    costs = _costs(recs, base, points, states)
     centre = int(
         np.argmin([sum(abs(math.log(f)) for f in c) for c in itertools.product(GRID_FACTORS, repeat=len(names))])
     )
@@ -708,19 +718,34 @@ def identify(
             )
     # stage 2: starting values
     vals = {n: param_value(base, n) for n in FITTABLE}
+    eq_vals = dict(vals)
     eq = equation_error_start(recs, base)
-    vals.update({k: v for k, v in eq.items() if k in free or k in LINEAR})
-    if start:
-        vals.update({k: float(v) for k, v in start.items()})
-    if vals["mu_s"] <= vals["mu_c"]:
-        vals["mu_s"] = vals["mu_c"] * (param_value(base, "mu_s") / param_value(base, "mu_c"))
+    eq_vals.update({k: v for k, v in eq.items() if k in free or k in LINEAR})
+    ratio = param_value(base, "mu_s") / param_value(base, "mu_c")
+    for v in (vals, eq_vals):
+        if start:
+            v.update({k: float(x) for k, x in start.items()})
+        if v["mu_s"] <= v["mu_c"] or "mu_s" not in (start or {}):
+            v["mu_s"] = v["mu_c"] * ratio
     stages: list[tuple[str, float]] = []
     n_eval = 0
+    # the equation-error values start the fit only where their simulation error is lower than
+    # the base's (a Coulomb regression misjudges soft bristles); one kernel call for both
+    states = data_states(recs)
+    costs = _costs(recs, base, [vals, eq_vals], states)
+    n_eval += len(recs)
+    stages.append(("start: base / equation error", float(min(costs))))
+    if costs[1] <= costs[0]:
+        vals = eq_vals
+    else:
+        messages.append(
+            f"the equation-error start (cost {costs[1]:.4g}) is worse than the base values ({costs[0]:.4g}): "
+            "the fit starts from the base"
+        )
     # stage 3: the linear structure with friction modelled
-    lin_free = [n for n in free if n in LINEAR or n in ("preload", "actuator_gain")]
+    lin_free = [n for n in free if n in LINEAR or n in ("preload", "actuator_gain", "pad_force_loss")]
     # the initial states from the data, held in the linear stage (where they would absorb the
     # friction parameters' errors), fitted with the rest in the last one
-    states = data_states(recs)
     vals_linear = dict(vals)
     if lin_free and len(lin_free) < len(free):
         prob, res = _stage(recs, base, lin_free, vals, states, max_nfev, False)
