@@ -110,6 +110,9 @@ V0_SCALE = 1e-2
 UNDETERMINED_HALF_WIDTH = 0.5
 #: Singular values below this share of the largest mark a near-singular direction.
 SINGULAR_SHARE = 1e-6
+#: Bound of the logarithmic fit coordinates (a value within e^+-40 of 1 in SI: a parameter that
+#: runs there is not determined by the data).
+LOG_BOUND = 40.0
 #: Factors of the coarse grid of starting values over sigma0, v_s and the stiction excess.
 GRID_FACTORS = (0.5, 1.0, 2.0)
 #: Residual variance (per dof, stated noise) above which the last stage is restarted.
@@ -362,8 +365,7 @@ class _Problem:
     def lower_bounds(self) -> np.ndarray:
         lo = np.full(self.n_coords, -np.inf)
         for i, name in enumerate(self.free):
-            if FITTABLE[name][0] == "lin":
-                lo[i] = 0.0
+            lo[i] = 0.0 if FITTABLE[name][0] == "lin" else -LOG_BOUND
         return lo
 
     def upper_bounds(self) -> np.ndarray:
@@ -371,6 +373,8 @@ class _Problem:
         for i, name in enumerate(self.free):
             if name == "pad_force_loss":
                 hi[i] = self.base.preload / FITTABLE[name][1]
+            elif FITTABLE[name][0] != "lin":
+                hi[i] = LOG_BOUND
         return hi
 
     def row(self, m: _RecordingModel, vals: Mapping[str, float]) -> np.ndarray:
@@ -899,7 +903,7 @@ def _intervals(
             low, high = (q[i] - z * se) * scale, (q[i] + z * se) * scale
         else:  # mu_s = mu_c + exp(q): delta method over (log mu_c, q) where mu_c is free
             grad = np.zeros(q.size)
-            grad[i] = math.exp(q[i])
+            grad[i] = math.exp(min(q[i], 700.0))
             if "mu_c" in prob.free:
                 grad[prob.free.index("mu_c")] = vals["mu_c"]
             sd = math.sqrt(max(float(grad @ cov @ grad), 0.0))
