@@ -573,6 +573,7 @@ def _least_squares(prob: _Problem, q0: np.ndarray, max_nfev: int) -> Any:
         if not improved or nfev >= max_nfev or res.status == 0:
             break
         q0 = np.clip(res.x, lo + 1e-12, hi - 1e-12)
+    assert res is not None
     res.nfev = nfev
     return res
 
@@ -920,8 +921,8 @@ def _intervals(
                 else "it dominates a near-singular direction of the Jacobian"
             )
             undetermined.append(f"{name} is not determined by these data: {why}")
-    sd = np.sqrt(np.maximum(np.diag(cov)[:ng], 1e-300))
-    corr = cov[:ng, :ng] / np.outer(sd, sd)
+    sds = np.sqrt(np.maximum(np.diag(cov)[:ng], 1e-300))
+    corr = cov[:ng, :ng] / np.outer(sds, sds)
     return estimates, corr, undetermined
 
 

@@ -316,8 +316,9 @@ def write_recording(path: str | Path, rec: Recording, extra: Mapping[str, Any] |
     if p.suffix.lower() != ".csv":
         raise ValueError(f"a recording is written as .csv, got {str(p)!r}")
     p.parent.mkdir(parents=True, exist_ok=True)
-    cols = [c for c in COLUMNS if rec.column(c) is not None]
-    data = np.column_stack([rec.column(c) for c in cols])
+    present = [(c, col) for c in COLUMNS if (col := rec.column(c)) is not None]
+    cols = [c for c, _ in present]
+    data = np.column_stack([col for _, col in present])
     header = ",".join(f"{c} [{SI_UNITS[c]}]" for c in cols)
     np.savetxt(p, data, delimiter=",", header=header, comments="", fmt="%.9g")
     side: dict[str, Any] = {
