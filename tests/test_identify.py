@@ -283,3 +283,16 @@ def test_joint_table_fit_figures() -> None:
     for name, (lo, hi) in res.intervals.items():
         assert lo <= res.values[name] <= hi, name
     assert res.best_voltage["2"][1] == 0.0 and res.best_voltage["3"][1] == -50.0
+
+
+def test_simulate_record_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for argv, needle in (
+        (["--duration", "-1"], "duration must lie in (0, 60]"),
+        (["--sample-rate", "10"], "sample_rate must lie in [100, 1e6]"),
+        (["--levels", "500"], "command level 500 must lie in [-200, 200]"),
+        (["--noise", "q=1"], "noise/quantization 'q'"),
+    ):
+        rc = main(["simulate", "--record", str(tmp_path / "r.csv"), *argv])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert rc == 2 and len(err) == 1 and err[0].startswith("frictiongym simulate: error:"), err
+        assert needle in err[0], err

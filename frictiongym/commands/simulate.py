@@ -37,7 +37,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--duration", type=float, default=1.0, help="record length in s (default 1)")
     r.add_argument("--sample-rate", type=float, default=10_000.0, help="sampling rate in Hz (default 10000)")
     r.add_argument(
-        "--command", choices=("constant", "steps", "random"), default="steps", help="command signal (default steps)"
+        "--command",
+        dest="record_command",  # args.command is the subcommand's name (error messages)
+        choices=("constant", "steps", "random"),
+        default="steps",
+        help="command signal (default steps)",
     )
     r.add_argument("--levels", type=float, nargs="*", default=None, help="command levels (V, or N for ideal)")
     r.add_argument("--hold", type=float, default=0.05, help="hold time of random levels in s (default 0.05)")
@@ -81,7 +85,7 @@ def record(args: argparse.Namespace) -> int:
         params,
         duration=args.duration,
         sample_rate=args.sample_rate,
-        command=args.command,
+        command=args.record_command,
         levels=args.levels,
         hold=args.hold,
         excitation=args.excitation,
