@@ -86,6 +86,7 @@ FITTABLE: dict[str, tuple[str, float]] = {
     "pad_force_loss": ("lin", 10.0),
     "preload": ("lin", 10.0),
     "actuator_gain": ("log", 1.0),
+    "amp_bandwidth": ("log", 1.0),
 }
 UNITS = {
     "mass": "kg",
@@ -100,6 +101,7 @@ UNITS = {
     "pad_force_loss": "N",
     "preload": "N",
     "actuator_gain": "N/V",
+    "amp_bandwidth": "Hz",
 }
 LINEAR = ("mass", "stiffness", "damping", "mu_c")
 DEFAULT_FREE = ("mass", "stiffness", "damping", "mu_c", "mu_s", "v_s", "sigma0", "sigma2")
@@ -395,6 +397,7 @@ class _Problem:
         elif self.base.actuator == "piezo":
             a[P_FN_OFFSET] = vals["preload"] - vals["pad_force_loss"]
             a[P_FN_GAIN] = vals["actuator_gain"]
+            a[P_AMP_BANDWIDTH] = vals["amp_bandwidth"]
         return a
 
     # ---- simulation
@@ -705,6 +708,15 @@ def identify(
     for name in free:
         if name not in FITTABLE:
             raise ValueError(f"cannot fit {name!r}; the fittable parameters are {', '.join(FITTABLE)}")
+    if "amp_bandwidth" in free:
+        bw = float((start or {}).get("amp_bandwidth", base.amp_bandwidth))
+        if base.actuator != "piezo" or not all(r.u_n is not None and r.f_n is not None for r in recs):
+            raise ValueError("amp_bandwidth can be fitted only from recordings with both U_N and F_N (piezo actuator)")
+        if not (math.isfinite(bw) and bw > 0):
+            raise ValueError(
+                f"amp_bandwidth needs a finite starting value in (0, inf) Hz (start={{'amp_bandwidth': ...}} or "
+                f"--start amp_bandwidth=...), got {bw!r}"
+            )
     if base.friction_model != "lugre":
         raise ValueError("identify fits the LuGre model (friction_model='lugre'); the Coulomb law has no bristle state")
     messages: list[str] = []
@@ -719,7 +731,8 @@ def identify(
             free += [n for n in ("preload", "actuator_gain") if n not in free]
             messages.append(
                 f"actuator map (Eq. 24) by linear least squares: F0 = {f0:.3f} N, gain = {gain:.5f} N/V "
-                f"(residual {s_fn:.3g} N), refined with the rest; amplifier lag and slew rate kept from the base"
+                f"(residual {s_fn:.3g} N), refined with the rest"
+                + ("" if "amp_bandwidth" in free else "; amplifier lag and slew rate kept from the base")
             )
     # stage 2: starting values
     vals = {n: param_value(base, n) for n in FITTABLE}

@@ -86,6 +86,8 @@ def scenario_of(result: IdentificationResult, recs: Sequence[Recording], control
         if p.actuator == "ideal" and name in ("preload", "k_e", "pad_force_loss"):
             continue
         overrides[name] = float(getattr(p, name))
+    if p.actuator == "piezo" and math.isfinite(p.amp_bandwidth):
+        overrides["amp_bandwidth"] = float(p.amp_bandwidth)
     overrides["frequency"] = round(fr, 6)
     overrides["amplitude"] = round(amp, 6)
     overrides["friction_model"] = "lugre"

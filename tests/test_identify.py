@@ -296,3 +296,17 @@ def test_simulate_record_errors_are_one_line(tmp_path: Path, capsys: pytest.Capt
         err = capsys.readouterr().err.strip().splitlines()
         assert rc == 2 and len(err) == 1 and err[0].startswith("frictiongym simulate: error:"), err
         assert needle in err[0], err
+
+
+def test_amplifier_bandwidth_is_identified_from_the_load_cells() -> None:
+    """With U_N and F_N recorded, the amplifier's first-order lag (300 Hz here) is one more free
+    parameter, recovered within its interval from a start at half of it."""
+    truth = paper_params(amp_bandwidth=300.0)
+    rec = synthesize(truth, duration=0.25, command="steps", excitation="multisine", seed=2)
+    free = ["mass", "stiffness", "damping", "mu_c", "pad_force_loss", "amp_bandwidth"]
+    res = identify([rec], paper_params(), free=free, start={"amp_bandwidth": 150.0})
+    est = res.estimate("amp_bandwidth")
+    assert res.converged and est.determined
+    assert est.low <= 300.0 <= est.high and est.relative_half_width < 0.05
+    with pytest.raises(ValueError, match="amp_bandwidth needs a finite starting value"):
+        identify([rec], paper_params(), free=free)
