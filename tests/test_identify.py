@@ -217,7 +217,12 @@ def test_round_trip_scenario_recording_identify_scenario(tmp_path: Path, capsys:
     )
     assert rec.is_file() and rec.with_suffix(".yml").is_file()
     out = tmp_path / "id"
-    rc = main(["identify", str(rec), "--out", str(out), "--scenario", str(sc_file), "--no-figures"])
+    held = tmp_path / "held.csv"
+    base_args = ["simulate", "--scenario", str(sc_file), "--duration", "0.1", "--command", "random", "--seed", "4"]
+    assert main([*base_args, "--record", str(held)]) == 0
+    rc = main(
+        ["identify", str(rec), "--out", str(out), "--scenario", str(sc_file), "--no-figures", "--validate", str(held)]
+    )
     printed = capsys.readouterr().out
     assert rc == 0, printed
     assert "converged" in printed
@@ -235,6 +240,11 @@ def test_round_trip_scenario_recording_identify_scenario(tmp_path: Path, capsys:
         assert getattr(identified.params, name) == pytest.approx(getattr(truth, name), rel=0.01)
     assert (out / "report.txt").is_file()
     assert summary["recordings"][0]["nrmse_x"] < 0.01
+    held_row = summary["recordings"][1]
+    assert held_row["name"] == "held" and held_row["fitted"] is False
+    # the held-out tone recording starts from rest, as simulated; the model predicts it
+    assert held_row["nrmse_x"] < 0.05
+    assert held_row["p_dis_simulated_w"] == pytest.approx(held_row["p_dis_measured_w"], rel=0.05)
 
 
 def test_cli_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
