@@ -1002,3 +1002,66 @@ def validate(
             )
         )
     return out
+
+
+# ---------------------------------------------------------------------------- bootstrap
+def segments(rec: Recording, n: int) -> list[Recording]:
+    """``rec`` cut into ``n`` consecutive segments of equal length (each its own initial state)."""
+    if not (isinstance(n, int) and n >= 1) or rec.time.size // n < 200:
+        raise ValueError(f"segments must lie in [1, {max(1, rec.time.size // 200)}] for {rec.name!r}, got {n!r}")
+    edges = np.linspace(0, rec.time.size - 1, n + 1).astype(int)
+    out = []
+    for k in range(n):
+        sl = slice(int(edges[k]), int(edges[k + 1]) + 1)
+
+        def cut(a: np.ndarray | None, sl: slice = sl) -> np.ndarray | None:
+            return None if a is None else a[sl].copy()
+
+        t = rec.time[sl]
+        out.append(
+            dataclasses.replace(
+                rec,
+                name=f"{rec.name}#{k}",
+                time=t - t[0],
+                f_exc=rec.f_exc[sl].copy(),
+                x=cut(rec.x),
+                a=cut(rec.a),
+                u_n=cut(rec.u_n),
+                f_n=cut(rec.f_n),
+            )
+        )
+    return out
+
+
+def bootstrap(
+    recs: Sequence[Recording],
+    result: IdentificationResult,
+    n_resamples: int = 20,
+    n_segments: int = 4,
+    seed: int = 0,
+    level: float = 0.95,
+    max_nfev: int = 20,
+) -> dict[str, tuple[float, float]]:
+    """Percentile intervals of the free parameters from a bootstrap over segments: each
+    recording cut into ``n_segments``, the segments drawn with replacement and refitted jointly
+    from ``result`` (each segment its own initial state). Returns ``{name: (low, high)}``."""
+    if not (isinstance(n_resamples, int) and n_resamples >= 2):
+        raise ValueError(f"n_resamples must be an integer >= 2, got {n_resamples!r}")
+    pool = [s for r in recs for s in segments(r, n_segments)]
+    rng = np.random.default_rng(seed)
+    free = list(result.free)
+    start = _actuator_vals(result.params)
+    draws: dict[str, list[float]] = {n: [] for n in free}
+    for _ in range(n_resamples):
+        pick = [pool[i] for i in rng.integers(0, len(pool), size=len(pool))]
+        pick = [dataclasses.replace(s, name=f"{s.name}.{j}") for j, s in enumerate(pick)]
+        prob, res = _stage(pick, result.params, free, start, data_states(pick), max_nfev, True)
+        vals = prob.values_of(res.x)
+        for n in free:
+            draws[n].append(vals[n])
+    a = 0.5 * (1.0 - level)
+    return {n: (float(np.quantile(v, a)), float(np.quantile(v, 1.0 - a))) for n, v in draws.items()}
+
+
+def _actuator_vals(p: DamperParams) -> dict[str, float]:
+    return {n: param_value(p, n) for n in FITTABLE}

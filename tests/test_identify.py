@@ -320,3 +320,20 @@ def test_amplifier_bandwidth_is_identified_from_the_load_cells() -> None:
     assert est.low <= 300.0 <= est.high and est.relative_half_width < 0.05
     with pytest.raises(ValueError, match="amp_bandwidth needs a finite starting value"):
         identify([rec], paper_params(), free=free)
+
+
+def test_bootstrap_over_segments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``--bootstrap N`` refits resampled segments and reports percentile intervals."""
+    rec = synthesize(paper_params(), duration=0.2, command="steps", excitation="multisine", seed=8)
+    path, _ = write_recording(tmp_path / "r.csv", rec)
+    out = tmp_path / "o"
+    args = ["identify", str(path), "--out", str(out), "--no-figures", "--free", "mass,stiffness,damping,mu_c"]
+    assert main([*args, "--bootstrap", "2", "--segments", "2", "--max-nfev", "8"]) in (0, 1)
+    import json
+
+    boot = json.loads((out / "identification.json").read_text())["bootstrap"]
+    assert set(boot["intervals"]) >= {"mass", "stiffness", "damping", "mu_c"}
+    for lo, hi in boot["intervals"].values():
+        assert lo <= hi
+    assert "bootstrap over segments" in capsys.readouterr().out
+    assert main([*args, "--bootstrap", "1"]) == 2

@@ -44,6 +44,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         "amp_bandwidth with --start amp_bandwidth=HZ)",
     )
     p.add_argument("--start", nargs="*", default=None, metavar="KEY=VALUE", help="starting values (SI), e.g. mass=0.3")
+    p.add_argument(
+        "--bootstrap",
+        type=int,
+        default=0,
+        metavar="N",
+        help="also N bootstrap refits over segments of the recordings (percentile intervals; default 0: none)",
+    )
+    p.add_argument("--segments", type=int, default=4, help="segments per recording for --bootstrap (default 4)")
     p.add_argument("--max-nfev", type=int, default=60, help="evaluation budget per least-squares stage (default 60)")
     p.add_argument("--no-figures", action="store_true", help="skip validation.png")
     p.set_defaults(func=run)
@@ -54,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
 
     from frictiongym.envs.core import make_params
     from frictiongym.envs.scenario import Scenario
-    from frictiongym.eval.identification import FITTABLE, identify, validate
+    from frictiongym.eval.identification import FITTABLE, bootstrap, identify, validate
     from frictiongym.eval.identify_report import (
         correlation_table,
         estimates_table,
@@ -68,6 +76,8 @@ def run(args: argparse.Namespace) -> int:
 
     from .options import figures_possible
 
+    if args.bootstrap != 0 and not 2 <= args.bootstrap <= 1000:
+        raise ValueError(f"--bootstrap must be 0 or lie in [2, 1000], got {args.bootstrap}")
     if not 1 <= args.max_nfev <= 10_000:
         raise ValueError(f"--max-nfev must lie in [1, 10000], got {args.max_nfev}")
     free = None
@@ -103,6 +113,14 @@ def run(args: argparse.Namespace) -> int:
     Scenario.from_file(out / "scenario.yml")  # the file reads back as it is
     states = result.initial_states + [(0.0, 0.0)] * len(held)
     rows = validate(result.params, recs + held, [True] * len(recs) + [False] * len(held), states)
+    boot_text = ""
+    boot: dict[str, tuple[float, float]] = {}
+    if args.bootstrap:
+        boot = bootstrap(recs, result, n_resamples=args.bootstrap, n_segments=args.segments)
+        boot_text = (
+            f"bootstrap over segments ({args.bootstrap} refits, {args.segments} segments per recording), 95 %:\n"
+        )
+        boot_text += "\n".join(f"  {n:15s} [{lo:.6g}, {hi:.6g}]" for n, (lo, hi) in boot.items())
     report = "\n\n".join(
         [
             f"frictiongym identify: {len(recs)} recording(s) fitted, {len(held)} held out; "
@@ -113,10 +131,14 @@ def run(args: argparse.Namespace) -> int:
             "\n".join(result.undetermined) or "every free parameter is determined by these data",
             "\n".join(result.message),
             validation_table(rows),
+            *([boot_text] if boot_text else []),
         ]
     )
     (out / "report.txt").write_text(report + "\n")
-    (out / "identification.json").write_text(json.dumps(validation_json(result, rows), indent=2, default=str))
+    summary = validation_json(result, rows)
+    if boot:
+        summary["bootstrap"] = {"resamples": args.bootstrap, "segments": args.segments, "intervals": boot}
+    (out / "identification.json").write_text(json.dumps(summary, indent=2, default=str))
     if figures_possible("identify", not args.no_figures):
         plot_validation(rows, out / "validation.png")
     print(report)
