@@ -112,6 +112,8 @@ V0_SCALE = 1e-2
 UNDETERMINED_HALF_WIDTH = 0.5
 #: Singular values below this share of the largest mark a near-singular direction.
 SINGULAR_SHARE = 1e-6
+#: Samples of the running median that smooths a measured normal force driving the model.
+MEDIAN_WINDOW = 21
 #: Bound of the logarithmic fit coordinates (a value within e^+-40 of 1 in SI: a parameter that
 #: runs there is not determined by the data).
 LOG_BOUND = 40.0
@@ -294,7 +296,7 @@ class _Problem:
         self.command_models = [m for m in self.models if not m.force_input and base.actuator == "piezo"]
 
     def _prepare(self, rec: Recording) -> _RecordingModel:
-        from scipy.signal import savgol_filter
+        from scipy.signal import medfilt
 
         ts = rec.sample_period
         n_sub = max(1, int(math.ceil(ts / self.base.dt - 1e-9)))
@@ -306,7 +308,8 @@ class _Problem:
         force_input = rec.f_n is not None and (rec.u_n is None or self.base.actuator != "piezo")
         if force_input:
             assert rec.f_n is not None
-            fn = savgol_filter(rec.f_n, 11, 2) if rec.f_n.size > 11 else rec.f_n
+            # a running median: less noise, steps kept (a polynomial smoother would ring at them)
+            fn = medfilt(rec.f_n, MEDIAN_WINDOW) if rec.f_n.size > MEDIAN_WINDOW else rec.f_n
             u = fn[1:].copy()  # held over interval k: the force sampled at its end
             p0[P_FN_GAIN] = 1.0
             p0[P_U_MIN] = -1e12
@@ -481,6 +484,8 @@ class _Problem:
         for i, m in enumerate(self.models):
             sf = m.rec.stated_std("F_exc") or 0.0
             sn = (m.rec.stated_std("F_N") or 0.0) if m.force_input else 0.0
+            if m.force_input and m.rec.time.size > MEDIAN_WINDOW:
+                sn *= math.sqrt(math.pi / (2.0 * MEDIAN_WINDOW))  # the running median's noise (large-n)
             row = self.row(m, vals)
             state = self.initial_state(q, i)
             self._row_preload = np.full(n_draws + 1, vals["preload"])
@@ -837,12 +842,22 @@ def identify(
     n_obs = r.size
     dof = max(1, n_obs - q.size)
     s2 = float(r @ r) / dof
-    if stated and s2 > S2_RETRY:
+    # the residual variance the stated noise explains: the sensors' (1) plus what the inputs'
+    # noise adds through the model (colored, from the Monte Carlo draws)
+    input_effect = prob.input_noise_effect(q)
+    s2_expected = 1.0
+    if input_effect is not None:
+        s2_expected += float(np.mean(np.sum(input_effect**2, axis=1))) / dof
+        messages.append(f"the recorded inputs' stated noise explains s^2 = {s2_expected:.3g} (sensors alone: 1)")
+    if stated and s2 > S2_RETRY * s2_expected:
         messages.append(
-            f"POOR FIT: the residual variance is {s2:.3g} times the stated noise (a local minimum, a wrong noise "
-            "statement or physics the model lacks); the intervals are scaled by it"
+            f"POOR FIT: the residual variance is {s2:.3g} times the stated sensor noise, {s2_expected:.3g} expected "
+            "(a local minimum, a wrong noise statement or physics the model lacks); the intervals are scaled by it"
         )
-    estimates, corr, undetermined = _intervals(prob, q, jac, s2, dof, prob.input_noise_effect(q), level)
+    # the sensors' share scaled by the residual variance beyond the inputs' share (which the
+    # input term of the covariance carries): no double counting of the inputs' noise
+    s2_sensor = s2 / s2_expected if stated else s2
+    estimates, corr, undetermined = _intervals(prob, q, jac, s2_sensor, dof, input_effect, level)
     lo, hi = prob.lower_bounds(), prob.upper_bounds()
     for i, name in enumerate(prob.free):
         if q[i] <= lo[i] + 1e-9 or q[i] >= hi[i] - 1e-9:

@@ -205,7 +205,8 @@ def run_compare(
             print(
                 f"frictiongym compare: training PPO on {config.env_id} ({config.total_timesteps} frames, seed {config.seed})"
             )
-        tr = train(config, out=root / "train", name=scen, quiet=quiet)
+        # a scenario file trains into a folder named by its stem
+        tr = train(config, out=root / "train", name=Path(scen).stem if is_scenario_file(scen) else scen, quiet=quiet)
         if tr.interrupted:
             raise KeyboardInterrupt(f"training of {scen} interrupted; its model is in {tr.run.path}")
         ppo_agent = make_agent(f"ppo:{tr.run.path}", device=device)
