@@ -337,3 +337,18 @@ def test_bootstrap_over_segments(tmp_path: Path, capsys: pytest.CaptureFixture[s
         assert lo <= hi
     assert "bootstrap over segments" in capsys.readouterr().out
     assert main([*args, "--bootstrap", "1"]) == 2
+
+
+def test_identified_scenario_is_a_compare_scenario(tmp_path: Path) -> None:
+    """``compare --scenarios FILE`` trains on the scenario file as it is (its config, no training here)."""
+    import yaml
+    from frictiongym.train.compare import is_scenario_file, training_config
+
+    sc = Scenario.from_kwargs(preset="paper", params={"mass": 0.3, "damping": 12.0}, name="identified")
+    path = tmp_path / "identified.yml"
+    path.write_text(yaml.safe_dump(sc.to_dict()))
+    assert is_scenario_file(str(path)) and not is_scenario_file("paper")
+    cfg = training_config(str(path), True, 0, None, None, None, "cpu")
+    assert cfg.scenario.params == sc.params
+    with pytest.raises(ValueError, match="or a scenario file"):
+        training_config(str(tmp_path / "missing.yml"), True, 0, None, None, None, "cpu")
