@@ -51,6 +51,7 @@ from typing import Any
 
 import numpy as np
 from frictiongym.envs.scenario import Scenario
+from frictiongym.envs.userfiles import load_user_data
 
 from .base import Agent, AgentDoesNotFit
 from .frame_stack import stack_observations
@@ -116,12 +117,7 @@ def _safe_yaml(path: Path) -> Any:
         return {str(k): v for k, v in items}
 
     Loader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict", ordered_dict)
-    try:
-        return yaml.load(path.read_text(), Loader=Loader)  # noqa: S506 - SafeLoader subclass
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise ValueError(
-            f"cannot read the run config {str(path)!r} ({type(exc).__name__}: {' '.join(str(exc).split())})"
-        ) from None
+    return load_user_data(path, "run config", loader=Loader)
 
 
 def _normalizes_obs(value: Any) -> bool:
@@ -267,8 +263,15 @@ def load_vecnormalize(path: str | Path) -> Any:
     """The saved ``VecNormalize`` (without its env) from ``path``."""
     from stable_baselines3.common.vec_env import VecNormalize
 
-    with open(path, "rb") as fh:
-        vn = pickle.load(fh)  # a run folder the user named (see the module docstring)
+    try:
+        with open(path, "rb") as fh:
+            vn = pickle.load(fh)  # a run folder the user named (see the module docstring)
+    except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError, ValueError) as exc:
+        # a truncated or damaged file: name it (pickle's own message names no file)
+        raise ValueError(
+            f"VecNormalize statistics {str(path)!r} are unreadable ({type(exc).__name__}: {str(exc)[:200]}); "
+            "the file is damaged or truncated"
+        ) from None
     if not isinstance(vn, VecNormalize):
         raise ValueError(f"{path} does not hold VecNormalize statistics (got {type(vn).__name__})")
     vn.training = False

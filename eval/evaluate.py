@@ -3,13 +3,15 @@
 Every agent, a baseline or a trained model, is rolled out the same way: through the
 registered Gymnasium env's native vector env (``gymnasium.make_vec(id, num_envs=N,
 vectorization_mode="vector_entry_point")``), one copy per (seed, episode), from rest, for
-``episode_duration`` seconds, with the first ``transient`` seconds not measured
-(:func:`frictiongym.envs.rollout.run_episodes`). Defaults: 0.5 s episodes, 0.1 s transient
+``episode_duration`` seconds (the scenario's own for a time-indexed excitation:
+:func:`evaluation_duration`; evaluation never rewrites a scenario), with the first
+``transient`` seconds not measured (:func:`frictiongym.envs.rollout.run_episodes`). Defaults: 0.5 s episodes, 0.1 s transient
 (at 80 Hz the start-up transient is over after 0.1 s to better than 0.1 % of the power, see
 :class:`~frictiongym.agents.tuning.TuningSetup`), so 0.4 s = 32 periods are measured.
 
-Per agent and scenario: the mean steady-state contact dissipation with its 95 % Student-t
-interval over the episodes (:mod:`frictiongym.eval.statistics`), its ratio to the analytic
+Per agent and scenario: the mean **score** (the window's contact dissipation less any drop of
+stored energy across it, :func:`~frictiongym.envs.rollout.window_score`; the raw dissipated
+power ``p_dis`` beside it) with its 95 % Student-t interval over the episodes (:mod:`frictiongym.eval.statistics`), its ratio to the analytic
 constant optimum (Eq. 16) and to the best constant on the simulator
 (:func:`~frictiongym.agents.best_constant.find_best_constant`), x_rms, the friction-force rms
 and the mean normal force (a/F = F_N / F_N,stick, the abscissa of the paper's Fig. 13).
@@ -67,6 +69,7 @@ from frictiongym.agents.cache import TuningCache
 from frictiongym.agents.registry import TUNABLE, make_agent, parse_spec
 from frictiongym.agents.tuning import QUICK_SETUP, TuningSetup, realization_setup
 from frictiongym.envs.core.analytic import analytic_optimum, sticking_normal_force
+from frictiongym.envs.core.certificates import passive_ceiling
 from frictiongym.envs.core.params import DamperParams
 from frictiongym.envs.core.steady_state import steady_state_batch
 from frictiongym.envs.excitation import Transient
@@ -90,6 +93,10 @@ SWEEP_POINTS = 17
 #: An agent spec, an Agent, a factory ``scenario -> agent`` (a class, or a callable whose first
 #: parameter is named ``scenario``), an SB3 model or object with ``predict``, or a law ``obs -> action``.
 AgentLike = str | Agent | Callable[..., Any]
+
+
+def _mean_ci_text(m: MeanCI) -> str:
+    return f"{m.mean:.4g}" + ("" if m.half_width is None else f" +- {m.half_width:.2g}")
 
 
 def episode_seed(seed: int, episode: int) -> int:
@@ -116,7 +123,7 @@ class EvalSettings:
     device: str = "cpu"  # torch device of SB3 models
     draws: int = DEFAULT_DRAWS  # fixed draws that stand for a randomized scenario
     draw_seed: int = 0  # seed of those draws
-    optimum: bool = False  # also the achievable optimum per scenario (find_optimum) and "/ optimum"
+    optimum: bool = False  # also the best known programme per scenario (find_best_known) and "/ best known"
     clairvoyant: bool = True  # the clairvoyant reference of scenarios other than the single tone
 
     def __post_init__(self) -> None:
@@ -160,6 +167,15 @@ def unmeasured_start(settings: EvalSettings, scenario: Scenario) -> float:
     return 0.0 if isinstance(scenario.excitation, Transient) else settings.transient
 
 
+def evaluation_duration(settings: EvalSettings, scenario: Scenario) -> float:
+    """The length (s) of the evaluated episodes of ``scenario``: ``settings.episode_duration``
+    for a stationary excitation (:attr:`~frictiongym.envs.scenario.Scenario.is_stationary`; a
+    longer window only averages more of the same experiment), the scenario's own
+    ``episode_duration`` for a time-indexed one (a sweep, a transient, a record), so that the
+    evaluation runs the experiment the scenario describes and trains on, never another one."""
+    return settings.episode_duration if scenario.is_stationary else scenario.episode_duration
+
+
 def realization_setup_of(settings: EvalSettings, scenario: Scenario) -> TuningSetup:
     """The tuning setup that scores candidates on exactly the evaluation's episodes of
     ``scenario`` (seeds, duration, unmeasured start: :func:`unmeasured_start`), with the grids
@@ -167,7 +183,7 @@ def realization_setup_of(settings: EvalSettings, scenario: Scenario) -> TuningSe
     grid = QUICK_SETUP if settings.quick else TuningSetup()
     return realization_setup(
         episode_seeds(settings),
-        settings.episode_duration,
+        evaluation_duration(settings, scenario),
         unmeasured_start(settings, scenario),
         grid.grid,
         grid.levels,
@@ -220,7 +236,7 @@ class AgentResult:
     description: dict[str, Any]
     seeds: list[int]
     episode_index: list[int]
-    p_dis: np.ndarray  # W, per episode
+    p_dis: np.ndarray  # W, per episode: the contact dissipation over the measured window
     p_inj: np.ndarray
     x_rms: np.ndarray  # m
     f_fric_rms: np.ndarray  # N
@@ -234,20 +250,37 @@ class AgentResult:
     eval_time: float  # s of rollouts
     trace: dict[str, np.ndarray]
     warning: str | None = None
-    ratio_optimum: MeanCI | None = None  # with EvalSettings.optimum
+    ratio_optimum: MeanCI | None = None  # / the best known programme (EvalSettings.optimum); the name is kept
+    #: / the proved bound F^2/(8c) (single tone; any device, any friction model): at most 1 up to the interval
+    ratio_bound: MeanCI | None = None
     ratio_best_classical: MeanCI | None = None  # non-tone scenarios: / the best tuned classical law
     ratio_clairvoyant: MeanCI | None = None  # non-tone scenarios: / the clairvoyant reference
     #: the traced episode at substep resolution (for the figures; see frictiongym.envs.core.trace)
     substeps: dict[str, np.ndarray] = field(default_factory=dict)
+    #: W, per episode: the measured score (``p_dis`` less any drop of stored energy over the
+    #: window, :func:`~frictiongym.envs.rollout.window_score`); ``power`` is its mean and interval
+    score: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: J, per episode: the stored energy the window took out of storage (charged in ``score``)
+    stored_energy_drop: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def __repr__(self) -> str:  # short: the per-episode arrays and traces are in the fields
+        return (
+            f"AgentResult(agent={self.agent!r}, p_dis={_mean_ci_text(self.power)} W, "
+            f"ratio_best_constant={_mean_ci_text(self.ratio_best_constant)}, episodes={len(self.p_dis)})"
+        )
 
     def summary(self) -> dict[str, Any]:
         return {
             "agent": self.agent,
             "kind": self.kind,
-            "p_dis_w": self.power.as_dict(),
+            "score_w": self.power.as_dict(),
+            "p_dis_w": float(self.p_dis.mean()),
+            "stored_energy_drop_j": float(self.stored_energy_drop.mean()) if self.stored_energy_drop.size else 0.0,
             "ratio_analytic": None if self.ratio_analytic is None else self.ratio_analytic.as_dict(),
             "ratio_best_constant": self.ratio_best_constant.as_dict(),
-            "ratio_optimum": None if self.ratio_optimum is None else self.ratio_optimum.as_dict(),
+            "ratio_best_known": None if self.ratio_optimum is None else self.ratio_optimum.as_dict(),
+            "ratio_optimum": None if self.ratio_optimum is None else self.ratio_optimum.as_dict(),  # 0.2 name
+            "ratio_bound": None if self.ratio_bound is None else self.ratio_bound.as_dict(),
             "ratio_best_classical": None if self.ratio_best_classical is None else self.ratio_best_classical.as_dict(),
             "ratio_clairvoyant": None if self.ratio_clairvoyant is None else self.ratio_clairvoyant.as_dict(),
             "x_rms_m": float(self.x_rms.mean()),
@@ -279,6 +312,12 @@ class ScenarioResult:
     best_classical: dict[str, Any] | None = None
     #: non-tone scenarios: the clairvoyant reference (ClairvoyantResult fields, without the plans)
     clairvoyant: dict[str, Any] | None = None
+
+    def __repr__(self) -> str:  # short: the traces and the sweep are in the fields
+        return (
+            f"ScenarioResult(label={self.label!r}, best_constant={float(self.best_constant['power']):.3f} W, "
+            f"agents={[a.agent for a in self.agents]!r})"
+        )
 
     @property
     def is_tone(self) -> bool:
@@ -313,7 +352,8 @@ class ScenarioResult:
             "analytic_optimum": _jsonable(self.analytic),
             "best_constant": _jsonable(self.best_constant),
             "constant_sweep": self.sweep,
-            "optimum": None if self.optimum is None else _jsonable(self.optimum),
+            "best_known": None if self.optimum is None else _jsonable(self.optimum),
+            "optimum": None if self.optimum is None else _jsonable(self.optimum),  # its name before 0.3
             "best_classical": None if self.best_classical is None else _jsonable(self.best_classical),
             "clairvoyant": None if self.clairvoyant is None else _jsonable(self.clairvoyant),
             "skipped_agents": list(self.skipped),
@@ -327,6 +367,15 @@ class EvalResult:
     wall_time: float
     #: the suite statistics once computed (frictiongym.eval.aggregate.Aggregate rows)
     aggregates: list[Any] | None = None
+
+    def __repr__(self) -> str:  # short: each scenario's results are in ``scenarios``
+        agents: list[str] = []
+        for sc in self.scenarios:
+            agents += [a.agent for a in sc.agents if a.agent not in agents]
+        return (
+            f"EvalResult(scenarios={[sc.label for sc in self.scenarios]!r}, agents={agents!r}, "
+            f"episodes_per_agent={self.settings.n_episodes}, wall_time={self.wall_time:.1f} s)"
+        )
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -365,7 +414,7 @@ def evaluate_agent(
 ) -> AgentResult:
     """Roll ``agent`` out in ``scenario`` (one vector-env copy per seed and episode) and measure.
 
-    ``reference_power`` = (analytic optimum, best constant[, achievable optimum]) in W for the
+    ``reference_power`` = (analytic optimum, best constant[, best known programme]) in W for the
     ratios; the first two computed from the scenario if not given (the analytic optimum is
     ``None`` for an excitation other than the single tone: no ratio). ``references``: further
     references by name, ``best_classical`` and ``clairvoyant`` (W), for their ratios."""
@@ -383,12 +432,17 @@ def evaluate_agent(
             points, levels = _sweep(s)
             best = find_best_constant_over_realizations(scenario, realization_setup_of(s, scenario), points, levels)
             reference_power = (None, best.power)
-    steps, skip = episode_steps(s.episode_duration, unmeasured_start(s, scenario), scenario.control_rate)
+    duration = evaluation_duration(s, scenario)
+    steps, skip = episode_steps(duration, unmeasured_start(s, scenario), scenario.control_rate)
     seeds = episode_seeds(s)
     # the agent's observation (a trained model's options, e.g. obs_frequency) on this scenario's physics
     observe = getattr(agent, "observation_options", None)
     obs_kw = observe() if callable(observe) else {}
-    venv = scenario.replace(episode_duration=s.episode_duration, **obs_kw).make_vec(len(seeds))
+    venv = (
+        scenario.replace(episode_duration=duration, **obs_kw)
+        if obs_kw or duration != scenario.episode_duration
+        else scenario
+    ).make_vec(len(seeds))
     t0 = time.perf_counter()
     try:
         r = run_episodes(
@@ -402,7 +456,7 @@ def evaluate_agent(
     finally:
         venv.close()
     eval_time = time.perf_counter() - t0
-    power = mean_ci(r.p_dis, s.confidence)
+    power = mean_ci(r.score, s.confidence)
     p_an, p_best = reference_power[0], reference_power[1]
     p_opt = reference_power[2] if len(reference_power) > 2 else None
     if p_best is None:
@@ -428,6 +482,7 @@ def evaluate_agent(
         ratio_analytic=None if p_an is None else power.scaled(1.0 / p_an),
         ratio_best_constant=power.scaled(1.0 / p_best),
         ratio_optimum=None if p_opt is None else power.scaled(1.0 / p_opt),
+        ratio_bound=power.scaled(1.0 / passive_ceiling(params)) if scenario.is_tone and params.damping > 0 else None,
         ratio_best_classical=_ratio(power, extra.get("best_classical")),
         ratio_clairvoyant=_ratio(power, extra.get("clairvoyant")),
         # a/F needs the tone's sticking force; NaN (None in the JSON) for the other excitations
@@ -437,6 +492,8 @@ def evaluate_agent(
         trace=r.trace,
         substeps=r.substeps,
         warning=agent.warning,
+        score=r.score,
+        stored_energy_drop=r.stored_energy_drop,
     )
 
 
@@ -462,7 +519,7 @@ def scenario_reference(
     settings: EvalSettings | None = None,
 ) -> ScenarioResult:
     """The scenario's analytic optimum, best constant and constant sweep (no agents yet), and
-    with ``with_optimum`` its achievable optimum (:func:`~frictiongym.agents.optimum.find_optimum`).
+    with ``with_optimum`` its best known programme (:func:`~frictiongym.agents.optimum.find_best_known`).
 
     An excitation other than the single tone gets the references over the realizations of
     ``settings`` (default ``EvalSettings(quick=quick)``; see the module docstring): best
@@ -490,9 +547,9 @@ def scenario_reference(
     }
     optimum = None
     if with_optimum:
-        from frictiongym.agents.optimum import find_optimum
+        from frictiongym.agents.optimum import find_best_known
 
-        optimum = find_optimum(scenario, cache=cache, quick=quick).as_dict()
+        optimum = find_best_known(scenario, cache=cache, quick=quick).as_dict()
     return ScenarioResult(
         scenario=scenario,
         group=group or scenario.label,
@@ -624,10 +681,22 @@ def evaluate_scenario(
         setup = time.perf_counter() - t0
         res = evaluate_agent(agent, scenario, s, refs, extra)
         res.setup_time = setup
+        res.agent = _unique_label(res.agent, [r.agent for r in result.agents])
         result.agents.append(res)
         if progress is not None:
             progress(f"{result.label} {res.agent}")
     return result
+
+
+def _unique_label(label: str, taken: list[str]) -> str:
+    """``label``, or ``label (2)``, ``label (3)`` ... where an earlier agent has it (two
+    unnamed lambdas): every row, legend entry and CSV line names one agent."""
+    if label not in taken:
+        return label
+    k = 2
+    while f"{label} ({k})" in taken:
+        k += 1
+    return f"{label} ({k})"
 
 
 def _scenario_job(

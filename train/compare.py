@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from frictiongym.eval.aggregate import CLASSICAL_LAWS
+from frictiongym.eval.defaults import SCORE_DEFINITION
 
 from .config import TrainConfig, resolve_config
 from .run_dir import RunDir, atomic_write, atomic_write_text
@@ -72,8 +73,9 @@ class ScenarioOutcome:
         return {
             "scenario": ref.label,
             "env_id": self.env_id,
-            "ppo_p_dis_w": ppo.power.mean,
-            "ppo_p_dis_ci95_w": ppo.power.half_width,
+            "ppo_score_w": ppo.power.mean,
+            "ppo_score_ci95_w": ppo.power.half_width,
+            "ppo_p_dis_w": float(ppo.p_dis.mean()),
             "analytic_p_dis_w": float(ref.analytic["power"]) if ref.analytic else None,
             "best_constant_p_dis_w": float(ref.best_constant["power"]),
             "ratio_best_constant": ppo.ratio_best_constant.mean,
@@ -81,8 +83,12 @@ class ScenarioOutcome:
             "best_classical": None if best is None else best.agent,
             "best_classical_p_dis_w": None if best is None else best.power.mean,
             "ratio_best_classical": None if best is None else ppo.power.mean / best.power.mean,
-            "optimum_p_dis_w": None if ref.optimum is None else float(ref.optimum["power"]),
+            "optimum_p_dis_w": None if ref.optimum is None else float(ref.optimum["power"]),  # 0.2 name
+            "best_known_w": None if ref.optimum is None else float(ref.optimum["power"]),
+            "bound_w": None if ref.optimum is None else float(ref.optimum["power_bound"]),
             "ratio_optimum": None if ppo.ratio_optimum is None else ppo.ratio_optimum.mean,
+            "ratio_best_known": None if ppo.ratio_optimum is None else ppo.ratio_optimum.mean,
+            "ratio_bound": None if ppo.ratio_bound is None else ppo.ratio_bound.mean,
             "open_loop_p_dis_w": None if open_loop is None else open_loop.power.mean,
             "ratio_open_loop": None if open_loop is None else ppo.power.mean / open_loop.power.mean,
             "training_frames": int(self.training.model.num_timesteps),
@@ -103,6 +109,12 @@ class CompareResult:
     #: shell command lines that rebuild this comparison (``compare``) and re-evaluate its agents
     #: (one ``eval`` per scenario, the trained model named by its run folder)
     reproduce: list[str] = field(default_factory=list)
+
+    def __repr__(self) -> str:  # short: the table, files and results are in the fields
+        return (
+            f"CompareResult(root={str(self.root)!r}, scenarios={[o.name for o in self.outcomes]!r}, "
+            f"files={len(self.files)}, wall_s={self.wall_s:.1f})"
+        )
 
 
 def is_scenario_file(name: str) -> bool:
@@ -179,12 +191,14 @@ def run_compare(
     hyperparams: str | Path | None = None,
     device: str = "cpu",
     cache_dir: str | Path | None = None,
+    cache_announcement: str | None = None,
     quiet: bool = False,
     figures: bool = True,
     baselines: Sequence[str] | None = None,
 ) -> CompareResult:
     """Train, evaluate and report (see the module docstring); returns what was written.
-    ``baselines``: agent specs to compare with (default: every baseline of ``frictiongym eval``)."""
+    ``baselines``: agent specs to compare with (default: every baseline of ``frictiongym eval``);
+    ``cache_announcement``: a line printed on stderr when the tuning cache folder is first used."""
     from frictiongym.agents.cache import TuningCache
     from frictiongym.agents.registry import make_agent
     from frictiongym.eval.evaluate import AgentLike, EvalResult, evaluate
@@ -194,16 +208,16 @@ def run_compare(
         raise ValueError(f"--scenarios needs at least one of {', '.join(SCENARIOS)}")
     specs = baseline_specs(baselines)
     configs = [training_config(s, quick, seed, timesteps, n_envs, hyperparams, device) for s in scenarios]
-    # every agent also as a fraction of the scenario's achievable optimum (the ceiling)
+    # every agent also as a fraction of the scenario's best known programme
     settings = evaluation_settings(quick, device, optimum=True)
     t0 = time.monotonic()
     root = RunDir.create(out, name or f"compare_{time.strftime('%Y%m%d-%H%M%S')}").path
-    cache = TuningCache(cache_dir) if cache_dir is not None else TuningCache()
+    cache = TuningCache(cache_dir, announce=cache_announcement)
     outcomes: list[ScenarioOutcome] = []
     for scen, config in zip(scenarios, configs, strict=True):
         if not quiet:
             print(
-                f"frictiongym compare: training PPO on {config.env_id} ({config.total_timesteps} frames, seed {config.seed})"
+                f"frictiongym compare: training PPO on {config.env_id} ({config.trained_frames} frames, seed {config.seed})"
             )
         # a scenario file trains into a folder named by its stem
         tr = train(config, out=root / "train", name=Path(scen).stem if is_scenario_file(scen) else scen, quiet=quiet)
@@ -258,7 +272,7 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
 
     PPO's held-out mean with a band of +- one standard deviation over the held-out episodes;
     each reference (analytic optimum, best constant, best classical law, open-loop schedule,
-    achievable optimum) a labelled horizontal line, its power in W and its ratio to the best
+    best known programme) a labelled horizontal line, its power in W and its ratio to the best
     constant in the legend, which sits outside the axes so it never covers the curve."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -294,21 +308,24 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
     if open_loop is not None:
         refs.append(("open-loop schedule", open_loop.power.mean, "C1", "-."))
     if ev.optimum is not None:
-        refs.append(("achievable optimum", float(ev.optimum["power"]), "k", "-"))
+        refs.append(("best known programme", float(ev.optimum["power"]), "k", "-"))
     for label, value, color, style in refs:
         ax.axhline(
             value,
             color=color,
             linestyle=style,
             linewidth=1.2,
-            label=f"{label}: {value:.2f} W = {value / best_constant:.3f}x",
+            label=f"{label}: {value:.2f} W, {value / best_constant:.3f}x",
         )
     ax.xaxis.set_major_formatter(EngFormatter(sep=""))
     ax.set_xlim(left=0)
     ax.set_xlabel("training frames, all env copies")
-    ax.set_ylabel("held-out mean dissipated power $P_{dis}$ (W)")
-    wall = rows[-1]["wall_s"] - rows[-1].get("eval_s", 0.0)
-    ax.set_title(f"{ev.label}: PPO learning curve ({wall:.0f} s of training)", fontsize=10)
+    ax.set_ylabel(r"held-out mean dissipated power $P_\mathrm{dis}$ (W)")
+    # the time base of the report's headline: the frames and wall time of the whole training run
+    tr = outcome.training
+    ax.set_title(
+        f"{ev.label}: PPO learning curve ({int(tr.model.num_timesteps)} frames in {tr.wall_s:.0f} s)", fontsize=10
+    )
     ax.grid(alpha=0.3)
     ax.legend(
         loc="upper left",
@@ -316,7 +333,7 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
         borderaxespad=0.0,
         fontsize=7,
         frameon=False,
-        title="P_dis (W) = ratio to the best constant",
+        title=r"the references: $P_\mathrm{dis}$ (W), ratio to the best constant",
         title_fontsize=7,
         alignment="left",
     )
@@ -344,14 +361,14 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
     w(" (**--quick smoke budget: the figures are not meaningful**)" if quick else "")
     w(".\n\n## Headline\n\n")
     w(
-        "| scenario | PPO P_dis (W) | / optimum | / best constant | / analytic optimum | / best classical law | / open-loop schedule | training |\n"
+        "| scenario | PPO score (W) | / best known | / bound | / best constant | / analytic optimum | / best classical law | / open-loop schedule | training |\n"
     )
-    w("|---|---|---|---|---|---|---|---|\n")
+    w("|---|---|---|---|---|---|---|---|---|\n")
     for o in result.outcomes:
         h = o.headline()
         best = f"{_fmt(h['ratio_best_classical'])} ({h['best_classical']})" if h["best_classical"] else "-"
         w(
-            f"| {h['scenario']} | {_fmt(h['ppo_p_dis_w'])} +- {_fmt(h['ppo_p_dis_ci95_w'])} | {_fmt(h['ratio_optimum'])} | {_fmt(h['ratio_best_constant'])} | "
+            f"| {h['scenario']} | {_fmt(h['ppo_score_w'])} +- {_fmt(h['ppo_score_ci95_w'])} | {_fmt(h['ratio_optimum'])} | {_fmt(h['ratio_bound'])} | {_fmt(h['ratio_best_constant'])} | "
             f"{_fmt(h['ratio_analytic'])} | {best} | {_fmt(h['ratio_open_loop'])} | "
             f"{h['training_frames']} frames in {h['training_wall_s']:.0f} s ({h['training_frames_per_s']:.0f} frames/s) |\n"
         )
@@ -360,19 +377,21 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
         f"\nEvaluation: {st.n_episodes} episodes per agent ({len(st.seeds)} seeds x {st.episodes}), {st.episode_duration:g} s each "
         f"from rest, the first {st.transient:g} s not measured; +- is the {int(round(100 * st.confidence))} % Student-t half-width. "
         "The best constant is searched on the simulator; the analytic optimum is the paper's harmonic balance (Eq. 14-16).\n\n"
+        f"{SCORE_DEFINITION}\n\n"
     )
     for o in result.outcomes:
         ev = o.evaluation
         w(f"## {ev.label} ({o.env_id})\n\n")
         w(
-            "| agent | P_dis (W) | / optimum | / analytic | / best constant | x_rms (µm) | F_f rms (N) | F_N mean (N) | a/F |\n"
+            "| agent | score (W) | / best known | / bound | / analytic | / best constant | x_rms (µm) | F_f rms (N) | F_N mean (N) | a/F |\n"
         )
-        w("|---|---|---|---|---|---|---|---|---|\n")
+        w("|---|---|---|---|---|---|---|---|---|---|\n")
         for a in ev.agents:
             label = "ppo (this run)" if a.agent.split(":")[0] == "ppo" else a.agent
             w(
                 f"| {label} | {a.power.mean:.3f} +- {_fmt(a.power.half_width)} | "
                 f"{_fmt(None if a.ratio_optimum is None else a.ratio_optimum.mean)} | "
+                f"{_fmt(None if a.ratio_bound is None else a.ratio_bound.mean)} | "
                 f"{_fmt(None if a.ratio_analytic is None else a.ratio_analytic.mean)} | "
                 f"{a.ratio_best_constant.mean:.3f} | {a.x_rms.mean() * 1e6:.1f} | {a.f_fric_rms.mean():.2f} | "
                 f"{a.f_n_mean.mean():.1f} | {a.a_over_f:.3f} |\n"
@@ -383,7 +402,13 @@ def markdown_report(result: CompareResult, quick: bool) -> str:
         cfg = o.training.config
         hp = ", ".join(f"{k}={v}" for k, v in cfg.hyperparams.items())
         w(
-            f"Training: PPO, {cfg.n_envs} env copies, {cfg.total_timesteps} frames, seed {cfg.seed}, "
+            f"Training: PPO, {cfg.n_envs} env copies, {cfg.trained_frames} frames"
+            + (
+                ""
+                if cfg.trained_frames == cfg.total_timesteps
+                else f" (a budget of {cfg.total_timesteps}, rounded up to whole rollouts)"
+            )
+            + f", seed {cfg.seed}, "
             f"VecNormalize {cfg.normalize}, {hp}. Run folder: `{o.training.run.path.relative_to(result.root).as_posix()}`.\n\n"
         )
     w("## Reproduce\n\n")

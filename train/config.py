@@ -25,6 +25,7 @@ from typing import Any
 
 import yaml
 from frictiongym.envs.scenario import Scenario
+from frictiongym.envs.userfiles import load_user_data
 
 #: Algorithms ``frictiongym train`` knows: stable-baselines3's PPO, SAC, TD3 and sb3-contrib's
 #: RecurrentPPO (an LSTM policy) under rl-baselines3-zoo's name ``ppo_lstm``.
@@ -36,12 +37,17 @@ ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "frame_stack")
 #: Most observations stacked for the policy (50 ms of history at 2 kHz; beyond that a recurrent
 #: policy, ``ppo_lstm``, is the tool).
 FRAME_STACK_MAX = 100
+#: n_steps of the on-policy algorithms where the hyperparameters give none (SB3's defaults):
+#: they collect whole rollouts of n_steps x n_envs frames, so a budget rounds up to one
+ON_POLICY_N_STEPS = {"ppo": 2048, "a2c": 5, "ppo_lstm": 128}
 #: Zoo keys this trainer does not implement (Gym wrappers, custom callbacks).
 UNSUPPORTED_ZOO_KEYS = ("env_wrapper", "vec_env_wrapper", "callback", "monitor_kwargs")
 #: Offset of the held-out evaluation seeds from the training seed: copy i of the training env
 #: is seeded ``seed + i`` (< seed + 10_000 for any practical ``n_envs``), so evaluation
 #: episodes never replay a training episode's initial draw.
 EVAL_SEED_OFFSET = 10_000
+#: Largest training seed (see :attr:`TrainConfig.seed`).
+MAX_SEED = 2**31 - 1
 
 
 def packaged_hyperparams_path(algo: str) -> Path:
@@ -89,10 +95,7 @@ def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> 
     source = packaged_hyperparams_path(algo) if path is None else Path(path)
     if not source.is_file():
         raise FileNotFoundError(f"--hyperparams file {str(source)!r} does not exist")
-    try:
-        data = yaml.safe_load(source.read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"--hyperparams file {str(source)!r} is not valid YAML: {str(exc).splitlines()[0]}") from None
+    data = load_user_data(source, "--hyperparams file")
     if not isinstance(data, dict):
         raise ValueError(f"--hyperparams file {str(source)!r} must map env ids to hyperparameters (rl-zoo format)")
     if env_id not in data:
@@ -269,6 +272,10 @@ class TrainConfig:
                 raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
         if self.frame_stack > FRAME_STACK_MAX:
             raise ValueError(f"frame_stack must lie in [1, {FRAME_STACK_MAX}], got {self.frame_stack}")
+        if self.seed > MAX_SEED:
+            # copy i trains on seed + i, the held-out evaluation on eval_seed + i: numpy's legacy
+            # seeding (SB3's set_random_seed) takes at most 2**32 - 1
+            raise ValueError(f"seed must lie in [0, {MAX_SEED}] (2**31 - 1), got {self.seed}")
         if self.device not in DEVICES:
             raise ValueError(f"--device must be one of {', '.join(DEVICES)}, got {self.device!r}")
 
@@ -276,6 +283,31 @@ class TrainConfig:
     def env_id(self) -> str:
         """The registered id the scenario was made from (keys the zoo hyperparameter files)."""
         return str(self.scenario.env_id)
+
+    @property
+    def rollout_frames(self) -> int | None:
+        """Frames of one rollout (n_steps x n_envs) of an on-policy algorithm, which trains whole
+        rollouts only; None for the off-policy ones (they stop at the budget)."""
+        if self.algo not in ON_POLICY_N_STEPS:
+            return None
+        return int(self.hyperparams.get("n_steps", ON_POLICY_N_STEPS[self.algo])) * self.n_envs
+
+    @property
+    def trained_frames(self) -> int:
+        """The frames a training runs: ``total_timesteps`` rounded up to whole rollouts."""
+        rollout = self.rollout_frames
+        return self.total_timesteps if rollout is None else -(-self.total_timesteps // rollout) * rollout
+
+    def budget_note(self) -> str | None:
+        """One line where the training runs more frames than its budget (None where exactly those)."""
+        rollout = self.rollout_frames
+        if rollout is None or self.trained_frames == self.total_timesteps:
+            return None
+        n_steps = rollout // self.n_envs
+        return (
+            f"a budget of {self.total_timesteps} frames rounds up to {self.trained_frames}: {self.algo} trains "
+            f"whole rollouts of n_steps {n_steps} x {self.n_envs} env copies = {rollout} frames"
+        )
 
     # ------------------------------------------------------------------ objects for SB3
     def algo_kwargs(self) -> dict[str, Any]:
@@ -329,10 +361,15 @@ class TrainConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> TrainConfig:
-        data = yaml.safe_load(Path(path).read_text())
+        """The config of a run's ``config.yaml`` (read safely: :mod:`frictiongym.envs.userfiles`);
+        every error is a ``ValueError`` naming the file."""
+        data = load_user_data(path, "training config")
         if not isinstance(data, dict):
-            raise ValueError(f"{str(path)!r} is not a training config (expected a mapping)")
-        return cls.from_dict(data)
+            raise ValueError(f"training config {str(path)!r} is not a training config (expected a mapping)")
+        try:
+            return cls.from_dict(data)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"training config {str(path)!r}: {exc}") from None
 
 
 def _plain(value: Any) -> Any:

@@ -5,19 +5,18 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .train import DEFAULT_OUT, non_negative_int, positive_int
-
-#: Tuning cache of the baselines, under the output folder (shared with ``frictiongym eval``'s default).
-CACHE_SUBDIR = "cache"
+from .options import add_cache_arguments, cache_announcement, cache_dir_from_args
+from .train import DEFAULT_OUT, positive_int, seed_value
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    from frictiongym.eval.defaults import DEFAULT_AGENTS
+
     p = sub.add_parser(
         "compare",
         help="train PPO and compare it with the constant optimum and the classical laws (the headline result)",
         description="Train PPO on the default scenarios (ideal actuator and paper preset at 80 Hz, fixed seed), "
-        "evaluate it with the baselines (analytic constant optimum, best constant, switching, modulated, Lyapunov, "
-        "clipped-optimal, open-loop schedule), print the table and write report.md, CSV/JSON and PNG figures into "
+        f"evaluate it with the baselines ({', '.join(DEFAULT_AGENTS)}), print the table and write report.md, CSV/JSON and PNG figures into "
         "a new folder under --out. The full budget (500k frames per scenario) takes about a minute on 2 idle cores, "
         "a few minutes on busy ones; --quick is a smoke test.",
     )
@@ -52,13 +51,16 @@ def register(sub: argparse._SubParsersAction) -> None:
         nargs="+",
         default=None,
         metavar="SPEC",
-        help="baselines to compare with (default: every baseline of frictiongym eval)",
+        help=f"baselines to compare with (default: {' '.join(DEFAULT_AGENTS)})",
     )
     p.add_argument(
         "--quick", action="store_true", help="tiny training and evaluation budget (a smoke test, well under a minute)"
     )
     p.add_argument(
-        "--timesteps", default=None, help="PPO training frames per scenario (default: the hyperparameter file's)"
+        "--timesteps",
+        default=None,
+        help="PPO training frames per scenario (default: the hyperparameter file's), rounded up to whole "
+        "rollouts of n_steps x n-envs frames (said when it rounds)",
     )
     p.add_argument("--n-envs", default=None, help="parallel env copies (default: the hyperparameter file's)")
     p.add_argument("--seed", default=0, help="training seed (default: 0)")
@@ -80,8 +82,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="with --suite and --name: continue that comparison folder (finished trainings reused, interrupted ones "
         "resumed from their last checkpoint)",
     )
-    p.add_argument("--cache-dir", default=None, help="tuning cache of the baselines (default: OUT/cache)")
-    p.add_argument("--no-cache", action="store_true", help="do not read or write the tuning cache on disk")
+    add_cache_arguments(p)
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress output; print only the table")
     p.set_defaults(func=run)
@@ -92,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.device not in ("cpu", "auto"):
         raise ValueError(f"--device must be one of cpu, auto, got {args.device!r}")
-    cache_dir = None if args.no_cache else Path(args.cache_dir) if args.cache_dir else Path(args.out) / CACHE_SUBDIR
+    cache_dir = cache_dir_from_args(args)
     if args.suite is not None:
         return run_suite(args, cache_dir)
     if args.algo != "ppo" or args.frame_stack is not None or args.resume:
@@ -120,7 +121,9 @@ def run(args: argparse.Namespace) -> int:
             if h["best_classical"]
             else ""
         )
-        opt = f"{h['ratio_optimum']:.3f}x the achievable optimum, " if h.get("ratio_optimum") is not None else ""
+        opt = f"{h['ratio_optimum']:.3f}x the best known programme, " if h.get("ratio_optimum") is not None else ""
+        if h.get("ratio_bound") is not None:
+            opt += f"{h['ratio_bound']:.3f}x the bound F^2/8c, "
         print(f"PPO on {h['scenario']}: {opt}{h['ratio_best_constant']:.3f}x the best constant{best}")
     print(f"report: {result.root / 'report.md'}")
     return 0
@@ -156,12 +159,13 @@ def run_suite(args: argparse.Namespace, cache_dir: Path | None) -> int:
 def _shared_options(args: argparse.Namespace, cache_dir: Path | None) -> dict:
     """The options ``compare`` and ``compare --suite`` take alike, validated."""
     return {
-        "seed": non_negative_int(args.seed, "--seed") or 0,
+        "seed": seed_value(args.seed),
         "timesteps": positive_int(args.timesteps, "--timesteps"),
         "n_envs": positive_int(args.n_envs, "--n-envs"),
         "hyperparams": args.hyperparams,
         "device": args.device,
         "cache_dir": cache_dir,
+        "cache_announcement": cache_announcement("compare", cache_dir, quiet=args.quiet),
         "quiet": args.quiet,
         "figures": not args.no_figures,
         "baselines": args.agents,

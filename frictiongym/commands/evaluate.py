@@ -7,9 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .options import figures_possible, parse_key_values
-
-DEFAULT_CACHE_DIR = "runs/cache"
+from .options import add_cache_arguments, cache_announcement, cache_dir_from_args, figures_possible, parse_key_values
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -75,7 +73,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--optimum",
         action="store_true",
-        help="also find each scenario's achievable optimum (the best periodic normal-force programme, as "
+        help="also find each scenario's best known programme (the best periodic normal-force programme found, as "
         "frictiongym optimum) and report every agent's fraction of it",
     )
     p.add_argument(
@@ -139,14 +137,18 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="S",
         help=f"start-up time not measured, s (default: {DEFAULT_TRANSIENT})",
     )
-    p.add_argument("--out", type=Path, default=Path("runs/eval"), help="output folder (default: runs/eval)")
     p.add_argument(
-        "--cache-dir",
+        "--out",
         type=Path,
-        default=Path(DEFAULT_CACHE_DIR),
-        help=f"tuning cache folder (default: {DEFAULT_CACHE_DIR})",
+        default=Path("runs/eval"),
+        help="output folder (default: runs/eval); one that holds earlier results is refused unless --overwrite",
     )
-    p.add_argument("--no-cache", action="store_true", help="do not read or write the tuning cache on disk")
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the earlier results in --out (results.csv/json, episodes.csv, suite.*, figures/; nothing else)",
+    )
+    add_cache_arguments(p)
     p.add_argument(
         "--workers",
         type=int,
@@ -210,7 +212,7 @@ def run(args: argparse.Namespace) -> int:
         QUICK_SETTINGS,
     )
     from frictiongym.eval.evaluate import EvalSettings, evaluate
-    from frictiongym.eval.report import format_table, write_results
+    from frictiongym.eval.report import claimed_output, format_table, write_results
 
     specs = [parse_spec(spec) for spec in args.agents or ()]
     if args.workers < 1:
@@ -260,21 +262,29 @@ def run(args: argparse.Namespace) -> int:
     agents: list[Any] = list(args.agents)
     if args.vecnormalize is not None:
         agents = _with_statistics(agents, specs, args.vecnormalize, args.device, args.workers)
-    cache = TuningCache(None if args.no_cache else args.cache_dir)
-    result = evaluate(agents, scenarios, settings, cache=cache, progress=not args.no_progress, workers=args.workers)
-    print(format_table(result))
-    for sc in result.scenarios:
-        for a in sc.agents:
-            if a.warning and a.kind in ALGORITHMS:
-                print(f"frictiongym eval: warning: {a.agent}: {a.warning}", file=sys.stderr)
-    # once for all scenarios (the figures of a suite are the slow part)
-    paths = write_results(
-        result,
-        args.out,
-        figures=figures_possible("eval", not args.no_figures),
-        suite=suite,
-        all_figures=args.all_figures,
-    )
+    cache_dir = cache_dir_from_args(args)
+    announce = cache_announcement("eval", cache_dir)
+    if announce is not None and args.workers > 1:  # the worker processes use it: say it now
+        print(announce, file=sys.stderr)
+        announce = None
+    cache = TuningCache(cache_dir, announce=announce)
+    # the output folder is claimed before anything is computed: earlier results are refused
+    # (unless --overwrite) and a second evaluation into the same folder at once is refused
+    with claimed_output(args.out, overwrite=args.overwrite):
+        result = evaluate(agents, scenarios, settings, cache=cache, progress=not args.no_progress, workers=args.workers)
+        print(format_table(result))
+        for sc in result.scenarios:
+            for a in sc.agents:
+                if a.warning and a.kind in ALGORITHMS:
+                    print(f"frictiongym eval: warning: {a.agent}: {a.warning}", file=sys.stderr)
+        # once for all scenarios (the figures of a suite are the slow part)
+        paths = write_results(
+            result,
+            args.out,
+            figures=figures_possible("eval", not args.no_figures),
+            suite=suite,
+            all_figures=args.all_figures,
+        )
     if len(result.scenarios) > 1:
         from frictiongym.eval.report import suite_summary
 

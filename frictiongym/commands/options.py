@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+from pathlib import Path
 from typing import Any
 
 #: lower-case YAML literals accepted as values besides Python's (``obs_frequency=true``)
@@ -65,12 +66,19 @@ def scenario_from_cli(env_id: str | None, env_kwargs: list[str] | None, scenario
     for reserved in ("env_id", "name", "scenario"):
         if reserved in kwargs:
             raise ValueError(f"--env-kwargs cannot set {reserved}")
+    if scenario_file is not None:
+        # the file's own errors name the file (Scenario.from_file); only what --env-kwargs adds
+        # on top is blamed on --env-kwargs
+        base = Scenario.from_file(scenario_file)
+        if not kwargs:
+            return base
+        try:
+            return base.replace(**kwargs)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"--env-kwargs (on top of --scenario {scenario_file}): {exc}") from None
+    if env_id is None:
+        raise ValueError("give --env ID or --scenario FILE")
     try:
-        if scenario_file is not None:
-            base = Scenario.from_file(scenario_file)
-            return base.replace(**kwargs) if kwargs else base
-        if env_id is None:
-            raise ValueError("give --env ID or --scenario FILE")
         return Scenario.from_env_id(env_id, **kwargs)
     except TypeError as exc:  # a keyword of the wrong type: still the user's input
         raise ValueError(f"--env-kwargs: {exc}") from None
@@ -92,3 +100,39 @@ def figures_possible(command: str, wanted: bool = True) -> bool:
         )
         return False
     return True
+
+
+def _home_relative(path: Path) -> str:
+    home = str(Path.home())
+    text = str(path)
+    return "~" + text[len(home) :] if home not in ("", "/") and text.startswith(home + "/") else text
+
+
+def add_cache_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--cache-dir`` and ``--no-cache``: the tuning cache of the baselines (best constants,
+    tuned gains, schedules), by default the per-user folder that every run shares."""
+    from frictiongym.agents.cache import CACHE_DIR_ENV, user_cache_dir
+
+    parser.add_argument(
+        "--cache-dir",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help=f"tuning cache of the baselines, shared by every run that names it (default: ${CACHE_DIR_ENV} if set, "
+        f"else the per-user cache folder, here {_home_relative(user_cache_dir())})",
+    )
+    parser.add_argument("--no-cache", action="store_true", help="do not read or write the tuning cache on disk")
+
+
+def cache_dir_from_args(args: argparse.Namespace) -> Path | None:
+    """The cache folder the options name (None with ``--no-cache``)."""
+    from frictiongym.agents.cache import user_cache_dir
+
+    if args.no_cache:
+        return None
+    return Path(args.cache_dir) if args.cache_dir is not None else user_cache_dir()
+
+
+def cache_announcement(command: str, folder: Path | None, quiet: bool = False) -> str | None:
+    """The line a command prints once, when it first uses the cache folder (None: say nothing)."""
+    return None if folder is None or quiet else f"frictiongym {command}: tuning cache in {folder}"
