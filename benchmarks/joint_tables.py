@@ -4,7 +4,7 @@ table's largest measured value), the leave-one-voltage-out prediction errors, an
 with Table 1's mass and damping as a prior (relative sd 10 % and 20 %). Written to
 ``benchmarks/results/joint_tables.json``. Usage::
 
-    python benchmarks/joint_tables.py           # about 10 minutes on 2 busy cores
+    python benchmarks/joint_tables.py           # 1-4 minutes on 2 cores
     python benchmarks/joint_tables.py --no-loo  # the two fits only
 """
 
@@ -26,7 +26,7 @@ PRIOR_SD = {"mass": 0.10, "damping": 0.20}
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--no-loo", action="store_true", help="skip the leave-one-voltage-out refits")
-    ap.add_argument("--max-nfev", type=int, default=30, help="evaluation budget of each fit (default 30)")
+    ap.add_argument("--max-nfev", type=int, default=60, help="evaluation budget of each fit (default 60)")
     args = ap.parse_args(argv)
     run = start("joint_tables", None if argv is None else [sys.argv[0], *argv])
     tables = [paper_table(2), paper_table(3)]
