@@ -26,6 +26,7 @@ nav:
   - Agents: agents.md
   - Evaluation & suites: evaluation.md
   - Training & compare: training.md
+  - Identification: identification.md
   - Deploying a policy: deploying.md
   - CLI reference: cli.md
   - API reference:

@@ -117,6 +117,11 @@ class CompareResult:
         )
 
 
+def is_scenario_file(name: str) -> bool:
+    """Whether a ``--scenarios`` entry names a scenario file (YAML or JSON) rather than a preset."""
+    return Path(name).suffix.lower() in (".yml", ".yaml", ".json") and Path(name).is_file()
+
+
 def training_config(
     scenario: str,
     quick: bool,
@@ -127,8 +132,8 @@ def training_config(
     device: str,
 ) -> TrainConfig:
     """The PPO config of one scenario (packaged hyperparameters unless a file is given)."""
-    if scenario not in SCENARIOS:
-        raise ValueError(f"--scenarios must be among {', '.join(SCENARIOS)}, got {scenario!r}")
+    if scenario not in SCENARIOS and not is_scenario_file(scenario):
+        raise ValueError(f"--scenarios must be among {', '.join(SCENARIOS)} or a scenario file, got {scenario!r}")
     if quick:
         timesteps = timesteps or QUICK_TIMESTEPS
         n_envs = n_envs or QUICK_N_ENVS
@@ -137,7 +142,7 @@ def training_config(
 
     return resolve_config(
         "ppo",
-        Scenario.from_env_id(SCENARIOS[scenario]),
+        Scenario.from_env_id(SCENARIOS[scenario]) if scenario in SCENARIOS else Scenario.from_file(scenario),
         n_envs=n_envs,
         timesteps=steps,
         seed=seed,
@@ -214,7 +219,8 @@ def run_compare(
             print(
                 f"frictiongym compare: training PPO on {config.env_id} ({config.trained_frames} frames, seed {config.seed})"
             )
-        tr = train(config, out=root / "train", name=scen, quiet=quiet)
+        # a scenario file trains into a folder named by its stem
+        tr = train(config, out=root / "train", name=Path(scen).stem if is_scenario_file(scen) else scen, quiet=quiet)
         if tr.interrupted:
             raise KeyboardInterrupt(f"training of {scen} interrupted; its model is in {tr.run.path}")
         ppo_agent = make_agent(f"ppo:{tr.run.path}", device=device)
