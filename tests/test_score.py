@@ -17,6 +17,7 @@ import math
 import numpy as np
 import pytest
 from frictiongym.agents.clipped_optimal import LuGreClippedOptimalAgent
+from frictiongym.envs.core.certificates import tone_window_ceiling
 from frictiongym.envs.rollout import episode_steps, run_episodes, window_score
 from frictiongym.envs.scenario import Scenario
 
@@ -25,12 +26,16 @@ IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 
 def window_ceilings(venv, t0: float, t1: float) -> np.ndarray:
     """Per copy: the exact ceiling (W) of the window [t0, t1] of its episode's tone."""
-    out = []
-    for p in venv.unwrapped.params:
-        w, ph = p.omega, p.phase
-        integral = 0.5 * (t1 - t0) + (math.sin(2 * (w * t1 + ph)) - math.sin(2 * (w * t0 + ph))) / (4 * w)
-        out.append(p.amplitude**2 * integral / (4 * p.damping) / (t1 - t0))
-    return np.array(out)
+    return np.array([tone_window_ceiling(p, t0, t1) for p in venv.unwrapped.params])
+
+
+def test_the_window_ceiling_is_the_bound_over_whole_periods():
+    from frictiongym.envs.core.params import ideal_params
+
+    p = ideal_params(frequency=80.0).replace(phase=0.3)
+    assert tone_window_ceiling(p, 0.1, 0.1 + 32 / 80.0) == pytest.approx(p.amplitude**2 / (8 * p.damping), rel=1e-12)
+    with pytest.raises(ValueError, match="window"):
+        tone_window_ceiling(p, 0.2, 0.1)
 
 
 def test_window_score_charges_a_drop_and_credits_no_rise():

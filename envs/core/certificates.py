@@ -96,6 +96,21 @@ def record_ceiling(
     return (stored_energy + injected) / ((steps - measured_from) * dt)
 
 
+def tone_window_ceiling(params: DamperParams, t0: float, t1: float) -> float:
+    """The most any controller can score (W, the measured score of
+    :func:`~frictiongym.envs.rollout.window_score`) over the window ``[t0, t1]`` (s) of a tone
+    ``F cos(w t + phase)``: ``(1 / (4c)) int_{t0}^{t1} F^2 cos^2(w t + phase) dt / (t1 - t0)``,
+    which over whole periods is ``F^2 / (8c)`` (the argument of :func:`record_ceiling` with the
+    window's stored-energy drop charged)."""
+    if not (math.isfinite(t0) and math.isfinite(t1) and 0 <= t0 < t1):
+        raise ValueError(f"the window must satisfy 0 <= t0 < t1 (s), got [{t0!r}, {t1!r}]")
+    if not params.damping > 0:
+        return math.inf
+    w, ph = params.omega, params.phase
+    integral = 0.5 * (t1 - t0) + (math.sin(2 * (w * t1 + ph)) - math.sin(2 * (w * t0 + ph))) / (4 * w)
+    return params.amplitude**2 * integral / (4 * params.damping) / (t1 - t0)
+
+
 def _receptance(params: DamperParams) -> complex:
     """Velocity per force on the mass at the excitation frequency, ``j w / (k - m w^2 + j c w)`` (m/s/N)."""
     w = params.omega
@@ -275,4 +290,5 @@ __all__ = [
     "passive_ceiling",
     "record_ceiling",
     "scenario_bounds",
+    "tone_window_ceiling",
 ]
