@@ -1,13 +1,14 @@
 """Statistics across the scenarios of an evaluation (a suite), with ``rliable``.
 
-Per agent, each episode's steady-state power is divided by its own scenario's reference:
+Per agent, each episode's measured score (:func:`~frictiongym.envs.rollout.window_score`) is
+divided by its own scenario's reference:
 
 * ``best_constant``: the best constant command found on the simulator for that scenario;
 * ``best_classical``: the best classical semi-active law evaluated in that scenario (the
   highest mean power among switching, modulated, lyapunov, clipped-optimal ... that ran); for a
   scenario without the single tone the best of all of them tuned on its evaluation episodes
   (``ScenarioResult.best_classical``), if higher;
-* ``optimum``: the achievable (periodic) optimum, with ``--optimum``;
+* ``best_known``: the best known periodic programme, with ``--optimum`` (``optimum``, its 0.2 name, is accepted);
 * ``clairvoyant``: the clairvoyant reference of a scenario without the single tone (a planner
   that knows the coming force, :mod:`frictiongym.agents.clairvoyant`).
 
@@ -34,7 +35,9 @@ from .evaluate import EvalResult, ScenarioResult
 
 #: Agents counted as "classical laws" for the best_classical reference.
 CLASSICAL_LAWS = ("switching", "modulated", "lyapunov", "clipped-optimal", "clipped-optimal-lugre")
-REFERENCES = ("best_constant", "best_classical", "optimum", "clairvoyant")
+REFERENCES = ("best_constant", "best_classical", "best_known", "clairvoyant")
+#: Reference names of 0.2, still accepted (one release): old -> new.
+REFERENCE_ALIASES = {"optimum": "best_known"}
 #: Bootstrap replications of the intervals, and of the performance profile's bands (each of
 #: its replications evaluates every tau, so it takes fewer).
 BOOTSTRAP_REPS = 2000
@@ -79,6 +82,7 @@ def ratio_matrices(result: EvalResult, reference: str) -> dict[str, np.ndarray]:
     Each agent's matrix spans the scenarios it could act in (an agent left out of a scenario,
     :attr:`ScenarioResult.skipped`, has fewer columns); ``best_classical`` needs a classical law
     in every scenario (ValueError otherwise: there is no valid reference)."""
+    reference = REFERENCE_ALIASES.get(reference, reference)
     if reference not in REFERENCES:
         raise ValueError(f"reference must be one of {REFERENCES}, got {reference!r}")
     scenarios = result.scenarios
@@ -86,9 +90,9 @@ def ratio_matrices(result: EvalResult, reference: str) -> dict[str, np.ndarray]:
     for s in scenarios:
         if reference == "best_constant":
             ref: float | None = float(s.best_constant["power"])
-        elif reference == "optimum":
+        elif reference == "best_known":
             if s.optimum is None:
-                raise ValueError(f"no optimum computed for {s.label}: evaluate with the optimum (--optimum)")
+                raise ValueError(f"no best known programme for {s.label}: evaluate with --optimum")
             ref = float(s.optimum["power"])
         elif reference == "clairvoyant":
             if s.clairvoyant is None:
@@ -111,7 +115,8 @@ def ratio_matrices(result: EvalResult, reference: str) -> dict[str, np.ndarray]:
     out: dict[str, np.ndarray] = {}
     for name in names:
         # each agent over the scenarios it could act in (see ScenarioResult.skipped)
-        cols = [a.p_dis / ref for s, ref in zip(scenarios, refs, strict=True) for a in s.agents if a.agent == name]
+        # the measured score of each episode (window_score), as every ratio of the evaluation
+        cols = [a.score / ref for s, ref in zip(scenarios, refs, strict=True) for a in s.agents if a.agent == name]
         out[name] = np.stack(cols, axis=1)
     return out
 

@@ -265,7 +265,7 @@ class AgentResult:
 
     def __repr__(self) -> str:  # short: the per-episode arrays and traces are in the fields
         return (
-            f"AgentResult(agent={self.agent!r}, p_dis={_mean_ci_text(self.power)} W, "
+            f"AgentResult(agent={self.agent!r}, score={_mean_ci_text(self.power)} W, "
             f"ratio_best_constant={_mean_ci_text(self.ratio_best_constant)}, episodes={len(self.p_dis)})"
         )
 

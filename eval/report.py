@@ -393,7 +393,7 @@ def suite_aggregates(result: EvalResult) -> list[Any]:
 
     if result.aggregates is None:
         rows = aggregate(result, "best_constant")
-        for extra in ("best_classical", "optimum", "clairvoyant"):
+        for extra in ("best_classical", "best_known", "clairvoyant"):
             try:
                 rows += aggregate(result, extra)
             except ValueError:  # no classical law / no optimum in some scenario: no such reference
