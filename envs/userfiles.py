@@ -9,7 +9,7 @@ Each file is read the same way, before anything walks or prints its content:
 * YAML anchors and aliases are allowed (the packaged hyperparameter files use anchors and merge
   keys), but the document's size *with aliases expanded* is bounded before it is constructed:
   at most :data:`MAX_YAML_NODES` nodes and :data:`MAX_YAML_DEPTH` levels. A 700-byte "billion
-  laughs" file is refused in microseconds instead of expanding into gigabytes (issue 24).
+  laughs" file is refused in microseconds instead of expanding into gigabytes.
 
 :func:`short` cuts a value to :data:`MAX_MESSAGE_VALUE` characters for an error message, so no
 message repeats a huge value. Nothing here executes code: YAML is read with ``SafeLoader`` (or

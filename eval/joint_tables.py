@@ -1,4 +1,4 @@
-"""Tables 2 and 3 with one parameter set (issue 27, item 5): a joint steady-state fit.
+"""Tables 2 and 3 with one parameter set: a joint steady-state fit.
 
 One rig, re-set between the two tables: the mechanics and the contact (``mass``, ``damping``,
 ``mu_c`` with ``mu_s`` and ``sigma2`` at their ratios to it, ``sigma0``; ``stiffness`` at Table

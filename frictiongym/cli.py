@@ -44,7 +44,7 @@ class CommandError(Exception):
     """An expected failure of a subcommand: printed as one line, exit code 2."""
 
 
-#: Said once, in ``frictiongym --help`` and docs/cli.md (issue 24): what runs code when loaded.
+#: Said once, in ``frictiongym --help`` and docs/cli.md: what runs code when loaded.
 TRUST_NOTE = (
     "Trust what you load: plug-in agents (module:Name, file.py:Name), stable-baselines3 model zips "
     "and pickled statistics (vecnormalize.pkl, resume states) run code when loaded; load only files "

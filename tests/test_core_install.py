@@ -56,7 +56,8 @@ def test_eval_without_matplotlib_writes_tables_and_says_so(tmp_path: Path) -> No
     assert proc.returncode == 0, proc.stderr
     notes = [line for line in proc.stderr.splitlines() if "need matplotlib" in line]
     assert len(notes) == 1 and "frictiongym[plot]" in notes[0]
-    assert {p.name for p in out.iterdir()} == {"results.csv", "episodes.csv", "results.json"}
+    # the tables, and the claim that marks the folder as holding an evaluation's results
+    assert {p.name for p in out.iterdir()} == {"results.csv", "episodes.csv", "results.json", ".frictiongym-eval"}
     assert "constant:50" in proc.stdout
 
 

@@ -1,4 +1,4 @@
-"""Exporting a trained policy for a real-time target: NumPy, C99 and ONNX (issue 28).
+"""Exporting a trained policy for a real-time target: NumPy, C99 and ONNX.
 
 The layers of the package, one concept each:
 

@@ -203,7 +203,7 @@ def jitted_closure(root: Any = None) -> list[Any]:
 
     A kernel freezes the module-level constants it reads (``OBS_BOUND`` of ``envs/spaces.py``,
     the row layout of ``envs/core/layout.py``, the info columns of ``envs/info_schema.py``) into
-    its machine code, so an edit of any of them must invalidate the cache (issue 24)."""
+    its machine code, so an edit of any of them must invalidate the cache."""
     import ast
     from pathlib import Path
 
