@@ -118,7 +118,7 @@ def test_tables_align_with_long_and_custom_agent_names(labelled_result) -> None:
     assert [r.split("  ")[1].strip() for r in rows] == names
     # every row as wide as the header, each column starting where its header does
     assert {len(r) for r in rows} == {len(lines[head])}
-    start = lines[head].index("P_dis (W)") + len("P_dis (W)")
+    start = lines[head].index("score (W)") + len("score (W)")
     assert all(r[start - 1] != " " and r[start] == " " for r in rows)
 
 
