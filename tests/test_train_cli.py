@@ -166,6 +166,9 @@ def test_a_signal_during_a_save_takes_effect_once_the_files_are_written(tmp_path
     from frictiongym.train.callbacks import save_model
     from frictiongym.train.signals import interrupts_deferred
 
+    # the handlers this process started with (a shell's background job inherits SIGINT ignored)
+    before = (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM))
+
     class Model:  # what save_model uses of an SB3 model
         def save(self, path: Path) -> None:
             with open(path, "wb") as f:
@@ -190,5 +193,4 @@ def test_a_signal_during_a_save_takes_effect_once_the_files_are_written(tmp_path
                 time.sleep(0.05)
             reached = True
     assert reached
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
-    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+    assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before  # restored
