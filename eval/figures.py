@@ -44,7 +44,7 @@ from .evaluate import EvalResult, ScenarioResult
 
 #: The most curves one panel of the time-history figure holds; more agents are grouped.
 MAX_CURVES = 6
-#: The reference agent a report is about: the achievable optimum, else the best constant.
+#: The reference agent a report is about: the best known programme, else the best constant.
 REFERENCE_AGENTS = ("best-known", "optimal", "best-constant")
 DPI = 120
 #: Axis labels shared with :mod:`frictiongym.eval.paper` (one name per quantity).

@@ -8,8 +8,8 @@ For a suite with a ``train:`` section (see :mod:`frictiongym.eval.suites`):
    frequency suite's ``ppo_generalist.yml``), else the packaged file, into
    ``ROOT/train/<k>_<env>``;
 2. the policies and the baselines are evaluated on every scenario of the suite with that
-   scenario's own references (best constant, classical laws tuned there, the achievable
-   optimum); a policy is left out of the scenarios it cannot act in (the other actuator);
+   scenario's own references (best constant, classical laws tuned there, the best known
+   programme); a policy is left out of the scenarios it cannot act in (the other actuator);
 3. the per-scenario tables, the suite aggregates (IQM and worst case of every ratio, with
    bootstrap CIs) and the figures go to ``ROOT/eval``, a summary to ``ROOT/summary.json``
    and ``ROOT/report.md``.
