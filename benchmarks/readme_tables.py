@@ -528,9 +528,31 @@ def export() -> str:
     return table(header, rows) + "\n\n" + source("export", rec)
 
 
+def best_known_check() -> str:
+    """The classical laws and the best-known agent on the frequency suite, / best known."""
+    rec = load("best_known_check")
+    rows_in = rec["result"]["rows"]
+    agents = list(rows_in[0]["ratios"])
+    rows = []
+    for r in rows_in:
+        cells = [r["scenario"], f"{r['best_known_w']:.4g}"]
+        for a in agents:
+            x = r["ratios"][a]
+            cells.append(f"{x['mean']:.3f} +- {x['half_width']:.3f}")
+        rows.append(cells)
+    header = ["scenario", "best known (W)", *(f"{a} / best known" for a in agents)]
+    worst = max(r["excess_beyond_interval"] for r in rows_in)
+    extra = (
+        f"Largest ratio above 1 beyond its interval: {worst:.3f}; evaluation wall time"
+        f" {rec['result']['wall_time_s']:.0f} s."
+    )
+    return table(header, rows) + "\n\n" + source("best_known_check", rec, extra)
+
+
 #: Block name -> renderer.
 TABLES: dict[str, Callable[[], str]] = {
     "best_known": best_known,
+    "best_known_check": best_known_check,
     "export": export,
     "compare": compare,
     "compare_harmonic": compare_harmonic,
