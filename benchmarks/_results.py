@@ -25,12 +25,13 @@ import json
 import os
 import platform
 import shlex
-import subprocess
 import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+from frictiongym.envs.io import git_commit as checkout_commit
 
 #: Folder of the committed results.
 RESULTS_DIR = Path(__file__).resolve().parent / "results"
@@ -60,34 +61,8 @@ def cpu_model() -> str:
 def git_commit() -> str | None:
     """HEAD of the repository holding this file, ``+dirty`` when the code (benchmarks and the package's
     folders, untracked files included) differs from it; None outside git."""
-    root = Path(__file__).resolve().parent.parent
-    try:
-        sha = subprocess.run(
-            ["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, check=True, timeout=10
-        ).stdout.strip()
-        dirty = subprocess.run(
-            [
-                "git",
-                "-C",
-                str(root),
-                "status",
-                "--porcelain",
-                "--",
-                "benchmarks",
-                ":!benchmarks/results",
-                "envs",
-                "agents",
-                "eval",
-                "train",
-            ],
-            capture_output=True,
-            text=True,
-            check=True,
-            timeout=10,
-        ).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return sha + ("+dirty" if dirty else "")
+    pathspec = ("benchmarks", ":!benchmarks/results", "envs", "agents", "eval", "train")
+    return checkout_commit(Path(__file__).resolve().parent.parent, pathspec, untracked=True)
 
 
 def machine_facts() -> dict[str, Any]:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -52,3 +53,33 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
 def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> Path:
     """Write ``obj`` as indented, strict JSON (no NaN/inf: use None) atomically."""
     return atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False, allow_nan=False) + "\n")
+
+
+def git_commit(folder: str | os.PathLike[str], pathspec: tuple[str, ...] = (), untracked: bool = False) -> str | None:
+    """HEAD of the git checkout holding ``folder``, with ``+dirty`` when its files (only those
+    under ``pathspec``, when given; new untracked ones too with ``untracked``) differ from it;
+    None outside a git checkout. The provenance stamp of result files and exported artefacts."""
+    where = str(Path(folder).resolve())
+    try:
+        sha = subprocess.run(
+            ["git", "-C", where, "rev-parse", "HEAD"], capture_output=True, text=True, check=True, timeout=10
+        ).stdout.strip()
+        dirty = subprocess.run(
+            [
+                "git",
+                "-C",
+                where,
+                "status",
+                "--porcelain",
+                f"--untracked-files={'all' if untracked else 'no'}",
+                "--",
+                *pathspec,
+            ],
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=10,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return sha + ("+dirty" if dirty else "")

@@ -11,12 +11,12 @@ frictiongym ships no pretrained policies yet.
 from __future__ import annotations
 
 import hashlib
-import subprocess
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from frictiongym.envs.io import git_commit
 from frictiongym.envs.scenario import Scenario
 
 from ..sb3_loader import (
@@ -60,21 +60,7 @@ def _sha256(path: Path | None) -> str | None:
 def source_commit() -> str | None:
     """The git commit of the frictiongym source tree doing the export (``+dirty`` with local
     changes); None outside a git checkout."""
-    here = Path(__file__).resolve().parent
-    try:
-        sha = subprocess.run(
-            ["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True, check=True, timeout=10
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
-            capture_output=True,
-            text=True,
-            check=True,
-            timeout=10,
-        ).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return sha + ("+dirty" if dirty else "")
+    return git_commit(Path(__file__).resolve().parent)
 
 
 def _hyperparameters(source: ModelSource) -> dict[str, Any]:
