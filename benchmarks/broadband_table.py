@@ -34,7 +34,8 @@ SAME_REFERENCE = 1e-9
 
 
 def _power(agent: dict[str, Any]) -> dict[str, float]:
-    return {k: agent["p_dis_w"][k] for k in ("mean", "half_width")}
+    score = agent["score_w"] if "score_w" in agent else agent["p_dis_w"]  # results written before 0.3
+    return {k: score[k] for k in ("mean", "half_width")}
 
 
 def collect(folders: list[Path]) -> dict[str, Any]:

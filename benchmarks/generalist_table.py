@@ -41,7 +41,7 @@ def collect(folder: Path) -> dict[str, Any]:
             "optimum_w": None if sc["optimum"] is None else sc["optimum"]["power"],
             "agents": {
                 a["agent"]: {
-                    "p_dis_w": _mean(a["p_dis_w"]),
+                    "p_dis_w": _mean(a["score_w"] if "score_w" in a else a["p_dis_w"]),
                     "ratio_best_constant": _mean(a["ratio_best_constant"]),
                     "ratio_optimum": _mean(a["ratio_optimum"]),
                 }

@@ -138,3 +138,12 @@ def test_the_score_is_p_dis_in_a_steady_state():
     res = evaluate(["constant:60"], [sc], EvalSettings(seeds=(0, 1), episodes=2)).scenarios[0].agents[0]
     assert np.allclose(res.score, res.p_dis, rtol=2e-3)
     assert np.all(res.score <= res.p_dis)
+
+
+def test_evaluations_are_ranked_by_the_score():
+    pytest.importorskip("stable_baselines3")
+    from frictiongym.train.callbacks import selection_score
+
+    # a row whose P_dis was bought with stored energy ranks by what it scored
+    assert selection_score({"score_mean_w": 30.0, "p_dis_mean_w": 40.0}) == 30.0
+    assert selection_score({"p_dis_mean_w": 40.0}) == 40.0  # an evaluations.csv written before 0.3

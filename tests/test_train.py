@@ -148,6 +148,9 @@ def test_train_writes_every_promised_file(tmp_path: Path) -> None:
     # held-out evaluations of the untrained policy and at each rollout end, with physical powers
     assert [int(e["timesteps"]) for e in result.evaluations] == [0, ROLLOUT, 2 * ROLLOUT]
     assert all(0.0 < e["p_dis_mean_w"] < 100.0 for e in result.evaluations)
+    # the measured score, which ranks the evaluations (best model, sweeps), charges what storage gave
+    assert all(e["score_mean_w"] <= e["p_dis_mean_w"] for e in result.evaluations)
+    assert status["best_eval_score_w"] == max(e["score_mean_w"] for e in result.evaluations)
     lines = run.monitor.read_text().splitlines()
     assert lines[0].startswith("#") and lines[1] == "r,l,t"
     # 0.05 s episodes at 2 kHz: 100 steps each; every copy has run 2 * 64 steps -> one episode each

@@ -57,6 +57,13 @@ def save_model(model: Any, model_path: Any, vecnormalize_path: Any) -> None:
             atomic_write(vecnormalize_path, lambda p: norm.save(str(p)))
 
 
+def selection_score(row: dict[str, float]) -> float:
+    """The figure an evaluation row is ranked by (best model, sweeps): its mean measured score
+    (W, :func:`~frictiongym.envs.rollout.window_score`); rows written before 0.3 have only
+    ``p_dis_mean_w``."""
+    return row["score_mean_w"] if "score_mean_w" in row else row["p_dis_mean_w"]
+
+
 class ProgressCallback(BaseCallback):
     """A tqdm progress bar with the current mean dissipated power (W)."""
 
@@ -124,6 +131,8 @@ class HeldOutEvalCallback(BaseCallback):
         "timesteps",
         "wall_s",
         "eval_s",
+        "score_mean_w",
+        "score_std_w",
         "p_dis_mean_w",
         "p_dis_std_w",
         "p_inj_mean_w",
@@ -163,7 +172,7 @@ class HeldOutEvalCallback(BaseCallback):
                 rows = list(csv.DictReader(f))
             self.history = [{k: float(v) for k, v in r.items()} for r in rows]
             if self.history:
-                self.best = max(r["p_dis_mean_w"] for r in self.history)
+                self.best = max(selection_score(r) for r in self.history)
                 # a resumed run: the clocks continue from the last row
                 self._t0 -= self.history[-1]["wall_s"]
                 self._eval_s = self.history[-1]["eval_s"]
@@ -205,6 +214,8 @@ class HeldOutEvalCallback(BaseCallback):
             "timesteps": float(self.model.num_timesteps),
             "wall_s": now - self._t0,
             "eval_s": self._eval_s,
+            "score_mean_w": float(np.mean(res.score)),
+            "score_std_w": float(np.std(res.score)),
             "p_dis_mean_w": float(np.mean(res.p_dis)),
             "p_dis_std_w": float(np.std(res.p_dis)),
             "p_inj_mean_w": float(np.mean(res.p_inj)),
@@ -214,8 +225,8 @@ class HeldOutEvalCallback(BaseCallback):
         self.history.append(row)
         self._log(row)
         self._write_history()
-        if row["p_dis_mean_w"] > self.best:
-            self.best = row["p_dis_mean_w"]
+        if selection_score(row) > self.best:  # the measured score: a gamed P_dis picks no model
+            self.best = selection_score(row)
             save_model(self.model, self.run.best_model, self.run.best_vecnormalize)
         if self.on_evaluation is not None:
             self.on_evaluation(dict(row))
@@ -228,6 +239,7 @@ class HeldOutEvalCallback(BaseCallback):
         SB3's logger writes what is recorded at its next dump, at the end of the following rollout
         (one rollout late) and never after the last one; so TensorBoard is written directly."""
         scalars = {
+            "eval/score_w": row["score_mean_w"],
             "eval/p_dis_w": row["p_dis_mean_w"],
             "eval/p_dis_std_w": row["p_dis_std_w"],
             "eval/x_rms_m": row["x_rms_mean_m"],

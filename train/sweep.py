@@ -66,7 +66,7 @@ SCHEDULERS = ("asha", "median", "none")
 #: Distributions of a search-space entry (``{loguniform: [lo, hi]}`` ...).
 DISTRIBUTIONS = ("uniform", "loguniform", "int", "choice")
 #: The metric every trial reports: the held-out mean dissipated power (W) of its last evaluation.
-METRIC = "p_dis_w"
+METRIC = "score_w"
 #: The run folder's name inside a trial folder.
 RUN_NAME = "run"
 #: Thread counts every trial runs with (one trial per core).
@@ -80,7 +80,7 @@ TRIAL_COLUMNS = (
     "scenario",
     "overrides",
     METRIC,
-    "best_p_dis_w",
+    "best_score_w",
     "timesteps",
     "wall_s",
     "node",
@@ -486,13 +486,14 @@ def run_trial(config: dict[str, Any]) -> None:
 
     _limit_threads()
     from . import trainer
+    from .callbacks import selection_score
     from .run_dir import RunDir
 
     folder = Path(tune.get_context().get_trial_dir())
     run_path = folder / RUN_NAME
 
     def report(row: Mapping[str, float]) -> None:
-        metrics = {METRIC: row["p_dis_mean_w"], "timesteps": int(row["timesteps"]), "eval_wall_s": row["wall_s"]}
+        metrics = {METRIC: selection_score(row), "timesteps": int(row["timesteps"]), "eval_wall_s": row["wall_s"]}
         if RunDir(run_path).last_checkpoint() is None:
             tune.report(metrics)
             return
@@ -517,8 +518,8 @@ def run_trial(config: dict[str, Any]) -> None:
         raise KeyboardInterrupt("trial interrupted")
     history = result.evaluations
     final: dict[str, Any] = {
-        METRIC: history[-1]["p_dis_mean_w"] if history else math.nan,
-        "best_p_dis_w": max((r["p_dis_mean_w"] for r in history), default=math.nan),
+        METRIC: selection_score(history[-1]) if history else math.nan,
+        "best_score_w": max((selection_score(r) for r in history), default=math.nan),
         "timesteps": int(result.model.num_timesteps),
         "train_wall_s": result.wall_s,
         "run": RUN_NAME,
@@ -552,7 +553,7 @@ def _evaluate_trial(config: Mapping[str, Any], spec: Mapping[str, Any], run_path
     (folder / "eval_result.pkl").write_bytes(pickle.dumps(result))
     write_results(result, folder / "eval", figures=False)
     trained = result.scenarios[0].agents[0]
-    return {"eval_p_dis_w": trained.power.mean, "eval_ratio_best_constant": trained.ratio_best_constant.mean}
+    return {"eval_score_w": trained.power.mean, "eval_ratio_best_constant": trained.ratio_best_constant.mean}
 
 
 # ---------------------------------------------------------------------- the Tune experiment
@@ -799,7 +800,7 @@ def _trial_row(result: Any, experiment: Path, state: str | None = None) -> dict[
         "scenario": scenario.label if scenario is not None else "",
         "overrides": json.dumps(config.get("overrides") or {}, sort_keys=True),
         METRIC: float(metrics.get(METRIC, math.nan)),
-        "best_p_dis_w": float(metrics.get("best_p_dis_w", metrics.get(METRIC, math.nan))),
+        "best_score_w": float(metrics.get("best_score_w", metrics.get(METRIC, math.nan))),
         "timesteps": int(metrics.get("timesteps", 0)),
         "wall_s": float(metrics.get("time_total_s", math.nan)),
         "node": str(metrics.get("node", "")),

@@ -29,7 +29,7 @@ from stable_baselines3.common.monitor import ResultsWriter
 from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecMonitor, VecNormalize
 
 from . import resume_state
-from .callbacks import CheckpointCallback, HeldOutEvalCallback, ProgressCallback, save_model
+from .callbacks import CheckpointCallback, HeldOutEvalCallback, ProgressCallback, save_model, selection_score
 from .config import TrainConfig
 from .run_dir import RunDir, atomic_write_text, default_run_name
 from .signals import interrupts_deferred, terminate_as_interrupt
@@ -315,6 +315,7 @@ def _learn(
             wall_s=round(wall, 3),
             frames_per_second=round((done - start_steps) / wall, 1) if wall > 0 else None,
             best_eval_p_dis_w=None if not evaluator.history else max(r["p_dis_mean_w"] for r in evaluator.history),
+            best_eval_score_w=None if not evaluator.history else max(selection_score(r) for r in evaluator.history),
         )
     trained_env = model.get_env()
     if trained_env is not None:

@@ -71,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
     if result.best is not None:
         print(
             f"best: trial {result.best['trial_id']} ({result.best['algo']}, seed {result.best['seed']}, "
-            f"{result.best['overrides']}): held-out P_dis {result.best['p_dis_w']:.3f} W; run {result.best['run']}"
+            f"{result.best['overrides']}): held-out score {result.best['score_w']:.3f} W; run {result.best['run']}"
         )
     if result.interrupted:
         print(
