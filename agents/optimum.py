@@ -574,7 +574,6 @@ def _search(
     ev: _Evaluator,
     s: BestKnownSettings,
     starts: np.ndarray,
-    base_table: np.ndarray,
     thetas: np.ndarray,
     anchors: _Anchors,
     seed: int,
@@ -798,11 +797,11 @@ def find_best_known(
             anchors = _Anchors(base.states, base.end_step)
             # from a constant the search has far to go: a wider first step
             first = s if start == "bang-bang" else dataclasses.replace(s, cma_sigma=max(s.cma_sigma, 0.3))
-            tables, desc = _search(ev, first, starts, bb_table, thetas, anchors, int(seed))
+            tables, desc = _search(ev, first, starts, thetas, anchors, int(seed))
             # further rounds from the best of every phase's tables (each phase's own included)
             for r in range(1, s.rounds):
                 tables = _share(ev, tables, thetas, anchors)
-                tables, _ = _search(ev, s, tables, bb_table, thetas, anchors, int(seed) + r, second=True)
+                tables, _ = _search(ev, s, tables, thetas, anchors, int(seed) + r, second=True)
         else:  # no grid period: one table, searched at every grid offset from rest
             tables, desc = _phase_locked_search(ev, s, starts[0], bb_table, thetas, int(seed))
         n_search = ev.evaluations - n_search0
