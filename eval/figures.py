@@ -2,8 +2,8 @@
 
 Per scenario (``LABEL`` the scenario label):
 
-* ``bars_LABEL.png``: mean dissipated power per agent with its confidence interval, the
-  analytic optimum (Eq. 16) and the best constant as lines;
+* ``bars_LABEL.png``: mean score per agent with its confidence interval, the
+  analytic optimum (Eq. 16), the best constant and (with the optimum) the best known programme as lines;
 * ``power_vs_normal_force_LABEL.png``: the paper's Fig. 13: P_dis against the normalized
   normal force F_N / F_N,block (F_N,block = pi F / (4 mu_c), the Coulomb force that blocks the
   motion, so F_N / F_N,block = a/F of Eq. 13), with the harmonic-balance curve (Eq. 13), the
@@ -133,17 +133,19 @@ def bar_chart(s: ScenarioResult, path: Path) -> Path:
         lines.insert(0, (s.analytic["power"], "tab:red", "--", "analytic optimum, Eq. 16"))
     if s.clairvoyant is not None:
         lines.append((s.clairvoyant["power"], "tab:green", "-.", "clairvoyant, best found"))
+    if s.optimum is not None:
+        lines.append((s.optimum["power"], "k", "-", "best known programme"))
     for power, color, style, name in lines:
         ax.axhline(power, color=color, ls=style, lw=1, label=f"{name} ({power:.2f} W)")
     refs = [line[0] for line in lines]
     ax.set_xticks(x)
     ax.set_xticklabels(names, rotation=30, ha="right")
-    ax.set_ylabel(f"dissipated power {P_DIS}")
+    ax.set_ylabel("score (W)")
     ax.set_ylim(
         0.0,
         1.12 * max([*(m + e for m, e in zip(means, errs, strict=True)), *refs]),
     )
-    ax.set_title(f"{s.label}: mean {'steady-state' if s.scenario.is_tone else 'measured'} power")
+    ax.set_title(f"{s.label}: mean {'steady-state' if s.scenario.is_tone else 'measured'} score per agent")
     ax.grid(axis="y", alpha=0.3)
     _legend_right(ax)  # beside the axes: long agent names below it never run into the legend
     return _save(fig, path)

@@ -27,6 +27,7 @@ from typing import Any
 from frictiongym.eval.aggregate import CLASSICAL_LAWS
 from frictiongym.eval.defaults import SCORE_DEFINITION
 
+from .callbacks import selection_score
 from .config import TrainConfig, resolve_config
 from .run_dir import RunDir, atomic_write, atomic_write_text
 from .trainer import TrainResult, thread_counts, train
@@ -284,8 +285,9 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
     FigureCanvasAgg(fig)
     ax = fig.subplots()
     frames = [r["timesteps"] for r in rows]
-    mean = [r["p_dis_mean_w"] for r in rows]
-    std = [r.get("p_dis_std_w", 0.0) for r in rows]
+    # the measured score, as the references (rows written before 0.3 have P_dis only)
+    mean = [selection_score(r) for r in rows]
+    std = [r.get("score_std_w", r.get("p_dis_std_w", 0.0)) for r in rows]
     ax.fill_between(
         frames,
         [m - s for m, s in zip(mean, std, strict=True)],
@@ -320,7 +322,7 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
     ax.xaxis.set_major_formatter(EngFormatter(sep=""))
     ax.set_xlim(left=0)
     ax.set_xlabel("training frames, all env copies")
-    ax.set_ylabel(r"held-out mean dissipated power $P_\mathrm{dis}$ (W)")
+    ax.set_ylabel("held-out mean score (W)")
     # the time base of the report's headline: the frames and wall time of the whole training run
     tr = outcome.training
     ax.set_title(
@@ -333,7 +335,7 @@ def learning_curve(outcome: ScenarioOutcome, path: Path) -> Path:
         borderaxespad=0.0,
         fontsize=7,
         frameon=False,
-        title=r"the references: $P_\mathrm{dis}$ (W), ratio to the best constant",
+        title="the references: score (W), ratio to the best constant",
         title_fontsize=7,
         alignment="left",
     )
