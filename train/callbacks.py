@@ -18,7 +18,7 @@ import csv
 import math
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -57,7 +57,7 @@ def save_model(model: Any, model_path: Any, vecnormalize_path: Any) -> None:
             atomic_write(vecnormalize_path, lambda p: norm.save(str(p)))
 
 
-def selection_score(row: dict[str, float]) -> float:
+def selection_score(row: Mapping[str, float]) -> float:
     """The figure an evaluation row is ranked by (best model, sweeps): its mean measured score
     (W, :func:`~frictiongym.envs.rollout.window_score`); rows written before 0.3 have only
     ``p_dis_mean_w``."""
