@@ -1,18 +1,12 @@
 """Index layout of the plain float64 vectors that the jitted kernel reads and writes.
 
 The kernel works on flat arrays (no Python objects in the inner loop); these module-level
-integer constants are compile-time constants for numba.
+integer constants are compile-time constants for numba. This module is the bottom of the core:
+it imports nothing of the package; :meth:`.params.DamperParams.to_array` fills the parameter
+vector from these indices.
 """
 
 from __future__ import annotations
-
-import math
-from typing import TYPE_CHECKING
-
-import numpy as np
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .params import DamperParams
 
 # ---- parameter vector
 P_MASS = 0
@@ -67,34 +61,3 @@ O_TIME = 7  # duration covered, s
 O_N_NEWTON_FAIL = 8  # LuGre substeps whose Newton iteration hit its cap (last iterate used)
 O_N_NO_FRICTION = 9  # Coulomb substeps run without friction (stopping would need a driving friction force)
 N_OUT = 10
-
-_FRICTION_CODES = {"lugre": 0.0, "coulomb": 1.0}
-
-
-def params_to_array(p: DamperParams) -> np.ndarray:
-    """Flatten validated :class:`DamperParams` into the kernel's parameter vector."""
-    a = np.empty(N_PARAMS, dtype=np.float64)
-    a[P_MASS] = p.mass
-    a[P_STIFFNESS] = p.stiffness
-    a[P_DAMPING] = p.damping
-    a[P_OMEGA] = 2.0 * math.pi * p.frequency
-    a[P_AMPLITUDE] = p.amplitude
-    a[P_PHASE] = p.phase
-    a[P_MODEL] = _FRICTION_CODES[p.friction_model]
-    a[P_MU_C] = p.mu_c
-    a[P_MU_S] = p.mu_s
-    a[P_V_S] = p.v_s
-    a[P_SIGMA0] = p.sigma0
-    a[P_SIGMA1] = p.sigma1
-    a[P_SIGMA2] = p.sigma2
-    a[P_V_D] = p.v_d
-    a[P_FN_OFFSET] = p.actuator_offset
-    a[P_FN_GAIN] = p.actuator_gain
-    a[P_U_MIN] = p.u_min
-    a[P_U_MAX] = p.u_max
-    a[P_AMP_BANDWIDTH] = p.amp_bandwidth
-    a[P_AMP_SLEW] = p.amp_slew_rate
-    a[P_DT] = p.dt
-    a[P_F_EXT0] = 0.0  # set per control step by the envs for non-tone excitation
-    a[P_F_EXT1] = 0.0
-    return a

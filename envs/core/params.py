@@ -27,12 +27,40 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import Any, overload
 
 import numpy as np
+from numpy.typing import NDArray
 
+from .layout import (
+    N_PARAMS,
+    P_AMP_BANDWIDTH,
+    P_AMP_SLEW,
+    P_AMPLITUDE,
+    P_DAMPING,
+    P_DT,
+    P_F_EXT0,
+    P_F_EXT1,
+    P_FN_GAIN,
+    P_FN_OFFSET,
+    P_MASS,
+    P_MODEL,
+    P_MU_C,
+    P_MU_S,
+    P_OMEGA,
+    P_PHASE,
+    P_SIGMA0,
+    P_SIGMA1,
+    P_SIGMA2,
+    P_STIFFNESS,
+    P_U_MAX,
+    P_U_MIN,
+    P_V_D,
+    P_V_S,
+)
 from .paper_calibration import preset_overrides
 
-#: Codes of the friction models understood by the kernel.
+#: Codes of the friction models understood by the kernel (the value at ``layout.P_MODEL``).
 FRICTION_MODELS = {"lugre": 0, "coulomb": 1}
 #: Codes of the actuator kinds.
 ACTUATORS = {"piezo": 0, "ideal": 1}
@@ -325,12 +353,20 @@ class DamperParams:
             return self.k_e / (self.k_e + self.k_pzt) * self.g_pzt
         return 1.0
 
-    def normal_force(self, u: float | np.ndarray) -> float | np.ndarray:
+    @overload
+    def normal_force(self, u: float) -> float: ...
+    @overload
+    def normal_force(self, u: NDArray[np.float64]) -> NDArray[np.float64]: ...
+    def normal_force(self, u: float | NDArray[np.float64]) -> float | NDArray[np.float64]:
         """Normal force on the pads (N) for command ``u`` (V or N), Eq. (24) less ``pad_force_loss``;
         negative means contact lost."""
         return self.actuator_offset + self.actuator_gain * u
 
-    def measured_normal_force(self, u: float | np.ndarray) -> float | np.ndarray:
+    @overload
+    def measured_normal_force(self, u: float) -> float: ...
+    @overload
+    def measured_normal_force(self, u: NDArray[np.float64]) -> NDArray[np.float64]: ...
+    def measured_normal_force(self, u: float | NDArray[np.float64]) -> float | NDArray[np.float64]:
         """Normal force (N) the force sensors read at command ``u``: Eq. (24), F0 + gain u,
         i.e. :meth:`normal_force` plus ``pad_force_loss``."""
         return self.normal_force(u) + self.pad_force_loss
@@ -347,15 +383,38 @@ class DamperParams:
     def normal_force_min(self) -> float:
         return min(self.normal_force(self.u_min), self.normal_force(self.u_max))
 
-    def replace(self, **changes: object) -> DamperParams:
+    def replace(self, **changes: Any) -> DamperParams:
         """A copy with ``changes`` applied (validated). ``sigma1`` keeps its value unless given."""
         return dataclasses.replace(self, **changes)
 
-    def to_array(self) -> np.ndarray:
-        """The float64 vector the jitted kernel reads (layout in :mod:`.layout`)."""
-        from .layout import params_to_array
-
-        return params_to_array(self)
+    def to_array(self) -> NDArray[np.float64]:
+        """The float64 vector (length ``layout.N_PARAMS``) the jitted kernel reads, indexed by the
+        ``P_*`` constants of :mod:`.layout`; SI units, the excitation as angular frequency (rad/s)."""
+        a = np.empty(N_PARAMS, dtype=np.float64)
+        a[P_MASS] = self.mass
+        a[P_STIFFNESS] = self.stiffness
+        a[P_DAMPING] = self.damping
+        a[P_OMEGA] = 2.0 * math.pi * self.frequency
+        a[P_AMPLITUDE] = self.amplitude
+        a[P_PHASE] = self.phase
+        a[P_MODEL] = float(FRICTION_MODELS[self.friction_model])
+        a[P_MU_C] = self.mu_c
+        a[P_MU_S] = self.mu_s
+        a[P_V_S] = self.v_s
+        a[P_SIGMA0] = self.sigma0
+        a[P_SIGMA1] = self.sigma1
+        a[P_SIGMA2] = self.sigma2
+        a[P_V_D] = self.v_d
+        a[P_FN_OFFSET] = self.actuator_offset
+        a[P_FN_GAIN] = self.actuator_gain
+        a[P_U_MIN] = self.u_min
+        a[P_U_MAX] = self.u_max
+        a[P_AMP_BANDWIDTH] = self.amp_bandwidth
+        a[P_AMP_SLEW] = self.amp_slew_rate
+        a[P_DT] = self.dt
+        a[P_F_EXT0] = 0.0  # set per control step by the envs for non-tone excitation
+        a[P_F_EXT1] = 0.0
+        return a
 
 
 def _reject_unknown_fields(overrides: dict[str, object]) -> None:
