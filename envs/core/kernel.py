@@ -106,14 +106,21 @@ SVML-patched and SVML as not operational, so the kernel needs no libm call in it
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from llvmlite import ir
 from numba import njit, prange, types
 from numba.extending import intrinsic
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from numba.core.typing.templates import Signature
 
 from .layout import (
     N_OUT,
+    N_STATE,
     O_D_FRIC,
     O_FF2,
     O_FN,
@@ -257,16 +264,24 @@ _ROUND_MAGIC = 6755399441055744.0  # 1.5 * 2^52: adding and subtracting it round
 
 
 @intrinsic
-def _bits_to_f64(typingctx, bits):  # type: ignore[no-untyped-def]
-    """Reinterpret the bits of an int64 as a float64 (vectorizable, unlike ldexp)."""
+def _bits_to_f64_ir(
+    typingctx: Any, bits: types.Type
+) -> tuple[Signature, Callable[[Any, Any, Signature, Sequence[Any]], Any]] | None:
+    """Reinterpret the bits of an int64 as a float64 (vectorizable, unlike ldexp): the typing of
+    the call (``None`` rejects a non-integer) and its LLVM IR, one bitcast."""
     if not isinstance(bits, types.Integer):
         return None
     sig = types.float64(types.int64)
 
-    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+    def codegen(context: Any, builder: Any, signature: Signature, args: Sequence[Any]) -> Any:
         return builder.bitcast(args[0], ir.DoubleType())
 
     return sig, codegen
+
+
+#: :func:`_bits_to_f64_ir` as jitted code calls it: int64 bits in, float64 out. (numba's stub
+#: types an intrinsic's call with the typing function's parameters, ``typingctx`` included.)
+_bits_to_f64 = cast("Callable[[np.int64], float]", _bits_to_f64_ir)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -362,7 +377,7 @@ def _rotate(cs: float, sn: float, cw: float, sw: float) -> tuple[float, float]:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _lugre_params(w: np.ndarray, j: int) -> tuple[float, ...]:
+def _lugre_params(w: NDArray[np.float64], j: int) -> tuple[float, ...]:
     """Lane j's LuGre constants as one tuple (registers, not memory), in the order
     (sigma0, 1/v_s, mu_c, mu_s - mu_c, 1/v_d, 2/v_d^2, sigma1, sigma2, (mu_s - mu_c)/sigma0,
     2/v_s^2, a_lin)."""
@@ -497,7 +512,7 @@ def _ledger_terms(
 
 # ---------------------------------------------------------------------------- helpers per lane
 @njit(cache=True, error_model="numpy", inline="always")
-def _amplifier(w: np.ndarray, j: int) -> float:
+def _amplifier(w: NDArray[np.float64], j: int) -> float:
     """:func:`_amp_step` on lane j: stores u and F_N, returns max(F_N, 0)."""
     u, fn, fe = _amp_step(w[W_U + j], w[W_U_TARGET + j], w[W_ALPHA + j], w[W_DU_MAX + j], w[W_FN0 + j], w[W_GAIN + j])
     w[W_U + j] = u
@@ -507,7 +522,7 @@ def _amplifier(w: np.ndarray, j: int) -> float:
 
 # ---------------------------------------------------------------------------- LuGre passes
 @njit(cache=True, error_model="numpy", inline="always")
-def _lugre_prepare_lane(w: np.ndarray, j: int, frac: float) -> None:
+def _lugre_prepare_lane(w: NDArray[np.float64], j: int, frac: float) -> None:
     """Amplifier, re-seating, the momentum balance's right-hand side and the Newton start
     (``frac``: the substep's midpoint as a fraction of the call, for the external force)."""
     fe = _amplifier(w, j)
@@ -530,7 +545,7 @@ def _lugre_prepare_lane(w: np.ndarray, j: int, frac: float) -> None:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _lugre_iter_lane(w: np.ndarray, j: int, same_vd: bool) -> None:
+def _lugre_iter_lane(w: NDArray[np.float64], j: int, same_vd: bool) -> None:
     """One masked Newton evaluation of one lane (a converged lane keeps its values)."""
     vb, lo, hi, done, vb_out, ff, zb = _newton_iter(
         w[W_VB + j],
@@ -589,7 +604,7 @@ def _newton_solve(
 
 
 @njit(cache=True, error_model="numpy")
-def _lugre_newton_rest(w: np.ndarray, j: int, n_done: int) -> None:
+def _lugre_newton_rest(w: NDArray[np.float64], j: int, n_done: int) -> None:
     """Scalar continuation for a lane not converged after its ``n_done`` vectorized evaluations."""
     vb_out, ff, zb, n_eval, done = _newton_solve(
         w[W_VB + j],
@@ -614,7 +629,7 @@ def _lugre_newton_rest(w: np.ndarray, j: int, n_done: int) -> None:
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _ledger(
-    w: np.ndarray, j: int, hs: float, f_exc: float, vb: float, ff: float, v_new: float, dz_energy: float
+    w: NDArray[np.float64], j: int, hs: float, f_exc: float, vb: float, ff: float, v_new: float, dz_energy: float
 ) -> None:
     """Book the (last part of the) substep of duration ``hs`` and move x, v to its end."""
     x_new, e_exc, e_visc, pf, x2, ff2 = _ledger_terms(w[W_X + j], w[W_C + j], hs, f_exc, vb, ff)
@@ -637,7 +652,7 @@ def _ledger(
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _lugre_finish_lane(w: np.ndarray, j: int) -> None:
+def _lugre_finish_lane(w: NDArray[np.float64], j: int) -> None:
     """Bristle update and ledger of one LuGre lane once its Newton solve is done."""
     z = w[W_Z0 + j]
     vb, z_new, dz_energy, v_new = _lugre_finish(
@@ -648,7 +663,7 @@ def _lugre_finish_lane(w: np.ndarray, j: int) -> None:
 
 
 @njit(cache=True, error_model="numpy")
-def _lugre_lane_run(w: np.ndarray, j: int, n_sub: int) -> None:
+def _lugre_lane_run(w: NDArray[np.float64], j: int, n_sub: int) -> None:
     """All ``n_sub`` substeps of LuGre lane j in scalar code, its values in registers: the same
     helpers in the same order as the block passes, with Newton's early exit (a lane's values do
     not depend on where it finishes), so bit-identical to the lane stepped in any block. Faster
@@ -754,7 +769,7 @@ def _lugre_lane_run(w: np.ndarray, j: int, n_sub: int) -> None:
 
 # ---------------------------------------------------------------------------- Coulomb
 @njit(cache=True, error_model="numpy", inline="always")
-def _coulomb_lane(w: np.ndarray, j: int, i: int, n_sub: int, frac: float) -> None:
+def _coulomb_lane(w: NDArray[np.float64], j: int, i: int, n_sub: int, frac: float) -> None:
     """One Coulomb substep ``i`` of ``n_sub`` of one lane, split at a stop (module docstring);
     ``frac = (i + 1/2)/n_sub`` places the midpoint in the call (external force)."""
     fe = _amplifier(w, j)
@@ -853,7 +868,7 @@ def _coulomb_lane(w: np.ndarray, j: int, i: int, n_sub: int, frac: float) -> Non
 
 # ---------------------------------------------------------------------------- blocks
 @njit(cache=True, error_model="numpy", inline="always")
-def _anchor_lane(w: np.ndarray, j: int, i: int) -> None:
+def _anchor_lane(w: NDArray[np.float64], j: int, i: int) -> None:
     """Exact cos and sin of the excitation phase at substep i's midpoint."""
     cs, sn = _phase_cs(w[W_OMEGA + j], w[W_T0 + j], i, w[W_H + j], w[W_PHASE + j])
     w[W_COS + j] = cs
@@ -861,7 +876,7 @@ def _anchor_lane(w: np.ndarray, j: int, i: int) -> None:
 
 
 @njit(cache=True, error_model="numpy")
-def _run_substeps(w: np.ndarray, nl: int, n_sub: int) -> None:
+def _run_substeps(w: NDArray[np.float64], nl: int, n_sub: int) -> None:
     """Advance the ``nl`` lanes of the block ``w`` by ``n_sub`` substeps: a LuGre block of more
     than ``_SCALAR_MAX_LANES`` lanes in lane loops that are innermost and branch-free, so LLVM
     vectorizes them; any other block one lane after the other in scalar code."""
@@ -910,7 +925,7 @@ def _run_substeps(w: np.ndarray, nl: int, n_sub: int) -> None:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _coulomb_lane_run(w: np.ndarray, j: int, n_sub: int) -> None:
+def _coulomb_lane_run(w: NDArray[np.float64], j: int, n_sub: int) -> None:
     """All ``n_sub`` substeps of Coulomb lane j, one after the other (inlined into
     :func:`_run_substeps`, which measured faster than a call)."""
     for i in range(n_sub):
@@ -920,7 +935,7 @@ def _coulomb_lane_run(w: np.ndarray, j: int, n_sub: int) -> None:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _load_lane(w: np.ndarray, j: int, p: np.ndarray, s: np.ndarray, u_cmd: float) -> None:
+def _load_lane(w: NDArray[np.float64], j: int, p: NDArray[np.float64], s: NDArray[np.float64], u_cmd: float) -> None:
     """Fill lane j of the block from one AoS parameter row and state row (zeroed ledger)."""
     h = p[P_DT]
     m = p[P_MASS]
@@ -979,7 +994,7 @@ def _load_lane(w: np.ndarray, j: int, p: np.ndarray, s: np.ndarray, u_cmd: float
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _store_lane(w: np.ndarray, j: int, s: np.ndarray, n_sub: int, out: np.ndarray) -> None:
+def _store_lane(w: NDArray[np.float64], j: int, s: NDArray[np.float64], n_sub: int, out: NDArray[np.float64]) -> None:
     """Write lane j back to its AoS state row and its output row."""
     h = w[W_H + j]
     s[S_TIME] = w[W_T0 + j] + n_sub * h
@@ -1004,14 +1019,21 @@ def _store_lane(w: np.ndarray, j: int, s: np.ndarray, n_sub: int, out: np.ndarra
 
 
 @njit(cache=True, error_model="numpy")
-def new_block() -> np.ndarray:
+def new_block() -> NDArray[np.float64]:
     """Scratch for one block of ``_LANES`` systems (allocated once per call, not per substep)."""
     return np.empty(N_W)
 
 
 @njit(cache=True, error_model="numpy")
 def advance_block(
-    p: np.ndarray, s: np.ndarray, u_cmd: np.ndarray, n_sub: int, out: np.ndarray, start: int, stop: int, w: np.ndarray
+    p: NDArray[np.float64],
+    s: NDArray[np.float64],
+    u_cmd: NDArray[np.float64],
+    n_sub: int,
+    out: NDArray[np.float64],
+    start: int,
+    stop: int,
+    w: NDArray[np.float64],
 ) -> None:
     """:func:`advance_batch` for the rows ``start:stop`` (at most ``_LANES``) on one thread."""
     p_stride = 0 if p.shape[0] == 1 else 1
@@ -1026,17 +1048,17 @@ def advance_block(
 
 # ---------------------------------------------------------------------------- public API
 @njit(cache=True, error_model="numpy")
-def stored_energy(p: np.ndarray, s: np.ndarray) -> float:
+def stored_energy(p: NDArray[np.float64], s: NDArray[np.float64]) -> float:
     """Kinetic + spring + bristle energy (J) of one system."""
     fe = max(s[S_FN], 0.0)
-    e = 0.5 * p[P_MASS] * s[S_V] * s[S_V] + 0.5 * p[P_STIFFNESS] * s[S_X] * s[S_X]
+    e: float = 0.5 * p[P_MASS] * s[S_V] * s[S_V] + 0.5 * p[P_STIFFNESS] * s[S_X] * s[S_X]
     if p[P_MODEL] == 0.0:
         e += 0.5 * p[P_SIGMA0] * fe * s[S_Z] * s[S_Z]
     return e
 
 
 @njit(cache=True, error_model="numpy")
-def advance(p: np.ndarray, s: np.ndarray, u_cmd: float, n_sub: int, out: np.ndarray) -> None:
+def advance(p: NDArray[np.float64], s: NDArray[np.float64], u_cmd: float, n_sub: int, out: NDArray[np.float64]) -> None:
     """Advance one system by ``n_sub`` substeps of ``p[P_DT]`` under the constant command ``u_cmd``.
 
     ``s`` (state, see :mod:`.layout`) is updated in place; ``out`` receives the integrals of
@@ -1051,7 +1073,9 @@ def advance(p: np.ndarray, s: np.ndarray, u_cmd: float, n_sub: int, out: np.ndar
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def advance_batch(p: np.ndarray, s: np.ndarray, u_cmd: np.ndarray, n_sub: int, out: np.ndarray) -> None:
+def advance_batch(
+    p: NDArray[np.float64], s: NDArray[np.float64], u_cmd: NDArray[np.float64], n_sub: int, out: NDArray[np.float64]
+) -> None:
     """:func:`advance` for ``N`` independent systems (rows of ``p``, ``s``, ``out``), in blocks of
     ``_LANES`` vectorized systems spread over the threads.
 
@@ -1067,7 +1091,9 @@ def advance_batch(p: np.ndarray, s: np.ndarray, u_cmd: np.ndarray, n_sub: int, o
 
 
 @njit(cache=True, error_model="numpy")
-def advance_schedule(p: np.ndarray, s: np.ndarray, u_cmds: np.ndarray, n_sub: int, outs: np.ndarray) -> None:
+def advance_schedule(
+    p: NDArray[np.float64], s: NDArray[np.float64], u_cmds: NDArray[np.float64], n_sub: int, outs: NDArray[np.float64]
+) -> None:
     """Apply the commands ``u_cmds[j]`` for ``n_sub`` substeps each; ``outs[j]`` gets step j's integrals."""
     w = np.empty(N_W)
     for j in range(u_cmds.shape[0]):
@@ -1077,7 +1103,9 @@ def advance_schedule(p: np.ndarray, s: np.ndarray, u_cmds: np.ndarray, n_sub: in
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def advance_schedule_batch(p: np.ndarray, s: np.ndarray, u_cmds: np.ndarray, n_sub: int, outs: np.ndarray) -> None:
+def advance_schedule_batch(
+    p: NDArray[np.float64], s: NDArray[np.float64], u_cmds: NDArray[np.float64], n_sub: int, outs: NDArray[np.float64]
+) -> None:
     """:func:`advance_schedule` for ``N`` systems in parallel: ``u_cmds`` (N, K), ``outs`` (N, K, N_OUT)."""
     n = s.shape[0]
     p_stride = 0 if p.shape[0] == 1 else 1
@@ -1095,11 +1123,11 @@ def advance_schedule_batch(p: np.ndarray, s: np.ndarray, u_cmds: np.ndarray, n_s
                 _store_lane(w, j, s[start + j], n_sub, outs[start + j, k])
 
 
-def new_state(params_array: np.ndarray, x0: float = 0.0, v0: float = 0.0, u0: float | None = None) -> np.ndarray:
+def new_state(
+    params_array: NDArray[np.float64], x0: float = 0.0, v0: float = 0.0, u0: float | None = None
+) -> NDArray[np.float64]:
     """A state vector at rest (or at ``x0``, ``v0``) with the command ``u0`` already applied
     (default: the lower end of the command range), bristles relaxed."""
-    from .layout import N_STATE
-
     s = np.zeros(N_STATE, dtype=np.float64)
     s[S_X] = x0
     s[S_V] = v0

@@ -76,9 +76,10 @@ def guard_numba_cache() -> bool:
             )
 
     @functools.wraps(load_index)
-    def _load_index(self: Any) -> dict:
+    def _load_index(self: Any) -> dict[Any, Any]:
         try:
-            return load_index(self)
+            index: dict[Any, Any] = load_index(self)
+            return index
         except Exception as exc:  # unpickling garbage can raise almost anything
             _warn(f"index {getattr(self, '_index_path', '?')}", exc)
             return {}
@@ -254,7 +255,7 @@ def stamp_with_jitted_siblings() -> bool:
     if getattr(own, _MARK, False):
         return True
     root = str(PACKAGE_ROOT) + __import__("os").sep
-    digests: dict[tuple, bytes] = {}
+    digests: dict[tuple[tuple[str, int, int], ...], bytes] = {}
 
     @functools.wraps(own)
     def get_source_stamp(self: Any) -> Any:

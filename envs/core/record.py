@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit, prange
+from numpy.typing import NDArray
 
 from .kernel import _LANES, _load_lane, _run_substeps, _store_lane, new_block
 from .layout import N_OUT, O_D_FRIC, O_N_NEWTON_FAIL, O_W_EXC, P_F_EXT0, P_F_EXT1, S_ACC, S_FF, S_FN, S_V, S_X
@@ -41,7 +42,13 @@ N_REC = 7
 
 @njit(cache=True, error_model="numpy", parallel=True)
 def record_batch(
-    p: np.ndarray, s: np.ndarray, u: np.ndarray, f_ext: np.ndarray, n_sub: int, traj: np.ndarray, fails: np.ndarray
+    p: NDArray[np.float64],
+    s: NDArray[np.float64],
+    u: NDArray[np.float64],
+    f_ext: NDArray[np.float64],
+    n_sub: int,
+    traj: NDArray[np.float64],
+    fails: NDArray[np.float64],
 ) -> None:
     """Advance the ``N`` systems ``s`` (state rows, updated in place) through ``K`` sample
     intervals of ``n_sub`` substeps: ``p`` (1 or N, N_PARAMS), ``u`` (1 or N, K) commands,

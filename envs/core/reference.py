@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from .params import DamperParams
@@ -22,7 +23,7 @@ from .params import DamperParams
 @njit(cache=True)
 def _rhs(
     t: float,
-    y: np.ndarray,
+    y: NDArray[np.float64],
     m: float,
     k: float,
     c: float,
@@ -37,7 +38,7 @@ def _rhs(
     s1: float,
     s2: float,
     vd: float,
-) -> np.ndarray:
+) -> NDArray[np.float64]:
     x, v, z = y[0], y[1], y[2]
     g = (muc + (mus - muc) * math.exp(-((v / vs) ** 2))) / s0
     zdot = v - abs(v) * z / g
@@ -56,7 +57,7 @@ def _rhs(
 @njit(cache=True)
 def _jac(
     t: float,
-    y: np.ndarray,
+    y: NDArray[np.float64],
     m: float,
     k: float,
     c: float,
@@ -71,7 +72,7 @@ def _jac(
     s1: float,
     s2: float,
     vd: float,
-) -> np.ndarray:
+) -> NDArray[np.float64]:
     """Analytic Jacobian of :func:`_rhs` (d/dv |v| = sign(v), 0 at v = 0).
 
     Given to Radau so that it does not difference numerically: the quadrature columns
@@ -120,7 +121,7 @@ class ReferenceResult:
 
     energy_per_cycle: float  # friction work per excitation cycle, J
     x_rms: float  # m
-    state_end: np.ndarray  # (x, v, z) at t_end
+    state_end: NDArray[np.float64]  # (x, v, z) at t_end
     nfev: int
 
 
@@ -168,10 +169,10 @@ def reference_window(
     rhs_fn = _rhs if jit else _rhs.py_func
     jac_fn = _jac if jit else _jac.py_func
 
-    def f(t: float, y: np.ndarray) -> np.ndarray:
+    def f(t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
         return rhs_fn(t, y, *args)
 
-    def jac(t: float, y: np.ndarray) -> np.ndarray:
+    def jac(t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
         return jac_fn(t, y, *args)
 
     # The explicit methods reject jac; the implicit ones (and LSODA's stiff mode) use it.
@@ -197,8 +198,15 @@ def reference_window(
 
 
 def _coulomb_segments(
-    p: DamperParams, fc: float, t0: float, t1: float, y0: np.ndarray, direction: float, rtol: float, atol: np.ndarray
-) -> tuple[np.ndarray, float, int]:
+    p: DamperParams,
+    fc: float,
+    t0: float,
+    t1: float,
+    y0: NDArray[np.float64],
+    direction: float,
+    rtol: float,
+    atol: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], float, int]:
     """Event-driven solution of Eq. (1) with Eq. (6) from ``t0`` to ``t1``.
 
     ``y = (x, v, W_fric, int x^2 dt)``; ``direction`` is the sign of the sliding velocity, 0
@@ -220,10 +228,10 @@ def _coulomb_segments(
         if direction == 0.0:
             x_hold = y[0]
 
-            def held(tt: float, yy: np.ndarray, x_hold: float = x_hold) -> np.ndarray:
+            def held(tt: float, yy: NDArray[np.float64], x_hold: float = x_hold) -> NDArray[np.float64]:
                 return np.array([0.0, 0.0, 0.0, x_hold * x_hold])
 
-            def breakaway(tt: float, yy: np.ndarray, x_hold: float = x_hold) -> float:
+            def breakaway(tt: float, yy: NDArray[np.float64], x_hold: float = x_hold) -> float:
                 return abs(famp * math.cos(w * tt + phase) - k * x_hold) - fc
 
             breakaway.terminal = True  # type: ignore[attr-defined]
@@ -238,12 +246,12 @@ def _coulomb_segments(
         else:
             sdir = direction
 
-            def sliding(tt: float, yy: np.ndarray, sdir: float = sdir) -> np.ndarray:
+            def sliding(tt: float, yy: NDArray[np.float64], sdir: float = sdir) -> NDArray[np.float64]:
                 acc = (famp * math.cos(w * tt + phase) - c * yy[1] - k * yy[0] - sdir * fc) / m
                 return np.array([yy[1], acc, sdir * fc * yy[1], yy[0] * yy[0]])
 
-            def stop(tt: float, yy: np.ndarray, sdir: float = sdir) -> float:
-                return yy[1] + sdir * v_tol
+            def stop(tt: float, yy: NDArray[np.float64], sdir: float = sdir) -> float:
+                return float(yy[1] + sdir * v_tol)
 
             stop.terminal = True  # type: ignore[attr-defined]
             stop.direction = -sdir  # type: ignore[attr-defined]

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .kernel import advance_batch, new_state
 from .layout import N_OUT, N_STATE, O_D_FRIC, O_FF2, O_FN, O_TIME, O_W_EXC, O_W_FRIC, O_W_VISC, O_X2
@@ -54,7 +55,7 @@ def _window_steps(params: DamperParams, settle_time: float, cycles: int) -> tupl
 
 def steady_state_batch(
     params: DamperParams | Sequence[DamperParams],
-    commands: Sequence[float] | np.ndarray,
+    commands: Sequence[float] | NDArray[np.float64],
     settle_time: float = DEFAULT_SETTLE_TIME,
     measure_cycles: int = DEFAULT_MEASURE_CYCLES,
 ) -> list[SteadyState]:

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from .kernel import advance
 from .layout import N_OUT, P_AMPLITUDE, P_DT, P_F_EXT0, P_F_EXT1, P_OMEGA, P_PHASE, S_FF, S_FN, S_TIME, S_V, S_X
@@ -26,7 +27,13 @@ T_TIME, T_X, T_V, T_FF, T_FN, T_FEXC = range(6)
 
 
 @njit(cache=True)
-def substep_trace(p_steps: np.ndarray, s_steps: np.ndarray, u_steps: np.ndarray, n_sub: int, rec: np.ndarray) -> None:
+def substep_trace(
+    p_steps: NDArray[np.float64],
+    s_steps: NDArray[np.float64],
+    u_steps: NDArray[np.float64],
+    n_sub: int,
+    rec: NDArray[np.float64],
+) -> None:
     """Replay control step ``k`` (parameter row ``p_steps[k]``, start state ``s_steps[k]``,
     command ``u_steps[k]``) substep by substep; row ``k * n_sub + i`` of ``rec`` gets the
     :data:`TRACE_COLUMNS` at the end of substep ``i`` (time s, x m, v m/s, friction force N,
