@@ -164,7 +164,7 @@ class FrictionDamperEnv(gym.Env):
         self._truncate_at = self.scenario.episode_steps
         self._renderer: Any = None
 
-    @property  # type: ignore[override]
+    @property
     def spec(self) -> EnvSpec | None:
         """The spec ``gym.make`` gave this env, with ``max_episode_steps`` set to the scenario's
         episode length (``episode_duration * control_rate`` steps) where the registered spec

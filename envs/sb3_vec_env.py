@@ -73,6 +73,7 @@ class FrictionDamperSB3VecEnv(VecEnv):
         self._reset_options()
         self._ever_reset = True
         self.reset_infos = self.venv.reset_info_dicts()
+        assert obs is not None  # num_envs >= 1: at least one group was reset
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -93,9 +94,9 @@ class FrictionDamperSB3VecEnv(VecEnv):
         if dones.any():
             final = info["final_obs"]
             resets = self.venv.reset_info_dicts()
-            for i in np.flatnonzero(dones):
-                infos[i]["terminal_observation"] = final[i]
-                self.reset_infos[i] = resets[i]
+            for j in np.flatnonzero(dones):
+                infos[j]["terminal_observation"] = final[j]
+                self.reset_infos[j] = resets[j]
         return obs, rewards.astype(np.float32), dones, infos
 
     def close(self) -> None:

@@ -144,7 +144,7 @@ class FrictionDamperVectorEnv(VectorEnv):
         if isinstance(seed, (int, np.integer)):
             self._np_random, self._np_random_seed = seeding.np_random(int(seed))
         elif seed is not None and all(sd is not None for sd in seeds):
-            self._np_random_seed = tuple(int(sd) for sd in seeds)  # type: ignore[assignment]
+            self._np_random_seed = tuple(int(sd) for sd in seeds if sd is not None)  # type: ignore[assignment]
         self._started = True
         # only the copies reset now draw their reset observation's noise (as the single env)
         obs = self._observe(np.flatnonzero(mask))
