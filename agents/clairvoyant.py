@@ -61,6 +61,7 @@ import numpy as np
 from frictiongym.envs.core.certificates import record_ceiling
 from frictiongym.envs.core.kernel import stored_energy
 from frictiongym.envs.info_schema import I_P_DIS, L_E
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.rollout import episode_steps, run_episodes
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import command_to_action
@@ -248,7 +249,7 @@ def replay_plans(scenario: Scenario, setup: TuningSetup, plans: np.ndarray) -> n
         j = 0 if state is None else int(state)
         return actions[:, j : j + 1], j + 1
 
-    venv = sc.make_vec(len(setup.seeds))
+    venv = make_vec(sc, len(setup.seeds))
     try:
         return run_episodes(venv, policy, steps, skip, setup.seeds).score
     finally:

@@ -26,6 +26,7 @@ from dataclasses import replace
 from typing import Any
 
 import numpy as np
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import command_to_action, excitation_phase
 
@@ -188,7 +189,7 @@ def fit_schedule(agent: CommandAgent, harmonics: int, setup: TuningSetup | None 
 
     s = setup or TuningSetup()
     p = agent.params
-    venv = tuning_scenario(agent.scenario, s).make_vec(1)
+    venv = make_vec(tuning_scenario(agent.scenario, s), 1)
     steps, skip = episode_steps(s.duration, s.transient, agent.control_rate)
     r = run_episodes(
         venv, lambda o, st, e: agent.predict(o, st, e, deterministic=True), steps, skip, [s.seed], trace_rows=[0]

@@ -24,6 +24,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.scenario import Scenario
 
 from .cache import TuningCache, cache_key, default_cache
@@ -135,7 +136,7 @@ def score_candidates(
 
     e = setup.episodes
     rows = np.repeat(np.arange(n_candidates), e)
-    venv = tuning_scenario(scenario, setup).make_vec(rows.size)
+    venv = make_vec(tuning_scenario(scenario, setup), rows.size)
     steps, skip = episode_steps(setup.duration, setup.transient, scenario.control_rate)
     seeds = [setup.seeds[r % e] for r in range(rows.size)]
     result = run_episodes(venv, policy_for_rows(rows), steps, skip, seeds)

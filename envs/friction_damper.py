@@ -117,8 +117,8 @@ class FrictionDamperEnv(gym.Env):
 
     ## Arguments
 
-    ``preset`` ("paper" | "ideal"), ``frequency`` (Hz), ``amplitude`` (N), ``friction_model``
-    ("lugre" | "coulomb"), ``params`` (dict of DamperParams overrides, or a DamperParams),
+    ``preset`` ("paper" | "ideal"), ``params`` (dict of DamperParams overrides, SI: e.g.
+    ``frequency`` Hz, ``amplitude`` N, ``friction_model`` "lugre" | "coulomb", ``mu_c``),
     ``control_rate`` (Hz, default 2000), ``episode_duration`` (s), ``reward_normalization``
     ("none" | "analytic" | "viscous"), ``full_state`` (bool), ``obs_noise`` (float),
     ``obs_range`` ("fixed" | "adaptive"), ``obs_frequency`` (bool), ``start``
@@ -134,7 +134,7 @@ class FrictionDamperEnv(gym.Env):
     ```python
     import gymnasium as gym
     import frictiongym  # registers the ids
-    env = gym.make("frictiongym/FrictionDamper-v0", frequency=100.0, amplitude=90.0)
+    env = gym.make("frictiongym/FrictionDamper-v0", params={"frequency": 100.0, "amplitude": 90.0})
     ```
 
     ## Version History

@@ -8,6 +8,10 @@ the per-episode randomization ranges. The single env, the vector env, the stable
 adapter, baseline tuning, evaluation, training and ``compare`` are all built from it, so the
 same keywords give the same physics whichever way they arrive: ``gym.make`` and
 ``gym.make_vec`` keywords, ``reset(options=...)``, the CLI's ``--env-kwargs``, a scenario file.
+Every one of them builds the scenario through :func:`scenario_from_kwargs`, with one spelling per
+field: the DamperParams fields go in ``params`` (``params={"frequency": 100.0}``; the old
+top-level ``frequency=``, ``amplitude=`` and ``friction_model=`` warn for one release,
+:data:`DEPRECATED_KWARGS`). The scenario builds no env: :mod:`.make` builds the envs from it.
 
 Every path that builds physics goes through :func:`derive_params` (preset defaults, then the
 overrides, then the step size fitted to the control rate). ``sigma1`` left unset is derived
@@ -75,6 +79,8 @@ import dataclasses
 import hashlib
 import json
 import math
+import sys
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -140,9 +146,6 @@ RESET_OPTIONS = ("frequency", "amplitude", "phase", "params", "x0", "v0")
 #: Keyword arguments of :meth:`Scenario.from_kwargs` (and so of the envs).
 SCENARIO_KWARGS = (
     "preset",
-    "frequency",
-    "amplitude",
-    "friction_model",
     "params",
     "control_rate",
     "episode_duration",
@@ -273,157 +276,9 @@ class Scenario:
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def from_kwargs(
-        cls,
-        preset: str = "paper",
-        frequency: float | None = None,
-        amplitude: float | None = None,
-        friction_model: str | None = None,
-        params: Mapping[str, Any] | DamperParams | None = None,
-        control_rate: float = DEFAULT_CONTROL_RATE,
-        episode_duration: float | None = None,
-        reward_normalization: str = "none",
-        full_state: bool = False,
-        obs_noise: float = 0.0,
-        start: str = "rest",
-        randomize: bool | Mapping[str, Any] | None = False,
-        excitation: Mapping[str, Any] | Excitation | None = None,
-        env_id: str | None = None,
-        name: str | None = None,
-        obs_range: str = "fixed",
-        obs_frequency: bool = False,
-        randomize_log: bool = False,
-        randomize_resonance: float = 0.0,
-    ) -> Scenario:
-        """Validate the env's keyword arguments into a scenario.
-
-        ``params`` is a dict of DamperParams fields (or a whole DamperParams, whose every field
-        is then kept, but its phase); ``frequency``, ``amplitude`` and ``friction_model`` are merged into it
-        (the same field given twice with different values is an error, never silently dropped).
-        """
-        preset = check_choice("preset", preset, PRESETS)
-        if isinstance(params, DamperParams):
-            # every field but the phase, which each episode draws (reset option ``phase``)
-            over: dict[str, Any] = {
-                f.name: getattr(params, f.name) for f in dataclasses.fields(DamperParams) if f.name != "phase"
-            }
-            # a DamperParams brings its own actuator: the preset only names it
-            preset = "ideal" if params.actuator == "ideal" else "paper"
-        elif params is None:
-            over = {}
-        elif isinstance(params, Mapping):
-            over = {}
-            for k, v in params.items():
-                if not isinstance(k, str):
-                    raise TypeError(f"params keys must be DamperParams field names (str), got {short(k)}")
-                over[k] = _plain(v)
-        else:
-            raise TypeError(
-                f"params must be a dict of DamperParams fields (or a DamperParams), got {type(params).__name__}"
-            )
-        for key, value in (("frequency", frequency), ("amplitude", amplitude), ("friction_model", friction_model)):
-            if value is None:
-                continue
-            value = _plain(value)
-            if key in over and over[key] != value:
-                raise ValueError(
-                    f"{key} given twice with different values: {key}={short(value)} and params[{key!r}]={short(over[key])}"
-                )
-            over[key] = value
-        if "phase" in over:
-            raise ValueError(
-                "params['phase'] is not a scenario field: each episode draws the phase; use reset(options={'phase': ...})"
-            )
-        for key, value in over.items():
-            if key in ("friction_model", "actuator"):
-                if not isinstance(value, str):
-                    raise TypeError(f"params[{short(key)}] must be a str, got {type(value).__name__} {short(value)}")
-            elif isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float)):
-                raise TypeError(
-                    f"params[{short(key)}] must be a real number, got {type(value).__name__} {short(value)}"
-                )
-        rate = check_real("control_rate", control_rate, MIN_CONTROL_RATE, math.inf)
-        duration = DEFAULT_EPISODE_DURATION if episode_duration is None else episode_duration
-        duration = check_real("episode_duration", duration, 0.0, MAX_EPISODE_DURATION, lo_open=True)
-        if randomize is True:
-            ranges: dict[str, tuple[float, float]] = dict(DEFAULT_RANDOMIZATION)
-        elif randomize is False or randomize is None:
-            ranges = {}
-        elif isinstance(randomize, Mapping):
-            ranges = {}
-            for k, pair in randomize.items():
-                if k not in DEFAULT_RANDOMIZATION:
-                    raise ValueError(f"randomize keys must be among {sorted(DEFAULT_RANDOMIZATION)}, got {short(k)}")
-                if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
-                    raise ValueError(f"randomize[{k!r}] must be a (low, high) pair, got {short(pair)}")
-                lo = check_real(f"randomize[{k!r}][0]", pair[0])
-                hi = check_real(f"randomize[{k!r}][1]", pair[1])
-                if lo > hi:
-                    raise ValueError(f"randomize[{k!r}] must have low <= high, got {(lo, hi)!r}")
-                ranges[k] = (lo, hi)
-        else:
-            raise TypeError(f"randomize must be a bool or a dict name -> (low, high), got {type(randomize).__name__}")
-        exc = excitation_from_dict(excitation)
-        if isinstance(exc, Sweep) and exc.duration is None:  # the sweep's own time base, fixed here
-            exc = dataclasses.replace(exc, duration=duration)
-        if not isinstance(exc, Tone):
-            tone_keys = sorted(set(ranges) & {"frequency", "amplitude"})
-            if tone_keys:
-                raise ValueError(
-                    f"randomize {tone_keys} apply to the single tone, not to excitation kind {exc.kind!r}; "
-                    "randomize only mu_c (e.g. randomize={'mu_c': [0.3, 0.7]})"
-                )
-            if reward_normalization in ("analytic", "viscous"):
-                raise ValueError(
-                    f"reward_normalization={reward_normalization!r} divides by a power of the single tone, "
-                    f"which has no counterpart for excitation kind {exc.kind!r}; use reward_normalization='none'"
-                )
-            if obs_range == "adaptive":
-                raise ValueError(
-                    f"obs_range='adaptive' scales by the single tone's response, which excitation kind "
-                    f"{exc.kind!r} has not; use obs_range='fixed'"
-                )
-            if obs_frequency is True:
-                raise ValueError(
-                    f"obs_frequency=True observes the single tone's frequency, which excitation kind "
-                    f"{exc.kind!r} has not; use obs_frequency=False"
-                )
-        log_draw = check_bool("randomize_log", randomize_log)
-        if log_draw and "frequency" not in ranges:
-            raise ValueError(
-                "randomize_log=True draws the randomized frequency log-uniformly, but randomize has no frequency "
-                "range; add randomize={'frequency': [low, high]} or set randomize_log=False"
-            )
-        resonance_share = check_real("randomize_resonance", randomize_resonance, 0.0, 1.0)
-        if resonance_share > 0.0 and "frequency" not in ranges:
-            raise ValueError(
-                "randomize_resonance draws a share of the randomized frequencies near resonance, but randomize has "
-                "no frequency range; add randomize={'frequency': [low, high]} or set randomize_resonance=0"
-            )
-        if env_id is not None and not isinstance(env_id, str):
-            raise TypeError(f"env_id must be a str, got {short(env_id)}")
-        if name is not None and not isinstance(name, str):
-            raise TypeError(f"name must be a str, got {short(name)}")
-        sc = cls(
-            preset=preset,
-            overrides=tuple(sorted(over.items())),
-            control_rate=rate,
-            episode_duration=duration,
-            reward_normalization=check_choice("reward_normalization", reward_normalization, REWARD_NORMALIZATIONS),
-            full_state=check_bool("full_state", full_state),
-            obs_noise=check_real("obs_noise", obs_noise, 0.0, MAX_OBS_NOISE),
-            start=check_choice("start", start, STARTS),
-            randomize=tuple((k, lo, hi) for k, (lo, hi) in sorted(ranges.items())),
-            excitation=exc,
-            env_id=env_id,
-            name=name,
-            obs_range=check_choice("obs_range", obs_range, OBS_RANGES),
-            obs_frequency=check_bool("obs_frequency", obs_frequency),
-            randomize_log=log_draw,
-            randomize_resonance=resonance_share,
-        )
-        sc._validate()
-        return sc
+    def from_kwargs(cls, **kwargs: Any) -> Scenario:
+        """Validate the env's keyword arguments into a scenario: :func:`scenario_from_kwargs`."""
+        return scenario_from_kwargs(**kwargs)
 
     @classmethod
     def from_env_id(cls, env_id: str, **kwargs: Any) -> Scenario:
@@ -438,7 +293,7 @@ class Scenario:
         ``env_id`` (its registered keywords first) and ``name``. Unknown keys are an error."""
         if not isinstance(data, Mapping):
             raise TypeError(f"a scenario must be a mapping of env keyword arguments, got {type(data).__name__}")
-        unknown = sorted(set(data) - set(SCENARIO_KWARGS))
+        unknown = sorted(set(data) - set(SCENARIO_KWARGS) - set(DEPRECATED_KWARGS))
         if unknown:
             raise ValueError(f"unknown scenario key(s) {short(unknown)}; the keys are {list(SCENARIO_KWARGS)}")
         kw = dict(data)
@@ -511,9 +366,15 @@ class Scenario:
         """A validated copy with env keyword arguments changed (``params`` merges into the
         overrides; ``params=None`` clears them)."""
         kw = self.env_kwargs()
-        if "params" in kwargs:
-            new = kwargs.pop("params")
-            kw["params"] = {} if new is None else {**kw["params"], **dict(new)}
+        if "params" in kwargs and kwargs["params"] is None:
+            kw["params"] = {}
+            kwargs.pop("params")
+        if "params" in kwargs or any(k in kwargs for k in DEPRECATED_KWARGS):
+            # the old top-level spellings merge into the overrides too (with their warning)
+            changes = {k: kwargs.pop(k) for k in (*DEPRECATED_KWARGS, "params") if k in kwargs}
+            canon = canonical_kwargs(changes)
+            kw["params"] = {**kw["params"], **canon["params"]}
+            kw.update({k: v for k, v in canon.items() if k == "preset"})
         kw.update(kwargs)
         kw.setdefault("env_id", self.env_id)
         kw.setdefault("name", self.name)
@@ -753,18 +614,279 @@ class Scenario:
             )
         return out
 
-    # ------------------------------------------------------------------ envs
+    # ------------------------------------------------------------------ envs (deprecated)
     def make_env(self, render_mode: str | None = None) -> Any:
-        """The single env of this scenario."""
-        from .friction_damper import FrictionDamperEnv
+        """Deprecated: :func:`frictiongym.envs.make.make_env` (the scenario builds no env)."""
+        warnings.warn(
+            "Scenario.make_env() is deprecated; use frictiongym.envs.make.make_env(scenario)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        from .make import make_env  # import-cycle-ok: a deprecated convenience, kept one release
 
-        return FrictionDamperEnv(render_mode=render_mode, scenario=self)
+        return make_env(self, render_mode=render_mode)
 
     def make_vec(self, num_envs: int, **kwargs: Any) -> Any:
-        """The native vector env of this scenario (``kwargs``: ``autoreset_mode``, ``max_episode_steps``)."""
-        from .vector import FrictionDamperVectorEnv
+        """Deprecated: :func:`frictiongym.envs.make.make_vec` (the scenario builds no env)."""
+        warnings.warn(
+            "Scenario.make_vec(n) is deprecated; use frictiongym.envs.make.make_vec(scenario, n)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        from .make import make_vec  # import-cycle-ok: a deprecated convenience, kept one release
 
-        return FrictionDamperVectorEnv(num_envs=num_envs, scenario=self, **kwargs)
+        return make_vec(self, num_envs, **kwargs)
+
+
+# ---------------------------------------------------------------------------- the one builder
+class ScenarioKeywordWarning(DeprecationWarning):
+    """A scenario keyword in a spelling kept for one release only (see :data:`DEPRECATED_KWARGS`)."""
+
+
+#: The old spellings :func:`scenario_from_kwargs` still accepts for one release, each with a
+#: :class:`ScenarioKeywordWarning` naming its one spelling: the DamperParams fields ``frequency``
+#: (Hz), ``amplitude`` (N) and ``friction_model`` as top-level keywords (now ``params={...}``).
+#: A whole ``DamperParams`` as ``params`` is the third old spelling (now a dict and ``preset``).
+DEPRECATED_KWARGS = ("frequency", "amplitude", "friction_model")
+
+
+def _user_stacklevel() -> int:
+    """The stack level of the first frame outside frictiongym and gymnasium (the user's call,
+    which Python's default filters then show: DeprecationWarning is shown in ``__main__`` only)."""
+    frame = sys._getframe(1)
+    level = 1
+    while frame is not None:
+        module = str(frame.f_globals.get("__name__", ""))
+        if not module.startswith(("frictiongym.", "gymnasium.")) and module not in ("frictiongym", "gymnasium"):
+            return level
+        frame = frame.f_back  # type: ignore[assignment]
+        level += 1
+    return 1
+
+
+def _deprecated(old: str, new: str) -> None:
+    warnings.warn(
+        f"scenario keyword {old} is deprecated and goes in the next release; write {new}",
+        ScenarioKeywordWarning,
+        stacklevel=_user_stacklevel(),
+    )
+
+
+def _params_mapping(params: Any) -> tuple[dict[str, Any], str | None]:
+    """The DamperParams overrides of ``params`` (a dict, or the deprecated whole DamperParams,
+    which also names the preset by its actuator) as plain values; and that preset, or None."""
+    if params is None:
+        return {}, None
+    if isinstance(params, DamperParams):
+        _deprecated("params=DamperParams(...)", "preset='paper'|'ideal' and params={field: value, ...}")
+        # every field but the phase, which each episode draws (reset option ``phase``)
+        over = {f.name: getattr(params, f.name) for f in dataclasses.fields(DamperParams) if f.name != "phase"}
+        return over, ("ideal" if params.actuator == "ideal" else "paper")
+    if not isinstance(params, Mapping):
+        raise TypeError(
+            f"params must be a dict of DamperParams fields (or a DamperParams), got {type(params).__name__}"
+        )
+    over = {}
+    for k, v in params.items():
+        if not isinstance(k, str):
+            raise TypeError(f"params keys must be DamperParams field names (str), got {short(k)}")
+        over[k] = _plain(v)
+    return over, None
+
+
+def canonical_kwargs(kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """``kwargs`` in the one spelling per field: the deprecated top-level ``frequency``,
+    ``amplitude`` and ``friction_model`` folded into ``params`` (a :class:`ScenarioKeywordWarning`
+    each; the same field given twice with different values is a ``ValueError``), a whole
+    DamperParams as ``params`` turned into its dict and ``preset``."""
+    kw = dict(kwargs)
+    over, preset = _params_mapping(kw.pop("params", None))
+    if preset is not None:
+        kw["preset"] = preset
+    for key in DEPRECATED_KWARGS:
+        value = kw.pop(key, None)
+        if value is None:
+            continue
+        _deprecated(f"{key}={short(value)}", f"params={{{key!r}: {short(value)}}}")
+        value = _plain(value)
+        if key in over and over[key] != value:
+            raise ValueError(
+                f"{key} given twice with different values: {key}={short(value)} and params[{key!r}]={short(over[key])}"
+            )
+        over[key] = value
+    kw["params"] = over
+    return kw
+
+
+def check_params(over: Mapping[str, Any]) -> tuple[tuple[str, Any], ...]:
+    """The DamperParams overrides ``over`` (field -> value, SI) as sorted pairs, each value of the
+    field's type (str for ``friction_model``/``actuator``, a real number otherwise; the field
+    names and ranges are checked by DamperParams itself, in :meth:`Scenario._validate`)."""
+    if "phase" in over:
+        raise ValueError(
+            "params['phase'] is not a scenario field: each episode draws the phase; use reset(options={'phase': ...})"
+        )
+    for key, value in over.items():
+        if key in ("friction_model", "actuator"):
+            if not isinstance(value, str):
+                raise TypeError(f"params[{short(key)}] must be a str, got {type(value).__name__} {short(value)}")
+        elif isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float)):
+            raise TypeError(f"params[{short(key)}] must be a real number, got {type(value).__name__} {short(value)}")
+    return tuple(sorted(over.items()))
+
+
+def _check_ranges(randomize: Any) -> dict[str, tuple[float, float]]:
+    """``randomize`` (False/None, True for :data:`DEFAULT_RANDOMIZATION`, or name -> (low, high))
+    as validated ranges."""
+    if randomize is True:
+        return dict(DEFAULT_RANDOMIZATION)
+    if randomize is False or randomize is None:
+        return {}
+    if not isinstance(randomize, Mapping):
+        raise TypeError(f"randomize must be a bool or a dict name -> (low, high), got {type(randomize).__name__}")
+    ranges: dict[str, tuple[float, float]] = {}
+    for k, pair in randomize.items():
+        if k not in DEFAULT_RANDOMIZATION:
+            raise ValueError(f"randomize keys must be among {sorted(DEFAULT_RANDOMIZATION)}, got {short(k)}")
+        if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
+            raise ValueError(f"randomize[{k!r}] must be a (low, high) pair, got {short(pair)}")
+        lo = check_real(f"randomize[{k!r}][0]", pair[0])
+        hi = check_real(f"randomize[{k!r}][1]", pair[1])
+        if lo > hi:
+            raise ValueError(f"randomize[{k!r}] must have low <= high, got {(lo, hi)!r}")
+        ranges[k] = (lo, hi)
+    return ranges
+
+
+def _check_excitation(
+    excitation: Any,
+    duration: float,
+    ranges: Mapping[str, Any],
+    reward_normalization: Any,
+    obs_range: Any,
+    obs_frequency: Any,
+) -> Excitation:
+    """The excitation spec, a sweep's time base fixed to ``duration`` (s); the options that need
+    the single tone are refused for any other family."""
+    exc = excitation_from_dict(excitation)
+    if isinstance(exc, Sweep) and exc.duration is None:  # the sweep's own time base, fixed here
+        exc = dataclasses.replace(exc, duration=duration)
+    if isinstance(exc, Tone):
+        return exc
+    tone_keys = sorted(set(ranges) & {"frequency", "amplitude"})
+    if tone_keys:
+        raise ValueError(
+            f"randomize {tone_keys} apply to the single tone, not to excitation kind {exc.kind!r}; "
+            "randomize only mu_c (e.g. randomize={'mu_c': [0.3, 0.7]})"
+        )
+    if reward_normalization in ("analytic", "viscous"):
+        raise ValueError(
+            f"reward_normalization={reward_normalization!r} divides by a power of the single tone, "
+            f"which has no counterpart for excitation kind {exc.kind!r}; use reward_normalization='none'"
+        )
+    if obs_range == "adaptive":
+        raise ValueError(
+            f"obs_range='adaptive' scales by the single tone's response, which excitation kind "
+            f"{exc.kind!r} has not; use obs_range='fixed'"
+        )
+    if obs_frequency is True:
+        raise ValueError(
+            f"obs_frequency=True observes the single tone's frequency, which excitation kind "
+            f"{exc.kind!r} has not; use obs_frequency=False"
+        )
+    return exc
+
+
+def _check_sampling(ranges: Mapping[str, Any], randomize_log: Any, randomize_resonance: Any) -> tuple[bool, float]:
+    """``randomize_log`` and ``randomize_resonance`` (share in [0, 1]), each needing a frequency range."""
+    log_draw = check_bool("randomize_log", randomize_log)
+    if log_draw and "frequency" not in ranges:
+        raise ValueError(
+            "randomize_log=True draws the randomized frequency log-uniformly, but randomize has no frequency "
+            "range; add randomize={'frequency': [low, high]} or set randomize_log=False"
+        )
+    share = check_real("randomize_resonance", randomize_resonance, 0.0, 1.0)
+    if share > 0.0 and "frequency" not in ranges:
+        raise ValueError(
+            "randomize_resonance draws a share of the randomized frequencies near resonance, but randomize has "
+            "no frequency range; add randomize={'frequency': [low, high]} or set randomize_resonance=0"
+        )
+    return log_draw, share
+
+
+def _check_label(name: str, value: Any) -> str | None:
+    if value is not None and not isinstance(value, str):
+        raise TypeError(f"{name} must be a str, got {short(value)}")
+    return value
+
+
+def scenario_from_kwargs(
+    *,
+    preset: str = "paper",
+    params: Mapping[str, Any] | None = None,
+    control_rate: float = DEFAULT_CONTROL_RATE,
+    episode_duration: float | None = None,
+    reward_normalization: str = "none",
+    full_state: bool = False,
+    obs_noise: float = 0.0,
+    start: str = "rest",
+    randomize: bool | Mapping[str, Any] | None = False,
+    excitation: Mapping[str, Any] | Excitation | None = None,
+    env_id: str | None = None,
+    name: str | None = None,
+    obs_range: str = "fixed",
+    obs_frequency: bool = False,
+    randomize_log: bool = False,
+    randomize_resonance: float = 0.0,
+    **deprecated: Any,
+) -> Scenario:
+    """The one way from keyword arguments to a :class:`Scenario`, one spelling per field (the
+    module docstring's table gives each field's unit and admissible range).
+
+    Every path that builds a scenario from keywords ends here: ``gym.make`` and ``gym.make_vec``
+    keywords, :meth:`Scenario.from_kwargs`, :meth:`Scenario.from_env_id`, :meth:`Scenario.from_dict`
+    (scenario and suite files), :meth:`Scenario.replace`, the CLI's ``--env-kwargs`` and its
+    physics flags (``simulate``, ``eval --frequency``). DamperParams fields (SI units) go in
+    ``params``, a dict. The spellings of :data:`DEPRECATED_KWARGS` and a DamperParams as
+    ``params`` still work for one release, with a :class:`ScenarioKeywordWarning`.
+
+    Raises:
+        ValueError / TypeError: naming the field and its admissible range or type.
+    """
+    unknown = sorted(set(deprecated) - set(DEPRECATED_KWARGS))
+    if unknown:
+        raise TypeError(
+            f"unknown scenario keyword(s) {', '.join(unknown)}; the keywords are {', '.join(SCENARIO_KWARGS)}"
+        )
+    kw = canonical_kwargs({"preset": preset, "params": params, **deprecated})
+    preset = check_choice("preset", kw["preset"], PRESETS)
+    overrides = check_params(kw["params"])
+    rate = check_real("control_rate", control_rate, MIN_CONTROL_RATE, math.inf)
+    duration = DEFAULT_EPISODE_DURATION if episode_duration is None else episode_duration
+    duration = check_real("episode_duration", duration, 0.0, MAX_EPISODE_DURATION, lo_open=True)
+    ranges = _check_ranges(randomize)
+    exc = _check_excitation(excitation, duration, ranges, reward_normalization, obs_range, obs_frequency)
+    log_draw, resonance_share = _check_sampling(ranges, randomize_log, randomize_resonance)
+    sc = Scenario(
+        preset=preset,
+        overrides=overrides,
+        control_rate=rate,
+        episode_duration=duration,
+        reward_normalization=check_choice("reward_normalization", reward_normalization, REWARD_NORMALIZATIONS),
+        full_state=check_bool("full_state", full_state),
+        obs_noise=check_real("obs_noise", obs_noise, 0.0, MAX_OBS_NOISE),
+        start=check_choice("start", start, STARTS),
+        randomize=tuple((k, lo, hi) for k, (lo, hi) in sorted(ranges.items())),
+        excitation=exc,
+        env_id=_check_label("env_id", env_id),
+        name=_check_label("name", name),
+        obs_range=check_choice("obs_range", obs_range, OBS_RANGES),
+        obs_frequency=check_bool("obs_frequency", obs_frequency),
+        randomize_log=log_draw,
+        randomize_resonance=resonance_share,
+    )
+    sc._validate()
+    return sc
 
 
 def scenario_from_env_kwargs(kwargs: Mapping[str, Any]) -> Scenario:
@@ -779,7 +901,7 @@ def scenario_from_env_kwargs(kwargs: Mapping[str, Any]) -> Scenario:
         # registered ids inject their own keywords; a scenario object already holds them all
         raise ValueError(
             f"pass either scenario= or keyword arguments, not both (got {sorted(kw)}); "
-            "use scenario.make_env() / scenario.make_vec(n), or gym.make(id, **scenario.env_kwargs())"
+            "use frictiongym.envs.make.make_env(scenario) / make_vec(scenario, n), or gym.make(id, **scenario.env_kwargs())"
         )
     return given
 

@@ -73,6 +73,7 @@ from frictiongym.envs.core.certificates import passive_ceiling
 from frictiongym.envs.core.params import DamperParams
 from frictiongym.envs.core.steady_state import steady_state_batch
 from frictiongym.envs.excitation import Transient
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.rollout import episode_steps, run_episodes
 from frictiongym.envs.scenario import Scenario
 
@@ -203,16 +204,23 @@ def make_scenarios(
     env_kwargs: Mapping[str, Any] | None = None,
 ) -> list[Scenario]:
     """The product env ids x frequencies (Hz) x amplitudes (N) x preloads (N) as scenarios."""
+    bases = [Scenario.from_env_id(env_id, **dict(env_kwargs or {})) for env_id in env_ids]
+    return grid_scenarios(bases, frequencies, amplitudes, preloads)
+
+
+def grid_scenarios(
+    bases: Iterable[Scenario],
+    frequencies: Iterable[float] | None = None,
+    amplitudes: Iterable[float] | None = None,
+    preloads: Iterable[float] | None = None,
+) -> list[Scenario]:
+    """The product ``bases`` x frequencies (Hz) x amplitudes (N) x preloads (N): each base with
+    those DamperParams fields merged into its ``params`` (:meth:`Scenario.replace`, the one
+    scenario builder); the one grid of :func:`make_scenarios` and ``frictiongym eval --frequency``."""
     out = []
-    for env_id, f, a, pre in product(list(env_ids), _or_none(frequencies), _or_none(amplitudes), _or_none(preloads)):
-        kw = dict(env_kwargs or {})
-        if f is not None:
-            kw["frequency"] = float(f)
-        if a is not None:
-            kw["amplitude"] = float(a)
-        if pre is not None:
-            kw["params"] = {**dict(kw.get("params") or {}), "preload": float(pre)}
-        out.append(Scenario.from_env_id(env_id, **kw))
+    for base, f, a, pre in product(list(bases), _or_none(frequencies), _or_none(amplitudes), _or_none(preloads)):
+        params = {k: float(v) for k, v in (("frequency", f), ("amplitude", a), ("preload", pre)) if v is not None}
+        out.append(base.replace(params=params) if params else base)
     return out
 
 
@@ -438,11 +446,8 @@ def evaluate_agent(
     # the agent's observation (a trained model's options, e.g. obs_frequency) on this scenario's physics
     observe = getattr(agent, "observation_options", None)
     obs_kw = observe() if callable(observe) else {}
-    venv = (
-        scenario.replace(episode_duration=duration, **obs_kw)
-        if obs_kw or duration != scenario.episode_duration
-        else scenario
-    ).make_vec(len(seeds))
+    same = not obs_kw and duration == scenario.episode_duration
+    venv = make_vec(scenario if same else scenario.replace(episode_duration=duration, **obs_kw), len(seeds))
     t0 = time.perf_counter()
     try:
         r = run_episodes(

@@ -24,6 +24,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from frictiongym.envs.make import make_env as scenario_env
+from frictiongym.envs.make import make_vec as scenario_vec
 from frictiongym.envs.scenario import Scenario
 
 #: Default name the scenario's env is registered under.
@@ -38,8 +40,8 @@ def make_env(env_config: Mapping[str, Any]) -> Any:
 
     scenario = Scenario.from_dict(dict(env_config["scenario"]))
     if "num_envs" in env_config:
-        return scenario.make_vec(int(env_config["num_envs"]))
-    return scenario.make_env()
+        return scenario_vec(scenario, int(env_config["num_envs"]))
+    return scenario_env(scenario)
 
 
 def register_scenario_env(name: str = ENV_NAME) -> str:

@@ -22,6 +22,7 @@ from typing import Any
 
 import torch
 from frictiongym.agents.sb3_loader import algorithm_class, load_sb3_model
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import CallbackList
@@ -67,7 +68,7 @@ class TrainResult:
 # ---------------------------------------------------------------------- envs
 def eval_vector_env(config: TrainConfig, num_envs: int) -> Any:
     """A native vector env of the run's scenario for held-out evaluation episodes."""
-    return config.scenario.make_vec(num_envs)
+    return make_vec(config.scenario, num_envs)
 
 
 def make_training_env(config: TrainConfig, run: RunDir | None, vecnormalize_path: Path | None = None) -> VecEnv:

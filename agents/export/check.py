@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from frictiongym.envs.make import make_env, make_vec
 from frictiongym.envs.rollout import episode_steps, run_episodes
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import FREQUENCY_REF
@@ -74,7 +75,7 @@ class ExportedAgent(Agent):
 def record_episode(agent: Agent, scenario: Scenario, steps: int, seed: int = 1) -> np.ndarray:
     """The raw env observations of one episode of ``scenario`` driven by ``agent``
     (deterministic), shape ``(steps, obs_size)``, the first at reset."""
-    env = scenario.make_env()
+    env = make_env(scenario)
     try:
         obs, _ = env.reset(seed=seed)
         seq = [obs]
@@ -153,7 +154,7 @@ def closed_loop(
     sb3 = SB3ModelAgent(model, vecnormalize, frame_stack=frame_stack)
 
     def run(a: Agent) -> np.ndarray:
-        venv = scenario.make_vec(len(seeds))
+        venv = make_vec(scenario, len(seeds))
         try:
             res = run_episodes(venv, lambda o, s, e: a.predict(o, s, e, deterministic=True), steps, skip, seeds)
         finally:
