@@ -27,6 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="NAME",
         help="ideal and/or paper (default: both; --quick: ideal)",
     )
+    _add_scenario_files(p)
     p.add_argument(
         "--suite",
         default=None,
@@ -88,6 +89,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def _add_scenario_files(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--scenario",
+        nargs="+",
+        default=None,
+        metavar="FILE",
+        help="scenario files (YAML/JSON, Scenario.to_dict form) to train and evaluate on, instead of --scenarios",
+    )
+
+
 def run(args: argparse.Namespace) -> int:
     from frictiongym.train.compare import DEFAULT_SCENARIOS, SCENARIOS, is_scenario_file, run_compare
 
@@ -99,7 +110,13 @@ def run(args: argparse.Namespace) -> int:
     if args.algo != "ppo" or args.frame_stack is not None or args.resume:
         raise ValueError("--algo, --frame-stack and --resume apply to --suite; the headline comparison trains PPO")
 
-    scenarios = args.scenarios or (["ideal"] if args.quick else list(DEFAULT_SCENARIOS))
+    if args.scenario is not None:
+        if args.scenarios is not None:
+            raise ValueError("give --scenarios or --scenario, not both")
+        missing = [f for f in args.scenario if not is_scenario_file(f)]
+        if missing:
+            raise ValueError(f"--scenario expects YAML/JSON scenario files, not found: {' '.join(missing)}")
+    scenarios = args.scenario or args.scenarios or (["ideal"] if args.quick else list(DEFAULT_SCENARIOS))
     # a scenario file (e.g. frictiongym identify's scenario.yml) stands for itself
     bad = [s for s in scenarios if s not in SCENARIOS and not is_scenario_file(s)]
     if bad or len(set(scenarios)) != len(scenarios):
@@ -135,8 +152,8 @@ def run_suite(args: argparse.Namespace, cache_dir: Path | None) -> int:
     from frictiongym.train.config import check_algo
     from frictiongym.train.suite_compare import run_suite_compare
 
-    if args.scenarios is not None:
-        raise ValueError("--suite brings its own scenarios; drop --scenarios")
+    if args.scenarios is not None or args.scenario is not None:
+        raise ValueError("--suite brings its own scenarios; drop --scenarios and --scenario")
     if check_algo(args.algo) not in ("ppo", "ppo_lstm"):
         raise ValueError(f"--algo must be ppo or ppo_lstm with --suite, got {args.algo!r}")
     result = run_suite_compare(

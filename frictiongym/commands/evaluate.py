@@ -11,20 +11,11 @@ from .options import add_cache_arguments, cache_announcement, cache_dir_from_arg
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from frictiongym.eval.defaults import (
-        DEFAULT_AGENTS,
-        DEFAULT_BROADBAND_AGENTS,
-        DEFAULT_ENV_IDS,
-        DEFAULT_EPISODE_DURATION,
-        DEFAULT_EPISODES,
-        DEFAULT_SEEDS,
-        DEFAULT_TRANSIENT,
-    )
-
     p = sub.add_parser(
         "eval",
         help="evaluate agents (baselines, trained models) on scenarios and write a table, CSV/JSON and figures",
-        description="Roll every agent out in every scenario (env id x frequency x amplitude x preload) through the "
+        description="Roll every agent out in every scenario (--env ids or --scenario files, x --frequency x --amplitude x "
+        "--preload, or a --suite) through the "
         "native vector env, one episode per seed and episode index, and report the steady-state dissipated power "
         "with a Student-t confidence interval, its ratio to the analytic constant optimum and to the best constant, "
         "x_rms and the friction-force rms.",
@@ -32,8 +23,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         "modulated, lyapunov, clipped-optimal, open-loop (tuned on the simulator and cached unless gains are given, "
         "e.g. switching:f_high=200,f_low=0), ppo:RUN (also sac/td3/a2c/ddpg, or sb3:RUN to read the algorithm from "
         "the run; RUN a frictiongym or rl-zoo3 run folder or a model .zip), module.path:Name[:key=value,...] or "
-        "file.py:Name[...] (your own controller: a factory taking (params, control_rate), or a function obs -> action).",
+        "file.py:Name[...] (your own controller: a factory taking (scenario, **options) and returning a controller, or a "
+        "function obs -> action).",
     )
+    _add_agent_arguments(p)
+    _add_scenario_arguments(p)
+    _add_budget_arguments(p)
+    _add_output_arguments(p)
+    p.set_defaults(func=run)
+
+
+def _add_agent_arguments(p: argparse.ArgumentParser) -> None:
+    """``--agents``."""
+    from frictiongym.eval.defaults import DEFAULT_AGENTS, DEFAULT_BROADBAND_AGENTS
+
     p.add_argument(
         "--agents",
         nargs="+",
@@ -42,6 +45,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         help=f"agent specs (default: {' '.join(DEFAULT_AGENTS)}; where no scenario has the single-tone excitation, "
         f"e.g. --suite broadband: {' '.join(DEFAULT_BROADBAND_AGENTS)})",
     )
+
+
+def _add_scenario_arguments(p: argparse.ArgumentParser) -> None:
+    """The scenarios: ``--env``/``--scenario``/``--suite``, the grid flags, the references."""
+    from frictiongym.eval.defaults import DEFAULT_ENV_IDS
+
     p.add_argument(
         "--env",
         nargs="+",
@@ -54,7 +63,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         nargs="*",
         default=None,
         metavar="KEY=VALUE",
-        help="keyword arguments of every env, e.g. amplitude=60 friction_model='coulomb'",
+        help="keyword arguments of every env, e.g. params.amplitude=60 params.friction_model=coulomb obs_noise=0.05",
     )
     p.add_argument(
         "--scenario",
@@ -114,6 +123,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="N",
         help="preloads F0 (paper preset; default: the preset's)",
     )
+
+
+def _add_budget_arguments(p: argparse.ArgumentParser) -> None:
+    """The evaluation settings beside the scenario (seeds, episodes, length, unmeasured start)."""
+    from frictiongym.eval.defaults import DEFAULT_EPISODE_DURATION, DEFAULT_EPISODES, DEFAULT_SEEDS, DEFAULT_TRANSIENT
+
     p.add_argument(
         "--seeds",
         nargs="+",
@@ -137,6 +152,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="S",
         help=f"start-up time not measured, s (default: {DEFAULT_TRANSIENT})",
     )
+
+
+def _add_output_arguments(p: argparse.ArgumentParser) -> None:
+    """Output folder, cache, workers, figures and the trained-model options."""
     p.add_argument(
         "--out",
         type=Path,
@@ -171,7 +190,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="VecNormalize statistics (.pkl) of the one trained model in --agents (default: found next to the model "
         "by the frictiongym, rl-zoo3 and SB3-docs conventions)",
     )
-    p.set_defaults(func=run)
 
 
 def _with_statistics(agents: list[Any], specs: list[Any], stats: str, device: str, workers: int) -> list[Any]:
@@ -198,25 +216,54 @@ def _with_statistics(agents: list[Any], specs: list[Any], stats: str, device: st
 
 def run(args: argparse.Namespace) -> int:
     from frictiongym.agents.cache import TuningCache
+    from frictiongym.eval.evaluate import evaluate
+    from frictiongym.eval.report import claimed_output
+
+    if args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    specs = _specs(args.agents)
+    settings = settings_from_args(args)
+    suite, scenarios = _scenarios_of(args)
+    agents = _agents_of(args, specs, scenarios)
+    cache_dir = cache_dir_from_args(args)
+    announce = cache_announcement("eval", cache_dir)
+    if announce is not None and args.workers > 1:  # the worker processes use it: say it now
+        print(announce, file=sys.stderr)
+        announce = None
+    cache = TuningCache(cache_dir, announce=announce)
+    # the output folder is claimed before anything is computed: earlier results are refused
+    # (unless --overwrite) and a second evaluation into the same folder at once is refused
+    with claimed_output(args.out, overwrite=args.overwrite):
+        result = evaluate(agents, scenarios, settings, cache=cache, progress=not args.no_progress, workers=args.workers)
+        paths = _report(args, result, suite)
+    if len(result.scenarios) > 1:
+        from frictiongym.eval.report import suite_summary
+
+        print()
+        print(suite_summary(result, suite))
+    print(f"wrote {len(paths)} files to {args.out}", file=sys.stderr)
+    return 0
+
+
+def _specs(agents: list[str] | None) -> list[Any]:
     from frictiongym.agents.registry import parse_spec
-    from frictiongym.agents.sb3_loader import ALGORITHMS
+
+    return [parse_spec(spec) for spec in agents or ()]
+
+
+def settings_from_args(args: argparse.Namespace) -> Any:
+    """The :class:`~frictiongym.eval.evaluate.EvalSettings` of the flags (``--quick`` first, the
+    flags given on top): how the scenarios are measured, never what they are."""
     from frictiongym.eval.defaults import (
-        DEFAULT_AGENTS,
-        DEFAULT_BROADBAND_AGENTS,
         DEFAULT_DRAWS,
-        DEFAULT_ENV_IDS,
         DEFAULT_EPISODE_DURATION,
         DEFAULT_EPISODES,
         DEFAULT_SEEDS,
         DEFAULT_TRANSIENT,
         QUICK_SETTINGS,
     )
-    from frictiongym.eval.evaluate import EvalSettings, evaluate
-    from frictiongym.eval.report import claimed_output, format_table, write_results
+    from frictiongym.eval.evaluate import EvalSettings
 
-    specs = [parse_spec(spec) for spec in args.agents or ()]
-    if args.workers < 1:
-        raise ValueError(f"--workers must be >= 1, got {args.workers}")
     base: dict[str, Any] = (
         dict(QUICK_SETTINGS)
         if args.quick
@@ -231,7 +278,7 @@ def run(args: argparse.Namespace) -> int:
         value = getattr(args, key)
         if value is not None:
             base[key] = value
-    settings = EvalSettings(
+    return EvalSettings(
         seeds=tuple(base["seeds"]),
         episodes=int(base["episodes"]),
         episode_duration=float(base["episode_duration"]),
@@ -242,77 +289,78 @@ def run(args: argparse.Namespace) -> int:
         optimum=bool(args.optimum),
         clairvoyant=not args.no_clairvoyant,
     )
-    for reserved in ("episode_duration", "max_episode_steps", "num_envs"):
-        if reserved in parse_key_values(args.env_kwargs, "--env-kwargs"):
-            raise ValueError(f"--env-kwargs cannot set {reserved}; use --episode-duration")
-    suite = None
-    if args.suite is not None:
-        from frictiongym.eval.suites import load_suite
 
-        if args.env is not None or args.scenario is not None or args.env_kwargs is not None:
-            raise ValueError("--suite brings its own scenarios; drop --env, --scenario and --env-kwargs")
-        suite = load_suite(args.suite)
-        scenarios = list(suite.scenarios)
-    else:
-        scenarios = scenarios_from_args(args, DEFAULT_ENV_IDS)
+
+def _scenarios_of(args: argparse.Namespace) -> tuple[Any, list[Any]]:
+    """The suite (or None) and the scenarios the flags name."""
+    from frictiongym.eval.defaults import DEFAULT_ENV_IDS
+
+    for reserved in ("episode_duration", "max_episode_steps", "num_envs"):
+        if reserved in parse_key_values(args.env_kwargs, "--env-kwargs", nested=True):
+            raise ValueError(f"--env-kwargs cannot set {reserved}; use --episode-duration")
+    if args.suite is None:
+        return None, scenarios_from_args(args, DEFAULT_ENV_IDS)
+    from frictiongym.eval.suites import load_suite
+
+    if args.env is not None or args.scenario is not None or args.env_kwargs is not None:
+        raise ValueError("--suite brings its own scenarios; drop --env, --scenario and --env-kwargs")
+    if any(getattr(args, k) is not None for k in ("frequency", "amplitude", "preload")):
+        raise ValueError("--suite brings its own scenarios; drop --frequency, --amplitude and --preload")
+    suite = load_suite(args.suite)
+    return suite, list(suite.scenarios)
+
+
+def _agents_of(args: argparse.Namespace, specs: list[Any], scenarios: list[Any]) -> list[Any]:
+    """The agent specs (the default baselines that fit some scenario where none are given), a
+    ``--vecnormalize`` model as its loading factory."""
+    from frictiongym.eval.defaults import DEFAULT_AGENTS, DEFAULT_BROADBAND_AGENTS
+
     if args.agents is None:  # the default: the baselines that fit some scenario
         tone = any(sc.is_tone for sc in scenarios)
         args.agents = list(DEFAULT_AGENTS if tone else DEFAULT_BROADBAND_AGENTS)
-        specs = [parse_spec(spec) for spec in args.agents]
+        specs = _specs(args.agents)
     agents: list[Any] = list(args.agents)
     if args.vecnormalize is not None:
         agents = _with_statistics(agents, specs, args.vecnormalize, args.device, args.workers)
-    cache_dir = cache_dir_from_args(args)
-    announce = cache_announcement("eval", cache_dir)
-    if announce is not None and args.workers > 1:  # the worker processes use it: say it now
-        print(announce, file=sys.stderr)
-        announce = None
-    cache = TuningCache(cache_dir, announce=announce)
-    # the output folder is claimed before anything is computed: earlier results are refused
-    # (unless --overwrite) and a second evaluation into the same folder at once is refused
-    with claimed_output(args.out, overwrite=args.overwrite):
-        result = evaluate(agents, scenarios, settings, cache=cache, progress=not args.no_progress, workers=args.workers)
-        print(format_table(result))
-        for sc in result.scenarios:
-            for a in sc.agents:
-                if a.warning and a.kind in ALGORITHMS:
-                    print(f"frictiongym eval: warning: {a.agent}: {a.warning}", file=sys.stderr)
-        # once for all scenarios (the figures of a suite are the slow part)
-        paths = write_results(
+    return agents
+
+
+def _report(args: argparse.Namespace, result: Any, suite: Any) -> list[Path]:
+    """Print the table and the trained models' warnings; write the files (figures once for all scenarios)."""
+    from frictiongym.agents.sb3_loader import ALGORITHMS
+    from frictiongym.eval.report import format_table, write_results
+
+    print(format_table(result))
+    for sc in result.scenarios:
+        for a in sc.agents:
+            if a.warning and a.kind in ALGORITHMS:
+                print(f"frictiongym eval: warning: {a.agent}: {a.warning}", file=sys.stderr)
+    return list(
+        write_results(
             result,
             args.out,
             figures=figures_possible("eval", not args.no_figures),
             suite=suite,
             all_figures=args.all_figures,
         )
-    if len(result.scenarios) > 1:
-        from frictiongym.eval.report import suite_summary
-
-        print()
-        print(suite_summary(result, suite))
-    print(f"wrote {len(paths)} files to {args.out}", file=sys.stderr)
-    return 0
+    )
 
 
 def scenarios_from_args(args: argparse.Namespace, default_env_ids: tuple[str, ...]) -> list:
-    """The scenarios of --env/--scenario x --frequency x --amplitude x --preload, --env-kwargs on top."""
+    """The scenarios of --env/--scenario x --frequency x --amplitude x --preload, --env-kwargs on
+    top: the grid of :func:`~frictiongym.eval.evaluate.make_scenarios` (one builder for both)."""
+    from frictiongym.eval.evaluate import grid_scenarios
+
     from .options import scenario_from_cli
 
+    if args.scenario is not None and args.env is not None:
+        raise ValueError("give --env or --scenario, not both")
     bases = (
         [scenario_from_cli(None, args.env_kwargs, f) for f in args.scenario]
         if args.scenario is not None
         else [scenario_from_cli(e, args.env_kwargs) for e in (args.env or default_env_ids)]
     )
-    if args.scenario is not None and args.env is not None:
-        raise ValueError("give --env or --scenario, not both")
-    out = []
-    for base in bases:
-        for f in args.frequency or [None]:
-            for a in args.amplitude or [None]:
-                for pre in args.preload or [None]:
-                    params = {k: v for k, v in (("frequency", f), ("amplitude", a), ("preload", pre)) if v is not None}
-                    try:
-                        out.append(base.replace(params=params) if params else base)
-                    except TypeError as exc:
-                        raise ValueError(str(exc)) from None
-    return out
+    try:
+        return grid_scenarios(bases, args.frequency, args.amplitude, args.preload)
+    except TypeError as exc:
+        raise ValueError(str(exc)) from None

@@ -32,7 +32,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         nargs="*",
         default=None,
         metavar="KEY=VALUE",
-        help="env keyword arguments, e.g. frequency=45 friction_model='coulomb'",
+        help="env keyword arguments, e.g. params.frequency=45 params.friction_model=coulomb",
     )
     p.add_argument(
         "--scenario",
@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     rate_arg = _rate(args.control_rate)
     if args.start not in STARTS:
         raise ValueError(f"--start must be one of {', '.join(STARTS)}, got {args.start!r}")
-    kwargs = parse_key_values(args.env_kwargs)
+    kwargs = parse_key_values(args.env_kwargs, nested=True)
     scenario = scenario_from_cli(args.env, args.env_kwargs, args.scenario)
     if rate_arg is not None:
         kwargs["control_rate"] = rate_arg

@@ -11,28 +11,44 @@ from typing import Any
 YAML_LITERALS: dict[str, Any] = {"true": True, "false": False, "null": None}
 
 
-def parse_key_values(items: list[str] | None, flag: str = "--env-kwargs") -> dict[str, Any]:
+def parse_key_values(items: list[str] | None, flag: str = "--env-kwargs", nested: bool = False) -> dict[str, Any]:
     """Parse ``key=value`` pairs (values as Python literals or YAML's true/false/null, else strings), rl-zoo style.
 
+    With ``nested``, a dotted key sets an entry of a mapping: ``params.frequency=100`` is
+    ``{"params": {"frequency": 100}}`` (the scenario's one spelling of a DamperParams field).
     Raises ``ValueError`` with a one-line message naming the malformed item."""
     result: dict[str, Any] = {}
     for item in items or []:
         key, sep, raw = item.partition("=")
-        if not sep or not key.strip() or not key.strip().isidentifier():
-            raise ValueError(f"{flag} expects key=value pairs with an identifier as key, got {item!r}")
+        key = key.strip()
+        parts = key.split(".") if nested else [key]
+        if not sep or not all(part.isidentifier() for part in parts) or len(parts) > 2:
+            what = "an identifier (or params.FIELD)" if nested else "an identifier"
+            raise ValueError(f"{flag} expects key=value pairs with {what} as key, got {item!r}")
         try:
             value: Any = ast.literal_eval(raw)
         except (ValueError, SyntaxError):
             # YAML spellings, as in the scenario and hyperparameter files
             value = YAML_LITERALS.get(raw.strip().lower(), raw)
-        result[key.strip()] = value
+        if len(parts) == 1:
+            result[key] = value
+            continue
+        inner = result.setdefault(parts[0], {})
+        if not isinstance(inner, dict):
+            raise ValueError(f"{flag}: {parts[0]} given both as a value and as {key}")
+        inner[parts[1]] = value
     return result
 
 
 def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
-    """The scenario flags every simulation-based subcommand accepts."""
+    """The scenario flags of ``simulate``: a preset or a scenario file, and the physics flags,
+    DamperParams fields that :func:`scenario_from_flags` puts in the scenario's ``params``."""
+    parser.add_argument("--preset", choices=("paper", "ideal"), default=None, help="parameter preset (default: paper)")
     parser.add_argument(
-        "--preset", choices=("paper", "ideal"), default="paper", help="parameter preset (default: paper)"
+        "--scenario",
+        default=None,
+        metavar="FILE",
+        help="a scenario file (YAML/JSON, Scenario.to_dict form) instead of --preset; the physics flags apply on top",
     )
     parser.add_argument("--frequency", type=float, default=None, help="excitation frequency in Hz (default: 80)")
     parser.add_argument("--amplitude", type=float, default=None, help="excitation amplitude F in N (default: preset's)")
@@ -48,21 +64,83 @@ def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def scenario_overrides(args: argparse.Namespace) -> dict[str, Any]:
+def physics_flags(args: argparse.Namespace) -> dict[str, Any]:
+    """The DamperParams fields the physics flags set (``--param``, ``--frequency``, ``--amplitude``,
+    ``--friction-model``): the scenario's ``params``, in SI units. A field given both ways with
+    different values is a ``ValueError``."""
     kw = parse_key_values(getattr(args, "param", None), "--param")
     for name in ("frequency", "amplitude", "friction_model"):
         value = getattr(args, name, None)
-        if value is not None:
-            kw[name] = value
+        if value is None:
+            continue
+        if name in kw and kw[name] != value:
+            flag = "--" + name.replace("_", "-")
+            raise ValueError(f"{flag} {value!r} and --param {name}={kw[name]!r} disagree; give one")
+        kw[name] = value
     return kw
 
 
-def scenario_from_cli(env_id: str | None, env_kwargs: list[str] | None, scenario_file: str | None = None) -> Any:
-    """The :class:`~frictiongym.envs.scenario.Scenario` of ``--env ID --env-kwargs K=V ...`` or of
-    ``--scenario FILE`` (with ``--env-kwargs`` on top). Bad values: ``ValueError``, one line."""
+def param_flag(items: list[str] | None, flag: str = "--param") -> dict[str, Any]:
+    """The DamperParams fields of ``--param KEY=VALUE ...`` (SI), their types checked as the
+    scenario builder checks a scenario's ``params`` (:func:`~frictiongym.envs.scenario.check_params`)."""
+    from frictiongym.envs.scenario import check_params
+
+    try:
+        return dict(check_params(parse_key_values(items, flag)))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{flag}: {exc}") from None
+
+
+def preset_physics(preset: str, items: list[str] | None, flag: str = "--param") -> Any:
+    """The DamperParams of ``preset`` with ``--param`` on top, built as a scenario's physics
+    (:meth:`~frictiongym.envs.scenario.Scenario.params`), so the same flags mean the same physics
+    in ``paper`` as in ``simulate``, ``eval`` and ``gym.make``."""
     from frictiongym.envs.scenario import Scenario
 
-    kwargs = parse_key_values(env_kwargs, "--env-kwargs")
+    params = param_flag(items, flag)
+    try:
+        return Scenario.from_kwargs(preset=preset, params=params).params
+    except TypeError as exc:
+        raise ValueError(f"{flag}: {exc}") from None
+
+
+def scenario_overrides(args: argparse.Namespace) -> dict[str, Any]:
+    """Deprecated name of :func:`physics_flags`."""
+    return physics_flags(args)
+
+
+def scenario_from_flags(args: argparse.Namespace) -> Any:
+    """The :class:`~frictiongym.envs.scenario.Scenario` of ``simulate``'s flags: ``--scenario FILE``
+    or ``--preset``, the physics flags on top, through the one scenario builder
+    (:func:`~frictiongym.envs.scenario.scenario_from_kwargs`). Bad values: ``ValueError``, one line."""
+    from frictiongym.envs.scenario import Scenario
+
+    params = physics_flags(args)
+    scenario_file = getattr(args, "scenario", None)
+    if scenario_file is not None and getattr(args, "preset", None) is not None:
+        raise ValueError("give --preset or --scenario, not both (the scenario file names its preset)")
+    try:
+        if scenario_file is not None:
+            base = Scenario.from_file(scenario_file)
+            return base.replace(params=params) if params else base
+        return Scenario.from_kwargs(preset=args.preset or "paper", params=params)
+    except TypeError as exc:  # a value of the wrong type: still the user's input
+        raise ValueError(f"--param: {exc}") from None
+
+
+def scenario_from_cli(
+    env_id: str | None,
+    env_kwargs: list[str] | None,
+    scenario_file: str | None = None,
+    params: dict[str, Any] | None = None,
+) -> Any:
+    """The :class:`~frictiongym.envs.scenario.Scenario` of ``--env ID --env-kwargs K=V ...`` or of
+    ``--scenario FILE`` (with ``--env-kwargs`` on top), with ``params`` (DamperParams fields, SI,
+    e.g. from ``eval --frequency``) merged into its ``params`` last. Every path goes through the
+    one scenario builder. Bad values: ``ValueError``, one line."""
+    from frictiongym.envs.scenario import Scenario
+
+    kwargs = parse_key_values(env_kwargs, "--env-kwargs", nested=True)
     for reserved in ("env_id", "name", "scenario"):
         if reserved in kwargs:
             raise ValueError(f"--env-kwargs cannot set {reserved}")
@@ -70,18 +148,21 @@ def scenario_from_cli(env_id: str | None, env_kwargs: list[str] | None, scenario
         # the file's own errors name the file (Scenario.from_file); only what --env-kwargs adds
         # on top is blamed on --env-kwargs
         base = Scenario.from_file(scenario_file)
-        if not kwargs:
-            return base
         try:
-            return base.replace(**kwargs)
+            base = base.replace(**kwargs) if kwargs else base
         except (TypeError, ValueError) as exc:
             raise ValueError(f"--env-kwargs (on top of --scenario {scenario_file}): {exc}") from None
-    if env_id is None:
+    elif env_id is None:
         raise ValueError("give --env ID or --scenario FILE")
+    else:
+        try:
+            base = Scenario.from_env_id(env_id, **kwargs)
+        except TypeError as exc:  # a keyword of the wrong type: still the user's input
+            raise ValueError(f"--env-kwargs: {exc}") from None
     try:
-        return Scenario.from_env_id(env_id, **kwargs)
-    except TypeError as exc:  # a keyword of the wrong type: still the user's input
-        raise ValueError(f"--env-kwargs: {exc}") from None
+        return base.replace(params=params) if params else base
+    except TypeError as exc:
+        raise ValueError(str(exc)) from None
 
 
 def figures_possible(command: str, wanted: bool = True) -> bool:

@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .options import figures_possible, parse_key_values
+from .options import figures_possible, param_flag, preset_physics
 
 if TYPE_CHECKING:  # pragma: no cover
     from frictiongym.eval.calibration import CalibrationResult
@@ -105,7 +105,8 @@ def _calibrate(args: argparse.Namespace, table_spec: str, settle: float, cycles:
     from frictiongym.eval.paper_data import load_table
 
     table = load_table(table_spec)
-    base = DamperParams(frequency=table.frequency, **parse_key_values(args.param, "--param"))
+    # the uncalibrated device (DamperParams' defaults, not a preset) at the table's frequency
+    base = DamperParams(frequency=table.frequency, **param_flag(args.param))
     fit = None if getattr(args, "fit", None) is None else parse_fit(args.fit)
     targets = (
         None
@@ -201,7 +202,6 @@ def _plot_calibration(res: CalibrationResult, path: Path) -> None:
 
 
 def run_paper(args: argparse.Namespace) -> int:
-    from frictiongym.envs.core.params import paper_params
     from frictiongym.eval.paper import (
         REMAP_TABLES,
         analytic_curve,
@@ -222,7 +222,7 @@ def run_paper(args: argparse.Namespace) -> int:
         params = res.params
         extra["calibration"] = res.as_dict()
     else:
-        params = paper_params(**parse_key_values(args.param, "--param"))
+        params = preset_physics("paper", args.param)
     extra["params"] = params_dict(params)
     curve = analytic_curve(params)
     print(

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from .options import add_scenario_arguments, scenario_overrides
+from .options import add_scenario_arguments, scenario_from_flags
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -33,7 +33,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="FILE.csv",
         help="write a synthetic rig recording (CSV + YAML side file) instead of the steady-state table",
     )
-    r.add_argument("--scenario", default=None, metavar="FILE", help="scenario file of the recorded physics")
     r.add_argument("--duration", type=float, default=1.0, help="record length in s (default 1)")
     r.add_argument("--sample-rate", type=float, default=10_000.0, help="sampling rate in Hz (default 10000)")
     r.add_argument(
@@ -65,20 +64,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def record(args: argparse.Namespace) -> int:
     """``simulate --record``: a synthetic recording of the scenario's physics."""
-    from frictiongym.envs.core import make_params
-    from frictiongym.envs.scenario import Scenario
     from frictiongym.eval.recording import synthesize, true_params_dict, write_recording
 
     from .options import parse_key_values
 
-    if args.scenario is not None:
-        sc = Scenario.from_file(args.scenario)
-        over = scenario_overrides(args)
-        params = sc.params.replace(**over) if over else sc.params
-        source = {"scenario_file": args.scenario}
-    else:
-        params = make_params(args.preset, **scenario_overrides(args))
-        source = {"preset": args.preset}
+    params = scenario_from_flags(args).params
+    source = {"scenario_file": args.scenario} if args.scenario is not None else {"preset": args.preset or "paper"}
     noise = parse_key_values(args.noise, "--noise") if args.noise is not None else None
     quant = parse_key_values(args.quantization, "--quantization") if args.quantization is not None else None
     rec = synthesize(
@@ -103,11 +94,11 @@ def record(args: argparse.Namespace) -> int:
 def run(args: argparse.Namespace) -> int:
     if args.record is not None:
         return record(args)
-    from frictiongym.envs.core import make_params
     from frictiongym.envs.core.analytic import analytic_optimum, analytic_power_at_normal_force
     from frictiongym.envs.core.steady_state import DEFAULT_MEASURE_CYCLES, DEFAULT_SETTLE_TIME, steady_state
 
-    params = make_params(args.preset, **scenario_overrides(args))
+    scenario = scenario_from_flags(args)
+    params = scenario.params
     if args.normal_force is not None:
         command = params.command_for_normal_force(args.normal_force)
     elif args.voltage is not None:
@@ -125,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
     ss = steady_state(params, command, settle, cycles)
     opt = analytic_optimum(params)
     result = {
-        "preset": args.preset,
+        "preset": scenario.preset,
         "frequency_hz": params.frequency,
         "amplitude_n": params.amplitude,
         "friction_model": params.friction_model,
@@ -162,7 +153,9 @@ def run(args: argparse.Namespace) -> int:
         ("P_dis harmonic balance, Eq. 13 (W)", f"{result['analytic_p_dis_w']:.3f}"),
     ]
     width = max(len(k) for k, _ in rows)
-    print(f"frictiongym simulate: {args.preset} preset, {params.friction_model}, settle {settle:g} s, {cycles} cycles")
+    print(
+        f"frictiongym simulate: {scenario.preset} preset, {params.friction_model}, settle {settle:g} s, {cycles} cycles"
+    )
     for k, v in rows:
         print(f"  {k:<{width}}  {v:>10}")
     return 0
