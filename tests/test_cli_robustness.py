@@ -77,7 +77,7 @@ BAD_INPUT = {
     "train_env_kwargs_no_equals": (["train", "--env-kwargs", "frequency"], "--env-kwargs"),
     "train_env_kwargs_not_identifier": (["train", "--env-kwargs", "1x=2"], "--env-kwargs"),
     "train_env_kwargs_unknown_key": (["train", "--env-kwargs", "foo=1"], "foo"),
-    "train_env_kwargs_bad_value": (["train", "--env-kwargs", "frequency=-5"], "frequency"),
+    "train_env_kwargs_bad_value": (["train", "--env-kwargs", "params.frequency=-5"], "frequency"),
     "train_env_kwargs_inf_param": (["train", "--env-kwargs", "params={'stiffness': 1e999}"], "stiffness"),
     "train_env_kwargs_params_not_literal": (["train", "--env-kwargs", "params={'mass': float('nan')}"], "params"),
     "train_env_kwargs_zero_mass": (["train", "--env-kwargs", "params={'mass': 0.0}"], "mass"),

@@ -229,7 +229,7 @@ def test_reward_is_the_ledger_friction_power_and_the_ledger_closes() -> None:
 
 
 def test_analytic_reward_normalization() -> None:
-    kw = {"frequency": 70.0, "amplitude": 60.0}
+    kw = {"params": {"frequency": 70.0, "amplitude": 60.0}}
     plain = gym.make("frictiongym/FrictionDamperIdeal-v0", **kw)
     norm = gym.make("frictiongym/FrictionDamperIdeal-v0", reward_normalization="analytic", **kw)
     plain.reset(seed=1)
@@ -245,10 +245,16 @@ def test_make_accepts_every_documented_kwarg() -> None:
     env = gym.make(
         "frictiongym/FrictionDamper-v0",
         preset="paper",
-        frequency=100.0,
-        amplitude=70.0,
-        friction_model="coulomb",
-        params={"preload": 95.0, "mu_c": 0.45, "mu_s": 0.6, "amp_bandwidth": 2000.0, "amp_slew_rate": 1e5},
+        params={
+            "frequency": 100.0,
+            "amplitude": 70.0,
+            "friction_model": "coulomb",
+            "preload": 95.0,
+            "mu_c": 0.45,
+            "mu_s": 0.6,
+            "amp_bandwidth": 2000.0,
+            "amp_slew_rate": 1e5,
+        },
         control_rate=4000.0,
         episode_duration=0.01,
         reward_normalization="analytic",
@@ -301,7 +307,7 @@ def test_reset_options_set_the_excitation() -> None:
         ({"randomize": {"frequency": (-5.0, 30.0)}}, "frequency"),
         ({"preset": "lab"}, "preset"),
         ({"params": {"mass": 0.0}}, "mass"),
-        ({"frequency": float("nan")}, "frequency"),
+        ({"params": {"frequency": float("nan")}}, "frequency"),
         ({"render_mode": "ansi"}, "render_mode"),
     ],
 )

@@ -34,6 +34,7 @@ from frictiongym.envs.excitation import (
     load_record,
     realize,
 )
+from frictiongym.envs.make import make_env
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import F_SCALE
 
@@ -110,9 +111,8 @@ def test_ledger_closes_on_every_family(family: str, model: str, record_path: str
     viscous and contact dissipation and the stored energy to round-off."""
     env = gym.make(
         "frictiongym/FrictionDamperIdeal-v0",
-        friction_model=model,
         excitation=_specs(record_path)[family],
-        params={"amp_bandwidth": 1000.0, "amp_slew_rate": 1e5},
+        params={"friction_model": model, "amp_bandwidth": 1000.0, "amp_slew_rate": 1e5},
     )
     env.reset(seed=5)
     rng = np.random.default_rng(0)
@@ -307,7 +307,7 @@ def test_record_loading_errors_name_the_file(tmp_path: Path) -> None:
         realize(spec, np.random.default_rng(0), RATE, STEPS)
     assert str(short) in str(err.value)
     with pytest.raises(ValueError, match="shorter than the episode"):
-        Scenario.from_kwargs(preset="ideal", excitation={"kind": "record", "path": str(short)}).make_env().reset(seed=0)
+        make_env(Scenario.from_kwargs(preset="ideal", excitation={"kind": "record", "path": str(short)})).reset(seed=0)
 
 
 def test_record_is_resampled_linearly(record_path: str) -> None:
@@ -412,7 +412,7 @@ def test_broadband_suite_has_one_scenario_per_family_and_runs() -> None:
     assert set(kinds) == {"tones", "band", "ou", "sweep", "transient", "record"}
     assert {s.preset for s in suite.scenarios} == {"ideal"}
     for sc in suite.scenarios:
-        env = sc.make_env()
+        env = make_env(sc)
         env.reset(seed=0)
         powers = [env.step(np.array([-0.6], np.float32))[4]["p_dis"] for _ in range(40)]
         assert max(powers) > 0.0 or sc.excitation.kind == "transient"

@@ -4,6 +4,7 @@ references per scenario (and per draw), caches keyed by scenario and code, suite
 from __future__ import annotations
 
 import json
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -12,8 +13,10 @@ import yaml
 from frictiongym.agents import cache as cache_mod
 from frictiongym.agents.cache import TuningCache, cache_key
 from frictiongym.agents.tuning import QUICK_SETUP, cached, tuning_scenario
+from frictiongym.envs.make import make_env, make_vec
 from frictiongym.envs.registration import ENV_IDS
-from frictiongym.envs.scenario import Scenario
+from frictiongym.envs.scenario import Scenario, ScenarioKeywordWarning, scenario_from_kwargs
+from frictiongym.envs.vector import FrictionDamperVectorEnv
 from frictiongym.eval.evaluate import EvalSettings, evaluate, evaluate_agent
 from frictiongym.eval.suites import load_suite, packaged_suites, suite_from_dict
 
@@ -25,8 +28,7 @@ RANDOM = "frictiongym/FrictionDamperRandom-v0"
 #: keywords that exercise every path: a params override whose sigma1 must be derived (mass),
 #: observation options and a random start
 KW = {
-    "params": {"mass": 0.3, "mu_c": 0.45},
-    "frequency": 70.0,
+    "params": {"mass": 0.3, "mu_c": 0.45, "frequency": 70.0},
     "obs_noise": 0.05,
     "start": "random",
     "full_state": True,
@@ -55,27 +57,33 @@ def _rollout_vec(venv, steps: int = 60) -> np.ndarray:
 def test_every_path_gives_bit_identical_trajectories(tmp_path):
     ref = _rollout_single(gym.make(IDEAL, **KW))
     sc = Scenario.from_env_id(IDEAL, **KW)
-    assert np.array_equal(ref, _rollout_single(sc.make_env()))
+    assert np.array_equal(ref, _rollout_single(make_env(sc)))
     assert np.array_equal(
         ref, _rollout_vec(gym.make_vec(IDEAL, num_envs=1, vectorization_mode="vector_entry_point", **KW))
     )
-    assert np.array_equal(ref, _rollout_vec(sc.make_vec(1)))
+    assert np.array_equal(ref, _rollout_vec(make_vec(sc, 1)))
     # the CLI's --env-kwargs
     cli = scenario_from_cli(
         IDEAL,
-        ["params={'mass': 0.3, 'mu_c': 0.45}", "frequency=70.0", "obs_noise=0.05", "start='random'", "full_state=True"],
+        [
+            "params={'mass': 0.3, 'mu_c': 0.45}",
+            "params.frequency=70.0",
+            "obs_noise=0.05",
+            "start='random'",
+            "full_state=True",
+        ],
     )
     assert cli == sc
-    assert np.array_equal(ref, _rollout_single(cli.make_env()))
+    assert np.array_equal(ref, _rollout_single(make_env(cli)))
     # scenario files, YAML and JSON
     (tmp_path / "s.yml").write_text(yaml.safe_dump(sc.to_dict()))
     (tmp_path / "s.json").write_text(json.dumps(sc.to_dict()))
     for name in ("s.yml", "s.json"):
         from_file = Scenario.from_file(tmp_path / name)
         assert from_file == sc and hash(from_file) == hash(sc)
-        assert np.array_equal(ref, _rollout_single(from_file.make_env()))
+        assert np.array_equal(ref, _rollout_single(make_env(from_file)))
     # reset options: the same physics changes given per episode
-    base = gym.make(IDEAL, frequency=70.0, obs_noise=0.05, start="random", full_state=True)
+    base = gym.make(IDEAL, params={"frequency": 70.0}, obs_noise=0.05, start="random", full_state=True)
     assert np.array_equal(ref, _rollout_single(base, options={"params": {"mass": 0.3, "mu_c": 0.45}}))
 
 
@@ -89,17 +97,71 @@ def test_params_derivation_is_the_same_on_every_path():
 
 
 def test_keywords_are_merged_or_rejected_never_dropped():
-    sc = Scenario.from_kwargs(preset="ideal", params={"mass": 0.3}, frequency=60.0)
+    # the old top-level spellings still work for one release, each with a warning naming the new one
+    with pytest.warns(ScenarioKeywordWarning, match=r"write params=\{'frequency': 60.0\}"):
+        sc = Scenario.from_kwargs(preset="ideal", params={"mass": 0.3}, frequency=60.0)
+    assert sc == Scenario.from_kwargs(preset="ideal", params={"mass": 0.3, "frequency": 60.0})
     assert sc.params.mass == 0.3 and sc.params.frequency == 60.0
-    with pytest.raises(ValueError, match="frequency given twice"):
+    with pytest.raises(ValueError, match="frequency given twice"), pytest.warns(ScenarioKeywordWarning):
         Scenario.from_kwargs(preset="ideal", params={"frequency": 50.0}, frequency=60.0)
     whole = Scenario.from_kwargs(preset="ideal").params.replace(mass=0.4)
-    merged = Scenario.from_kwargs(params=whole, amplitude=80.0)  # the same value: no conflict
+    with pytest.warns(ScenarioKeywordWarning) as caught:
+        merged = Scenario.from_kwargs(params=whole, amplitude=80.0)  # the same value: no conflict
+    assert sorted(str(w.message).split()[2].split("=")[0] for w in caught) == ["amplitude", "params"]
     assert merged.params.mass == 0.4 and merged.params.amplitude == 80.0 and merged.params.actuator == "ideal"
-    with pytest.raises(ValueError, match="amplitude given twice"):
+    with pytest.raises(ValueError, match="amplitude given twice"), pytest.warns(ScenarioKeywordWarning):
         Scenario.from_kwargs(params=whole, amplitude=70.0)
     with pytest.raises(ValueError, match="scenario= or keyword"):
         gym.make(IDEAL, scenario=sc)
+
+
+def test_one_spelling_per_field_on_every_way_in(tmp_path):
+    new = Scenario.from_env_id(IDEAL, params={"frequency": 60.0, "amplitude": 70.0, "friction_model": "coulomb"})
+    old = {"frequency": 60.0, "amplitude": 70.0, "friction_model": "coulomb"}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ScenarioKeywordWarning)  # the one spelling never warns
+        assert scenario_from_kwargs(preset="ideal", params=new.env_kwargs()["params"]) == new.replace(env_id=None)
+        assert Scenario.from_dict(new.to_dict()) == new
+        assert Scenario.from_env_id(IDEAL).replace(params={"frequency": 60.0}).params.frequency == 60.0
+    # every old way in gives the same scenario, with a warning
+    for build in (
+        lambda: gym.make(IDEAL, **old).unwrapped.scenario,
+        lambda: gym.make_vec(IDEAL, num_envs=1, vectorization_mode="vector_entry_point", **old).scenario,
+        lambda: Scenario.from_env_id(IDEAL, **old),
+        lambda: Scenario.from_env_id(IDEAL).replace(**old),
+        lambda: Scenario.from_dict({"env_id": IDEAL, **old}),
+        lambda: scenario_from_cli(IDEAL, [f"{k}={v!r}" for k, v in old.items()]),
+    ):
+        with pytest.warns(ScenarioKeywordWarning) as caught:
+            assert build() == new
+        assert len(caught) == 3 and all("write params={" in str(w.message) for w in caught)
+    # the warning points at the user's line, not at frictiongym's or gymnasium's internals
+    with pytest.warns(ScenarioKeywordWarning) as caught:
+        gym.make(IDEAL, frequency=60.0)
+    assert caught[0].filename == __file__
+    with pytest.raises(TypeError, match="unknown scenario keyword"):
+        Scenario.from_kwargs(frequencies=60.0)
+
+
+def test_the_scenario_builds_no_env_and_the_old_builders_warn():
+    import ast
+    import inspect
+
+    import frictiongym.envs.scenario as scenario_module
+
+    tree = ast.parse(inspect.getsource(scenario_module))
+    top = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
+    assert not any(getattr(n, "module", "") in ("friction_damper", "vector", "make") for n in top)
+    # the function-local imports left are the deprecated conveniences, each saying why
+    for line in inspect.getsource(scenario_module).splitlines():
+        if line.strip().startswith("from .make import"):
+            assert "# import-cycle-ok:" in line
+    sc = Scenario.from_env_id(IDEAL)
+    with pytest.warns(DeprecationWarning, match="envs.make.make_env"):
+        env = sc.make_env()
+    with pytest.warns(DeprecationWarning, match="envs.make.make_vec"):
+        venv = sc.make_vec(2)
+    assert env.scenario == make_env(sc).scenario == venv.scenario == make_vec(sc, 2).scenario == sc
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
@@ -123,13 +185,13 @@ def test_episode_duration_sets_the_episode_length_on_every_id(env_id):
 def test_tuning_sees_exactly_the_evaluated_env(monkeypatch):
     sc = Scenario.from_env_id(IDEAL, obs_noise=0.02, start="random", control_rate=1000.0)
     seen: list[Scenario] = []
-    real = Scenario.make_vec
+    real = FrictionDamperVectorEnv.__init__
 
-    def spy(self, num_envs, **kw):
-        seen.append(self)
-        return real(self, num_envs, **kw)
+    def spy(self, *args, **kw):
+        real(self, *args, **kw)
+        seen.append(self.scenario)
 
-    monkeypatch.setattr(Scenario, "make_vec", spy)
+    monkeypatch.setattr(FrictionDamperVectorEnv, "__init__", spy)
     evaluate(["switching"], [sc], QUICK, cache=TuningCache())
     assert seen, "no env was built"
     tuned = tuning_scenario(sc, QUICK_SETUP)
