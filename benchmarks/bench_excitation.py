@@ -30,6 +30,7 @@ import time
 import numpy as np
 from _results import start, write
 from frictiongym.envs.excitation import realize, step_forces
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.scenario import Scenario
 from frictiongym.eval.suites import load_suite
 
@@ -37,7 +38,7 @@ import frictiongym
 
 
 def vector_rate(sc: Scenario, num_envs: int, steps: int, repeats: int) -> float:
-    venv = sc.make_vec(num_envs)
+    venv = make_vec(sc, num_envs)
     actions = np.zeros((num_envs, 1), np.float32)
 
     def run() -> float:

@@ -20,6 +20,7 @@ from frictiongym.agents.adapters import as_agent
 from frictiongym.agents.sb3_loader import load_vecnormalize
 from frictiongym.envs.core.params import DamperParams
 from frictiongym.envs.excitation import load_record
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.scenario import Scenario
 from frictiongym.eval.suites import load_suite
 from frictiongym.train.sweep import load_study
@@ -62,9 +63,9 @@ cases = [
     ("reset options={'params': 'mass'}", lambda: gym.make(IDEAL).reset(options={"params": "mass"})),
     ("reset options={'params': {'dt': 1e-5}}", lambda: gym.make(IDEAL).reset(options={"params": {"dt": 1e-5}})),
     ("reset options={'bogus': 1}", lambda: gym.make(IDEAL).reset(options={"bogus": 1})),
-    ("vector reset seed='a'", lambda: Scenario.from_env_id(IDEAL).make_vec(2).reset(seed="a")),
-    ("vector reset seed=[1]", lambda: Scenario.from_env_id(IDEAL).make_vec(2).reset(seed=[1])),
-    ("vector reset seed=-1", lambda: Scenario.from_env_id(IDEAL).make_vec(2).reset(seed=-1)),
+    ("vector reset seed='a'", lambda: make_vec(Scenario.from_env_id(IDEAL), 2).reset(seed="a")),
+    ("vector reset seed=[1]", lambda: make_vec(Scenario.from_env_id(IDEAL), 2).reset(seed=[1])),
+    ("vector reset seed=-1", lambda: make_vec(Scenario.from_env_id(IDEAL), 2).reset(seed=-1)),
     ("Scenario.from_dict unknown key", lambda: Scenario.from_dict({"env_id": IDEAL, "frequncy": 50})),
     ("Scenario.from_env_id unknown id", lambda: Scenario.from_env_id("nope/Nope-v0")),
 ]
@@ -102,7 +103,7 @@ def _file(name: str, data: str | bytes) -> Path:
 
 
 def vec_action(shape: tuple[int, ...], dtype: object = np.float64) -> None:
-    v = Scenario.from_env_id(IDEAL).make_vec(4)
+    v = make_vec(Scenario.from_env_id(IDEAL), 4)
     v.reset(seed=0)
     v.step(np.zeros(shape, dtype))
 

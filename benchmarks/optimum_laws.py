@@ -24,6 +24,7 @@ from frictiongym.agents.optimum import find_optimum
 from frictiongym.agents.registry import make_agent
 from frictiongym.envs.core.certificates import passive_ceiling
 from frictiongym.envs.core.params import make_params
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.rollout import episode_steps, run_episodes
 from frictiongym.envs.scenario import Scenario
 
@@ -39,7 +40,7 @@ OUT = result_path("optimum_laws")
 
 
 def measure(agent, params, seeds: int, duration: float, transient: float) -> float:
-    venv = agent.scenario.replace(episode_duration=duration).make_vec(seeds)
+    venv = make_vec(agent.scenario.replace(episode_duration=duration), seeds)
     steps, skip = episode_steps(duration, transient, RATE)
     r = run_episodes(venv, lambda o, s, e: agent.predict(o, s, e, deterministic=True), steps, skip, list(range(seeds)))
     venv.close()

@@ -21,6 +21,7 @@ import numpy as np
 from _results import start, write
 from frictiongym.agents.clipped_optimal import LuGreClippedOptimalAgent
 from frictiongym.envs.core.certificates import passive_ceiling, tone_window_ceiling
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.rollout import episode_steps, run_episodes
 from frictiongym.envs.scenario import Scenario
 
@@ -51,7 +52,7 @@ def store_then_release(frequency: float) -> dict[str, Any]:
             return -np.ones((obs.shape[0], 1), np.float32), j + 1
         return law.predict(obs, None, start, deterministic=True)[0], j + 1
 
-    venv = sc.replace(episode_duration=0.5).make_vec(8)
+    venv = make_vec(sc.replace(episode_duration=0.5), 8)
     r = run_episodes(venv, policy, steps, skip, list(range(8)))
     row = _row("store-then-release", frequency, sc, venv, r, 0.1, 0.5)
     venv.close()
@@ -64,7 +65,7 @@ def cem(frequency: float, generations: int = 12) -> dict[str, Any]:
     blocks, pop, elite = steps // 5, 24, 6
     rng = np.random.default_rng(0)
     mean, std = np.zeros(blocks), np.ones(blocks)
-    venv = sc.replace(episode_duration=0.1).make_vec(pop)
+    venv = make_vec(sc.replace(episode_duration=0.1), pop)
     rows = []
     for _ in range(generations):
         plans = np.clip(mean + std * rng.standard_normal((pop, blocks)), -1.0, 1.0)

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from frictiongym.envs.make import make_env
 
 pytest.importorskip("stable_baselines3")
 import torch  # noqa: E402
@@ -519,7 +520,7 @@ def test_unsupported_policies_are_refused_naming_the_part(tmp_path: Path) -> Non
         pass
 
     sc = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0")
-    env = sc.make_env()
+    env = make_env(sc)
     cases = [
         (PPO("MlpPolicy", env, policy_kwargs={"features_extractor_class": MyExtractor}, device="cpu"), "MyExtractor"),
         (PPO("MlpPolicy", env, policy_kwargs={"activation_fn": torch.nn.GELU}, device="cpu"), "GELU"),

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from frictiongym.agents.sb3_loader import algorithm_class
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv
 from frictiongym.envs.scenario import Scenario
 from frictiongym.train import trainer
@@ -128,7 +129,7 @@ def test_resume_without_the_normalization_statistics_is_an_error(tmp_path):
 
 # ---------------------------------------------------------------------------- seeds and the SB3 adapter
 def _episodes(seed_arg) -> np.ndarray:
-    venv = Scenario.from_env_id(ENV, obs_noise=0.1, start="random").make_vec(3)
+    venv = make_vec(Scenario.from_env_id(ENV, obs_noise=0.1, start="random"), 3)
     obs, _ = venv.reset(seed=seed_arg)
     rows = [obs]
     for j in range(30):

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from frictiongym.envs.core.analytic import best_viscous_damper, power_bound
 from frictiongym.envs.friction_damper import FrictionDamperEnv
+from frictiongym.envs.make import make_env, make_vec
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import (
     FREQUENCY_NAME,
@@ -40,7 +41,7 @@ SUITE_FREQUENCIES = (20.0, 30.0, 44.0, 60.0, 80.0, 100.0, 120.0, 160.0, 200.0)
 
 
 def _rollout(scenario: Scenario, action: float, seed: int = 0) -> tuple[np.ndarray, np.ndarray, list[dict]]:
-    env = scenario.make_env()
+    env = make_env(scenario)
     obs, _ = env.reset(seed=seed)
     a = np.array([action], np.float32)
     observations, rewards, infos = [obs], [], []
@@ -162,7 +163,7 @@ def test_adaptive_range_keeps_x_v_a_of_order_one_across_the_suite(preset: str) -
 
 def test_adaptive_scales_follow_each_episode_of_a_randomized_scenario() -> None:
     sc = Scenario.from_kwargs(preset="ideal", randomize={"frequency": [20, 200], "amplitude": [40, 100]}, **GENERALIST)
-    env = sc.make_env()
+    env = make_env(sc)
     for seed in range(4):
         env.reset(seed=seed)
         p = env.params
@@ -184,7 +185,7 @@ def test_frequency_entry_is_log10_of_f_over_80_hz(full_state: bool) -> None:
         assert frequency_feature(f) == pytest.approx(math.log10(f / 80.0), rel=1e-14)
     # a randomized scenario shows each episode's own frequency
     sc = Scenario.from_kwargs(preset="ideal", randomize={"frequency": [20, 200]}, obs_frequency=True)
-    env = sc.make_env()
+    env = make_env(sc)
     seen = []
     for seed in range(5):
         obs, _ = env.reset(seed=seed)
@@ -336,7 +337,7 @@ def test_options_travel_with_a_saved_model_into_its_evaluation(tmp_path: Path) -
     res = evaluate_agent(agent, suite_scenario, settings, reference_power=(1.0, 1.0))
     assert np.isfinite(res.power.mean) and res.description["observation"] == agent.observation_options()
     # the observation it got: the generalist's, built from the suite scenario (what the model predicts on)
-    venv = suite_scenario.replace(**agent.observation_options()).make_vec(1)
+    venv = make_vec(suite_scenario.replace(**agent.observation_options()), 1)
     obs, _ = venv.reset(seed=0)
     assert obs.shape == (1, 8) and obs[0, -1] == np.float32(frequency_feature(44.0))
     agent.predict(obs, deterministic=True)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.scenario import Scenario
 
 import frictiongym
@@ -14,7 +15,7 @@ IDEAL = frictiongym.ENV_IDS[1]
 
 # ---------------------------------------------------------------------- actions
 def test_vector_env_refuses_a_misshapen_action_instead_of_reshaping_it() -> None:
-    venv = Scenario.from_env_id(IDEAL).make_vec(4)
+    venv = make_vec(Scenario.from_env_id(IDEAL), 4)
     venv.reset(seed=0)
     with pytest.raises(ValueError, match=r"shape \(4, 1\) or \(4,\), got \(2, 2\)"):
         venv.step(np.zeros((2, 2)))
@@ -23,7 +24,7 @@ def test_vector_env_refuses_a_misshapen_action_instead_of_reshaping_it() -> None
 
 
 def test_complex_actions_are_refused_not_taken_as_their_real_part() -> None:
-    venv = Scenario.from_env_id(IDEAL).make_vec(2)
+    venv = make_vec(Scenario.from_env_id(IDEAL), 2)
     venv.reset(seed=0)
     with pytest.raises(ValueError, match="real"):
         venv.step(np.array([[0.5 + 1j], [0.0]]))

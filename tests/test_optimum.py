@@ -19,6 +19,7 @@ from frictiongym.envs.core.certificates import (
     passive_ceiling,
 )
 from frictiongym.envs.core.params import DamperParams, ideal_params
+from frictiongym.envs.make import make_env, make_vec
 from frictiongym.envs.scenario import Scenario
 
 pytestmark = pytest.mark.slow  # the search (CMA-ES) and its certificates
@@ -173,7 +174,7 @@ def test_lugre_aware_clipped_optimal_at_resonance():
     got = {}
     for cls in (ClippedOptimalAgent, LuGreClippedOptimalAgent):
         agent = cls(S(p), tune=False)  # the matched gains
-        venv = S(p).replace(episode_duration=0.6).make_vec(1)
+        venv = make_vec(S(p).replace(episode_duration=0.6), 1)
         steps, skip = episode_steps(0.6, 0.4, 2000.0)
         r = run_episodes(venv, lambda o, s, e, a=agent: a.predict(o, s, e, deterministic=True), steps, skip, [0])
         venv.close()
@@ -244,7 +245,7 @@ def test_the_best_known_agent_plays_its_programmes_at_any_steps_per_period(frequ
     r = agent.result
     lay = opt._layout(sc, opt.QUICK_SETTINGS)
     steps = lay.settle_steps + lay.measure_steps
-    env = sc.replace(episode_duration=(steps + 1) / sc.control_rate).make_env()
+    env = make_env(sc.replace(episode_duration=(steps + 1) / sc.control_rate))
     assert isinstance(env, gym.Env)
     played = []
     for theta, scored in zip(r.offsets, r.power_offsets, strict=True):

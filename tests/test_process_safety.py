@@ -17,8 +17,9 @@ FORK = """
 import os, sys
 import numpy as np
 import frictiongym
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.scenario import Scenario
-venv = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0").make_vec(128)
+venv = make_vec(Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0"), 128)
 venv.reset(seed=0)
 venv.step(np.zeros((128, 1)))
 pid = os.fork()

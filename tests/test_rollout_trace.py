@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.rollout import run_episodes
 from frictiongym.envs.scenario import Scenario
 
@@ -18,7 +19,7 @@ def _policy(obs: np.ndarray, state: object, start: np.ndarray) -> tuple[np.ndarr
 @pytest.mark.parametrize("model", ["lugre", "coulomb"])
 def test_substep_replay_meets_the_control_rate_samples(model: str) -> None:
     scenario = Scenario.from_env_id("frictiongym/FrictionDamper-v0", friction_model=model, episode_duration=0.05)
-    venv = scenario.make_vec(3)
+    venv = make_vec(scenario, 3)
     steps, n_sub = scenario.episode_steps, scenario.n_sub
     res = run_episodes(venv, _policy, steps, steps // 2, seeds=[4, 5, 6], trace_rows=[0, 2])
     sub, tr = res.substeps, res.trace
@@ -40,7 +41,7 @@ def test_substep_replay_meets_the_control_rate_samples(model: str) -> None:
 
 def test_untraced_rollouts_carry_no_substeps() -> None:
     scenario = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", episode_duration=0.01)
-    res = run_episodes(scenario.make_vec(2), _policy, scenario.episode_steps, 5, seeds=[0, 1])
+    res = run_episodes(make_vec(scenario, 2), _policy, scenario.episode_steps, 5, seeds=[0, 1])
     assert res.substeps == {} and res.trace == {}
 
 
@@ -51,7 +52,7 @@ def test_substep_replay_follows_a_sampled_excitation() -> None:
         excitation={"kind": "band", "centre": 45.0, "bandwidth": 20.0, "rms": 40.0},
     )
     steps, n_sub = scenario.episode_steps, scenario.n_sub
-    res = run_episodes(scenario.make_vec(2), _policy, steps, steps // 2, seeds=[1, 2], trace_rows=[1])
+    res = run_episodes(make_vec(scenario, 2), _policy, steps, steps // 2, seeds=[1, 2], trace_rows=[1])
     sub, tr = res.substeps, res.trace
     ends = slice(n_sub - 1, None, n_sub)
     np.testing.assert_allclose(sub["x"][ends], tr["x"], rtol=1e-9, atol=1e-15)

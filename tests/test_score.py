@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from frictiongym.agents.clipped_optimal import LuGreClippedOptimalAgent
 from frictiongym.envs.core.certificates import tone_window_ceiling
+from frictiongym.envs.make import make_vec
 from frictiongym.envs.rollout import episode_steps, run_episodes, window_score
 from frictiongym.envs.scenario import Scenario
 
@@ -58,7 +59,7 @@ def test_store_then_release_scores_below_the_ceiling(frequency):
             return -np.ones((obs.shape[0], 1), np.float32), j + 1
         return law.predict(obs, None, start, deterministic=True)[0], j + 1
 
-    venv = sc.replace(episode_duration=duration).make_vec(4)
+    venv = make_vec(sc.replace(episode_duration=duration), 4)
     r = run_episodes(venv, store_then_release, steps, skip, [0, 1, 2, 3])
     ceiling = window_ceilings(venv, transient, duration)
     venv.close()
@@ -109,7 +110,7 @@ def test_a_score_maximizing_search_stays_below_the_ceiling(frequency):
     blocks, pop, elite = steps // 5, 24, 6
     rng = np.random.default_rng(0)
     mean, std = np.zeros(blocks), np.ones(blocks)
-    venv = sc.replace(episode_duration=duration).make_vec(pop)
+    venv = make_vec(sc.replace(episode_duration=duration), pop)
     best = -math.inf
     for _ in range(6):
         plans = np.clip(mean + std * rng.standard_normal((pop, blocks)), -1.0, 1.0)

@@ -30,13 +30,18 @@ def parse_key_values(items: list[str] | None, flag: str = "--env-kwargs", nested
         except (ValueError, SyntaxError):
             # YAML spellings, as in the scenario and hyperparameter files
             value = YAML_LITERALS.get(raw.strip().lower(), raw)
-        if len(parts) == 1:
+        if len(parts) == 1 and not (nested and isinstance(value, dict) and isinstance(result.get(key), dict)):
             result[key] = value
             continue
-        inner = result.setdefault(parts[0], {})
+        # a dotted key, or a whole mapping after dotted keys: merged, a field never given twice
+        outer, entries = (parts[0], {parts[1]: value}) if len(parts) == 2 else (key, value)
+        inner = result.setdefault(outer, {})
         if not isinstance(inner, dict):
-            raise ValueError(f"{flag}: {parts[0]} given both as a value and as {key}")
-        inner[parts[1]] = value
+            raise ValueError(f"{flag}: {outer} given both as a value and as {key}")
+        twice = sorted(k for k in entries if k in inner)
+        if twice:
+            raise ValueError(f"{flag}: {outer}.{twice[0]} given twice")
+        inner.update(entries)
     return result
 
 
