@@ -143,7 +143,8 @@ MAX_X0 = 0.1
 MAX_V0 = 50.0
 #: Options ``reset(options=...)`` accepts.
 RESET_OPTIONS = ("frequency", "amplitude", "phase", "params", "x0", "v0")
-#: Keyword arguments of :meth:`Scenario.from_kwargs` (and so of the envs).
+#: Keyword arguments of :func:`scenario_from_kwargs` (and so of the envs and scenario files), one
+#: spelling per field; :data:`DEPRECATED_KWARGS` are accepted besides them for one release.
 SCENARIO_KWARGS = (
     "preset",
     "params",
