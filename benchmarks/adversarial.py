@@ -152,7 +152,10 @@ def attack(
     if not 0.0 <= transient < duration:
         raise ValueError(f"transient must lie in [0, duration={duration:g}) s, got {transient!r}")
     env = FrictionDamperEnv(
-        preset=preset, frequency=frequency, control_rate=control_rate, friction_model=friction_model, full_state=True
+        preset=preset,
+        params={"frequency": frequency, "friction_model": friction_model},
+        control_rate=control_rate,
+        full_state=True,
     )
     policy = policies(control_rate)[policy_name]
     rng = np.random.default_rng(seed)
