@@ -2,7 +2,7 @@
 #
 #   make install test     set up (the train, test and export extras, CPU torch) and run the full suite
 #   make test-fast        the fast subset (-m "not slow"): under a minute with a warm numba cache
-#   make ci               format-check, lint, types, imports, test, then the docs site (fresh
+#   make ci               format-check, lint, types, imports, structure, test, then the docs site (fresh
 #                         venv), the notebook and video extras, the wheel installed in a fresh
 #                         venv, and the zoo, torch-free core, Python 3.10/3.13, Ray and RLlib jobs
 #
@@ -34,7 +34,7 @@ OTHER_PYTHONS := 3.10 3.13
 PYTHONS_TESTS := tests/test_envs.py tests/test_scenario.py tests/test_kernel_vector.py tests/test_energy.py \
 	tests/test_agents.py tests/test_params.py tests/test_analytic.py
 
-.PHONY: install format-check lint types imports site test test-fast test-core test-ray test-rllib test-zoo docs \
+.PHONY: install format-check lint types imports structure site test test-fast test-core test-ray test-rllib test-zoo docs \
 	test-extras wheel-install test-pythons ci
 
 install:
@@ -58,6 +58,12 @@ types: site
 imports: site
 	cd $(SITE) && PYTHONPATH=. $(PY) -c 'import sys; from importlinter.cli import lint_imports_command; sys.exit(lint_imports_command())' \
 		--config $(CURDIR)/pyproject.toml
+
+# small pieces, types on, no import circle, no duplicate (issue 23): functions over 80 lines (numba
+# kernels over 120), ignore_errors in the mypy config, import circles (function-local imports
+# included), pylint's duplicate-code; see the docstring of .ci/check_structure.py
+structure:
+	$(PY) .ci/check_structure.py .
 
 test:
 	$(PY) -m pytest $(PYTEST_ARGS)
@@ -147,4 +153,4 @@ test-pythons:
 		.venv-py$$v/bin/python -m pytest $(PYTEST_ARGS) -m "not slow" $(PYTHONS_TESTS) || exit 1; \
 	done
 
-ci: format-check lint types imports test docs test-extras wheel-install test-zoo test-core test-pythons test-ray test-rllib
+ci: format-check lint types imports structure test docs test-extras wheel-install test-zoo test-core test-pythons test-ray test-rllib
