@@ -22,6 +22,7 @@ with ``-ffast-math`` (it drops the ``isfinite`` checks of the fault answer).
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -88,11 +89,15 @@ def c_sources(spec: PolicySpec, name: str = "fg_policy") -> dict[str, str]:
     """``{"NAME.h": ..., "NAME.c": ...}`` for ``spec`` (``name`` a C identifier)."""
     if not name.isidentifier() or not name.isascii():
         raise ValueError(f"the C name must be a C identifier, got {name!r}")
+    return {f"{name}.h": _c_header(spec, name), f"{name}.c": _c_source(spec, name)}
+
+
+def _c_header(spec: PolicySpec, name: str) -> str:
+    """``NAME.h``: the sizes, the flags, the state struct and the API."""
     up = name.upper()
     n = spec.n_obs
     k = spec.frame_stack
     n_in = n * k
-    widths = [int(d.weight.shape[0]) for d in spec.layers]
     hidden = 0 if spec.lstm is None else spec.lstm.hidden
     lstm_fields = (
         f"    {name}_real h[{up}_N_HIDDEN];      /* LSTM output, zeros at reset */\n"
@@ -100,8 +105,7 @@ def c_sources(spec: PolicySpec, name: str = "fg_policy") -> dict[str, str]:
         if hidden
         else ""
     )
-    freq = [i for i, is_log in enumerate(spec.log_entry) if is_log]
-    header = f"""{header_comment(spec, name)}
+    return f"""{header_comment(spec, name)}
 #ifndef {up}_H
 #define {up}_H
 
@@ -149,48 +153,32 @@ unsigned long {name}_state_size(void);
 
 #endif /* {up}_H */
 """
-    weights = "".join(
-        _array(f"{name}_w{i}", d.weight.T, name) + _array(f"{name}_b{i}", d.bias, name)
-        for i, d in enumerate(spec.layers)
+
+
+@dataclass(frozen=True)
+class _LstmCode:
+    """The C pieces of the recurrent layer (all empty, and the network's input ``x``, without one)."""
+
+    weights: str = ""  # its static const arrays
+    first: str = "x"  # the first dense layer's input
+    code: str = ""  # the gates, into hn, cn
+    locals: str = ""  # the step's declarations of hn, cn, j
+    commit: str = ""  # hn, cn into the state once the step is sound
+
+
+def _lstm_code(spec: PolicySpec, name: str) -> _LstmCode:
+    """The C of ``spec.lstm`` (torch's gate order i, f, g, o), or nothing for a feed-forward policy."""
+    if spec.lstm is None:
+        return _LstmCode()
+    up = name.upper()
+    hidden = spec.lstm.hidden
+    weights = (
+        _array(f"{name}_lstm_wih", spec.lstm.weight_ih, name)
+        + _array(f"{name}_lstm_whh", spec.lstm.weight_hh, name)
+        + _array(f"{name}_lstm_b", spec.lstm.bias_ih + spec.lstm.bias_hh, name)
     )
-    consts = (
-        _array(f"{name}_scale0", spec.scale, name)
-        + _array(f"{name}_mean", spec.obs_mean, name)
-        + _array(f"{name}_std", spec.obs_std, name)
-    )
-    buffers = "\n".join(f"    {name}_real h{i}[{w}];" for i, w in enumerate(widths))
-    calls = []
-    src = "FIRST"
-    for i, d in enumerate(spec.layers):
-        out_w, in_w = d.weight.shape
-        calls.append(
-            f"    {name}_dense({name}_w{i}, {name}_b{i}, {src}, h{i}, {out_w}, {in_w}, "
-            f"{_ACT_CODE[d.activation]}, ({name}_real){_num(d.alpha)});"
-        )
-        src = f"h{i}"
-    last = f"h{len(spec.layers) - 1}[0]"
-    log_code = (
-        "".join(f"        if (i == {i}) r = R_LOG(r / ({name}_real){_num(FREQUENCY_REF)});\n" for i in freq)
-        if freq
-        else ""
-    )
-    clip_code = (
-        f"        if (v > ({name}_real){_num(spec.obs_clip)}) v = ({name}_real){_num(spec.obs_clip)};\n"
-        f"        else if (v < -({name}_real){_num(spec.obs_clip)}) v = -({name}_real){_num(spec.obs_clip)};\n"
-        if spec.obs_clip is not None
-        else ""
-    )
-    bound = _num(OBS_BOUND)
-    adaptive = 1 if spec.obs_range == "adaptive" else 0
-    lstm_reset = "    memset(s->h, 0, sizeof s->h);\n    memset(s->c, 0, sizeof s->c);\n" if hidden else ""
-    if spec.lstm is not None:
-        weights += (
-            _array(f"{name}_lstm_wih", spec.lstm.weight_ih, name)
-            + _array(f"{name}_lstm_whh", spec.lstm.weight_hh, name)
-            + _array(f"{name}_lstm_b", spec.lstm.bias_ih + spec.lstm.bias_hh, name)
-        )
-        first = "hn"
-        lstm_code = f"""    /* the LSTM (torch's gates i, f, g, o): its new state in hn, cn, kept only if the step is sound */
+    first = "hn"
+    lstm_code = f"""    /* the LSTM (torch's gates i, f, g, o): its new state in hn, cn, kept only if the step is sound */
     for (j = 0; j < {up}_N_HIDDEN; ++j) {{
         {name}_real gi = {name}_lstm_b[j], gf = {name}_lstm_b[{hidden} + j];
         {name}_real gg = {name}_lstm_b[{2 * hidden} + j], go = {name}_lstm_b[{3 * hidden} + j];
@@ -210,11 +198,28 @@ unsigned long {name}_state_size(void);
         hn[j] = 1 / (1 + R_EXP(-go)) * R_TANH(cn[j]);
     }}
 """
-        lstm_locals = f"    {name}_real hn[{up}_N_HIDDEN], cn[{up}_N_HIDDEN];\n    int j;\n"
-        lstm_commit = "    memcpy(s->h, hn, sizeof(hn));\n    memcpy(s->c, cn, sizeof(cn));\n"
-    else:
-        first, lstm_code, lstm_locals, lstm_commit = "x", "", "", ""
-    source = f"""{header_comment(spec, name)}
+    lstm_locals = f"    {name}_real hn[{up}_N_HIDDEN], cn[{up}_N_HIDDEN];\n    int j;\n"
+    lstm_commit = "    memcpy(s->h, hn, sizeof(hn));\n    memcpy(s->c, cn, sizeof(cn));\n"
+    return _LstmCode(weights, first, lstm_code, lstm_locals, lstm_commit)
+
+
+def _c_source(spec: PolicySpec, name: str) -> str:
+    """``NAME.c``: the weights and constants, the dense layer, the setup functions and the step."""
+    up = name.upper()
+    lstm = _lstm_code(spec, name)
+    weights = "".join(
+        _array(f"{name}_w{i}", d.weight.T, name) + _array(f"{name}_b{i}", d.bias, name)
+        for i, d in enumerate(spec.layers)
+    )
+    weights += lstm.weights
+    consts = (
+        _array(f"{name}_scale0", spec.scale, name)
+        + _array(f"{name}_mean", spec.obs_mean, name)
+        + _array(f"{name}_std", spec.obs_std, name)
+    )
+    bound = _num(OBS_BOUND)
+    adaptive = 1 if spec.obs_range == "adaptive" else 0
+    prelude = f"""{header_comment(spec, name)}
 #include <math.h>
 #include <string.h>
 
@@ -239,7 +244,16 @@ unsigned long {name}_state_size(void);
 #define {up}_U_MAX (({name}_real){_num(spec.u_max)})
 #define {up}_ADAPTIVE {adaptive}
 
-/* y = act(W x + b) with W stored transposed, wt[i * n_out + o] = W[o][i]: the inner loop runs over
+"""
+    return prelude + _c_runtime(spec, name) + _c_step(spec, name, lstm)
+
+
+def _c_runtime(spec: PolicySpec, name: str) -> str:
+    """The dense layer and the functions around the step: reset, init, the setters, the fault answer."""
+    up = name.upper()
+    hidden = 0 if spec.lstm is None else spec.lstm.hidden
+    lstm_reset = "    memset(s->h, 0, sizeof s->h);\n    memset(s->c, 0, sizeof s->c);\n" if hidden else ""
+    return f"""/* y = act(W x + b) with W stored transposed, wt[i * n_out + o] = W[o][i]: the inner loop runs over
    the outputs (contiguous, independent sums the compiler can vectorize), each output summed over
    the inputs in order; act: 0 identity, 1 tanh, 2 relu, 3 elu, 4 leaky relu, 5 sigmoid */
 static void {name}_dense(const {name}_real *wt, const {name}_real *b, const {name}_real *x, {name}_real *y,
@@ -310,7 +324,38 @@ static int {name}_fault({name}_state *s, {name}_real *command)
     return {up}_FAULT;
 }}
 
-int {name}_step({name}_state *s, const {name}_real obs[{up}_N_OBS], {name}_real *command)
+"""
+
+
+def _c_step(spec: PolicySpec, name: str, lstm: _LstmCode) -> str:
+    """``NAME_step``: readings to the command, with the fault, clip and saturation flags."""
+    up = name.upper()
+    widths = [int(d.weight.shape[0]) for d in spec.layers]
+    freq = [i for i, is_log in enumerate(spec.log_entry) if is_log]
+    buffers = "\n".join(f"    {name}_real h{i}[{w}];" for i, w in enumerate(widths))
+    calls = []
+    src = "FIRST"
+    for i, d in enumerate(spec.layers):
+        out_w, in_w = d.weight.shape
+        calls.append(
+            f"    {name}_dense({name}_w{i}, {name}_b{i}, {src}, h{i}, {out_w}, {in_w}, "
+            f"{_ACT_CODE[d.activation]}, ({name}_real){_num(d.alpha)});"
+        )
+        src = f"h{i}"
+    last = f"h{len(spec.layers) - 1}[0]"
+    log_code = (
+        "".join(f"        if (i == {i}) r = R_LOG(r / ({name}_real){_num(FREQUENCY_REF)});\n" for i in freq)
+        if freq
+        else ""
+    )
+    clip_code = (
+        f"        if (v > ({name}_real){_num(spec.obs_clip)}) v = ({name}_real){_num(spec.obs_clip)};\n"
+        f"        else if (v < -({name}_real){_num(spec.obs_clip)}) v = -({name}_real){_num(spec.obs_clip)};\n"
+        if spec.obs_clip is not None
+        else ""
+    )
+    first, lstm_code, lstm_locals, lstm_commit = lstm.first, lstm.code, lstm.locals, lstm.commit
+    return f"""int {name}_step({name}_state *s, const {name}_real obs[{up}_N_OBS], {name}_real *command)
 {{
     {name}_real x[{up}_N_INPUT];
 {buffers}
@@ -343,7 +388,6 @@ int {name}_step({name}_state *s, const {name}_real obs[{up}_N_OBS], {name}_real 
     return flags;
 }}
 """
-    return {f"{name}.h": header, f"{name}.c": source}
 
 
 __all__ = ["c_sources", "header_comment", "provenance_lines"]

@@ -56,169 +56,207 @@ def _onnx() -> Any:
     return onnx
 
 
+class _Graph:
+    """The nodes and initializers of a graph under construction, in the order they are added
+    (``dt`` the computing dtype, ``elem`` its ``TensorProto`` element type)."""
+
+    def __init__(self, dt: np.dtype) -> None:
+        from onnx import TensorProto, helper, numpy_helper
+
+        self.helper = helper
+        self.numpy_helper = numpy_helper
+        self.dt = dt
+        self.elem = TensorProto.FLOAT if dt == np.float32 else TensorProto.DOUBLE
+        self.inits: list[Any] = []
+        self.nodes: list[Any] = []
+
+    def const(self, name: str, value: Any, kind: Any = None) -> str:
+        """An initializer ``name`` holding ``value`` (in ``kind``, default the computing dtype)."""
+        self.inits.append(self.numpy_helper.from_array(np.asarray(value, dtype=kind or self.dt), name))
+        return name
+
+    def node(self, op: str, inputs: list[str], output: str, **attrs: Any) -> str:
+        """A node ``op`` of one output, named as its output."""
+        self.nodes.append(self.helper.make_node(op, inputs, [output], name=output, **attrs))
+        return output
+
+    def value(self, name: str, shape: list[Any], elem: Any = None) -> Any:
+        """The value info of a graph input or output."""
+        return self.helper.make_tensor_value_info(name, self.elem if elem is None else elem, shape)
+
+
 def onnx_model(spec: PolicySpec, dtype: Any = np.float32) -> Any:
     """The ``onnx.ModelProto`` of ``spec`` computing in ``dtype`` (float32 or float64)."""
     onnx = _onnx()
-    from onnx import TensorProto, helper, numpy_helper
+    from onnx import TensorProto
 
     dt = np.dtype(dtype)
     if dt not in (np.dtype(np.float32), np.dtype(np.float64)):
         raise ValueError(f"the ONNX export computes in float32 or float64, got {dt}")
-    elem = TensorProto.FLOAT if dt == np.float32 else TensorProto.DOUBLE
-    n, k = spec.n_obs, spec.frame_stack
-    inits: list[Any] = []
-    nodes: list[Any] = []
+    g = _Graph(dt)
+    n = spec.n_obs
+    scale = g.const("scale", spec.scale)
+    safe = g.const("safe_command", spec.safe_command)
+    z, fault_in, clipped = _normalized_readings(g, spec, scale)
+    inputs = [g.value("obs", ["batch", n]), g.value("scale", [n]), g.value("safe_command", [])]
+    frames = _stacked_frames(g, spec, z, inputs)
+    h = frames if spec.lstm is None else _lstm_layer(g, spec, frames, inputs)
+    h = _dense_layers(g, spec, h)
+    fault, saturated = _command_and_action(g, spec, h, fault_in, safe)
+    _flags(g, fault, clipped, saturated)
+    outputs = [
+        g.value("command", ["batch"]),
+        g.value("action", ["batch"]),
+        g.value("flags", ["batch"], TensorProto.INT32),
+    ]
+    _state_outputs(g, spec, fault, frames, outputs)
+    return _model(onnx, g, spec, inputs, outputs)
 
-    def const(name: str, value: Any, kind: Any = None) -> str:
-        inits.append(numpy_helper.from_array(np.asarray(value, dtype=kind or dt), name))
-        return name
 
-    def node(op: str, inputs: list[str], output: str, **attrs: Any) -> str:
-        nodes.append(helper.make_node(op, inputs, [output], name=output, **attrs))
-        return output
-
-    scale = const("scale", spec.scale)
-    safe = const("safe_command", spec.safe_command)
+def _normalized_readings(g: _Graph, spec: PolicySpec, scale: str) -> tuple[str, str, str]:
+    """The readings logged (frequency), divided by ``scale``, checked, clipped to +-OBS_BOUND and
+    normalized: ``(z, fault_in, clipped)``, this step's frame and the rows with a non-finite or
+    a clipped reading."""
     x = "obs"
     if spec.log_entry.any():
-        logged = node("Log", [node("Div", ["obs", const("log_ref", FREQUENCY_REF)], "obs_over_ref")], "log_obs")
-        x = node("Where", [const("log_entry", spec.log_entry, np.bool_), logged, "obs"], "obs_log")
-    y = node("Div", [x, scale], "scaled")
-    bad = node("Or", [node("IsNaN", [y], "scaled_nan"), node("IsInf", [y], "scaled_inf")], "scaled_bad")
-    any_bad = node("ReduceMax", [node("Cast", [bad], "scaled_bad_f", to=elem)], "fault_f", axes=[1], keepdims=0)
-    half = const("half", 0.5)
-    fault_in = node("Greater", [any_bad, half], "fault_in")
-    bound = const("bound", OBS_BOUND)
-    over = node("Greater", [node("Abs", [y], "scaled_abs"), bound], "over")
-    any_over = node("ReduceMax", [node("Cast", [over], "over_f", to=elem)], "clipped_f", axes=[1], keepdims=0)
-    clipped = node("Greater", [any_over, half], "clipped")
-    yc = node("Clip", [y, const("neg_bound", -OBS_BOUND), bound], "scaled_clipped")
-    z = node(
-        "Div", [node("Sub", [yc, const("obs_mean", spec.obs_mean)], "centred"), const("obs_std", spec.obs_std)], "z"
-    )
+        logged = g.node("Log", [g.node("Div", ["obs", g.const("log_ref", FREQUENCY_REF)], "obs_over_ref")], "log_obs")
+        x = g.node("Where", [g.const("log_entry", spec.log_entry, np.bool_), logged, "obs"], "obs_log")
+    y = g.node("Div", [x, scale], "scaled")
+    bad = g.node("Or", [g.node("IsNaN", [y], "scaled_nan"), g.node("IsInf", [y], "scaled_inf")], "scaled_bad")
+    any_bad = g.node("ReduceMax", [g.node("Cast", [bad], "scaled_bad_f", to=g.elem)], "fault_f", axes=[1], keepdims=0)
+    half = g.const("half", 0.5)
+    fault_in = g.node("Greater", [any_bad, half], "fault_in")
+    bound = g.const("bound", OBS_BOUND)
+    over = g.node("Greater", [g.node("Abs", [y], "scaled_abs"), bound], "over")
+    any_over = g.node("ReduceMax", [g.node("Cast", [over], "over_f", to=g.elem)], "clipped_f", axes=[1], keepdims=0)
+    clipped = g.node("Greater", [any_over, half], "clipped")
+    yc = g.node("Clip", [y, g.const("neg_bound", -OBS_BOUND), bound], "scaled_clipped")
+    centred = g.node("Sub", [yc, g.const("obs_mean", spec.obs_mean)], "centred")
+    z = g.node("Div", [centred, g.const("obs_std", spec.obs_std)], "z")
     if spec.obs_clip is not None:
-        z = node("Clip", [z, const("neg_clip", -spec.obs_clip), const("clip", spec.obs_clip)], "z_clipped")
-    inputs = [
-        helper.make_tensor_value_info("obs", elem, ["batch", n]),
-        helper.make_tensor_value_info("scale", elem, [n]),
-        helper.make_tensor_value_info("safe_command", elem, []),
-    ]
-    if k > 1:
-        older = node(
-            "Slice",
-            [
-                "stack",
-                const("slice_start", [n], np.int64),
-                const("slice_end", [k * n], np.int64),
-                const("slice_axis", [1], np.int64),
-            ],
-            "older",
+        z = g.node("Clip", [z, g.const("neg_clip", -spec.obs_clip), g.const("clip", spec.obs_clip)], "z_clipped")
+    return z, fault_in, clipped
+
+
+def _stacked_frames(g: _Graph, spec: PolicySpec, z: str, inputs: list[Any]) -> str:
+    """The network's input: the older frames of the ``stack`` input (K > 1), then ``z``."""
+    n, k = spec.n_obs, spec.frame_stack
+    if k <= 1:
+        return z
+    older = g.node(
+        "Slice",
+        [
+            "stack",
+            g.const("slice_start", [n], np.int64),
+            g.const("slice_end", [k * n], np.int64),
+            g.const("slice_axis", [1], np.int64),
+        ],
+        "older",
+    )
+    frames = g.node("Concat", [older, z], "frames", axis=1)
+    inputs.append(g.value("stack", ["batch", k * n]))
+    return frames
+
+
+def _lstm_layer(g: _Graph, spec: PolicySpec, frames: str, inputs: list[Any]) -> str:
+    """The LSTM (torch's gates i, f, g, o) from the ``h``, ``c`` inputs: its new output ``h_new``
+    (and cell state ``c_new``)."""
+    assert spec.lstm is not None
+    lstm, hid = spec.lstm, spec.lstm.hidden
+    inputs += [g.value("h", ["batch", hid]), g.value("c", ["batch", hid])]
+    gx = g.node(
+        "Gemm",
+        [frames, g.const("lstm_wih", lstm.weight_ih), g.const("lstm_b", lstm.bias_ih + lstm.bias_hh)],
+        "gates_x",
+        transB=1,
+    )
+    gates = g.node("Add", [gx, g.node("MatMul", ["h", g.const("lstm_whh_t", lstm.weight_hh.T)], "gates_h")], "gates")
+    parts = ["gate_i", "gate_f", "gate_g", "gate_o"]
+    g.nodes.append(
+        g.helper.make_node(
+            "Split", [gates, g.const("lstm_split", [hid] * 4, np.int64)], parts, name="gates_split", axis=1
         )
-        h = node("Concat", [older, z], "frames", axis=1)
-        inputs.append(helper.make_tensor_value_info("stack", elem, ["batch", k * n]))
-    else:
-        h = z
-    frames = h
-    if spec.lstm is not None:
-        lstm, hid = spec.lstm, spec.lstm.hidden
-        inputs += [
-            helper.make_tensor_value_info("h", elem, ["batch", hid]),
-            helper.make_tensor_value_info("c", elem, ["batch", hid]),
-        ]
-        gx = node(
-            "Gemm",
-            [frames, const("lstm_wih", lstm.weight_ih), const("lstm_b", lstm.bias_ih + lstm.bias_hh)],
-            "gates_x",
-            transB=1,
-        )
-        gates = node("Add", [gx, node("MatMul", ["h", const("lstm_whh_t", lstm.weight_hh.T)], "gates_h")], "gates")
-        parts = ["gate_i", "gate_f", "gate_g", "gate_o"]
-        nodes.append(
-            helper.make_node(
-                "Split", [gates, const("lstm_split", [hid] * 4, np.int64)], parts, name="gates_split", axis=1
-            )
-        )
-        c_new = node(
-            "Add",
-            [
-                node("Mul", [node("Sigmoid", ["gate_f"], "sig_f"), "c"], "fc"),
-                node("Mul", [node("Sigmoid", ["gate_i"], "sig_i"), node("Tanh", ["gate_g"], "tanh_g")], "ig"),
-            ],
-            "c_new",
-        )
-        h = node("Mul", [node("Sigmoid", ["gate_o"], "sig_o"), node("Tanh", [c_new], "tanh_c")], "h_new")
+    )
+    c_new = g.node(
+        "Add",
+        [
+            g.node("Mul", [g.node("Sigmoid", ["gate_f"], "sig_f"), "c"], "fc"),
+            g.node("Mul", [g.node("Sigmoid", ["gate_i"], "sig_i"), g.node("Tanh", ["gate_g"], "tanh_g")], "ig"),
+        ],
+        "c_new",
+    )
+    return g.node("Mul", [g.node("Sigmoid", ["gate_o"], "sig_o"), g.node("Tanh", [c_new], "tanh_c")], "h_new")
+
+
+def _dense_layers(g: _Graph, spec: PolicySpec, h: str) -> str:
+    """The MLP: each dense layer and its activation."""
     for i, d in enumerate(spec.layers):
-        h = node("Gemm", [h, const(f"w{i}", d.weight), const(f"b{i}", d.bias)], f"dense{i}", transB=1)
+        h = g.node("Gemm", [h, g.const(f"w{i}", d.weight), g.const(f"b{i}", d.bias)], f"dense{i}", transB=1)
         if d.activation in ("elu", "leaky_relu"):
-            h = node(_ACT_OPS[d.activation], [h], f"act{i}", alpha=float(d.alpha))
+            h = g.node(_ACT_OPS[d.activation], [h], f"act{i}", alpha=float(d.alpha))
         elif d.activation != "identity":
-            h = node(_ACT_OPS[d.activation], [h], f"act{i}")
-    a = node("Reshape", [h, const("flat", [-1], np.int64)], "action_raw")
-    a_bad = node("Or", [node("IsNaN", [a], "action_nan"), node("IsInf", [a], "action_inf")], "action_bad")
-    fault = node("Or", [fault_in, a_bad], "fault")
-    one = const("one", 1.0)
-    saturated = node(
+            h = g.node(_ACT_OPS[d.activation], [h], f"act{i}")
+    return h
+
+
+def _command_and_action(g: _Graph, spec: PolicySpec, h: str, fault_in: str, safe: str) -> tuple[str, str]:
+    """The ``command`` (V or N) and ``action`` outputs from the network's output ``h``, the safe
+    command on a faulty row: ``(fault, saturated)``, the rows' fault and saturation."""
+    a = g.node("Reshape", [h, g.const("flat", [-1], np.int64)], "action_raw")
+    a_bad = g.node("Or", [g.node("IsNaN", [a], "action_nan"), g.node("IsInf", [a], "action_inf")], "action_bad")
+    fault = g.node("Or", [fault_in, a_bad], "fault")
+    one = g.const("one", 1.0)
+    saturated = g.node(
         "Or",
-        [node("Greater", [a, one], "above"), node("Less", [a, const("minus_one", -1.0)], "below")],
+        [g.node("Greater", [a, one], "above"), g.node("Less", [a, g.const("minus_one", -1.0)], "below")],
         "saturated",
     )
-    ac = node("Clip", [a, "minus_one", one], "action_clipped")
-    u_min, u_max = const("u_min", spec.u_min), const("u_max", spec.u_max)
-    span = const("u_span", spec.u_max - spec.u_min)
-    u = node(
-        "Add",
-        [u_min, node("Mul", [node("Mul", [half, node("Add", [ac, one], "a_plus_one")], "half_a"), span], "du")],
-        "u",
-    )
-    u = node("Clip", [u, u_min, u_max], "u_saturated")
-    node("Where", [fault, safe, u], "command")
-    safe_action = node(
-        "Sub",
-        [
-            node(
-                "Div",
-                [node("Mul", [const("two", 2.0), node("Sub", [safe, u_min], "safe_du")], "safe_2du"), span],
-                "safe_q",
-            ),
-            one,
-        ],
-        "safe_action",
-    )
-    node("Where", [fault, safe_action, ac], "action")
+    ac = g.node("Clip", [a, "minus_one", one], "action_clipped")
+    u_min, u_max = g.const("u_min", spec.u_min), g.const("u_max", spec.u_max)
+    span = g.const("u_span", spec.u_max - spec.u_min)
+    half_a = g.node("Mul", ["half", g.node("Add", [ac, one], "a_plus_one")], "half_a")
+    u = g.node("Add", [u_min, g.node("Mul", [half_a, span], "du")], "u")
+    u = g.node("Clip", [u, u_min, u_max], "u_saturated")
+    g.node("Where", [fault, safe, u], "command")
+    safe_2du = g.node("Mul", [g.const("two", 2.0), g.node("Sub", [safe, u_min], "safe_du")], "safe_2du")
+    safe_action = g.node("Sub", [g.node("Div", [safe_2du, span], "safe_q"), one], "safe_action")
+    g.node("Where", [fault, safe_action, ac], "action")
+    return fault, saturated
+
+
+def _flags(g: _Graph, fault: str, clipped: str, saturated: str) -> None:
+    """The ``flags`` output: 1 fault, else 2 a reading clipped plus 4 the action clipped."""
+    from onnx import TensorProto
+
     i32 = TensorProto.INT32
-    bits = node(
-        "Add",
-        [
-            node(
-                "Mul", [node("Cast", [clipped], "clipped_i", to=i32), const("bit_clipped", 2, np.int32)], "clipped_bit"
-            ),
-            node(
-                "Mul",
-                [node("Cast", [saturated], "saturated_i", to=i32), const("bit_saturated", 4, np.int32)],
-                "sat_bit",
-            ),
-        ],
-        "bits",
+    clipped_bit = g.node(
+        "Mul", [g.node("Cast", [clipped], "clipped_i", to=i32), g.const("bit_clipped", 2, np.int32)], "clipped_bit"
     )
-    node("Where", [fault, const("bit_fault", 1, np.int32), bits], "flags")
-    outputs = [
-        helper.make_tensor_value_info("command", elem, ["batch"]),
-        helper.make_tensor_value_info("action", elem, ["batch"]),
-        helper.make_tensor_value_info("flags", i32, ["batch"]),
-    ]
+    sat_bit = g.node(
+        "Mul", [g.node("Cast", [saturated], "saturated_i", to=i32), g.const("bit_saturated", 4, np.int32)], "sat_bit"
+    )
+    bits = g.node("Add", [clipped_bit, sat_bit], "bits")
+    g.node("Where", [fault, g.const("bit_fault", 1, np.int32), bits], "flags")
+
+
+def _state_outputs(g: _Graph, spec: PolicySpec, fault: str, frames: str, outputs: list[Any]) -> None:
+    """``stack_out`` (K > 1) and ``h_out``, ``c_out`` (LSTM): the new state, the old one on a faulty row."""
+    n, k = spec.n_obs, spec.frame_stack
     if k > 1 or spec.lstm is not None:
-        keep = node("Unsqueeze", [fault, const("axis1", [1], np.int64)], "fault_col")
+        keep = g.node("Unsqueeze", [fault, g.const("axis1", [1], np.int64)], "fault_col")
     if k > 1:
-        node("Where", [keep, "stack", frames], "stack_out")
-        outputs.append(helper.make_tensor_value_info("stack_out", elem, ["batch", k * n]))
+        g.node("Where", [keep, "stack", frames], "stack_out")
+        outputs.append(g.value("stack_out", ["batch", k * n]))
     if spec.lstm is not None:
-        node("Where", [keep, "h", "h_new"], "h_out")
-        node("Where", [keep, "c", "c_new"], "c_out")
-        outputs += [
-            helper.make_tensor_value_info("h_out", elem, ["batch", spec.lstm.hidden]),
-            helper.make_tensor_value_info("c_out", elem, ["batch", spec.lstm.hidden]),
-        ]
-    graph = helper.make_graph(nodes, "frictiongym_policy", inputs, outputs, initializer=inits)
+        g.node("Where", [keep, "h", "h_new"], "h_out")
+        g.node("Where", [keep, "c", "c_new"], "c_out")
+        outputs += [g.value("h_out", ["batch", spec.lstm.hidden]), g.value("c_out", ["batch", spec.lstm.hidden])]
+
+
+def _model(onnx: Any, g: _Graph, spec: PolicySpec, inputs: list[Any], outputs: list[Any]) -> Any:
+    """The checked model of the graph, with its opset, IR version and metadata."""
+    helper = g.helper
+    graph = helper.make_graph(g.nodes, "frictiongym_policy", inputs, outputs, initializer=g.inits)
     model = helper.make_model(
         graph,
         opset_imports=[helper.make_opsetid("", OPSET)],
@@ -226,7 +264,7 @@ def onnx_model(spec: PolicySpec, dtype: Any = np.float32) -> Any:
         doc_string="frictiongym policy: the rig's readings (SI) to the actuator command; see frictiongym.meta",
     )
     model.ir_version = IR_VERSION
-    meta = {**spec.meta(), "opset": OPSET, "dtype": dt.name}
+    meta = {**spec.meta(), "opset": OPSET, "dtype": g.dt.name}
     helper.set_model_props(
         model,
         {
