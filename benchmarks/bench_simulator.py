@@ -17,18 +17,15 @@
    so is the kernel at its own loosest step meeting the same 1e-3 (``speedup_vs_lsoda_matched_dt``;
    the headline ``speedup_vs_lsoda`` keeps the default dt, whose error is far below 1e-3).
 
-5. ``kernel_vs_legacy`` (issue 16): substeps per second per core of the vectorized kernel
-   against the kernel before it (``benchmarks/legacy_kernel.py``, scalar code, one system after
-   another) at 1, 16, 64, 1024 and 4096 systems, LuGre and Coulomb (paper preset, commands spread
-   over -200..+200 V, 100 substeps per call, one numba thread, per CPU second of the process so
-   that other processes on a shared machine do not count; wall-clock rates beside them; 1
-   system goes through ``advance``, the others through ``advance_batch``), their ratio, and
-   each kernel's parallel efficiency (wall clock) on all threads at 1024 and 4096 systems.
+The 0.2 kernel against the 0.1.0 kernel (issue 16) was item 5 of this script until issue 23
+deleted the 0.1.0 copy (``benchmarks/legacy_kernel.py``); its figures stay as a historical record
+in ``benchmarks/results/kernel_vs_legacy.json`` (measured at the commit named there; the README
+table is rendered from it).
 
 Every timing is the best of ``--repeats`` runs (the machines are shared and noisy). The JSON
 (with the machine: CPU model, numba version, load average, by :mod:`_results`) is also written to
 ``benchmarks/results/bench_simulator.json``.
-Usage: ``python benchmarks/bench_simulator.py [--json] [--quick] [--batch 4096] [--kernel-only]``.
+Usage: ``python benchmarks/bench_simulator.py [--json] [--quick] [--batch 4096]``.
 With ``--quick`` the reference is LSODA at rtol 1e-10 (agrees with Radau to ~1e-9, see
 tests/test_convergence.py) instead of Radau, and the batch and repeats are smaller.
 """
@@ -43,6 +40,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numba
 import numpy as np
@@ -52,14 +50,7 @@ from frictiongym.envs.core.layout import N_OUT
 from frictiongym.envs.core.reference import kernel_window, reference_window
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import legacy_kernel  # noqa: E402  (the kernel before issue 16, for the comparison only)
 from _results import start, write  # noqa: E402
-
-#: System counts of the side-by-side comparison (issue 16).
-COMPARE_SIZES = (1, 16, 64, 1024, 4096)
-#: Substeps per call in the comparison: four control steps of the envs.
-N_SUB_COMPARE = 100
-TARGET_RATIO_1024 = 3.0
 
 T_END = 0.3
 CYCLES = 8  # ceil(0.1 f) at 80 Hz, as in tests/test_convergence.py
@@ -133,105 +124,6 @@ def batch_rates(n: int, n_sub: int, repeats: int) -> dict[str, float]:
         # overhead and spinning, not the cores taken by others).
         "parallel_efficiency_cpu": cpu[1] / cpu[threads],
     }
-
-
-def _kernel_setup(friction_model: str, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    p = paper_params(friction_model=friction_model)
-    p2d = p.to_array()[None, :]
-    u = np.random.default_rng(0).uniform(p.u_min, p.u_max, n)
-    s = np.stack([new_state(p2d[0], u0=ui) for ui in u])
-    out = np.zeros((n, N_OUT))
-    advance_batch(p2d, s, u, 1000, out)  # leave the start transient (same start for both kernels)
-    return p2d, s, u
-
-
-def _rate(step: Callable[[], object], substeps: int, clock: Callable[[], float]) -> float:
-    """Substeps per second of ``step`` (each call does ``substeps``) on ``clock``; the calls are
-    grouped so that one timing lasts a few ms."""
-    group = max(1, 300_000 // substeps)
-    t = clock()
-    for _ in range(group):
-        step()
-    return group * substeps / (clock() - t)
-
-
-def _stepper(
-    one: Callable[..., None], batch: Callable[..., None], p2d: np.ndarray, s: np.ndarray, u: np.ndarray, out: np.ndarray
-) -> Callable[[], None]:
-    """One call of N_SUB_COMPARE substeps: ``advance`` for one system, else ``advance_batch``."""
-    if s.shape[0] == 1:
-        return lambda: one(p2d[0], s[0], float(u[0]), N_SUB_COMPARE, out[0])
-    return lambda: batch(p2d, s, u, N_SUB_COMPARE, out)
-
-
-def kernel_vs_legacy(repeats: int, sizes: tuple[int, ...] = COMPARE_SIZES) -> dict[str, object]:
-    """Substeps/s per core of the new and the legacy kernel side by side (interleaved)."""
-    threads = numba.config.NUMBA_NUM_THREADS
-    res: dict[str, object] = {"n_sub_per_call": N_SUB_COMPARE, "sizes": list(sizes), "threads": threads}
-    kernels = {"new": (advance, advance_batch), "legacy": (legacy_kernel.advance, legacy_kernel.advance_batch)}
-    for model in ("lugre", "coulomb"):
-        rows = []
-        for n in sizes:
-            p2d, s0, u = _kernel_setup(model, n)
-            out = np.zeros((n, N_OUT))
-            row: dict[str, float] = {"systems": n}
-            steps: dict[str, Callable[[], object]] = {}
-            for name, (one, batch) in kernels.items():
-                steps[name] = _stepper(one, batch, p2d, s0.copy(), u, out)
-                steps[name]()  # compile / load
-            rates: dict[tuple[str, str], float] = {}
-            parallel = n >= 1024 and threads > 1
-            try:
-                for _ in range(repeats):  # interleaved: both kernels see the same machine load
-                    for name, step in steps.items():
-                        numba.set_num_threads(1)
-                        # per core: CPU time of the process on one thread (other processes on a shared
-                        # machine do not count), and wall time beside it
-                        for key, clock in (("cpu", time.process_time), ("wall", time.perf_counter)):
-                            r = _rate(step, n * N_SUB_COMPARE, clock)
-                            rates[name, key] = max(rates.get((name, key), 0.0), r)
-                        if parallel:
-                            numba.set_num_threads(threads)
-                            r = _rate(step, n * N_SUB_COMPARE, time.perf_counter)
-                            rates[name, "wall_all"] = max(rates.get((name, "wall_all"), 0.0), r)
-            finally:
-                numba.set_num_threads(threads)
-            for name in kernels:
-                row[f"{name}_substeps_per_s_per_core"] = rates[name, "cpu"]
-                row[f"{name}_ns_per_substep"] = 1e9 / rates[name, "cpu"]
-                row[f"{name}_substeps_per_s_one_thread_wall"] = rates[name, "wall"]
-                if parallel:
-                    row[f"{name}_substeps_per_s_all_threads_wall"] = rates[name, "wall_all"]
-                    row[f"{name}_parallel_efficiency"] = rates[name, "wall_all"] / rates[name, "wall"] / threads
-            row["ratio_new_over_legacy"] = rates["new", "cpu"] / rates["legacy", "cpu"]
-            rows.append(row)
-        res[model] = rows
-    ratio = next(r["ratio_new_over_legacy"] for r in res["lugre"] if r["systems"] == 1024) if 1024 in sizes else None
-    res["target_ratio_lugre_1024"] = TARGET_RATIO_1024
-    res["meets_target_ratio"] = None if ratio is None else ratio >= TARGET_RATIO_1024
-    return res
-
-
-def _print_comparison(cmp: dict[str, object]) -> None:
-    print(
-        f"kernel vs legacy: substeps per CPU second of one thread, {cmp['n_sub_per_call']} substeps per call;"
-        " parallel efficiency on all threads (wall clock)"
-    )
-    print(
-        f"  {'model':<8} {'systems':>7} {'legacy ns':>10} {'new ns':>8} {'legacy /s':>10} {'new /s':>10} {'ratio':>6}"
-        f" {'eff legacy':>10} {'eff new':>8}"
-    )
-    for model in ("lugre", "coulomb"):
-        for r in cmp[model]:  # type: ignore[union-attr]
-            eff_l = r.get("legacy_parallel_efficiency")
-            eff_n = r.get("new_parallel_efficiency")
-            print(
-                f"  {model:<8} {r['systems']:>7} {r['legacy_ns_per_substep']:>10.1f} {r['new_ns_per_substep']:>8.1f}"
-                f" {r['legacy_substeps_per_s_per_core']:>10.3e} {r['new_substeps_per_s_per_core']:>10.3e}"
-                f" {r['ratio_new_over_legacy']:>5.2f}x"
-                f" {'' if eff_l is None else f'{eff_l:.2f}':>10} {'' if eff_n is None else f'{eff_n:.2f}':>8}"
-            )
-    print(f"  target: >= {cmp['target_ratio_lugre_1024']:.0f}x at 1024 LuGre systems: {cmp['meets_target_ratio']}")
 
 
 def lsoda_comparison(quick: bool, repeats: int) -> dict[str, object]:
@@ -316,7 +208,8 @@ def lsoda_comparison(quick: bool, repeats: int) -> dict[str, object]:
     }
 
 
-def main(argv: list[str] | None = None) -> int:
+def _parse_args(argv: list[str] | None) -> argparse.Namespace:
+    """The command line, checked."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--quick", action="store_true", help="smaller batch, fewer repeats, LSODA reference")
@@ -326,26 +219,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--repeats", type=int, default=None, help="timed runs per figure, best kept (default 5; 3 with --quick)"
     )
-    ap.add_argument("--kernel-only", action="store_true", help="only the new-vs-legacy kernel comparison")
     args = ap.parse_args(argv)
     if args.batch is not None and args.batch < 1:
         ap.error("--batch must be >= 1")
     if args.repeats is not None and args.repeats < 1:
         ap.error("--repeats must be >= 1")
-    repeats = args.repeats or (3 if args.quick else 5)
-    batch = args.batch or (1024 if args.quick else 4096)
-    run = start("bench_simulator", None if argv is None else [sys.argv[0], *argv])
-    load = run.load_average_before[0]
+    return args
+
+
+def measure(batch: int, repeats: int, quick: bool) -> dict[str, object]:
+    """Every figure of the module docstring (1-4), with the targets and whether they are met."""
     dt = paper_params().dt
-    if args.kernel_only:
-        res0: dict[str, object] = {"kernel_vs_legacy": kernel_vs_legacy(repeats), "kernel_only": True}
-        out = write(run, res0)
-        if args.json:
-            print(json.dumps(res0))
-        else:
-            _print_comparison(res0["kernel_vs_legacy"])  # type: ignore[arg-type]
-            print(f"  load average {load:.1f} at start; wrote {out}")
-        return 0
     # Short calls, many of them: a long call on a shared machine is almost surely preempted.
     n_sub = 10_000
     ns_lugre = ns_per_substep("lugre", n_sub, 10 * repeats)
@@ -357,22 +241,21 @@ def main(argv: list[str] | None = None) -> int:
         "realtime_factor_one_core": dt / (ns_lugre * 1e-9),
     }
     res.update(batch_rates(batch, N_SUB_BATCH, 4 * repeats))
-    res.update(lsoda_comparison(args.quick, repeats))
-    res["kernel_vs_legacy"] = kernel_vs_legacy(repeats)
+    res.update(lsoda_comparison(quick, repeats))
     res["targets"] = {"speedup_vs_lsoda": TARGET_SPEEDUP, "parallel_efficiency": TARGET_EFFICIENCY}
     res["meets_targets"] = {
         "speedup_vs_lsoda": res["speedup_vs_lsoda"] >= TARGET_SPEEDUP,
         "parallel_efficiency": res["parallel_efficiency"] >= TARGET_EFFICIENCY,
     }
-    res["quick"] = args.quick
-    res["kernel_only"] = False
-    out = write(run, res)
-    if args.json:
-        print(json.dumps(res))
-        return 0
-    rows = [
-        ("ns per substep, LuGre (scalar, 1 core)", f"{ns_lugre:.1f}"),
-        ("ns per substep, Coulomb", f"{ns_coulomb:.1f}"),
+    res["quick"] = quick
+    return res
+
+
+def _summary_rows(res: dict[str, Any], batch: int) -> list[tuple[str, str]]:
+    """The printed table: (figure, value) rows."""
+    return [
+        ("ns per substep, LuGre (scalar, 1 core)", f"{res['ns_per_substep']:.1f}"),
+        ("ns per substep, Coulomb", f"{res['ns_per_substep_coulomb']:.1f}"),
         ("real-time factor, 1 core", f"{res['realtime_factor_one_core']:.0f}x"),
         (f"batch {batch}: substeps/s, {res['threads']} threads", f"{res['batch_substeps_per_s']:.3e}"),
         (f"batch {batch}: substeps/s, 1 thread", f"{res['batch_substeps_per_s_one_thread']:.3e}"),
@@ -397,11 +280,24 @@ def main(argv: list[str] | None = None) -> int:
         ),
         ("  speed-up vs LSODA, jitted RHS, both at 1e-3", f"{res['speedup_vs_lsoda_matched_dt']:.1f}x"),
     ]
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parse_args(argv)
+    repeats = args.repeats or (3 if args.quick else 5)
+    batch = args.batch or (1024 if args.quick else 4096)
+    run = start("bench_simulator", None if argv is None else [sys.argv[0], *argv])
+    load = run.load_average_before[0]
+    res = measure(batch, repeats, args.quick)
+    out = write(run, res)
+    if args.json:
+        print(json.dumps(res))
+        return 0
+    rows = _summary_rows(res, batch)
     width = max(len(k) for k, _ in rows)
-    print(f"bench_simulator: paper preset, 80 Hz, 0 V, dt = {dt:g} s{' (quick)' if args.quick else ''}")
+    print(f"bench_simulator: paper preset, 80 Hz, 0 V, dt = {res['dt_s']:g} s{' (quick)' if args.quick else ''}")
     for k, v in rows:
         print(f"  {k:<{width}}  {v:>12}")
-    _print_comparison(res["kernel_vs_legacy"])  # type: ignore[arg-type]
     print(f"  {os.cpu_count()} CPUs, 1-min load average {load:.1f} at start; wrote {out}")
     return 0
 

@@ -184,8 +184,9 @@ def suite_frequency_aggregate() -> str:
     return table(header, rows) + "\n\n" + source("suite_frequency", rec, "`suite.json` of the run.")
 
 
-def bench_simulator() -> str:
-    rec = load("bench_simulator")
+def kernel_vs_legacy() -> str:
+    """The 0.2 kernel against the 0.1.0 kernel: a historical record (the 0.1.0 copy is deleted)."""
+    rec = load("kernel_vs_legacy")
     cmp = rec["result"]["kernel_vs_legacy"]
     rows = []
     for r in cmp["lugre"]:
@@ -209,8 +210,12 @@ def bench_simulator() -> str:
         ]
     )
     header = ["model", "systems", "0.1.0 ns/substep", "0.2 ns/substep", "speed-up"]
-    extra = f"Target: >= {cmp['target_ratio_lugre_1024']:.0f}x at 1024 LuGre systems, met: {cmp['meets_target_ratio']}."
-    return table(header, rows) + "\n\n" + source("bench_simulator", rec, extra)
+    extra = (
+        f"Target: >= {cmp['target_ratio_lugre_1024']:.0f}x at 1024 LuGre systems, met: {cmp['meets_target_ratio']}."
+        f" Measured at commit {rec['git_commit'][:7]}; a historical record: the 0.1.0 kernel copy"
+        " (`benchmarks/legacy_kernel.py`) and `--kernel-only` are gone since issue 23, so check out that commit to rerun it."
+    )
+    return table(header, rows) + "\n\n" + source("kernel_vs_legacy", rec, extra)
 
 
 def parallel_threshold() -> str:
@@ -559,7 +564,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "optimum_control_rate": optimum_control_rate,
     "suite_frequency": suite_frequency,
     "suite_frequency_aggregate": suite_frequency_aggregate,
-    "bench_simulator": bench_simulator,
+    "kernel_vs_legacy": kernel_vs_legacy,
     "parallel_threshold": parallel_threshold,
     "convergence": convergence,
     "bench_sweep": bench_sweep,
