@@ -56,7 +56,11 @@ Search
    from its grid phase's anchor over ``warm_settle_cycles`` periods of settling and
    ``warm_measure_cycles`` measured (whole grid periods), a fraction of a run from rest; the
    anchor moves to the steady state of each new best. A coordinate search (each bin +- a step
-   that halves when nothing improves) polishes the result.
+   that halves when nothing improves) polishes the result. Then ``rounds - 1`` more rounds:
+   every grid phase starts from the best of all phases' tables (each as it is and rolled by one
+   bin either way), with half the generations and a third of the step. In phase-locked mode
+   one CMA-ES run (no anchors, polish or further rounds) searches one table, scored from rest
+   over short windows as the mean over every other grid offset.
 3. *Final*: every grid phase's best table and the bang-bang table are scored at every grid
    phase from rest over the full windows (``settle_time``, then at least ``measure_cycles``
    periods of whole grid periods); each grid phase keeps the best of them (so the result is
@@ -66,6 +70,13 @@ Search
 Every score is the measured score, so a programme cannot gain by spending stored energy; in
 these whole-period steady-state windows it equals the contact dissipation to the steady state's
 accuracy (``settle_check``: the relative difference of the two halves of the window).
+
+In code: :func:`find_best_known` (validation, the shipped table and the cache) calls
+``_compute_best_known`` (the three stages above: ``_structured``, ``_search_per_step`` or
+``_phase_locked_search``, ``_final_scores``) and returns a :class:`BestKnownResult`;
+:class:`BestKnownSettings` (and :data:`QUICK_SETTINGS`) hold the budget, :class:`BestKnownAgent`
+(``best-known``) plays the programme in the env. The 0.2 names (``find_optimum``,
+``OptimumResult``, ``OptimumSettings``, ``OptimalAgent``) are aliases kept for one release.
 """
 
 from __future__ import annotations
@@ -73,6 +84,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -570,6 +582,95 @@ def _warm(ev: _Evaluator, tables: np.ndarray, owner: np.ndarray, thetas: np.ndar
     )
 
 
+def _parameterization(
+    lay: _Layout, s: BestKnownSettings, starts: np.ndarray
+) -> tuple[int, str, Callable[[np.ndarray, int], np.ndarray], list[np.ndarray], list[float]]:
+    """What CMA-ES searches: ``(dim, description, to_tables, x0s, bounds)``: a free command per
+    bin (tables of at most ``max_knots`` bins) or a periodic piecewise-linear correction on
+    ``max_knots`` knots of each phase's start table; ``to_tables(x, k)`` maps a candidate of grid
+    phase ``k`` to its (S,) table of commands (V or N)."""
+    p = lay.params
+    span = p.u_max - p.u_min
+    k_n = starts.shape[0]
+    if lay.bins <= s.max_knots:
+        desc = f"a free command per bin ({lay.bins} bins), re-optimized per grid phase"
+
+        def to_tables(x: np.ndarray, k: int) -> np.ndarray:
+            return p.u_min + np.clip(x, 0.0, 1.0) * span
+
+        return lay.bins, desc, to_tables, [(starts[k] - p.u_min) / span for k in range(k_n)], [0.0, 1.0]
+    dim = s.max_knots
+    desc = (
+        f"a table of {lay.bins} bins (the bang-bang one, then the first round's) plus a periodic "
+        f"piecewise-linear correction on {dim} knots, re-optimized per grid phase"
+    )
+
+    def to_correction_tables(x: np.ndarray, k: int) -> np.ndarray:
+        corr = _interp_periodic(np.clip(np.atleast_2d(x), -1.0, 1.0), lay.bins) * span
+        return np.clip(starts[k][None, :] + corr, p.u_min, p.u_max)[0]
+
+    # a correction of each phase's start table (the bang-bang one, then the first round's)
+    return dim, desc, to_correction_tables, [np.zeros(dim) for _ in range(k_n)], [-1.0, 1.0]
+
+
+def _cma_strategies(
+    s: BestKnownSettings, x0s: list[np.ndarray], sigma: float, generations: int, bounds: list[float], seed: int
+) -> list[Any]:
+    """One box-constrained CMA-ES strategy per grid phase, seeded ``seed * 1000 + k + 1``."""
+    import cma
+
+    opts: dict[str, Any] = {
+        "verbose": -9,
+        "maxiter": generations,
+        "tolfun": 0.0,
+        "tolx": 1e-7,
+        "tolfunhist": 0.0,
+        "tolstagnation": 10**9,
+        "bounds": bounds,
+    }
+    if s.cma_popsize:
+        opts["popsize"] = s.cma_popsize
+    strategies = []
+    for k in range(len(x0s)):
+        strategies.append(cma.CMAEvolutionStrategy(x0s[k], sigma, {**opts, "seed": seed * 1000 + k + 1}))
+    return strategies
+
+
+def _cma_generations(
+    ev: _Evaluator,
+    strategies: list[Any],
+    generations: int,
+    to_tables: Callable[[np.ndarray, int], np.ndarray],
+    thetas: np.ndarray,
+    anchors: _Anchors,
+    best: np.ndarray,
+    best_tables: np.ndarray,
+) -> None:
+    """Advance every grid phase's strategy together, every candidate a row of one kernel call
+    per generation; ``best`` (W), ``best_tables`` and the anchors follow each new best in place."""
+    k_n = thetas.size
+    for _ in range(generations):
+        live = [k for k in range(k_n) if not strategies[k].stop()]
+        if not live:
+            break
+        asks = {k: np.asarray(strategies[k].ask()) for k in live}
+        tables, owner = [], []
+        for k in live:
+            for x in asks[k]:
+                tables.append(to_tables(x, k))
+                owner.append(k)
+        own = np.array(owner)
+        res = _warm(ev, np.stack(tables), own, thetas, anchors)
+        for k in live:
+            rows = np.flatnonzero(own == k)
+            strategies[k].tell(list(asks[k]), list(-res.score[rows]))
+            j = rows[int(np.argmax(res.score[rows]))]
+            if res.score[j] > best[k]:
+                best[k] = res.score[j]
+                best_tables[k] = tables[j]
+                anchors.move(k, res.states[j], int(res.end_step[j]))
+
+
 def _search(
     ev: _Evaluator,
     s: BestKnownSettings,
@@ -582,36 +683,9 @@ def _search(
     """CMA-ES per grid phase (all phases' candidates in one kernel call per generation), then a
     coordinate polish. ``starts``: (K, S) start tables. Returns the (K, S) best tables. The
     ``second`` round starts from refined tables: half the generations, a third of the step."""
-    import cma
-
     lay = ev.lay
-    p = lay.params
-    span = p.u_max - p.u_min
     k_n = thetas.size
-    direct = lay.bins <= s.max_knots
-    if direct:
-        dim = lay.bins
-        desc = f"a free command per bin ({lay.bins} bins), re-optimized per grid phase"
-
-        def to_tables(x: np.ndarray, k: int) -> np.ndarray:
-            return p.u_min + np.clip(x, 0.0, 1.0) * span
-
-        x0s = [(starts[k] - p.u_min) / span for k in range(k_n)]
-        bounds: list[float] = [0.0, 1.0]
-    else:
-        dim = s.max_knots
-        desc = (
-            f"a table of {lay.bins} bins (the bang-bang one, then the first round's) plus a periodic "
-            f"piecewise-linear correction on {dim} knots, re-optimized per grid phase"
-        )
-
-        def to_tables(x: np.ndarray, k: int) -> np.ndarray:
-            corr = _interp_periodic(np.clip(np.atleast_2d(x), -1.0, 1.0), lay.bins) * span
-            return np.clip(starts[k][None, :] + corr, p.u_min, p.u_max)[0]
-
-        # a correction of each phase's start table (the bang-bang one, then the first round's)
-        x0s = [np.zeros(dim) for _ in range(k_n)]
-        bounds = [-1.0, 1.0]
+    dim, desc, to_tables, x0s, bounds = _parameterization(lay, s, starts)
     best_tables = np.array(starts, dtype=np.float64, copy=True)
     first = _warm(ev, best_tables, np.arange(k_n), thetas, anchors)
     best = first.score.copy()
@@ -623,40 +697,8 @@ def _search(
     generations = min(generations, max(1, s.stage_row_steps // per_generation))
     sigma = s.cma_sigma / 3.0 if second else s.cma_sigma
     if generations:
-        opts: dict[str, Any] = {
-            "verbose": -9,
-            "maxiter": generations,
-            "tolfun": 0.0,
-            "tolx": 1e-7,
-            "tolfunhist": 0.0,
-            "tolstagnation": 10**9,
-            "bounds": bounds,
-        }
-        if s.cma_popsize:
-            opts["popsize"] = s.cma_popsize
-        strategies = []
-        for k in range(k_n):
-            strategies.append(cma.CMAEvolutionStrategy(x0s[k], sigma, {**opts, "seed": seed * 1000 + k + 1}))
-        for _ in range(generations):
-            live = [k for k in range(k_n) if not strategies[k].stop()]
-            if not live:
-                break
-            asks = {k: np.asarray(strategies[k].ask()) for k in live}
-            tables, owner = [], []
-            for k in live:
-                for x in asks[k]:
-                    tables.append(to_tables(x, k))
-                    owner.append(k)
-            own = np.array(owner)
-            res = _warm(ev, np.stack(tables), own, thetas, anchors)
-            for k in live:
-                rows = np.flatnonzero(own == k)
-                strategies[k].tell(list(asks[k]), list(-res.score[rows]))
-                j = rows[int(np.argmax(res.score[rows]))]
-                if res.score[j] > best[k]:
-                    best[k] = res.score[j]
-                    best_tables[k] = tables[j]
-                    anchors.move(k, res.states[j], int(res.end_step[j]))
+        strategies = _cma_strategies(s, x0s, sigma, generations, bounds, seed)
+        _cma_generations(ev, strategies, generations, to_tables, thetas, anchors, best, best_tables)
     best_tables = _polish(ev, s, best_tables, best, thetas, anchors)
     return best_tables, desc
 
@@ -736,6 +778,25 @@ def best_known_settings_key(settings: BestKnownSettings, seed: int, start: str, 
     return {"settings": settings.as_dict(), "seed": int(seed), "start": start, "fingerprint": fingerprint}
 
 
+def _check_best_known_request(scenario: Scenario, start: str, seed: int) -> None:
+    """Raise on what :func:`find_best_known` cannot search: not a scenario, randomized, not a
+    single tone, an unknown start, a bad seed, no excitation."""
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"find_best_known needs a Scenario, got {type(scenario).__name__}")
+    if scenario.is_randomized:
+        raise ValueError(
+            f"{scenario.label} is randomized per episode: it has a best programme per draw (Scenario.draws)"
+        )
+    require_tone(scenario, "best-known", "its programme is periodic in the excitation's phase")
+    params = scenario.params
+    if start not in STARTS:
+        raise ValueError(f"start must be one of {', '.join(STARTS)}, got {start!r}")
+    if not (isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0):
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    if not params.amplitude > 0:
+        raise ValueError(f"amplitude must lie in (0, inf) N for a best programme, got {params.amplitude!r}")
+
+
 def find_best_known(
     scenario: Scenario,
     *,
@@ -756,131 +817,172 @@ def find_best_known(
     :class:`~frictiongym.agents.cache.TuningCache`, default the process-wide one). With
     ``shipped`` a suite scenario searched with the default settings is read from the packaged
     table (:mod:`frictiongym.agents.best_known_table`) instead of searched."""
-    if not isinstance(scenario, Scenario):
-        raise TypeError(f"find_best_known needs a Scenario, got {type(scenario).__name__}")
-    if scenario.is_randomized:
-        raise ValueError(
-            f"{scenario.label} is randomized per episode: it has a best programme per draw (Scenario.draws)"
-        )
-    require_tone(scenario, "best-known", "its programme is periodic in the excitation's phase")
-    params = scenario.params
-    if start not in STARTS:
-        raise ValueError(f"start must be one of {', '.join(STARTS)}, got {start!r}")
-    if not (isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0):
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    if not params.amplitude > 0:
-        raise ValueError(f"amplitude must lie in (0, inf) N for a best programme, got {params.amplitude!r}")
+    _check_best_known_request(scenario, start, seed)
     s = settings or (QUICK_SETTINGS if quick else BestKnownSettings())
     lay = _layout(scenario, s)  # validates control_rate against the excitation period
     fp = code_fingerprint()
 
     def compute() -> dict[str, Any]:
-        t0 = time.perf_counter()
-        ev = _Evaluator(lay)
-        p = lay.params
-        bb_table, bb_info = _structured(ev, s)
-        n_struct = ev.evaluations
-        thetas = grid_phases(s.offsets)
-        k_n = thetas.size
-        # the anchors: each grid phase's steady state under the bang-bang table, from rest
-        base = ev.run(np.repeat(bb_table[None, :], k_n, axis=0), thetas, lay.settle_steps, lay.measure_steps)
-        if start == "bang-bang":
-            starts = np.repeat(bb_table[None, :], k_n, axis=0)
-        else:
-            consts = np.linspace(p.u_min, p.u_max, s.grid)
-            sc = ev.mean_score(
-                np.repeat(consts[:, None], lay.bins, axis=1), thetas[:1], lay.settle_steps, lay.warm_measure_steps
-            )
-            starts = np.full((k_n, lay.bins), consts[int(np.argmax(sc))])
-        n_search0 = ev.evaluations
-        if lay.mode == "per-step":
-            anchors = _Anchors(base.states, base.end_step)
-            # from a constant the search has far to go: a wider first step
-            first = s if start == "bang-bang" else dataclasses.replace(s, cma_sigma=max(s.cma_sigma, 0.3))
-            tables, desc = _search(ev, first, starts, thetas, anchors, int(seed))
-            # further rounds from the best of every phase's tables (each phase's own included)
-            for r in range(1, s.rounds):
-                tables = _share(ev, tables, thetas, anchors)
-                tables, _ = _search(ev, s, tables, thetas, anchors, int(seed) + r, second=True)
-        else:  # no grid period: one table, searched at every grid offset from rest
-            tables, desc = _phase_locked_search(ev, s, starts[0], bb_table, thetas, int(seed))
-        n_search = ev.evaluations - n_search0
-        # final scoring from rest over the full windows: every phase's table at every phase (the
-        # bang-bang table among them), so each phase keeps the best of all and the best single
-        # table over every phase is known
-        pool = np.concatenate([tables, bb_table[None, :]])
-        n_pool = pool.shape[0]
-        cross = ev.run(np.repeat(pool, k_n, axis=0), np.tile(thetas, n_pool), lay.settle_steps, lay.measure_steps)
-        cross_k = cross.score.reshape(n_pool, k_n)
-        check_k = cross.check.reshape(n_pool, k_n)
-        pick = np.argmax(cross_k, axis=0)
-        power_k = cross_k[pick, np.arange(k_n)]
-        check = check_k[pick, np.arange(k_n)]
-        win = pick < k_n  # a searched table, not the bang-bang one
-        tables = pool[pick]
-        fixed_i = int(np.argmax(cross_k.mean(axis=1)))
-        fixed_table, fixed_k = pool[fixed_i], cross_k[fixed_i]
-        if lay.mode != "per-step":  # one table: the per-phase tables are that table
-            power_k, tables = fixed_k, np.repeat(fixed_table[None, :], k_n, axis=0)
-            check = check_k[fixed_i]
-        w_tc = lay.w_tc
-        bb = dict(bb_info)
-        bb.update(
-            on_rad=bb["on_steps"] * w_tc,
-            off_rad=bb["off_steps"] * w_tc,
-            normal_force_high=float(p.normal_force(bb["command_high"])),
-            normal_force_low=float(p.normal_force(bb["command_low"])),
-        )
-        mean = float(np.mean(power_k))
-        seq = step_bins(lay, 0, min(lay.sequence_steps, MAX_SEQUENCE_STEPS), 0.5)
-        res = BestKnownResult(
-            power=mean,
-            power_offsets=[float(v) for v in power_k],
-            offsets=[float(t) for t in thetas],
-            offset_spread=float((power_k.max() - power_k.min()) / mean) if mean > 0 else 0.0,
-            power_fixed=float(np.mean(fixed_k)),
-            power_fixed_offsets=[float(v) for v in fixed_k],
-            structured_power=float(np.mean(cross_k[-1])),
-            power_bound=power_bound(p.amplitude, p.damping),
-            tables=[[float(v) for v in t] for t in tables],
-            table=[float(v) for v in fixed_table],
-            table_normal_force=[float(max(p.normal_force(v), 0.0)) for v in fixed_table],
-            mode=lay.mode,
-            bins=lay.bins,
-            half_periods=lay.half_periods,
-            bin_width_rad=float(math.pi / lay.bins),
-            steps_per_period=float(lay.steps_per_period),
-            commands_per_step=[float(fixed_table[b]) for b in seq],
-            sequence_steps=lay.sequence_steps,
-            bang_bang=bb,
-            parameterization=desc,
-            source_offsets=["search" if w else "bang-bang" for w in win],
-            control_rate=float(scenario.control_rate),
-            n_sub=lay.n_sub,
-            dt=float(p.dt),
-            settle_time=lay.settle_steps * lay.control_period,
-            settle_steps=lay.settle_steps,
-            measure_time=lay.measure_steps * lay.control_period,
-            measure_steps=lay.measure_steps,
-            measure_cycles=float(lay.measure_steps / lay.steps_per_period),
-            settle_check=float(np.max(check)),
-            evaluations=ev.evaluations,
-            structured_evaluations=n_struct,
-            search_evaluations=n_search,
-            row_steps=ev.row_steps,
-            seed=int(seed),
-            start=start,
-            settings=s.as_dict(),
-            fingerprint=fp,
-            wall_time=time.perf_counter() - t0,
-        )
-        return res.as_dict()
+        return _compute_best_known(scenario, lay, s, start, int(seed), fp)
 
     key = best_known_settings_key(s, int(seed), start, fp)
     entry = shipped_best_known(scenario, key) if shipped else None
     if entry is not None:  # a suite scenario: the packaged table (benchmarks/best_known_table.py)
         return BestKnownResult(**entry)
     return BestKnownResult(**cached("best-known", scenario, key, compute, cache))
+
+
+def _start_tables(
+    ev: _Evaluator, s: BestKnownSettings, start: str, bb_table: np.ndarray, thetas: np.ndarray
+) -> np.ndarray:
+    """The (K, S) tables the search starts from: the bang-bang table, or the best constant
+    command of the structured grid (scored at the first grid phase from rest)."""
+    lay = ev.lay
+    p = lay.params
+    k_n = thetas.size
+    if start == "bang-bang":
+        return np.repeat(bb_table[None, :], k_n, axis=0)
+    consts = np.linspace(p.u_min, p.u_max, s.grid)
+    sc = ev.mean_score(
+        np.repeat(consts[:, None], lay.bins, axis=1), thetas[:1], lay.settle_steps, lay.warm_measure_steps
+    )
+    return np.full((k_n, lay.bins), consts[int(np.argmax(sc))])
+
+
+def _search_per_step(
+    ev: _Evaluator, s: BestKnownSettings, start: str, starts: np.ndarray, base: _Runs, thetas: np.ndarray, seed: int
+) -> tuple[np.ndarray, str]:
+    """Per-step mode: ``s.rounds`` rounds of :func:`_search` from the anchors ``base`` (each grid
+    phase's steady state under the bang-bang table), sharing the tables between rounds."""
+    anchors = _Anchors(base.states, base.end_step)
+    # from a constant the search has far to go: a wider first step
+    first = s if start == "bang-bang" else dataclasses.replace(s, cma_sigma=max(s.cma_sigma, 0.3))
+    tables, desc = _search(ev, first, starts, thetas, anchors, seed)
+    # further rounds from the best of every phase's tables (each phase's own included)
+    for r in range(1, s.rounds):
+        tables = _share(ev, tables, thetas, anchors)
+        tables, _ = _search(ev, s, tables, thetas, anchors, seed + r, second=True)
+    return tables, desc
+
+
+@dataclass
+class _FinalScores:
+    """The final scoring from rest over the full windows (scores in W, per grid phase)."""
+
+    power_k: np.ndarray  # (K,) the score each grid phase keeps
+    check: np.ndarray  # (K,) its settle check
+    win: np.ndarray  # (K,) whether a searched table (not the bang-bang one) won the phase
+    tables: np.ndarray  # (K, S) the table each grid phase keeps
+    fixed_table: np.ndarray  # (S,) the best single table over every phase
+    fixed_k: np.ndarray  # (K,) its scores
+    structured_k: np.ndarray  # (K,) the bang-bang table's scores
+
+
+def _final_scores(ev: _Evaluator, tables: np.ndarray, bb_table: np.ndarray, thetas: np.ndarray) -> _FinalScores:
+    """Every phase's table at every phase from rest over the full windows (the bang-bang table
+    among them), so each phase keeps the best of all and the best single table over every phase
+    is known."""
+    lay = ev.lay
+    k_n = thetas.size
+    pool = np.concatenate([tables, bb_table[None, :]])
+    n_pool = pool.shape[0]
+    cross = ev.run(np.repeat(pool, k_n, axis=0), np.tile(thetas, n_pool), lay.settle_steps, lay.measure_steps)
+    cross_k = cross.score.reshape(n_pool, k_n)
+    check_k = cross.check.reshape(n_pool, k_n)
+    pick = np.argmax(cross_k, axis=0)
+    power_k = cross_k[pick, np.arange(k_n)]
+    check = check_k[pick, np.arange(k_n)]
+    win = pick < k_n  # a searched table, not the bang-bang one
+    tables = pool[pick]
+    fixed_i = int(np.argmax(cross_k.mean(axis=1)))
+    fixed_table, fixed_k = pool[fixed_i], cross_k[fixed_i]
+    if lay.mode != "per-step":  # one table: the per-phase tables are that table
+        power_k, tables = fixed_k, np.repeat(fixed_table[None, :], k_n, axis=0)
+        check = check_k[fixed_i]
+    return _FinalScores(power_k, check, win, tables, fixed_table, fixed_k, cross_k[-1])
+
+
+def _bang_bang_summary(lay: _Layout, bb_info: dict[str, float]) -> dict[str, float]:
+    """The structured programme's figures with its switching angles (rad) and forces (N)."""
+    p = lay.params
+    w_tc = lay.w_tc
+    bb = dict(bb_info)
+    bb.update(
+        on_rad=bb["on_steps"] * w_tc,
+        off_rad=bb["off_steps"] * w_tc,
+        normal_force_high=float(p.normal_force(bb["command_high"])),
+        normal_force_low=float(p.normal_force(bb["command_low"])),
+    )
+    return bb
+
+
+def _compute_best_known(
+    scenario: Scenario, lay: _Layout, s: BestKnownSettings, start: str, seed: int, fp: str
+) -> dict[str, Any]:
+    """The search of :func:`find_best_known` (module docstring: structured, per grid phase,
+    final), as the fields of a :class:`BestKnownResult`."""
+    t0 = time.perf_counter()
+    ev = _Evaluator(lay)
+    p = lay.params
+    bb_table, bb_info = _structured(ev, s)
+    n_struct = ev.evaluations
+    thetas = grid_phases(s.offsets)
+    k_n = thetas.size
+    # the anchors: each grid phase's steady state under the bang-bang table, from rest
+    base = ev.run(np.repeat(bb_table[None, :], k_n, axis=0), thetas, lay.settle_steps, lay.measure_steps)
+    starts = _start_tables(ev, s, start, bb_table, thetas)
+    n_search0 = ev.evaluations
+    if lay.mode == "per-step":
+        tables, desc = _search_per_step(ev, s, start, starts, base, thetas, seed)
+    else:  # no grid period: one table, searched at every grid offset from rest
+        tables, desc = _phase_locked_search(ev, s, starts[0], bb_table, thetas, seed)
+    n_search = ev.evaluations - n_search0
+    final = _final_scores(ev, tables, bb_table, thetas)
+    power_k, fixed_table = final.power_k, final.fixed_table
+    mean = float(np.mean(power_k))
+    seq = step_bins(lay, 0, min(lay.sequence_steps, MAX_SEQUENCE_STEPS), 0.5)
+    res = BestKnownResult(
+        power=mean,
+        power_offsets=[float(v) for v in power_k],
+        offsets=[float(t) for t in thetas],
+        offset_spread=float((power_k.max() - power_k.min()) / mean) if mean > 0 else 0.0,
+        power_fixed=float(np.mean(final.fixed_k)),
+        power_fixed_offsets=[float(v) for v in final.fixed_k],
+        structured_power=float(np.mean(final.structured_k)),
+        power_bound=power_bound(p.amplitude, p.damping),
+        tables=[[float(v) for v in t] for t in final.tables],
+        table=[float(v) for v in fixed_table],
+        table_normal_force=[float(max(p.normal_force(v), 0.0)) for v in fixed_table],
+        mode=lay.mode,
+        bins=lay.bins,
+        half_periods=lay.half_periods,
+        bin_width_rad=float(math.pi / lay.bins),
+        steps_per_period=float(lay.steps_per_period),
+        commands_per_step=[float(fixed_table[b]) for b in seq],
+        sequence_steps=lay.sequence_steps,
+        bang_bang=_bang_bang_summary(lay, bb_info),
+        parameterization=desc,
+        source_offsets=["search" if w else "bang-bang" for w in final.win],
+        control_rate=float(scenario.control_rate),
+        n_sub=lay.n_sub,
+        dt=float(p.dt),
+        settle_time=lay.settle_steps * lay.control_period,
+        settle_steps=lay.settle_steps,
+        measure_time=lay.measure_steps * lay.control_period,
+        measure_steps=lay.measure_steps,
+        measure_cycles=float(lay.measure_steps / lay.steps_per_period),
+        settle_check=float(np.max(final.check)),
+        evaluations=ev.evaluations,
+        structured_evaluations=n_struct,
+        search_evaluations=n_search,
+        row_steps=ev.row_steps,
+        seed=seed,
+        start=start,
+        settings=s.as_dict(),
+        fingerprint=fp,
+        wall_time=time.perf_counter() - t0,
+    )
+    return res.as_dict()
 
 
 def _phase_locked_search(
