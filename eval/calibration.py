@@ -35,6 +35,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from frictiongym.envs.core.analytic import friction_parameter
@@ -471,6 +472,44 @@ def calibrate(
     t0 = time.perf_counter()
     fit = default_fit(table) if fit is None else parse_fit(fit)
     targets = default_targets(table) if targets is None else tuple(targets)
+    _check_request(table, fit, targets, max_evaluations)
+    base, actuator = _calibration_base(table, base, fit_actuator)
+    u = table.voltages
+    prob = _Problem(table, base, fit, targets, settle_time, measure_cycles)
+    hb = _harmonic_balance_start(prob)
+    starts = _simulator_starts(
+        prob, np.clip(_embed(prob, {n: prob.to_y(n, v) for n, v in hb.items()}), prob.lower, prob.upper)
+    )
+    r, y0 = _least_squares(prob, starts, max_evaluations)
+    start = prob.values(y0)
+    values = prob.values(r.x)
+    params = apply_values(base, values)
+    measured, sim, residuals = _fitted_figures(table, params, settle_time, measure_cycles)
+    return CalibrationResult(
+        table=table,
+        fit=fit,
+        targets=targets,
+        params=params,
+        values=values,
+        start=start,
+        actuator=actuator,
+        measured=measured,
+        simulated=sim,
+        residuals=residuals,
+        measured_optimum_voltage=table.optimum_voltage,
+        simulated_optimum_voltage=float(u[int(np.argmax(sim["p_dis"]))]),
+        cost=float(r.cost),
+        n_evaluations=prob.n_eval,
+        wall_time=time.perf_counter() - t0,
+        success=bool(r.success),
+        message=str(r.message),
+        settle_time=settle_time,
+        measure_cycles=measure_cycles,
+    )
+
+
+def _check_request(table: MeasuredTable, fit: Sequence[str], targets: Sequence[str], max_evaluations: int) -> None:
+    """Raise ``ValueError`` for targets the table lacks, fewer residuals than parameters or no evaluation."""
     for t in targets:
         if t not in TARGETS:
             raise ValueError(f"targets must be among {', '.join(TARGETS)}, got {t!r}")
@@ -482,6 +521,14 @@ def calibrate(
         )
     if max_evaluations < 1:
         raise ValueError(f"max_evaluations must be >= 1, got {max_evaluations!r}")
+
+
+def _calibration_base(
+    table: MeasuredTable, base: DamperParams | None, fit_actuator: bool
+) -> tuple[DamperParams, ActuatorMap]:
+    """The parameters the fit starts from, at the table's frequency (Hz), and the actuator map
+    of the table's normal forces (Eq. 24; applied to the preload, N, and k_e, N/m, with
+    ``fit_actuator``)."""
     base = DamperParams(frequency=table.frequency) if base is None else base.replace(frequency=table.frequency)
     if base.actuator != "piezo":
         raise ValueError("calibration needs the piezo actuator (voltage command)")
@@ -493,12 +540,12 @@ def calibrate(
         base = base.replace(
             preload=actuator.offset, k_e=actuator.k_e, pad_force_loss=min(base.pad_force_loss, actuator.offset)
         )
-    prob = _Problem(table, base, fit, targets, settle_time, measure_cycles)
-    hb = _harmonic_balance_start(prob)
-    starts = _simulator_starts(
-        prob, np.clip(_embed(prob, {n: prob.to_y(n, v) for n, v in hb.items()}), prob.lower, prob.upper)
-    )
+    return base, actuator
 
+
+def _least_squares(prob: _Problem, starts: Sequence[np.ndarray], max_evaluations: int) -> tuple[Any, np.ndarray]:
+    """SciPy's trust-region least squares from each start (a forward-difference Jacobian, one
+    parallel simulator call per evaluation): the best result and its start."""
     cache: dict[bytes, np.ndarray] = {}
 
     def fun(y: np.ndarray) -> np.ndarray:
@@ -535,10 +582,15 @@ def calibrate(
         if r is None or ry.cost < r.cost:
             r, y0 = ry, y
     assert r is not None
-    start = prob.values(y0)
-    values = prob.values(r.x)
-    params = apply_values(base, values)
-    states = simulate_sweeps([params], u, settle_time, measure_cycles)[0]
+    return r, y0
+
+
+def _fitted_figures(
+    table: MeasuredTable, params: DamperParams, settle_time: float, measure_cycles: int
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """``(measured, simulated, residuals)`` of the fitted parameters over the table's voltages
+    (residuals relative to each column's largest magnitude)."""
+    states = simulate_sweeps([params], table.voltages, settle_time, measure_cycles)[0]
     sim = figures_of(states)
     measured = {t: table.column(t) for t in TARGETS if table.has(t)}
     residuals = {t: (sim[t] - v) / np.max(np.abs(v)) for t, v in measured.items()}
@@ -546,24 +598,4 @@ def calibrate(
     measured["normal_force"] = fn_meas
     sim["measured_normal_force"] = sim["normal_force"] + params.pad_force_loss
     residuals["normal_force"] = (sim["measured_normal_force"] - fn_meas) / np.max(np.abs(fn_meas))
-    return CalibrationResult(
-        table=table,
-        fit=fit,
-        targets=targets,
-        params=params,
-        values=values,
-        start=start,
-        actuator=actuator,
-        measured=measured,
-        simulated=sim,
-        residuals=residuals,
-        measured_optimum_voltage=table.optimum_voltage,
-        simulated_optimum_voltage=float(u[int(np.argmax(sim["p_dis"]))]),
-        cost=float(r.cost),
-        n_evaluations=prob.n_eval,
-        wall_time=time.perf_counter() - t0,
-        success=bool(r.success),
-        message=str(r.message),
-        settle_time=settle_time,
-        measure_cycles=measure_cycles,
-    )
+    return measured, sim, residuals

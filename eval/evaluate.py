@@ -73,7 +73,7 @@ from frictiongym.envs.core.certificates import passive_ceiling
 from frictiongym.envs.core.params import DamperParams
 from frictiongym.envs.core.steady_state import steady_state_batch
 from frictiongym.envs.excitation import Transient
-from frictiongym.envs.rollout import episode_steps, run_episodes
+from frictiongym.envs.rollout import RolloutResult, episode_steps, run_episodes
 from frictiongym.envs.scenario import Scenario
 
 from .defaults import (
@@ -426,36 +426,8 @@ def evaluate_agent(
         )
     params = scenario.params
     if reference_power is None:
-        if scenario.is_tone:
-            reference_power = (analytic_optimum(params).power, find_best_constant(scenario).power)
-        else:
-            points, levels = _sweep(s)
-            best = find_best_constant_over_realizations(scenario, realization_setup_of(s, scenario), points, levels)
-            reference_power = (None, best.power)
-    duration = evaluation_duration(s, scenario)
-    steps, skip = episode_steps(duration, unmeasured_start(s, scenario), scenario.control_rate)
-    seeds = episode_seeds(s)
-    # the agent's observation (a trained model's options, e.g. obs_frequency) on this scenario's physics
-    observe = getattr(agent, "observation_options", None)
-    obs_kw = observe() if callable(observe) else {}
-    venv = (
-        scenario.replace(episode_duration=duration, **obs_kw)
-        if obs_kw or duration != scenario.episode_duration
-        else scenario
-    ).make_vec(len(seeds))
-    t0 = time.perf_counter()
-    try:
-        r = run_episodes(
-            venv,
-            lambda o, st, e: agent.predict(o, st, e, deterministic=s.deterministic),
-            steps,
-            skip,
-            seeds,
-            trace_rows=[0],
-        )
-    finally:
-        venv.close()
-    eval_time = time.perf_counter() - t0
+        reference_power = _default_reference_power(scenario, s)
+    r, eval_time = _roll_out(agent, scenario, s)
     power = mean_ci(r.score, s.confidence)
     p_an, p_best = reference_power[0], reference_power[1]
     p_opt = reference_power[2] if len(reference_power) > 2 else None
@@ -495,6 +467,45 @@ def evaluate_agent(
         score=r.score,
         stored_energy_drop=r.stored_energy_drop,
     )
+
+
+def _default_reference_power(scenario: Scenario, s: EvalSettings) -> tuple[float | None, float]:
+    """(analytic optimum, best constant) in W: the tone's, or for another excitation no analytic
+    optimum and the best constant over the evaluation's realizations."""
+    if scenario.is_tone:
+        return (analytic_optimum(scenario.params).power, find_best_constant(scenario).power)
+    points, levels = _sweep(s)
+    best = find_best_constant_over_realizations(scenario, realization_setup_of(s, scenario), points, levels)
+    return (None, best.power)
+
+
+def _roll_out(agent: Agent, scenario: Scenario, s: EvalSettings) -> tuple[RolloutResult, float]:
+    """The episodes of ``agent`` (one vector-env copy per seed and episode, trace of the first)
+    and their wall time (s)."""
+    duration = evaluation_duration(s, scenario)
+    steps, skip = episode_steps(duration, unmeasured_start(s, scenario), scenario.control_rate)
+    seeds = episode_seeds(s)
+    # the agent's observation (a trained model's options, e.g. obs_frequency) on this scenario's physics
+    observe = getattr(agent, "observation_options", None)
+    obs_kw = observe() if callable(observe) else {}
+    venv = (
+        scenario.replace(episode_duration=duration, **obs_kw)
+        if obs_kw or duration != scenario.episode_duration
+        else scenario
+    ).make_vec(len(seeds))
+    t0 = time.perf_counter()
+    try:
+        r = run_episodes(
+            venv,
+            lambda o, st, e: agent.predict(o, st, e, deterministic=s.deterministic),
+            steps,
+            skip,
+            seeds,
+            trace_rows=[0],
+        )
+    finally:
+        venv.close()
+    return r, time.perf_counter() - t0
 
 
 def _ratio(power: MeanCI, reference: float | None) -> MeanCI | None:

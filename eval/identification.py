@@ -702,6 +702,61 @@ def identify(
     if not (isinstance(level, float) and 0.0 < level < 1.0):
         raise ValueError(f"level must lie in (0, 1), got {level!r}")
     t_start = time.perf_counter()
+    free = _free_parameters(recs, base, free, start)
+    log = _FitLog()
+    # stage 1: the actuator map, by linear least squares; its preload and gain are then fitted
+    # with the rest (the load cells are one more output), so their uncertainty propagates
+    free = list(free)
+    if fit_actuator and base.actuator == "piezo":
+        base = _with_actuator_map(recs, base, free, log)
+    vals, states = _starting_values(recs, base, free, start, log)
+    vals, vals_linear = _structured_stages(recs, base, free, vals, states, max_nfev, log)
+    prob, res, stated = _final_stage(recs, base, free, vals, vals_linear, states, max_nfev, fit_x0, log)
+    converged = _convergence_messages(prob, res, max_nfev, log)
+    q = res.x
+    before = prob.n_eval
+    estimates, corr, undetermined, s2, n_obs = _uncertainty(prob, q, stated, level, log)
+    log.n_eval += prob.n_eval - before
+    vals = prob.values_of(q)
+    try:
+        params = _params_with(base, vals, check=True)
+    except ValueError as exc:
+        log.messages.append(f"the fitted values do not validate as DamperParams: {exc}")
+        params = _params_with(base, vals, check=False)
+        converged = False
+    noise = {f"{m.rec.name}:{col}": std for m in prob.models for _, _, std, col in m.targets}
+    return IdentificationResult(
+        params=params,
+        estimates=estimates,
+        correlation=corr,
+        free=prob.free,
+        converged=converged,
+        message=log.messages,
+        undetermined=undetermined,
+        residual_variance=s2,
+        noise_std=noise,
+        n_obs=n_obs,
+        n_eval=log.n_eval,
+        wall_s=time.perf_counter() - t_start,
+        initial_states=[prob.initial_state(q, i) for i in range(len(recs))],
+        stages=log.stages,
+    )
+
+
+@dataclass
+class _FitLog:
+    """What :func:`identify` reports as it goes: messages, each stage's cost, the evaluations."""
+
+    messages: list[str] = field(default_factory=list)
+    stages: list[tuple[str, float]] = field(default_factory=list)
+    n_eval: int = 0
+
+
+def _free_parameters(
+    recs: Sequence[Recording], base: DamperParams, free: Sequence[str] | None, start: Mapping[str, float] | None
+) -> Sequence[str]:
+    """The parameters to fit (default :data:`DEFAULT_FREE`, plus ``pad_force_loss`` where every
+    recording has a varying ``F_N``), checked; raises ``ValueError`` for what cannot be fitted."""
     if not recs:
         raise ValueError("identify needs at least one recording")
     if free is None:
@@ -724,22 +779,35 @@ def identify(
             )
     if base.friction_model != "lugre":
         raise ValueError("identify fits the LuGre model (friction_model='lugre'); the Coulomb law has no bristle state")
-    messages: list[str] = []
-    # stage 1: the actuator map, by linear least squares; its preload and gain are then fitted
-    # with the rest (the load cells are one more output), so their uncertainty propagates
-    free = list(free)
-    if fit_actuator and base.actuator == "piezo":
-        amap = fit_actuator_map(recs)
-        if amap is not None:
-            f0, gain, _, s_fn = amap
-            base = _params_with(base, {"preload": f0, "actuator_gain": gain}, check=False)
-            free += [n for n in ("preload", "actuator_gain") if n not in free]
-            messages.append(
-                f"actuator map (Eq. 24) by linear least squares: F0 = {f0:.3f} N, gain = {gain:.5f} N/V "
-                f"(residual {s_fn:.3g} N), refined with the rest"
-                + ("" if "amp_bandwidth" in free else "; amplifier lag and slew rate kept from the base")
-            )
-    # stage 2: starting values
+    return free
+
+
+def _with_actuator_map(recs: Sequence[Recording], base: DamperParams, free: list[str], log: _FitLog) -> DamperParams:
+    """Stage 1: ``base`` with Eq. 24's preload (N) and gain (N/V) from the recordings where they
+    have both U_N and F_N (unchanged otherwise); those two join ``free`` (in place)."""
+    amap = fit_actuator_map(recs)
+    if amap is None:
+        return base
+    f0, gain, _, s_fn = amap
+    base = _params_with(base, {"preload": f0, "actuator_gain": gain}, check=False)
+    free += [n for n in ("preload", "actuator_gain") if n not in free]
+    log.messages.append(
+        f"actuator map (Eq. 24) by linear least squares: F0 = {f0:.3f} N, gain = {gain:.5f} N/V "
+        f"(residual {s_fn:.3g} N), refined with the rest"
+        + ("" if "amp_bandwidth" in free else "; amplifier lag and slew rate kept from the base")
+    )
+    return base
+
+
+def _starting_values(
+    recs: Sequence[Recording],
+    base: DamperParams,
+    free: Sequence[str],
+    start: Mapping[str, float] | None,
+    log: _FitLog,
+) -> tuple[dict[str, float], list[tuple[float, float]]]:
+    """Stage 2: the starting values (the base's or the equation-error ones, whichever simulates
+    closer) and each recording's initial state (m, m/s) from its data."""
     vals = {n: param_value(base, n) for n in FITTABLE}
     eq_vals = dict(vals)
     eq = equation_error_start(recs, base)
@@ -750,22 +818,33 @@ def identify(
             v.update({k: float(x) for k, x in start.items()})
         if v["mu_s"] <= v["mu_c"] or "mu_s" not in (start or {}):
             v["mu_s"] = v["mu_c"] * ratio
-    stages: list[tuple[str, float]] = []
-    n_eval = 0
     # the equation-error values start the fit only where their simulation error is lower than
     # the base's (a Coulomb regression misjudges soft bristles); one kernel call for both
     states = data_states(recs)
     costs = _costs(recs, base, [vals, eq_vals], states)
-    n_eval += len(recs)
-    stages.append(("start: base / equation error", float(min(costs))))
+    log.n_eval += len(recs)
+    log.stages.append(("start: base / equation error", float(min(costs))))
     if costs[1] <= costs[0]:
         vals = eq_vals
     else:
-        messages.append(
+        log.messages.append(
             f"the equation-error start (cost {costs[1]:.4g}) is worse than the base values ({costs[0]:.4g}): "
             "the fit starts from the base"
         )
-    # stage 3: the linear structure with friction modelled
+    return vals, states
+
+
+def _structured_stages(
+    recs: Sequence[Recording],
+    base: DamperParams,
+    free: Sequence[str],
+    vals: dict[str, float],
+    states: list[tuple[float, float]],
+    max_nfev: int,
+    log: _FitLog,
+) -> tuple[dict[str, float], dict[str, float]]:
+    """Stages 3 and 4: the linear structure with friction modelled, then the friction
+    parameters from a grid start; returns the values after them and after the linear stage."""
     lin_free = [n for n in free if n in LINEAR or n in ("preload", "actuator_gain", "pad_force_loss")]
     # the initial states from the data, held in the linear stage (where they would absorb the
     # friction parameters' errors), fitted with the rest in the last one
@@ -774,18 +853,18 @@ def identify(
         prob, res = _stage(recs, base, lin_free, vals, states, max_nfev, False)
         vals = prob.values_of(res.x)
         vals_linear = dict(vals)
-        stages.append(("linear m, k, c, mu_c", float(2.0 * res.cost)))
-        n_eval += prob.n_eval
+        log.stages.append(("linear m, k, c, mu_c", float(2.0 * res.cost)))
+        log.n_eval += prob.n_eval
     # stage 4: the friction parameters at the linear stage's m, k, c, from the best point of a
     # coarse grid over the bristle stiffness, the Stribeck velocity and the stiction excess (one
     # kernel call of all grid rows per recording)
     grid_free = [n for n in ("sigma0", "v_s", "mu_s") if n in free]
     if grid_free:
         vals, cost0, cost1 = _grid_start(recs, base, vals, states, grid_free)
-        n_eval += len(recs)
-        stages.append(("grid start", cost1))
+        log.n_eval += len(recs)
+        log.stages.append(("grid start", cost1))
         if cost1 < cost0:
-            messages.append(
+            log.messages.append(
                 f"grid start over {', '.join(grid_free)} (x{', x'.join(f'{f:g}' for f in GRID_FACTORS)}): "
                 f"cost {cost0:.4g} -> {cost1:.4g}"
             )
@@ -793,12 +872,27 @@ def identify(
     if len(fric_free) < len(free):
         prob, res = _stage(recs, base, fric_free, vals, states, max_nfev, False)
         vals = prob.values_of(res.x)
-        stages.append(("friction", float(2.0 * res.cost)))
-        n_eval += prob.n_eval
-    # stage 5: all free parameters, noise std re-estimated once if none was stated
+        log.stages.append(("friction", float(2.0 * res.cost)))
+        log.n_eval += prob.n_eval
+    return vals, vals_linear
+
+
+def _final_stage(
+    recs: Sequence[Recording],
+    base: DamperParams,
+    free: Sequence[str],
+    vals: dict[str, float],
+    vals_linear: dict[str, float],
+    states: list[tuple[float, float]],
+    max_nfev: int,
+    fit_x0: bool,
+    log: _FitLog,
+) -> tuple[_Problem, Any, bool]:
+    """Stage 5: all free parameters, restarted twice when the residual variance is well above
+    the stated noise, reweighted once when no noise was stated: ``(problem, result, stated)``."""
     prob, res = _stage(recs, base, free, vals, states, max_nfev, fit_x0)
-    n_eval += prob.n_eval
-    stages.append(("all free", float(2.0 * res.cost)))
+    log.n_eval += prob.n_eval
+    log.stages.append(("all free", float(2.0 * res.cost)))
     stated = all(m.rec.stated_std(col) is not None for m in prob.models for _, _, _, col in m.targets)
     if stated and 2.0 * res.cost / max(1, prob.n_obs() - res.x.size) > S2_RETRY:
         # well above the stated noise: a local minimum is likely; restart from the linear stage's
@@ -806,13 +900,13 @@ def identify(
         fitted = prob.values_of(res.x)
         for label, start_vals in (("linear-stage values", vals_linear), ("the result", fitted)):
             p2, r2 = _stage(recs, base, free, start_vals, states, max_nfev, fit_x0)
-            n_eval += p2.n_eval
-            stages.append((f"restart from {label}", float(2.0 * r2.cost)))
+            log.n_eval += p2.n_eval
+            log.stages.append((f"restart from {label}", float(2.0 * r2.cost)))
             if r2.cost < res.cost:
                 prob, res = p2, r2
-        messages.append(
-            f"the first fit ended at s^2 = {stages[-3][1] / max(1, prob.n_obs() - res.x.size):.3g} (stated noise: 1); "
-            "restarted twice, the best kept"
+        log.messages.append(
+            f"the first fit ended at s^2 = {log.stages[-3][1] / max(1, prob.n_obs() - res.x.size):.3g} "
+            "(stated noise: 1); restarted twice, the best kept"
         )
     if not stated:
         r = res.fun
@@ -823,20 +917,31 @@ def identify(
                 rms = float(np.sqrt(np.mean(r[off : off + k] ** 2))) * std
                 m.targets[t_i] = (ch, meas, max(rms, 1e-15), col)
                 off += k
-        messages.append("noise std not stated: estimated from the residuals")
+        log.messages.append("noise std not stated: estimated from the residuals")
         res = _least_squares(prob, res.x, max_nfev)
-        stages.append(("reweighted", float(2.0 * res.cost)))
+        log.stages.append(("reweighted", float(2.0 * res.cost)))
+    return prob, res, stated
+
+
+def _convergence_messages(prob: _Problem, res: Any, max_nfev: int, log: _FitLog) -> bool:
+    """The least-squares outcome in ``log``; whether it converged."""
     converged = bool(res.status > 0)
-    messages.append(f"least squares: {res.message} ({res.nfev} evaluations)")
+    log.messages.append(f"least squares: {res.message} ({res.nfev} evaluations)")
     if not converged:
-        messages.append(
+        log.messages.append(
             f"NOT CONVERGED: the evaluation budget ({max_nfev}) ran out before a tolerance was met; "
             "the intervals below describe the last iterate, not an optimum"
         )
     if prob.newton_fails > 0:
-        messages.append(f"{prob.newton_fails:g} substeps hit the Newton iteration cap at the last evaluation")
-    q = res.x
-    before = prob.n_eval
+        log.messages.append(f"{prob.newton_fails:g} substeps hit the Newton iteration cap at the last evaluation")
+    return converged
+
+
+def _uncertainty(
+    prob: _Problem, q: np.ndarray, stated: bool, level: float, log: _FitLog
+) -> tuple[list[ParameterEstimate], np.ndarray, list[str], float, int]:
+    """The intervals at ``q``: ``(estimates, correlation, undetermined, s2, n_obs)``, the residual
+    variance scaled by what the stated noise of sensors and inputs explains."""
     jac = prob.jacobian(q)
     r = prob.residuals(q)
     n_obs = r.size
@@ -848,9 +953,9 @@ def identify(
     s2_expected = 1.0
     if input_effect is not None:
         s2_expected += float(np.mean(np.sum(input_effect**2, axis=1))) / dof
-        messages.append(f"the recorded inputs' stated noise explains s^2 = {s2_expected:.3g} (sensors alone: 1)")
+        log.messages.append(f"the recorded inputs' stated noise explains s^2 = {s2_expected:.3g} (sensors alone: 1)")
     if stated and s2 > S2_RETRY * s2_expected:
-        messages.append(
+        log.messages.append(
             f"POOR FIT: the residual variance is {s2:.3g} times the stated sensor noise, {s2_expected:.3g} expected "
             "(a local minimum, a wrong noise statement or physics the model lacks); the intervals are scaled by it"
         )
@@ -861,32 +966,8 @@ def identify(
     lo, hi = prob.lower_bounds(), prob.upper_bounds()
     for i, name in enumerate(prob.free):
         if q[i] <= lo[i] + 1e-9 or q[i] >= hi[i] - 1e-9:
-            messages.append(f"{name} ended at a bound of its admissible range; its interval is not reliable")
-    n_eval += prob.n_eval - before
-    vals = prob.values_of(q)
-    try:
-        params = _params_with(base, vals, check=True)
-    except ValueError as exc:
-        messages.append(f"the fitted values do not validate as DamperParams: {exc}")
-        params = _params_with(base, vals, check=False)
-        converged = False
-    noise = {f"{m.rec.name}:{col}": std for m in prob.models for _, _, std, col in m.targets}
-    return IdentificationResult(
-        params=params,
-        estimates=estimates,
-        correlation=corr,
-        free=prob.free,
-        converged=converged,
-        message=messages,
-        undetermined=undetermined,
-        residual_variance=s2,
-        noise_std=noise,
-        n_obs=n_obs,
-        n_eval=n_eval,
-        wall_s=time.perf_counter() - t_start,
-        initial_states=[prob.initial_state(q, i) for i in range(len(recs))],
-        stages=stages,
-    )
+            log.messages.append(f"{name} ended at a bound of its admissible range; its interval is not reliable")
+    return estimates, corr, undetermined, s2, n_obs
 
 
 def _intervals(

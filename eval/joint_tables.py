@@ -189,7 +189,6 @@ def joint_fit(
     """Fit ``tables`` jointly (module docstring). ``exclude``: (table index, row index) pairs left
     out; ``leave_one_out``: refit without each point in turn and report its prediction error."""
     from scipy.optimize import least_squares
-    from scipy.stats import t as student_t
 
     t0 = time.perf_counter()
     prob = _Joint(tables, base, shared, per_table, targets, prior_sd, set(exclude))
@@ -201,15 +200,44 @@ def joint_fit(
         prob.residuals, prob.coords(vals0), jac=prob.jacobian, bounds=(lo, hi), method="trf", max_nfev=max_nfev
     )
     q = res.x
-    jac = prob.jacobian(q)
     r = res.fun
+    vals = prob.values(q)
+    intervals = _intervals(prob, q, r)
+    full = _Joint(tables, base, shared, per_table, targets, None, set())
+    figs = full.simulate([q])[0]
+    residuals, voltages, mx_pos, mx_neg, best = _table_residuals(tables, figs)
+    out = JointResult(
+        values=vals,
+        intervals=intervals,
+        residuals=residuals,
+        voltages=voltages,
+        max_residual_nonneg=mx_pos,
+        max_residual_neg=mx_neg,
+        cost=float(r @ r),
+        converged=bool(res.status > 0),
+        message=str(res.message),
+        wall_s=0.0,
+        n_obs=int(r.size),
+        best_voltage=best,
+    )
+    if leave_one_out:
+        out.loo = _leave_one_out(tables, base, shared, per_table, targets, prior_sd, vals, max_nfev)
+    out.wall_s = time.perf_counter() - t0
+    return out
+
+
+def _intervals(prob: _Joint, q: np.ndarray, r: np.ndarray) -> dict[str, tuple[float, float]]:
+    """95 % intervals of every fitted value (SI) from the Jacobian at ``q`` and the residuals
+    ``r`` (Student t, singular directions dropped)."""
+    from scipy.stats import t as student_t
+
+    jac = prob.jacobian(q)
     dof = max(1, r.size - q.size)
     s2 = float(r @ r) / dof
     _, sv, vt = np.linalg.svd(jac, full_matrices=False)
     keep = sv > sv[0] * 1e-12
     cov = s2 * (vt.T * np.where(keep, 1.0 / np.where(keep, sv, 1.0) ** 2, 0.0)) @ vt
     z = float(student_t.ppf(0.975, dof))
-    vals = prob.values(q)
     intervals = {}
     for i, n in enumerate(prob.names):
         se = math.sqrt(max(cov[i, i], 0.0))
@@ -217,8 +245,20 @@ def joint_fit(
             intervals[n] = (math.exp(min(q[i] - z * se, 700.0)), math.exp(min(q[i] + z * se, 700.0)))
         else:
             intervals[n] = (10.0 * (q[i] - z * se), 10.0 * (q[i] + z * se))
-    full = _Joint(tables, base, shared, per_table, targets, None, set())
-    figs = full.simulate([q])[0]
+    return intervals
+
+
+def _table_residuals(
+    tables: Sequence[MeasuredTable], figs: Sequence[Any]
+) -> tuple[
+    dict[str, dict[str, list[float]]],
+    dict[str, list[float]],
+    dict[str, float],
+    dict[str, float],
+    dict[str, tuple[float, float]],
+]:
+    """Per table: the residuals (fraction of the column's peak), the voltages (V), the largest
+    residual at U_N >= 0 and < 0, and the (simulated, measured) best voltage (V)."""
     residuals: dict[str, dict[str, list[float]]] = {}
     voltages: dict[str, list[float]] = {}
     mx_pos: dict[str, float] = {}
@@ -240,41 +280,37 @@ def joint_fit(
                     mx_neg[f"{t.name}:{tg}"] = float(np.max(np.abs(rr[u < 0])))
         if f is not None:
             best[t.name] = (float(u[int(np.argmax(f["p_dis"]))]), t.optimum_voltage)
-    out = JointResult(
-        values=vals,
-        intervals=intervals,
-        residuals=residuals,
-        voltages=voltages,
-        max_residual_nonneg=mx_pos,
-        max_residual_neg=mx_neg,
-        cost=float(r @ r),
-        converged=bool(res.status > 0),
-        message=str(res.message),
-        wall_s=0.0,
-        n_obs=int(r.size),
-        best_voltage=best,
-    )
-    if leave_one_out:
-        errs = []
-        for ti, t in enumerate(tables):
-            for i in range(len(t)):
-                sub = joint_fit(
-                    tables, base, shared, per_table, targets, prior_sd, vals, max(5, max_nfev // 3), [(ti, i)]
-                )
-                rr = {tg: sub.residuals[t.name][tg][i] for tg in ("p_dis", "x_rms") if tg in sub.residuals[t.name]}
-                errs.append({"table": t.name, "voltage": float(t.voltages[i]), **rr})
-        out.loo = {
-            "points": errs,
-            "max_abs_nonneg": {
-                tg: float(max(abs(e[tg]) for e in errs if e["voltage"] >= 0 and tg in e)) for tg in ("p_dis", "x_rms")
-            },
-            "rms_nonneg": {
-                tg: float(np.sqrt(np.mean([e[tg] ** 2 for e in errs if e["voltage"] >= 0 and tg in e])))
-                for tg in ("p_dis", "x_rms")
-            },
-        }
-    out.wall_s = time.perf_counter() - t0
-    return out
+    return residuals, voltages, mx_pos, mx_neg, best
+
+
+def _leave_one_out(
+    tables: Sequence[MeasuredTable],
+    base: DamperParams,
+    shared: Sequence[str],
+    per_table: Sequence[str],
+    targets: Sequence[str],
+    prior_sd: Mapping[str, float] | None,
+    vals: dict[str, float],
+    max_nfev: int,
+) -> dict[str, Any]:
+    """Refit without each point in turn (from ``vals``, a third of the budget): each point's
+    prediction error, their largest magnitude and rms at U_N >= 0."""
+    errs = []
+    for ti, t in enumerate(tables):
+        for i in range(len(t)):
+            sub = joint_fit(tables, base, shared, per_table, targets, prior_sd, vals, max(5, max_nfev // 3), [(ti, i)])
+            rr = {tg: sub.residuals[t.name][tg][i] for tg in ("p_dis", "x_rms") if tg in sub.residuals[t.name]}
+            errs.append({"table": t.name, "voltage": float(t.voltages[i]), **rr})
+    return {
+        "points": errs,
+        "max_abs_nonneg": {
+            tg: float(max(abs(e[tg]) for e in errs if e["voltage"] >= 0 and tg in e)) for tg in ("p_dis", "x_rms")
+        },
+        "rms_nonneg": {
+            tg: float(np.sqrt(np.mean([e[tg] ** 2 for e in errs if e["voltage"] >= 0 and tg in e])))
+            for tg in ("p_dis", "x_rms")
+        },
+    }
 
 
 def format_joint(res: JointResult) -> str:

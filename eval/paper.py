@@ -336,26 +336,35 @@ def format_sweep(sweep: Sequence[SweepRow]) -> str:
     return "\n".join(lines)
 
 
+#: Series colours, one per table.
+_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
+
+
+def _outside_legend() -> dict[str, Any]:
+    """Legend keywords: outside the axes, to the right."""
+    return {"loc": "upper left", "bbox_to_anchor": (1.02, 1.0), "borderaxespad": 0.0, "fontsize": 8, "frameon": False}
+
+
 def plot_figures(curve: dict[str, Any], scenarios: Sequence[ScenarioResult], out: Path) -> list[Path]:
     """Fig. 13 (P_dis vs normalized normal force), Fig. 14 (x_rms and F_fr rms vs it) and the
     tables against the voltage, as PNG files in ``out``. Axis names are those of
     :mod:`frictiongym.eval.figures` (``F_N / F_N,block``, ``P_dis``, µm); legends sit outside the axes."""
+    block = "; ".join(f"Table {sc.table.name}: {sc.blocking_measured[0]:.0f} N" for sc in scenarios)
+    block_note = f"$F_\\mathrm{{N,block}}$ from the measured $x_\\mathrm{{rms}}$ line at zero ({block})"
+    return [
+        _plot_fig13(curve, scenarios, out, block_note),
+        _plot_fig14(scenarios, out, block_note),
+        _plot_tables_vs_voltage(scenarios, out),
+    ]
+
+
+def _plot_fig13(curve: dict[str, Any], scenarios: Sequence[ScenarioResult], out: Path, block_note: str) -> Path:
+    """Fig. 13: P_dis (W) against the normal force over the blocking force, Eq. 13 beside the tables."""
     from matplotlib.figure import Figure
 
     from .figures import NORMALIZED_FORCE, P_DIS
 
-    colors = ("tab:blue", "tab:orange", "tab:green", "tab:red")
-    written = []
-    block = "; ".join(f"Table {sc.table.name}: {sc.blocking_measured[0]:.0f} N" for sc in scenarios)
-    block_note = f"$F_\\mathrm{{N,block}}$ from the measured $x_\\mathrm{{rms}}$ line at zero ({block})"
-    legend: dict[str, Any] = {
-        "loc": "upper left",
-        "bbox_to_anchor": (1.02, 1.0),
-        "borderaxespad": 0.0,
-        "fontsize": 8,
-        "frameon": False,
-    }
-
+    colors, legend = _COLORS, _outside_legend()
     fig = Figure(figsize=(7.6, 4.4), layout="constrained")
     ax = fig.add_subplot()
     ax.plot(curve["a_over_f"], curve["p_dis_w"], "k-", label="Eq. 13, calibrated F, m, k")
@@ -387,8 +396,16 @@ def plot_figures(curve: dict[str, Any], scenarios: Sequence[ScenarioResult], out
     ax.set_ylim(bottom=0.0)
     ax.grid(alpha=0.3)
     ax.legend(**legend)
-    written.append(save_figure(fig, out / "fig13_power_vs_normalized_force.png"))
+    return save_figure(fig, out / "fig13_power_vs_normalized_force.png")
 
+
+def _plot_fig14(scenarios: Sequence[ScenarioResult], out: Path, block_note: str) -> Path:
+    """Fig. 14: x_rms (µm) and the friction force rms (N) against the normalized normal force."""
+    from matplotlib.figure import Figure
+
+    from .figures import NORMALIZED_FORCE
+
+    colors, legend = _COLORS, _outside_legend()
     fig = Figure(figsize=(10.0, 4.2), layout="constrained")
     ax, ax2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
     for sc, col in zip(scenarios, colors, strict=False):
@@ -415,8 +432,16 @@ def plot_figures(curve: dict[str, Any], scenarios: Sequence[ScenarioResult], out
     handles, labels = ax.get_legend_handles_labels()  # (a) has every series; (b) lacks Table 2's measured F_fr
     ax2.legend(handles, labels, **legend)
     fig.suptitle(f"Displacement and friction force rms (cf. Fig. 14); {block_note}", fontsize=9)
-    written.append(save_figure(fig, out / "fig14_rms_vs_normalized_force.png"))
+    return save_figure(fig, out / "fig14_rms_vs_normalized_force.png")
 
+
+def _plot_tables_vs_voltage(scenarios: Sequence[ScenarioResult], out: Path) -> Path:
+    """Tables 2 and 3 against the piezo voltage (V): P_dis and x_rms, measured and simulated."""
+    from matplotlib.figure import Figure
+
+    from .figures import P_DIS
+
+    colors, legend = _COLORS, _outside_legend()
     fig = Figure(figsize=(10.4, 4.0), layout="constrained")
     axp, axx = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
     for sc, col in zip(scenarios, colors, strict=False):
@@ -448,8 +473,7 @@ def plot_figures(curve: dict[str, Any], scenarios: Sequence[ScenarioResult], out
         a.grid(alpha=0.3)
     axx.legend(**legend)
     fig.suptitle("Tables 2 and 3 against the voltage: measured and simulated", fontsize=10)
-    written.append(save_figure(fig, out / "tables_vs_voltage.png"))
-    return written
+    return save_figure(fig, out / "tables_vs_voltage.png")
 
 
 def write_outputs(
