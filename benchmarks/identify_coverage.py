@@ -17,10 +17,12 @@ import argparse
 import math
 import sys
 import time
+from typing import Any
 
 import numpy as np
 from _results import start, write
 from frictiongym.envs.core import paper_params
+from frictiongym.envs.core.params import DamperParams
 from frictiongym.eval.identification import S2_RETRY, identify
 from frictiongym.eval.recording import synthesize
 
@@ -42,60 +44,51 @@ def truth_value(p: object, name: str) -> float:
     return float(getattr(p, name))
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, default=8, help="noise seeds per parameter set (default 8)")
-    ap.add_argument("--duration", type=float, default=0.4, help="record length in s (default 0.4)")
-    args = ap.parse_args(argv)
-    run = start("identify_coverage", None if argv is None else [sys.argv[0], *argv])
-    cases = []
-    t0 = time.perf_counter()
-    for set_name, changes in SETS.items():
-        truth = paper_params(**changes)
-        for seed in range(args.seeds):
-            rec = synthesize(
-                truth, duration=args.duration, command="steps", excitation="multisine", seed=100 * seed + 7
-            )
-            sign = np.where(np.random.default_rng(seed).random(12) < 0.5, -1.0, 1.0)
-            free = ("mass", "stiffness", "damping", "mu_c", "mu_s", "v_s", "sigma0", "sigma2", "pad_force_loss")
-            start_vals = {
-                n: truth_value(truth, n) * (1.0 + START_OFFSET * sign[i]) for i, n in enumerate(free) if n != "mu_s"
+def fit_case(set_name: str, truth: DamperParams, seed: int, duration: float) -> dict[str, Any]:
+    """One synthetic recording of ``truth`` (``duration`` s) identified from a start
+    :data:`START_OFFSET` off: its estimates against the truth (SI), printed as a line."""
+    rec = synthesize(truth, duration=duration, command="steps", excitation="multisine", seed=100 * seed + 7)
+    sign = np.where(np.random.default_rng(seed).random(12) < 0.5, -1.0, 1.0)
+    free = ("mass", "stiffness", "damping", "mu_c", "mu_s", "v_s", "sigma0", "sigma2", "pad_force_loss")
+    start_vals = {n: truth_value(truth, n) * (1.0 + START_OFFSET * sign[i]) for i, n in enumerate(free) if n != "mu_s"}
+    start_vals["mu_s"] = start_vals["mu_c"] * truth.mu_s / truth.mu_c
+    # the base (the user's first guess) is off; m, k, c, mu_c and the pad-force loss then
+    # start from the equation-error regression, the other parameters from the base
+    res = identify([rec], truth.replace(**start_vals))
+    rows = []
+    for e in res.estimates:
+        tv = truth.actuator_gain if e.name == "actuator_gain" else truth_value(truth, e.name)
+        rows.append(
+            {
+                "name": e.name,
+                "true": tv,
+                "value": e.value,
+                "low": e.low,
+                "high": e.high,
+                "covered": bool(e.covers(tv)),
+                "relative_half_width": e.relative_half_width,
+                "determined": e.determined,
             }
-            start_vals["mu_s"] = start_vals["mu_c"] * truth.mu_s / truth.mu_c
-            # the base (the user's first guess) is off; m, k, c, mu_c and the pad-force loss then
-            # start from the equation-error regression, the other parameters from the base
-            res = identify([rec], truth.replace(**start_vals))
-            rows = []
-            for e in res.estimates:
-                tv = truth.actuator_gain if e.name == "actuator_gain" else truth_value(truth, e.name)
-                rows.append(
-                    {
-                        "name": e.name,
-                        "true": tv,
-                        "value": e.value,
-                        "low": e.low,
-                        "high": e.high,
-                        "covered": bool(e.covers(tv)),
-                        "relative_half_width": e.relative_half_width,
-                        "determined": e.determined,
-                    }
-                )
-            cases.append(
-                {
-                    "set": set_name,
-                    "seed": seed,
-                    "converged": res.converged,
-                    "residual_variance": res.residual_variance,
-                    "wall_s": res.wall_s,
-                    "estimates": rows,
-                }
-            )
-            hits = sum(r["covered"] for r in rows)
-            print(
-                f"{set_name:13s} seed {seed}: {hits}/{len(rows)} covered, s^2 {res.residual_variance:.3f}, "
-                f"{res.wall_s:.1f} s, converged {res.converged}",
-                flush=True,
-            )
+        )
+    hits = sum(r["covered"] for r in rows)
+    print(
+        f"{set_name:13s} seed {seed}: {hits}/{len(rows)} covered, s^2 {res.residual_variance:.3f}, "
+        f"{res.wall_s:.1f} s, converged {res.converged}",
+        flush=True,
+    )
+    return {
+        "set": set_name,
+        "seed": seed,
+        "converged": res.converged,
+        "residual_variance": res.residual_variance,
+        "wall_s": res.wall_s,
+        "estimates": rows,
+    }
+
+
+def summarize(cases: list[dict[str, Any]], t0: float) -> dict[str, Any]:
+    """Coverage overall, per parameter and per set (with and without the POOR FIT data sets),
+    the widest relative intervals against :data:`WIDTH_MAXIMA`, the wall times (s) since ``t0``."""
     names = [r["name"] for r in cases[0]["estimates"]]
     per_param = {
         n: float(np.mean([r["covered"] for c in cases for r in c["estimates"] if r["name"] == n])) for n in names
@@ -112,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     per_param_good = {
         n: float(np.mean([r["covered"] for c in good for r in c["estimates"] if r["name"] == n])) for n in names
     }
-    summary = {
+    return {
         "data_sets": len(cases),
         "converged": sum(c["converged"] for c in cases),
         "coverage_overall": overall,
@@ -127,13 +120,29 @@ def main(argv: list[str] | None = None) -> int:
         "wall_s_total": time.perf_counter() - t0,
         "wall_s_per_fit_median": float(np.median([c["wall_s"] for c in cases])),
     }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=8, help="noise seeds per parameter set (default 8)")
+    ap.add_argument("--duration", type=float, default=0.4, help="record length in s (default 0.4)")
+    args = ap.parse_args(argv)
+    run = start("identify_coverage", None if argv is None else [sys.argv[0], *argv])
+    cases = []
+    t0 = time.perf_counter()
+    for set_name, changes in SETS.items():
+        truth = paper_params(**changes)
+        for seed in range(args.seeds):
+            cases.append(fit_case(set_name, truth, seed, args.duration))
+    summary = summarize(cases, t0)
     out = write(run, {"summary": summary, "cases": cases, "sets": SETS, "start_offset": START_OFFSET})
+    overall = summary["coverage_overall"]
     print(
         f"coverage of the 95 % intervals: {overall:.3f} over {len(cases)} data sets "
         f"({sum(len(c['estimates']) for c in cases)} intervals); per parameter "
-        + ", ".join(f"{n} {v:.2f}" for n, v in per_param.items())
+        + ", ".join(f"{n} {v:.2f}" for n, v in summary["coverage_per_parameter"].items())
     )
-    print(f"without the {len(cases) - len(good)} POOR FIT data sets: {coverage_good:.3f}")
+    print(f"without the {summary['poor_fits']} POOR FIT data sets: {summary['coverage_without_poor_fits']:.3f}")
     print(f"wrote {out}")
     return 0 if not math.isnan(overall) else 1
 

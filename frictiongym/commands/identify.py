@@ -6,8 +6,15 @@ import argparse
 import shlex
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from .options import parse_key_values
+
+if TYPE_CHECKING:  # pragma: no cover
+    from frictiongym.envs.core.params import DamperParams
+    from frictiongym.envs.scenario import Scenario
+    from frictiongym.eval.identification import IdentificationResult
+    from frictiongym.eval.recording import Recording
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -60,21 +67,48 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     import json
 
-    from frictiongym.envs.core import make_params
     from frictiongym.envs.scenario import Scenario
-    from frictiongym.eval.identification import FITTABLE, bootstrap, identify, validate
-    from frictiongym.eval.identify_report import (
-        correlation_table,
-        estimates_table,
-        plot_validation,
-        scenario_of,
-        scenario_text,
-        validation_json,
-        validation_table,
-    )
+    from frictiongym.eval.identification import identify, validate
+    from frictiongym.eval.identify_report import plot_validation, scenario_of, scenario_text, validation_json
     from frictiongym.eval.recording import read_recording
 
     from .options import figures_possible
+
+    free, start = _fit_options(args)
+    recs = [read_recording(d) for d in args.data]
+    held = [read_recording(d) for d in args.validate]
+    names = [r.name for r in recs + held]
+    if len(set(names)) != len(names):
+        raise ValueError(f"recordings must have distinct file names (stems), got {names}")
+    base, base_scenario = _base_physics(args, recs)
+    result = identify(recs, base, free=free, start=start or None, max_nfev=args.max_nfev)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    control_rate = base_scenario.control_rate if base_scenario is not None else None
+    scenario = scenario_of(result, recs, control_rate)
+    command = "frictiongym " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "identify()"
+    text = scenario_text(scenario, result, recs, [*args.data], command)
+    (out / "scenario.yml").write_text(text)
+    Scenario.from_file(out / "scenario.yml")  # the file reads back as it is
+    states = result.initial_states + [(0.0, 0.0)] * len(held)
+    rows = validate(result.params, recs + held, [True] * len(recs) + [False] * len(held), states)
+    boot, boot_text = _bootstrap(args, recs, result)
+    report = _report(recs, held, result, rows, boot_text)
+    (out / "report.txt").write_text(report + "\n")
+    summary = validation_json(result, rows)
+    if boot:
+        summary["bootstrap"] = {"resamples": args.bootstrap, "segments": args.segments, "intervals": boot}
+    (out / "identification.json").write_text(json.dumps(summary, indent=2, default=str))
+    if figures_possible("identify", not args.no_figures):
+        plot_validation(rows, out / "validation.png")
+    print(report)
+    print(f"\nwrote {out / 'scenario.yml'}, {out / 'report.txt'}, {out / 'identification.json'}")
+    return 0 if result.converged else 1
+
+
+def _fit_options(args: argparse.Namespace) -> tuple[list[str] | None, dict[str, Any]]:
+    """``--free`` and ``--start`` checked against the fittable parameters (and the budgets)."""
+    from frictiongym.eval.identification import FITTABLE
 
     if args.bootstrap != 0 and not 2 <= args.bootstrap <= 1000:
         raise ValueError(f"--bootstrap must be 0 or lie in [2, 1000], got {args.bootstrap}")
@@ -90,29 +124,28 @@ def run(args: argparse.Namespace) -> int:
     for k, v in start.items():
         if k not in FITTABLE or isinstance(v, bool) or not isinstance(v, (int, float)):
             raise ValueError(f"--start {k}={v!r}: give a number for one of {', '.join(FITTABLE)}")
-    recs = [read_recording(d) for d in args.data]
-    held = [read_recording(d) for d in args.validate]
-    names = [r.name for r in recs + held]
-    if len(set(names)) != len(names):
-        raise ValueError(f"recordings must have distinct file names (stems), got {names}")
+    return free, start
+
+
+def _base_physics(args: argparse.Namespace, recs: list[Recording]) -> tuple[DamperParams, Scenario | None]:
+    """The starting physics: ``--scenario``'s (and that scenario), else the preset's (``paper``
+    when every recording has U_N, else ``ideal``) and ``None``."""
+    from frictiongym.envs.core import make_params
+    from frictiongym.envs.scenario import Scenario
+
     if args.scenario is not None:
         base_scenario = Scenario.from_file(args.scenario)
-        base = base_scenario.params
-    else:
-        preset = args.preset or ("paper" if all(r.u_n is not None for r in recs) else "ideal")
-        base = make_params(preset)
-        base_scenario = None
-    result = identify(recs, base, free=free, start=start or None, max_nfev=args.max_nfev)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    control_rate = base_scenario.control_rate if base_scenario is not None else None
-    scenario = scenario_of(result, recs, control_rate)
-    command = "frictiongym " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "identify()"
-    text = scenario_text(scenario, result, recs, [*args.data], command)
-    (out / "scenario.yml").write_text(text)
-    Scenario.from_file(out / "scenario.yml")  # the file reads back as it is
-    states = result.initial_states + [(0.0, 0.0)] * len(held)
-    rows = validate(result.params, recs + held, [True] * len(recs) + [False] * len(held), states)
+        return base_scenario.params, base_scenario
+    preset = args.preset or ("paper" if all(r.u_n is not None for r in recs) else "ideal")
+    return make_params(preset), None
+
+
+def _bootstrap(
+    args: argparse.Namespace, recs: list[Recording], result: IdentificationResult
+) -> tuple[dict[str, tuple[float, float]], str]:
+    """The segment bootstrap's intervals (SI) and their report text (empty without ``--bootstrap``)."""
+    from frictiongym.eval.identification import bootstrap
+
     boot_text = ""
     boot: dict[str, tuple[float, float]] = {}
     if args.bootstrap:
@@ -121,7 +154,16 @@ def run(args: argparse.Namespace) -> int:
             f"bootstrap over segments ({args.bootstrap} refits, {args.segments} segments per recording), 95 %:\n"
         )
         boot_text += "\n".join(f"  {n:15s} [{lo:.6g}, {hi:.6g}]" for n, (lo, hi) in boot.items())
-    report = "\n\n".join(
+    return boot, boot_text
+
+
+def _report(
+    recs: list[Recording], held: list[Recording], result: IdentificationResult, rows: Any, boot_text: str
+) -> str:
+    """``report.txt``: the summary line, the estimates, correlations, messages and validation."""
+    from frictiongym.eval.identify_report import correlation_table, estimates_table, validation_table
+
+    return "\n\n".join(
         [
             f"frictiongym identify: {len(recs)} recording(s) fitted, {len(held)} held out; "
             f"{'converged' if result.converged else 'NOT CONVERGED'}; s^2 = {result.residual_variance:.4g}; "
@@ -134,13 +176,3 @@ def run(args: argparse.Namespace) -> int:
             *([boot_text] if boot_text else []),
         ]
     )
-    (out / "report.txt").write_text(report + "\n")
-    summary = validation_json(result, rows)
-    if boot:
-        summary["bootstrap"] = {"resamples": args.bootstrap, "segments": args.segments, "intervals": boot}
-    (out / "identification.json").write_text(json.dumps(summary, indent=2, default=str))
-    if figures_possible("identify", not args.no_figures):
-        plot_validation(rows, out / "validation.png")
-    print(report)
-    print(f"\nwrote {out / 'scenario.yml'}, {out / 'report.txt'}, {out / 'identification.json'}")
-    return 0 if result.converged else 1

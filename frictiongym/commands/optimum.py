@@ -6,9 +6,13 @@ import argparse
 import json
 import math
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .options import parse_key_values
+
+if TYPE_CHECKING:  # pragma: no cover
+    from frictiongym.agents.optimum import BestKnownResult
+    from frictiongym.envs.core.params import DamperParams
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -83,7 +87,7 @@ def _runs(commands: list[float]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiongym.agents.optimum import STARTS, describe_programme, find_best_known
+    from frictiongym.agents.optimum import STARTS, find_best_known
     from frictiongym.envs.core.certificates import scenario_bounds
 
     from .options import scenario_from_cli
@@ -102,6 +106,23 @@ def run(args: argparse.Namespace) -> int:
     res = find_best_known(scenario, quick=args.quick, seed=seed, start=args.start)
     bounds = scenario_bounds(params, quick=args.quick)
     wall = time.perf_counter() - t0
+    out = _record(args, kwargs, params, res, bounds, wall)
+    if args.json:
+        print(json.dumps(out, default=float))
+        return 0
+    _print_report(args, params, res, bounds, out, wall)
+    return 0
+
+
+def _record(
+    args: argparse.Namespace,
+    kwargs: dict[str, Any],
+    params: DamperParams,
+    res: BestKnownResult,
+    bounds: dict[str, Any],
+    wall: float,
+) -> dict[str, Any]:
+    """The ``--json`` object: the scenario, the best known and bound powers (W), the search."""
     unit = "V" if params.actuator == "piezo" else "N"
     bound = float(bounds["bound"])
     out: dict[str, Any] = {
@@ -126,9 +147,22 @@ def run(args: argparse.Namespace) -> int:
         "structured_power_w": res.structured_power,
         "ratio_to_passive_ceiling": res.power / bounds["passive_ceiling"],
     }
-    if args.json:
-        print(json.dumps(out, default=float))
-        return 0
+    return out
+
+
+def _print_report(
+    args: argparse.Namespace,
+    params: DamperParams,
+    res: BestKnownResult,
+    bounds: dict[str, Any],
+    out: dict[str, Any],
+    wall: float,
+) -> None:
+    """The printed report: the programme, its power (W), the bound, the windows and the budget."""
+    from frictiongym.agents.optimum import describe_programme
+
+    unit = "V" if params.actuator == "piezo" else "N"
+    bound = float(bounds["bound"])
     print(
         f"frictiongym optimum: {args.env} {params.friction_model}, {params.frequency:g} Hz, F = {params.amplitude:g} N, "
         f"control rate {res.control_rate:g} Hz ({res.steps_per_period:g} steps/period, n_sub {res.n_sub}, dt {res.dt:.4g} s)"
@@ -165,4 +199,3 @@ def run(args: argparse.Namespace) -> int:
         f"  budget      {res.evaluations} programmes ({res.structured_evaluations} bang-bang, "
         f"{res.search_evaluations} search), {res.row_steps} row-steps, wall {wall:.1f} s (search {res.wall_time:.1f} s)"
     )
-    return 0
