@@ -295,11 +295,13 @@ def _leave_one_out(
 ) -> dict[str, Any]:
     """Refit without each point in turn (from ``vals``, a third of the budget): each point's
     prediction error, their largest magnitude and rms at U_N >= 0."""
-    errs = []
+    errs: list[dict[str, Any]] = []
     for ti, t in enumerate(tables):
         for i in range(len(t)):
             sub = joint_fit(tables, base, shared, per_table, targets, prior_sd, vals, max(5, max_nfev // 3), [(ti, i)])
-            rr = {tg: sub.residuals[t.name][tg][i] for tg in ("p_dis", "x_rms") if tg in sub.residuals[t.name]}
+            rr: dict[str, float] = {
+                tg: sub.residuals[t.name][tg][i] for tg in ("p_dis", "x_rms") if tg in sub.residuals[t.name]
+            }
             errs.append({"table": t.name, "voltage": float(t.voltages[i]), **rr})
     return {
         "points": errs,
