@@ -470,7 +470,11 @@ def run(root: Path, checks: Sequence[str], max_lines: int, max_jit_lines: int, m
     }
     for check in checks:
         title, find = sections[check]
-        findings = find()
+        try:
+            findings = find()
+        except SyntaxError as exc:  # a file that does not parse fails every check that reads it
+            title = "file that does not parse"
+            findings = [f"{rel(root, Path(exc.filename or '?'))}:{exc.lineno} {exc.msg}"]
         if findings:
             failed = True
             print(f"FAIL {check}: {len(findings)} {title}")

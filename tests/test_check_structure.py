@@ -180,3 +180,10 @@ def test_a_duplicated_block_fails(checker, tree, capsys) -> None:
     )
     code, out = run(checker, tree, "duplicates", capsys)
     assert code == 0, out  # 5 similar lines: under 8
+
+
+def test_a_file_that_does_not_parse_fails_with_its_line(checker, tree, capsys) -> None:
+    write(tree, "core/broken.py", "def f(:\n    pass\n")
+    code, out = run(checker, tree, "functions", capsys)
+    assert code == 1
+    assert "core/broken.py:1" in out
