@@ -213,7 +213,7 @@ def kernel_vs_legacy() -> str:
     extra = (
         f"Target: >= {cmp['target_ratio_lugre_1024']:.0f}x at 1024 LuGre systems, met: {cmp['meets_target_ratio']}."
         f" Measured at commit {rec['git_commit'][:7]}; a historical record: the 0.1.0 kernel copy"
-        " (`benchmarks/legacy_kernel.py`) and `--kernel-only` are gone since issue 23, so check out that commit to rerun it."
+        " (`benchmarks/legacy_kernel.py`) and `--kernel-only` are gone after 0.2, so check out that commit to rerun it."
     )
     return table(header, rows) + "\n\n" + source("kernel_vs_legacy", rec, extra)
 
