@@ -21,6 +21,19 @@ from .step_kernel import ledger_dict
 _HAS_MATPLOTLIB = importlib.util.find_spec("matplotlib") is not None
 
 
+def _action_value(action: Any) -> float:
+    """The normalized action of anything but a numeric (1,) array: a real number of size 1."""
+    if np.iscomplexobj(action):
+        raise ValueError(f"action must be a real number, got {str(action)[:200]}")
+    try:
+        arr = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be a number of shape (1,), got {str(action)[:200]}") from None
+    if arr.size != 1:
+        raise ValueError(f"action must have shape (1,), got shape {arr.shape}")
+    return float(arr.reshape(-1)[0])
+
+
 class FrictionDamperEnv(gym.Env):
     """
     ## Description
@@ -194,28 +207,23 @@ class FrictionDamperEnv(gym.Env):
         return self._observe(), {"params": self.params, "time": 0.0}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        # the usual action, a float (1,) array, takes the first branch: the step's Python work is
+        # a few attribute reads around one kernel call (benchmarks/bench_env.py times it)
         if not self._started:
             raise RuntimeError("call reset() before step()")
         if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind in "fiu":
-            a = float(action[0])  # fast path for the usual (1,) array
+            a = float(action[0])
         else:
-            if np.iscomplexobj(action):
-                raise ValueError(f"action must be a real number, got {str(action)[:200]}")
-            try:
-                arr = np.asarray(action, dtype=np.float64)
-            except (TypeError, ValueError):
-                raise ValueError(f"action must be a number of shape (1,), got {str(action)[:200]}") from None
-            if arr.size != 1:
-                raise ValueError(f"action must have shape (1,), got shape {arr.shape}")
-            a = float(arr.reshape(-1)[0])
-        reward = self._core.step_one(a, self._steps)
-        self._steps += 1
-        info = self._core.info_one()
+            a = _action_value(action)
+        core = self._core
+        reward = core.step_one(a, self._steps)
+        self._steps = steps = self._steps + 1
+        info = core.info_one()
         if self._renderer is not None:
             self._renderer.record(self)
         if self.render_mode == "human":
             self.render()
-        return self._observe(), reward, False, self._steps >= self._truncate_at, info
+        return self._observe(), reward, False, steps >= self._truncate_at, info
 
     @property
     def ledger(self) -> dict[str, float]:
@@ -233,7 +241,8 @@ class FrictionDamperEnv(gym.Env):
         return self._core.s[0] if self._started else np.zeros(0)
 
     def _observe(self) -> np.ndarray:
-        return self._core.observation(0, self.np_random)
+        core = self._core
+        return core.observation(0, self.np_random) if core.obs_noise > 0.0 else core.observation_one()
 
     # ------------------------------------------------------------------ rendering
     def render(self) -> np.ndarray | None:

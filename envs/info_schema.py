@@ -31,6 +31,7 @@ account for (round-off for the energy-consistent integrator).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 
 @dataclass(frozen=True)
@@ -137,6 +138,58 @@ def ledger_row_dict(row: list[float]) -> dict[str, float]:
     }
 
 
+def step_info_dict(row: list[float]) -> dict[str, Any]:
+    """An info row followed by its ledger row (one list of ``N_INFO + N_LEDGER`` floats) as the
+    single env's step ``info``: :func:`info_row_dict` with ``"ledger"``, :func:`ledger_row_dict`.
+
+    One function and two dict literals: the single env's step builds it every step
+    (``tests/test_step_core.py`` checks that it equals the two functions above)."""
+    (
+        p_dis,
+        p_fric,
+        p_inj,
+        p_visc,
+        f_n,
+        u_n,
+        u_cmd,
+        f_fric,
+        saturated,
+        time,
+        newton_fail,
+        no_friction,
+        w_exc,
+        w_visc,
+        w_fric,
+        d_fric,
+        e0,
+        e,
+        residual,
+    ) = row
+    return {
+        "p_dis": p_dis,
+        "p_fric": p_fric,
+        "p_inj": p_inj,
+        "p_visc": p_visc,
+        "f_n": f_n,
+        "u_n": u_n,
+        "u_cmd": u_cmd,
+        "f_fric": f_fric,
+        "action_saturated": saturated != 0.0,
+        "time": time,
+        "newton_failures": int(newton_fail),
+        "coulomb_no_friction": int(no_friction),
+        "ledger": {
+            "w_exc": w_exc,
+            "w_visc": w_visc,
+            "w_fric": w_fric,
+            "d_fric": d_fric,
+            "stored_energy_initial": e0,
+            "stored_energy": e,
+            "residual": residual,
+        },
+    }
+
+
 __all__ = [
     "INFO_FIELDS",
     "INFO_NAMES",
@@ -147,4 +200,5 @@ __all__ = [
     "InfoField",
     "info_row_dict",
     "ledger_row_dict",
+    "step_info_dict",
 ]

@@ -19,7 +19,7 @@ import numpy as np
 
 from .core.layout import N_OUT, N_PARAMS, N_STATE
 from .core.params import DamperParams
-from .excitation import start_force, step_force, step_forces
+from .excitation import start_force, step_forces
 from .info_schema import (
     I_P_FRIC,
     INFO_FIELDS,
@@ -28,10 +28,29 @@ from .info_schema import (
     N_LEDGER,
     info_row_dict,
     ledger_row_dict,
+    step_info_dict,
 )
 from .scenario import Scenario
 from .spaces import OBS_BOUND, obs_scales
-from .step_kernel import PARALLEL_MIN_ROWS, env_step, env_step_batch, env_step_rows, fill_obs, new_ledger
+from .step_kernel import (
+    PARALLEL_MIN_ROWS,
+    ROW_DIVISOR,
+    ROW_INFO,
+    ROW_LEDGER,
+    ROW_OUT,
+    ROW_P,
+    ROW_S,
+    ROW_SCALE,
+    env_step_batch,
+    env_step_one,
+    env_step_one_forced,
+    env_step_rows,
+    fill_obs,
+    new_ledger,
+    row_buffer_size,
+)
+
+_isfinite = math.isfinite
 
 
 class StepCore:
@@ -48,38 +67,58 @@ class StepCore:
         base = scenario.params
         #: the parameters of each row's current episode
         self.params: list[DamperParams] = [base] * n
-        self.p = np.tile(base.to_array(), (n, 1)).reshape(n, N_PARAMS)
-        self.s = np.zeros((n, N_STATE))
-        self.out = np.zeros((n, N_OUT))
-        self.ledger = np.zeros((n, N_LEDGER))
+        #: every float64 buffer below in one allocation, one block per kind in the order of the
+        #: row buffer of :mod:`.step_kernel` (a one-row core is one row buffer: its step is one
+        #: kernel call with two array arguments, :meth:`step_one`); the named arrays are views
+        self._buf = np.zeros(row_buffer_size(scenario.obs_size, n))
+        self._bind_views()
+        self.p[:] = base.to_array()
         self.obs = np.zeros((n, scenario.obs_size), np.float32)
         #: each row's observation divisors (:func:`~.spaces.obs_scales`): the fixed scales, or
         #: with ``obs_range="adaptive"`` those of each row's episode (written at its start)
-        fixed = obs_scales(base, scenario.full_state, scenario.obs_frequency, "fixed")
-        self.scale = np.tile(fixed, (n, 1))
-        self.info = np.zeros((n, N_INFO))
-        self.divisor = np.ones(n)  # reward divisor of each row's episode (1 or a power in W, Scenario.reward_divisor)
+        self.scale[:] = obs_scales(base, scenario.full_state, scenario.obs_frequency, "fixed")
+        self.divisor[:] = 1.0  # reward divisor of each row's episode (1 or a power in W, Scenario.reward_divisor)
         #: each row's excitation samples at the control instants (N; non-tone families only: the
         #: tone is computed by the kernel), written into the parameter rows before every step
         self.forcing: np.ndarray | None = None if scenario.is_tone else np.zeros((n, scenario.episode_steps + 1))
         self.n_sub = scenario.n_sub
         self.obs_noise = scenario.obs_noise
         self._kernel = env_step_batch if n >= PARALLEL_MIN_ROWS else env_step_rows
-        self._row0 = self._row_views(0)
+        self._bind_row0()
 
-    def _row_views(self, i: int) -> tuple[np.ndarray, ...]:
-        # one-row views for the scalar fast path of the single env (the buffers never reallocate)
-        return (self.p[i], self.s[i], self.out[i], self.ledger[i], self.scale[i], self.obs[i], self.info[i])
+    def _bind_views(self) -> None:
+        # the named (n, width) arrays as C-contiguous views of their blocks of self._buf
+        n, buf = self.n, self._buf
+        n_obs = self.scenario.obs_size
+
+        def block(start: int, width: int) -> np.ndarray:
+            return buf[n * start : n * (start + width)].reshape(n, width)
+
+        self.p = block(ROW_P, N_PARAMS)
+        self.s = block(ROW_S, N_STATE)
+        self.out = block(ROW_OUT, N_OUT)
+        self.info = block(ROW_INFO, N_INFO)
+        self.ledger = block(ROW_LEDGER, N_LEDGER)
+        self.divisor = block(ROW_DIVISOR, 1).reshape(n)
+        self.scale = block(ROW_SCALE, n_obs)
+
+    def _bind_row0(self) -> None:
+        # row 0's views for the single env's fast path (step_one, info_one, observation_one)
+        self._obs0 = self.obs[0]
+        self._info_ledger0 = self._buf[ROW_INFO:ROW_DIVISOR]  # (n == 1: the info row, then the ledger row)
+        self._forcing0 = None if self.forcing is None else self.forcing[0]
 
     def __getstate__(self) -> dict[str, Any]:
         # views would unpickle as copies detached from the buffers: rebuild them instead
         state = self.__dict__.copy()
-        del state["_row0"]
+        for name in ("p", "s", "out", "info", "ledger", "divisor", "scale", "_obs0", "_info_ledger0", "_forcing0"):
+            del state[name]
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
-        self._row0 = self._row_views(0)
+        self._bind_views()
+        self._bind_row0()
 
     # ------------------------------------------------------------------ episodes
     def start_episode(self, i: int, rng: np.random.Generator, options: Mapping[str, Any] | None) -> DamperParams:
@@ -115,14 +154,13 @@ class StepCore:
 
     def step_one(self, action: float, step: int) -> float:
         """:meth:`step` for a one-row core, a scalar action and its step index, with no array
-        work around the kernel (bit-identical to :meth:`step`); returns the reward."""
-        if not math.isfinite(action):
+        work around the kernel: one call of :func:`~.step_kernel.env_step_one` on the row
+        buffer (bit-identical to :meth:`step`); returns the reward."""
+        if not _isfinite(action):
             raise ValueError(f"action must be finite, got {action!r}")
-        p, s, out, ledger, scale, obs, info = self._row0
-        if self.forcing is not None:
-            step_force(p, self.forcing[0], step)
-        env_step(p, s, action, self.n_sub, out, ledger, scale, obs, info)
-        return float(info[I_P_FRIC]) / float(self.divisor[0])
+        if self._forcing0 is None:
+            return env_step_one(self._buf, self._obs0, action, self.n_sub)
+        return env_step_one_forced(self._buf, self._obs0, action, self.n_sub, self._forcing0, step)
 
     # ------------------------------------------------------------------ observation
     def observation(self, i: int, rng: np.random.Generator) -> np.ndarray:
@@ -131,6 +169,11 @@ class StepCore:
             noisy = self.obs[i] + rng.normal(0.0, self.obs_noise, self.obs.shape[1])
             return np.clip(noisy, -OBS_BOUND, OBS_BOUND).astype(np.float32)
         return self.obs[i].copy()
+
+    def observation_one(self) -> np.ndarray:
+        """Row 0's noise-free observation (float32 copy): :meth:`observation` of the single env
+        without sensor noise (it needs no generator)."""
+        return self._obs0.copy()
 
     def observations(self, rngs: list[np.random.Generator], rows: Any = None) -> np.ndarray:
         """Every row's observation; noise is drawn (each row from its own generator, in the
@@ -144,6 +187,8 @@ class StepCore:
     # ------------------------------------------------------------------ info and ledger
     def info_one(self, i: int = 0) -> dict[str, Any]:
         """Row ``i``'s step info as typed scalars, with its cumulative ``ledger`` (J)."""
+        if i == 0 and self.n == 1:
+            return step_info_dict(self._info_ledger0.tolist())
         info: dict[str, Any] = info_row_dict(self.info[i].tolist())
         info["ledger"] = ledger_row_dict(self.ledger[i].tolist())
         return info

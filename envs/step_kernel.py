@@ -15,9 +15,21 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .core.kernel import _LANES, advance, advance_block, new_block, stored_energy
+from .core.kernel import (
+    _LANES,
+    N_W,
+    _load_lane,
+    _run_substeps,
+    _store_lane,
+    advance,
+    advance_block,
+    new_block,
+    stored_energy,
+)
 from .core.layout import (
     N_OUT,
+    N_PARAMS,
+    N_STATE,
     O_D_FRIC,
     O_N_NEWTON_FAIL,
     O_N_NO_FRICTION,
@@ -26,6 +38,7 @@ from .core.layout import (
     O_W_FRIC,
     O_W_VISC,
     P_AMPLITUDE,
+    P_F_EXT0,
     P_F_EXT1,
     P_OMEGA,
     P_PHASE,
@@ -169,6 +182,71 @@ def env_step(
     _report(s, out, info)
 
 
+# ---------------------------------------------------------------------------- one row, one call
+#: The row buffer of one copy (float64), in this order: its parameter, state, output, info and
+#: ledger rows, its reward divisor, its observation scales (as long as its observation) and, last,
+#: the kernel's scratch block (``N_W``). The step core keeps every copy's rows in this order (one
+#: block per kind, :class:`~frictiongym.envs.step_core.StepCore`), so that a one-copy core is one
+#: such buffer and :func:`env_step_one` needs two array arguments where :func:`env_step` needs
+#: seven (numba unboxes every array argument on every call: about 0.2 us each). The info row is
+#: followed by the ledger row, so the single env reads both with one ``tolist``.
+ROW_P = 0
+ROW_S = ROW_P + N_PARAMS
+ROW_OUT = ROW_S + N_STATE
+ROW_INFO = ROW_OUT + N_OUT
+ROW_LEDGER = ROW_INFO + N_INFO
+ROW_DIVISOR = ROW_LEDGER + N_LEDGER
+ROW_SCALE = ROW_DIVISOR + 1
+
+
+def row_buffer_size(n_obs: int, n: int = 1) -> int:
+    """Length of the buffer of ``n`` copies with an observation of ``n_obs`` entries: their rows
+    and one scratch block (for ``n = 1`` the row buffer above)."""
+    return n * (ROW_SCALE + n_obs) + N_W
+
+
+@njit(cache=True, inline="always")
+def _step_row(buf: np.ndarray, obs: np.ndarray, a: float, n_sub: int) -> float:
+    """:func:`env_step` on the rows of the row buffer ``buf``, the scratch block included (the
+    same operations in the same order as :func:`~frictiongym.envs.core.kernel.advance`, without
+    its allocation); returns the reward."""
+    n_obs = obs.shape[0]
+    p = buf[ROW_P:ROW_S]
+    s = buf[ROW_S:ROW_OUT]
+    out = buf[ROW_OUT:ROW_INFO]
+    info = buf[ROW_INFO:ROW_LEDGER]
+    ledger = buf[ROW_LEDGER:ROW_DIVISOR]
+    scale = buf[ROW_SCALE : ROW_SCALE + n_obs]
+    w = buf[ROW_SCALE + n_obs : ROW_SCALE + n_obs + N_W]
+    u = _command(p, a, info)
+    _load_lane(w, 0, p, s, u)
+    _run_substeps(w, 1, n_sub)
+    _store_lane(w, 0, s, n_sub, out)
+    _book(p, s, out, ledger, scale, obs)
+    _report(s, out, info)
+    return info[I_P_FRIC] / buf[ROW_DIVISOR]
+
+
+@njit(cache=True)
+def env_step_one(buf: np.ndarray, obs: np.ndarray, a: float, n_sub: int) -> float:
+    """One control step of one copy for the normalized action ``a`` (finite; checked by the
+    caller) on its row buffer ``buf`` (layout above) and its observation ``obs``: the work of
+    :func:`env_step`, bit for bit, in one call with two array arguments. Returns the reward: the
+    friction power divided by the row's reward divisor."""
+    return _step_row(buf, obs, a, n_sub)
+
+
+@njit(cache=True)
+def env_step_one_forced(buf: np.ndarray, obs: np.ndarray, a: float, n_sub: int, rec: np.ndarray, k: int) -> float:
+    """:func:`env_step_one` for an excitation without a tone: first the external force of control
+    step ``k`` from the samples ``rec`` (as :func:`~frictiongym.envs.excitation.step_force`:
+    from ``rec[k]`` to ``rec[k + 1]``, held at the last sample beyond the record)."""
+    last = rec.shape[0] - 1
+    buf[ROW_P + P_F_EXT0] = rec[k if k < last else last]
+    buf[ROW_P + P_F_EXT1] = rec[k + 1 if k + 1 < last else last]
+    return _step_row(buf, obs, a, n_sub)
+
+
 @njit(cache=True, inline="always")
 def _env_block(
     p: np.ndarray,
@@ -265,10 +343,20 @@ __all__ = [
     "N_INFO",
     "N_OUT",
     "PARALLEL_MIN_ROWS",
+    "ROW_DIVISOR",
+    "ROW_INFO",
+    "ROW_LEDGER",
+    "ROW_OUT",
+    "ROW_P",
+    "ROW_S",
+    "ROW_SCALE",
     "env_step",
     "env_step_batch",
+    "env_step_one",
+    "env_step_one_forced",
     "env_step_rows",
     "fill_obs",
     "ledger_dict",
     "new_ledger",
+    "row_buffer_size",
 ]
