@@ -1,21 +1,28 @@
-"""Environment throughput, measured side by side in one run (issue 3).
+"""Environment throughput, measured side by side in one run (issue 3; issue 23, item 7).
 
 1. single-env steps/s of ``gym.make("frictiongym/FrictionDamper-v0")`` against
-   ``gym.make("CartPole-v1")`` (``ratio_vs_cartpole``, target >= 1.0);
+   ``gym.make("CartPole-v1")`` (``ratio_vs_cartpole``, target >= 1.0): both made by ``gym.make``
+   (so both behind the same passive env checker and order enforcing), each stepped with one
+   constant action drawn from its seeded action space and reset where its episode ends, in
+   ``--repeats`` interleaved pairs of runs (the first of each pair alternates); the ratio is the
+   median of the pairs' ratios, with their spread (``ratio_vs_cartpole_min``/``_max``, every
+   pair in ``ratio_vs_cartpole_runs``): on a machine shared with other jobs a load change
+   slows both of a pair alike;
 2. env-steps/s of the native vector env with N copies against Gymnasium's ``SyncVectorEnv`` of
    the single env (``ratio_vs_sync``, target >= 10);
 3. the vector env against the bare batched kernel on all cores (``vector_overhead``, the
    extra time per step as a fraction of the kernel's, target <= 0.20).
 
-Each figure is the best of ``--repeats`` timed runs (these machines are noisy).
+The figures of 2 and 3 are the best of ``--repeats`` timed runs each.
 Writes ``benchmarks/results/bench_env.json``.
-Usage: ``python benchmarks/bench_env.py [--json] [--quick] [--num-envs 1024]``.
+Usage: ``python benchmarks/bench_env.py [--json] [--quick] [--num-envs 1024] [--repeats 5]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import time
 
 import gymnasium as gym
@@ -33,21 +40,45 @@ def _best(fn, repeats: int) -> float:
     return min(fn() for _ in range(repeats))
 
 
-def single_env_rate(env_id: str, steps: int, repeats: int) -> float:
+def _stepper(env_id: str, steps: int):
+    """A function that times ``steps`` steps of a fresh ``gym.make(env_id)`` from a seeded reset (s)."""
     env = gym.make(env_id)
+    env.action_space.seed(0)
     action = env.action_space.sample()
+    step, reset = env.step, env.reset
 
     def run() -> float:
-        env.reset(seed=0)
+        reset(seed=0)
         t = time.perf_counter()
         for _ in range(steps):
-            _, _, term, trunc, _ = env.step(action)
+            _, _, term, trunc, _ = step(action)
             if term or trunc:
-                env.reset()
+                reset()
         return time.perf_counter() - t
 
-    run()
-    return steps / _best(run, repeats)
+    run()  # warm-up: numba's cached code loaded, the passive checker's first-step checks done
+    return run
+
+
+def single_env_ratio(steps: int, repeats: int) -> dict[str, float | list[float]]:
+    """Steps/s of the frictiongym single env and of CartPole-v1 in ``repeats`` interleaved pairs of
+    runs; the medians of the rates and of the pairs' ratios, and the ratios' spread."""
+    runs = {ENV_ID: _stepper(ENV_ID, steps), "CartPole-v1": _stepper("CartPole-v1", steps)}
+    rates: dict[str, list[float]] = {name: [] for name in runs}
+    for r in range(repeats):
+        order = list(runs) if r % 2 == 0 else list(runs)[::-1]
+        for name in order:
+            rates[name].append(steps / runs[name]())
+    ratios = [fg / cp for fg, cp in zip(rates[ENV_ID], rates["CartPole-v1"], strict=True)]
+    return {
+        "single_env_steps_per_s": statistics.median(rates[ENV_ID]),
+        "cartpole_steps_per_s": statistics.median(rates["CartPole-v1"]),
+        "ratio_vs_cartpole": statistics.median(ratios),
+        "ratio_vs_cartpole_min": min(ratios),
+        "ratio_vs_cartpole_max": max(ratios),
+        "ratio_vs_cartpole_runs": ratios,
+        "single_env_steps_per_run": steps,
+    }
 
 
 def vector_rate(venv: gym.vector.VectorEnv, steps: int, repeats: int) -> float:
@@ -94,15 +125,17 @@ def main() -> None:
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--quick", action="store_true", help="fewer steps (smoke test)")
     ap.add_argument("--num-envs", type=int, default=1024)
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument(
+        "--repeats", type=int, default=5, help="interleaved pairs of single-env runs; timed runs of each vector figure"
+    )
     args = ap.parse_args()
     run = start("bench_env")
     single_steps = 5000 if args.quick else 40000
     vec_steps = 20 if args.quick else 200
     sync_copies = 64 if args.quick else 256  # SyncVectorEnv rate per env-step does not depend on N
 
-    fg = single_env_rate(ENV_ID, single_steps, args.repeats)
-    cp = single_env_rate("CartPole-v1", single_steps, args.repeats)
+    single = single_env_ratio(single_steps, args.repeats)
+    fg, cp = single["single_env_steps_per_s"], single["cartpole_steps_per_s"]
     native = gym.make_vec(ENV_ID, num_envs=args.num_envs, vectorization_mode="vector_entry_point")
     sync = gym.make_vec(ENV_ID, num_envs=sync_copies, vectorization_mode="sync")
     native_rate = vector_rate(native, vec_steps, args.repeats)
@@ -111,9 +144,7 @@ def main() -> None:
     res = {
         "env_id": ENV_ID,
         "frictiongym_version": frictiongym.__version__,
-        "single_env_steps_per_s": fg,
-        "cartpole_steps_per_s": cp,
-        "ratio_vs_cartpole": fg / cp,
+        **single,
         "num_envs": args.num_envs,
         "vector_env_steps_per_s": native_rate,
         "sync_vector_env_steps_per_s": sync_rate,
@@ -125,8 +156,10 @@ def main() -> None:
     if args.json:
         print(json.dumps(res))
         return
+    ratio, lo, hi = single["ratio_vs_cartpole"], single["ratio_vs_cartpole_min"], single["ratio_vs_cartpole_max"]
     print(
-        f"single env      {fg:12,.0f} steps/s   CartPole-v1 {cp:12,.0f} steps/s   ratio {fg / cp:6.2f}  (target >= 1.0)"
+        f"single env      {fg:12,.0f} steps/s   CartPole-v1 {cp:12,.0f} steps/s   ratio {ratio:6.2f}"
+        f" (median of {args.repeats}, {lo:.2f}-{hi:.2f})  (target >= 1.0)"
     )
     print(
         f"vector env x{args.num_envs:<5d}{native_rate:12,.0f} env-steps/s   SyncVectorEnv {sync_rate:10,.0f}   ratio {native_rate / sync_rate:6.1f}  (target >= 10)"

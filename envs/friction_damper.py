@@ -223,7 +223,8 @@ class FrictionDamperEnv(gym.Env):
             self._renderer.record(self)
         if self.render_mode == "human":
             self.render()
-        return self._observe(), reward, False, steps >= self._truncate_at, info
+        obs = core.observation(0, self.np_random) if core.obs_noise > 0.0 else core.observation_one()
+        return obs, reward, False, steps >= self._truncate_at, info
 
     @property
     def ledger(self) -> dict[str, float]:
