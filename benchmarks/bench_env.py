@@ -4,10 +4,10 @@
    ``gym.make("CartPole-v1")`` (``ratio_vs_cartpole``, target >= 1.0): both made by ``gym.make``
    (so both behind the same passive env checker and order enforcing), each stepped with one
    constant action drawn from its seeded action space and reset where its episode ends, in
-   ``--repeats`` interleaved pairs of runs (the first of each pair alternates); the ratio is the
-   median of the pairs' ratios, with their spread (``ratio_vs_cartpole_min``/``_max``, every
-   pair in ``ratio_vs_cartpole_runs``): on a machine shared with other jobs a load change
-   slows both of a pair alike;
+   ``--repeats`` pairs of runs, the two runs of a pair interleaved in chunks (``CHUNKS``) so that
+   a load change on a machine shared with other jobs slows both alike; the ratio is the median
+   of the pairs' ratios, with their spread (``ratio_vs_cartpole_min``/``_max``, every pair in
+   ``ratio_vs_cartpole_runs``);
 2. env-steps/s of the native vector env with N copies against Gymnasium's ``SyncVectorEnv`` of
    the single env (``ratio_vs_sync``, target >= 10);
 3. the vector env against the bare batched kernel on all cores (``vector_overhead``, the
@@ -40,15 +40,18 @@ def _best(fn, repeats: int) -> float:
     return min(fn() for _ in range(repeats))
 
 
-def _stepper(env_id: str, steps: int):
-    """A function that times ``steps`` steps of a fresh ``gym.make(env_id)`` from a seeded reset (s)."""
+def _stepper(env_id: str):
+    """``(restart, run)`` for a fresh ``gym.make(env_id)``: ``restart()`` resets it with seed 0,
+    ``run(steps)`` times ``steps`` further steps (s), resetting where an episode ends."""
     env = gym.make(env_id)
     env.action_space.seed(0)
     action = env.action_space.sample()
     step, reset = env.step, env.reset
 
-    def run() -> float:
+    def restart() -> None:
         reset(seed=0)
+
+    def run(steps: int) -> float:
         t = time.perf_counter()
         for _ in range(steps):
             _, _, term, trunc, _ = step(action)
@@ -56,19 +59,32 @@ def _stepper(env_id: str, steps: int):
                 reset()
         return time.perf_counter() - t
 
-    run()  # warm-up: numba's cached code loaded, the passive checker's first-step checks done
-    return run
+    restart()
+    run(1000)  # warm-up: numba's cached code loaded, the passive checker's first-step checks done
+    return restart, run
+
+
+#: Each timed run of the single-env comparison is cut into this many chunks, the two envs' chunks
+#: alternating, so that both see the same load on a shared machine.
+CHUNKS = 20
 
 
 def single_env_ratio(steps: int, repeats: int) -> dict[str, float | list[float]]:
     """Steps/s of the frictiongym single env and of CartPole-v1 in ``repeats`` interleaved pairs of
-    runs; the medians of the rates and of the pairs' ratios, and the ratios' spread."""
-    runs = {ENV_ID: _stepper(ENV_ID, steps), "CartPole-v1": _stepper("CartPole-v1", steps)}
-    rates: dict[str, list[float]] = {name: [] for name in runs}
-    for r in range(repeats):
-        order = list(runs) if r % 2 == 0 else list(runs)[::-1]
-        for name in order:
-            rates[name].append(steps / runs[name]())
+    runs of ``steps`` steps each (the runs of a pair alternate in chunks, the first env of each
+    chunk alternating too); the medians of the rates and of the pairs' ratios, and the ratios' spread."""
+    envs = {name: _stepper(name) for name in (ENV_ID, "CartPole-v1")}
+    chunk = max(1, steps // CHUNKS)
+    rates: dict[str, list[float]] = {name: [] for name in envs}
+    for _ in range(repeats):
+        spent = dict.fromkeys(envs, 0.0)
+        for restart, _run in envs.values():
+            restart()
+        for c in range(CHUNKS):
+            for name in list(envs) if c % 2 == 0 else list(envs)[::-1]:
+                spent[name] += envs[name][1](chunk)
+        for name in envs:
+            rates[name].append(chunk * CHUNKS / spent[name])
     ratios = [fg / cp for fg, cp in zip(rates[ENV_ID], rates["CartPole-v1"], strict=True)]
     return {
         "single_env_steps_per_s": statistics.median(rates[ENV_ID]),
@@ -77,7 +93,7 @@ def single_env_ratio(steps: int, repeats: int) -> dict[str, float | list[float]]
         "ratio_vs_cartpole_min": min(ratios),
         "ratio_vs_cartpole_max": max(ratios),
         "ratio_vs_cartpole_runs": ratios,
-        "single_env_steps_per_run": steps,
+        "single_env_steps_per_run": chunk * CHUNKS,
     }
 
 

@@ -330,7 +330,7 @@ def bench_env() -> str:
             f"{r['single_env_steps_per_s'] / 1e3:.1f}k vs {r['cartpole_steps_per_s'] / 1e3:.1f}k:"
             f" {r['ratio_vs_cartpole']:.2f}"
             + (
-                f" (median of {len(r['ratio_vs_cartpole_runs'])} interleaved pairs,"
+                f" (median of {len(r['ratio_vs_cartpole_runs'])} pairs,"
                 f" {r['ratio_vs_cartpole_min']:.2f}-{r['ratio_vs_cartpole_max']:.2f})"
                 if "ratio_vs_cartpole_runs" in r
                 else ""
