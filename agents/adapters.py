@@ -40,11 +40,9 @@ Option values are Python literals (``gain=2.5``, ``levels=[1, 2]``), else string
 
 from __future__ import annotations
 
-import ast
 import importlib
 import importlib.util
 import inspect
-import re
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -57,9 +55,6 @@ from .base import Agent, as_batch
 
 #: The registry name (``kind``) of agents built from user code.
 CUSTOM = "custom"
-_TARGET = re.compile(
-    r"^(?P<module>[A-Za-z_][\w]*(?:\.[A-Za-z_]\w*)*|[^:]+\.py):(?P<attr>[A-Za-z_]\w*)(?::(?P<opts>.*))?$"
-)
 
 
 def _as_numbers(value: Any, label: str) -> np.ndarray:
@@ -172,44 +167,7 @@ def as_agent(obj: Any, *, vecnormalize: Any = None, batched: bool | None = None,
     )
 
 
-# ---------------------------------------------------------------------------- module:Name specs
-def split_code_spec(text: str) -> tuple[str, str, dict[str, Any]] | None:
-    """``(module or file, attribute, options)`` of a ``module.path:Name[:key=value,...]`` spec,
-    or None if ``text`` is not of that form. ValueError (one line) for malformed options."""
-    m = _TARGET.match(text.strip())
-    if m is None:
-        return None
-    options: dict[str, Any] = {}
-    for item in _split_commas(m["opts"] or ""):
-        key, eq, raw = item.partition("=")
-        key = key.strip()
-        if not eq or not key.isidentifier():
-            raise ValueError(
-                f"agent {text!r}: expected {m['module']}:{m['attr']}:key=value[,key=value...], got {item!r}"
-            )
-        try:
-            options[key] = ast.literal_eval(raw.strip())
-        except (ValueError, SyntaxError):
-            options[key] = raw.strip()
-    return m["module"], m["attr"], options
-
-
-def _split_commas(text: str) -> list[str]:
-    parts: list[str] = []
-    cur: list[str] = []
-    depth = 0
-    for ch in text:
-        depth += ch in "([{"
-        depth -= ch in ")]}"
-        if ch == "," and depth == 0:
-            parts.append("".join(cur))
-            cur = []
-        else:
-            cur.append(ch)
-    parts.append("".join(cur))
-    return [p for p in (s.strip() for s in parts) if p]
-
-
+# ---------------------------------------------------------------------------- module:Name agents
 def load_object(module: str, attr: str) -> Any:
     """``module.attr`` (a dotted module, imported with the current folder on ``sys.path``, or a
     ``.py`` file); ValueError (one line) if it cannot be found."""

@@ -26,11 +26,13 @@ from __future__ import annotations
 
 import ast
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
 from frictiongym.envs.scenario import Scenario
 
+from .adapters import CUSTOM, make_code_agent
 from .analytic import AnalyticOptimumAgent
 from .base import Agent
 from .best_constant import BestConstantAgent
@@ -72,15 +74,20 @@ def known_names() -> str:
     return ", ".join(["constant:U", *BASELINES[1:], *(f"{a}:PATH" for a in (*ALGORITHMS, AUTO_ALGO)), "module:Name"])
 
 
+#: ``module.path:Name[:options]`` or ``file.py:Name[:options]``: an agent from user code.
+_CODE_SPEC = re.compile(
+    r"^(?P<module>[A-Za-z_][\w]*(?:\.[A-Za-z_]\w*)*|[^:]+\.py):(?P<attr>[A-Za-z_]\w*)(?::(?P<opts>.*))?$"
+)
+
+
 def _split_top_level(text: str) -> list[str]:
+    """``text`` split at the commas outside brackets, blanks dropped."""
     parts: list[str] = []
     cur: list[str] = []
     depth = 0
     for ch in text:
-        if ch in "([{":
-            depth += 1
-        elif ch in ")]}":
-            depth -= 1
+        depth += ch in "([{"
+        depth -= ch in ")]}"
         if ch == "," and depth == 0:
             parts.append("".join(cur))
             cur = []
@@ -88,6 +95,37 @@ def _split_top_level(text: str) -> list[str]:
             cur.append(ch)
     parts.append("".join(cur))
     return [p for p in (s.strip() for s in parts) if p]
+
+
+def parse_options(text: str, options: str, head: str, strings: bool) -> dict[str, Any]:
+    """The ``key=value[,key=value...]`` options of spec ``text`` (``head``: what precedes them,
+    for the message), values as Python literals; ``strings``: a value that is not a literal is
+    kept as its text (user code), else a ValueError. The one option parser of every spec form."""
+    out: dict[str, Any] = {}
+    for item in _split_top_level(options):
+        key, eq, raw = item.partition("=")
+        key = key.strip()
+        if not eq or not key.isidentifier():
+            raise ValueError(f"agent {text!r}: expected {head}:key=value[,key=value...], got {item!r}")
+        try:
+            out[key] = ast.literal_eval(raw.strip())
+        except (ValueError, SyntaxError):
+            if not strings:
+                raise ValueError(
+                    f"agent {text!r}: the value of {key} must be a number or a list of numbers, got {raw.strip()!r}"
+                ) from None
+            out[key] = raw.strip()
+    return out
+
+
+def split_code_spec(text: str) -> tuple[str, str, dict[str, Any]] | None:
+    """``(module or file, attribute, options)`` of a ``module.path:Name[:key=value,...]`` spec,
+    or None if ``text`` is not of that form. ValueError (one line) for malformed options."""
+    m = _CODE_SPEC.match(text.strip())
+    if m is None:
+        return None
+    head = f"{m['module']}:{m['attr']}"
+    return m["module"], m["attr"], parse_options(text, m["opts"] or "", head, strings=True)
 
 
 def parse_spec(spec: str) -> AgentSpec:
@@ -98,8 +136,6 @@ def parse_spec(spec: str) -> AgentSpec:
     name, sep, arg = text.partition(":")
     name = name.strip().lower()
     if name not in BASELINES and name not in ALIASES and name not in ALGORITHMS and name != AUTO_ALGO:
-        from .adapters import CUSTOM, split_code_spec
-
         code = split_code_spec(text)
         if code is None:
             raise ValueError(f"unknown agent {text!r}; known: {known_names()}")
@@ -122,18 +158,7 @@ def parse_spec(spec: str) -> AgentSpec:
         return AgentSpec(text, name)
     if name in ("analytic", "best-constant", "best-known", "optimal"):
         raise ValueError(f"agent {text!r}: {name} takes no arguments")
-    options: dict[str, Any] = {}
-    for item in _split_top_level(arg):
-        key, eq, raw = item.partition("=")
-        key = key.strip()
-        if not eq or not key.isidentifier():
-            raise ValueError(f"agent {text!r}: expected {name}:key=value[,key=value...], got {item!r}")
-        try:
-            options[key] = ast.literal_eval(raw.strip())
-        except (ValueError, SyntaxError):
-            raise ValueError(
-                f"agent {text!r}: the value of {key} must be a number or a list of numbers, got {raw.strip()!r}"
-            ) from None
+    options = parse_options(text, arg, name, strings=False)
     allowed = TUNABLE[name].gain_names if name in TUNABLE else ("harmonics", "coefficients")
     unknown = sorted(set(options) - set(allowed))
     if unknown:
@@ -182,9 +207,7 @@ def make_agent(
         raise ValueError(f"agent {s.text!r} needs the scenario: pass scenario or env")
     tuning = setup or (QUICK_SETUP if quick else None)
     agent: Agent
-    if s.name == "custom":
-        from .adapters import make_code_agent
-
+    if s.name == CUSTOM:
         module, _, attr = (s.argument or "").rpartition(":")
         return make_code_agent(s.text, module, attr, s.options, scenario)
     if s.name == "constant":
