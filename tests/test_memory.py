@@ -17,7 +17,7 @@ from frictiongym.agents.registry import make_agent  # noqa: E402
 from frictiongym.envs.rollout import run_episodes  # noqa: E402
 from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv  # noqa: E402
 from frictiongym.envs.scenario import Scenario  # noqa: E402
-from frictiongym.train import trainer  # noqa: E402
+from frictiongym.train import callbacks, trainer  # noqa: E402
 from frictiongym.train.config import resolve_config  # noqa: E402
 from stable_baselines3.common.vec_env import VecFrameStack  # noqa: E402
 from train_helpers import ROLLOUT, TINY_PPO, cut_at_first_checkpoint, write_tiny_hyperparams  # noqa: E402
@@ -78,7 +78,7 @@ def test_memory_policies_resume_exactly_and_reload_for_evaluation(tmp_path: Path
     assert agent.name == algo and agent.frame_stack == config.frame_stack and agent.obs_dim == 7
     # and reproduces the held-out evaluation that training logged last
     steps = config.scenario.episode_steps
-    venv = trainer.eval_vector_env(config, config.eval_episodes)
+    venv = callbacks.eval_vector_env(config, config.eval_episodes)
     seeds = [config.eval_seed + i for i in range(config.eval_episodes)]
     res = run_episodes(venv, lambda o, s, e: agent.predict(o, s, e, deterministic=True), steps, steps // 2, seeds)
     assert float(np.mean(res.p_dis)) == pytest.approx(full.evaluations[-1]["p_dis_mean_w"], rel=1e-6)

@@ -12,7 +12,7 @@ import torch
 import yaml
 from frictiongym.agents.sb3_loader import algorithm_class
 from frictiongym.envs.scenario import Scenario
-from frictiongym.train import trainer
+from frictiongym.train import callbacks, trainer
 from frictiongym.train.config import (
     ALGOS,
     TrainConfig,
@@ -228,7 +228,7 @@ def test_reloaded_model_evaluates_with_identical_actions(tmp_path: Path) -> None
     from frictiongym.envs.rollout import run_episodes
 
     steps = config.scenario.episode_steps
-    venv = trainer.eval_vector_env(config, config.eval_episodes)
+    venv = callbacks.eval_vector_env(config, config.eval_episodes)
     seeds = [config.eval_seed + i for i in range(config.eval_episodes)]
     res = run_episodes(
         venv, lambda o, s, e: model.predict(norm.normalize_obs(o), deterministic=True), steps, steps // 2, seeds

@@ -57,6 +57,11 @@ def save_model(model: Any, model_path: Any, vecnormalize_path: Any) -> None:
             atomic_write(vecnormalize_path, lambda p: norm.save(str(p)))
 
 
+def eval_vector_env(config: TrainConfig, num_envs: int) -> Any:
+    """A native vector env of the run's scenario for held-out evaluation episodes."""
+    return config.scenario.make_vec(num_envs)
+
+
 def selection_score(row: Mapping[str, float]) -> float:
     """The figure an evaluation row is ranked by (best model, sweeps): its mean measured score
     (W, :func:`~frictiongym.envs.rollout.window_score`); rows written before 0.3 have only
@@ -164,8 +169,6 @@ class HeldOutEvalCallback(BaseCallback):
         self.history: list[dict[str, float]] = []
 
     def _init_callback(self) -> None:
-        from .trainer import eval_vector_env
-
         self._venv = eval_vector_env(self.config, self.config.eval_episodes)
         if self.run.evaluations.is_file():
             with self.run.evaluations.open() as f:

@@ -29,7 +29,13 @@ from stable_baselines3.common.monitor import ResultsWriter
 from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecMonitor, VecNormalize
 
 from . import resume_state
-from .callbacks import CheckpointCallback, HeldOutEvalCallback, ProgressCallback, save_model, selection_score
+from .callbacks import (
+    CheckpointCallback,
+    HeldOutEvalCallback,
+    ProgressCallback,
+    save_model,
+    selection_score,
+)
 from .config import TrainConfig
 from .run_dir import RunDir, atomic_write_text, default_run_name
 from .signals import interrupts_deferred, terminate_as_interrupt
@@ -65,11 +71,6 @@ class TrainResult:
 
 
 # ---------------------------------------------------------------------- envs
-def eval_vector_env(config: TrainConfig, num_envs: int) -> Any:
-    """A native vector env of the run's scenario for held-out evaluation episodes."""
-    return config.scenario.make_vec(num_envs)
-
-
 def make_training_env(config: TrainConfig, run: RunDir | None, vecnormalize_path: Path | None = None) -> VecEnv:
     """The wrapped training env. ``vecnormalize_path`` loads saved statistics (resume); with a
     ``run`` the monitor writes ``run/monitor.csv`` (appending when the statistics are loaded)."""
