@@ -15,22 +15,28 @@ For each scenario (default: the ideal actuator and the paper's piezo preset, bot
 from __future__ import annotations
 
 import io
-import json
 import math
 import shlex
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from frictiongym.eval.aggregate import CLASSICAL_LAWS
 from frictiongym.eval.defaults import SCORE_DEFINITION
 
 from .callbacks import selection_score
 from .config import TrainConfig, resolve_config
-from .run_dir import RunDir, atomic_write, atomic_write_text
-from .trainer import TrainResult, thread_counts, train
+from .experiment import (
+    ExperimentPlan,
+    ExperimentResult,
+    ScenarioOutcome,
+    baseline_specs,
+    evaluation_settings,
+    experiment_root,
+    run_experiment,
+)
+from .run_dir import atomic_write
 
 #: Scenarios of the comparison: name -> registered env id (80 Hz, the envs' default).
 SCENARIOS = {"ideal": "frictiongym/FrictionDamperIdeal-v0", "paper": "frictiongym/FrictionDamper-v0"}
@@ -44,78 +50,8 @@ EVAL_FREQ = 65_536
 CHECKPOINT_FREQ = 200_000
 
 
-@dataclass
-class ScenarioOutcome:
-    """One scenario of the comparison."""
-
-    name: str
-    env_id: str
-    training: TrainResult
-    evaluation: Any  # frictiongym.eval.evaluate.ScenarioResult
-
-    def agent(self, prefix: str) -> Any:
-        """The AgentResult whose spec starts with ``prefix`` (None if absent)."""
-        return next((a for a in self.evaluation.agents if a.agent.split(":")[0] == prefix), None)
-
-    @property
-    def ppo(self) -> Any:
-        return self.agent("ppo")
-
-    def best_classical(self) -> Any:
-        laws = [a for a in (self.agent(n) for n in CLASSICAL_LAWS) if a is not None]
-        return max(laws, key=lambda a: a.power.mean) if laws else None
-
-    def headline(self) -> dict[str, Any]:
-        """PPO's power and ratios to the references (JSON-able)."""
-        ppo = self.ppo
-        best = self.best_classical()
-        open_loop = self.agent("open-loop")
-        ref = self.evaluation
-        return {
-            "scenario": ref.label,
-            "env_id": self.env_id,
-            "ppo_score_w": ppo.power.mean,
-            "ppo_score_ci95_w": ppo.power.half_width,
-            "ppo_p_dis_w": float(ppo.p_dis.mean()),
-            "analytic_p_dis_w": float(ref.analytic["power"]) if ref.analytic else None,
-            "best_constant_p_dis_w": float(ref.best_constant["power"]),
-            "ratio_best_constant": ppo.ratio_best_constant.mean,
-            "ratio_analytic": None if ppo.ratio_analytic is None else ppo.ratio_analytic.mean,
-            "best_classical": None if best is None else best.agent,
-            "best_classical_p_dis_w": None if best is None else best.power.mean,
-            "ratio_best_classical": None if best is None else ppo.power.mean / best.power.mean,
-            "optimum_p_dis_w": None if ref.optimum is None else float(ref.optimum["power"]),  # 0.2 name
-            "best_known_w": None if ref.optimum is None else float(ref.optimum["power"]),
-            "bound_w": None if ref.optimum is None else float(ref.optimum["power_bound"]),
-            "ratio_optimum": None if ppo.ratio_optimum is None else ppo.ratio_optimum.mean,
-            "ratio_best_known": None if ppo.ratio_optimum is None else ppo.ratio_optimum.mean,
-            "ratio_bound": None if ppo.ratio_bound is None else ppo.ratio_bound.mean,
-            "open_loop_p_dis_w": None if open_loop is None else open_loop.power.mean,
-            "ratio_open_loop": None if open_loop is None else ppo.power.mean / open_loop.power.mean,
-            "training_frames": int(self.training.model.num_timesteps),
-            "training_wall_s": self.training.wall_s,
-            "training_frames_per_s": self.training.frames_per_second,
-            "run": str(self.training.run.path),
-        }
-
-
-@dataclass
-class CompareResult:
-    root: Path
-    outcomes: list[ScenarioOutcome]
-    evaluation: Any  # frictiongym.eval.evaluate.EvalResult of every scenario
-    table: str
-    files: list[Path] = field(default_factory=list)
-    wall_s: float = 0.0
-    #: shell command lines that rebuild this comparison (``compare``) and re-evaluate its agents
-    #: (one ``eval`` per scenario, the trained model named by its run folder)
-    reproduce: list[str] = field(default_factory=list)
-
-    def __repr__(self) -> str:  # short: the table, files and results are in the fields
-        return (
-            f"CompareResult(root={str(self.root)!r}, scenarios={[o.name for o in self.outcomes]!r}, "
-            f"files={len(self.files)}, wall_s={self.wall_s:.1f})"
-        )
+#: The result of ``compare`` (one result type for every experiment).
+CompareResult = ExperimentResult
 
 
 def is_scenario_file(name: str) -> bool:
@@ -155,30 +91,36 @@ def training_config(
     )
 
 
-def baseline_specs(baselines: Sequence[str] | None, scenarios: Sequence[Any] = ()) -> list[str]:
-    """The baselines to compare with (default: every baseline of ``frictiongym eval``, or where
-    none of ``scenarios`` has the single tone the ones that fit other excitations); a model
-    spec is refused, the compared policies are trained here."""
-    from frictiongym.agents.registry import ALGORITHMS, parse_spec
-    from frictiongym.eval.defaults import DEFAULT_AGENTS, DEFAULT_BROADBAND_AGENTS
-
-    broadband = bool(scenarios) and not any(sc.is_tone for sc in scenarios)
-    default = DEFAULT_BROADBAND_AGENTS if broadband else DEFAULT_AGENTS
-    specs = list(default if baselines is None else baselines)
-    for spec in specs:
-        if parse_spec(spec).name in ALGORITHMS:
-            raise ValueError(f"--agents takes baselines only (the policies are trained here), got {spec!r}")
-    return specs
-
-
-def evaluation_settings(quick: bool, device: str, optimum: bool) -> Any:
-    """The evaluation settings of a comparison (``--quick``: the smoke-test budget)."""
-    from frictiongym.eval.defaults import QUICK_SETTINGS
-    from frictiongym.eval.evaluate import EvalSettings
-
-    if quick:
-        return EvalSettings(**QUICK_SETTINGS, quick=True, device=device, optimum=optimum)
-    return EvalSettings(device=device, optimum=optimum)
+def compare_plan(
+    scenarios: Sequence[str],
+    quick: bool,
+    seed: int,
+    timesteps: int | None,
+    n_envs: int | None,
+    hyperparams: str | Path | None,
+    device: str,
+    baselines: Sequence[str] | None,
+) -> ExperimentPlan:
+    """The experiment of ``compare``: one PPO specialist per scenario (a scenario file trains into
+    a folder named by its stem), evaluated on exactly the scenario it was trained on, with every
+    agent also as a fraction of the scenario's best known programme."""
+    if not scenarios:
+        raise ValueError(f"--scenarios needs at least one of {', '.join(SCENARIOS)}")
+    specs = baseline_specs(baselines)
+    configs = [training_config(s, quick, seed, timesteps, n_envs, hyperparams, device) for s in scenarios]
+    labels = [c.scenario.label for c in configs]
+    if len(set(labels)) != len(labels):
+        raise ValueError(f"--scenarios must describe distinct scenarios, got the labels {', '.join(labels)}")
+    return ExperimentPlan(
+        configs=configs,
+        run_names=[Path(s).stem if is_scenario_file(s) else s for s in scenarios],
+        labels=["ppo"] * len(configs),
+        scenarios=[c.scenario for c in configs],
+        baselines=specs,
+        settings=evaluation_settings(quick, device, optimum=True),
+        specialists=True,
+        where=", ".join(c.env_id for c in configs),
+    )
 
 
 def run_compare(
@@ -196,75 +138,50 @@ def run_compare(
     quiet: bool = False,
     figures: bool = True,
     baselines: Sequence[str] | None = None,
-) -> CompareResult:
+) -> ExperimentResult:
     """Train, evaluate and report (see the module docstring); returns what was written.
     ``baselines``: agent specs to compare with (default: every baseline of ``frictiongym eval``);
     ``cache_announcement``: a line printed on stderr when the tuning cache folder is first used."""
     from frictiongym.agents.cache import TuningCache
-    from frictiongym.agents.registry import make_agent
-    from frictiongym.eval.evaluate import AgentLike, EvalResult, evaluate
-    from frictiongym.eval.report import format_table, write_results
 
-    if not scenarios:
-        raise ValueError(f"--scenarios needs at least one of {', '.join(SCENARIOS)}")
-    specs = baseline_specs(baselines)
-    configs = [training_config(s, quick, seed, timesteps, n_envs, hyperparams, device) for s in scenarios]
-    # every agent also as a fraction of the scenario's best known programme
-    settings = evaluation_settings(quick, device, optimum=True)
+    plan = compare_plan(scenarios, quick, seed, timesteps, n_envs, hyperparams, device, baselines)
     t0 = time.monotonic()
-    root = RunDir.create(out, name or f"compare_{time.strftime('%Y%m%d-%H%M%S')}").path
+    root = experiment_root(out, name, "compare")
+    options = (quick, timesteps, n_envs, hyperparams, device, cache_dir, baselines, figures)
     cache = TuningCache(cache_dir, announce=cache_announcement)
-    outcomes: list[ScenarioOutcome] = []
-    for scen, config in zip(scenarios, configs, strict=True):
-        if not quiet:
-            print(
-                f"frictiongym compare: training PPO on {config.env_id} ({config.trained_frames} frames, seed {config.seed})"
-            )
-        # a scenario file trains into a folder named by its stem
-        tr = train(config, out=root / "train", name=Path(scen).stem if is_scenario_file(scen) else scen, quiet=quiet)
-        if tr.interrupted:
-            raise KeyboardInterrupt(f"training of {scen} interrupted; its model is in {tr.run.path}")
-        ppo_agent = make_agent(f"ppo:{tr.run.path}", device=device)
-        ppo_agent.spec = "ppo"  # the row label; the model lives in ROOT/train/<scenario>
-        agents: list[AgentLike] = [*specs, ppo_agent]
-        if not quiet:
-            print(f"frictiongym compare: evaluating {len(agents)} agents on {config.env_id}")
-        # the same thread settings as training: the batched kernel runs in this process
-        with thread_counts(config):
-            # evaluated on exactly the scenario it was trained on
-            ev = evaluate(agents, [config.scenario], settings, cache=cache, progress=not quiet)
-        outcomes.append(ScenarioOutcome(scen, config.env_id, tr, ev.scenarios[0]))
-    merged = EvalResult(settings=settings, scenarios=[o.evaluation for o in outcomes], wall_time=time.monotonic() - t0)
-    files = write_results(merged, root / "eval", figures=figures)
-    if figures:
-        files += [
-            learning_curve(o, root / "figures" / f"learning_curve_{o.name}.png")
-            for o in outcomes
+    return run_experiment(plan, root, CompareReporter(*options), cache, quiet=quiet, figures=figures, t0=t0)
+
+
+@dataclass
+class CompareReporter:
+    """``compare``'s outputs: learning curves, report.md with the headline, summary.json."""
+
+    quick: bool
+    timesteps: int | None
+    n_envs: int | None
+    hyperparams: str | Path | None
+    device: str
+    cache_dir: str | Path | None
+    baselines: Sequence[str] | None
+    figures_on: bool
+
+    def figures(self, result: ExperimentResult) -> list[Path]:
+        folder = result.root / "figures"
+        return [
+            learning_curve(o, folder / f"learning_curve_{o.name}.png")
+            for o in result.outcomes
             if o.training.evaluations
         ]
-    table = format_table(merged)
-    result = CompareResult(
-        root=root,
-        outcomes=outcomes,
-        evaluation=merged,
-        table=table,
-        files=files,
-        wall_s=time.monotonic() - t0,
-        reproduce=reproduce_lines(
-            outcomes, root, quick, timesteps, n_envs, hyperparams, device, cache_dir, baselines, figures
-        ),
-    )
-    report = root / "report.md"
-    atomic_write_text(report, markdown_report(result, quick=quick))
-    result.files.append(report)
-    summary = root / "summary.json"
-    atomic_write_text(
-        summary,
-        json.dumps({"quick": quick, "wall_s": result.wall_s, "scenarios": [o.headline() for o in outcomes]}, indent=2)
-        + "\n",
-    )
-    result.files.append(summary)
-    return result
+
+    def reproduce(self, result: ExperimentResult) -> list[str]:
+        options = (self.timesteps, self.n_envs, self.hyperparams, self.device, self.cache_dir, self.baselines)
+        return reproduce_lines(result.outcomes, result.root, self.quick, *options, self.figures_on)
+
+    def summary(self, result: ExperimentResult) -> dict[str, Any]:
+        return {"quick": self.quick, "wall_s": result.wall_s, "scenarios": [o.headline() for o in result.outcomes]}
+
+    def report(self, result: ExperimentResult) -> str:
+        return markdown_report(result, quick=self.quick)
 
 
 # ---------------------------------------------------------------------- figures
@@ -350,7 +267,7 @@ def _fmt(value: float | None, spec: str = ".3f") -> str:
     return "-" if value is None or (isinstance(value, float) and not math.isfinite(value)) else format(value, spec)
 
 
-def markdown_report(result: CompareResult, quick: bool) -> str:
+def markdown_report(result: ExperimentResult, quick: bool) -> str:
     """``report.md``: headline, per-scenario tables, figures, training settings, reproduction."""
     from .config import _versions
 

@@ -23,17 +23,23 @@ share one table row (:class:`Specialists`), labelled by the algorithm and its fr
 from __future__ import annotations
 
 import io
-import json
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .compare import baseline_specs, evaluation_settings
 from .config import TrainConfig, resolve_config, resolve_hyperparams_file
-from .run_dir import RunDir, atomic_write_text
-from .trainer import TrainResult, load_model, resume, thread_counts, train
+from .experiment import (
+    ExperimentPlan,
+    ExperimentResult,
+    Specialists,
+    baseline_specs,
+    evaluation_settings,
+    experiment_root,
+    policy_label,
+    run_experiment,
+)
 
 #: --quick: training frames and copies per policy, held-out evaluation frequency.
 QUICK_TIMESTEPS = 4096
@@ -43,65 +49,8 @@ EVAL_FREQ = 100_000
 CHECKPOINT_FREQ = 200_000
 
 
-@dataclass
-class SuiteCompareResult:
-    """What ``compare --suite`` trained, measured and wrote."""
-
-    root: Path
-    suite: Any  # frictiongym.eval.suites.Suite
-    trainings: list[TrainResult]
-    labels: list[str]  # the row label of each trained policy
-    evaluation: Any  # frictiongym.eval.evaluate.EvalResult over the suite
-    table: str
-    summary: str
-    files: list[Path] = field(default_factory=list)
-    wall_s: float = 0.0
-    command: str = ""  # the compare --suite line that reproduces it
-
-    def policy_rows(self) -> list[dict[str, Any]]:
-        """Per trained policy and scenario: its power and its ratios to the references (JSON-able)."""
-        rows = []
-        for sc in self.evaluation.scenarios:
-            for a in sc.agents:
-                if a.agent in self.labels:
-                    rows.append(
-                        {
-                            "policy": a.agent,
-                            "scenario": sc.label,
-                            "p_dis_w": a.power.mean,
-                            "ratio_best_constant": a.ratio_best_constant.mean,
-                            "ratio_optimum": None if a.ratio_optimum is None else a.ratio_optimum.mean,
-                            # scenarios without the single tone (in-sample references)
-                            "ratio_best_classical": None
-                            if a.ratio_best_classical is None
-                            else a.ratio_best_classical.mean,
-                            "ratio_clairvoyant": None if a.ratio_clairvoyant is None else a.ratio_clairvoyant.mean,
-                        }
-                    )
-        return rows
-
-
-class Specialists:
-    """One table row made of one trained agent per scenario: a factory ``scenario -> agent``
-    (:func:`frictiongym.eval.evaluate.build_agent`) that hands each scenario its own specialist,
-    keyed by the scenario's label; a scenario without one is :class:`AgentDoesNotFit`."""
-
-    def __init__(self, label: str, agents: dict[str, Any]) -> None:
-        self.spec = label
-        self.agents = dict(agents)
-
-    def __call__(self, scenario: Any) -> Any:
-        from frictiongym.agents.base import AgentDoesNotFit
-
-        agent = self.agents.get(scenario.label)
-        if agent is None:
-            raise AgentDoesNotFit(f"{self.spec} has no specialist trained on {scenario.label}")
-        return agent
-
-
-def policy_label(algo: str, frame_stack: int = 1) -> str:
-    """The row label of a policy variant: ``ppo``, ``ppo-stack8``, ``ppo_lstm``."""
-    return algo + (f"-stack{frame_stack}" if frame_stack > 1 else "")
+#: The result of ``compare --suite`` (one result type for every experiment).
+SuiteCompareResult = ExperimentResult
 
 
 def suite_training_configs(
@@ -147,6 +96,33 @@ def suite_training_configs(
     ]
 
 
+def suite_plan(
+    suite: Any,
+    configs: list[TrainConfig],
+    algo: str,
+    baselines: Sequence[str] | None,
+    settings: Any,
+) -> ExperimentPlan:
+    """The experiment of ``compare --suite``: the generalists of its ``train:`` section on every
+    scenario (rows ``<algo>-generalist-<k>``), or with ``train: each`` one row of specialists."""
+    names = [f"{k}_{c.env_id.split('/')[-1]}" for k, c in enumerate(configs)]
+    if suite.train_each:
+        labels = [policy_label(algo, c.frame_stack) for c in configs]
+    else:  # the row label (its training scenario: summary.json, report.md)
+        labels = [f"{policy_label(algo, c.frame_stack)}-generalist-{k}" for k, c in enumerate(configs)]
+    return ExperimentPlan(
+        configs=configs,
+        run_names=names,
+        labels=labels,
+        scenarios=list(suite.scenarios),
+        baselines=baseline_specs(baselines, suite.scenarios),
+        settings=settings,
+        specialists=suite.train_each,
+        where=f"the {len(suite.scenarios)} scenarios of {suite.name}",
+        suite=suite,
+    )
+
+
 def run_suite_compare(
     suite: Any,
     out: str | Path = "runs",
@@ -166,7 +142,7 @@ def run_suite_compare(
     optimum: bool = True,
     frame_stack: int | None = None,
     resume_root: bool = False,
-) -> SuiteCompareResult:
+) -> ExperimentResult:
     """Train the suite's generalists (or, with ``train: each``, its specialists), evaluate them
     with the baselines on every scenario of the suite, and write the report (see the module
     docstring). ``resume_root``: continue the comparison folder ``out/name`` of an earlier call
@@ -174,128 +150,57 @@ def run_suite_compare(
     checkpoint, the rest trained. ``cache_announcement``: a line printed on stderr when the tuning
     cache folder is first used."""
     from frictiongym.agents.cache import TuningCache
-    from frictiongym.agents.registry import make_agent
-    from frictiongym.eval.evaluate import evaluate
-    from frictiongym.eval.report import format_table, suite_summary, write_results
 
-    specs = baseline_specs(baselines, suite.scenarios)
+    baseline_specs(baselines, suite.scenarios)  # refused before any training
     configs = suite_training_configs(suite, algo, quick, seed, timesteps, n_envs, hyperparams, device, frame_stack)
-    settings = evaluation_settings(quick, device, optimum)
+    plan = suite_plan(suite, configs, algo, baselines, evaluation_settings(quick, device, optimum))
     t0 = time.monotonic()
-    if resume_root:
-        if not name or not (Path(out) / name).is_dir():
-            raise ValueError(f"--resume needs --name of an existing comparison folder in {str(out)!r}")
-        root = Path(out) / name
-    else:
-        root = RunDir.create(out, name or f"compare_{suite.name}_{time.strftime('%Y%m%d-%H%M%S')}").path
-    trainings: list[TrainResult] = []
-    agents: list[Any] = list(specs)
-    labels: list[str] = []
-    specialists: dict[str, Any] = {}
-    for k, config in enumerate(configs):
-        run_name = f"{k}_{config.env_id.split('/')[-1]}"
-        if not quiet:
-            print(
-                f"frictiongym compare: training {algo} on {config.scenario.label} "
-                f"({config.total_timesteps} frames, seed {config.seed})"
-            )
-        tr = _train_or_reuse(config, root / "train", run_name, quiet, resume_root)
-        if tr.interrupted:
-            raise KeyboardInterrupt(f"training {run_name} interrupted; its model is in {tr.run.path}")
-        trainings.append(tr)
-        agent = make_agent(f"{algo}:{tr.run.path}", device=device)
-        if suite.train_each:
-            agent.spec = policy_label(algo, config.frame_stack)
-            specialists[config.scenario.label] = agent
-            labels.append(agent.spec)
-            continue
-        # the row label (its training scenario: summary.json, report.md)
-        agent.spec = f"{policy_label(algo, config.frame_stack)}-generalist-{k}"
-        agents.append(agent)
-        labels.append(agent.spec)
-    if specialists:
-        agents.append(Specialists(labels[0], specialists))
-    if not quiet:
-        print(
-            f"frictiongym compare: evaluating {len(agents)} agents on the {len(suite.scenarios)} scenarios of {suite.name}"
-        )
+    root = experiment_root(out, name, f"compare_{suite.name}", reuse=resume_root)
+    command = reproduce_command(suite, algo, quick, seed, timesteps, n_envs, hyperparams, frame_stack, baselines)
     cache = TuningCache(cache_dir, announce=cache_announcement)
-    with thread_counts(configs[0]):
-        result = evaluate(agents, list(suite.scenarios), settings, cache=cache, progress=not quiet)
-    files = write_results(result, root / "eval", figures=figures, suite=suite)
-    table = format_table(result)
-    summary = suite_summary(result, suite)
-    out_result = SuiteCompareResult(
-        root=root,
-        suite=suite,
-        trainings=trainings,
-        labels=labels,
-        evaluation=result,
-        table=table,
-        summary=summary,
-        files=files,
-        wall_s=time.monotonic() - t0,
-        command=reproduce_command(suite, algo, quick, seed, timesteps, n_envs, hyperparams, frame_stack, baselines),
-    )
-    data = {
-        "suite": suite.name,
-        "suite_version": suite.version,
-        "quick": quick,
-        "command": out_result.command,
-        "wall_s": out_result.wall_s,
-        "policies": [
-            {
-                "label": label,
-                "training_scenario": tr.config.scenario.to_dict(),
-                "frames": int(tr.model.num_timesteps),
-                "training_wall_s": tr.wall_s,
-                "run": str(tr.run.path),
-                "frame_stack": tr.config.frame_stack,
-            }
-            for label, tr in zip(labels, trainings, strict=True)
-        ],
-        "rows": out_result.policy_rows(),
-    }
-    summary_path = root / "summary.json"
-    atomic_write_text(summary_path, json.dumps(data, indent=2) + "\n")
-    report_path = root / "report.md"
-    atomic_write_text(report_path, _report(out_result, quick))
-    out_result.files += [summary_path, report_path]
-    return out_result
+    reporter = SuiteReporter(quick, command)
+    return run_experiment(plan, root, reporter, cache, quiet=quiet, figures=figures, reuse=resume_root, t0=t0)
 
 
-def _train_or_reuse(config: TrainConfig, out: Path, name: str, quiet: bool, reuse: bool) -> TrainResult:
-    """Train ``config`` into ``out/name``; with ``reuse``, a finished run there is loaded and an
-    interrupted one resumed, provided it was started with the same settings."""
-    path = out / name
-    if not (reuse and (path / "config.yaml").is_file()):
-        return train(config, out=out, name=name, quiet=quiet)
-    run = RunDir.open(path)
-    saved = TrainConfig.from_yaml(run.config)
-    fields = ("algo", "total_timesteps", "seed", "n_envs", "frame_stack", "policy", "hyperparams", "normalize")
-    differ = [f for f in fields if getattr(saved, f) != getattr(config, f)]
-    if saved.scenario.to_dict() != config.scenario.to_dict():
-        differ.append("scenario")
-    if differ:
-        raise ValueError(
-            f"--resume: {str(path)!r} was trained with other settings ({', '.join(differ)}); start a new --name"
-        )
-    status = run.read_status()
-    if status.get("state") == "finished" and run.model.is_file():
-        if not quiet:
-            print(f"frictiongym compare: reusing the finished training {path}")
-        model = load_model(saved.algo, run.model, device=saved.device)
-        wall = float(status.get("wall_s") or 0.0)
-        return TrainResult(run=run, model=model, config=saved, timesteps=0, interrupted=False, wall_s=wall)
-    if run.last_checkpoint() is not None:
-        return resume(path, quiet=quiet)
-    import shutil
+@dataclass
+class SuiteReporter:
+    """``compare --suite``'s outputs: summary.json (policies and their rows) and report.md."""
 
-    shutil.rmtree(path)  # started but no checkpoint yet: nothing to keep
-    return train(config, out=out, name=name, quiet=quiet)
+    quick: bool
+    command: str
+
+    def figures(self, result: ExperimentResult) -> list[Path]:
+        return []  # the suite's figures are the evaluation's
+
+    def reproduce(self, result: ExperimentResult) -> list[str]:
+        return [self.command]
+
+    def summary(self, result: ExperimentResult) -> dict[str, Any]:
+        return {
+            "suite": result.suite.name,
+            "suite_version": result.suite.version,
+            "quick": self.quick,
+            "command": result.command,
+            "wall_s": result.wall_s,
+            "policies": [
+                {
+                    "label": p.label,
+                    "training_scenario": p.training.config.scenario.to_dict(),
+                    "frames": int(p.training.model.num_timesteps),
+                    "training_wall_s": p.training.wall_s,
+                    "run": str(p.training.run.path),
+                    "frame_stack": p.training.config.frame_stack,
+                }
+                for p in result.policies
+            ],
+            "rows": result.policy_rows(),
+        }
+
+    def report(self, result: ExperimentResult) -> str:
+        return _report(result, self.quick)
 
 
-def _report(result: SuiteCompareResult, quick: bool) -> str:
+def _report(result: ExperimentResult, quick: bool) -> str:
     out = io.StringIO()
     w = out.write
     w(f"# frictiongym compare --suite {result.suite.name} (v{result.suite.version})\n\n")

@@ -538,8 +538,9 @@ def _evaluate_trial(config: Mapping[str, Any], spec: Mapping[str, Any], run_path
     to ``eval_result.pkl`` (merged by the driver) and written to ``eval/``."""
     from frictiongym.agents.cache import TuningCache
     from frictiongym.eval.defaults import DEFAULT_EPISODE_DURATION, DEFAULT_TRANSIENT
-    from frictiongym.eval.evaluate import EvalSettings, evaluate
-    from frictiongym.eval.report import write_results
+    from frictiongym.eval.evaluate import EvalSettings
+
+    from .experiment import evaluate_agents, write_evaluation
 
     settings = EvalSettings(
         seeds=tuple(spec["seeds"]),
@@ -549,9 +550,11 @@ def _evaluate_trial(config: Mapping[str, Any], spec: Mapping[str, Any], run_path
         quick=bool(spec.get("quick", True)),
     )
     agents = [f"{config['algo']}:{run_path}", *spec["agents"]]
-    result = evaluate(agents, [Scenario.from_dict(config["scenario"])], settings, cache=TuningCache(folder / "cache"))
+    scenarios = [Scenario.from_dict(config["scenario"])]
+    trained_config = TrainConfig.from_yaml(run_path / "config.yaml")
+    result = evaluate_agents(agents, scenarios, settings, trained_config, TuningCache(folder / "cache"), quiet=True)
     (folder / "eval_result.pkl").write_bytes(pickle.dumps(result))
-    write_results(result, folder / "eval", figures=False)
+    write_evaluation(result, folder / "eval", figures=False)
     trained = result.scenarios[0].agents[0]
     return {"eval_score_w": trained.power.mean, "eval_ratio_best_constant": trained.ratio_best_constant.mean}
 
@@ -669,52 +672,14 @@ def run_study(
 
     storage_path = Path(storage).resolve()
     experiment = storage_path / study.name
-    study_file = experiment / "study.json"
-    resumed = False
     init_ray(address, workers)
     trainable = tune.with_resources(_trainable, {"cpu": 1})
     t0 = time.monotonic()
-    if tune.Tuner.can_restore(str(experiment)):
-        previous = json.loads(study_file.read_text()) if study_file.is_file() else None
-        if previous is not None and previous != _plain_json(study.as_dict()):
-            raise ValueError(f"{str(experiment)!r} holds a different study; give it another name or delete the folder")
-        tuner = tune.Tuner.restore(str(experiment), trainable=trainable, resume_unfinished=True, resume_errored=True)
-        resumed = True
+    resumed = tune.Tuner.can_restore(str(experiment))
+    if resumed:
+        tuner = _restored_tuner(study, experiment, trainable)
     else:
-        experiment.mkdir(parents=True, exist_ok=True)
-        atomic_write_json(study_file, _plain_json(study.as_dict()))
-        eval_freq = study.eval_freq or 50_000
-        search_alg = None
-        scheduler = None
-        num_samples = 1
-        if study.search is not None:
-            from ray.tune.search.optuna import OptunaSearch
-
-            search_alg = OptunaSearch(seed=study.search.seed)
-            scheduler = _scheduler(study, eval_freq)
-            num_samples = study.search.num_samples
-        tuner = tune.Tuner(
-            trainable,
-            param_space=param_space(study),
-            tune_config=tune.TuneConfig(
-                metric=METRIC,
-                mode="max",
-                search_alg=search_alg,
-                scheduler=scheduler,
-                num_samples=num_samples,
-                # one worker process per core for all its trials: torch, SB3 and the numba
-                # kernels are loaded once, not once per trial (~10 s each on a busy machine)
-                reuse_actors=True,
-            ),
-            run_config=tune.RunConfig(
-                name=study.name,
-                storage_path=str(storage_path),
-                verbose=verbose,
-                failure_config=tune.FailureConfig(max_failures=1),
-                sync_config=tune.SyncConfig(sync_artifacts=True),
-                checkpoint_config=tune.CheckpointConfig(num_to_keep=1),
-            ),
-        )
+        tuner = _new_tuner(study, storage_path, trainable, verbose)
     watch = _watcher()
     # a restored Tuner keeps the run config of the first call; the callback is added to it
     local = getattr(tuner, "_local_tuner", None)
@@ -723,6 +688,68 @@ def run_study(
         run_config.callbacks = [*(run_config.callbacks or []), watch]
     grid = tuner.fit()
     wall = time.monotonic() - t0
+    trials = _trial_rows(grid, watch, experiment)
+    interrupted = any(t["status"] == "unfinished" for t in trials)
+    finished = [t for t in trials if isinstance(t[METRIC], float) and math.isfinite(t[METRIC])]
+    best = max(finished, key=lambda t: t[METRIC]) if finished else None
+    files = write_sweep_results(study, experiment, trials, best, wall)
+    return SweepResult(experiment, trials, best, files, interrupted, resumed, wall)
+
+
+def _restored_tuner(study: Study, experiment: Path, trainable: Any) -> Any:
+    """The Tuner of an interrupted sweep of the same study in ``experiment`` (ValueError for another study)."""
+    from ray import tune
+
+    study_file = experiment / "study.json"
+    previous = json.loads(study_file.read_text()) if study_file.is_file() else None
+    if previous is not None and previous != _plain_json(study.as_dict()):
+        raise ValueError(f"{str(experiment)!r} holds a different study; give it another name or delete the folder")
+    return tune.Tuner.restore(str(experiment), trainable=trainable, resume_unfinished=True, resume_errored=True)
+
+
+def _new_tuner(study: Study, storage_path: Path, trainable: Any, verbose: int) -> Any:
+    """A new Tuner of ``study`` (its ``study.json`` written first): a grid, or an Optuna search
+    with its early-stopping scheduler."""
+    from ray import tune
+
+    experiment = storage_path / study.name
+    experiment.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(experiment / "study.json", _plain_json(study.as_dict()))
+    search_alg = None
+    scheduler = None
+    num_samples = 1
+    if study.search is not None:
+        from ray.tune.search.optuna import OptunaSearch
+
+        search_alg = OptunaSearch(seed=study.search.seed)
+        scheduler = _scheduler(study, study.eval_freq or 50_000)
+        num_samples = study.search.num_samples
+    return tune.Tuner(
+        trainable,
+        param_space=param_space(study),
+        tune_config=tune.TuneConfig(
+            metric=METRIC,
+            mode="max",
+            search_alg=search_alg,
+            scheduler=scheduler,
+            num_samples=num_samples,
+            # one worker process per core for all its trials: torch, SB3 and the numba
+            # kernels are loaded once, not once per trial (~10 s each on a busy machine)
+            reuse_actors=True,
+        ),
+        run_config=tune.RunConfig(
+            name=study.name,
+            storage_path=str(storage_path),
+            verbose=verbose,
+            failure_config=tune.FailureConfig(max_failures=1),
+            sync_config=tune.SyncConfig(sync_artifacts=True),
+            checkpoint_config=tune.CheckpointConfig(num_to_keep=1),
+        ),
+    )
+
+
+def _trial_rows(grid: Any, watch: Any, experiment: Path) -> list[dict[str, Any]]:
+    """The rows of trials.csv from Tune's result grid, in its order."""
     analysis = getattr(grid, "_experiment_analysis", None)  # Tune's trial states, in the grid's order
     states: list[str | None] = [str(t.status) for t in analysis.trials] if analysis is not None else [None] * len(grid)
     ids: list[str | None] = [str(t.trial_id) for t in analysis.trials] if analysis is not None else [None] * len(grid)
@@ -734,12 +761,7 @@ def run_study(
     ]
     if len(states) != len(grid):  # Tune's trial list and its result grid describe the same trials
         raise RuntimeError(f"Tune returned {len(grid)} results for {len(states)} trials")
-    trials = [_trial_row(grid[k], experiment, state) for k, state in enumerate(states)]
-    interrupted = any(t["status"] == "unfinished" for t in trials)
-    finished = [t for t in trials if isinstance(t[METRIC], float) and math.isfinite(t[METRIC])]
-    best = max(finished, key=lambda t: t[METRIC]) if finished else None
-    files = write_sweep_results(study, experiment, trials, best, wall)
-    return SweepResult(experiment, trials, best, files, interrupted, resumed, wall)
+    return [_trial_row(grid[k], experiment, state) for k, state in enumerate(states)]
 
 
 def _watcher() -> Any:
@@ -882,11 +904,11 @@ def write_sweep_results(
         if t["status"] == "finished" and pkl.is_file():
             parts.append((t["trial_id"], pickle.loads(pkl.read_bytes())))
     if parts:
-        from frictiongym.eval.report import format_table, write_results
+        from .experiment import write_evaluation
 
-        merged = merge_evaluations(parts)
-        files += write_results(merged, experiment, figures=False)
-        files.append(atomic_write_text(experiment / "report.txt", format_table(merged) + "\n"))
+        written, table = write_evaluation(merge_evaluations(parts), experiment, figures=False)
+        files += written
+        files.append(atomic_write_text(experiment / "report.txt", table + "\n"))
     summary = {
         "study": _plain_json(study.as_dict()),
         "metric": METRIC,
