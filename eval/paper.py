@@ -192,7 +192,7 @@ def normalizer(normal_force: np.ndarray, x_rms: np.ndarray, params: DamperParams
 
 # --------------------------------------------------------------------------- the whole analysis
 @dataclass(frozen=True)
-class ScenarioResult:
+class TableAnalysis:
     """One measured table and its simulated sweep."""
 
     table: MeasuredTable
@@ -205,7 +205,7 @@ class ScenarioResult:
 
 def run_scenario(
     params: DamperParams, table: MeasuredTable, remap: bool, settle_time: float, measure_cycles: int
-) -> ScenarioResult:
+) -> TableAnalysis:
     """Simulate the nine paper voltages (and the table's) for ``table``'s scenario and compare."""
     p = params_for_table(params, table, remap)
     voltages = sorted(set(PAPER_VOLTAGES) | {float(u) for u in table.voltages})
@@ -213,7 +213,7 @@ def run_scenario(
     comp = compare_table(table, sweep)
     bm = normalizer(table.column("normal_force"), table.column("x_rms"), p)
     bs = normalizer(np.array([r.normal_force for r in sweep]), np.array([r.x_rms for r in sweep]), p)
-    return ScenarioResult(table, p, sweep, comp, bm, bs)
+    return TableAnalysis(table, p, sweep, comp, bm, bs)
 
 
 def jsonable(obj: object) -> object:
@@ -336,7 +336,7 @@ def format_sweep(sweep: Sequence[SweepRow]) -> str:
     return "\n".join(lines)
 
 
-def plot_figures(curve: dict[str, Any], scenarios: Sequence[ScenarioResult], out: Path) -> list[Path]:
+def plot_figures(curve: dict[str, Any], scenarios: Sequence[TableAnalysis], out: Path) -> list[Path]:
     """Fig. 13 (P_dis vs normalized normal force), Fig. 14 (x_rms and F_fr rms vs it) and the
     tables against the voltage, as PNG files in ``out``. Axis names are those of
     :mod:`frictiongym.eval.figures` (``F_N / F_N,block``, ``P_dis``, µm); legends sit outside the axes."""
@@ -454,7 +454,7 @@ def plot_figures(curve: dict[str, Any], scenarios: Sequence[ScenarioResult], out
 
 def write_outputs(
     curve: dict[str, Any],
-    scenarios: Sequence[ScenarioResult],
+    scenarios: Sequence[TableAnalysis],
     out: Path,
     extra: dict[str, object],
     figures: bool = True,
