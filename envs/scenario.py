@@ -97,7 +97,7 @@ from .excitation import (
     realize,
 )
 from .spaces import OBS_RANGES, obs_scales, obs_size
-from .userfiles import load_mapping_file, short
+from .userfiles import short
 
 #: Default control rate (Hz): 25 control steps per period at 80 Hz; the dSPACE loop of Section 4.1.
 DEFAULT_CONTROL_RATE = 2000.0
@@ -448,11 +448,14 @@ class Scenario:
     @classmethod
     def from_file(cls, path: str | Path) -> Scenario:
         """A scenario from a YAML (``.yml``/``.yaml``) or JSON file holding :meth:`to_dict`'s mapping,
-        read by the safe reader of :mod:`.userfiles`; a relative record ``excitation.path`` is
-        read from beside the file. Every error names the file (``ValueError``)."""
-        data = load_mapping_file(path, "scenario file")
+        read by the one config loader (:mod:`.config_files`: the safe reader, the scenario's keys);
+        a relative record ``excitation.path`` is read from beside the file. Every error names the
+        file (``ValueError``), and the line and key where it lies in one."""
+        from .config_files import SCENARIO_FILE, load_config
+
+        file = load_config(path, SCENARIO_FILE.with_keys(SCENARIO_KWARGS))
         try:
-            return cls.from_dict(resolve_record_path(data, Path(path).parent))
+            return cls.from_dict(resolve_record_path(file.data, Path(path).parent))
         except (TypeError, ValueError) as exc:
             raise ValueError(f"scenario file {str(path)!r}: {exc}") from None
 

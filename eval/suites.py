@@ -37,10 +37,12 @@ from itertools import product
 from pathlib import Path
 from typing import Any
 
-from frictiongym.envs.scenario import SCENARIO_KWARGS, Scenario, load_mapping_file, resolve_record_path
+from frictiongym.envs.config_files import SUITE_FILE, check_config, load_config
+from frictiongym.envs.scenario import SCENARIO_KWARGS, Scenario, resolve_record_path
 from frictiongym.envs.userfiles import short
 
-SUITE_KEYS = ("name", "version", "description", "scenarios", "sweeps", "draws", "train", "hyperparams")
+#: The keys of a suite file (its schema: :data:`frictiongym.envs.config_files.SUITE_FILE`).
+SUITE_KEYS = tuple(SUITE_FILE.keys)
 
 
 @dataclass(frozen=True)
@@ -93,7 +95,8 @@ def load_suite(name_or_path: str | Path) -> Suite:
         path = Path(name_or_path)
         if not path.is_file():
             raise ValueError(f"--suite {key!r} is neither a packaged suite ({', '.join(sorted(packaged))}) nor a file")
-    return suite_from_dict(load_mapping_file(path, "suite file"), str(path))
+    # the one config loader: keys and types checked, errors with file, line and key
+    return suite_from_dict(load_config(path, SUITE_FILE).data, str(path))
 
 
 def suite_argument(suite: Suite) -> str:
@@ -127,9 +130,7 @@ def _with_value(base: Mapping[str, Any], key: str, value: Any) -> dict[str, Any]
 
 def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
     """A :class:`Suite` from a suite file's mapping (see the module docstring)."""
-    unknown = sorted(set(data) - set(SUITE_KEYS))
-    if unknown:
-        raise ValueError(f"suite {source}: unknown key(s) {short(unknown)}; the keys are {list(SUITE_KEYS)}")
+    check_config(data, SUITE_FILE, source)
     name = data.get("name", Path(source).stem)
     version = data.get("version", 1)
     if not isinstance(name, str) or not name:

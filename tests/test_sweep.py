@@ -75,7 +75,7 @@ def test_study_from_a_suite() -> None:
 @pytest.mark.parametrize(
     ("changes", "message"),
     [
-        ({"bogus": 1}, "unknown keys"),
+        ({"bogus": 1}, "key 'bogus': unknown key"),
         ({"algos": ["dqn"]}, "--algo must be one of"),
         ({"seeds": [-1]}, "seeds must be"),
         ({"timesteps": 0}, "timesteps must be an integer >= 1"),

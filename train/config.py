@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from frictiongym.envs.config_files import TRAIN_CONFIG, load_config
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.userfiles import load_user_data
 
@@ -361,13 +362,12 @@ class TrainConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> TrainConfig:
-        """The config of a run's ``config.yaml`` (read safely: :mod:`frictiongym.envs.userfiles`);
-        every error is a ``ValueError`` naming the file."""
-        data = load_user_data(path, "training config")
-        if not isinstance(data, dict):
-            raise ValueError(f"training config {str(path)!r} is not a training config (expected a mapping)")
+        """The config of a run's ``config.yaml``, read by the one config loader
+        (:mod:`frictiongym.envs.config_files`, schema :data:`~frictiongym.envs.config_files.TRAIN_CONFIG`);
+        every error is a ``ValueError`` naming the file (and the line and key where it lies in one)."""
+        file = load_config(path, TRAIN_CONFIG)  # keys and types, errors with file, line and key
         try:
-            return cls.from_dict(data)
+            return cls.from_dict(file.data)
         except (TypeError, ValueError) as exc:
             raise ValueError(f"training config {str(path)!r}: {exc}") from None
 

@@ -38,28 +38,15 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from frictiongym.envs.config_files import STUDY_FILE, check_config, load_config
 from frictiongym.envs.io import atomic_write_json, atomic_write_text
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.userfiles import load_user_data, short
 
 from .config import ALGOS, TrainConfig, check_algo, resolve_config
 
-#: Keys of a study file.
-STUDY_KEYS = (
-    "name",
-    "scenarios",
-    "suite",
-    "algos",
-    "seeds",
-    "timesteps",
-    "n_envs",
-    "eval_freq",
-    "eval_episodes",
-    "hyperparams",
-    "grid",
-    "search",
-    "evaluate",
-)
+#: Keys of a study file (its schema: :data:`frictiongym.envs.config_files.STUDY_FILE`).
+STUDY_KEYS = tuple(STUDY_FILE.keys)
 SEARCH_KEYS = ("space", "num_samples", "scheduler", "grace_period", "seed")
 EVALUATE_KEYS = ("agents", "seeds", "episodes", "episode_duration", "transient", "quick")
 SCHEDULERS = ("asha", "median", "none")
@@ -313,9 +300,7 @@ def _evaluate(data: Any, where: str) -> EvaluateSpec | None:
 
 def study_from_dict(data: Mapping[str, Any], source: str = "<dict>", base: Path | None = None) -> Study:
     """A :class:`Study` from a study file's mapping (errors name ``source`` and the key)."""
-    if not isinstance(data, Mapping):
-        raise ValueError(f"{source}: a study file must be a mapping")
-    _unknown(data, STUDY_KEYS, source)
+    check_config(data, STUDY_FILE, source)
     name = str(data.get("name") or (Path(source).stem if source != "<dict>" else "study"))
     if not name.replace("-", "").replace("_", "").replace(".", "").isalnum():
         raise ValueError(f"{source}: name must be letters, digits, '-', '_' or '.', got {name!r}")
@@ -431,8 +416,8 @@ def load_study(path: str | Path) -> Study:
     p = Path(path)
     if not p.is_file():
         raise ValueError(f"study file {str(p)!r} does not exist")
-    data = load_user_data(p, "study file")
-    return study_from_dict(data if data is not None else {}, str(p), p.parent)
+    # the one config loader: keys and types checked, errors with file, line and key
+    return study_from_dict(load_config(p, STUDY_FILE).data, str(p), p.parent)
 
 
 # ---------------------------------------------------------------------- one trial
