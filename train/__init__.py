@@ -6,7 +6,9 @@
 * :mod:`.callbacks`: progress bar (mean dissipated power), held-out evaluation, checkpoints;
 * :mod:`.resume_state`: what an exact resume needs beyond the model file;
 * :mod:`.run_dir`: the run folder layout and atomic writes; :mod:`.signals`: SIGTERM as Ctrl-C;
-* :mod:`.compare`: the headline comparison behind ``frictiongym compare``.
+* :mod:`.experiment`: the one experiment pipeline (train, evaluate, tabulate, report) of
+  :mod:`.compare` (the headline comparison behind ``frictiongym compare``), :mod:`.suite_compare`
+  (``compare --suite``) and :mod:`.sweep` (``frictiongym sweep``, the trials on Ray Tune).
 
 stable-baselines3, torch and PyYAML are needed (``pip install 'frictiongym[train]'``).
 """
