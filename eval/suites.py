@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import partial
 from importlib import resources
 from itertools import product
 from pathlib import Path
@@ -96,7 +97,8 @@ def load_suite(name_or_path: str | Path) -> Suite:
         if not path.is_file():
             raise ValueError(f"--suite {key!r} is neither a packaged suite ({', '.join(sorted(packaged))}) nor a file")
     # the one config loader: keys and types checked, errors with file, line and key
-    return suite_from_dict(load_config(path, SUITE_FILE).data, str(path))
+    file = load_config(path, SUITE_FILE)
+    return suite_from_dict(file.data, str(path), file.lines)
 
 
 def suite_argument(suite: Suite) -> str:
@@ -128,8 +130,19 @@ def _with_value(base: Mapping[str, Any], key: str, value: Any) -> dict[str, Any]
     return d
 
 
-def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
-    """A :class:`Suite` from a suite file's mapping (see the module docstring)."""
+def _at(source: str, lines: Mapping[tuple[Any, ...], int], key: str, i: int) -> str:
+    """Where entry ``key[i]`` of a suite lies, for an error message (its line where known)."""
+    line = lines.get((key, i))
+    return f"suite {source}, " + (f"line {line}, " if line is not None else "") + f"{key}[{i}]"
+
+
+def suite_from_dict(
+    data: Mapping[str, Any], source: str = "<dict>", lines: Mapping[tuple[Any, ...], int] | None = None
+) -> Suite:
+    """A :class:`Suite` from a suite file's mapping (see the module docstring); ``lines``: the
+    line of each entry (:attr:`frictiongym.envs.config_files.ConfigFile.lines`), named in errors."""
+    at = partial(_at, source, lines or {})
+
     check_config(data, SUITE_FILE, source)
     name = data.get("name", Path(source).stem)
     version = data.get("version", 1)
@@ -140,9 +153,9 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
     out: list[Scenario] = []
     base = Path(source).parent if source != "<dict>" else None
     for i, entry in enumerate(_list(data, "scenarios", source)):
-        out.append(_entry(f"suite {source}, scenarios[{i}]", entry, base))
+        out.append(_entry(at("scenarios", i), entry, base))
     for i, sweep in enumerate(_list(data, "sweeps", source)):
-        where = f"suite {source}, sweeps[{i}]"
+        where = at("sweeps", i)
         if not isinstance(sweep, Mapping) or set(sweep) != {"base", "vary"} or not isinstance(sweep["vary"], Mapping):
             raise ValueError(f"{where}: a sweep is a mapping with keys base and vary (key -> list of values)")
         keys = list(sweep["vary"])
@@ -155,7 +168,7 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
                 d = _with_value(d, k, v)
             out.append(_entry(where, d, base))
     for i, spec in enumerate(_list(data, "draws", source)):
-        where = f"suite {source}, draws[{i}]"
+        where = at("draws", i)
         if not isinstance(spec, Mapping) or not set(spec) <= {"scenario", "n", "seed"} or "scenario" not in spec:
             raise ValueError(f"{where}: a draws entry is a mapping with keys scenario, n and seed")
         sc = _entry(where, spec["scenario"], base)
@@ -181,9 +194,9 @@ def suite_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Suite:
             )
         train = list(out)
     for i, entry in enumerate([] if train_each else _list(data, "train", source)):
-        sc = _entry(f"suite {source}, train[{i}]", entry)
+        sc = _entry(at("train", i), entry)
         if sc.env_id is None:
-            raise ValueError(f"suite {source}, train[{i}]: a training scenario needs an env_id (its hyperparameters)")
+            raise ValueError(f"{at('train', i)}: a training scenario needs an env_id (its hyperparameters)")
         train.append(sc)
     hp = data.get("hyperparams") or {}
     if not isinstance(hp, Mapping) or not all(isinstance(k, str) and isinstance(v, str) and v for k, v in hp.items()):

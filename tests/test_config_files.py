@@ -108,3 +108,10 @@ def test_json_files_are_read_too_with_lines(tmp_path: Path) -> None:
         Scenario.from_file(path)
     path.write_text(json.dumps({"env_id": IDEAL, "frequency": 50}))
     assert Scenario.from_file(path).params.frequency == 50
+
+
+def test_a_bad_suite_entry_is_named_with_its_line(tmp_path: Path) -> None:
+    path = tmp_path / "suite.yml"
+    path.write_text(f"name: x\nversion: 1\nscenarios:\n  - {{env_id: {IDEAL}}}\n  - {{env_id: {IDEAL}, frequncy: 3}}\n")
+    with pytest.raises(ValueError, match=r"suite .*suite\.yml, line 5, scenarios\[1\]: unknown scenario key.*frequncy"):
+        load_suite(path)
