@@ -17,7 +17,7 @@ names the file, the line and the key::
 
     suite file 'my.yml', line 4, key 'version': must be an integer, got 'two'
     study file 'study.yml', line 7, key 'seeds': unknown key; the keys are name, scenarios, ...
-    scenario file 'sc.yml', line 3, key 'params': not valid YAML: ...
+    scenario file 'sc.yml', line 3: not valid YAML in key 'params': ...
 
 The returned :class:`ConfigFile` keeps the line of every key and list entry
 (:meth:`ConfigFile.where`), so a reader's own later checks name the line too. A mapping built
@@ -238,17 +238,32 @@ def key_lines(text: str) -> dict[tuple[Any, ...], int]:
 
 
 _TOP_KEY = re.compile(r"^([^\s#:'\"-][^:#]*?)\s*:")
+_JSON_KEY = re.compile(r'^\s*[{,]?\s*"([^"]+)"\s*:')
 _LINE = re.compile(r", line (\d+)")
 
 
-def _enclosing_key(text: str, line: int) -> str | None:
-    """The top-level key whose block holds ``line`` (a malformed file's error names it)."""
+def _enclosing_key(text: str, line: int, json: bool) -> str | None:
+    """The key whose block holds ``line`` (a malformed file's error names it): the last top-level
+    key of a YAML file, the last key of a JSON file, at or before the line."""
+    pattern = _JSON_KEY if json else _TOP_KEY
     key = None
-    for n, row in enumerate(text.splitlines()[:line], start=1):
-        m = _TOP_KEY.match(row)
-        if m and n <= line:
+    for row in text.splitlines()[:line]:
+        m = pattern.match(row)
+        if m:
             key = m.group(1).strip()
     return key
+
+
+def _with_key(exc: ValueError, text: str, json: bool) -> ValueError:
+    """A parse error (``<file>, line N: not valid YAML: ...``) with the key it lies in."""
+    message = str(exc)
+    m = _LINE.search(message)
+    key = _enclosing_key(text, int(m.group(1)), json) if m else None
+    if key is None:
+        return exc
+    head, _, rest = message.partition(": ")
+    what, _, detail = rest.partition(": ")
+    return ValueError(f"{head}: {what} in key {key!r}: {detail}")
 
 
 def load_config(path: str | Path, schema: Schema) -> ConfigFile:
@@ -256,16 +271,11 @@ def load_config(path: str | Path, schema: Schema) -> ConfigFile:
     p = Path(path)
     text = read_user_text(p, schema.kind)
     where = f"{schema.kind} {str(p)!r}"
+    json = p.suffix.lower() == ".json"
     try:
-        data = parse_json_text(text, where) if p.suffix.lower() == ".json" else parse_yaml_text(text, where)
+        data = parse_json_text(text, where) if json else parse_yaml_text(text, where)
     except ValueError as exc:  # name the key whose block the bad line is in
-        m = _LINE.search(str(exc))
-        key = _enclosing_key(text, int(m.group(1))) if m else None
-        if key is None:
-            raise
-        message = str(exc)
-        head, _, rest = message.partition(": ")
-        raise ValueError(f"{head}, key {key!r}: {rest}") from None
+        raise _with_key(exc, text, json) from None
     if data is None and schema.allow_empty:
         data = {}
     lines = key_lines(text)
