@@ -68,7 +68,7 @@ def test_malformed_yaml_is_named_with_its_file_line_and_enclosing_key(kind: str,
     message = _error(reader, path, head + f"{mapping_key}:\n  a: [1, 2\n  b: 3\n")
     assert f"{kind} {str(path)!r}, line " in message and "not valid YAML" in message, message
     assert f"not valid YAML in key {mapping_key!r}" in message, message
-    reported = int(message.split(", line ")[1].split(",")[0])
+    reported = int(message.split(", line ")[1].split(":")[0])
     assert reported >= line
 
 
