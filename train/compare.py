@@ -10,6 +10,10 @@ For each scenario (default: the ideal actuator and the paper's piezo preset, bot
    :func:`frictiongym.eval.evaluate.evaluate`;
 3. the evaluation's table, CSV/JSON and figures (:mod:`frictiongym.eval.report`) go to
    ``ROOT/eval``, the learning curves to ``ROOT/figures``, and ``ROOT/report.md`` sums it up.
+
+The steps are those of every experiment (:mod:`frictiongym.train.experiment`): this module gives
+the plan (:func:`compare_plan`: one PPO specialist per scenario, evaluated where it was trained)
+and its outputs (:class:`CompareReporter`: learning curves, the headline, the command lines).
 """
 
 from __future__ import annotations

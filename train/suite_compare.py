@@ -18,6 +18,9 @@ For a suite with ``train: each`` (e.g. ``broadband``, one scenario per excitatio
 *specialist* is trained per scenario and evaluated on that scenario only; the specialists
 share one table row (:class:`Specialists`), labelled by the algorithm and its frame stack
 (``ppo``, ``ppo-stack8``, ``ppo_lstm``), so runs of several variants line up scenario by scenario.
+
+The steps are those of every experiment (:mod:`frictiongym.train.experiment`): this module gives
+the plan (:func:`suite_plan`) and its outputs (:class:`SuiteReporter`).
 """
 
 from __future__ import annotations
