@@ -115,3 +115,10 @@ def test_a_bad_suite_entry_is_named_with_its_line(tmp_path: Path) -> None:
     path.write_text(f"name: x\nversion: 1\nscenarios:\n  - {{env_id: {IDEAL}}}\n  - {{env_id: {IDEAL}, frequncy: 3}}\n")
     with pytest.raises(ValueError, match=r"suite .*suite\.yml, line 5, scenarios\[1\]: unknown scenario key.*frequncy"):
         load_suite(path)
+
+
+def test_a_bad_study_scenario_is_named_with_its_line(tmp_path: Path) -> None:
+    path = tmp_path / "study.yml"
+    path.write_text(f"name: s\nscenarios:\n  - {IDEAL}\n  - {{env_id: {IDEAL}, frequncy: 3}}\n")
+    with pytest.raises(ValueError, match=r"study\.yml, line 4: scenarios\[1\]: unknown scenario key.*frequncy"):
+        load_study(path)

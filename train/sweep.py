@@ -198,7 +198,7 @@ def _scenario(entry: Any, where: str) -> Scenario:
     if isinstance(entry, Mapping):
         try:
             return Scenario.from_dict(entry)
-        except TypeError as exc:
+        except (TypeError, ValueError) as exc:
             raise ValueError(f"{where}: {exc}") from None
     raise ValueError(f"{where}: a scenario must be an env id or a Scenario dict, got {entry!r}")
 
@@ -298,8 +298,17 @@ def _evaluate(data: Any, where: str) -> EvaluateSpec | None:
     )
 
 
-def study_from_dict(data: Mapping[str, Any], source: str = "<dict>", base: Path | None = None) -> Study:
-    """A :class:`Study` from a study file's mapping (errors name ``source`` and the key)."""
+def _at(lines: Mapping[Any, int] | None, *keys: Any) -> str:
+    """``, line N`` of the entry ``keys`` of a study file, where known (else empty)."""
+    line = (lines or {}).get(keys)
+    return "" if line is None else f", line {line}"
+
+
+def study_from_dict(
+    data: Mapping[str, Any], source: str = "<dict>", base: Path | None = None, lines: Mapping[Any, int] | None = None
+) -> Study:
+    """A :class:`Study` from a study file's mapping (errors name ``source``, the key and, from
+    ``lines`` (:attr:`frictiongym.envs.config_files.ConfigFile.lines`), a scenario's line)."""
     check_config(data, STUDY_FILE, source)
     name = str(data.get("name") or (Path(source).stem if source != "<dict>" else "study"))
     if not name.replace("-", "").replace("_", "").replace(".", "").isalnum():
@@ -322,7 +331,9 @@ def study_from_dict(data: Mapping[str, Any], source: str = "<dict>", base: Path 
         entries = data["scenarios"]
         if not isinstance(entries, list) or not entries:
             raise ValueError(f"{source}: scenarios must be a non-empty list")
-        scenarios = tuple(_scenario(e, f"{source}: scenarios[{i}]") for i, e in enumerate(entries))
+        scenarios = tuple(
+            _scenario(e, f"{source}{_at(lines, 'scenarios', i)}: scenarios[{i}]") for i, e in enumerate(entries)
+        )
     for i, sc in enumerate(scenarios):
         if sc.env_id is None:
             raise ValueError(f"{source}: scenarios[{i}] must come from a registered env id")
@@ -417,7 +428,8 @@ def load_study(path: str | Path) -> Study:
     if not p.is_file():
         raise ValueError(f"study file {str(p)!r} does not exist")
     # the one config loader: keys and types checked, errors with file, line and key
-    return study_from_dict(load_config(p, STUDY_FILE).data, str(p), p.parent)
+    file = load_config(p, STUDY_FILE)
+    return study_from_dict(file.data, str(p), p.parent, file.lines)
 
 
 # ---------------------------------------------------------------------- one trial
