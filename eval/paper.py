@@ -192,7 +192,7 @@ def normalizer(normal_force: np.ndarray, x_rms: np.ndarray, params: DamperParams
 
 # --------------------------------------------------------------------------- the whole analysis
 @dataclass(frozen=True)
-class ScenarioResult:
+class TableAnalysis:
     """One measured table and its simulated sweep."""
 
     table: MeasuredTable
@@ -205,7 +205,7 @@ class ScenarioResult:
 
 def run_scenario(
     params: DamperParams, table: MeasuredTable, remap: bool, settle_time: float, measure_cycles: int
-) -> ScenarioResult:
+) -> TableAnalysis:
     """Simulate the nine paper voltages (and the table's) for ``table``'s scenario and compare."""
     p = params_for_table(params, table, remap)
     voltages = sorted(set(PAPER_VOLTAGES) | {float(u) for u in table.voltages})
@@ -213,7 +213,7 @@ def run_scenario(
     comp = compare_table(table, sweep)
     bm = normalizer(table.column("normal_force"), table.column("x_rms"), p)
     bs = normalizer(np.array([r.normal_force for r in sweep]), np.array([r.x_rms for r in sweep]), p)
-    return ScenarioResult(table, p, sweep, comp, bm, bs)
+    return TableAnalysis(table, p, sweep, comp, bm, bs)
 
 
 def jsonable(obj: object) -> object:
@@ -345,7 +345,7 @@ def _outside_legend() -> dict[str, Any]:
     return {"loc": "upper left", "bbox_to_anchor": (1.02, 1.0), "borderaxespad": 0.0, "fontsize": 8, "frameon": False}
 
 
-def plot_figures(curve: dict[str, Any], scenarios: Sequence[ScenarioResult], out: Path) -> list[Path]:
+def plot_figures(curve: dict[str, Any], scenarios: Sequence[TableAnalysis], out: Path) -> list[Path]:
     """Fig. 13 (P_dis vs normalized normal force), Fig. 14 (x_rms and F_fr rms vs it) and the
     tables against the voltage, as PNG files in ``out``. Axis names are those of
     :mod:`frictiongym.eval.figures` (``F_N / F_N,block``, ``P_dis``, µm); legends sit outside the axes."""
@@ -358,7 +358,7 @@ def plot_figures(curve: dict[str, Any], scenarios: Sequence[ScenarioResult], out
     ]
 
 
-def _plot_fig13(curve: dict[str, Any], scenarios: Sequence[ScenarioResult], out: Path, block_note: str) -> Path:
+def _plot_fig13(curve: dict[str, Any], scenarios: Sequence[TableAnalysis], out: Path, block_note: str) -> Path:
     """Fig. 13: P_dis (W) against the normal force over the blocking force, Eq. 13 beside the tables."""
     from matplotlib.figure import Figure
 
@@ -399,7 +399,7 @@ def _plot_fig13(curve: dict[str, Any], scenarios: Sequence[ScenarioResult], out:
     return save_figure(fig, out / "fig13_power_vs_normalized_force.png")
 
 
-def _plot_fig14(scenarios: Sequence[ScenarioResult], out: Path, block_note: str) -> Path:
+def _plot_fig14(scenarios: Sequence[TableAnalysis], out: Path, block_note: str) -> Path:
     """Fig. 14: x_rms (µm) and the friction force rms (N) against the normalized normal force."""
     from matplotlib.figure import Figure
 
@@ -435,7 +435,7 @@ def _plot_fig14(scenarios: Sequence[ScenarioResult], out: Path, block_note: str)
     return save_figure(fig, out / "fig14_rms_vs_normalized_force.png")
 
 
-def _plot_tables_vs_voltage(scenarios: Sequence[ScenarioResult], out: Path) -> Path:
+def _plot_tables_vs_voltage(scenarios: Sequence[TableAnalysis], out: Path) -> Path:
     """Tables 2 and 3 against the piezo voltage (V): P_dis and x_rms, measured and simulated."""
     from matplotlib.figure import Figure
 
@@ -478,7 +478,7 @@ def _plot_tables_vs_voltage(scenarios: Sequence[ScenarioResult], out: Path) -> P
 
 def write_outputs(
     curve: dict[str, Any],
-    scenarios: Sequence[ScenarioResult],
+    scenarios: Sequence[TableAnalysis],
     out: Path,
     extra: dict[str, object],
     figures: bool = True,

@@ -22,7 +22,6 @@ from typing import Any
 
 import torch
 from frictiongym.agents.sb3_loader import algorithm_class, load_sb3_model
-from frictiongym.envs.make import make_vec
 from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import CallbackList
@@ -30,7 +29,13 @@ from stable_baselines3.common.monitor import ResultsWriter
 from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecMonitor, VecNormalize
 
 from . import resume_state
-from .callbacks import CheckpointCallback, HeldOutEvalCallback, ProgressCallback, save_model, selection_score
+from .callbacks import (
+    CheckpointCallback,
+    HeldOutEvalCallback,
+    ProgressCallback,
+    save_model,
+    selection_score,
+)
 from .config import TrainConfig
 from .run_dir import RunDir, atomic_write_text, default_run_name
 from .signals import interrupts_deferred, terminate_as_interrupt
@@ -66,11 +71,6 @@ class TrainResult:
 
 
 # ---------------------------------------------------------------------- envs
-def eval_vector_env(config: TrainConfig, num_envs: int) -> Any:
-    """A native vector env of the run's scenario for held-out evaluation episodes."""
-    return make_vec(config.scenario, num_envs)
-
-
 def make_training_env(config: TrainConfig, run: RunDir | None, vecnormalize_path: Path | None = None) -> VecEnv:
     """The wrapped training env. ``vecnormalize_path`` loads saved statistics (resume); with a
     ``run`` the monitor writes ``run/monitor.csv`` (appending when the statistics are loaded)."""
