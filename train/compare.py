@@ -27,6 +27,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from frictiongym.envs.registration import preset_env_id
+from frictiongym.envs.scenario import PRESETS
 from frictiongym.eval.defaults import SCORE_DEFINITION
 
 from .callbacks import selection_score
@@ -42,8 +44,10 @@ from .experiment import (
 )
 from .run_dir import atomic_write
 
-#: Scenarios of the comparison: name -> registered env id (80 Hz, the envs' default).
-SCENARIOS = {"ideal": "frictiongym/FrictionDamperIdeal-v0", "paper": "frictiongym/FrictionDamper-v0"}
+#: Scenarios of the comparison by preset name: the id registered for each preset alone (80 Hz,
+#: the envs' default), from the registration itself, so ``compare --scenarios ideal`` and
+#: ``gym.make`` of that id are one experiment.
+SCENARIOS = {preset: preset_env_id(preset) for preset in PRESETS}
 DEFAULT_SCENARIOS = ("ideal", "paper")
 #: --quick: frames of PPO training per scenario, copies, and held-out evaluation frequency.
 QUICK_TIMESTEPS = 8192
