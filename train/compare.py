@@ -47,7 +47,7 @@ from .run_dir import atomic_write
 #: Scenarios of the comparison by preset name: the id registered for each preset alone (80 Hz,
 #: the envs' default), from the registration itself, so ``compare --scenarios ideal`` and
 #: ``gym.make`` of that id are one experiment.
-SCENARIOS = {preset: preset_env_id(preset) for preset in PRESETS}
+SCENARIOS = {preset: preset_env_id(preset) for preset in sorted(PRESETS)}
 DEFAULT_SCENARIOS = ("ideal", "paper")
 #: --quick: frames of PPO training per scenario, copies, and held-out evaluation frequency.
 QUICK_TIMESTEPS = 8192
