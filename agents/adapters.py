@@ -49,8 +49,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.scenario import Scenario
 
+from ..envs.scenario import Scenario
 from .base import Agent, as_batch
 
 #: The registry name (``kind``) of agents built from user code.

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from frictiongym.envs.core.analytic import analytic_optimum
-from frictiongym.envs.scenario import Scenario
-
+from ..envs.core.analytic import analytic_optimum
+from ..envs.scenario import Scenario
 from .base import require_tone
 from .constant import ConstantAgent, command_unit
 

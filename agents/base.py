@@ -19,8 +19,9 @@ from abc import ABC, abstractmethod
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.scenario import Scenario
-from frictiongym.envs.spaces import SENSOR_NAMES, command_to_action
+
+from ..envs.scenario import Scenario
+from ..envs.spaces import SENSOR_NAMES, command_to_action
 
 
 def as_batch(observation: Any, min_dim: int = len(SENSOR_NAMES)) -> tuple[np.ndarray, bool]:

@@ -24,11 +24,11 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.analytic import sticking_normal_force
-from frictiongym.envs.core.steady_state import DEFAULT_MEASURE_CYCLES, DEFAULT_SETTLE_TIME, steady_state_batch
-from frictiongym.envs.scenario import Scenario
-from frictiongym.envs.spaces import command_to_action
 
+from ..envs.core.analytic import sticking_normal_force
+from ..envs.core.steady_state import DEFAULT_MEASURE_CYCLES, DEFAULT_SETTLE_TIME, steady_state_batch
+from ..envs.scenario import Scenario
+from ..envs.spaces import command_to_action
 from .cache import TuningCache
 from .constant import ConstantAgent
 from .tuning import QUICK_SETUP, Axis, TuningSetup, cached, score_candidates, zoom_search

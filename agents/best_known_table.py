@@ -1,6 +1,6 @@
 """The shipped table of best known programmes: one entry per scenario of the packaged suites.
 
-``frictiongym/agents/data/best_known.json`` holds, for every single-tone scenario of the
+``agents/data/best_known.json`` holds, for every single-tone scenario of the
 ``nominal`` and ``frequency`` suites, the full :class:`~frictiongym.agents.optimum.BestKnownResult`
 of :func:`~frictiongym.agents.optimum.find_best_known` with the default settings, with the
 proved bound (:func:`~frictiongym.envs.core.certificates.certified_bound`), the gap and the
@@ -19,7 +19,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from frictiongym.envs.scenario import Scenario
+from ..envs.scenario import Scenario
 
 #: Where the table lies in the package.
 TABLE_PATH = Path(__file__).resolve().parent / "data" / "best_known.json"

@@ -30,8 +30,8 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from frictiongym.envs.io import atomic_write_json
-from frictiongym.envs.scenario import Scenario
+from ..envs.io import atomic_write_json
+from ..envs.scenario import Scenario
 
 #: Environment variable naming the default on-disk cache folder.
 CACHE_DIR_ENV = "FRICTIONGYM_CACHE_DIR"

@@ -58,15 +58,15 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.certificates import record_ceiling
-from frictiongym.envs.core.kernel import stored_energy
-from frictiongym.envs.info_schema import I_P_DIS, L_E
-from frictiongym.envs.make import make_vec
-from frictiongym.envs.rollout import episode_steps, run_episodes
-from frictiongym.envs.scenario import Scenario
-from frictiongym.envs.spaces import command_to_action
-from frictiongym.envs.step_core import StepCore
 
+from ..envs.core.certificates import record_ceiling
+from ..envs.core.kernel import stored_energy
+from ..envs.info_schema import I_P_DIS, L_E
+from ..envs.make import make_vec
+from ..envs.rollout import episode_steps, run_episodes
+from ..envs.scenario import Scenario
+from ..envs.spaces import command_to_action
+from ..envs.step_core import StepCore
 from .cache import TuningCache
 from .tuning import TuningSetup, cached, tuning_scenario
 

@@ -13,9 +13,9 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.params import DamperParams
-from frictiongym.envs.spaces import unscale
 
+from ..envs.core.params import DamperParams
+from ..envs.spaces import unscale
 from .tunable import TunableLaw
 from .tuning import Axis
 
@@ -103,7 +103,7 @@ class ClippedOptimalAgent(TunableLaw):
 
     @classmethod
     def axes(cls, params: DamperParams) -> list[Axis]:
-        from frictiongym.envs.core.analytic import best_viscous_damper
+        from ..envs.core.analytic import best_viscous_damper
 
         k_ref = max(abs(params.mass * params.omega**2 - params.stiffness), params.stiffness)
         c_opt, _ = best_viscous_damper(params.amplitude, params.omega, params.mass, params.stiffness, params.damping)

@@ -5,9 +5,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.params import DamperParams
-from frictiongym.envs.scenario import Scenario
 
+from ..envs.core.params import DamperParams
+from ..envs.scenario import Scenario
 from .base import CommandAgent
 
 

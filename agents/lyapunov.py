@@ -7,10 +7,10 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.analytic import best_viscous_damper
-from frictiongym.envs.core.params import DamperParams
-from frictiongym.envs.spaces import unscale
 
+from ..envs.core.analytic import best_viscous_damper
+from ..envs.core.params import DamperParams
+from ..envs.spaces import unscale
 from .tunable import TunableLaw
 from .tuning import Axis
 

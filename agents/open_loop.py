@@ -26,10 +26,10 @@ from dataclasses import replace
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.make import make_vec
-from frictiongym.envs.scenario import Scenario
-from frictiongym.envs.spaces import command_to_action, excitation_phase
 
+from ..envs.make import make_vec
+from ..envs.scenario import Scenario
+from ..envs.spaces import command_to_action, excitation_phase
 from .base import CommandAgent, require_tone
 from .best_constant import find_best_constant
 from .cache import TuningCache
@@ -185,7 +185,7 @@ def optimize_schedule(
 def fit_schedule(agent: CommandAgent, harmonics: int, setup: TuningSetup | None = None) -> np.ndarray:
     """Least-squares K-harmonic coefficients of ``agent``'s steady-state actions against the
     excitation phase at which it chose them (one episode of ``setup``, transient skipped)."""
-    from frictiongym.envs.rollout import episode_steps, run_episodes
+    from ..envs.rollout import episode_steps, run_episodes
 
     s = setup or TuningSetup()
     p = agent.params

@@ -89,17 +89,17 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
-from frictiongym.agents.best_known_table import shipped_best_known
-from frictiongym.agents.cache import TuningCache
-from frictiongym.agents.cache import code_fingerprint as shared_fingerprint
-from frictiongym.agents.tuning import cached
-from frictiongym.envs.core.analytic import power_bound
-from frictiongym.envs.core.kernel import advance_schedule_batch, new_state, stored_energy
-from frictiongym.envs.core.layout import N_OUT, N_STATE, O_D_FRIC, P_PHASE
-from frictiongym.envs.scenario import Scenario
-from frictiongym.envs.spaces import excitation_phase
 
+from ..envs.core.analytic import power_bound
+from ..envs.core.kernel import advance_schedule_batch, new_state, stored_energy
+from ..envs.core.layout import N_OUT, N_STATE, O_D_FRIC, P_PHASE
+from ..envs.scenario import Scenario
+from ..envs.spaces import excitation_phase
 from .base import CommandAgent, require_tone
+from .best_known_table import shipped_best_known
+from .cache import TuningCache
+from .cache import code_fingerprint as shared_fingerprint
+from .tuning import cached
 
 #: Starting points of the CMA-ES stage.
 STARTS = ("bang-bang", "constant")

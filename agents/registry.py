@@ -30,8 +30,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
-from frictiongym.envs.scenario import Scenario
-
+from ..envs.scenario import Scenario
 from .adapters import CUSTOM, make_code_agent
 from .analytic import AnalyticOptimumAgent
 from .base import Agent

@@ -50,9 +50,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.scenario import Scenario
-from frictiongym.envs.userfiles import load_user_data
 
+from ..envs.scenario import Scenario
+from ..envs.userfiles import load_user_data
 from .base import Agent, AgentDoesNotFit
 from .frame_stack import stack_observations
 

@@ -24,9 +24,9 @@ from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import numpy as np
-from frictiongym.envs.core.params import DamperParams
-from frictiongym.envs.scenario import Scenario
 
+from ..envs.core.params import DamperParams
+from ..envs.scenario import Scenario
 from .base import AgentDoesNotFit, CommandAgent
 from .cache import TuningCache
 from .tuning import Axis, TuningSetup, cached, score_candidates, zoom_search

@@ -24,9 +24,9 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.make import make_vec
-from frictiongym.envs.scenario import Scenario
 
+from ..envs.make import make_vec
+from ..envs.scenario import Scenario
 from .cache import TuningCache, cache_key, default_cache
 
 #: A function building the batched policy for the candidate of every row: rows -> Policy.
@@ -132,7 +132,7 @@ def score_candidates(
 
     ``policy_for_rows(candidate_index_of_each_row)`` returns the batched policy; row ``r`` of the
     vector env runs candidate ``r // episodes`` on episode seed ``setup.seeds[r % episodes]``."""
-    from frictiongym.envs.rollout import episode_steps, run_episodes
+    from ..envs.rollout import episode_steps, run_episodes
 
     e = setup.episodes
     rows = np.repeat(np.arange(n_candidates), e)

@@ -1,6 +1,6 @@
 """The training targets of issue 5, measured over several seeds (mean and spread).
 
-Targets (PPO with the packaged hyperparameters, ``frictiongym/train/hyperparams/ppo.yml``):
+Targets (PPO with the packaged hyperparameters, ``train/hyperparams/ppo.yml``):
 
 * ``ideal``: ideal actuator at 80 Hz: PPO >= 2.0x the best constant and >= 1.05x the best
   classical law (best of switching, modulated, Lyapunov, clipped-optimal); wall-clock time to

@@ -38,11 +38,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.analytic import friction_parameter
-from frictiongym.envs.core.params import DamperParams
-from frictiongym.envs.core.steady_state import SteadyState, steady_state_batch
 from scipy.optimize import least_squares
 
+from ..envs.core.analytic import friction_parameter
+from ..envs.core.params import DamperParams
+from ..envs.core.steady_state import SteadyState, steady_state_batch
 from .paper_data import MeasuredTable
 
 #: Fitting settle time (s) and measured cycles: those of the steady-state defaults

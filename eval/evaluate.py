@@ -56,27 +56,23 @@ from itertools import product
 from typing import Any
 
 import numpy as np
-from frictiongym.agents.adapters import as_agent, is_factory
-from frictiongym.agents.base import Agent, AgentDoesNotFit
-from frictiongym.agents.best_constant import (
-    QUICK_SWEEP,
-    find_best_constant,
-    find_best_constant_over_realizations,
-)
-from frictiongym.agents.best_constant import SWEEP_LEVELS as BEST_CONSTANT_LEVELS
-from frictiongym.agents.best_constant import SWEEP_POINTS as BEST_CONSTANT_POINTS
-from frictiongym.agents.cache import TuningCache
-from frictiongym.agents.registry import TUNABLE, make_agent, parse_spec
-from frictiongym.agents.tuning import QUICK_SETUP, TuningSetup, realization_setup
-from frictiongym.envs.core.analytic import analytic_optimum, sticking_normal_force
-from frictiongym.envs.core.certificates import passive_ceiling
-from frictiongym.envs.core.params import DamperParams
-from frictiongym.envs.core.steady_state import steady_state_batch
-from frictiongym.envs.excitation import Transient
-from frictiongym.envs.make import make_vec
-from frictiongym.envs.rollout import RolloutResult, episode_steps, run_episodes
-from frictiongym.envs.scenario import Scenario
 
+from ..agents.adapters import as_agent, is_factory
+from ..agents.base import Agent, AgentDoesNotFit
+from ..agents.best_constant import QUICK_SWEEP, find_best_constant, find_best_constant_over_realizations
+from ..agents.best_constant import SWEEP_LEVELS as BEST_CONSTANT_LEVELS
+from ..agents.best_constant import SWEEP_POINTS as BEST_CONSTANT_POINTS
+from ..agents.cache import TuningCache
+from ..agents.registry import TUNABLE, make_agent, parse_spec
+from ..agents.tuning import QUICK_SETUP, TuningSetup, realization_setup
+from ..envs.core.analytic import analytic_optimum, sticking_normal_force
+from ..envs.core.certificates import passive_ceiling
+from ..envs.core.params import DamperParams
+from ..envs.core.steady_state import steady_state_batch
+from ..envs.excitation import Transient
+from ..envs.make import make_vec
+from ..envs.rollout import RolloutResult, episode_steps, run_episodes
+from ..envs.scenario import Scenario
 from .defaults import (
     DEFAULT_AGENTS,
     DEFAULT_DRAWS,
@@ -563,7 +559,7 @@ def scenario_reference(
     }
     optimum = None
     if with_optimum:
-        from frictiongym.agents.optimum import find_best_known
+        from ..agents.optimum import find_best_known
 
         optimum = find_best_known(scenario, cache=cache, quick=quick).as_dict()
     return ScenarioResult(
@@ -586,7 +582,7 @@ def broadband_reference(
     evaluation's realizations (in-sample, see the module docstring): the best constant, every
     classical law that fits (tuned; those that need the tone are listed with the reason) and
     the best of them, and with ``settings.clairvoyant`` the clairvoyant reference."""
-    from frictiongym.agents.clairvoyant import DEFAULT_CLAIRVOYANT, QUICK_CLAIRVOYANT, clairvoyant_reference
+    from ..agents.clairvoyant import DEFAULT_CLAIRVOYANT, QUICK_CLAIRVOYANT, clairvoyant_reference
 
     if scenario.is_randomized:
         raise ValueError(f"{scenario.label} is randomized per episode: take its draws (Scenario.draws)")

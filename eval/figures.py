@@ -37,9 +37,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.analytic import analytic_power_at_normal_force
-from frictiongym.envs.io import atomic_write_bytes
 
+from ..envs.core.analytic import analytic_power_at_normal_force
+from ..envs.io import atomic_write_bytes
 from .evaluate import EvalResult, ScenarioResult
 
 #: The most curves one panel of the time-history figure holds; more agents are grouped.
@@ -69,7 +69,7 @@ def subject_agents(names: list[str]) -> list[str]:
     """The agents a report is about, drawn in every group: the trained policies (any algorithm
     of :data:`frictiongym.agents.sb3_loader.ALGORITHMS`) and the first of
     :data:`REFERENCE_AGENTS` that was evaluated."""
-    from frictiongym.agents.sb3_loader import ALGORITHMS, AUTO_ALGO
+    from ..agents.sb3_loader import ALGORITHMS, AUTO_ALGO
 
     trained = [n for n in names if _base_name(n) in (*ALGORITHMS, AUTO_ALGO)]
     reference = next((r for r in REFERENCE_AGENTS if r in names), None)

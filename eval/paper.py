@@ -31,16 +31,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.analytic import (
+
+from ..envs.core.analytic import (
     analytic_optimum,
     displacement_amplitude,
     dissipated_power,
     max_dissipated_power,
     optimal_friction_parameter,
 )
-from frictiongym.envs.core.params import DamperParams
-from frictiongym.envs.io import atomic_write_bytes, atomic_write_json, atomic_write_text
-
+from ..envs.core.params import DamperParams
+from ..envs.io import atomic_write_bytes, atomic_write_json, atomic_write_text
 from .calibration import fit_actuator_map, simulate_sweeps
 from .paper_data import MeasuredTable
 

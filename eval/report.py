@@ -21,9 +21,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from frictiongym.envs.core.certificates import passive_ceiling
-from frictiongym.envs.io import atomic_write_json, atomic_write_text
-
+from ..envs.core.certificates import passive_ceiling
+from ..envs.io import atomic_write_json, atomic_write_text
 from .evaluate import AgentResult, EvalResult, ScenarioResult
 from .statistics import mean_ci
 

@@ -1,6 +1,6 @@
 """Scenario suites: named, versioned lists of scenarios, kept as YAML data.
 
-A suite file (the packaged ones are in ``frictiongym/eval/suites/``; copy one to start your
+A suite file (the packaged ones are in ``eval/suites/``; copy one to start your
 own) holds::
 
     name: frequency            # a label for the reports
@@ -38,9 +38,9 @@ from itertools import product
 from pathlib import Path
 from typing import Any
 
-from frictiongym.envs.config_files import SUITE_FILE, check_config, load_config
-from frictiongym.envs.scenario import SCENARIO_KWARGS, Scenario, resolve_record_path
-from frictiongym.envs.userfiles import short
+from ..envs.config_files import SUITE_FILE, check_config, load_config
+from ..envs.scenario import SCENARIO_KWARGS, Scenario, resolve_record_path
+from ..envs.userfiles import short
 
 #: The keys of a suite file (its schema: :data:`frictiongym.envs.config_files.SUITE_FILE`).
 SUITE_KEYS = tuple(SUITE_FILE.keys)

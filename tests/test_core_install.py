@@ -109,6 +109,6 @@ def test_license_and_citation_match_the_package() -> None:
 
 @pytest.mark.parametrize("command", ["eval", "paper"])
 def test_no_figures_flag_stays_silent(command: str) -> None:
-    from frictiongym.commands.options import figures_possible
+    from frictiongym.cli.commands.options import figures_possible
 
     assert figures_possible(command, wanted=False) is False

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
+import frictiongym
 import gymnasium as gym
 import numpy as np
 import pytest
 from frictiongym.envs.make import make_vec
 from frictiongym.envs.scenario import Scenario
-
-import frictiongym
 
 IDEAL = frictiongym.ENV_IDS[1]
 
@@ -115,7 +114,7 @@ def test_parse_errors_name_the_file_and_line(tmp_path: Path) -> None:
 
 
 def test_wrong_types_in_a_scenario_file_blame_the_file_not_env_kwargs(tmp_path: Path) -> None:
-    from frictiongym.commands.options import scenario_from_cli
+    from frictiongym.cli.commands.options import scenario_from_cli
 
     path = tmp_path / "s.yml"
     path.write_text("preset: ideal\nfull_state: maybe\n")

@@ -86,7 +86,7 @@ def test_memory_policies_resume_exactly_and_reload_for_evaluation(tmp_path: Path
 
 def test_cli_frame_stack_and_algo_reach_the_config(tmp_path: Path) -> None:
     from frictiongym.cli import build_parser
-    from frictiongym.commands.train import config_from_args
+    from frictiongym.cli.commands.train import config_from_args
 
     hp = write_tiny_hyperparams(tmp_path)
     args = build_parser().parse_args(["train", "--algo", "ppo_lstm", "--frame-stack", "4", "--hyperparams", str(hp)])

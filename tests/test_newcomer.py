@@ -14,11 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 from frictiongym.agents.adapters import as_agent
+from frictiongym.cli import build_parser, main
 from frictiongym.envs.scenario import Scenario
 from frictiongym.eval.evaluate import EvalSettings, evaluate
 from frictiongym.eval.report import format_table
-
-from frictiongym.cli import build_parser, main
 
 ROOT = Path(__file__).resolve().parents[1]
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
@@ -133,8 +132,8 @@ def test_result_objects_have_a_short_repr(labelled_result) -> None:
 
 # ------------------------------------------------------------------ text a user reads
 #: What a user reads: the package (docstrings, help, shipped YAML), the docs, README, pyproject.
-USER_FACING = ("envs", "agents", "eval", "train", "frictiongym", "docs", "examples")
-USER_FILES = ("README.md", "pyproject.toml", "mkdocs.yml", "CITATION.cff")
+USER_FACING = ("envs", "agents", "eval", "train", "cli", "docs", "examples")
+USER_FILES = ("README.md", "pyproject.toml", "mkdocs.yml", "CITATION.cff", "__init__.py", "__main__.py")
 TRACKER = re.compile(r"\bissues? #?\d+", re.IGNORECASE)
 
 

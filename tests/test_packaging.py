@@ -38,7 +38,7 @@ def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_wheel_contains_every_source_module_and_data_file(wheel: Path) -> None:
     names = set(zipfile.ZipFile(wheel).namelist())
     mapping = {
-        "frictiongym": "frictiongym",
+        "cli": "frictiongym/cli",
         "envs": "frictiongym/envs",
         "agents": "frictiongym/agents",
         "train": "frictiongym/train",
@@ -49,11 +49,12 @@ def test_wheel_contains_every_source_module_and_data_file(wheel: Path) -> None:
         for path in (ROOT / folder).rglob("*"):
             if path.suffix in {".py", ".yml", ".csv"} and "__pycache__" not in path.parts:
                 expected.append(f"{pkg}/{path.relative_to(ROOT / folder).as_posix()}")
+    expected += ["frictiongym/__init__.py", "frictiongym/__main__.py", "frictiongym/py.typed"]  # the root package
     missing = sorted(e for e in expected if e not in names)
     assert not missing, f"not in the wheel: {missing}"
-    assert not any(n.split("/")[0] in {"envs", "agents", "train", "eval", "tests"} for n in names), (
-        "generic top-level module"
-    )
+    assert not any(
+        n.split("/")[0] in {"cli", "envs", "agents", "train", "eval", "tests", "benchmarks"} for n in names
+    ), "generic top-level module"
 
 
 def test_wheel_imports_and_runs_outside_the_checkout(wheel: Path, tmp_path: Path) -> None:

@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 import pytest
+from frictiongym.cli import main
+from frictiongym.cli.commands.paper import DEFAULT_FIT_NAMES
 from frictiongym.envs.core.analytic import max_dissipated_power
 from frictiongym.envs.core.params import paper_params
 from frictiongym.eval.calibration import DEFAULT_FIT
@@ -19,9 +21,6 @@ from frictiongym.eval.paper import (
     compare_table,
 )
 from frictiongym.eval.paper_data import paper_table
-
-from frictiongym.cli import main
-from frictiongym.commands.paper import DEFAULT_FIT_NAMES
 
 PAPER_FILES = (
     "analytic_curve.csv",

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import warnings
 
+import frictiongym  # noqa: F401
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -13,15 +14,13 @@ import yaml
 from frictiongym.agents import cache as cache_mod
 from frictiongym.agents.cache import TuningCache, cache_key
 from frictiongym.agents.tuning import QUICK_SETUP, cached, tuning_scenario
+from frictiongym.cli.commands.options import scenario_from_cli
 from frictiongym.envs.make import make_env, make_vec
 from frictiongym.envs.registration import ENV_IDS
 from frictiongym.envs.scenario import Scenario, ScenarioKeywordWarning, scenario_from_kwargs
 from frictiongym.envs.vector import FrictionDamperVectorEnv
 from frictiongym.eval.evaluate import EvalSettings, evaluate, evaluate_agent
 from frictiongym.eval.suites import load_suite, packaged_suites, suite_from_dict
-
-import frictiongym  # noqa: F401
-from frictiongym.commands.options import scenario_from_cli
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 RANDOM = "frictiongym/FrictionDamperRandom-v0"

@@ -9,13 +9,12 @@ import warnings
 
 import pytest
 import yaml
+from frictiongym.cli import build_parser, main
+from frictiongym.cli.commands.evaluate import scenarios_from_args
+from frictiongym.cli.commands.options import parse_key_values, preset_physics, scenario_from_cli
 from frictiongym.envs.core.params import paper_params
 from frictiongym.envs.scenario import Scenario, ScenarioKeywordWarning
 from frictiongym.eval.evaluate import make_scenarios
-
-from frictiongym.cli import build_parser, main
-from frictiongym.commands.evaluate import scenarios_from_args
-from frictiongym.commands.options import parse_key_values, preset_physics, scenario_from_cli
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 PAPER = "frictiongym/FrictionDamper-v0"

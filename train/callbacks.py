@@ -22,11 +22,11 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.make import make_vec
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import TensorBoardOutputFormat
 from stable_baselines3.common.vec_env import VecNormalize
 
+from ..envs.make import make_vec
 from . import resume_state
 from .config import TrainConfig
 from .run_dir import RunDir, atomic_write
@@ -201,8 +201,8 @@ class HeldOutEvalCallback(BaseCallback):
 
     def evaluate(self) -> dict[str, float]:
         """Run the held-out episodes now; returns the row written to ``evaluations.csv``."""
-        from frictiongym.agents.sb3_loader import SB3ModelAgent
-        from frictiongym.envs.rollout import run_episodes
+        from ..agents.sb3_loader import SB3ModelAgent
+        from ..envs.rollout import run_episodes
 
         # the evaluation's agent sees what the policy saw at training: normalized, stacked
         agent = SB3ModelAgent(self.model, vecnormalize_of(self.model), frame_stack=self.config.frame_stack)

@@ -27,10 +27,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from frictiongym.envs.registration import preset_env_id
-from frictiongym.envs.scenario import PRESETS
-from frictiongym.eval.defaults import SCORE_DEFINITION
-
+from ..envs.registration import preset_env_id
+from ..envs.scenario import PRESETS
+from ..eval.defaults import SCORE_DEFINITION
 from .callbacks import selection_score
 from .config import TrainConfig, resolve_config
 from .experiment import (
@@ -83,7 +82,7 @@ def training_config(
         timesteps = timesteps or QUICK_TIMESTEPS
         n_envs = n_envs or QUICK_N_ENVS
     steps = timesteps
-    from frictiongym.envs.scenario import Scenario
+    from ..envs.scenario import Scenario
 
     return resolve_config(
         "ppo",
@@ -150,7 +149,7 @@ def run_compare(
     """Train, evaluate and report (see the module docstring); returns what was written.
     ``baselines``: agent specs to compare with (default: every baseline of ``frictiongym eval``);
     ``cache_announcement``: a line printed on stderr when the tuning cache folder is first used."""
-    from frictiongym.agents.cache import TuningCache
+    from ..agents.cache import TuningCache
 
     plan = compare_plan(scenarios, quick, seed, timesteps, n_envs, hyperparams, device, baselines)
     t0 = time.monotonic()
@@ -398,6 +397,6 @@ def reproduce_lines(
 
 
 def _belongs(path: Path, outcome: ScenarioOutcome) -> bool:
-    from frictiongym.eval.figures import slug
+    from ..eval.figures import slug
 
     return path.stem.endswith(slug(outcome.evaluation.label)) or path.stem == f"learning_curve_{outcome.name}"

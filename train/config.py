@@ -5,7 +5,7 @@ keys are env ids, each mapping to the zoo's keys (``n_envs``, ``n_timesteps``, `
 ``normalize``, ``policy_kwargs`` as a ``"dict(...)"`` string, ``lin_<x>`` linear schedules)
 plus the algorithm's constructor arguments, so the same file works with
 ``python -m rl_zoo3.train --conf-file``. The package ships tuned defaults for every
-registered id in ``frictiongym/train/hyperparams``.
+registered id in ``train/hyperparams``.
 
 A :class:`TrainConfig` is the fully resolved configuration of one run; it is written to the
 run folder (``config.yaml``) and is all ``--resume`` needs to rebuild the run.
@@ -24,9 +24,10 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from frictiongym.envs.config_files import TRAIN_CONFIG, load_config
-from frictiongym.envs.scenario import Scenario
-from frictiongym.envs.userfiles import load_user_data
+
+from ..envs.config_files import TRAIN_CONFIG, load_config
+from ..envs.scenario import Scenario
+from ..envs.userfiles import load_user_data
 
 #: Algorithms ``frictiongym train`` knows: stable-baselines3's PPO, SAC, TD3 and sb3-contrib's
 #: RecurrentPPO (an LSTM policy) under rl-baselines3-zoo's name ``ppo_lstm``.
@@ -81,7 +82,7 @@ def check_algo(algo: str) -> str:
 
 def check_env_id(env_id: str) -> str:
     """``env_id`` if it is a registered frictiongym id, else a ValueError listing them."""
-    from frictiongym.envs.registration import ENV_IDS
+    from ..envs.registration import ENV_IDS
 
     if env_id not in ENV_IDS:
         raise ValueError(f"--env must be one of {', '.join(ENV_IDS)}, got {env_id!r}")
@@ -418,7 +419,7 @@ def resolve_config(
     sets the remaining :class:`TrainConfig` fields (``eval_freq``, ``checkpoint_freq`` ...)."""
     check_algo(algo)
     if scenario.env_id is None:  # built from keywords (or a file without env_id): its preset's id
-        from frictiongym.envs.registration import preset_env_id
+        from ..envs.registration import preset_env_id
 
         scenario = scenario.replace(env_id=preset_env_id(scenario.preset))
     env_id = check_env_id(str(scenario.env_id))

@@ -27,8 +27,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
-from frictiongym.eval.aggregate import CLASSICAL_LAWS
-
+from ..eval.aggregate import CLASSICAL_LAWS
 from .config import TrainConfig
 from .run_dir import RunDir, atomic_write_text
 from .trainer import TrainResult, load_model, resume, thread_counts, train
@@ -42,8 +41,8 @@ def baseline_specs(baselines: Sequence[str] | None, scenarios: Sequence[Any] = (
     """The baselines to compare with (default: every baseline of ``frictiongym eval``, or where
     none of ``scenarios`` has the single tone the ones that fit other excitations); a model
     spec is refused, the compared policies are trained here."""
-    from frictiongym.agents.registry import ALGORITHMS, parse_spec
-    from frictiongym.eval.defaults import DEFAULT_AGENTS, DEFAULT_BROADBAND_AGENTS
+    from ..agents.registry import ALGORITHMS, parse_spec
+    from ..eval.defaults import DEFAULT_AGENTS, DEFAULT_BROADBAND_AGENTS
 
     broadband = bool(scenarios) and not any(sc.is_tone for sc in scenarios)
     default = DEFAULT_BROADBAND_AGENTS if broadband else DEFAULT_AGENTS
@@ -56,8 +55,8 @@ def baseline_specs(baselines: Sequence[str] | None, scenarios: Sequence[Any] = (
 
 def evaluation_settings(quick: bool, device: str, optimum: bool) -> Any:
     """The evaluation settings of a comparison (``--quick``: the smoke-test budget)."""
-    from frictiongym.eval.defaults import QUICK_SETTINGS
-    from frictiongym.eval.evaluate import EvalSettings
+    from ..eval.defaults import QUICK_SETTINGS
+    from ..eval.evaluate import EvalSettings
 
     if quick:
         return EvalSettings(**QUICK_SETTINGS, quick=True, device=device, optimum=optimum)
@@ -79,7 +78,7 @@ class Specialists:
         self.agents = dict(agents)
 
     def __call__(self, scenario: Any) -> Any:
-        from frictiongym.agents.base import AgentDoesNotFit
+        from ..agents.base import AgentDoesNotFit
 
         agent = self.agents.get(scenario.label)
         if agent is None:
@@ -298,7 +297,7 @@ def train_or_reuse(config: TrainConfig, out: Path, name: str, quiet: bool, reuse
 def train_policies(plan: ExperimentPlan, root: Path, quiet: bool, reuse: bool = False) -> list[TrainedPolicy]:
     """Step 1: train (or reuse) every policy of ``plan`` under ``root/train``, each loaded as an
     agent whose spec is its row label; KeyboardInterrupt where a training was interrupted."""
-    from frictiongym.agents.registry import make_agent
+    from ..agents.registry import make_agent
 
     policies = []
     for config, run_name, label in zip(plan.configs, plan.run_names, plan.labels, strict=True):
@@ -321,7 +320,7 @@ def evaluate_agents(
 ) -> Any:
     """Step 2: :func:`frictiongym.eval.evaluate.evaluate` of ``agents`` on ``scenarios`` with the
     thread settings of the training ``config`` (the batched kernel runs in this process)."""
-    from frictiongym.eval.evaluate import evaluate
+    from ..eval.evaluate import evaluate
 
     with thread_counts(config):
         return evaluate(list(agents), list(scenarios), settings, cache=cache, progress=not quiet)
@@ -337,7 +336,7 @@ def plan_agents(plan: ExperimentPlan, policies: Sequence[TrainedPolicy]) -> list
 
 def write_evaluation(result: Any, folder: Path, figures: bool, suite: Any = None) -> tuple[list[Path], str]:
     """Step 3: the evaluation's files (:func:`frictiongym.eval.report.write_results`) and its table."""
-    from frictiongym.eval.report import format_table, write_results
+    from ..eval.report import format_table, write_results
 
     return write_results(result, folder, figures=figures, suite=suite), format_table(result)
 
@@ -374,7 +373,7 @@ def run_experiment(
     if figures:
         result.files += reporter.figures(result)
     if plan.suite is not None:
-        from frictiongym.eval.report import suite_summary
+        from ..eval.report import suite_summary
 
         result.summary = suite_summary(evaluation, plan.suite)
     result.wall_s = time.monotonic() - t0

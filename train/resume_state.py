@@ -17,10 +17,10 @@ from typing import Any
 
 import numpy as np
 import torch
-from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
+from ..envs.sb3_vec_env import FrictionDamperSB3VecEnv
 from .run_dir import atomic_write
 
 #: Format version of the pickled state (bump on incompatible changes).

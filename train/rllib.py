@@ -24,9 +24,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from frictiongym.envs.make import make_env as scenario_env
-from frictiongym.envs.make import make_vec as scenario_vec
-from frictiongym.envs.scenario import Scenario
+from ..envs.make import make_env as scenario_env
+from ..envs.make import make_vec as scenario_vec
+from ..envs.scenario import Scenario
 
 #: Default name the scenario's env is registered under.
 ENV_NAME = "frictiongym-scenario"
@@ -36,7 +36,7 @@ def make_env(env_config: Mapping[str, Any]) -> Any:
     """The RLlib env creator of ``env_config["scenario"]`` (a Scenario dict): the native vector
     env of ``env_config["num_envs"]`` copies when RLlib asks for a vector env (its
     ``vector_entry_point`` mode passes ``num_envs``), else the single env."""
-    import frictiongym.envs  # noqa: F401  (registers the gymnasium ids on the env runner)
+    import frictiongym  # noqa: F401  (the package import registers the gymnasium ids on the env runner)
 
     scenario = Scenario.from_dict(dict(env_config["scenario"]))
     if "num_envs" in env_config:

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from frictiongym.envs.io import atomic_write, atomic_write_text  # noqa: F401  (re-exported for train/)
+from ..envs.io import atomic_write, atomic_write_text  # noqa: F401  (re-exported for train/)
 
 CONFIG = "config.yaml"
 STATUS = "status.json"

@@ -71,7 +71,7 @@ def suite_training_configs(
     if not suite.train:
         raise ValueError(
             f"suite {suite.name} has no train: section; compare --suite needs the scenarios to train on "
-            "(see frictiongym/eval/suites/frequency.yml)"
+            "(see eval/suites/frequency.yml)"
         )
     own = suite.hyperparams_for(algo)
     if hyperparams is None and own is not None:
@@ -152,7 +152,7 @@ def run_suite_compare(
     (after Ctrl-C, say): finished trainings are reused, interrupted ones resumed from their last
     checkpoint, the rest trained. ``cache_announcement``: a line printed on stderr when the tuning
     cache folder is first used."""
-    from frictiongym.agents.cache import TuningCache
+    from ..agents.cache import TuningCache
 
     baseline_specs(baselines, suite.scenarios)  # refused before any training
     configs = suite_training_configs(suite, algo, quick, seed, timesteps, n_envs, hyperparams, device, frame_stack)
@@ -244,7 +244,7 @@ def reproduce_command(
     baselines: Sequence[str] | None = None,
 ) -> str:
     """The ``frictiongym compare --suite`` line that trains the same policies again."""
-    from frictiongym.eval.suites import suite_argument
+    from ..eval.suites import suite_argument
 
     parts = ["frictiongym compare --suite", suite_argument(suite)]
     if algo != "ppo":

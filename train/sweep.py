@@ -38,11 +38,11 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from frictiongym.envs.config_files import STUDY_FILE, check_config, load_config
-from frictiongym.envs.io import atomic_write_json, atomic_write_text
-from frictiongym.envs.scenario import Scenario
-from frictiongym.envs.userfiles import load_user_data, short
 
+from ..envs.config_files import STUDY_FILE, check_config, load_config
+from ..envs.io import atomic_write_json, atomic_write_text
+from ..envs.scenario import Scenario
+from ..envs.userfiles import load_user_data, short
 from .config import ALGOS, TrainConfig, check_algo, resolve_config
 
 #: Keys of a study file (its schema: :data:`frictiongym.envs.config_files.STUDY_FILE`).
@@ -284,7 +284,7 @@ def _evaluate(data: Any, where: str) -> EvaluateSpec | None:
         raise ValueError(f"{where}: evaluate.agents must be a list of agent specs")
     if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) for s in seeds):
         raise ValueError(f"{where}: evaluate.seeds must be a list of integers")
-    from frictiongym.agents.registry import parse_spec
+    from ..agents.registry import parse_spec
 
     for spec in agents:
         parse_spec(spec)
@@ -319,7 +319,7 @@ def study_from_dict(
         )
     suite = None
     if "suite" in data:
-        from frictiongym.eval.suites import load_suite
+        from ..eval.suites import load_suite
 
         suite_ref = str(data["suite"])
         if base is not None and not Path(suite_ref).is_absolute() and (base / suite_ref).is_file():
@@ -394,7 +394,7 @@ def hyperparameter_names(algo: str) -> set[str] | None:
     import importlib
     import inspect
 
-    from frictiongym.agents.sb3_loader import ALGORITHMS
+    from ..agents.sb3_loader import ALGORITHMS
 
     spec = ALGORITHMS.get(algo)
     if spec is None:
@@ -533,10 +533,9 @@ def run_trial(config: dict[str, Any]) -> None:
 def _evaluate_trial(config: Mapping[str, Any], spec: Mapping[str, Any], run_path: Path, folder: Path) -> dict[str, Any]:
     """``evaluate`` the trial's model and the baselines on its scenario; the result is pickled
     to ``eval_result.pkl`` (merged by the driver) and written to ``eval/``."""
-    from frictiongym.agents.cache import TuningCache
-    from frictiongym.eval.defaults import DEFAULT_EPISODE_DURATION, DEFAULT_TRANSIENT
-    from frictiongym.eval.evaluate import EvalSettings
-
+    from ..agents.cache import TuningCache
+    from ..eval.defaults import DEFAULT_EPISODE_DURATION, DEFAULT_TRANSIENT
+    from ..eval.evaluate import EvalSettings
     from .experiment import evaluate_agents, write_evaluation
 
     settings = EvalSettings(
@@ -859,7 +858,7 @@ def _csv(rows: list[dict[str, Any]], columns: Sequence[str]) -> str:
 def merge_evaluations(parts: list[tuple[str, Any]]) -> Any:
     """One EvalResult of the trials' evaluations (``(trial_id, EvalResult)`` pairs): the trained
     model of each trial as agent ``<algo>[<trial_id>]``, each baseline once per scenario."""
-    from frictiongym.eval.evaluate import EvalResult
+    from ..eval.evaluate import EvalResult
 
     merged: dict[tuple[str, str], Any] = {}
     order: list[tuple[str, str]] = []

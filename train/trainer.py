@@ -21,13 +21,13 @@ from pathlib import Path
 from typing import Any
 
 import torch
-from frictiongym.agents.sb3_loader import algorithm_class, load_sb3_model
-from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.monitor import ResultsWriter
 from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecMonitor, VecNormalize
 
+from ..agents.sb3_loader import algorithm_class, load_sb3_model
+from ..envs.sb3_vec_env import FrictionDamperSB3VecEnv
 from . import resume_state
 from .callbacks import (
     CheckpointCallback,

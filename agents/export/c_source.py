@@ -26,8 +26,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.spaces import FREQUENCY_REF, OBS_BOUND
 
+from ...envs.spaces import FREQUENCY_REF, OBS_BOUND
 from .policy import READING_DESCRIPTIONS, PolicySpec
 
 _ACT_CODE = {"identity": 0, "tanh": 1, "relu": 2, "elu": 3, "leaky_relu": 4, "sigmoid": 5}

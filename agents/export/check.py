@@ -18,11 +18,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.make import make_env, make_vec
-from frictiongym.envs.rollout import episode_steps, run_episodes
-from frictiongym.envs.scenario import Scenario
-from frictiongym.envs.spaces import FREQUENCY_REF
 
+from ...envs.make import make_env, make_vec
+from ...envs.rollout import episode_steps, run_episodes
+from ...envs.scenario import Scenario
+from ...envs.spaces import FREQUENCY_REF
 from ..base import Agent, episode_mask
 from ..sb3_loader import SB3ModelAgent
 from .policy import PolicySpec
@@ -111,8 +111,7 @@ def max_action_error(
     """The largest difference between the controller's actions and the float64 SB3 policy's
     (:func:`~.policy.sb3_reference_actions`) over recorded ``(scenario, observations)``
     episodes, as a fraction of the action range (2)."""
-    from frictiongym.envs.spaces import obs_scales
-
+    from ...envs.spaces import obs_scales
     from .policy import sb3_reference_actions
 
     err = 0.0
@@ -202,7 +201,7 @@ def check_artefact(
     """The closed-loop check of a written artefact against the run's SB3 policy on ``scenario``
     (default: the run's own, which must not randomize the tone for an adaptive policy), with
     the SB3 policy's observation options applied (:func:`closed_loop`)."""
-    from frictiongym.envs.spaces import obs_scales
+    from ...envs.spaces import obs_scales
 
     sc = loaded.scenario if scenario is None else scenario.replace(**loaded.scenario.observation_options())
     if spec.obs_range == "adaptive" and sc.is_randomized:

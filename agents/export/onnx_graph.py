@@ -36,8 +36,8 @@ import json
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.spaces import FREQUENCY_REF, OBS_BOUND
 
+from ...envs.spaces import FREQUENCY_REF, OBS_BOUND
 from .policy import PolicySpec
 
 #: The ONNX opset of the exported graphs.

@@ -30,8 +30,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.scenario import Scenario
-from frictiongym.envs.spaces import FREQUENCY_NAME, FREQUENCY_REF, OBS_BOUND, obs_names, obs_scales
+
+from ...envs.scenario import Scenario
+from ...envs.spaces import FREQUENCY_NAME, FREQUENCY_REF, OBS_BOUND, obs_names, obs_scales
 
 #: torch activation class name -> exported name (see :func:`.runner.activate`).
 ACTIVATIONS = {

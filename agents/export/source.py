@@ -16,9 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from frictiongym.envs.io import git_commit
-from frictiongym.envs.scenario import Scenario
-
+from ...envs.io import git_commit
+from ...envs.scenario import Scenario
 from ..sb3_loader import (
     ModelSource,
     _safe_yaml,

@@ -1,12 +1,13 @@
 """MkDocs hook: lay the ``frictiongym`` package out as one folder for mkdocstrings.
 
-The repository maps its top-level folders ``envs/``, ``agents/``, ``eval/`` and ``train/``
-into ``frictiongym.*`` (``[tool.setuptools] package-dir`` in pyproject.toml). griffe, which
-mkdocstrings uses to read the source without importing it, follows that mapping only for the
-top-level package, so this hook builds ``frictiongym/`` in a temporary folder: links to the
-files of ``frictiongym/`` and to the folder of each mapped subpackage, found through the import
-system (so it is right for an editable and a regular install alike), and points the Python
-handler of mkdocstrings at it. The folder is removed when the build ends: a build writes
+The repository root is the package root of ``frictiongym`` (``[tool.setuptools] package-dir``
+in pyproject.toml): its folders ``cli/``, ``envs/``, ``agents/``, ``eval/`` and ``train/`` are
+the subpackages. griffe, which mkdocstrings uses to read the source without importing it, finds
+a package by its folder's name, and the checkout's folder may have any name (and holds tests,
+benchmarks and virtual environments beside the package), so this hook builds ``frictiongym/``
+in a temporary folder: links to the root package's own modules and to the folder of each
+subpackage, found through the import system (so it is right for an editable and a regular
+install alike), and points the Python handler of mkdocstrings at it. The folder is removed when the build ends: a build writes
 nothing outside its ``site_dir``.
 
 The hook also makes the snippet paths (``--8<-- "README.md:quickstart"``) relative to the
@@ -25,8 +26,8 @@ from typing import Any
 
 from mkdocs.plugins import event_priority
 
-#: Subpackages of frictiongym whose source does not live under ``frictiongym/``.
-MAPPED = ("envs", "agents", "eval", "train")
+#: The subpackages of frictiongym: the folders of the repository root, which is the package root.
+MAPPED = ("cli", "envs", "agents", "eval", "train")
 #: The temporary folder of this build (one per process, reused by ``mkdocs serve``'s rebuilds).
 _staging: Path | None = None
 
@@ -43,8 +44,8 @@ def lay_out(root: Path) -> Path:
         shutil.rmtree(target)
     target.mkdir(parents=True)
     top = _package_dir("frictiongym")
-    for entry in top.iterdir():
-        if entry.name != "__pycache__":
+    for entry in top.iterdir():  # the root package's own modules, not the whole repository
+        if entry.is_file() and entry.suffix in {".py", ".typed"}:
             os.symlink(entry, target / entry.name)
     for name in MAPPED:
         link = target / name

@@ -56,9 +56,10 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.analytic import power_bound
-from frictiongym.envs.core.params import DamperParams
 from scipy.linalg import expm
+
+from .analytic import power_bound
+from .params import DamperParams
 
 #: Default grid of the active QP and of the semi-active pattern search (intervals per period).
 ACTIVE_INTERVALS = 96

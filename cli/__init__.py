@@ -24,15 +24,15 @@ from types import TracebackType
 
 #: Modules that define subcommands, in the order ``--help`` lists them.
 COMMAND_MODULES = (
-    "frictiongym.commands.simulate",
-    "frictiongym.commands.train",
-    "frictiongym.commands.compare",
-    "frictiongym.commands.evaluate",
-    "frictiongym.commands.export",
-    "frictiongym.commands.sweep",
-    "frictiongym.commands.paper",
-    "frictiongym.commands.optimum",
-    "frictiongym.commands.identify",
+    "frictiongym.cli.commands.simulate",
+    "frictiongym.cli.commands.train",
+    "frictiongym.cli.commands.compare",
+    "frictiongym.cli.commands.evaluate",
+    "frictiongym.cli.commands.export",
+    "frictiongym.cli.commands.sweep",
+    "frictiongym.cli.commands.paper",
+    "frictiongym.cli.commands.optimum",
+    "frictiongym.cli.commands.identify",
 )
 
 
@@ -54,7 +54,7 @@ TRUST_NOTE = (
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from frictiongym import __version__
+    from .. import __version__
 
     parser = argparse.ArgumentParser(
         prog="frictiongym",

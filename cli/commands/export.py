@@ -55,8 +55,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiongym.agents.export.source import load_run, spec_of_run
-    from frictiongym.agents.export.write import write_format
+    from ...agents.export.source import load_run, spec_of_run
+    from ...agents.export.write import write_format
 
     if args.seeds < 1:
         raise ValueError(f"--seeds must be >= 1, got {args.seeds}")
@@ -66,8 +66,8 @@ def run(args: argparse.Namespace) -> int:
         print(path)
     if not args.check:
         return 0
-    from frictiongym.agents.export.check import check_artefact
-    from frictiongym.envs.scenario import Scenario
+    from ...agents.export.check import check_artefact
+    from ...envs.scenario import Scenario
 
     scenario = Scenario.from_file(args.scenario) if args.scenario else None
     seeds = list(range(1, args.seeds + 1))

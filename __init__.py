@@ -9,13 +9,17 @@ Importing the package registers the Gymnasium environments:
 Each has a native vector env (``gymnasium.make_vec(id, num_envs=N,
 vectorization_mode="vector_entry_point")``). Every experiment is a
 :class:`~frictiongym.envs.scenario.Scenario`.
+
+The repository root is this package's folder: ``cli/``, ``envs/`` (with ``envs/core/``),
+``agents/``, ``eval/`` and ``train/`` are its subpackages, and imports between them are
+relative (``docs/architecture.md`` has the map).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from frictiongym.envs.registration import ENV_IDS, register_envs
+from .envs.registration import ENV_IDS, register_envs
 
 __version__ = "0.2.0.dev0"
 
@@ -26,7 +30,7 @@ def __getattr__(name: str) -> Any:
     # Scenario is imported on first use: it pulls in numba, and ``import frictiongym`` (e.g.
     # rl-zoo3's --gym-packages) only needs the registration
     if name == "Scenario":
-        from frictiongym.envs.scenario import Scenario
+        from .envs.scenario import Scenario
 
         return Scenario
     raise AttributeError(f"module 'frictiongym' has no attribute {name!r}")

@@ -10,7 +10,7 @@ from .train import DEFAULT_OUT, positive_int, seed_value
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from frictiongym.eval.defaults import DEFAULT_AGENTS
+    from ...eval.defaults import DEFAULT_AGENTS
 
     p = sub.add_parser(
         "compare",
@@ -100,7 +100,7 @@ def _add_scenario_files(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiongym.train.compare import DEFAULT_SCENARIOS, SCENARIOS, is_scenario_file, run_compare
+    from ...train.compare import DEFAULT_SCENARIOS, SCENARIOS, is_scenario_file, run_compare
 
     if args.device not in ("cpu", "auto"):
         raise ValueError(f"--device must be one of cpu, auto, got {args.device!r}")
@@ -148,9 +148,9 @@ def run(args: argparse.Namespace) -> int:
 
 def run_suite(args: argparse.Namespace, cache_dir: Path | None) -> int:
     """``compare --suite``: the suite's generalists against the baselines on every scenario."""
-    from frictiongym.eval.suites import load_suite
-    from frictiongym.train.config import check_algo
-    from frictiongym.train.suite_compare import run_suite_compare
+    from ...eval.suites import load_suite
+    from ...train.config import check_algo
+    from ...train.suite_compare import run_suite_compare
 
     if args.scenarios is not None or args.scenario is not None:
         raise ValueError("--suite brings its own scenarios; drop --scenarios and --scenario")

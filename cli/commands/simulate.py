@@ -64,8 +64,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def record(args: argparse.Namespace) -> int:
     """``simulate --record``: a synthetic recording of the scenario's physics."""
-    from frictiongym.eval.recording import synthesize, true_params_dict, write_recording
-
+    from ...eval.recording import synthesize, true_params_dict, write_recording
     from .options import parse_key_values
 
     params = scenario_from_flags(args).params
@@ -94,8 +93,8 @@ def record(args: argparse.Namespace) -> int:
 def run(args: argparse.Namespace) -> int:
     if args.record is not None:
         return record(args)
-    from frictiongym.envs.core.analytic import analytic_optimum, analytic_power_at_normal_force
-    from frictiongym.envs.core.steady_state import DEFAULT_MEASURE_CYCLES, DEFAULT_SETTLE_TIME, steady_state
+    from ...envs.core.analytic import analytic_optimum, analytic_power_at_normal_force
+    from ...envs.core.steady_state import DEFAULT_MEASURE_CYCLES, DEFAULT_SETTLE_TIME, steady_state
 
     scenario = scenario_from_flags(args)
     params = scenario.params

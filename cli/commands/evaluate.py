@@ -35,7 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _add_agent_arguments(p: argparse.ArgumentParser) -> None:
     """``--agents``."""
-    from frictiongym.eval.defaults import DEFAULT_AGENTS, DEFAULT_BROADBAND_AGENTS
+    from ...eval.defaults import DEFAULT_AGENTS, DEFAULT_BROADBAND_AGENTS
 
     p.add_argument(
         "--agents",
@@ -49,7 +49,7 @@ def _add_agent_arguments(p: argparse.ArgumentParser) -> None:
 
 def _add_scenario_arguments(p: argparse.ArgumentParser) -> None:
     """The scenarios: ``--env``/``--scenario``/``--suite``, the grid flags, the references."""
-    from frictiongym.eval.defaults import DEFAULT_ENV_IDS
+    from ...eval.defaults import DEFAULT_ENV_IDS
 
     p.add_argument(
         "--env",
@@ -127,7 +127,7 @@ def _add_scenario_arguments(p: argparse.ArgumentParser) -> None:
 
 def _add_budget_arguments(p: argparse.ArgumentParser) -> None:
     """The evaluation settings beside the scenario (seeds, episodes, length, unmeasured start)."""
-    from frictiongym.eval.defaults import DEFAULT_EPISODE_DURATION, DEFAULT_EPISODES, DEFAULT_SEEDS, DEFAULT_TRANSIENT
+    from ...eval.defaults import DEFAULT_EPISODE_DURATION, DEFAULT_EPISODES, DEFAULT_SEEDS, DEFAULT_TRANSIENT
 
     p.add_argument(
         "--seeds",
@@ -194,8 +194,8 @@ def _add_output_arguments(p: argparse.ArgumentParser) -> None:
 
 def _with_statistics(agents: list[Any], specs: list[Any], stats: str, device: str, workers: int) -> list[Any]:
     """``agents`` with the one trained-model spec replaced by a factory that loads it with ``stats``."""
-    from frictiongym.agents.registry import make_agent
-    from frictiongym.agents.sb3_loader import ALGORITHMS, AUTO_ALGO
+    from ...agents.registry import make_agent
+    from ...agents.sb3_loader import ALGORITHMS, AUTO_ALGO
 
     models = [i for i, s in enumerate(specs) if s.name in ALGORITHMS or s.name == AUTO_ALGO]
     if len(models) != 1:
@@ -215,9 +215,9 @@ def _with_statistics(agents: list[Any], specs: list[Any], stats: str, device: st
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiongym.agents.cache import TuningCache
-    from frictiongym.eval.evaluate import evaluate
-    from frictiongym.eval.report import claimed_output
+    from ...agents.cache import TuningCache
+    from ...eval.evaluate import evaluate
+    from ...eval.report import claimed_output
 
     if args.workers < 1:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
@@ -237,7 +237,7 @@ def run(args: argparse.Namespace) -> int:
         result = evaluate(agents, scenarios, settings, cache=cache, progress=not args.no_progress, workers=args.workers)
         paths = _report(args, result, suite)
     if len(result.scenarios) > 1:
-        from frictiongym.eval.report import suite_summary
+        from ...eval.report import suite_summary
 
         print()
         print(suite_summary(result, suite))
@@ -246,7 +246,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _specs(agents: list[str] | None) -> list[Any]:
-    from frictiongym.agents.registry import parse_spec
+    from ...agents.registry import parse_spec
 
     return [parse_spec(spec) for spec in agents or ()]
 
@@ -254,7 +254,7 @@ def _specs(agents: list[str] | None) -> list[Any]:
 def settings_from_args(args: argparse.Namespace) -> Any:
     """The :class:`~frictiongym.eval.evaluate.EvalSettings` of the flags (``--quick`` first, the
     flags given on top): how the scenarios are measured, never what they are."""
-    from frictiongym.eval.defaults import (
+    from ...eval.defaults import (
         DEFAULT_DRAWS,
         DEFAULT_EPISODE_DURATION,
         DEFAULT_EPISODES,
@@ -262,7 +262,7 @@ def settings_from_args(args: argparse.Namespace) -> Any:
         DEFAULT_TRANSIENT,
         QUICK_SETTINGS,
     )
-    from frictiongym.eval.evaluate import EvalSettings
+    from ...eval.evaluate import EvalSettings
 
     base: dict[str, Any] = (
         dict(QUICK_SETTINGS)
@@ -293,14 +293,14 @@ def settings_from_args(args: argparse.Namespace) -> Any:
 
 def _scenarios_of(args: argparse.Namespace) -> tuple[Any, list[Any]]:
     """The suite (or None) and the scenarios the flags name."""
-    from frictiongym.eval.defaults import DEFAULT_ENV_IDS
+    from ...eval.defaults import DEFAULT_ENV_IDS
 
     for reserved in ("episode_duration", "max_episode_steps", "num_envs"):
         if reserved in parse_key_values(args.env_kwargs, "--env-kwargs", nested=True):
             raise ValueError(f"--env-kwargs cannot set {reserved}; use --episode-duration")
     if args.suite is None:
         return None, scenarios_from_args(args, DEFAULT_ENV_IDS)
-    from frictiongym.eval.suites import load_suite
+    from ...eval.suites import load_suite
 
     if args.env is not None or args.scenario is not None or args.env_kwargs is not None:
         raise ValueError("--suite brings its own scenarios; drop --env, --scenario and --env-kwargs")
@@ -313,7 +313,7 @@ def _scenarios_of(args: argparse.Namespace) -> tuple[Any, list[Any]]:
 def _agents_of(args: argparse.Namespace, specs: list[Any], scenarios: list[Any]) -> list[Any]:
     """The agent specs (the default baselines that fit some scenario where none are given), a
     ``--vecnormalize`` model as its loading factory."""
-    from frictiongym.eval.defaults import DEFAULT_AGENTS, DEFAULT_BROADBAND_AGENTS
+    from ...eval.defaults import DEFAULT_AGENTS, DEFAULT_BROADBAND_AGENTS
 
     if args.agents is None:  # the default: the baselines that fit some scenario
         tone = any(sc.is_tone for sc in scenarios)
@@ -327,8 +327,8 @@ def _agents_of(args: argparse.Namespace, specs: list[Any], scenarios: list[Any])
 
 def _report(args: argparse.Namespace, result: Any, suite: Any) -> list[Path]:
     """Print the table and the trained models' warnings; write the files (figures once for all scenarios)."""
-    from frictiongym.agents.sb3_loader import ALGORITHMS
-    from frictiongym.eval.report import format_table, write_results
+    from ...agents.sb3_loader import ALGORITHMS
+    from ...eval.report import format_table, write_results
 
     print(format_table(result))
     for sc in result.scenarios:
@@ -349,8 +349,7 @@ def _report(args: argparse.Namespace, result: Any, suite: Any) -> list[Path]:
 def scenarios_from_args(args: argparse.Namespace, default_env_ids: tuple[str, ...]) -> list:
     """The scenarios of --env/--scenario x --frequency x --amplitude x --preload, --env-kwargs on
     top: the grid of :func:`~frictiongym.eval.evaluate.make_scenarios` (one builder for both)."""
-    from frictiongym.eval.evaluate import grid_scenarios
-
+    from ...eval.evaluate import grid_scenarios
     from .options import scenario_from_cli
 
     if args.scenario is not None and args.env is not None:

@@ -47,7 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiongym.train.sweep import MissingRay, load_study, require_ray, run_study
+    from ...train.sweep import MissingRay, load_study, require_ray, run_study
 
     study = load_study(args.study)
     try:

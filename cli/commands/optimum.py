@@ -11,8 +11,8 @@ from typing import TYPE_CHECKING, Any
 from .options import parse_key_values
 
 if TYPE_CHECKING:  # pragma: no cover
-    from frictiongym.agents.optimum import BestKnownResult
-    from frictiongym.envs.core.params import DamperParams
+    from ...agents.optimum import BestKnownResult
+    from ...envs.core.params import DamperParams
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -87,9 +87,8 @@ def _runs(commands: list[float]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiongym.agents.optimum import STARTS, find_best_known
-    from frictiongym.envs.core.certificates import scenario_bounds
-
+    from ...agents.optimum import STARTS, find_best_known
+    from ...envs.core.certificates import scenario_bounds
     from .options import scenario_from_cli
 
     seed = _seed(args.seed)
@@ -159,7 +158,7 @@ def _print_report(
     wall: float,
 ) -> None:
     """The printed report: the programme, its power (W), the bound, the windows and the budget."""
-    from frictiongym.agents.optimum import describe_programme
+    from ...agents.optimum import describe_programme
 
     unit = "V" if params.actuator == "piezo" else "N"
     bound = float(bounds["bound"])

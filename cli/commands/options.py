@@ -88,7 +88,7 @@ def physics_flags(args: argparse.Namespace) -> dict[str, Any]:
 def param_flag(items: list[str] | None, flag: str = "--param") -> dict[str, Any]:
     """The DamperParams fields of ``--param KEY=VALUE ...`` (SI), their types checked as the
     scenario builder checks a scenario's ``params`` (:func:`~frictiongym.envs.scenario.check_params`)."""
-    from frictiongym.envs.scenario import check_params
+    from ...envs.scenario import check_params
 
     try:
         return dict(check_params(parse_key_values(items, flag)))
@@ -100,7 +100,7 @@ def preset_physics(preset: str, items: list[str] | None, flag: str = "--param") 
     """The DamperParams of ``preset`` with ``--param`` on top, built as a scenario's physics
     (:meth:`~frictiongym.envs.scenario.Scenario.params`), so the same flags mean the same physics
     in ``paper`` as in ``simulate``, ``eval`` and ``gym.make``."""
-    from frictiongym.envs.scenario import Scenario
+    from ...envs.scenario import Scenario
 
     params = param_flag(items, flag)
     try:
@@ -118,7 +118,7 @@ def scenario_from_flags(args: argparse.Namespace) -> Any:
     """The :class:`~frictiongym.envs.scenario.Scenario` of ``simulate``'s flags: ``--scenario FILE``
     or ``--preset``, the physics flags on top, through the one scenario builder
     (:func:`~frictiongym.envs.scenario.scenario_from_kwargs`). Bad values: ``ValueError``, one line."""
-    from frictiongym.envs.scenario import Scenario
+    from ...envs.scenario import Scenario
 
     params = physics_flags(args)
     scenario_file = getattr(args, "scenario", None)
@@ -143,7 +143,7 @@ def scenario_from_cli(
     ``--scenario FILE`` (with ``--env-kwargs`` on top), with ``params`` (DamperParams fields, SI,
     e.g. from ``eval --frequency``) merged into its ``params`` last. Every path goes through the
     one scenario builder. Bad values: ``ValueError``, one line."""
-    from frictiongym.envs.scenario import Scenario
+    from ...envs.scenario import Scenario
 
     kwargs = parse_key_values(env_kwargs, "--env-kwargs", nested=True)
     for reserved in ("env_id", "name", "scenario"):
@@ -197,7 +197,7 @@ def _home_relative(path: Path) -> str:
 def add_cache_arguments(parser: argparse.ArgumentParser) -> None:
     """``--cache-dir`` and ``--no-cache``: the tuning cache of the baselines (best constants,
     tuned gains, schedules), by default the per-user folder that every run shares."""
-    from frictiongym.agents.cache import CACHE_DIR_ENV, user_cache_dir
+    from ...agents.cache import CACHE_DIR_ENV, user_cache_dir
 
     parser.add_argument(
         "--cache-dir",
@@ -212,7 +212,7 @@ def add_cache_arguments(parser: argparse.ArgumentParser) -> None:
 
 def cache_dir_from_args(args: argparse.Namespace) -> Path | None:
     """The cache folder the options name (None with ``--no-cache``)."""
-    from frictiongym.agents.cache import user_cache_dir
+    from ...agents.cache import user_cache_dir
 
     if args.no_cache:
         return None

@@ -11,10 +11,10 @@ from typing import TYPE_CHECKING, Any
 from .options import parse_key_values
 
 if TYPE_CHECKING:  # pragma: no cover
-    from frictiongym.envs.core.params import DamperParams
-    from frictiongym.envs.scenario import Scenario
-    from frictiongym.eval.identification import IdentificationResult
-    from frictiongym.eval.recording import Recording
+    from ...envs.core.params import DamperParams
+    from ...envs.scenario import Scenario
+    from ...eval.identification import IdentificationResult
+    from ...eval.recording import Recording
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -67,11 +67,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     import json
 
-    from frictiongym.envs.scenario import Scenario
-    from frictiongym.eval.identification import identify, validate
-    from frictiongym.eval.identify_report import plot_validation, scenario_of, scenario_text, validation_json
-    from frictiongym.eval.recording import read_recording
-
+    from ...envs.scenario import Scenario
+    from ...eval.identification import identify, validate
+    from ...eval.identify_report import plot_validation, scenario_of, scenario_text, validation_json
+    from ...eval.recording import read_recording
     from .options import figures_possible
 
     free, start = _fit_options(args)
@@ -108,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _fit_options(args: argparse.Namespace) -> tuple[list[str] | None, dict[str, Any]]:
     """``--free`` and ``--start`` checked against the fittable parameters (and the budgets)."""
-    from frictiongym.eval.identification import FITTABLE
+    from ...eval.identification import FITTABLE
 
     if args.bootstrap != 0 and not 2 <= args.bootstrap <= 1000:
         raise ValueError(f"--bootstrap must be 0 or lie in [2, 1000], got {args.bootstrap}")
@@ -130,8 +129,8 @@ def _fit_options(args: argparse.Namespace) -> tuple[list[str] | None, dict[str, 
 def _base_physics(args: argparse.Namespace, recs: list[Recording]) -> tuple[DamperParams, Scenario | None]:
     """The starting physics: ``--scenario``'s (and that scenario), else the preset's (``paper``
     when every recording has U_N, else ``ideal``) and ``None``."""
-    from frictiongym.envs.core import make_params
-    from frictiongym.envs.scenario import Scenario
+    from ...envs.core import make_params
+    from ...envs.scenario import Scenario
 
     if args.scenario is not None:
         base_scenario = Scenario.from_file(args.scenario)
@@ -144,7 +143,7 @@ def _bootstrap(
     args: argparse.Namespace, recs: list[Recording], result: IdentificationResult
 ) -> tuple[dict[str, tuple[float, float]], str]:
     """The segment bootstrap's intervals (SI) and their report text (empty without ``--bootstrap``)."""
-    from frictiongym.eval.identification import bootstrap
+    from ...eval.identification import bootstrap
 
     boot_text = ""
     boot: dict[str, tuple[float, float]] = {}
@@ -161,7 +160,7 @@ def _report(
     recs: list[Recording], held: list[Recording], result: IdentificationResult, rows: Any, boot_text: str
 ) -> str:
     """``report.txt``: the summary line, the estimates, correlations, messages and validation."""
-    from frictiongym.eval.identify_report import correlation_table, estimates_table, validation_table
+    from ...eval.identify_report import correlation_table, estimates_table, validation_table
 
     return "\n\n".join(
         [

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 from .options import scenario_from_cli
 
 if TYPE_CHECKING:
-    from frictiongym.train.config import TrainConfig
+    from ...train.config import TrainConfig
 
 #: Default folder of the run folders.
 DEFAULT_OUT = "runs"
@@ -125,7 +125,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def config_from_args(args: argparse.Namespace, algo: str, env_id: str) -> TrainConfig:
     """The resolved TrainConfig of the parsed flags (ValueError with a one-line message if bad)."""
-    from frictiongym.train.config import check_algo, check_env_id, resolve_config
+    from ...train.config import check_algo, check_env_id, resolve_config
 
     check_algo(algo)
     if getattr(args, "scenario", None) is None:
@@ -152,7 +152,7 @@ def config_from_args(args: argparse.Namespace, algo: str, env_id: str) -> TrainC
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiongym.train import trainer
+    from ...train import trainer
 
     if args.resume is not None:
         if (

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 from .options import figures_possible, param_flag, preset_physics
 
 if TYPE_CHECKING:  # pragma: no cover
-    from frictiongym.eval.calibration import CalibrationResult
+    from ...eval.calibration import CalibrationResult
 
 #: ``--quick``: a smoke-test budget (s settled, cycles measured, simulator-in-the-loop evaluations).
 QUICK_SETTLE_S = 0.1
@@ -88,7 +88,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _budget(args: argparse.Namespace) -> tuple[float, int]:
-    from frictiongym.envs.core.steady_state import DEFAULT_MEASURE_CYCLES, DEFAULT_SETTLE_TIME
+    from ...envs.core.steady_state import DEFAULT_MEASURE_CYCLES, DEFAULT_SETTLE_TIME
 
     settle = args.settle if args.settle is not None else (QUICK_SETTLE_S if args.quick else DEFAULT_SETTLE_TIME)
     cycles = args.cycles if args.cycles is not None else (QUICK_CYCLES if args.quick else DEFAULT_MEASURE_CYCLES)
@@ -100,9 +100,9 @@ def _budget(args: argparse.Namespace) -> tuple[float, int]:
 
 
 def _calibrate(args: argparse.Namespace, table_spec: str, settle: float, cycles: int) -> CalibrationResult:
-    from frictiongym.envs.core.params import DamperParams
-    from frictiongym.eval.calibration import calibrate, parse_fit
-    from frictiongym.eval.paper_data import load_table
+    from ...envs.core.params import DamperParams
+    from ...eval.calibration import calibrate, parse_fit
+    from ...eval.paper_data import load_table
 
     table = load_table(table_spec)
     # the uncalibrated device (DamperParams' defaults, not a preset) at the table's frequency
@@ -123,7 +123,7 @@ def _calibrate(args: argparse.Namespace, table_spec: str, settle: float, cycles:
 
 def format_calibration(res: CalibrationResult) -> str:
     """Printable summary of a :class:`~frictiongym.eval.calibration.CalibrationResult`."""
-    from frictiongym.eval.calibration import FIT_PARAMETERS
+    from ...eval.calibration import FIT_PARAMETERS
 
     lines = [
         f"calibration against table {res.table.name} ({res.table.frequency:g} Hz, {len(res.table)} voltages): "
@@ -147,7 +147,7 @@ def format_calibration(res: CalibrationResult) -> str:
 
 
 def run_calibrate(args: argparse.Namespace) -> int:
-    from frictiongym.eval.paper import jsonable, write_csv, write_json
+    from ...eval.paper import jsonable, write_csv, write_json
 
     settle, cycles = _budget(args)
     res = _calibrate(args, args.table, settle, cycles)
@@ -181,7 +181,7 @@ def _plot_calibration(res: CalibrationResult, path: Path) -> None:
     import numpy as np
     from matplotlib.figure import Figure
 
-    from frictiongym.eval.paper import save_figure
+    from ...eval.paper import save_figure
 
     u = res.table.voltages
     fig = Figure(figsize=(9.6, 4.0), layout="constrained")
@@ -202,7 +202,7 @@ def _plot_calibration(res: CalibrationResult, path: Path) -> None:
 
 
 def run_paper(args: argparse.Namespace) -> int:
-    from frictiongym.eval.paper import (
+    from ...eval.paper import (
         REMAP_TABLES,
         analytic_curve,
         format_comparison,
@@ -211,7 +211,7 @@ def run_paper(args: argparse.Namespace) -> int:
         run_scenario,
         write_outputs,
     )
-    from frictiongym.eval.paper_data import paper_table
+    from ...eval.paper_data import paper_table
 
     t0 = time.perf_counter()
     settle, cycles = _budget(args)

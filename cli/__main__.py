@@ -1,0 +1,10 @@
+"""``python -m frictiongym.cli``: the same command line as ``frictiongym``."""
+
+from __future__ import annotations
+
+import sys
+
+from . import main
+
+if __name__ == "__main__":
+    sys.exit(main())
