@@ -76,13 +76,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _package_dirs() -> tuple[Path, ...]:
-    """The source folders of frictiongym's packages (the top-level folders map into frictiongym.*)."""
+    """The source folders of frictiongym's subpackages (each holds only package code)."""
     dirs = []
-    for name in ("frictiongym", "frictiongym.envs", "frictiongym.agents", "frictiongym.eval", "frictiongym.train"):
+    for name in ("frictiongym.cli", "frictiongym.envs", "frictiongym.agents", "frictiongym.eval", "frictiongym.train"):
         module = sys.modules.get(name)
         if module is not None and getattr(module, "__file__", None):
             dirs.append(Path(str(module.__file__)).resolve().parent)
     return tuple(dirs)
+
+
+def _is_ours(path: Path, dirs: tuple[Path, ...], root: Path | None) -> bool:
+    """Whether ``path`` is a file of the package: in a subpackage's folder, or one of the root
+    package's own modules. The root package's folder is the repository root of a checkout, which
+    also holds tests and virtual environments, so only its files directly in it count."""
+    return path.parent == root or any(d == path.parent or d in path.parents for d in dirs)
 
 
 def raised_by_frictiongym(tb: TracebackType | None) -> bool:
@@ -90,11 +97,13 @@ def raised_by_frictiongym(tb: TracebackType | None) -> bool:
     standard library called from it (``float('abc')``, a file that is not UTF-8, bad JSON),
     and not inside a third-party library (numpy, torch ...), where it would be a bug."""
     dirs = _package_dirs()
+    top = sys.modules.get("frictiongym")
+    root = Path(str(top.__file__)).resolve().parent if top is not None and getattr(top, "__file__", None) else None
     frames = []
     while tb is not None:
         frames.append(Path(tb.tb_frame.f_code.co_filename).resolve())
         tb = tb.tb_next
-    ours = [i for i, f in enumerate(frames) if any(d == f.parent or d in f.parents for d in dirs)]
+    ours = [i for i, f in enumerate(frames) if _is_ours(f, dirs, root)]
     if not ours:
         return False
     below = frames[ours[-1] + 1 :]
