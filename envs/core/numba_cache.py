@@ -137,7 +137,8 @@ def allow_uncached() -> bool:
     return True
 
 
-#: The package's root: the folder above ``envs/`` (``frictiongym`` when installed).
+#: The package's root: the folder above ``envs/`` (``frictiongym`` when installed, the
+#: repository root in a checkout; only ``envs/`` holds jitted code).
 PACKAGE_ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
 
 
@@ -254,7 +255,7 @@ def stamp_with_jitted_siblings() -> bool:
         return False
     if getattr(own, _MARK, False):
         return True
-    root = str(PACKAGE_ROOT) + __import__("os").sep
+    root = str(PACKAGE_ROOT / "envs") + __import__("os").sep  # the package's jitted code, not a venv's
     digests: dict[tuple[tuple[str, int, int], ...], bytes] = {}
 
     @functools.wraps(own)
