@@ -1,0 +1,351 @@
+"""The benchmark table: every (algorithm, suite) over seeds x scenarios, with intervals.
+
+    python benchmarks/benchmark_table.py RESULTS_DIR [RESULTS_DIR ...] [--curves] [--reps N]
+
+Reads every training result under the folders: the comparison folders that ``frictiongym
+compare`` (the nominal pair, suite ``nominal``) and ``frictiongym compare --suite NAME`` write,
+each one training seed: ``ROOT/summary.json`` (frames, wall time, the trained policies) and
+``ROOT/eval/results.json`` (per scenario: every agent's measured score ``score_w.mean`` over
+the evaluation episodes, the best constant ``best_constant.power``, the best known programme
+``best_known.power``, the classical laws' scores). The seed is read from the training
+configs ``ROOT/train/*/config.yaml``.
+
+For every (algorithm, suite) the per-seed, per-scenario scores form a (seeds, scenarios) matrix
+of score / best constant and of score / best known; :mod:`frictiongym.eval.intervals` gives
+their IQM and mean with 95 % stratified bootstrap intervals, the probability of improvement
+over the best classical law of each scenario, and the worst (seed, scenario) pair. Writes
+``benchmarks/results/benchmark_table.json`` (with the command and commit) and
+``benchmarks/results/benchmark_table.md``, which say which entries of the study (the issue's
+algorithms x suites, seeds 0-4) are missing. ``--curves`` also draws, per entry, the held-out
+learning curve (median and interquartile band across seeds) into ``benchmarks/results/figures``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from _results import RESULTS_DIR, start, write  # noqa: E402
+from frictiongym.eval.intervals import (  # noqa: E402
+    interval_estimates,
+    probability_of_improvement,
+    worst_pair,
+)
+
+#: Classical semi-active laws (the best of them per scenario is the "best classical law").
+CLASSICAL_LAWS = ("switching", "modulated", "lyapunov", "clipped-optimal", "clipped-optimal-lugre")
+#: The study of issue 26: (algorithm, suite) entries and the seeds each should have.
+EXPECTED = (
+    ("ppo", "nominal"),
+    ("ppo", "frequency"),
+    ("ppo", "broadband"),
+    ("ppo_lstm", "frequency"),
+    ("ppo_lstm", "broadband"),
+    ("sac", "nominal"),
+    ("sac", "broadband"),
+    ("td3", "nominal"),
+    ("td3", "broadband"),
+)
+EXPECTED_SEEDS = (0, 1, 2, 3, 4)
+REFERENCES = ("best_constant", "best_known")
+
+
+@dataclass
+class Run:
+    """One training seed of one (algorithm, suite): its scores per scenario (W)."""
+
+    algorithm: str
+    suite: str
+    seed: int | str
+    source: Path
+    score: dict[str, float]
+    best_constant: dict[str, float]
+    best_known: dict[str, float | None]
+    best_classical: dict[str, float | None]
+    frames: int
+    wall_s: float
+    train_dirs: list[Path] = field(default_factory=list)
+
+
+# ---------------------------------------------------------------------------- reading
+def _seed_of(root: Path) -> int | str:
+    import yaml
+
+    seeds = set()
+    for cfg in sorted((root / "train").glob("*/config.yaml")):
+        data = yaml.safe_load(cfg.read_text())
+        if isinstance(data, dict) and "seed" in data:
+            seeds.add(int(data["seed"]))
+    return seeds.pop() if len(seeds) == 1 else root.name
+
+
+def _classical(scenario: dict[str, Any]) -> float | None:
+    powers = [float(a["score_w"]["mean"]) for a in scenario["agents"] if a.get("kind") in CLASSICAL_LAWS]
+    extra = scenario.get("best_classical")
+    if isinstance(extra, dict) and extra.get("power") is not None:
+        powers.append(float(extra["power"]))
+    return max(powers) if powers else None
+
+
+def read_root(root: Path) -> list[Run]:
+    """The runs of one comparison folder (one per trained policy label); [] if it is none."""
+    summary_path, results_path = root / "summary.json", root / "eval" / "results.json"
+    if not (summary_path.is_file() and results_path.is_file()):
+        return []
+    summary = json.loads(summary_path.read_text())
+    results = json.loads(results_path.read_text())
+    if "rows" in summary:  # compare --suite
+        suite = str(summary["suite"])
+        labels = [str(p["label"]) for p in summary["policies"]]
+        frames = sum(int(p["frames"]) for p in summary["policies"])
+        wall = sum(float(p["training_wall_s"]) for p in summary["policies"])
+    elif "scenarios" in summary:  # compare: the nominal pair, PPO
+        suite, labels = "nominal", ["ppo"]
+        frames = sum(int(s["training_frames"]) for s in summary["scenarios"])
+        wall = sum(float(s["training_wall_s"]) for s in summary["scenarios"])
+    else:
+        return []
+    seed = _seed_of(root)
+    runs = []
+    for label in dict.fromkeys(labels):
+        run = Run(label.split("-stack")[0], suite, seed, root, {}, {}, {}, {}, frames, wall)
+        run.algorithm = label  # the variant (ppo-stack8) is its own entry
+        run.train_dirs = sorted(p.parent for p in (root / "train").glob("*/evaluations.csv"))
+        for sc in results["scenarios"]:
+            agent = next((a for a in sc["agents"] if a["agent"] == label), None)
+            if agent is None:
+                continue
+            name = str(sc["label"])
+            run.score[name] = float(agent["score_w"]["mean"])
+            run.best_constant[name] = float(sc["best_constant"]["power"])
+            known = sc.get("best_known") or sc.get("optimum")
+            run.best_known[name] = None if not known else float(known["power"])
+            run.best_classical[name] = _classical(sc)
+        runs.append(run)
+    return runs
+
+
+def read_runs(folders: Sequence[Path]) -> list[Run]:
+    """Every run under ``folders`` (each comparison folder found by its ``summary.json``)."""
+    roots = sorted({p.parent for f in folders for p in Path(f).rglob("summary.json")})
+    return [run for root in roots for run in read_root(root)]
+
+
+# ---------------------------------------------------------------------------- statistics
+def _matrix(runs: list[Run], tasks: list[str], values: str, reference: str | None) -> np.ndarray | None:
+    """(runs, tasks) of ``values`` over ``reference`` (None: the raw values); None if one is missing."""
+    out = np.empty((len(runs), len(tasks)))
+    for i, run in enumerate(runs):
+        for j, task in enumerate(tasks):
+            num = getattr(run, values)[task]
+            den = 1.0 if reference is None else getattr(run, reference).get(task)
+            if num is None or den is None or not den > 0:
+                return None
+            out[i, j] = num / den
+    return out
+
+
+def entry_statistics(runs: list[Run], reps: int, seed: int = 0) -> dict[str, Any]:
+    """IQM and mean [CI] of each ratio, P(improvement) over the best classical law, the worst pair."""
+    tasks = sorted(set.intersection(*(set(r.score) for r in runs)))
+    partial = sorted(set.union(*(set(r.score) for r in runs)) - set(tasks))
+    out: dict[str, Any] = {
+        "seeds": [r.seed for r in runs],
+        "scenarios": tasks,
+        "scenarios_missing_in_some_seed": partial,
+        "frames_per_seed": [r.frames for r in runs],
+        "training_wall_s_per_seed": [r.wall_s for r in runs],
+        "training_wall_s_total": float(sum(r.wall_s for r in runs)),
+        "sources": [str(r.source) for r in runs],
+    }
+    if not tasks:
+        return out
+    for ref in REFERENCES:
+        m = _matrix(runs, tasks, "score", ref)
+        if m is None:
+            out[ref] = None
+            continue
+        est = interval_estimates(m, reps=reps, seed=seed)
+        out[ref] = {
+            "iqm": est["iqm"].as_dict(),
+            "mean": est["mean"].as_dict(),
+            "worst": worst_pair(m, runs=[r.seed for r in runs], tasks=tasks),
+            "scores": m.tolist(),
+        }
+    x, y = _matrix(runs, tasks, "score", None), _matrix(runs, tasks, "best_classical", None)
+    if x is not None and y is not None:
+        out["probability_of_improvement_over_best_classical"] = probability_of_improvement(
+            x, y, reps=reps, seed=seed
+        ).as_dict()
+    return out
+
+
+def group_runs(runs: list[Run]) -> tuple[dict[tuple[str, str], list[Run]], list[str]]:
+    """Runs by (algorithm, suite), one per seed (the last found of a repeated seed, said in the notes)."""
+    groups: dict[tuple[str, str], dict[Any, Run]] = {}
+    notes = []
+    for run in runs:
+        seeds = groups.setdefault((run.algorithm, run.suite), {})
+        if run.seed in seeds:
+            notes.append(f"{run.algorithm}/{run.suite} seed {run.seed}: {run.source} replaces {seeds[run.seed].source}")
+        seeds[run.seed] = run
+    return {k: [v[s] for s in sorted(v, key=str)] for k, v in groups.items()}, notes
+
+
+def missing_entries(groups: dict[tuple[str, str], list[Run]]) -> list[str]:
+    """What the study lacks: whole entries, and seeds 0-4 of the entries that exist."""
+    out = []
+    for key in EXPECTED:
+        have = {r.seed for r in groups.get(key, [])}
+        lacking = [s for s in EXPECTED_SEEDS if s not in have]
+        if not have:
+            out.append(f"{key[0]} on {key[1]}: no result")
+        elif lacking:
+            out.append(f"{key[0]} on {key[1]}: seeds {', '.join(map(str, lacking))} missing")
+    return out
+
+
+def build_table(folders: Sequence[Path], reps: int) -> dict[str, Any]:
+    """The whole table (JSON-able)."""
+    groups, notes = group_runs(read_runs(folders))
+    entries = [
+        {"algorithm": algo, "suite": suite, **entry_statistics(runs, reps)}
+        for (algo, suite), runs in sorted(groups.items())
+    ]
+    return {
+        "sources": [str(f) for f in folders],
+        "bootstrap_reps": reps,
+        "confidence": 0.95,
+        "entries": entries,
+        "missing": missing_entries(groups),
+        "notes": notes,
+    }
+
+
+# ---------------------------------------------------------------------------- output
+def _ci(d: dict[str, Any] | None) -> str:
+    return "-" if not d else f"{d['estimate']:.3f} [{d['low']:.3f}, {d['high']:.3f}]"
+
+
+def _worst(d: dict[str, Any] | None) -> str:
+    return "-" if not d else f"{d['worst']['score']:.3f} (seed {d['worst']['run']}, {d['worst']['task']})"
+
+
+def markdown(table: dict[str, Any], command: str) -> str:
+    """The table as Markdown: one row per (algorithm, suite), then what is missing."""
+    lines = [
+        "# Benchmark table",
+        "",
+        "IQM and mean over seeds x scenarios with 95 % stratified bootstrap intervals "
+        f"({table['bootstrap_reps']} replications), of the measured score over each scenario's best constant (/ BC) "
+        "and best known programme (/ BK); P(> classical): probability of improvement over the best classical "
+        "law of each scenario; worst: the smallest score / BK and its (seed, scenario).",
+        "",
+        "| algorithm | suite | seeds | scenarios | IQM / BC | mean / BC | IQM / BK | mean / BK | P(> classical) "
+        "| worst / BK | frames per seed | training wall (s, all seeds) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for e in table["entries"]:
+        bc, bk = e.get("best_constant"), e.get("best_known")
+        frames = sorted(set(e["frames_per_seed"]))
+        lines.append(
+            f"| {e['algorithm']} | {e['suite']} | {len(e['seeds'])} | {len(e['scenarios'])} | "
+            f"{_ci(bc and bc['iqm'])} | {_ci(bc and bc['mean'])} | {_ci(bk and bk['iqm'])} | {_ci(bk and bk['mean'])} | "
+            f"{_ci(e.get('probability_of_improvement_over_best_classical'))} | {_worst(bk)} | "
+            f"{', '.join(map(str, frames))} | {e['training_wall_s_total']:.0f} |"
+        )
+    lines += ["", "## Missing", ""]
+    lines += [f"- {m}" for m in table["missing"]] or ["- nothing: every entry of the study has seeds 0-4"]
+    if table["notes"]:
+        lines += ["", "## Notes", "", *(f"- {n}" for n in table["notes"])]
+    lines += ["", "Made by:", "", "```", command, "```", ""]
+    return "\n".join(lines)
+
+
+def _curve(train_dir: Path) -> tuple[np.ndarray, np.ndarray] | None:
+    """(timesteps, held-out score in W) of a run's ``evaluations.csv`` (P_dis in older runs)."""
+    import csv
+
+    path = train_dir / "evaluations.csv"
+    if not path.is_file():
+        return None
+    rows = list(csv.DictReader(path.open()))
+    key = "score_mean_w" if rows and "score_mean_w" in rows[0] else "p_dis_mean_w"
+    if not rows or key not in rows[0]:
+        return None
+    return np.array([float(r["timesteps"]) for r in rows]), np.array([float(r[key]) for r in rows])
+
+
+def learning_curve_figure(curves: Sequence[tuple[np.ndarray, np.ndarray]], path: Path, title: str) -> Path:
+    """Median and interquartile band across seeds of held-out learning curves (PNG, Agg).
+    The curves are interpolated onto the frames of the shortest one."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if not curves:
+        raise ValueError("curves must hold at least one (timesteps, score) curve")
+    grid = min((c[0] for c in curves), key=lambda t: t[-1])
+    ys = np.array([np.interp(grid, t, y) for t, y in curves])
+    q25, med, q75 = np.percentile(ys, [25, 50, 75], axis=0)
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.fill_between(grid, q25, q75, alpha=0.3, label="interquartile range")
+    ax.plot(grid, med, label=f"median of {len(curves)} seed(s)")
+    ax.set_xlabel("training frames")
+    ax.set_ylabel("held-out score (W)")
+    ax.set_title(title)
+    ax.legend()
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def draw_curves(folders: Sequence[Path], out: Path) -> list[Path]:
+    """One learning-curve figure per (algorithm, suite, training scenario) found."""
+    groups, _ = group_runs(read_runs(folders))
+    paths = []
+    for (algo, suite), runs in sorted(groups.items()):
+        by_name: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
+        for run in runs:
+            for d in run.train_dirs:
+                c = _curve(d)
+                if c is not None:
+                    by_name.setdefault(d.name, []).append(c)
+        for name, curves in sorted(by_name.items()):
+            file = out / f"learning_curve_{algo}_{suite}_{name}.png"
+            paths.append(learning_curve_figure(curves, file, f"{algo} on {suite}: {name}"))
+    return paths
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("folders", nargs="+", type=Path, help="folders holding comparison folders")
+    p.add_argument("--reps", type=int, default=2000, help="bootstrap replications (default 2000)")
+    p.add_argument("--curves", action="store_true", help="also draw the learning curves")
+    p.add_argument("--out", type=Path, default=RESULTS_DIR, help="folder of the outputs (default benchmarks/results)")
+    args = p.parse_args(argv)
+    run = start("benchmark_table", None if argv is None else ["benchmarks/benchmark_table.py", *argv])
+    table = build_table(args.folders, args.reps)
+    if args.curves:
+        table["figures"] = [str(f) for f in draw_curves(args.folders, args.out / "figures")]
+    write(run, table, path=args.out / "benchmark_table.json")
+    (args.out / "benchmark_table.md").write_text(markdown(table, run.command))
+    print(markdown(table, run.command))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
