@@ -31,6 +31,7 @@ _EXPORTS = {
     "TuningSetup": "tuning",
     "make_agent": "registry",
     "parse_spec": "registry",
+    "load_pretrained": "pretrained",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -15,6 +15,7 @@ Grammar: ``NAME`` or ``NAME:ARGUMENT``.
 | ``open-loop`` | optimized periodic schedule | ``harmonics``, ``coefficients`` |
 | ``best-known`` | the best known periodic programme (:func:`~frictiongym.agents.optimum.find_best_known`), played per grid phase; ``optimal`` is its old name (kept for one release) | |
 | ``ppo:PATH`` | a trained SB3 model (also ``sac``, ``td3``, ``a2c``, ``ddpg``; ``sb3:PATH`` reads the algorithm from the run), see :mod:`.sb3_loader` | |
+| ``pretrained:NAME`` | a policy shipped with the package (``frictiongym models`` lists them), see :mod:`.pretrained` | |
 | ``mod:Name`` | user code, ``module.path:Name[:key=value,...]`` or ``file.py:Name[...]``, see :mod:`.adapters` | |
 
 A law without arguments is tuned on the simulator for the scenario (cached); with
@@ -51,6 +52,8 @@ TUNABLE: dict[str, type[TunableLaw]] = {
 }
 #: Every baseline name, in the order the reports list them.
 BASELINES = ("constant", "analytic", "best-constant", *TUNABLE, "open-loop", "best-known")
+#: The spec prefix of the policies shipped with the package (``pretrained:NAME``).
+PRETRAINED = "pretrained"
 #: Old names still accepted (one release): old -> new.
 ALIASES = {"optimal": "best-known"}
 #: Quick open-loop search (tests, ``--quick``): harmonics, generations, population.
@@ -69,7 +72,8 @@ class AgentSpec:
 
 def known_names() -> str:
     """The accepted spec forms, for error messages."""
-    return ", ".join(["constant:U", *BASELINES[1:], *(f"{a}:PATH" for a in (*ALGORITHMS, AUTO_ALGO)), "module:Name"])
+    models = (*(f"{a}:PATH" for a in (*ALGORITHMS, AUTO_ALGO)), f"{PRETRAINED}:NAME")
+    return ", ".join(["constant:U", *BASELINES[1:], *models, "module:Name"])
 
 
 def _split_top_level(text: str) -> list[str]:
@@ -97,6 +101,13 @@ def parse_spec(spec: str) -> AgentSpec:
     text = spec.strip()
     name, sep, arg = text.partition(":")
     name = name.strip().lower()
+    if name == PRETRAINED:  # a shipped policy by name (frictiongym models)
+        if not arg.strip():
+            raise ValueError(f"agent {text!r} needs a name: {PRETRAINED}:NAME (frictiongym models lists them)")
+        from .pretrained import policy_dir
+
+        policy_dir(arg.strip())  # an unknown name fails here, before any work
+        return AgentSpec(text, name, arg.strip())
     if name not in BASELINES and name not in ALIASES and name not in ALGORITHMS and name != AUTO_ALGO:
         from .adapters import CUSTOM, split_code_spec
 
@@ -167,8 +178,13 @@ def make_agent(
     tuned on exactly that scenario. ``quick`` uses the cheap tuning settings (:data:`QUICK_SETUP`);
     ``vecnormalize`` names the statistics of a trained model."""
     s = parse_spec(spec) if isinstance(spec, str) else spec
-    if s.name in ALGORITHMS or s.name == AUTO_ALGO:
-        model = SB3Agent(s.name, s.argument or "", device=device, vecnormalize=vecnormalize)
+    if s.name in ALGORITHMS or s.name == AUTO_ALGO or s.name == PRETRAINED:
+        if s.name == PRETRAINED:
+            from .pretrained import load_pretrained
+
+            model = load_pretrained(s.argument or "", device=device)
+        else:
+            model = SB3Agent(s.name, s.argument or "", device=device, vecnormalize=vecnormalize)
         target = scenario if scenario is not None else (scenario_of_env(env) if env is not None else None)
         if target is not None:
             model.check_scenario(target)

@@ -28,6 +28,7 @@ COMMAND_MODULES = (
     "frictiongym.commands.train",
     "frictiongym.commands.compare",
     "frictiongym.commands.evaluate",
+    "frictiongym.commands.models",
     "frictiongym.commands.export",
     "frictiongym.commands.sweep",
     "frictiongym.commands.paper",
