@@ -30,14 +30,17 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from _results import cpu_model, git_commit  # noqa: E402
+from _results import cpu_model  # noqa: E402
 from frictiongym.agents.pretrained import CARD_FILE, CARD_MARKDOWN, PRETRAINED_DIR, render_card  # noqa: E402
 from frictiongym.agents.sb3_loader import SB3Agent, load_sb3_model  # noqa: E402
-from frictiongym.envs.io import atomic_write_json, atomic_write_text  # noqa: E402
+from frictiongym.envs.io import atomic_write_json, atomic_write_text, git_commit  # noqa: E402
 
 #: Random observations on which the stripped model must act exactly as the trained one.
 CHECK_OBSERVATIONS = 4096
 COPIED = ("vecnormalize.pkl", "config.yaml", "evaluations.csv")
+#: The code the card's commit stamp covers (``+dirty`` if it differs from HEAD); the shipped
+#: folders themselves are left out, since this script writes them.
+CODE = ("benchmarks", ":!benchmarks/results", "envs", "agents", ":!agents/data/pretrained", "eval", "train")
 
 
 def strip_optimizer(model: Any) -> list[str]:
@@ -161,7 +164,7 @@ def build_card(name: str, run: Path, description: str, train_commit: str | None,
             "commit": train_commit,
             "versions": dict(getattr(config, "versions", {}) or {}),
         },
-        "commit": git_commit(),
+        "commit": git_commit(ROOT, CODE, untracked=True),
         "versions": versions(),
         "score": score,
         "score_definition": SCORE_DEFINITION.split(" Best known:")[0],
@@ -182,6 +185,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--description", default="")
     p.add_argument("--train-commit", default=None, help="the commit the run was trained at")
     args = p.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(1)  # as in training: more threads spin-wait on a busy machine
     if not args.name.replace("-", "").replace("_", "").isalnum():
         raise SystemExit(f"name must be letters, digits, - and _, got {args.name!r}")
     from frictiongym.train.config import TrainConfig
