@@ -28,6 +28,7 @@ nav:
   - Training & compare: training.md
   - Identification: identification.md
   - Deploying a policy: deploying.md
+  - Pretrained policies: pretrained.md
   - CLI reference: cli.md
   - API reference:
       - api/index.md

@@ -106,7 +106,7 @@ def render_card(card: dict[str, Any]) -> str:
         f"| seed | {card['seed']} |",
         f"| frames | {card['frames']} |",
         f"| training wall time | {_fmt(t.get('wall_s'), '.0f')} s on {t.get('machine', '-')} |",
-        f"| commit | {card.get('commit', '-')} |",
+        f"| commit | trained at {t.get('commit') or '-'}, card written at {card.get('commit', '-')} |",
         f"| score | {score_text(card)} |",
         f"| / best constant | {_fmt(s.get('ratio_best_constant'), '.4f')} (best constant {_fmt(s.get('best_constant_w'))} W) |",
         f"| / best known | {_fmt(s.get('ratio_best_known'), '.4f')} (best known {_fmt(s.get('best_known_w'))} W) |",

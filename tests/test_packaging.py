@@ -56,6 +56,25 @@ def test_wheel_contains_every_source_module_and_data_file(wheel: Path) -> None:
     )
 
 
+def test_wheel_contains_the_pretrained_policies(wheel: Path) -> None:
+    """Every file of every shipped policy (model, statistics, config, card) is package data."""
+    names = set(zipfile.ZipFile(wheel).namelist())
+    shipped = ROOT / "agents" / "data" / "pretrained"
+    policies = sorted(p for p in shipped.iterdir() if (p / "card.json").is_file())
+    assert len(policies) >= 2, "no pretrained policies in the checkout"
+    expected = [
+        f"frictiongym/agents/{f.relative_to(ROOT / 'agents').as_posix()}"
+        for p in policies
+        for f in p.iterdir()
+        if f.is_file()
+    ]
+    for p in policies:
+        for required in ("model.zip", "vecnormalize.pkl", "config.yaml", "card.json", "card.md"):
+            assert f"frictiongym/agents/data/pretrained/{p.name}/{required}" in expected
+    missing = sorted(e for e in expected if e not in names)
+    assert not missing, f"not in the wheel: {missing}"
+
+
 def test_wheel_imports_and_runs_outside_the_checkout(wheel: Path, tmp_path: Path) -> None:
     target = tmp_path / "site"
     subprocess.run(
