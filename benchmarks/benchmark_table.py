@@ -38,6 +38,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from _results import RESULTS_DIR, start, write  # noqa: E402
 from frictiongym.eval.intervals import (  # noqa: E402
     interval_estimates,
+    performance_profile,
     probability_of_improvement,
     worst_pair,
 )
@@ -58,6 +59,11 @@ EXPECTED = (
 )
 EXPECTED_SEEDS = (0, 1, 2, 3, 4)
 REFERENCES = ("best_constant", "best_known")
+#: Thresholds of the performance profiles, per reference (score / best known, score / best constant).
+PROFILE_TAUS = {
+    "best_known": np.round(np.linspace(0.90, 1.02, 13), 3),
+    "best_constant": np.round(np.linspace(0.8, 2.4, 17), 3),
+}
 
 
 @dataclass
@@ -180,6 +186,7 @@ def entry_statistics(runs: list[Run], reps: int, seed: int = 0) -> dict[str, Any
             "iqm": est["iqm"].as_dict(),
             "mean": est["mean"].as_dict(),
             "worst": worst_pair(m, runs=[r.seed for r in runs], tasks=tasks),
+            "performance_profile": performance_profile(m, PROFILE_TAUS[ref], reps=min(reps, 500), seed=seed).as_dict(),
             "scores": m.tolist(),
         }
     x, y = _matrix(runs, tasks, "score", None), _matrix(runs, tasks, "best_classical", None)

@@ -79,6 +79,9 @@ def test_table_of_a_known_set(results: Path) -> None:
     assert iqm["low"] <= middle <= iqm["high"]
     assert entry["best_known"]["mean"]["estimate"] == pytest.approx(bk.mean())
     assert entry["best_constant"]["mean"]["estimate"] == pytest.approx(np.mean([39 / 20, 3.6 / 2, 38 / 20, 3.7 / 2]))
+    prof = entry["best_known"]["performance_profile"]
+    # fraction of the 4 scores / best known above tau: 0.9 -> 3 of 4 (0.9 itself is not above)
+    assert prof["fraction"][prof["taus"].index(0.9)] == pytest.approx(0.75)
     assert entry["best_known"]["worst"] == {"run": 0, "task": "paper-80Hz", "score": pytest.approx(0.9)}
     # vs the best classical law per scenario: ideal 39 > 38.5, 38 < 38.5 (1/2); paper 3.6 < 3.7, tie (1/4)
     poi = entry["probability_of_improvement_over_best_classical"]

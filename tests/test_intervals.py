@@ -129,3 +129,30 @@ def test_degenerate_settings_raise() -> None:
         probability_of_improvement(ok, np.ones((2, 3)))
     with pytest.raises(ValueError, match="tasks"):
         worst_pair(ok, tasks=["a"])
+
+
+@pytest.mark.slow  # rliable's bootstrap loops in Python
+def test_agrees_with_rliable() -> None:
+    """The same definitions as rliable's (where it is installed): equal point estimates, and
+    interval end points that differ only by bootstrap noise."""
+    pytest.importorskip("rliable")
+    from rliable import library as rly
+    from rliable import metrics
+
+    rng = np.random.default_rng(3)
+    x = 1.0 + 0.1 * rng.standard_normal((5, 7))
+    y = 0.98 + 0.1 * rng.standard_normal((5, 7))
+    point, ci = rly.get_interval_estimates(
+        {"x": x}, lambda s: np.array([metrics.aggregate_iqm(s), metrics.aggregate_mean(s)]), reps=1000
+    )
+    ours = interval_estimates(x, reps=1000)
+    for k, name in enumerate(("iqm", "mean")):
+        assert ours[name].estimate == pytest.approx(point["x"][k], rel=1e-12)
+        tol = 0.15 * ours[name].width
+        assert ours[name].low == pytest.approx(ci["x"][0, k], abs=tol)
+        assert ours[name].high == pytest.approx(ci["x"][1, k], abs=tol)
+    p, pci = rly.get_interval_estimates({"xy": (x, y)}, metrics.probability_of_improvement, reps=500)
+    poi = probability_of_improvement(x, y, reps=500)
+    assert poi.estimate == pytest.approx(float(p["xy"]))
+    assert poi.low == pytest.approx(float(pci["xy"][0, 0]), abs=0.2 * poi.width)
+    assert poi.high == pytest.approx(float(pci["xy"][1, 0]), abs=0.2 * poi.width)
