@@ -229,7 +229,13 @@ def build_table(folders: Sequence[Path], reps: int) -> dict[str, Any]:
         {"algorithm": algo, "suite": suite, **entry_statistics(runs, reps)}
         for (algo, suite), runs in sorted(groups.items())
     ]
+    import os
+
+    from _results import cpu_model
+
     return {
+        "machine": cpu_model(),
+        "cores": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count(),
         "sources": [str(f) for f in folders],
         "bootstrap_reps": reps,
         "confidence": 0.95,
@@ -259,8 +265,8 @@ def markdown(table: dict[str, Any], command: str) -> str:
         "law of each scenario; worst: the smallest score / BK and its (seed, scenario).",
         "",
         "| algorithm | suite | seeds | scenarios | IQM / BC | mean / BC | IQM / BK | mean / BK | P(> classical) "
-        "| worst / BK | frames per seed | training wall (s, all seeds) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| worst / BK | frames per seed (its policies) | training wall (s, all seeds) | core-hours |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for e in table["entries"]:
         bc, bk = e.get("best_constant"), e.get("best_known")
@@ -269,9 +275,17 @@ def markdown(table: dict[str, Any], command: str) -> str:
             f"| {e['algorithm']} | {e['suite']} | {len(e['seeds'])} | {len(e['scenarios'])} | "
             f"{_ci(bc and bc['iqm'])} | {_ci(bc and bc['mean'])} | {_ci(bk and bk['iqm'])} | {_ci(bk and bk['mean'])} | "
             f"{_ci(e.get('probability_of_improvement_over_best_classical'))} | {_worst(bk)} | "
-            f"{', '.join(map(str, frames))} | {e['training_wall_s_total']:.0f} |"
+            f"{', '.join(map(str, frames))} | {e['training_wall_s_total']:.0f} | "
+            f"{e['training_wall_s_total'] * table['cores'] / 3600:.2f} |"
         )
-    lines += ["", "## Missing", ""]
+    lines += [
+        "",
+        f"Machine: {table['machine']}, {table['cores']} cores; core-hours = training wall x cores (the "
+        "trainings ran on a machine shared with other jobs, so they are an upper bound for an idle one).",
+        "",
+        "## Missing",
+        "",
+    ]
     lines += [f"- {m}" for m in table["missing"]] or ["- nothing: every entry of the study has seeds 0-4"]
     if table["notes"]:
         lines += ["", "## Notes", "", *(f"- {n}" for n in table["notes"])]
