@@ -361,7 +361,10 @@ def main(argv: list[str] | None = None) -> int:
     run = start("benchmark_table", None if argv is None else ["benchmarks/benchmark_table.py", *argv])
     table = build_table(args.folders, args.reps)
     if args.curves:
-        table["figures"] = [str(f) for f in draw_curves(args.folders, args.out / "figures")]
+        figures = draw_curves(args.folders, args.out / "figures")
+        table["figures"] = [
+            str(f.resolve().relative_to(ROOT)) if f.resolve().is_relative_to(ROOT) else str(f) for f in figures
+        ]
     write(run, table, path=args.out / "benchmark_table.json")
     (args.out / "benchmark_table.md").write_text(markdown(table, run.command))
     print(markdown(table, run.command))
