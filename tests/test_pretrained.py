@@ -46,7 +46,10 @@ def one_torch_thread() -> Iterator[None]:
 
 
 def test_the_nominal_specialists_ship() -> None:
+    import frictiongym.agents
+
     assert set(REQUIRED) <= set(NAMES)
+    assert frictiongym.agents.load_pretrained is load_pretrained  # the package-level name
 
 
 def _settings(card: dict) -> EvalSettings:
