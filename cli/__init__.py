@@ -28,6 +28,7 @@ COMMAND_MODULES = (
     "frictiongym.cli.commands.train",
     "frictiongym.cli.commands.compare",
     "frictiongym.cli.commands.evaluate",
+    "frictiongym.cli.commands.models",
     "frictiongym.cli.commands.export",
     "frictiongym.cli.commands.sweep",
     "frictiongym.cli.commands.paper",
