@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import frictiongym  # noqa: F401
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -25,10 +26,9 @@ from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.vector import FrictionDamperVectorEnv
 from frictiongym.eval.evaluate import EvalSettings, evaluate_agent
+from frictiongym.train.callbacks import eval_vector_env
 from frictiongym.train.config import TrainConfig
-from frictiongym.train.trainer import eval_vector_env, make_training_env
-
-import frictiongym  # noqa: F401
+from frictiongym.train.trainer import make_training_env
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 #: steps compared per copy (a fifth of the 0.05 s episode at 2 kHz)
