@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import time
 from typing import TYPE_CHECKING, Any
 
@@ -44,7 +45,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="FILE",
         help="a scenario file (YAML/JSON, e.g. from frictiongym identify) instead of --env; --env-kwargs apply on top",
     )
-    p.add_argument("--control-rate", default=None, metavar="HZ", help="control rate in Hz (default: the env's, 2000)")
+    p.add_argument(
+        "--control-rate",
+        default=None,
+        metavar="HZ",
+        help="deprecated (kept for this release): write --env-kwargs control_rate=HZ, the scenario's one spelling",
+    )
     p.add_argument("--quick", action="store_true", help="small budget and short windows (a smoke test, a few seconds)")
     p.add_argument("--seed", default="0", metavar="N", help="CMA-ES seed (default: 0)")
     p.add_argument("--start", default="bang-bang", metavar="NAME", help="CMA-ES start: bang-bang (default) or constant")
@@ -98,6 +104,7 @@ def run(args: argparse.Namespace) -> int:
     kwargs = parse_key_values(args.env_kwargs, nested=True)
     scenario = scenario_from_cli(args.env, args.env_kwargs, args.scenario)
     if rate_arg is not None:
+        print("frictiongym optimum: --control-rate is deprecated; use --env-kwargs control_rate=HZ", file=sys.stderr)
         kwargs["control_rate"] = rate_arg
         scenario = scenario.replace(control_rate=rate_arg)
     t0 = time.perf_counter()
