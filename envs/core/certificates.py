@@ -46,7 +46,8 @@ the grid, so the QP values are upper bounds for the grid class and converge to t
 continuous-time suprema as ``n`` grows (``coulomb_qp_bounds`` reports ``n``; compare two
 ``n`` for the discretization trend); the harmonic bound holds without that proviso. None of
 these bounds except :func:`passive_ceiling` applies to the LuGre model (Eq. 5), whose sliding
-force exceeds ``mu_c F_N`` (stiction ``mu_s``, viscous ``sigma2 v``).
+force exceeds ``mu_c F_N`` (stiction ``mu_s``, viscous ``sigma2 v``); its storage certificate is
+:func:`frictiongym.envs.core.lugre_bound.lugre_storage_bound`, reported by :func:`scenario_bounds`.
 """
 
 from __future__ import annotations
@@ -265,10 +266,14 @@ def certified_bound(params: DamperParams) -> tuple[float, str]:
 
 
 def scenario_bounds(params: DamperParams, quick: bool = False) -> dict[str, Any]:
-    """Every bound that applies to the scenario: ``bound`` (the certified one,
-    :func:`certified_bound`, named in ``bound_name``), the passive ceiling always, and for
-    ``friction_model="coulomb"`` only the Coulomb values (with ``quick``: coarser grids; the QPs
-    bound grid classes of piecewise-constant forces, see the module docstring)."""
+    """Every bound that applies to the scenario: ``bound`` (the tightest proved one, named in
+    ``bound_name``), the passive ceiling always, for ``friction_model="coulomb"`` only the
+    Coulomb values (with ``quick``: coarser grids; the QPs bound grid classes of
+    piecewise-constant forces, see the module docstring), and for LuGre the storage certificate
+    of :mod:`frictiongym.envs.core.lugre_bound` (``lugre_storage_bound``: an SDP of about a
+    minute on 2 cores, skipped with ``quick``, None where the steady state does not repeat
+    within its substep cap); where it is below :func:`certified_bound` it becomes ``bound``,
+    with its assumption (the kernel property (K) of that module) in ``bound_assumption``."""
     value, name = certified_bound(params)
     out: dict[str, Any] = {
         "bound": value,
@@ -279,6 +284,13 @@ def scenario_bounds(params: DamperParams, quick: bool = False) -> dict[str, Any]
     if params.friction_model == "coulomb":
         b = coulomb_qp_bounds(params, *((48, 16) if quick else (ACTIVE_INTERVALS, SEMI_ACTIVE_INTERVALS)))
         out.update(b.as_dict())
+    elif not quick:
+        from frictiongym.envs.core.lugre_bound import lugre_storage_bound
+
+        lugre = lugre_storage_bound(params)
+        out["lugre_storage_bound"] = None if lugre is None else lugre.as_dict()
+        if lugre is not None and lugre.residual_w >= 0.0 and lugre.bound_w < value:
+            out.update(bound=lugre.bound_w, bound_name="lugre_storage_bound", bound_assumption=lugre.assumption)
     return out
 
 

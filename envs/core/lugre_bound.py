@@ -1,0 +1,361 @@
+"""A storage-function (dissipation-inequality) upper bound on the power the kernel's LuGre contact takes.
+
+What is bounded
+---------------
+The mean contact power ``(1 / (K h)) sum_i h f_i vb_i`` (W) over a periodic steady state of the
+kernel (:mod:`frictiongym.envs.core.kernel`) that repeats after ``K`` substeps of ``h = dt``
+(``K h`` = ``L`` excitation periods, the smallest such ``L``), for **every** normal-force
+programme ``F_N(t)`` in ``[0, F_N,max]`` (any timing, so the 2 kHz zero-order hold and the
+amplifier are covered without being used), under the property (K) below. In a periodic steady
+state the bristle energy returns to its value, so this is the ledger's contact dissipation
+``D / T``. Over a window of ``n`` substeps that is not periodic the same certificate gives
+``D / (n h) <= p + (V_0(X_0) - V_n(X_n) + S_0 - S_n) / (n h)``, the bound plus a boundary term that
+vanishes as the window grows along a bounded trajectory.
+
+Proof
+-----
+1. *Plant.* One substep of the implicit midpoint rule is, with ``vb = (v_i + v_{i+1}) / 2``,
+   ``x_{i+1} = x_i + h vb`` and ``m (v_{i+1} - v_i) = h (e_i - c vb - k (x_i + x_{i+1}) / 2 - f_i)``,
+   ``e_i = F cos(omega (i + 1/2) h + phase)`` the excitation at the substep's midpoint and
+   ``f_i`` the friction force the scheme applies (``F_f`` of the ledger). Solved for ``vb``:
+   ``vb = (2 m v_i + h e_i - h k x_i - h f_i) / (2 m + h c + k h^2 / 2)``: ``(x_{i+1}, v_{i+1})``
+   and ``vb`` are affine in ``(x_i, v_i, f_i)``, exactly as the kernel computes them.
+2. *Contact* (per unit normal force ``N``: ``sigma0`` 1/m, ``sigma1(v) = sigma1 exp(-(v/v_d)^2)``
+   and ``sigma2`` s/m, ``s(v) = mu_c + (mu_s - mu_c) exp(-(v/v_s)^2)``). The kernel takes
+   ``zb (1 + h rho / 2) = z_i + h vb / 2`` with ``rho = sigma0 |vb| / s(vb)``,
+   ``z_{i+1} = 2 zb - z_i`` and ``f_i = N (sigma0 zb kappa + (sigma1(vb) + sigma2) vb)``,
+   ``kappa = 1 - sigma1(vb) |vb| / s(vb)``. Its bristle energy is ``S = sigma0 N z^2 / 2``; at a
+   change of ``N`` (start of a substep) it is reseated passively (``S`` can only fall, the loss
+   booked as dissipation); ``N = 0`` gives ``f = 0`` and ``z = 0``.
+3. *Kernel property (K):* ``|sigma0 z| <= mu_s`` at every substep. It holds in continuous time
+   (``d|z|/dt <= 0`` whenever ``sigma0 |z| >= s(v)``). For the scheme: at fixed ``vb`` the update
+   is ``z_{i+1} - g = r (z_i - g)`` with ``g = s(vb) sgn(vb) / sigma0`` and
+   ``r = (1 - a) / (1 + a)``, ``a = h |vb| sigma0 / (2 s(vb))``. If ``a <= 1``, ``z_{i+1}`` lies
+   between ``z_i`` and ``g``, both in ``[-mu_s, mu_s] / sigma0``; if ``a > 1`` the worst start
+   ``z_i = -mu_s sgn(vb) / sigma0`` gives ``sigma0 |z_{i+1}| <= mu_s`` iff ``a <= mu_s / s``, i.e.
+   ``|vb| <= 2 mu_s / (sigma0 h)`` (:attr:`Envelope.speed_proved`, 1.5 m/s on the ideal preset).
+   So (K) is **proved for every substep whose midpoint speed is below that** and is otherwise an
+   assumption: faster programmes (the best known reach about 1.7 m/s, with ``z`` long converged
+   to ``g`` there) are checked substep by substep in ``tests/test_lugre_bound.py``. Reseating
+   keeps (K) (``|z|`` falls or ``z`` is zeroed). The zb of a substep lies between ``z_i`` and
+   ``g``, so ``|sigma0 zb| <= mu_s`` as well.
+4. *Envelope* (every substep; ``A = mu_s N_max``, ``B = sigma2 N_max``, ``sg = sgn(vb)``):
+   (E1) ``h f_i vb >= S_{i+1} - S_i``: the discrete dissipation
+   ``h N (s |vb| u^2 - sigma1 vb^2 u + (sigma1 + sigma2) vb^2)`` (``u = sigma0 zb sg / s``) is a
+   quadratic in ``u`` that is non-negative since ``sigma1(v)^2 |v| <= 4 s(v) (sigma1(v) + sigma2)``
+   (checked by :func:`passivity_margin`), and reseating only lowers ``S``; it needs no (K).
+   (E2) ``sg f_i <= A + B |vb|``: ``sigma0 zb kappa + sigma1 vb <= mu_s kappa + sigma1 |vb| =
+   mu_s + sigma1 |vb| (1 - mu_s / s) <= mu_s`` by (K), and ``N <= N_max``.
+   (E3) ``sg f_i >= -A`` (by (K), the viscous parts having the sign of ``vb``).
+   (E4) ``0 <= S_i <= S_max = N_max mu_s^2 / (2 sigma0)`` by (K).
+   So every substep lies in the union of two polyhedra per sign of ``vb``, the *semi-active*
+   piece ``0 <= sg f_i <= A + B |vb|`` and the *release* piece ``-A <= sg f_i <= 0``, where by
+   (E1) ``S_{i+1} <= S_i``: the contact pushes the mass along its motion only with energy its
+   bristles stored, at most ``S_max`` (:attr:`Envelope.stored_max`) in all.
+5. *Certificate.* For a number ``p`` and storages ``V_i(x, v, S) = [x v 1] P_i [x v 1]^T +
+   gamma_i S`` (``V_K = V_0``), suppose that for every ``i`` and every point of every piece
+   ``Q_i = p + (V_{i+1}(x_{i+1}, v_{i+1}, S_{i+1}) - V_i(x_i, v_i, S_i)) / h - f_i vb >= 0``.
+   Summing over a period, ``V`` telescopes and ``sum_i h f_i vb <= K h p``: the mean contact
+   power is at most ``p``. Sufficient for ``Q_i >= 0`` on a piece (S-procedure): ``Q_i`` minus
+   ``lambda (f_i vb - (S_{i+1} - S_i) / h)`` minus a non-negative combination of the pairwise
+   products of the piece's linear constraints (the sign of ``vb``, the force bounds, (E4), the
+   release's ``S_i - S_{i+1} >= 0``) is a positive-semidefinite quadratic form in
+   ``(x_i, v_i, f_i, S_i, S_{i+1}, 1)``; with ``split`` the storage also depends on the sign of
+   ``v_i`` (pieces over the sign pair of ``v_i``, ``v_{i+1}``). The smallest such ``p`` is a
+   semidefinite programme, solved here with Clarabel (Goulart & Chen, arXiv:2405.12762). The
+   programme is solved with every matrix ``>= 1e-6 I`` (W) and :attr:`LugreBound.residual_w` is the
+   smallest eigenvalue of the returned certificate's matrices (multipliers clipped at 0): where it
+   is ``>= 0`` the returned ``p`` is certified up to the round-off of that eigenvalue check.
+
+What makes it loose: the storage is quadratic in ``(x, v)`` on each piece; the release piece
+may be used at any substep with stored energy (real LuGre releases only after a velocity
+reversal, over at most ``2 mu_s / sigma0`` of travel); the caps (E2) use ``mu_s`` at every
+speed (a sliding contact gives ``s(v) <= mu_s``; the excess is paid from the bristle energy);
+and ``N`` is free at every substep (the 2 kHz hold is not used).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from frictiongym.envs.core.params import DamperParams
+from scipy import sparse
+
+#: Largest number of excitation periods searched for a substep-periodic steady state.
+MAX_PERIODS = 12
+#: Default cap on the substeps of the certificate (its size and solve time grow with them).
+DEFAULT_MAX_SUBSTEPS = 1300
+# Scales of (x, v, f, S, S', 1) and of the storage (m, m/s, N, J, J, -; J) for conditioning.
+_SCALES = np.array([1e-3, 1.0, 100.0, 1e-3, 1e-3, 1.0])
+_ENERGY_SCALE = 1e-3
+#: The certificate is solved with every matrix >= _MARGIN I (W), so that round-off in the
+#: solver's answer cannot make it indefinite (:attr:`LugreBound.residual_w` checks).
+_MARGIN = 1e-6
+_TRI = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """Constants of the admissible set (module docstring, step 4)."""
+
+    cap_static: float  # A = mu_s F_N,max (N)
+    cap_viscous: float  # B = sigma2 F_N,max (N s/m)
+    stored_max: float  # S_max = F_N,max mu_s^2 / (2 sigma0) (J)
+    speed_proved: float  # 2 mu_s / (sigma0 dt) (m/s): (K) is proved at midpoint speeds below it
+
+
+def envelope(params: DamperParams) -> Envelope:
+    """The envelope constants of a LuGre scenario (module docstring)."""
+    _check_lugre(params)
+    nmax = params.normal_force_max
+    return Envelope(
+        cap_static=params.mu_s * nmax,
+        cap_viscous=params.sigma2 * nmax,
+        stored_max=nmax * params.mu_s**2 / (2.0 * params.sigma0),
+        speed_proved=2.0 * params.mu_s / (params.sigma0 * params.dt),
+    )
+
+
+def passivity_margin(params: DamperParams, samples: int = 20001) -> float:
+    """``min_v 4 s(v) (sigma1(v) + sigma2) - sigma1(v)^2 |v|`` over ``|v| <= 50 v_s`` and beyond
+    (1/m... per unit normal force; >= 0 means (E1) holds: beyond ``50 v_s`` ``sigma1(v)``
+    vanishes to round-off, leaving ``4 mu_c sigma2 >= 0``)."""
+    _check_lugre(params)
+    v = np.linspace(0.0, 50.0 * params.v_s, samples)
+    s = params.mu_c + (params.mu_s - params.mu_c) * np.exp(-((v / params.v_s) ** 2))
+    s1 = params.sigma1 * (np.exp(-((v / params.v_d) ** 2)) if math.isfinite(params.v_d) else np.ones_like(v))
+    return float(np.min(4.0 * s * (s1 + params.sigma2) - s1 * s1 * v))
+
+
+def _check_lugre(params: DamperParams) -> None:
+    if params.friction_model != "lugre":
+        raise ValueError(f"friction_model must be 'lugre' for the LuGre bound, got {params.friction_model!r}")
+
+
+def periodic_substeps(params: DamperParams, max_periods: int = MAX_PERIODS) -> tuple[int, int] | None:
+    """``(K, L)``: the fewest substeps ``K`` spanning a whole number ``L <= max_periods`` of
+    excitation periods (``K dt = L / f`` to 1e-9 relative), or None."""
+    for periods in range(1, max_periods + 1):
+        k = periods / (params.frequency * params.dt)
+        if abs(k - round(k)) <= 1e-9 * k:
+            return int(round(k)), periods
+    return None
+
+
+def _sym(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return 0.5 * (np.outer(a, b) + np.outer(b, a))
+
+
+def _substep_forms(params: DamperParams, i: int) -> dict[str, np.ndarray]:
+    """Affine forms over the scaled ``y = (x, v, f, S, S', 1)`` of substep ``i``: ``vb``, ``v'``,
+    the storage basis ``z = (x, v, 1)`` and its rate ``(z' - z) / h`` (exact, no cancellation)."""
+    m, k, c, h = params.mass, params.stiffness, params.damping, params.dt
+    x, v, f, _, _, one = np.eye(6) * _SCALES
+    e = params.amplitude * math.cos(params.omega * (i + 0.5) * h + params.phase)
+    den = 2.0 * m + h * c + k * h * h / 2.0
+    vb = (2.0 * m * v + h * e * one - h * k * x - h * f) / den
+    dv = 2.0 * (e * one - k * x - f - (c + k * h / 2.0) * v) / den
+    z0 = np.stack([x / _SCALES[0], v / _SCALES[1], one])
+    dz = np.stack([vb / _SCALES[0], dv / _SCALES[1], 0.0 * one])
+    return {"vb": vb, "v1": v + h * dv, "z0": z0, "dz": dz}
+
+
+def _pieces(split: bool) -> list[tuple[int, int, float, bool]]:
+    """(sign class of v_i, of v_{i+1}, sign of vb, release?) of every piece."""
+    signs = [(0, 0, 1.0), (1, 1, -1.0), (0, 1, 1.0), (0, 1, -1.0), (1, 0, 1.0), (1, 0, -1.0)]
+    base = signs if split else [(0, 0, 1.0), (0, 0, -1.0)]
+    return [(a, b, sg, rel) for (a, b, sg) in base for rel in (False, True)]
+
+
+def _piece_linear(
+    env: Envelope, forms: dict[str, np.ndarray], piece: tuple[int, int, float, bool], split: bool
+) -> list[np.ndarray]:
+    """The piece's linear constraints ``l(y) >= 0`` (module docstring, steps 4-5), normalized."""
+    _, v, f, s0, s1, one = np.eye(6) * _SCALES
+    a_cls, b_cls, sg, rel = piece
+    vb = forms["vb"]
+    a_cap, b_cap, smax = env.cap_static, env.cap_viscous, env.stored_max
+    if rel:
+        lin = [sg * vb, -sg * f, sg * f + a_cap * one, s0 - s1]
+    else:
+        lin = [sg * vb, a_cap * one + b_cap * sg * vb - sg * f, sg * f]
+    if split:
+        lin = [(1.0 if a_cls == 0 else -1.0) * v, (1.0 if b_cls == 0 else -1.0) * forms["v1"], *lin]
+    lin += [one, s0, smax * one - s0, s1, smax * one - s1]
+    return [row / np.abs(row).max() for row in lin]
+
+
+def _piece_terms(
+    params: DamperParams,
+    env: Envelope,
+    forms: dict[str, np.ndarray],
+    piece: tuple[int, int, float, bool],
+    split: bool,
+    index: tuple[int, int],
+    next_var: int,
+) -> tuple[list[tuple[int, np.ndarray]], np.ndarray, list[int]]:
+    """Coefficient matrices of one piece's certificate matrix ``M = sum_var u_var G_var + C``
+    (``C`` returned second; ``M`` must be PSD) and the indices of its new non-negative
+    multipliers (from ``next_var`` on). ``index = (i, j)``: this and the next substep."""
+    h, one = params.dt, np.eye(6)[5]
+    _, _, f, s0, s1, one = np.eye(6) * _SCALES
+    z0, dz, vb = forms["z0"], forms["dz"], forms["vb"]
+    a_cls, b_cls = piece[0], piece[1]
+    i, j = index
+    terms: list[tuple[int, np.ndarray]] = [(0, np.outer(one, one))]
+    for t, (a, b) in enumerate(_TRI):
+        e = np.zeros((3, 3))
+        e[a, b] = e[b, a] = 1.0
+        quad = z0.T @ e @ z0
+        rate = dz.T @ e @ z0 + z0.T @ e @ dz + h * dz.T @ e @ dz
+        terms.append((_storage_var(i, a_cls, t), -quad * (_ENERGY_SCALE / h)))
+        terms.append((_storage_var(j, b_cls, t), quad * (_ENERGY_SCALE / h) + rate * _ENERGY_SCALE))
+    terms.append((_storage_var(j, b_cls, 6), _sym(s1, one) / h))
+    terms.append((_storage_var(i, a_cls, 6), -_sym(s0, one) / h))
+    work = _sym(f, vb)
+    new = [next_var]
+    terms.append((next_var, -(work - _sym(s1 - s0, one) / h)))
+    lin = _piece_linear(env, forms, piece, split)
+    for a in range(len(lin)):
+        for b in range(a, len(lin)):
+            new.append(next_var + len(new))
+            terms.append((new[-1], -_sym(lin[a], lin[b])))
+    return terms, -work, new
+
+
+def _storage_var(i: int, sign_class: int, t: int) -> int:
+    """Index of entry ``t`` of storage ``(i, sign class)`` (t = 6: gamma); 0 is ``p``."""
+    return 1 + (2 * i + sign_class) * 7 + t
+
+
+def _assemble(params: DamperParams, substeps: int, split: bool) -> tuple[Any, ...]:
+    """The certificate SDP in Clarabel's form ``A u + s = b``: ``(A, b, cones, multipliers)``,
+    the last the indices of the non-negative multipliers."""
+    import clarabel
+
+    env = envelope(params)
+    ri, ci = np.triu_indices(6)
+    order = np.lexsort((ri, ci))  # Clarabel's PSD triangle: upper triangle, column by column
+    ri, ci = ri[order], ci[order]
+    scale = np.where(ri == ci, 1.0, math.sqrt(2.0))
+    rows, cols, vals, rhs = [0], [_storage_var(0, 0, 5)], [1.0], [0.0]  # pin V_0's constant
+    cones: list[Any] = [clarabel.ZeroConeT(1)]
+    n_var, nonneg = 1 + 2 * substeps * 7, []
+    for i in range(substeps):
+        forms = _substep_forms(params, i)
+        for piece in _pieces(split):
+            terms, const, new = _piece_terms(params, env, forms, piece, split, (i, (i + 1) % substeps), n_var)
+            n_var += len(new)
+            nonneg += new
+            base = len(rhs)
+            for var, g in terms:
+                coef = -g[ri, ci] * scale
+                nz = np.nonzero(coef)[0]
+                rows.extend((base + nz).tolist())
+                cols.extend([var] * nz.size)
+                vals.extend(coef[nz].tolist())
+            const = const - _MARGIN * np.eye(6)  # solve for M >= margin I: a strictly feasible certificate
+            rhs.extend((const[ri, ci] * scale).tolist())
+            cones.append(clarabel.PSDTriangleConeT(6))
+    base = len(rhs)
+    rows.extend(range(base, base + len(nonneg)))
+    cols.extend(nonneg)
+    vals.extend([-1.0] * len(nonneg))
+    rhs.extend([0.0] * len(nonneg))
+    cones.append(clarabel.NonnegativeConeT(len(nonneg)))
+    a_mat = sparse.csc_matrix((vals, (rows, cols)), shape=(len(rhs), n_var))
+    return a_mat, np.asarray(rhs), cones, np.asarray(nonneg, dtype=np.int64)
+
+
+def _residual(a_mat: sparse.csc_matrix, rhs: np.ndarray, x: np.ndarray, n_blocks: int, nonneg: np.ndarray) -> float:
+    """Most negative eigenvalue (W) of the certificate's PSD blocks at the solution ``x`` with
+    its multipliers clipped to be non-negative (so a value >= 0 certifies ``p`` exactly, up to
+    the round-off of the eigenvalues)."""
+    x = x.copy()
+    x[nonneg] = np.maximum(x[nonneg], 0.0)
+    slack = rhs - a_mat @ x
+    ri, ci = np.triu_indices(6)
+    order = np.lexsort((ri, ci))
+    ri, ci = ri[order], ci[order]
+    scale = np.where(ri == ci, 1.0, math.sqrt(2.0))
+    worst = math.inf
+    for blk in range(n_blocks):
+        seg = slack[1 + 21 * blk : 1 + 21 * (blk + 1)] / scale
+        mat = np.zeros((6, 6))
+        mat[ri, ci] = seg
+        mat[ci, ri] = seg
+        worst = min(worst, float(np.linalg.eigvalsh(mat)[0]))
+    return worst + _MARGIN  # the slack is M - margin I
+
+
+@dataclass(frozen=True)
+class LugreBound:
+    """The storage certificate of one LuGre scenario (module docstring)."""
+
+    bound_w: float  # the certified mean contact power (W)
+    status: str  # Clarabel's status
+    substeps: int  # K: substeps of the periodic steady state covered
+    periods: int  # L: excitation periods in K substeps
+    split: bool  # storage split by the sign of v
+    residual_w: float  # most negative eigenvalue of the certificate's matrices (W; >= 0: exact)
+    solve_s: float  # wall time of assembly and solve (s)
+    envelope: dict[str, float]
+    assumption: str = "(K) |sigma0 z| <= mu_s at every substep (proved below speed_proved)"
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def lugre_storage_bound(
+    params: DamperParams, split: bool = False, max_substeps: int = DEFAULT_MAX_SUBSTEPS
+) -> LugreBound | None:
+    """The bound of the module docstring for a LuGre scenario, or None where no steady state
+    repeats within ``max_substeps`` substeps (``MAX_PERIODS`` periods) or the solver fails."""
+    import clarabel
+
+    _check_lugre(params)
+    if not (isinstance(max_substeps, int) and not isinstance(max_substeps, bool) and max_substeps >= 8):
+        raise ValueError(f"max_substeps must be an integer >= 8, got {max_substeps!r}")
+    if passivity_margin(params) < 0.0:
+        return None  # (E1) fails: the kernel's contact is not passive with storage S
+    grid = periodic_substeps(params)
+    if grid is None or grid[0] > max_substeps:
+        return None
+    substeps, periods = grid
+    t0 = time.perf_counter()
+    a_mat, rhs, cones, nonneg = _assemble(params, substeps, split)
+    n_var = a_mat.shape[1]
+    q = np.zeros(n_var)
+    q[0] = 1.0
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    sol = clarabel.DefaultSolver(sparse.csc_matrix((n_var, n_var)), q, a_mat, rhs, cones, settings).solve()
+    status = str(sol.status)
+    if status not in ("Solved", "AlmostSolved"):
+        return None
+    x = np.asarray(sol.x)
+    n_blocks = len(cones) - 2
+    return LugreBound(
+        bound_w=float(x[0]),
+        status=status,
+        substeps=substeps,
+        periods=periods,
+        split=split,
+        residual_w=_residual(a_mat, rhs, x, n_blocks, nonneg),
+        solve_s=time.perf_counter() - t0,
+        envelope=asdict(envelope(params)),
+    )
+
+
+__all__ = [
+    "Envelope",
+    "LugreBound",
+    "envelope",
+    "lugre_storage_bound",
+    "passivity_margin",
+    "periodic_substeps",
+]
