@@ -16,11 +16,10 @@ import time
 from pathlib import Path
 from typing import Any
 
+from _results import start, write
 from frictiongym.envs.core.certificates import passive_ceiling
 from frictiongym.envs.core.lugre_bound import DEFAULT_MAX_SUBSTEPS, lugre_storage_bound
 from frictiongym.eval.suites import load_suite
-
-from _results import start, write
 
 TABLE = Path(__file__).resolve().parents[1] / "agents" / "data" / "best_known.json"
 _SOLVED: dict[str, tuple[Any, float]] = {}

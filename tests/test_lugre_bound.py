@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from frictiongym.envs.core.certificates import passive_ceiling, scenario_bounds
 from frictiongym.envs.core.kernel import advance, new_state
-from frictiongym.envs.core.layout import N_OUT, O_D_FRIC, P_DT, S_FN, S_FF, S_X, S_Z
+from frictiongym.envs.core.layout import N_OUT, O_D_FRIC, P_DT, S_FF, S_FN, S_X, S_Z
 from frictiongym.envs.core.lugre_bound import envelope, lugre_storage_bound, passivity_margin, periodic_substeps
 from frictiongym.envs.core.params import DamperParams, make_params
 
