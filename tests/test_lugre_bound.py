@@ -51,8 +51,15 @@ def _violations(params: DamperParams, run: dict[str, np.ndarray]) -> dict[str, f
     f, vb, s0, s1, h = run["f"], run["vb"], run["s0"], run["s1"], run["h"]
     sg = np.sign(vb)
     force = env.cap_static + env.cap_viscous * np.abs(vb)
+    loading = s1 >= s0
+    fast = loading & (np.abs(vb) >= env.speed_split)
+    sliding = env.cap_sliding + env.cap_viscous * np.abs(vb)
+    work_cap = env.cap_kinetic * np.abs(vb) + env.cap_viscous * vb * vb + env.stribeck_excess
+    work_cap = work_cap + np.maximum(0.0, s0 - s1) / h
     return {
         "K": float(np.max(params.sigma0 * np.abs(run["z"])) / params.mu_s - 1.0),
+        "E5_fast": float(np.max(np.where(fast, sg * f - sliding, -1.0)) / env.cap_static),
+        "E5_work": float(np.max(f * vb - work_cap) / (env.cap_static * max(1e-3, np.max(np.abs(vb))))),
         "E1": float(np.max((s1 - s0) - h * f * vb) / env.stored_max),
         "E2": float(np.max(sg * f - force) / env.cap_static),
         "E3": float(np.max(-sg * f - env.cap_static) / env.cap_static),

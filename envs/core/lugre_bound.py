@@ -35,8 +35,9 @@ Proof
    ``z_i = -mu_s sgn(vb) / sigma0`` gives ``sigma0 |z_{i+1}| <= mu_s`` iff ``a <= mu_s / s``, i.e.
    ``|vb| <= 2 mu_s / (sigma0 h)`` (:attr:`Envelope.speed_proved`, 1.5 m/s on the ideal preset).
    So (K) is **proved for every substep whose midpoint speed is below that** and is otherwise an
-   assumption: faster programmes (the best known reach about 1.7 m/s, with ``z`` long converged
-   to ``g`` there) are checked substep by substep in ``tests/test_lugre_bound.py``. Reseating
+   assumption (issue 22 reports programmes reaching 1.66 m/s on the ideal preset; the shipped best
+   known at 80 Hz, replayed from rest, peaks at 0.77 m/s), checked substep by substep on random
+   and best-known programmes in ``tests/test_lugre_bound.py``. Reseating
    keeps (K) (``|z|`` falls or ``z`` is zeroed). The zb of a substep lies between ``z_i`` and
    ``g``, so ``|sigma0 zb| <= mu_s`` as well.
 4. *Envelope* (every substep; ``A = mu_s N_max``, ``B = sigma2 N_max``, ``sg = sgn(vb)``):
@@ -48,18 +49,30 @@ Proof
    mu_s + sigma1 |vb| (1 - mu_s / s) <= mu_s`` by (K), and ``N <= N_max``.
    (E3) ``sg f_i >= -A`` (by (K), the viscous parts having the sign of ``vb``).
    (E4) ``0 <= S_i <= S_max = N_max mu_s^2 / (2 sigma0)`` by (K).
-   So every substep lies in the union of two polyhedra per sign of ``vb``, the *semi-active*
-   piece ``0 <= sg f_i <= A + B |vb|`` and the *release* piece ``-A <= sg f_i <= 0``, where by
-   (E1) ``S_{i+1} <= S_i``: the contact pushes the mass along its motion only with energy its
+   (E5) *Sliding caps.* With ``u = sigma0 zb sg / s(vb)``, ``sg f_i - N (s(vb) + sigma2 |vb|) =
+   N (u - 1) (s - sigma1(vb) |vb|)`` and, at fixed ``N``, ``S_{i+1} - S~_i = -h N s |vb| u (u - 1)``
+   (``S~_i <= S_i`` the energy after reseating). Since ``sigma1(v) |v| < mu_c <= s``: if
+   ``S_{i+1} >= S_i`` then ``u <= 1`` and ``sg f_i <= N_max (s(vb) + sigma2 |vb|)``, which for
+   ``|vb| >= v_a = 2 v_s`` is ``<= N_max (s(v_a) + sigma2 |vb|)`` (``s`` falls with ``|v|``); in all
+   cases ``f_i vb <= N_max (mu_c |vb| + sigma2 vb^2) + (mu_s - mu_c) N_max v_s / sqrt(2 e) +
+   max(0, S_i - S_{i+1}) / h`` (``|v| exp(-(v/v_s)^2) <= v_s / sqrt(2 e)``): a sliding contact
+   exceeds its Stribeck force only with energy its bristles give up.
+   So every substep lies in one of four pieces per sign of ``vb`` (a union of polyhedra, one
+   with a quadratic cap): *slow semi-active* ``S_{i+1} >= S_i``, ``|vb| <= v_a``,
+   ``0 <= sg f_i <= A + B |vb|``; *fast semi-active* ``S_{i+1} >= S_i``, ``|vb| >= v_a``,
+   ``0 <= sg f_i <= N_max s(v_a) + B |vb|``; *unloading semi-active* ``S_{i+1} <= S_i``,
+   ``0 <= sg f_i <= A + B |vb|`` and the cap of (E5); and *release* ``-A <= sg f_i <= 0``, where
+   by (E1) ``S_{i+1} <= S_i``: the contact pushes the mass along its motion only with energy its
    bristles stored, at most ``S_max`` (:attr:`Envelope.stored_max`) in all.
-5. *Certificate.* For a number ``p`` and storages ``V_i(x, v, S) = [x v 1] P_i [x v 1]^T +
-   gamma_i S`` (``V_K = V_0``), suppose that for every ``i`` and every point of every piece
+5. *Certificate.* For a number ``p`` and storages ``V_i(x, v, S) = [x v 1 S] P_i [x v 1 S]^T``
+   (``V_K = V_0``), suppose that for every ``i`` and every point of every piece
    ``Q_i = p + (V_{i+1}(x_{i+1}, v_{i+1}, S_{i+1}) - V_i(x_i, v_i, S_i)) / h - f_i vb >= 0``.
    Summing over a period, ``V`` telescopes and ``sum_i h f_i vb <= K h p``: the mean contact
    power is at most ``p``. Sufficient for ``Q_i >= 0`` on a piece (S-procedure): ``Q_i`` minus
    ``lambda (f_i vb - (S_{i+1} - S_i) / h)`` minus a non-negative combination of the pairwise
-   products of the piece's linear constraints (the sign of ``vb``, the force bounds, (E4), the
-   release's ``S_i - S_{i+1} >= 0``) is a positive-semidefinite quadratic form in
+   products of the piece's linear constraints (the sign and speed of ``vb``, the force bounds,
+   (E4), the sign of ``S_{i+1} - S_i``) and, on the unloading piece, a multiple of the cap of (E5)
+   is a positive-semidefinite quadratic form in
    ``(x_i, v_i, f_i, S_i, S_{i+1}, 1)``; with ``split`` the storage also depends on the sign of
    ``v_i`` (pieces over the sign pair of ``v_i``, ``v_{i+1}``). The smallest such ``p`` is a
    semidefinite programme, solved here with Clarabel (Goulart & Chen, arXiv:2405.12762). The
@@ -67,15 +80,16 @@ Proof
    smallest eigenvalue of the returned certificate's matrices (multipliers clipped at 0): where it
    is ``>= 0`` the returned ``p`` is certified up to the round-off of that eigenvalue check.
 
-What makes it loose: the storage is quadratic in ``(x, v)`` on each piece; the release piece
+What makes it loose: the storage is quadratic in ``(x, v, S)`` on each piece; the release piece
 may be used at any substep with stored energy (real LuGre releases only after a velocity
-reversal, over at most ``2 mu_s / sigma0`` of travel); the caps (E2) use ``mu_s`` at every
-speed (a sliding contact gives ``s(v) <= mu_s``; the excess is paid from the bristle energy);
+reversal, over at most ``2 mu_s / sigma0`` of travel); the unloading piece's
+linear cap is ``mu_s`` at every speed (its Stribeck cap (E5) enters only through a multiplier);
 and ``N`` is free at every substep (the 2 kHz hold is not used).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import asdict, dataclass
@@ -95,7 +109,8 @@ _ENERGY_SCALE = 1e-3
 #: The certificate is solved with every matrix >= _MARGIN I (W), so that round-off in the
 #: solver's answer cannot make it indefinite (:attr:`LugreBound.residual_w` checks).
 _MARGIN = 1e-6
-_TRI = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
+_TRI4 = tuple((a, b) for a in range(4) for b in range(a, 4))  # entries of a storage (x, v, 1, S)
+_N_STORE = len(_TRI4)
 
 
 @dataclass(frozen=True)
@@ -106,6 +121,10 @@ class Envelope:
     cap_viscous: float  # B = sigma2 F_N,max (N s/m)
     stored_max: float  # S_max = F_N,max mu_s^2 / (2 sigma0) (J)
     speed_proved: float  # 2 mu_s / (sigma0 dt) (m/s): (K) is proved at midpoint speeds below it
+    cap_kinetic: float  # mu_c F_N,max (N)
+    stribeck_excess: float  # (mu_s - mu_c) F_N,max v_s / sqrt(2 e) (W)
+    speed_split: float  # v_a = 2 v_s (m/s)
+    cap_sliding: float  # s(v_a) F_N,max (N)
 
 
 def envelope(params: DamperParams) -> Envelope:
@@ -117,6 +136,10 @@ def envelope(params: DamperParams) -> Envelope:
         cap_viscous=params.sigma2 * nmax,
         stored_max=nmax * params.mu_s**2 / (2.0 * params.sigma0),
         speed_proved=2.0 * params.mu_s / (params.sigma0 * params.dt),
+        cap_kinetic=params.mu_c * nmax,
+        stribeck_excess=(params.mu_s - params.mu_c) * nmax * params.v_s / math.sqrt(2.0 * math.e),
+        speed_split=2.0 * params.v_s,
+        cap_sliding=(params.mu_c + (params.mu_s - params.mu_c) * math.exp(-4.0)) * nmax,
     )
 
 
@@ -164,25 +187,31 @@ def _substep_forms(params: DamperParams, i: int) -> dict[str, np.ndarray]:
     return {"vb": vb, "v1": v + h * dv, "z0": z0, "dz": dz}
 
 
-def _pieces(split: bool) -> list[tuple[int, int, float, bool]]:
-    """(sign class of v_i, of v_{i+1}, sign of vb, release?) of every piece."""
+def _pieces(split: bool) -> list[tuple[int, int, float, int]]:
+    """(sign class of v_i, of v_{i+1}, sign of vb, kind) of every piece: kind 0 semi-active with
+    ``S_{i+1} >= S_i`` and ``|vb| <= v_a``, 1 the same with ``|vb| >= v_a``, 2 semi-active with
+    ``S_{i+1} <= S_i``, 3 release (module docstring, step 4)."""
     signs = [(0, 0, 1.0), (1, 1, -1.0), (0, 1, 1.0), (0, 1, -1.0), (1, 0, 1.0), (1, 0, -1.0)]
     base = signs if split else [(0, 0, 1.0), (0, 0, -1.0)]
-    return [(a, b, sg, rel) for (a, b, sg) in base for rel in (False, True)]
+    return [(a, b, sg, kind) for (a, b, sg) in base for kind in range(4)]
 
 
 def _piece_linear(
-    env: Envelope, forms: dict[str, np.ndarray], piece: tuple[int, int, float, bool], split: bool
+    env: Envelope, forms: dict[str, np.ndarray], piece: tuple[int, int, float, int], split: bool
 ) -> list[np.ndarray]:
     """The piece's linear constraints ``l(y) >= 0`` (module docstring, steps 4-5), normalized."""
     _, v, f, s0, s1, one = np.eye(6) * _SCALES
-    a_cls, b_cls, sg, rel = piece
+    a_cls, b_cls, sg, kind = piece
     vb = forms["vb"]
-    a_cap, b_cap, smax = env.cap_static, env.cap_viscous, env.stored_max
-    if rel:
+    a_cap, b_cap, smax, va = env.cap_static, env.cap_viscous, env.stored_max, env.speed_split
+    if kind == 3:
         lin = [sg * vb, -sg * f, sg * f + a_cap * one, s0 - s1]
+    elif kind == 2:
+        lin = [sg * vb, a_cap * one + b_cap * sg * vb - sg * f, sg * f, s0 - s1]
+    elif kind == 1:
+        lin = [sg * vb - va * one, env.cap_sliding * one + b_cap * sg * vb - sg * f, sg * f, s1 - s0]
     else:
-        lin = [sg * vb, a_cap * one + b_cap * sg * vb - sg * f, sg * f]
+        lin = [sg * vb, va * one - sg * vb, a_cap * one + b_cap * sg * vb - sg * f, sg * f, s1 - s0]
     if split:
         lin = [(1.0 if a_cls == 0 else -1.0) * v, (1.0 if b_cls == 0 else -1.0) * forms["v1"], *lin]
     lin += [one, s0, smax * one - s0, s1, smax * one - s1]
@@ -201,24 +230,30 @@ def _piece_terms(
     """Coefficient matrices of one piece's certificate matrix ``M = sum_var u_var G_var + C``
     (``C`` returned second; ``M`` must be PSD) and the indices of its new non-negative
     multipliers (from ``next_var`` on). ``index = (i, j)``: this and the next substep."""
-    h, one = params.dt, np.eye(6)[5]
+    h = params.dt
     _, _, f, s0, s1, one = np.eye(6) * _SCALES
-    z0, dz, vb = forms["z0"], forms["dz"], forms["vb"]
+    vb = forms["vb"]
     a_cls, b_cls = piece[0], piece[1]
     i, j = index
+    # storage basis z = (x, v, 1, S) and its change over the substep, exactly (no cancellation)
+    z0 = np.vstack([forms["z0"], s0 / _SCALES[3]])
+    jump = np.vstack([h * forms["dz"], (s1 - s0) / _SCALES[3]])
     terms: list[tuple[int, np.ndarray]] = [(0, np.outer(one, one))]
-    for t, (a, b) in enumerate(_TRI):
-        e = np.zeros((3, 3))
+    for t, (a, b) in enumerate(_TRI4):
+        e = np.zeros((4, 4))
         e[a, b] = e[b, a] = 1.0
         quad = z0.T @ e @ z0
-        rate = dz.T @ e @ z0 + z0.T @ e @ dz + h * dz.T @ e @ dz
+        rise = z0.T @ e @ jump + jump.T @ e @ z0 + jump.T @ e @ jump
         terms.append((_storage_var(i, a_cls, t), -quad * (_ENERGY_SCALE / h)))
-        terms.append((_storage_var(j, b_cls, t), quad * (_ENERGY_SCALE / h) + rate * _ENERGY_SCALE))
-    terms.append((_storage_var(j, b_cls, 6), _sym(s1, one) / h))
-    terms.append((_storage_var(i, a_cls, 6), -_sym(s0, one) / h))
+        terms.append((_storage_var(j, b_cls, t), (quad + rise) * (_ENERGY_SCALE / h)))
     work = _sym(f, vb)
     new = [next_var]
     terms.append((next_var, -(work - _sym(s1 - s0, one) / h)))
+    if piece[3] == 2:  # (E5): the sliding work cap, the excess over s(v) paid by the bristles
+        cap = env.stribeck_excess * np.outer(one, one) + env.cap_kinetic * piece[2] * _sym(vb, one)
+        cap = cap + env.cap_viscous * np.outer(vb, vb) - work + _sym(s0 - s1, one) / h
+        new.append(next_var + 1)
+        terms.append((new[-1], -cap))
     lin = _piece_linear(env, forms, piece, split)
     for a in range(len(lin)):
         for b in range(a, len(lin)):
@@ -228,8 +263,8 @@ def _piece_terms(
 
 
 def _storage_var(i: int, sign_class: int, t: int) -> int:
-    """Index of entry ``t`` of storage ``(i, sign class)`` (t = 6: gamma); 0 is ``p``."""
-    return 1 + (2 * i + sign_class) * 7 + t
+    """Index of entry ``t`` (of :data:`_TRI4`) of storage ``(i, sign class)``; 0 is ``p``."""
+    return 1 + (2 * i + sign_class) * _N_STORE + t
 
 
 def _assemble(params: DamperParams, substeps: int, split: bool) -> tuple[Any, ...]:
@@ -242,9 +277,9 @@ def _assemble(params: DamperParams, substeps: int, split: bool) -> tuple[Any, ..
     order = np.lexsort((ri, ci))  # Clarabel's PSD triangle: upper triangle, column by column
     ri, ci = ri[order], ci[order]
     scale = np.where(ri == ci, 1.0, math.sqrt(2.0))
-    rows, cols, vals, rhs = [0], [_storage_var(0, 0, 5)], [1.0], [0.0]  # pin V_0's constant
+    rows, cols, vals, rhs = [0], [_storage_var(0, 0, _TRI4.index((2, 2)))], [1.0], [0.0]  # pin V_0's constant
     cones: list[Any] = [clarabel.ZeroConeT(1)]
-    n_var, nonneg = 1 + 2 * substeps * 7, []
+    n_var, nonneg = 1 + 2 * substeps * _N_STORE, []
     for i in range(substeps):
         forms = _substep_forms(params, i)
         for piece in _pieces(split):
@@ -314,12 +349,19 @@ def lugre_storage_bound(
     params: DamperParams, split: bool = False, max_substeps: int = DEFAULT_MAX_SUBSTEPS
 ) -> LugreBound | None:
     """The bound of the module docstring for a LuGre scenario, or None where no steady state
-    repeats within ``max_substeps`` substeps (``MAX_PERIODS`` periods) or the solver fails."""
-    import clarabel
-
+    repeats within ``max_substeps`` substeps (``MAX_PERIODS`` periods) or the solver fails.
+    Results are cached per ``(params, split, max_substeps)`` within the process."""
     _check_lugre(params)
     if not (isinstance(max_substeps, int) and not isinstance(max_substeps, bool) and max_substeps >= 8):
         raise ValueError(f"max_substeps must be an integer >= 8, got {max_substeps!r}")
+    return _solve(params, bool(split), max_substeps)
+
+
+@functools.lru_cache(maxsize=64)
+def _solve(params: DamperParams, split: bool, max_substeps: int) -> LugreBound | None:
+    """:func:`lugre_storage_bound` once its arguments are checked."""
+    import clarabel
+
     if passivity_margin(params) < 0.0:
         return None  # (E1) fails: the kernel's contact is not passive with storage S
     grid = periodic_substeps(params)
