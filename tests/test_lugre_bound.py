@@ -37,17 +37,24 @@ def _substep_run(params: DamperParams, commands: np.ndarray) -> dict[str, np.nda
     rows = []
     for u in commands:
         for _ in range(n_sub):
-            x0, e0 = s[S_X], 0.5 * params.sigma0 * max(s[S_FN], 0.0) * s[S_Z] ** 2
+            x0, z0, e0 = s[S_X], s[S_Z], 0.5 * params.sigma0 * max(s[S_FN], 0.0) * s[S_Z] ** 2
             advance(p, s, float(u), 1, out)
             e1 = 0.5 * params.sigma0 * max(s[S_FN], 0.0) * s[S_Z] ** 2
-            rows.append((s[S_FF], (s[S_X] - x0) / h, e0, e1, s[S_Z]))
+            rows.append((s[S_FF], (s[S_X] - x0) / h, e0, e1, s[S_Z], z0))
     a = np.array(rows)
-    return {"f": a[:, 0], "vb": a[:, 1], "s0": a[:, 2], "s1": a[:, 3], "z": a[:, 4], "h": h}
+    return {"f": a[:, 0], "vb": a[:, 1], "s0": a[:, 2], "s1": a[:, 3], "z": a[:, 4], "z0": a[:, 5], "h": h}
 
 
 def _violations(params: DamperParams, run: dict[str, np.ndarray]) -> dict[str, float]:
-    """The largest violation of each envelope constraint (module docstring, steps 3-4), scaled."""
+    """The largest violation of each envelope constraint (module docstring, steps 3-4), scaled:
+    (E1) on every substep, "K_proved" (a substep starting inside (K) and slower than
+    ``speed_proved`` ends inside it) and (E2)-(E5) on the substeps that satisfy (K)."""
     env = envelope(params)
+    k_start = params.sigma0 * np.abs(run["z0"]) <= params.mu_s * (1.0 + TOL)
+    k_end = params.sigma0 * np.abs(run["z"]) <= params.mu_s * (1.0 + TOL)
+    slow = k_start & (np.abs(run["vb"]) <= env.speed_proved)
+    e1 = float(np.max((run["s1"] - run["s0"]) - run["h"] * run["f"] * run["vb"]) / env.stored_max)
+    run = {key: (val[k_start & k_end] if isinstance(val, np.ndarray) else val) for key, val in run.items()}
     f, vb, s0, s1, h = run["f"], run["vb"], run["s0"], run["s1"], run["h"]
     sg = np.sign(vb)
     force = env.cap_static + env.cap_viscous * np.abs(vb)
@@ -57,10 +64,10 @@ def _violations(params: DamperParams, run: dict[str, np.ndarray]) -> dict[str, f
     work_cap = env.cap_kinetic * np.abs(vb) + env.cap_viscous * vb * vb + env.stribeck_excess
     work_cap = work_cap + np.maximum(0.0, s0 - s1) / h
     return {
-        "K": float(np.max(params.sigma0 * np.abs(run["z"])) / params.mu_s - 1.0),
+        "K_proved": float(np.sum(slow & ~k_end)),
+        "E1": e1,
         "E5_fast": float(np.max(np.where(fast, sg * f - sliding, -1.0)) / env.cap_static),
         "E5_work": float(np.max(f * vb - work_cap) / (env.cap_static * max(1e-3, np.max(np.abs(vb))))),
-        "E1": float(np.max((s1 - s0) - h * f * vb) / env.stored_max),
         "E2": float(np.max(sg * f - force) / env.cap_static),
         "E3": float(np.max(-sg * f - env.cap_static) / env.cap_static),
         "E4": float(max(np.max(s1), np.max(s0)) / env.stored_max - 1.0),
@@ -81,6 +88,10 @@ def test_the_kernel_stays_inside_the_envelope_at_every_substep(preset, frequency
     bad = {k: v for k, v in _violations(params, run).items() if v > TOL}
     assert not bad, bad
     assert np.any(np.sign(run["vb"]) * run["f"] < 0.0)  # the release piece is exercised
+    k_holds = bool(np.all(params.sigma0 * np.abs(run["z"]) <= params.mu_s * (1.0 + TOL)))
+    # (K) is an assumption beyond speed_proved: it holds on these runs except at resonance, where
+    # the bristle update overshoots at high speed (|sigma0 z| about 1 % above mu_s, ideal 44 Hz)
+    assert k_holds == (frequency != 44.0)
 
 
 def test_the_best_known_programme_stays_inside_the_envelope():
@@ -90,6 +101,7 @@ def test_the_best_known_programme_stays_inside_the_envelope():
     run = _substep_run(params, commands)
     bad = {k: v for k, v in _violations(params, run).items() if v > TOL}
     assert not bad, bad
+    assert np.all(params.sigma0 * np.abs(run["z"]) <= params.mu_s * (1.0 + TOL))  # (K) holds throughout
 
 
 def test_the_contact_is_passive_with_the_bristle_storage():
@@ -132,11 +144,13 @@ def test_the_bound_lies_between_every_known_programme_and_the_passive_ceiling(bo
     assert bound <= passive_ceiling(params)
 
 
-def test_the_bound_is_the_scenario_bound_and_coulomb_is_refused():
+def test_the_scenario_bounds_report_it_as_conditional_and_coulomb_is_refused():
     params = make_params("ideal", frequency=200.0)
     got = scenario_bounds(params)
-    assert got["bound_name"] == "lugre_storage_bound" and got["bound"] < got["passive_ceiling"]
-    assert scenario_bounds(params, quick=True)["bound_name"] == "passive_ceiling"
+    assert got["bound_name"] == "passive_ceiling" and got["bound"] == got["passive_ceiling"]
+    assert got["conditional_bound_name"] == "lugre_storage_bound"
+    assert got["conditional_bound"] < got["passive_ceiling"] and "(K)" in got["conditional_bound_assumption"]
+    assert "conditional_bound" not in scenario_bounds(params, quick=True)
     with pytest.raises(ValueError, match="friction_model"):
         lugre_storage_bound(make_params("ideal", friction_model="coulomb"))
     with pytest.raises(ValueError, match="max_substeps"):

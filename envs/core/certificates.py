@@ -266,14 +266,16 @@ def certified_bound(params: DamperParams) -> tuple[float, str]:
 
 
 def scenario_bounds(params: DamperParams, quick: bool = False) -> dict[str, Any]:
-    """Every bound that applies to the scenario: ``bound`` (the tightest proved one, named in
-    ``bound_name``), the passive ceiling always, for ``friction_model="coulomb"`` only the
-    Coulomb values (with ``quick``: coarser grids; the QPs bound grid classes of
-    piecewise-constant forces, see the module docstring), and for LuGre the storage certificate
-    of :mod:`frictiongym.envs.core.lugre_bound` (``lugre_storage_bound``: an SDP of about a
-    minute on 2 cores, skipped with ``quick``, None where the steady state does not repeat
-    within its substep cap); where it is below :func:`certified_bound` it becomes ``bound``,
-    with its assumption (the kernel property (K) of that module) in ``bound_assumption``."""
+    """Every bound that applies to the scenario: ``bound`` (the tightest proved one,
+    :func:`certified_bound`, named in ``bound_name``), the passive ceiling always, for
+    ``friction_model="coulomb"`` only the Coulomb values (with ``quick``: coarser grids; the QPs
+    bound grid classes of piecewise-constant forces, see the module docstring), and for LuGre
+    the storage certificate of :mod:`frictiongym.envs.core.lugre_bound` (an SDP of about a
+    minute on 2 cores, skipped with ``quick``; None where the steady state does not repeat within
+    its substep cap) as ``conditional_bound`` (W), named in ``conditional_bound_name``: it is
+    proved for every trajectory that keeps the kernel property (K) of that module
+    (``conditional_bound_assumption``), which the kernel breaks at high speed (near
+    resonance), so it is not ``bound``."""
     value, name = certified_bound(params)
     out: dict[str, Any] = {
         "bound": value,
@@ -290,7 +292,11 @@ def scenario_bounds(params: DamperParams, quick: bool = False) -> dict[str, Any]
         lugre = lugre_storage_bound(params)
         out["lugre_storage_bound"] = None if lugre is None else lugre.as_dict()
         if lugre is not None and lugre.residual_w >= 0.0 and lugre.bound_w < value:
-            out.update(bound=lugre.bound_w, bound_name="lugre_storage_bound", bound_assumption=lugre.assumption)
+            out.update(
+                conditional_bound=lugre.bound_w,
+                conditional_bound_name="lugre_storage_bound",
+                conditional_bound_assumption=lugre.assumption,
+            )
     return out
 
 

@@ -6,7 +6,13 @@ The mean contact power ``(1 / (K h)) sum_i h f_i vb_i`` (W) over a periodic stea
 kernel (:mod:`frictiongym.envs.core.kernel`) that repeats after ``K`` substeps of ``h = dt``
 (``K h`` = ``L`` excitation periods, the smallest such ``L``), for **every** normal-force
 programme ``F_N(t)`` in ``[0, F_N,max]`` (any timing, so the 2 kHz zero-order hold and the
-amplifier are covered without being used), under the property (K) below. In a periodic steady
+amplifier are covered without being used), **conditional on the kernel property (K)** below:
+every periodic steady state whose substeps all keep (K) is covered. (K) is proved below a
+midpoint speed of ``2 mu_s / (sigma0 dt)`` and is *not* a property of every kernel trajectory:
+near resonance (ideal preset, 44 Hz, random commands with long contact-free spells) the
+bristle update overshoots at high speed and ``sigma0 |z|`` exceeds ``mu_s`` by about 1 %
+(``tests/test_lugre_bound.py``), so the value is a conditional bound, reported as such by
+:func:`frictiongym.envs.core.certificates.scenario_bounds`. In a periodic steady
 state the bristle energy returns to its value, so this is the ledger's contact dissipation
 ``D / T``. Over a window of ``n`` substeps that is not periodic the same certificate gives
 ``D / (n h) <= p + (V_0(X_0) - V_n(X_n) + S_0 - S_n) / (n h)``, the bound plus a boundary term that
@@ -35,7 +41,7 @@ Proof
    ``z_i = -mu_s sgn(vb) / sigma0`` gives ``sigma0 |z_{i+1}| <= mu_s`` iff ``a <= mu_s / s``, i.e.
    ``|vb| <= 2 mu_s / (sigma0 h)`` (:attr:`Envelope.speed_proved`, 1.5 m/s on the ideal preset).
    So (K) is **proved for every substep whose midpoint speed is below that** and is otherwise an
-   assumption (issue 22 reports programmes reaching 1.66 m/s on the ideal preset; the shipped best
+   assumption, one the kernel can break (above) (issue 22 reports programmes reaching 1.66 m/s on the ideal preset; the shipped best
    known at 80 Hz, replayed from rest, peaks at 0.77 m/s), checked substep by substep on random
    and best-known programmes in ``tests/test_lugre_bound.py``. Reseating
    keeps (K) (``|z|`` falls or ``z`` is zeroed). The zb of a substep lies between ``z_i`` and
