@@ -86,11 +86,17 @@ Proof
    smallest eigenvalue of the returned certificate's matrices (multipliers clipped at 0): where it
    is ``>= 0`` the returned ``p`` is certified up to the round-off of that eigenvalue check.
 
-What makes it loose: the storage is quadratic in ``(x, v, S)`` on each piece; the release piece
-may be used at any substep with stored energy (real LuGre releases only after a velocity
-reversal, over at most ``2 mu_s / sigma0`` of travel); the unloading piece's
-linear cap is ``mu_s`` at every speed (its Stribeck cap (E5) enters only through a multiplier);
-and ``N`` is free at every substep (the 2 kHz hold is not used).
+What makes it loose (measured on the ideal preset, 200 Hz, K = 250, no split; best known 12.42 W):
+the certificate gives 22.8 W; with ``mu_s`` lowered to ``mu_c`` it gives 17.1 W and with
+``sigma2 = 0`` as well 16.0 W, so most of the gap comes with the stiction-level force cap ``A``
+(a clamp may hold ``mu_s N_max``; the unloading piece keeps ``A`` at every speed, its Stribeck cap
+(E5) entering only through one multiplier). Splitting the storage by the sign of ``v`` (the
+Coulomb recipe) gains about 2 % at five times the cost; on the Coulomb model (``mu_s = mu_c``,
+``sigma2 = 0``) the same construction with the split gives 37.0 W at ideal 80 Hz against a known
+36.4 W. Further: the storage is quadratic in ``(x, v, S)`` on each piece; the release piece may be
+used at any substep with stored energy (real LuGre releases only after a velocity reversal, over
+at most ``2 mu_s / sigma0`` of travel); ``N`` is free at every substep (the 2 kHz hold is not
+used).
 """
 
 from __future__ import annotations
