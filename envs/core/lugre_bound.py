@@ -87,16 +87,16 @@ Proof
    is ``>= 0`` the returned ``p`` is certified up to the round-off of that eigenvalue check.
 
 What makes it loose (measured on the ideal preset, 200 Hz, K = 250, no split; best known 12.42 W):
-the certificate gives 22.8 W; an earlier variant (23.2 W: storage without ``S`` cross terms,
-no speed split) gives 17.1 W with ``mu_s`` lowered to ``mu_c`` and 16.0 W with ``sigma2 = 0`` as
-well, so most of the gap comes with the stiction-level force cap ``A`` (a clamp may hold ``mu_s N_max``; the unloading piece keeps ``A`` at every speed, its Stribeck cap
-(E5) entering only through one multiplier. Splitting the storage by the sign of ``v`` (the
-Coulomb recipe) gains about 2 % at five times the cost; on the Coulomb model (``mu_s = mu_c``,
-``sigma2 = 0``) a prototype of the same construction with the split gives 37.0 W at ideal 80 Hz against a known
-36.4 W. Further: the storage is quadratic in ``(x, v, S)`` on each piece; the release piece may be
-used at any substep with stored energy (real LuGre releases only after a velocity reversal, over
-at most ``2 mu_s / sigma0`` of travel); ``N`` is free at every substep (the 2 kHz hold is not
-used).
+the certificate gives 22.8 W; an earlier variant (23.2 W: storage without ``S`` cross terms, no
+speed split) gives 17.1 W with ``mu_s`` lowered to ``mu_c`` and 16.0 W with ``sigma2 = 0`` as
+well, so most of the gap comes with the stiction-level force cap ``A`` (a clamp may hold ``mu_s
+N_max``; the unloading piece keeps ``A`` at every speed, its Stribeck cap (E5) entering only
+through one multiplier. Splitting the storage by the sign of ``v`` (the Coulomb recipe) gains
+about 2 % at five times the cost; on the Coulomb model (``mu_s = mu_c``, ``sigma2 = 0``) a
+prototype of the same construction with the split gives 37.0 W at ideal 80 Hz against a known 36.4
+W. Further: the storage is quadratic in ``(x, v, S)`` on each piece; the release piece may be used
+at any substep with stored energy (real LuGre releases only after a velocity reversal, over at
+most ``2 mu_s / sigma0`` of travel); ``N`` is free at every substep (the 2 kHz hold is not used).
 """
 
 from __future__ import annotations
