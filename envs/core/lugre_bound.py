@@ -234,7 +234,7 @@ def _piece_terms(
     params: DamperParams,
     env: Envelope,
     forms: dict[str, np.ndarray],
-    piece: tuple[int, int, float, bool],
+    piece: tuple[int, int, float, int],
     split: bool,
     index: tuple[int, int],
     next_var: int,
