@@ -288,7 +288,7 @@ def scenario_bounds(params: DamperParams, quick: bool = False) -> dict[str, Any]
         b = coulomb_qp_bounds(params, *((48, 16) if quick else (ACTIVE_INTERVALS, SEMI_ACTIVE_INTERVALS)))
         out.update(b.as_dict())
     elif not quick:
-        from frictiongym.envs.core.lugre_bound import lugre_storage_bound
+        from .lugre_bound import lugre_storage_bound
 
         lugre = lugre_storage_bound(params)
         out["lugre_storage_bound"] = None if lugre is None else lugre.as_dict()

@@ -108,8 +108,9 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
-from frictiongym.envs.core.params import DamperParams
 from scipy import sparse
+
+from .params import DamperParams
 
 #: Largest number of excitation periods searched for a substep-periodic steady state.
 MAX_PERIODS = 12
