@@ -28,29 +28,12 @@ def _without_matplotlib(argv: list[str], cwd: Path) -> subprocess.CompletedProce
 
 
 @pytest.mark.slow
-def test_eval_without_matplotlib_writes_tables_and_says_so(tmp_path: Path) -> None:
+def test_eval_without_matplotlib_writes_tables_and_says_so(
+    tmp_path: Path, ideal_id: str, tiny_eval_flags: list[str]
+) -> None:
     out = tmp_path / "eval"
     proc = _without_matplotlib(
-        [
-            "eval",
-            "--env",
-            "frictiongym/FrictionDamperIdeal-v0",
-            "--agents",
-            "constant:50",
-            "--seeds",
-            "0",
-            "--episodes",
-            "2",
-            "--episode-duration",
-            "0.15",
-            "--transient",
-            "0.05",
-            "--quick",
-            "--no-progress",
-            "--no-cache",
-            "--out",
-            str(out),
-        ],
+        ["eval", "--env", ideal_id, "--agents", "constant:50", *tiny_eval_flags, "--no-cache", "--out", str(out)],
         tmp_path,
     )
     assert proc.returncode == 0, proc.stderr

@@ -6,26 +6,13 @@ import csv
 import json
 
 import pytest
-
 from frictiongym.cli import main
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
-TINY = [
-    "--seeds",
-    "0",
-    "--episodes",
-    "2",
-    "--episode-duration",
-    "0.15",
-    "--transient",
-    "0.05",
-    "--quick",
-    "--no-progress",
-]
 
 
 @pytest.mark.slow
-def test_eval_cli_writes_every_file_it_promises(tmp_path, capsys) -> None:
+def test_eval_cli_writes_every_file_it_promises(tmp_path, capsys, tiny_eval_flags) -> None:
     out = tmp_path / "eval"
     cache = tmp_path / "cache"
     agents = ["constant:0", "analytic", "best-constant", "switching:f_high=200,f_low=0"]
@@ -43,7 +30,7 @@ def test_eval_cli_writes_every_file_it_promises(tmp_path, capsys) -> None:
             str(out),
             "--cache-dir",
             str(cache),
-            *TINY,
+            *tiny_eval_flags,
         ]
     )
     assert rc == 0
@@ -79,8 +66,8 @@ def test_eval_cli_writes_every_file_it_promises(tmp_path, capsys) -> None:
         (["--transient", "1.0"], "transient must lie in"),
     ],
 )
-def test_eval_cli_bad_input_is_one_line(tmp_path, capsys, argv, match) -> None:
-    base = ["eval", "--agents", "constant:0", "--env", IDEAL, "--out", str(tmp_path), "--no-cache", *TINY]
+def test_eval_cli_bad_input_is_one_line(tmp_path, capsys, argv, match, tiny_eval_flags) -> None:
+    base = ["eval", "--agents", "constant:0", "--env", IDEAL, "--out", str(tmp_path), "--no-cache", *tiny_eval_flags]
     rc = main(base + argv)
     err = capsys.readouterr().err.strip()
     assert rc == 2

@@ -18,32 +18,21 @@ from frictiongym.envs.scenario import Scenario
 
 pytest.importorskip("stable_baselines3")
 
+import frictiongym  # noqa: E402,F401
 from frictiongym.agents.registry import make_agent  # noqa: E402
 from frictiongym.agents.sb3_loader import zoo_env_name  # noqa: E402
-
-import frictiongym  # noqa: E402,F401
 from frictiongym.cli import main  # noqa: E402
 
 pytestmark = pytest.mark.slow  # trains and loads models
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 ZOO_NAME = "frictiongym-FrictionDamperIdeal-v0"
-EVAL = [
-    "--seeds",
-    "0",
-    "--episodes",
-    "2",
-    "--episode-duration",
-    "0.15",
-    "--transient",
-    "0.05",
-    "--quick",
-    "--no-progress",
-    "--no-cache",
-    "--no-figures",
-    "--env",
-    IDEAL,
-]
+
+
+@pytest.fixture
+def eval_flags(tiny_eval_flags: list[str]) -> list[str]:
+    """``frictiongym eval``'s smallest protocol on the ideal id, without cache or figures."""
+    return [*tiny_eval_flags, "--no-cache", "--no-figures", "--env", IDEAL]
 
 
 def _model_and_stats(seed: int = 0):
@@ -123,10 +112,10 @@ def test_sb3_prefix_reads_the_algorithm_from_a_bare_zip(tmp_path: Path) -> None:
     assert make_agent(f"sb3:{tmp_path / 'sac.zip'}").algo == "sac"
 
 
-def test_cli_warns_on_stderr_for_a_bare_zip_without_statistics(tmp_path: Path, capsys) -> None:
+def test_cli_warns_on_stderr_for_a_bare_zip_without_statistics(tmp_path: Path, capsys, eval_flags) -> None:
     model, _ = _model_and_stats()
     model.save(tmp_path / "bare.zip")
-    assert main(["eval", *EVAL, "--agents", f"ppo:{tmp_path / 'bare.zip'}", "--out", str(tmp_path / "out")]) == 0
+    assert main(["eval", *eval_flags, "--agents", f"ppo:{tmp_path / 'bare.zip'}", "--out", str(tmp_path / "out")]) == 0
     captured = capsys.readouterr()
     warnings = [line for line in captured.err.splitlines() if "warning" in line]
     assert len(warnings) == 1 and "no VecNormalize statistics found for bare.zip" in warnings[0]
@@ -208,21 +197,33 @@ def test_zoo_run_folder_loads_with_its_statistics(zoo_run: Path) -> None:
 
 
 def test_zoo_run_without_statistics_is_refused_and_vecnormalize_rescues_it(
-    zoo_run: Path, tmp_path: Path, capsys
+    zoo_run: Path, tmp_path: Path, capsys, eval_flags: list[str]
 ) -> None:
     run = tmp_path / zoo_run.name
     shutil.copytree(zoo_run, run)
     moved = tmp_path / "stats.pkl"
     (run / ZOO_NAME / "vecnormalize.pkl").rename(moved)
     out = tmp_path / "out"
-    assert main(["eval", *EVAL, "--agents", f"sb3:{run}", "--out", str(out)]) == 2
+    assert main(["eval", *eval_flags, "--agents", f"sb3:{run}", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "normalized its observations" in err and "--vecnormalize" in err, err
     assert (
-        main(["eval", *EVAL, "--agents", "constant:50", f"sb3:{run}", "--out", str(out), "--vecnormalize", str(moved)])
+        main(
+            [
+                "eval",
+                *eval_flags,
+                "--agents",
+                "constant:50",
+                f"sb3:{run}",
+                "--out",
+                str(out),
+                "--vecnormalize",
+                str(moved),
+            ]
+        )
         == 0
     )
     printed = capsys.readouterr().out
     assert f"sb3:{run}" in printed
-    assert main(["eval", *EVAL, "--agents", "constant:50", "--out", str(out), "--vecnormalize", str(moved)]) == 2
+    assert main(["eval", *eval_flags, "--agents", "constant:50", "--out", str(out), "--vecnormalize", str(moved)]) == 2
     assert "exactly one trained model" in capsys.readouterr().err
