@@ -309,7 +309,8 @@ class Scenario:
         file (``ValueError``), and the line and key where it lies in one."""
         from .config_files import SCENARIO_FILE, load_config
 
-        file = load_config(path, SCENARIO_FILE.with_keys(SCENARIO_KWARGS))
+        # the deprecated top-level spellings still read for one release (from_dict warns)
+        file = load_config(path, SCENARIO_FILE.with_keys((*SCENARIO_KWARGS, *DEPRECATED_KWARGS)))
         try:
             return cls.from_dict(resolve_record_path(file.data, Path(path).parent))
         except (TypeError, ValueError) as exc:

@@ -41,7 +41,7 @@ Proof
    ``z_i = -mu_s sgn(vb) / sigma0`` gives ``sigma0 |z_{i+1}| <= mu_s`` iff ``a <= mu_s / s``, i.e.
    ``|vb| <= 2 mu_s / (sigma0 h)`` (:attr:`Envelope.speed_proved`, 1.5 m/s on the ideal preset).
    So (K) is **proved for every substep whose midpoint speed is below that** and is otherwise an
-   assumption, one the kernel can break (above) (issue 22 reports programmes reaching 1.66 m/s on the ideal preset; the shipped best
+   assumption, one the kernel can break (above) (programmes reaching 1.66 m/s on the ideal preset are known; the shipped best
    known at 80 Hz, replayed from rest, peaks at 0.77 m/s), checked substep by substep on random
    and best-known programmes in ``tests/test_lugre_bound.py``. Reseating
    keeps (K) (``|z|`` falls or ``z`` is zeroed). The zb of a substep lies between ``z_i`` and
