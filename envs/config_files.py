@@ -110,16 +110,18 @@ STUDY_FILE = Schema(
         "name": (str, None),
         "scenarios": ANY,  # a list of env ids or Scenario dicts (the reader says what is wrong)
         "suite": _STR,
+        "entries": (list, None),  # benchmark entries (train.sweep.Entry), instead of scenarios or suite
         "algos": (list, str),
         "seeds": (list, int),
-        "timesteps": (int, float, None),
+        "timesteps": (int, float, dict, None),  # frames per trial, or per algorithm {ppo: 500000, sac: 100000}
         "n_envs": (int, float, None),
-        "eval_freq": (int, float, None),
+        "eval_freq": (int, float, dict, None),  # frames between held-out evaluations, or per algorithm
         "eval_episodes": (int, float, None),
         "hyperparams": (str, dict, None),
         "grid": (dict, None),
         "search": (dict, None),
         "evaluate": (dict, bool, None),
+        "frames_per_s": (dict, None),  # per-algorithm training rate of one trial, for --dry-run's estimate
     },
     allow_empty=True,
 )

@@ -40,6 +40,7 @@ def tiny_study(tmp_path: Path, **changes: object) -> Path:
         "hyperparams": {IDEAL: entry},
         **changes,
     }
+    data = {k: v for k, v in data.items() if v is not None}  # a key set to None: left out
     path = tmp_path / "study.yml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
@@ -234,3 +235,192 @@ def test_sweep_on_a_two_node_cluster_spreads_trials_over_the_nodes(tmp_path: Pat
     finally:
         ray.shutdown()
         cluster.shutdown()
+
+
+# ---------------------------------------------------------------------- entries, budgets, the benchmark study
+BENCHMARK = Path(__file__).resolve().parents[1] / "train" / "studies" / "benchmark.yml"
+#: The benchmark study's frames per trial by (entry, algo), and its trials by (entry, algo).
+BENCHMARK_FRAMES = {
+    ("nominal", "ppo"): 500_000,
+    ("nominal", "ppo_lstm"): 500_000,
+    ("nominal", "sac"): 200_000,
+    ("nominal", "td3"): 200_000,
+    ("frequency", "ppo"): 4_000_000,
+    ("frequency", "ppo_lstm"): 4_000_000,
+    ("broadband", "ppo"): 1_000_000,
+    ("broadband", "ppo_lstm"): 500_000,
+    ("broadband", "sac"): 100_000,
+    ("broadband", "td3"): 100_000,
+}
+BENCHMARK_TRIALS = {"nominal": 2 * 5, "frequency": 2 * 5, "broadband": 8 * 5}
+
+
+def test_benchmark_study_expands_to_its_trials_and_budgets() -> None:
+    """The committed study loads through the loader and expands to 220 trials (each entry's
+    scenarios x seeds 0-4) with the per-algorithm budgets of its header; no training."""
+    from collections import Counter
+
+    study = load_study(BENCHMARK)
+    assert load_study("benchmark") == study  # the packaged copy, by name
+    trials = study.trials()
+    assert study.n_trials == len(trials) == 220
+    counts = Counter((t.entry, t.algo) for t in trials)
+    assert counts == {key: BENCHMARK_TRIALS[key[0]] for key in BENCHMARK_FRAMES}
+    assert {(t.entry, t.algo): t.frames for t in trials} == BENCHMARK_FRAMES
+    for key in BENCHMARK_FRAMES:
+        assert sorted({t.seed for t in trials if (t.entry, t.algo) == key}) == [0, 1, 2, 3, 4]
+    generalists = [t for t in trials if t.role == "generalist"]
+    assert {t.entry for t in generalists} == {"frequency"} and len(generalists) == 20
+    assert all(len(t.evaluate_on) == 18 for t in generalists)
+    assert study.evaluate is not None and study.evaluate.optimum and study.evaluate.shared_cache
+    json.dumps(study.as_dict())
+
+
+def test_suite_entries_train_what_compare_suite_trains(tmp_path: Path) -> None:
+    """A ``train: suite`` trial resolves, through the sweep's trial code, to the config that
+    ``compare --suite`` trains (hyperparameters, normalization, copies, frames, scenario)."""
+    from frictiongym.eval.suites import load_suite
+    from frictiongym.train.suite_compare import suite_training_configs
+    from frictiongym.train.sweep import TrialSpec, trial_settings, trial_train_config
+
+    study = load_study(BENCHMARK)
+    for entry, algo in (("frequency", "ppo"), ("frequency", "ppo_lstm"), ("broadband", "ppo")):
+        trials: list[TrialSpec] = [t for t in study.trials() if (t.entry, t.algo) == (entry, algo) and t.seed == 3]
+        expected = suite_training_configs(load_suite(entry), algo, seed=3, timesteps=BENCHMARK_FRAMES[(entry, algo)])
+        assert len(trials) == len(expected)
+        for k, (trial, want) in enumerate(zip(trials, expected, strict=True)):
+            got = trial_train_config(trial_settings({"trial": trial.as_config()}), tmp_path / f"{entry}{algo}{k}")
+            assert got.scenario.to_dict() == want.scenario.to_dict()
+            assert (got.hyperparams, got.normalize, got.n_envs, got.policy) == (
+                want.hyperparams,
+                want.normalize,
+                want.n_envs,
+                want.policy,
+            )
+            assert (got.total_timesteps, got.seed) == (want.total_timesteps, 3)
+
+
+def test_per_entry_and_per_algorithm_budgets(tmp_path: Path) -> None:
+    """The study's ``timesteps`` per algorithm, an entry's own budget, the study's seeds by default."""
+    study = load_study(
+        tiny_study(
+            tmp_path,
+            scenarios=None,
+            algos=["ppo", "sac"],
+            timesteps={"ppo": 4096, "sac": 1024},
+            eval_freq={"sac": 512},
+            entries=[
+                {"name": "a", "scenarios": [IDEAL]},
+                {"name": "b", "suite": "nominal", "algos": ["ppo"], "seeds": [7], "timesteps": 2048},
+            ],
+        )
+    )
+    got = [(t.entry, t.algo, t.seed, t.scenario.label, t.timesteps, t.eval_freq) for t in study.trials()]
+    assert got == [
+        ("a", "ppo", 0, "ideal-80Hz", 4096, None),
+        ("a", "ppo", 1, "ideal-80Hz", 4096, None),
+        ("a", "sac", 0, "ideal-80Hz", 1024, 512),
+        ("a", "sac", 1, "ideal-80Hz", 1024, 512),
+        ("b", "ppo", 7, "ideal-80Hz", 2048, None),
+        ("b", "ppo", 7, "paper-80Hz", 2048, None),
+    ]
+    # a study of the earlier format: one trial per scenario x algo x seed, as before
+    legacy = load_study(tiny_study(tmp_path))
+    assert [(t.entry, t.seed, t.timesteps) for t in legacy.trials()] == [("tiny", 0, 2048), ("tiny", 1, 2048)]
+    assert "entries" not in legacy.as_dict()  # the study.json of an earlier sweep still matches
+
+
+@pytest.mark.parametrize(
+    ("entries", "message"),
+    [
+        (
+            [{"scenarios": [IDEAL]}, {"scenarios": [IDEAL], "bogus": 1}],
+            r"line \d+: entries\[1\]: unknown keys \['bogus'\]",
+        ),
+        ([{"suite": "nominal", "train": "suite"}], r"entries\[0\]: suite nominal has no train: section"),
+        ([{"scenarios": [IDEAL], "train": "suite"}], r"entries\[0\]: train: suite .* needs suite"),
+        ([{"scenarios": [IDEAL], "timesteps": {"dqn": 5}}], "--algo must be one of"),
+        ([{"scenarios": [IDEAL], "timesteps": {"ppo": 0}}], r"entries\[0\]: timesteps: ppo must be an integer >= 1"),
+        ([{"scenarios": [IDEAL], "suite": "nominal"}], r"entries\[0\]: give scenarios or suite"),
+        ([{"scenarios": ["nosuch-v0"]}], r"line \d+: entries\[0\]\.scenarios\[0\]"),
+        ([], "entries must be a non-empty list"),
+    ],
+)
+def test_bad_entries_name_file_line_and_key(tmp_path: Path, entries: list, message: str) -> None:
+    path = tiny_study(tmp_path, scenarios=None, entries=entries)
+    with pytest.raises(ValueError, match=message) as info:
+        load_study(path)
+    assert str(path) in str(info.value) and "\n" not in str(info.value)
+
+
+def test_dry_run_lists_the_trials_and_the_estimate_without_ray(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    monkeypatch.setitem(sys.modules, "ray", None)  # the plan needs no Ray
+    assert main(["sweep", str(BENCHMARK), "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "study benchmark: 220 trials" in out and "estimated wall time on 2 cores" in out
+    assert "4,000,000" in out and "generalist" in out
+    assert main(["sweep", "benchmark", "--dry-run", "--workers", "4"]) == 0
+    assert "on 4 cores" in capsys.readouterr().out
+
+
+def test_wall_time_estimate_schedules_trials_in_order() -> None:
+    from frictiongym.train.sweep import estimate_wall_s
+
+    assert estimate_wall_s([3.0, 1.0, 1.0, 1.0], workers=2) == 3.0
+    assert estimate_wall_s([1.0, 1.0, 1.0, 3.0], workers=2) == 4.0
+    assert estimate_wall_s([2.0, 2.0], workers=1) == 4.0
+
+
+@needs_ray
+@pytest.mark.ray
+def test_entries_sweep_trains_a_suite_generalist_and_resume_skips_finished_trials(
+    tmp_path: Path, ray_session: None, capsys: pytest.CaptureFixture
+) -> None:
+    """Two entries: a specialist at 1024 frames, and the generalist of a tiny suite's train:
+    section at 2048 frames evaluated on the suite's two scenarios; a rerun trains nothing again."""
+    (tmp_path / "tiny_ppo.yml").write_text(yaml.safe_dump({IDEAL: TINY_PPO}))
+    suite = {
+        "name": "tiny-suite",
+        "scenarios": [{"env_id": IDEAL, "name": "ideal-60", "params": {"frequency": 60.0}}, {"env_id": IDEAL}],
+        "train": [{"env_id": IDEAL, "randomize": {"frequency": [50, 90]}}],
+        "hyperparams": {"ppo": "tiny_ppo.yml"},
+    }
+    (tmp_path / "suite.yml").write_text(yaml.safe_dump(suite, sort_keys=False))
+    study = tiny_study(
+        tmp_path,
+        scenarios=None,
+        seeds=[0],
+        timesteps=None,
+        entries=[
+            {"name": "spec", "scenarios": [IDEAL], "timesteps": 1024},
+            {"name": "gen", "suite": "suite.yml", "train": "suite", "timesteps": {"ppo": 2048}},
+        ],
+        evaluate={"agents": ["constant:50"], "episodes": 1, "quick": True},
+    )
+    storage = tmp_path / "store"
+    args = ["sweep", str(study), "--storage", str(storage), "--workers", "2", "--quiet"]
+    assert main(args) == 0
+    exp = storage / "tiny"
+    trials = {t["entry"]: t for t in _rows(exp / "trials.csv")}
+    assert {e: (t["status"], t["role"], int(t["timesteps"])) for e, t in trials.items()} == {
+        "spec": ("finished", "specialist", 1024),
+        "gen": ("finished", "generalist", 2048),
+    }
+    assert trials["gen"]["suite"] == "tiny-suite" and "_gen_ppo_s0" in trials["gen"]["run"]
+    results = _rows(exp / "results.csv")
+    gen = f"ppo[{trials['gen']['trial_id']}]"
+    assert sorted(r["scenario"] for r in results if r["agent"] == gen) == ["ideal-60", "ideal-80Hz"]
+    assert [r["scenario"] for r in results if r["agent"] == f"ppo[{trials['spec']['trial_id']}]"] == ["ideal-80Hz"]
+    # every report of a trial is a line of its result.json: a trial run again would add lines
+    reports = {e: (exp / t["run"]).parent / "result.json" for e, t in trials.items()}
+    before = {e: r.read_text().count("\n") for e, r in reports.items()}
+    capsys.readouterr()
+    assert main(args) == 0  # resumed: both trials are complete, nothing is trained again
+    assert "(resumed)" in capsys.readouterr().out
+    assert {e: r.read_text().count("\n") for e, r in reports.items()} == before
+    again = {t["entry"]: t for t in _rows(exp / "trials.csv")}
+    assert {e: (t["status"], t["wall_s"], t["score_w"]) for e, t in again.items()} == {
+        e: (t["status"], t["wall_s"], t["score_w"]) for e, t in trials.items()
+    }

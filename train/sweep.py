@@ -33,7 +33,7 @@ import os
 import pickle
 import shutil
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -48,7 +48,24 @@ from .config import ALGOS, TrainConfig, check_algo, resolve_config
 #: Keys of a study file (its schema: :data:`frictiongym.envs.config_files.STUDY_FILE`).
 STUDY_KEYS = tuple(STUDY_FILE.keys)
 SEARCH_KEYS = ("space", "num_samples", "scheduler", "grace_period", "seed")
-EVALUATE_KEYS = ("agents", "seeds", "episodes", "episode_duration", "transient", "quick")
+EVALUATE_KEYS = ("agents", "seeds", "episodes", "episode_duration", "transient", "quick", "optimum", "shared_cache")
+#: Keys of one entry of a study's ``entries`` (:class:`Entry`).
+ENTRY_KEYS = ("name", "scenarios", "suite", "train", "algos", "seeds", "timesteps")
+#: ``train`` of an entry: one specialist per scenario (the study's hyperparameters), or what
+#: ``frictiongym compare --suite`` trains (the suite's ``train:`` section and hyperparameter files).
+ENTRY_TRAIN = ("specialists", "suite")
+#: Training frames per second of one trial (one core) by algorithm, for the ``--dry-run`` estimate:
+#: measured on this project's 2-core machine (SAC about 0.7k, TD3 1.3k, RecurrentPPO 2.4k, PPO
+#: 10-25k: the slow end, the generalists' [256, 256] net); a study's ``frames_per_s`` overrides them.
+FRAMES_PER_S = {"ppo": 10_000.0, "ppo_lstm": 2_400.0, "sac": 700.0, "td3": 1_300.0}
+#: Seconds per evaluated scenario and trial that the estimate adds when the study evaluates
+#: (an allowance, not a measurement: the references of a scenario are computed once when the
+#: evaluation shares the tuning cache, and not counted).
+EVAL_S_PER_SCENARIO = 10.0
+#: Seconds the estimate adds for the references of each evaluated scenario (best constant, tuned
+#: classical laws, the best known programme with ``optimum``): once per scenario with
+#: ``shared_cache``, else once per trial (an allowance, not a measurement).
+REFERENCE_S_PER_SCENARIO = 300.0
 SCHEDULERS = ("asha", "median", "none")
 #: Distributions of a search-space entry (``{loguniform: [lo, hi]}`` ...).
 DISTRIBUTIONS = ("uniform", "loguniform", "int", "choice")
@@ -62,6 +79,9 @@ THREAD_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "NUMBA_NUM_THREADS
 TRIAL_COLUMNS = (
     "trial_id",
     "status",
+    "entry",
+    "suite",
+    "role",
     "algo",
     "seed",
     "scenario",
@@ -115,9 +135,13 @@ class EvaluateSpec:
     episode_duration: float | None = None
     transient: float | None = None
     quick: bool = True
+    #: also the best known programme per scenario (the "/ best known" ratios)
+    optimum: bool = False
+    #: the tuning cache of the user (``frictiongym eval``'s, shared by the trials of a node) instead of one per trial
+    shared_cache: bool = False
 
     def as_dict(self) -> dict[str, Any]:
-        return {
+        out = {
             "agents": list(self.agents),
             "seeds": list(self.seeds),
             "episodes": self.episodes,
@@ -125,19 +149,129 @@ class EvaluateSpec:
             "transient": self.transient,
             "quick": self.quick,
         }
+        # the later keys only where set: the study.json of an earlier sweep still matches on resume
+        out.update({k: True for k in ("optimum", "shared_cache") if getattr(self, k)})
+        return out
+
+
+#: Frames per trial: one number for every algorithm, or one per algorithm (rl-zoo3's manner).
+Timesteps = int | dict[str, int] | None
+
+
+def frames_of(timesteps: Timesteps, algo: str) -> int | None:
+    """The frames ``timesteps`` gives ``algo`` (None: the zoo entry's ``n_timesteps``)."""
+    return timesteps.get(algo) if isinstance(timesteps, dict) else timesteps
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """One training of a study: what a trial trains, for how long, and where it is evaluated."""
+
+    entry: str
+    algo: str
+    seed: int
+    scenario: Scenario  # the training scenario
+    timesteps: int | None = None  # None: the zoo entry's n_timesteps
+    #: zoo entries of its algo by env id (empty: the packaged file)
+    zoo: dict[str, dict[str, Any]] = field(default_factory=dict)
+    suite: str | None = None
+    #: "specialist" (evaluated on its own scenario) or "generalist" (on every scenario of ``evaluate_on``)
+    role: str = "specialist"
+    evaluate_on: tuple[Scenario, ...] = ()
+    #: frames between held-out evaluations (None: the study's)
+    eval_freq: int | None = None
+
+    @property
+    def frames(self) -> int:
+        """The frames it trains: ``timesteps``, else its zoo entry's ``n_timesteps``."""
+        if self.timesteps is not None:
+            return self.timesteps
+        from .config import load_hyperparams
+
+        env_id = str(self.scenario.env_id)
+        entry = self.zoo[env_id] if env_id in self.zoo else load_hyperparams(self.algo, env_id)
+        return int(float(entry.get("n_timesteps", 0)))
+
+    def as_config(self) -> dict[str, Any]:
+        """Plain data for a trial config (the zoo as JSON text: env ids hold a "/", which Tune's
+        search algorithms read as a nesting delimiter)."""
+        return {
+            "entry": self.entry,
+            "algo": self.algo,
+            "seed": self.seed,
+            "scenario": self.scenario.to_dict(),
+            "timesteps": self.timesteps,
+            "zoo": json.dumps(self.zoo, sort_keys=True),
+            "suite": self.suite,
+            "role": self.role,
+            "evaluate_on": [s.to_dict() for s in self.evaluate_on] or None,
+            **({} if self.eval_freq is None else {"eval_freq": self.eval_freq}),
+        }
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One entry of a study's ``entries``: algorithms x seeds x training scenarios, with its budget."""
+
+    name: str
+    algos: tuple[str, ...]
+    seeds: tuple[int, ...]
+    #: the training scenarios (a suite's ``train:`` section for generalists)
+    scenarios: tuple[Scenario, ...]
+    timesteps: Timesteps = None
+    suite: str | None = None
+    #: True: each policy is evaluated on every scenario of ``evaluate_on`` (it fits), as ``compare --suite``
+    generalist: bool = False
+    evaluate_on: tuple[Scenario, ...] = ()
+    #: zoo entries by algo, then env id
+    zoo: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
+
+    def trials(self) -> list[TrialSpec]:
+        """Its trainings, scenario-major: every algo and seed of the first scenario, then the next."""
+        role = "generalist" if self.generalist else "specialist"
+        return [
+            TrialSpec(
+                self.name,
+                algo,
+                seed,
+                sc,
+                frames_of(self.timesteps, algo),
+                self.zoo.get(algo, {}),
+                self.suite,
+                role,
+                self.evaluate_on if self.generalist else (),
+            )
+            for sc in self.scenarios
+            for algo in self.algos
+            for seed in self.seeds
+        ]
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "algos": list(self.algos),
+            "seeds": list(self.seeds),
+            "scenarios": [s.to_dict() for s in self.scenarios],
+            "timesteps": self.timesteps,
+            "suite": self.suite,
+            "generalist": self.generalist,
+            "evaluate_on": [s.to_dict() for s in self.evaluate_on],
+            "zoo": self.zoo,
+        }
 
 
 @dataclass(frozen=True)
 class Study:
-    """A parsed study file (see the module docstring and README "Sweeps on Ray")."""
+    """A parsed study file (see the module docstring and README "Sweeps on Ray"): scenarios x
+    algos x seeds, or a list of :class:`Entry` (each with its scenarios, algos, seeds, budget)."""
 
     name: str
     scenarios: tuple[Scenario, ...]
     algos: tuple[str, ...] = ("ppo",)
     seeds: tuple[int, ...] = (0,)
-    timesteps: int | None = None
+    timesteps: Timesteps = None
     n_envs: int | None = None
-    eval_freq: int | None = None
+    eval_freq: Timesteps = None
     eval_episodes: int | None = None
     #: zoo entries by algo, then env id (from the study's ``hyperparams`` file or mapping); empty: packaged files
     zoo: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
@@ -145,20 +279,43 @@ class Study:
     search: SearchSpec | None = None
     evaluate: EvaluateSpec | None = None
     suite: str | None = None
+    entries: tuple[Entry, ...] = ()
+    #: training frames per second of one trial by algo (the estimate's; default :data:`FRAMES_PER_S`)
+    frames_per_s: dict[str, float] = field(default_factory=dict)
+
+    def trials(self) -> list[TrialSpec]:
+        """Every training of the study, before the grid (a search varies the one training)."""
+        entries = self.entries or (
+            Entry(
+                self.suite or self.name,
+                self.algos,
+                self.seeds,
+                self.scenarios,
+                self.timesteps,
+                self.suite,
+                zoo=self.zoo,
+            ),
+        )
+        trials = [t for e in entries for t in e.trials()]
+        if isinstance(self.eval_freq, dict):  # a period per algorithm
+            trials = [replace(t, eval_freq=self.eval_freq.get(t.algo)) for t in trials]
+        return trials
+
+    @property
+    def n_grid(self) -> int:
+        """Combinations of the grid's values (1 without a grid)."""
+        return math.prod(len(v) for v in self.grid.values())
 
     @property
     def n_trials(self) -> int:
         """Trials of a grid study (a search runs ``search.num_samples``)."""
         if self.search is not None:
             return self.search.num_samples
-        n = len(self.scenarios) * len(self.algos) * len(self.seeds)
-        for values in self.grid.values():
-            n *= len(values)
-        return n
+        return len(self.trials()) * self.n_grid
 
     def as_dict(self) -> dict[str, Any]:
         """Plain data (scenarios as :meth:`Scenario.to_dict`)."""
-        return {
+        out: dict[str, Any] = {
             "name": self.name,
             "scenarios": [s.to_dict() for s in self.scenarios],
             "suite": self.suite,
@@ -173,6 +330,12 @@ class Study:
             "search": None if self.search is None else {**self.search.__dict__},
             "evaluate": None if self.evaluate is None else self.evaluate.as_dict(),
         }
+        # the later keys only where used: the study.json of an earlier sweep still matches on resume
+        if self.entries:
+            out["entries"] = [e.as_dict() for e in self.entries]
+        if self.frames_per_s:
+            out["frames_per_s"] = dict(self.frames_per_s)
+        return out
 
 
 def _int(data: Mapping[str, Any], key: str, where: str, minimum: int = 1) -> int | None:
@@ -194,7 +357,10 @@ def _unknown(data: Mapping[str, Any], allowed: Sequence[str], where: str) -> Non
 
 def _scenario(entry: Any, where: str) -> Scenario:
     if isinstance(entry, str):
-        return Scenario.from_env_id(entry)
+        try:
+            return Scenario.from_env_id(entry)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{where}: {exc}") from None
     if isinstance(entry, Mapping):
         try:
             return Scenario.from_dict(entry)
@@ -295,6 +461,8 @@ def _evaluate(data: Any, where: str) -> EvaluateSpec | None:
         episode_duration=None if data.get("episode_duration") is None else float(data["episode_duration"]),
         transient=None if data.get("transient") is None else float(data["transient"]),
         quick=bool(data.get("quick", True)),
+        optimum=bool(data.get("optimum", False)),
+        shared_cache=bool(data.get("shared_cache", False)),
     )
 
 
@@ -302,6 +470,151 @@ def _at(lines: Mapping[Any, int] | None, *keys: Any) -> str:
     """``, line N`` of the entry ``keys`` of a study file, where known (else empty)."""
     line = (lines or {}).get(keys)
     return "" if line is None else f", line {line}"
+
+
+def _suite_scenarios(ref: str, base: Path | None) -> Any:
+    """The suite named ``ref`` (a packaged name, or a file relative to the study's folder)."""
+    from ..eval.suites import load_suite
+
+    if base is not None and not Path(ref).is_absolute() and (base / ref).is_file():
+        ref = str(base / ref)
+    return load_suite(ref)
+
+
+def _scenario_list(data: Mapping[str, Any], source: str, base: Path | None, lines: Any, at: tuple = ()) -> tuple:
+    """``(scenarios, suite name)`` of a study or entry that gives ``scenarios`` or ``suite``."""
+    if "suite" in data:
+        loaded = _suite_scenarios(str(data["suite"]), base)
+        _registered(loaded.scenarios, source, "scenarios")
+        return tuple(loaded.scenarios), loaded.name
+    entries = data["scenarios"]
+    key = f"{at[0]}[{at[1]}].scenarios" if at else "scenarios"
+    if not isinstance(entries, list) or not entries:
+        raise ValueError(f"{source}: {key} must be a non-empty list")
+    scenarios = tuple(
+        _scenario(e, f"{source}{_at(lines, *at, 'scenarios', i)}: {key}[{i}]") for i, e in enumerate(entries)
+    )
+    _registered(scenarios, source, key)
+    return scenarios, None
+
+
+def _registered(scenarios: Sequence[Scenario], source: str, key: str) -> None:
+    for i, sc in enumerate(scenarios):
+        if sc.env_id is None:
+            raise ValueError(f"{source}: {key}[{i}] must come from a registered env id")
+
+
+def _check_algo(name: str, where: str) -> None:
+    try:
+        check_algo(name)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
+
+
+def _algos(value: Any, where: str) -> tuple[str, ...]:
+    algos = [value] if isinstance(value, str) else value
+    if not isinstance(algos, list) or not algos:
+        raise ValueError(f"{where}: algos must be a non-empty list")
+    for a in algos:
+        _check_algo(str(a), f"{where}: algos")
+    return tuple(str(a) for a in algos)
+
+
+def _seeds(value: Any, where: str) -> tuple[int, ...]:
+    seeds = [value] if isinstance(value, int) and not isinstance(value, bool) else value
+    if (
+        not isinstance(seeds, list)
+        or not seeds
+        or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds)
+    ):
+        raise ValueError(f"{where}: seeds must be a list of integers >= 0")
+    return tuple(int(s) for s in seeds)
+
+
+def _timesteps(data: Mapping[str, Any], where: str, key: str = "timesteps") -> Timesteps:
+    """``timesteps`` (or ``eval_freq``): frames per trial, or ``{algo: frames}`` (an algo left
+    out: its zoo entry's n_timesteps, or the default evaluation period)."""
+    value = data.get(key)
+    if not isinstance(value, Mapping):
+        return _int(data, key, where)
+    out: dict[str, int] = {}
+    for algo in value:
+        _check_algo(str(algo), f"{where}: {key}")
+        frames = _int(value, algo, f"{where}: {key}")
+        if frames is not None:
+            out[str(algo)] = frames
+    return out
+
+
+def _frames_per_s(value: Any, where: str) -> dict[str, float]:
+    if not value:
+        return {}
+    out = {}
+    for algo, rate in value.items():
+        _check_algo(str(algo), f"{where}: frames_per_s")
+        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not rate > 0:
+            raise ValueError(f"{where}: frames_per_s.{algo} must be a number > 0, got {rate!r}")
+        out[str(algo)] = float(rate)
+    return out
+
+
+def _suite_entry(suite_ref: str, algos: Sequence[str], base: Path | None, where: str) -> dict[str, Any]:
+    """What ``compare --suite`` trains for each algo (:func:`~.suite_compare.suite_training_configs`,
+    the one code that decides it): its training scenarios, the zoo entry of each (the suite's
+    hyperparameter file where it names one, else the packaged one), and whether they are generalists."""
+    from .suite_compare import suite_training_configs
+
+    suite = _suite_scenarios(suite_ref, base)
+    scenarios: tuple[Scenario, ...] = ()
+    zoo: dict[str, dict[str, dict[str, Any]]] = {}
+    for algo in algos:
+        try:
+            configs = suite_training_configs(suite, algo)
+        except (ValueError, FileNotFoundError) as exc:
+            raise ValueError(f"{where}: {exc}") from None
+        scenarios = tuple(c.scenario for c in configs)
+        zoo[algo] = {str(c.scenario.env_id): zoo_entry(c) for c in configs}
+    return {
+        "scenarios": scenarios,
+        "suite": suite.name,
+        "generalist": not suite.train_each,
+        "evaluate_on": tuple(suite.scenarios),
+        "zoo": zoo,
+    }
+
+
+def _entry(data: Any, i: int, study: Mapping[str, Any], source: str, base: Path | None, lines: Any) -> Entry:
+    """``entries[i]`` of a study file (algos, seeds and timesteps default to the study's)."""
+    where = f"{source}{_at(lines, 'entries', i)}: entries[{i}]"
+    if not isinstance(data, Mapping):
+        raise ValueError(f"{where} must be a mapping with scenarios or suite")
+    _unknown(data, ENTRY_KEYS, where)
+    if ("scenarios" in data) == ("suite" in data):
+        raise ValueError(f"{where}: give scenarios or suite, one of them")
+    train = str(data.get("train", "specialists"))
+    if train not in ENTRY_TRAIN:
+        raise ValueError(f"{where}: train must be one of {', '.join(ENTRY_TRAIN)}, got {train!r}")
+    if train == "suite" and "suite" not in data:
+        raise ValueError(f"{where}: train: suite trains a suite's train: section and needs suite")
+    algos = _algos(data.get("algos", study.get("algos", ["ppo"])), where)
+    seeds = _seeds(data.get("seeds", study.get("seeds", [0])), where)
+    timesteps = _timesteps(data, where) if "timesteps" in data else _timesteps(study, source)
+    if train == "suite":
+        parts = _suite_entry(str(data["suite"]), algos, base, where)
+    else:
+        scenarios, suite = _scenario_list(data, source, base, lines, ("entries", i))
+        parts = {"scenarios": scenarios, "suite": suite, "zoo": _zoo(study.get("hyperparams"), algos, base, source)}
+    name = str(data.get("name") or parts["suite"] or f"entry{i}")
+    if not name.replace("-", "").replace("_", "").replace(".", "").isalnum():
+        raise ValueError(f"{where}: name must be letters, digits, '-', '_' or '.', got {name!r}")
+    return Entry(name=name, algos=algos, seeds=seeds, timesteps=timesteps, **parts)
+
+
+def _entries(data: Mapping[str, Any], source: str, base: Path | None, lines: Any) -> tuple[Entry, ...]:
+    value = data["entries"]
+    if not isinstance(value, list) or not value:
+        raise ValueError(f"{source}: entries must be a non-empty list")
+    return tuple(_entry(e, i, data, source, base, lines) for i, e in enumerate(value))
 
 
 def study_from_dict(
@@ -313,74 +626,45 @@ def study_from_dict(
     name = str(data.get("name") or (Path(source).stem if source != "<dict>" else "study"))
     if not name.replace("-", "").replace("_", "").replace(".", "").isalnum():
         raise ValueError(f"{source}: name must be letters, digits, '-', '_' or '.', got {name!r}")
-    if ("scenarios" in data) == ("suite" in data):
+    if sum(k in data for k in ("scenarios", "suite", "entries")) != 1:
         raise ValueError(
-            f"{source}: give scenarios (env ids or Scenario dicts) or suite (a suite name or file), one of them"
+            f"{source}: give scenarios (env ids or Scenario dicts), suite (a suite name or file) or entries, one of them"
         )
-    suite = None
-    if "suite" in data:
-        from ..eval.suites import load_suite
-
-        suite_ref = str(data["suite"])
-        if base is not None and not Path(suite_ref).is_absolute() and (base / suite_ref).is_file():
-            suite_ref = str(base / suite_ref)
-        loaded = load_suite(suite_ref)
-        scenarios = tuple(loaded.scenarios)
-        suite = loaded.name
-    else:
-        entries = data["scenarios"]
-        if not isinstance(entries, list) or not entries:
-            raise ValueError(f"{source}: scenarios must be a non-empty list")
-        scenarios = tuple(
-            _scenario(e, f"{source}{_at(lines, 'scenarios', i)}: scenarios[{i}]") for i, e in enumerate(entries)
-        )
-    for i, sc in enumerate(scenarios):
-        if sc.env_id is None:
-            raise ValueError(f"{source}: scenarios[{i}] must come from a registered env id")
-    algos = data.get("algos", ["ppo"])
-    if isinstance(algos, str):
-        algos = [algos]
-    if not isinstance(algos, list) or not algos:
-        raise ValueError(f"{source}: algos must be a non-empty list")
-    for a in algos:
-        check_algo(str(a))
-    seeds = data.get("seeds", [0])
-    if isinstance(seeds, int):
-        seeds = [seeds]
-    if (
-        not isinstance(seeds, list)
-        or not seeds
-        or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds)
-    ):
-        raise ValueError(f"{source}: seeds must be a list of integers >= 0")
+    entries = _entries(data, source, base, lines) if "entries" in data else ()
+    scenarios, suite = (entries[0].scenarios, None) if entries else _scenario_list(data, source, base, lines)
+    algos = _algos(data.get("algos", ["ppo"]), source)
+    seeds = _seeds(data.get("seeds", [0]), source)
     grid = data.get("grid") or {}
     if not isinstance(grid, Mapping) or not all(isinstance(v, list) and v for v in grid.values()):
         raise ValueError(f"{source}: grid must map hyperparameters to non-empty lists of values")
-    for a in algos:
-        check_hyperparameter_names(str(a), [str(k) for k in grid], f"{source}: grid")
+    for a in sorted({a for e in entries for a in e.algos} | set(algos)):
+        check_hyperparameter_names(a, [str(k) for k in grid], f"{source}: grid")
     search = None if data.get("search") is None else _search(data["search"], source)
-    if search is not None:
-        if grid:
-            raise ValueError(f"{source}: give a grid or a search, not both")
-        if len(scenarios) != 1 or len(algos) != 1 or len(seeds) != 1:
-            raise ValueError(
-                f"{source}: a search tunes one scenario, one algo and one seed (it has {len(scenarios)}, {len(algos)}, {len(seeds)})"
-            )
-    return Study(
+    study = Study(
         name=name,
         scenarios=scenarios,
-        algos=tuple(str(a) for a in algos),
-        seeds=tuple(int(s) for s in seeds),
-        timesteps=_int(data, "timesteps", source),
+        algos=algos,
+        seeds=seeds,
+        timesteps=_timesteps(data, source),
         n_envs=_int(data, "n_envs", source),
-        eval_freq=_int(data, "eval_freq", source),
+        eval_freq=_timesteps(data, source, "eval_freq"),
         eval_episodes=_int(data, "eval_episodes", source),
-        zoo=_zoo(data.get("hyperparams"), [str(a) for a in algos], base, source),
+        zoo=_zoo(data.get("hyperparams"), list(algos), base, source),
         grid={str(k): list(v) for k, v in grid.items()},
         search=search,
         evaluate=_evaluate(data.get("evaluate"), source),
         suite=suite,
+        entries=entries,
+        frames_per_s=_frames_per_s(data.get("frames_per_s"), source),
     )
+    if search is not None:
+        if grid:
+            raise ValueError(f"{source}: give a grid or a search, not both")
+        if len(study.trials()) != 1:
+            raise ValueError(
+                f"{source}: a search tunes one scenario, one algo and one seed (it has {len(scenarios)}, {len(algos)}, {len(seeds)})"
+            )
+    return study
 
 
 #: The zoo keys a grid may set besides the algorithm's constructor arguments.
@@ -422,14 +706,116 @@ def check_hyperparameter_names(algo: str, names: Sequence[str], where: str) -> N
         )
 
 
+def packaged_study(name: str) -> Path | None:
+    """The study shipped as ``train/studies/<name>.yml`` (``benchmark``), None if there is none."""
+    from importlib import resources
+
+    if not name or "/" in name or "\\" in name or name.endswith((".yml", ".yaml", ".json")):
+        return None
+    path = Path(str(resources.files("frictiongym.train").joinpath("studies").joinpath(f"{name}.yml")))
+    return path if path.is_file() else None
+
+
 def load_study(path: str | Path) -> Study:
-    """The study of a YAML file (relative ``hyperparams``/``suite`` paths resolve against its folder)."""
+    """The study of a YAML file (relative ``hyperparams``/``suite`` paths resolve against its
+    folder), or the name of a packaged study (:func:`packaged_study`) where no such file exists."""
     p = Path(path)
+    if not p.is_file() and packaged_study(str(path)) is not None:
+        p = packaged_study(str(path)) or p
     if not p.is_file():
         raise ValueError(f"study file {str(p)!r} does not exist")
     # the one config loader: keys and types checked, errors with file, line and key
     file = load_config(p, STUDY_FILE)
     return study_from_dict(file.data, str(p), p.parent, file.lines)
+
+
+# ---------------------------------------------------------------------- the plan (--dry-run)
+@dataclass(frozen=True)
+class PlannedTrial:
+    """One trial as ``--dry-run`` lists it: what it trains and the seconds the estimate gives it."""
+
+    entry: str
+    algo: str
+    seed: int
+    scenario: str
+    role: str
+    frames: int
+    evaluated: int  # scenarios it is evaluated on (0: the study does not evaluate)
+    seconds: float
+
+
+def plan_study(study: Study) -> list[PlannedTrial]:
+    """Every trial of ``study`` (each training once per grid combination) with its estimated
+    seconds on one core: frames over the algo's rate (:data:`FRAMES_PER_S` or the study's
+    ``frames_per_s``), plus :data:`EVAL_S_PER_SCENARIO` per evaluated scenario."""
+    rates = {**FRAMES_PER_S, **study.frames_per_s}
+    repeat = study.search.num_samples if study.search is not None else study.n_grid
+    shared = study.evaluate is not None and study.evaluate.shared_cache
+    seen: set[str] = set()
+    out = []
+    for t in study.trials():
+        evaluated = [] if study.evaluate is None else [sc.key for sc in t.evaluate_on or (t.scenario,)]
+        new = [k for k in evaluated if k not in seen] if shared else evaluated
+        seen.update(evaluated)
+        seconds = t.frames / rates[t.algo] + len(evaluated) * EVAL_S_PER_SCENARIO
+        row = PlannedTrial(t.entry, t.algo, t.seed, t.scenario.label, t.role, t.frames, len(evaluated), seconds)
+        first = replace(row, seconds=seconds + len(new) * REFERENCE_S_PER_SCENARIO)
+        out += [first] + [row if shared else first] * (repeat - 1)
+    return out
+
+
+def estimate_wall_s(seconds: Sequence[float], workers: int) -> float:
+    """The wall time of trials of ``seconds`` run in order on ``workers`` (one trial per worker,
+    the next trial on the first worker free: Tune's order of a grid)."""
+    import heapq
+
+    free = [0.0] * max(1, workers)
+    for s in seconds:
+        heapq.heappush(free, heapq.heappop(free) + s)
+    return max(free)
+
+
+def format_plan(study: Study, workers: int = 2) -> str:
+    """The ``--dry-run`` text: a line per (entry, algo, role, frames) group of trials, the totals
+    and the estimated wall time on ``workers`` cores."""
+    rows = plan_study(study)
+    groups: dict[tuple[str, str, str, int], list[PlannedTrial]] = {}
+    for r in rows:
+        groups.setdefault((r.entry, r.algo, r.role, r.frames), []).append(r)
+    lines = [
+        f"study {study.name}: {len(rows)} trials",
+        f"{'entry':<18} {'algo':<9} {'role':<11} {'trials':>6} {'seeds':<10} {'frames/trial':>12} "
+        f"{'frames/s':>8} {'core-h':>7}  scenarios",
+    ]
+    rates = {**FRAMES_PER_S, **study.frames_per_s}
+    for (entry, algo, role, frames), group in groups.items():
+        seeds = sorted({r.seed for r in group})
+        seed_text = (
+            f"{seeds[0]}-{seeds[-1]}" if seeds == list(range(seeds[0], seeds[-1] + 1)) else ",".join(map(str, seeds))
+        )
+        scenarios = list(dict.fromkeys(r.scenario for r in group))
+        if role == "generalist":  # their training scenarios are randomized: long labels
+            scenarios = [f"{len(scenarios)} training scenarios, each evaluated on {group[0].evaluated} scenarios"]
+        lines.append(
+            f"{entry:<18} {algo:<9} {role:<11} {len(group):>6} {seed_text:<10} {frames:>12,} {rates[algo]:>8,.0f} "
+            f"{sum(r.seconds for r in group) / 3600:>7.2f}  {', '.join(scenarios)}"
+        )
+    total = sum(r.seconds for r in rows)
+    wall = estimate_wall_s([r.seconds for r in rows], workers)
+    lines += [
+        f"total: {sum(r.frames for r in rows):,} frames, {total / 3600:.2f} core-hours; estimated wall time on "
+        f"{workers} cores (one trial each): {wall / 3600:.2f} h",
+        "(training at the frames/s above, one core per trial"
+        + (
+            f"; plus {EVAL_S_PER_SCENARIO:.0f} s per evaluated scenario and trial and {REFERENCE_S_PER_SCENARIO:.0f} s "
+            f"for the references of each scenario ({'once: shared cache' if study.evaluate.shared_cache else 'per trial'}"
+            ", allowances)"
+            if study.evaluate is not None
+            else ""
+        )
+        + "; a machine shared with other jobs is slower)",
+    ]
+    return "\n".join(lines)
 
 
 # ---------------------------------------------------------------------- one trial
@@ -533,7 +919,7 @@ def run_trial(config: dict[str, Any]) -> None:
 def _evaluate_trial(config: Mapping[str, Any], spec: Mapping[str, Any], run_path: Path, folder: Path) -> dict[str, Any]:
     """``evaluate`` the trial's model and the baselines on its scenario; the result is pickled
     to ``eval_result.pkl`` (merged by the driver) and written to ``eval/``."""
-    from ..agents.cache import TuningCache
+    from ..agents.cache import TuningCache, user_cache_dir
     from ..eval.defaults import DEFAULT_EPISODE_DURATION, DEFAULT_TRANSIENT
     from ..eval.evaluate import EvalSettings
     from .experiment import evaluate_agents, write_evaluation
@@ -544,15 +930,25 @@ def _evaluate_trial(config: Mapping[str, Any], spec: Mapping[str, Any], run_path
         episode_duration=float(spec.get("episode_duration") or DEFAULT_EPISODE_DURATION),
         transient=float(spec.get("transient") or DEFAULT_TRANSIENT),
         quick=bool(spec.get("quick", True)),
+        optimum=bool(spec.get("optimum", False)),
     )
-    agents = [f"{config['algo']}:{run_path}", *spec["agents"]]
-    scenarios = [Scenario.from_dict(config["scenario"])]
+    trained_spec = f"{config['algo']}:{run_path}"
+    # a generalist on every scenario of its suite (those it cannot act in are skipped), a specialist on its own
+    scenarios = [Scenario.from_dict(s) for s in config.get("evaluate_on") or [config["scenario"]]]
     trained_config = TrainConfig.from_yaml(run_path / "config.yaml")
-    result = evaluate_agents(agents, scenarios, settings, trained_config, TuningCache(folder / "cache"), quiet=True)
+    cache = TuningCache(user_cache_dir() if spec.get("shared_cache") else folder / "cache")
+    result = evaluate_agents([trained_spec, *spec["agents"]], scenarios, settings, trained_config, cache, quiet=True)
+    for sc in result.scenarios:  # the trained model by the run folder's name, not this worker's path
+        for agent in sc.agents:
+            if agent.agent == trained_spec:
+                agent.agent = f"{config['algo']}:{RUN_NAME}"
     (folder / "eval_result.pkl").write_bytes(pickle.dumps(result))
     write_evaluation(result, folder / "eval", figures=False)
-    trained = result.scenarios[0].agents[0]
-    return {"eval_score_w": trained.power.mean, "eval_ratio_best_constant": trained.ratio_best_constant.mean}
+    trained = [a for sc in result.scenarios for a in sc.agents if a.agent == f"{config['algo']}:{RUN_NAME}"]
+    return {
+        "eval_score_w": sum(a.power.mean for a in trained) / len(trained),
+        "eval_ratio_best_constant": sum(a.ratio_best_constant.mean for a in trained) / len(trained),
+    }
 
 
 # ---------------------------------------------------------------------- the Tune experiment
@@ -583,26 +979,38 @@ def param_space(study: Study) -> dict[str, Any]:
         overrides = {k: axis(v) for k, v in study.grid.items()}
     # the zoo entries of one algo go with it: a grid over algos carries (algo, entries) pairs
     space: dict[str, Any] = {
-        "scenario": axis([s.to_dict() for s in study.scenarios]),
-        "algo": axis(list(study.algos)),
-        "seed": axis(list(study.seeds)),
+        # one axis of the trainings (TrialSpec.as_config), the grid's values across it
+        "trial": axis([t.as_config() for t in study.trials()]),
         "overrides": overrides,
-        # JSON text: env ids hold a "/", which Tune's search algorithms read as a nesting delimiter
-        "zoo_by_algo": json.dumps(study.zoo, sort_keys=True),
-        "timesteps": study.timesteps,
         "n_envs": study.n_envs,
-        "eval_freq": study.eval_freq,
+        "eval_freq": None if isinstance(study.eval_freq, dict) else study.eval_freq,
         "eval_episodes": study.eval_episodes,
         "evaluate": None if study.evaluate is None else study.evaluate.as_dict(),
     }
     return space
 
 
+def trial_settings(config: Mapping[str, Any]) -> dict[str, Any]:
+    """A trial's config with its training (``trial``) flattened into it and its zoo entries read
+    (a trial of a sweep started before 0.3 carries ``scenario``, ``algo`` ... and ``zoo_by_algo``)."""
+    cfg = {k: v for k, v in config.items() if k != "trial"}
+    cfg.update(config.get("trial") or {})
+    if "zoo_by_algo" in cfg:
+        cfg["zoo"] = json.loads(cfg.pop("zoo_by_algo") or "{}").get(cfg["algo"], {})
+    elif isinstance(cfg.get("zoo"), str):
+        cfg["zoo"] = json.loads(cfg["zoo"])
+    return cfg
+
+
 def _trainable(config: dict[str, Any]) -> None:
-    """:func:`run_trial` with the trial's algo picking its zoo entries."""
-    cfg = dict(config)
-    cfg["zoo"] = json.loads(cfg.pop("zoo_by_algo", None) or "{}").get(cfg["algo"], {})
-    run_trial(cfg)
+    """:func:`run_trial` of the trial's settings."""
+    run_trial(trial_settings(config))
+
+
+def trial_dirname(trial: Any) -> str:
+    """A trial's folder: ``<trial id>_<entry>_<algo>_s<seed>`` (Tune's default spells out the config)."""
+    spec = trial_settings(trial.config)
+    return f"{trial.trial_id}_{spec.get('entry') or 'trial'}_{spec.get('algo')}_s{spec.get('seed')}"
 
 
 def _scheduler(study: Study, eval_freq: int) -> Any:
@@ -611,7 +1019,7 @@ def _scheduler(study: Study, eval_freq: int) -> Any:
     assert study.search is not None
     grace = study.search.grace_period or 2 * eval_freq
     if study.search.scheduler == "asha":
-        max_t = study.timesteps or 10**9
+        max_t = max((t.timesteps or 0 for t in study.trials()), default=0) or 10**9
         return ASHAScheduler(time_attr="timesteps", max_t=max_t, grace_period=min(grace, max_t), reduction_factor=2)
     if study.search.scheduler == "median":
         return MedianStoppingRule(time_attr="timesteps", grace_period=grace, min_samples_required=2)
@@ -718,7 +1126,7 @@ def _new_tuner(study: Study, storage_path: Path, trainable: Any, verbose: int) -
         from ray.tune.search.optuna import OptunaSearch
 
         search_alg = OptunaSearch(seed=study.search.seed)
-        scheduler = _scheduler(study, study.eval_freq or 50_000)
+        scheduler = _scheduler(study, frames_of(study.eval_freq, study.algos[0]) or 50_000)
         num_samples = study.search.num_samples
     return tune.Tuner(
         trainable,
@@ -729,6 +1137,7 @@ def _new_tuner(study: Study, storage_path: Path, trainable: Any, verbose: int) -
             search_alg=search_alg,
             scheduler=scheduler,
             num_samples=num_samples,
+            trial_dirname_creator=trial_dirname,
             # one worker process per core for all its trials: torch, SB3 and the numba
             # kernels are loaded once, not once per trial (~10 s each on a busy machine)
             reuse_actors=True,
@@ -798,7 +1207,7 @@ def _trial_row(result: Any, experiment: Path, state: str | None = None) -> dict[
     """One row of trials.csv. ``status``: finished (trained to the end), stopped (ended early by
     the scheduler), error, or unfinished (pending or running when the sweep was interrupted)."""
     metrics: dict[str, Any] = dict(result.metrics or {})
-    config = dict(result.config or {})
+    config = trial_settings(result.config or {})
     trial_path = Path(result.path)
     scenario = Scenario.from_dict(config["scenario"]) if "scenario" in config else None
     if result.error is not None or state == "ERROR":
@@ -813,6 +1222,9 @@ def _trial_row(result: Any, experiment: Path, state: str | None = None) -> dict[
     return {
         "trial_id": str(metrics.get("trial_id", trial_path.name)),
         "status": status,
+        "entry": config.get("entry") or "",
+        "suite": config.get("suite") or "",
+        "role": config.get("role") or "specialist",
         "algo": config.get("algo"),
         "seed": config.get("seed"),
         "scenario": scenario.label if scenario is not None else "",
@@ -872,9 +1284,10 @@ def merge_evaluations(parts: list[tuple[str, Any]]) -> Any:
                 order.append(key)
             target = merged[key]
             names = {a.agent for a in target.agents}
-            for i, agent in enumerate(sc.agents):
-                if i == 0:  # the trained model (its spec names the worker's local run folder)
-                    agent.agent = f"{agent.agent.split(':')[0]}[{trial_id}]"
+            for agent in sc.agents:
+                algo, _, where = agent.agent.partition(":")
+                if where == RUN_NAME or where.endswith(f"/{RUN_NAME}"):  # the trained model (before 0.3: its path)
+                    agent.agent = f"{algo}[{trial_id}]"
                 if agent.agent not in names:
                     target.agents.append(agent)
                     names.add(agent.agent)

@@ -43,6 +43,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="CPUs of the in-process Ray, one trial each (default: all cores)",
     )
     p.add_argument("--quiet", action="store_true", help="no Tune progress table")
+    p.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="print the trials (entry, algorithm, seeds, frames) and the estimated wall time on --workers cores "
+        "(default 2), then exit: nothing is trained and Ray is not needed",
+    )
     p.set_defaults(func=run)
 
 
@@ -50,12 +56,17 @@ def run(args: argparse.Namespace) -> int:
     from ...train.sweep import MissingRay, load_study, require_ray, run_study
 
     study = load_study(args.study)
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    if args.dry_run:
+        from ...train.sweep import format_plan
+
+        print(format_plan(study, workers=args.workers or 2))
+        return 0
     try:
         require_ray(optuna=True)
     except MissingRay as exc:
         raise ValueError(str(exc)) from None  # one line, exit 2 (cli.main)
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers must be >= 1, got {args.workers}")
     if args.workers is not None and args.address is not None:
         raise ValueError("--workers sizes the in-process Ray; a cluster (--address) brings its own CPUs")
     result = run_study(
