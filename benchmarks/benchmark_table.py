@@ -8,7 +8,11 @@ each one training seed: ``ROOT/summary.json`` (frames, wall time, the trained po
 ``ROOT/eval/results.json`` (per scenario: every agent's measured score ``score_w.mean`` over
 the evaluation episodes, the best constant ``best_constant.power``, the best known programme
 ``best_known.power``, the classical laws' scores). The seed is read from the training
-configs ``ROOT/train/*/config.yaml``.
+configs ``ROOT/train/*/config.yaml``. And the experiment folders of ``frictiongym sweep``
+(``train/studies/benchmark.yml``): ``ROOT/sweep.json`` (every trial: its entry's suite, algo,
+seed, frames, wall time, status) and the merged ``ROOT/results.json`` (each trained model as
+agent ``<algo>[<trial id>]``); the finished trials of one (algo, suite, seed) form one run,
+the others are missing (a sweep in progress gives the table of what is complete).
 
 For every (algorithm, suite) the per-seed, per-scenario scores form a (seeds, scenarios) matrix
 of score / best constant and of score / best known; :mod:`frictiongym.eval.intervals` gives
@@ -50,6 +54,7 @@ EXPECTED = (
     ("ppo", "nominal"),
     ("ppo", "frequency"),
     ("ppo", "broadband"),
+    ("ppo_lstm", "nominal"),
     ("ppo_lstm", "frequency"),
     ("ppo_lstm", "broadband"),
     ("sac", "nominal"),
@@ -81,6 +86,8 @@ class Run:
     frames: int
     wall_s: float
     train_dirs: list[Path] = field(default_factory=list)
+    #: the learning curve's name of a training folder (default: the folder's name)
+    train_names: dict[str, str] = field(default_factory=dict)
 
 
 # ---------------------------------------------------------------------------- reading
@@ -129,22 +136,56 @@ def read_root(root: Path) -> list[Run]:
         run.train_dirs = sorted(p.parent for p in (root / "train").glob("*/evaluations.csv"))
         for sc in results["scenarios"]:
             agent = next((a for a in sc["agents"] if a["agent"] == label), None)
-            if agent is None:
-                continue
-            name = str(sc["label"])
-            run.score[name] = float(agent["score_w"]["mean"])
-            run.best_constant[name] = float(sc["best_constant"]["power"])
-            known = sc.get("best_known") or sc.get("optimum")
-            run.best_known[name] = None if not known else float(known["power"])
-            run.best_classical[name] = _classical(sc)
+            if agent is not None:
+                _add_score(run, sc, agent)
         runs.append(run)
     return runs
 
 
+def _add_score(run: Run, sc: dict[str, Any], agent: dict[str, Any]) -> None:
+    """``agent``'s score on the scenario ``sc`` of a results.json, with its references."""
+    name = str(sc["label"])
+    run.score[name] = float(agent["score_w"]["mean"])
+    run.best_constant[name] = float(sc["best_constant"]["power"])
+    known = sc.get("best_known") or sc.get("optimum")
+    run.best_known[name] = None if not known else float(known["power"])
+    run.best_classical[name] = _classical(sc)
+
+
+def read_sweep(root: Path) -> list[Run]:
+    """The runs of a sweep's experiment folder: one per (algo, suite, seed) of its finished
+    trials, the suite being the trial's entry's (its name where it has none)."""
+    summary_path, results_path = root / "sweep.json", root / "results.json"
+    if not (summary_path.is_file() and results_path.is_file()):
+        return []
+    summary = json.loads(summary_path.read_text())
+    by_agent: dict[str, list[tuple[dict[str, Any], dict[str, Any]]]] = {}
+    for sc in json.loads(results_path.read_text())["scenarios"]:
+        for agent in sc["agents"]:
+            by_agent.setdefault(str(agent["agent"]), []).append((sc, agent))
+    runs: dict[tuple[str, str, int], Run] = {}
+    for t in summary["trials"]:
+        if t.get("status") != "finished":
+            continue
+        suite = str(t.get("suite") or t.get("entry") or summary["study"]["name"])
+        key = (str(t["algo"]), suite, int(t["seed"]))
+        run = runs.setdefault(key, Run(key[0], suite, key[2], root, {}, {}, {}, {}, 0, 0.0))
+        run.frames += int(t["timesteps"])
+        run.wall_s += float(t["wall_s"] or 0.0)
+        if t.get("run"):
+            run.train_dirs.append(root / t["run"])
+            run.train_names[str(root / t["run"])] = str(t["scenario"])
+        for sc, agent in by_agent.get(f"{t['algo']}[{t['trial_id']}]", []):
+            _add_score(run, sc, agent)
+    return list(runs.values())
+
+
 def read_runs(folders: Sequence[Path]) -> list[Run]:
-    """Every run under ``folders`` (each comparison folder found by its ``summary.json``)."""
+    """Every run under ``folders``: each comparison folder found by its ``summary.json``, each
+    sweep's experiment folder by its ``sweep.json``."""
     roots = sorted({p.parent for f in folders for p in Path(f).rglob("summary.json")})
-    return [run for root in roots for run in read_root(root)]
+    sweeps = sorted({p.parent for f in folders for p in Path(f).rglob("sweep.json")})
+    return [run for root in roots for run in read_root(root)] + [run for root in sweeps for run in read_sweep(root)]
 
 
 # ---------------------------------------------------------------------------- statistics
@@ -344,7 +385,7 @@ def draw_curves(folders: Sequence[Path], out: Path) -> list[Path]:
             for d in run.train_dirs:
                 c = _curve(d)
                 if c is not None:
-                    by_name.setdefault(d.name, []).append(c)
+                    by_name.setdefault(run.train_names.get(str(d), d.name), []).append(c)
         for name, curves in sorted(by_name.items()):
             file = out / f"learning_curve_{algo}_{suite}_{name}.png"
             paths.append(learning_curve_figure(curves, file, f"{algo} on {suite}: {name}"))

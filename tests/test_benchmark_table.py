@@ -110,3 +110,60 @@ def test_an_empty_folder_says_everything_is_missing(tmp_path: Path) -> None:
     assert table["entries"] == [] and len(table["missing"]) == len(table_script.EXPECTED)
     with pytest.raises(ValueError, match="curves"):
         table_script.learning_curve_figure([], tmp_path / "x.png", "none")
+
+
+def write_sweep(folder: Path) -> None:
+    """A sweep's experiment folder as ``frictiongym sweep`` writes it: the same scores as the two
+    compare seeds, one specialist trial per (seed, scenario), and an unfinished trial of seed 2."""
+    trials, scenarios = [], {}
+    for seed, scores in SCORES.items():
+        for label, score in scores.items():
+            trial_id = f"t{seed}{label[:5]}"
+            run = f"{trial_id}_nominal_ppo_s{seed}/run"
+            trials.append(
+                {
+                    "trial_id": trial_id,
+                    "status": "finished",
+                    "entry": "nominal",
+                    "suite": "nominal",
+                    "role": "specialist",
+                }
+                | {"algo": "ppo", "seed": seed, "scenario": label, "timesteps": 253952, "wall_s": 50.0, "run": run}
+            )
+            sc = scenarios.setdefault(
+                label,
+                {
+                    "label": label,
+                    "best_constant": {"power": BEST_CONSTANT[label]},
+                    "best_known": {"power": BEST_KNOWN[label]},
+                    "agents": [_agent("clipped-optimal", "clipped-optimal", CLASSICAL[label])],
+                },
+            )
+            sc["agents"].append(_agent(f"ppo[{trial_id}]", "ppo", score))
+            (folder / run).mkdir(parents=True)
+            (folder / run / "evaluations.csv").write_text(
+                "timesteps,wall_s,eval_s,score_mean_w\n0,1,1,10\n65536,2,1,30\n"
+            )
+    trials.append({"trial_id": "t2", "status": "unfinished", "entry": "nominal", "suite": "nominal", "algo": "ppo"})
+    (folder / "sweep.json").write_text(json.dumps({"study": {"name": "benchmark"}, "trials": trials}))
+    (folder / "results.json").write_text(json.dumps({"scenarios": list(scenarios.values())}))
+
+
+def test_a_sweep_folder_gives_the_same_table_as_compare_folders(results: Path, tmp_path: Path) -> None:
+    write_sweep(tmp_path / "sweeps" / "benchmark")
+    from_compare = table_script.build_table([results], reps=300)["entries"][0]
+    table = table_script.build_table([tmp_path / "sweeps"], reps=300)
+    (entry,) = table["entries"]
+    assert (entry["algorithm"], entry["suite"], entry["seeds"]) == ("ppo", "nominal", [0, 1])
+    for ref in ("best_known", "best_constant"):
+        assert entry[ref]["iqm"] == from_compare[ref]["iqm"]
+        assert entry[ref]["scores"] == from_compare[ref]["scores"]
+    assert entry["frames_per_seed"] == [2 * 253952, 2 * 253952]
+    assert entry["training_wall_s_total"] == pytest.approx(4 * 50.0)
+    assert "ppo on nominal: seeds 2, 3, 4 missing" in table["missing"]
+    pytest.importorskip("matplotlib")
+    paths = table_script.draw_curves([tmp_path / "sweeps"], tmp_path / "figures")
+    assert sorted(p.name for p in paths) == [
+        "learning_curve_ppo_nominal_ideal-80Hz.png",
+        "learning_curve_ppo_nominal_paper-80Hz.png",
+    ]

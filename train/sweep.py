@@ -58,13 +58,14 @@ ENTRY_TRAIN = ("specialists", "suite")
 #: measured on this project's 2-core machine (SAC about 0.7k, TD3 1.3k, RecurrentPPO 2.4k, PPO
 #: 10-25k: the slow end, the generalists' [256, 256] net); a study's ``frames_per_s`` overrides them.
 FRAMES_PER_S = {"ppo": 10_000.0, "ppo_lstm": 2_400.0, "sac": 700.0, "td3": 1_300.0}
-#: Seconds per evaluated scenario and trial that the estimate adds when the study evaluates
-#: (an allowance, not a measurement: the references of a scenario are computed once when the
-#: evaluation shares the tuning cache, and not counted).
+#: Seconds per evaluated scenario and trial that the estimate adds when the study evaluates: an
+#: allowance; the benchmark study's four baselines, 3 seeds x 2 episodes, took 6 s (ideal 80 Hz)
+#: and 4 s (the broadband tones) once their references were cached, on the 2-core machine at load 5.
 EVAL_S_PER_SCENARIO = 10.0
 #: Seconds the estimate adds for the references of each evaluated scenario (best constant, tuned
 #: classical laws, the best known programme with ``optimum``): once per scenario with
-#: ``shared_cache``, else once per trial (an allowance, not a measurement).
+#: ``shared_cache``, else once per trial. An allowance: 292 s (ideal 80 Hz) and 140 s (tones)
+#: measured there, cold cache.
 REFERENCE_S_PER_SCENARIO = 300.0
 SCHEDULERS = ("asha", "median", "none")
 #: Distributions of a search-space entry (``{loguniform: [lo, hi]}`` ...).

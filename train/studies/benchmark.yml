@@ -26,13 +26,15 @@
 #   td3       200k     -          100k        6.0M         1.28
 #   total                                    162.0M        13.55
 #
-# plus the evaluations: 10 s per evaluated scenario and trial (an allowance; 200 specialists x 1
-# + 20 generalists x 18 = 560, 1.56 core-hours) and the references of the 28 scenarios, computed
-# once each into the shared tuning cache (best constant, tuned classical laws, best known
-# programme: an allowance of 300 s each, 2.33 core-hours). Estimate (`--dry-run`, one trial per
-# core, trials in this order): 17.4 core-hours, 8.8 h of wall time on 2 cores; about 12 h on a
-# machine shared with other jobs. It runs in parts: Ctrl-C (or a crash) and the same command
-# resume it, every finished trial kept, an interrupted one resumed from its last checkpoint.
+# plus the evaluations: 10 s per evaluated scenario and trial (200 specialists x 1 + 20
+# generalists x 18 = 560, 1.56 core-hours; measured 4-6 s with a warm cache) and the references
+# of the 28 scenarios, computed once each into the shared tuning cache (best constant, tuned
+# classical laws, best known programme: 300 s each, 2.33 core-hours; measured 292 s for ideal
+# 80 Hz and 140 s for the tones, cold cache, load 5 on 2 cores). Estimate (`--dry-run`, one
+# trial per core, trials in this order): 17.4 core-hours, 8.7 h of wall time on 2 cores; the
+# rest of the 12 h is the margin for a machine shared with other jobs (the rates above are an
+# idle core's). It runs in parts: Ctrl-C (or a crash) and the same command resume it, every
+# finished trial kept, an interrupted one resumed from its last checkpoint.
 name: benchmark
 seeds: [0, 1, 2, 3, 4]
 entries:
