@@ -324,6 +324,12 @@ def test_per_entry_and_per_algorithm_budgets(tmp_path: Path) -> None:
         ("b", "ppo", 7, "ideal-80Hz", 2048, None),
         ("b", "ppo", 7, "paper-80Hz", 2048, None),
     ]
+    from frictiongym.train.sweep import FRAMES_PER_S, plan_study
+
+    expected = [4096 / FRAMES_PER_S["ppo"]] * 2 + [1024 / FRAMES_PER_S["sac"]]
+    assert [r.seconds for r in plan_study(study)][:3] == pytest.approx(expected)
+    faster = load_study(tiny_study(tmp_path, algos=["sac"], frames_per_s={"sac": 1024}, timesteps={"sac": 2048}))
+    assert [r.seconds for r in plan_study(faster)] == [2.0, 2.0]
     # a study of the earlier format: one trial per scenario x algo x seed, as before
     legacy = load_study(tiny_study(tmp_path))
     assert [(t.entry, t.seed, t.timesteps) for t in legacy.trials()] == [("tiny", 0, 2048), ("tiny", 1, 2048)]
@@ -344,6 +350,7 @@ def test_per_entry_and_per_algorithm_budgets(tmp_path: Path) -> None:
         ([{"scenarios": [IDEAL], "suite": "nominal"}], r"entries\[0\]: give scenarios or suite"),
         ([{"scenarios": ["nosuch-v0"]}], r"line \d+: entries\[0\]\.scenarios\[0\]"),
         ([], "entries must be a non-empty list"),
+        ([{"suite": "nosuch"}], r"entries\[0\]: suite: "),
     ],
 )
 def test_bad_entries_name_file_line_and_key(tmp_path: Path, entries: list, message: str) -> None:

@@ -1,7 +1,11 @@
 """Sweeps on Ray Tune: study files, one training per trial, Optuna search, results as ``eval``'s.
 
 A *study* (a YAML file, :func:`load_study`) is scenarios x algorithms x seeds x a
-hyperparameter grid, or an Optuna search space. :func:`run_study` runs every combination as a
+hyperparameter grid, or an Optuna search space; or a list of ``entries`` (:class:`Entry`), each
+with its scenarios or suite, algorithms, seeds and frame budget (per algorithm, rl-zoo3's manner),
+an entry with ``train: suite`` training what ``frictiongym compare --suite`` trains (the suite's
+generalists, evaluated on its scenarios). :func:`format_plan` is ``--dry-run``'s trial list and
+wall-time estimate. :func:`run_study` runs every combination as a
 Ray Tune trial; a trial is one :func:`frictiongym.train.trainer.train` call (its held-out
 evaluations reported to Tune as they are logged, so ASHA or median stopping can end it early)
 and, when the study asks for it, one :func:`frictiongym.eval.evaluate.evaluate` of the trained
@@ -473,19 +477,25 @@ def _at(lines: Mapping[Any, int] | None, *keys: Any) -> str:
     return "" if line is None else f", line {line}"
 
 
-def _suite_scenarios(ref: str, base: Path | None) -> Any:
+def _suite_scenarios(ref: str, base: Path | None, where: str) -> Any:
     """The suite named ``ref`` (a packaged name, or a file relative to the study's folder)."""
     from ..eval.suites import load_suite
 
     if base is not None and not Path(ref).is_absolute() and (base / ref).is_file():
         ref = str(base / ref)
-    return load_suite(ref)
+    try:
+        return load_suite(ref)
+    except (ValueError, FileNotFoundError) as exc:
+        raise ValueError(f"{where}: suite: {exc}") from None
 
 
-def _scenario_list(data: Mapping[str, Any], source: str, base: Path | None, lines: Any, at: tuple = ()) -> tuple:
-    """``(scenarios, suite name)`` of a study or entry that gives ``scenarios`` or ``suite``."""
+def _scenario_list(
+    data: Mapping[str, Any], source: str, base: Path | None, lines: Any, at: tuple = (), where: str = ""
+) -> tuple:
+    """``(scenarios, suite name)`` of a study or entry (``at``: its key path; ``where``: how its
+    errors name it) that gives ``scenarios`` or ``suite``."""
     if "suite" in data:
-        loaded = _suite_scenarios(str(data["suite"]), base)
+        loaded = _suite_scenarios(str(data["suite"]), base, where or source)
         _registered(loaded.scenarios, source, "scenarios")
         return tuple(loaded.scenarios), loaded.name
     entries = data["scenarios"]
@@ -565,7 +575,7 @@ def _suite_entry(suite_ref: str, algos: Sequence[str], base: Path | None, where:
     hyperparameter file where it names one, else the packaged one), and whether they are generalists."""
     from .suite_compare import suite_training_configs
 
-    suite = _suite_scenarios(suite_ref, base)
+    suite = _suite_scenarios(suite_ref, base, where)
     scenarios: tuple[Scenario, ...] = ()
     zoo: dict[str, dict[str, dict[str, Any]]] = {}
     for algo in algos:
@@ -603,7 +613,7 @@ def _entry(data: Any, i: int, study: Mapping[str, Any], source: str, base: Path 
     if train == "suite":
         parts = _suite_entry(str(data["suite"]), algos, base, where)
     else:
-        scenarios, suite = _scenario_list(data, source, base, lines, ("entries", i))
+        scenarios, suite = _scenario_list(data, source, base, lines, ("entries", i), where)
         parts = {"scenarios": scenarios, "suite": suite, "zoo": _zoo(study.get("hyperparams"), algos, base, source)}
     name = str(data.get("name") or parts["suite"] or f"entry{i}")
     if not name.replace("-", "").replace("_", "").replace(".", "").isalnum():

@@ -22,7 +22,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "train --hyperparams) and, when the study evaluates, results.csv/episodes.csv/results.json/report.txt as "
         "frictiongym eval writes them.",
     )
-    p.add_argument("study", metavar="STUDY.yml", help="the study file (see README, Sweeps on Ray)")
+    p.add_argument(
+        "study",
+        metavar="STUDY.yml",
+        help="the study file (see README, Sweeps on Ray, and docs/training.md), or the name of a packaged study "
+        "(benchmark: train/studies/benchmark.yml)",
+    )
     p.add_argument(
         "--storage",
         default=DEFAULT_STORAGE,
