@@ -21,7 +21,7 @@ from typing import Any
 
 from .envs.registration import ENV_IDS, register_envs
 
-__version__ = "0.2.0.dev0"
+__version__ = "0.3.0.dev0"
 
 register_envs()
 
