@@ -560,10 +560,38 @@ def best_known_check() -> str:
     return table(header, rows) + "\n\n" + source("best_known_check", rec, extra)
 
 
+def lugre_bound() -> str:
+    """The conditional LuGre storage certificate per scenario, beside the best known programme."""
+    rec = load("lugre_bound")
+    rows = []
+    for r in rec["result"]["rows"]:
+        cert = r.get("certificate")
+        rows.append(
+            [
+                f"{r['suite']} {r['scenario']}",
+                f"{r['best_known_w']:.4g}",
+                f"{cert['bound_w']:.4g}" if cert else "- (steady state longer than the substep cap)",
+                f"{cert['bound_w'] / r['best_known_w']:.3f}" if cert else "-",
+                f"{r['passive_ceiling_w']:.4g}",
+                f"{cert['solve_s']:.0f}" if cert else "-",
+            ]
+        )
+    header = [
+        "scenario",
+        "best known (W)",
+        "storage certificate (W, conditional)",
+        "/ best known",
+        "F^2/(8c) (W, proved)",
+        "solve (s)",
+    ]
+    return table(header, rows) + "\n\n" + source("lugre_bound", rec)
+
+
 #: Block name -> renderer.
 TABLES: dict[str, Callable[[], str]] = {
     "best_known": best_known,
     "best_known_check": best_known_check,
+    "lugre_bound": lugre_bound,
     "export": export,
     "compare": compare,
     "compare_harmonic": compare_harmonic,
