@@ -28,6 +28,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import numpy as np
+
 from frictiongym.envs.core.analytic import power_bound
 from frictiongym.envs.friction_damper import FrictionDamperEnv
 from frictiongym.envs.spaces import OBS_INDEX

@@ -28,10 +28,10 @@ import time
 import gymnasium as gym
 import numpy as np
 from _results import start, write
-from frictiongym.envs.core.layout import N_OUT
-from frictiongym.envs.step_kernel import N_INFO, N_LEDGER, env_step_batch
 
 import frictiongym
+from frictiongym.envs.core.layout import N_OUT
+from frictiongym.envs.step_kernel import N_INFO, N_LEDGER, env_step_batch
 
 ENV_ID = "frictiongym/FrictionDamper-v0"
 

@@ -29,12 +29,12 @@ import time
 
 import numpy as np
 from _results import start, write
+
+import frictiongym
 from frictiongym.envs.excitation import realize, step_forces
 from frictiongym.envs.make import make_vec
 from frictiongym.envs.scenario import Scenario
 from frictiongym.eval.suites import load_suite
-
-import frictiongym
 
 
 def vector_rate(sc: Scenario, num_envs: int, steps: int, repeats: int) -> float:

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 import torch
 from _results import start, write
+
 from frictiongym.agents.export.c_runtime import CPolicy, c_compiler, compile_shared
 from frictiongym.agents.export.check import (
     ExportedAgent,

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 from _results import start, write
 from adversarial import attack, policy_names
+
 from frictiongym.envs.core.params import DEFAULT_DT
 from frictiongym.envs.friction_damper import FrictionDamperEnv
 from frictiongym.envs.vector import FrictionDamperVectorEnv

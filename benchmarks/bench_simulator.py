@@ -44,6 +44,7 @@ from typing import Any
 
 import numba
 import numpy as np
+
 from frictiongym.envs.core import paper_params
 from frictiongym.envs.core.kernel import advance, advance_batch, new_state
 from frictiongym.envs.core.layout import N_OUT

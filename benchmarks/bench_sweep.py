@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from _results import result_path, start, write
+
 from frictiongym.train.sweep import THREAD_ENV
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
@@ -107,6 +108,7 @@ def on_ray(studies: list[Any], root: Path, workers: int) -> tuple[float, list[fl
     """The studies, one after the other, on an in-process Ray of ``workers`` CPUs: (s to start
     Ray, s of each sweep)."""
     import ray
+
     from frictiongym.train import sweep
 
     t0 = time.perf_counter()

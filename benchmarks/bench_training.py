@@ -246,11 +246,12 @@ def bench_fps(args: argparse.Namespace) -> dict[str, Any]:
     """PPO training throughput, and env stepping alone: native batched env against
     DummyVecEnv of single envs, at the packaged n_envs and at 4x as many copies."""
     import gymnasium as gym
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
     from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv
     from frictiongym.envs.scenario import Scenario
     from frictiongym.train.config import resolve_config
     from frictiongym.train.trainer import thread_counts
-    from stable_baselines3.common.vec_env import DummyVecEnv
 
     base = resolve_config("ppo", Scenario.from_env_id(IDEAL), seed=0, hyperparams_file=args.hyperparams)
     frames = 16_384 if args.quick else 131_072

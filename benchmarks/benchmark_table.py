@@ -40,6 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from _results import RESULTS_DIR, start, write  # noqa: E402
+
 from frictiongym.eval.intervals import (  # noqa: E402
     interval_estimates,
     performance_profile,

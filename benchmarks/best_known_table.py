@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from _results import result_path, start, write
+
 from frictiongym.agents import optimum as opt
 from frictiongym.agents.best_known_table import TABLE_PATH
 from frictiongym.agents.cache import TuningCache

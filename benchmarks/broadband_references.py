@@ -28,6 +28,7 @@ import argparse
 import time
 
 from _results import start, write
+
 from frictiongym.agents.cache import TuningCache
 from frictiongym.eval.defaults import QUICK_SETTINGS
 from frictiongym.eval.evaluate import EvalSettings, broadband_reference

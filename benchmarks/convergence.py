@@ -20,6 +20,7 @@ import math
 import sys
 
 from _results import start, write
+
 from frictiongym.envs.core import ideal_params
 from frictiongym.envs.core.params import DEFAULT_DT
 from frictiongym.envs.core.reference import coulomb_reference_window, kernel_window, reference_window

@@ -17,6 +17,7 @@ import os
 import time
 
 from _results import start, write
+
 from frictiongym.agents.cache import TuningCache
 from frictiongym.eval.evaluate import EvalSettings, evaluate, make_scenarios
 

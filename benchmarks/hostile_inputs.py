@@ -16,6 +16,8 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 from _results import start, write
+
+import frictiongym
 from frictiongym.agents.adapters import as_agent
 from frictiongym.agents.sb3_loader import load_vecnormalize
 from frictiongym.envs.core.params import DamperParams
@@ -24,8 +26,6 @@ from frictiongym.envs.make import make_vec
 from frictiongym.envs.scenario import Scenario
 from frictiongym.eval.suites import load_suite
 from frictiongym.train.sweep import load_study
-
-import frictiongym
 
 run = start("hostile_inputs")
 rows: list[dict[str, str]] = []

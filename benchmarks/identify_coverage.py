@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 from _results import start, write
+
 from frictiongym.envs.core import paper_params
 from frictiongym.envs.core.params import DamperParams
 from frictiongym.eval.identification import S2_RETRY, identify

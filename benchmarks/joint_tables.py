@@ -15,6 +15,7 @@ import dataclasses
 import sys
 
 from _results import start, write
+
 from frictiongym.envs.core import paper_params
 from frictiongym.eval.joint_tables import TABLE1, format_joint, joint_fit
 from frictiongym.eval.paper_data import paper_table

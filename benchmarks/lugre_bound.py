@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from _results import start, write
+
 from frictiongym.envs.core.certificates import passive_ceiling
 from frictiongym.envs.core.lugre_bound import DEFAULT_MAX_SUBSTEPS, lugre_storage_bound
 from frictiongym.eval.suites import load_suite

@@ -4,6 +4,7 @@ Run from the repository root: ``python benchmarks/make_broadband_record.py``.
 """
 
 import numpy as np
+
 from frictiongym.envs.excitation import Band, realize
 
 rate, steps = 5000.0, 3000  # 0.6 s at 5 kHz

@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 from _results import result_path, start, write
+
 from frictiongym.agents.best_constant import find_best_constant
 from frictiongym.agents.cache import TuningCache
 from frictiongym.agents.optimum import find_optimum

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 from _results import result_path, start, write
+
 from frictiongym.agents.best_constant import find_best_constant
 from frictiongym.agents.cache import TuningCache
 from frictiongym.agents.optimum import find_optimum

@@ -20,10 +20,10 @@ import gymnasium as gym
 import numba
 import numpy as np
 from _results import start, write
-from frictiongym.envs.core.layout import N_OUT
-from frictiongym.envs.step_kernel import N_INFO, N_LEDGER, PARALLEL_MIN_ROWS, env_step_batch, env_step_rows
 
 import frictiongym  # noqa: F401  (registers the ids)
+from frictiongym.envs.core.layout import N_OUT
+from frictiongym.envs.step_kernel import N_INFO, N_LEDGER, PARALLEL_MIN_ROWS, env_step_batch, env_step_rows
 
 ENV_ID = "frictiongym/FrictionDamperIdeal-v0"
 SIZES = (1, 6, 32, 64, 128, 256, 1024)

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 from _results import start, write
+
 from frictiongym.agents.clipped_optimal import LuGreClippedOptimalAgent
 from frictiongym.envs.core.certificates import passive_ceiling, tone_window_ceiling
 from frictiongym.envs.make import make_vec

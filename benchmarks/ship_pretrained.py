@@ -31,6 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from _results import cpu_model  # noqa: E402
+
 from frictiongym.agents.pretrained import CARD_FILE, CARD_MARKDOWN, PRETRAINED_DIR, render_card  # noqa: E402
 from frictiongym.agents.sb3_loader import SB3Agent, load_sb3_model  # noqa: E402
 from frictiongym.envs.io import atomic_write_json, atomic_write_text, git_commit  # noqa: E402

@@ -25,6 +25,8 @@ import argparse
 from typing import Any
 
 import numpy as np
+
+import frictiongym  # noqa: F401 - registers the env ids
 from frictiongym.agents.adapters import as_agent
 from frictiongym.agents.base import CommandAgent
 from frictiongym.envs.scenario import Scenario
@@ -32,8 +34,6 @@ from frictiongym.envs.spaces import unscale
 from frictiongym.eval.defaults import QUICK_SETTINGS
 from frictiongym.eval.evaluate import EvalSettings, evaluate
 from frictiongym.eval.report import format_table
-
-import frictiongym  # noqa: F401 - registers the env ids
 
 ENV_ID = "frictiongym/FrictionDamperIdeal-v0"
 

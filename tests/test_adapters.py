@@ -14,13 +14,13 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+
 from frictiongym.agents.adapters import CallableAgent, PredictAgent, as_agent
 from frictiongym.agents.registry import make_agent, parse_spec
+from frictiongym.cli import main
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import command_to_action
 from frictiongym.eval.evaluate import EvalSettings, evaluate_agent
-
-from frictiongym.cli import main
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 TINY = EvalSettings(seeds=(0,), episodes=2, episode_duration=0.15, transient=0.05)

@@ -11,6 +11,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+
 from frictiongym.agents.analytic import AnalyticOptimumAgent
 from frictiongym.agents.base import CommandAgent
 from frictiongym.agents.best_constant import find_best_constant

@@ -33,6 +33,7 @@ import math
 
 import numpy as np
 import pytest
+
 from frictiongym.envs.core import ideal_params
 from frictiongym.envs.core.analytic import (
     analytic_optimum,

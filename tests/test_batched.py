@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from frictiongym.envs.core import DamperParams, ideal_params, paper_params
 from frictiongym.envs.core.kernel import advance, advance_batch, advance_schedule, advance_schedule_batch, new_state
 from frictiongym.envs.core.layout import N_OUT, N_STATE

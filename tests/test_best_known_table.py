@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from frictiongym.agents import optimum as opt
 from frictiongym.agents.best_known_table import shipped_entries
 from frictiongym.agents.cache import TuningCache

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+
 from frictiongym.envs.core import paper_calibration as pc
 from frictiongym.envs.core.analytic import analytic_optimum, displacement_amplitude
 from frictiongym.envs.core.params import DamperParams, default_sigma1, paper_params

@@ -8,9 +8,9 @@ import re
 from pathlib import Path
 
 import pytest
-from frictiongym.train.compare import ScenarioOutcome
 
 from frictiongym.cli import main
+from frictiongym.train.compare import ScenarioOutcome
 
 pytestmark = pytest.mark.slow  # trains and evaluates
 

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+
 from frictiongym.envs.config_files import (
     SCENARIO_FILE,
     STUDY_FILE,

@@ -39,6 +39,7 @@ import functools
 import math
 
 import pytest
+
 from frictiongym.envs.core import DamperParams, ideal_params
 from frictiongym.envs.core.params import DEFAULT_DT
 from frictiongym.envs.core.reference import (

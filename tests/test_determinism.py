@@ -18,6 +18,7 @@ import sys
 
 import numpy as np
 import pytest
+
 from frictiongym.envs.core.kernel import new_state
 from frictiongym.envs.core.layout import N_OUT
 from frictiongym.envs.core.params import make_params

@@ -31,6 +31,7 @@ from collections.abc import Callable
 
 import numpy as np
 import pytest
+
 from frictiongym.envs.core import DamperParams, ideal_params, paper_params
 from frictiongym.envs.core.kernel import advance, new_state, stored_energy
 from frictiongym.envs.core.layout import N_OUT, O_D_FRIC, O_W_EXC, O_W_VISC, S_V, S_X, S_Z

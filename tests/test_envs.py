@@ -9,12 +9,12 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import frictiongym
 from frictiongym.envs.core.analytic import analytic_optimum
 from frictiongym.envs.friction_damper import FrictionDamperEnv
 from frictiongym.envs.scenario import DEFAULT_RANDOMIZATION
 from frictiongym.envs.vector import FrictionDamperVectorEnv
-
-import frictiongym
 
 IDS = frictiongym.ENV_IDS
 

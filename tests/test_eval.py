@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+
 from frictiongym.agents.cache import TuningCache
 from frictiongym.agents.constant import ConstantAgent
 from frictiongym.agents.switching import SwitchingAgent

@@ -6,6 +6,7 @@ import csv
 import json
 
 import pytest
+
 from frictiongym.cli import main
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"

@@ -19,6 +19,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import yaml
+
+import frictiongym  # noqa: F401  (registers the ids)
 from frictiongym.envs.core import ideal_params, paper_params
 from frictiongym.envs.core.kernel import advance, advance_batch, new_state, stored_energy
 from frictiongym.envs.core.layout import N_OUT, P_F_EXT0, P_F_EXT1
@@ -37,8 +39,6 @@ from frictiongym.envs.excitation import (
 from frictiongym.envs.make import make_env
 from frictiongym.envs.scenario import Scenario
 from frictiongym.envs.spaces import F_SCALE
-
-import frictiongym  # noqa: F401  (registers the ids)
 
 RATE = 2000.0
 STEPS = 500

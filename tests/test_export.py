@@ -24,10 +24,12 @@ from typing import Any
 
 import numpy as np
 import pytest
+
 from frictiongym.envs.make import make_env
 
 pytest.importorskip("stable_baselines3")
 import torch  # noqa: E402
+
 from frictiongym.agents.export import c_runtime  # noqa: E402
 from frictiongym.agents.export.check import (  # noqa: E402
     ExportedAgent,
@@ -41,10 +43,9 @@ from frictiongym.agents.export.runner import FLAG_CLIPPED, FLAG_FAULT, FLAG_SATU
 from frictiongym.agents.export.source import load_run, spec_of_run  # noqa: E402
 from frictiongym.agents.export.write import write_format  # noqa: E402
 from frictiongym.agents.sb3_loader import SB3ModelAgent  # noqa: E402
+from frictiongym.cli import main  # noqa: E402
 from frictiongym.envs.scenario import Scenario  # noqa: E402
 from frictiongym.eval.suites import load_suite  # noqa: E402
-
-from frictiongym.cli import main  # noqa: E402
 
 HAS_CC = c_runtime.c_compiler() is not None
 try:
@@ -511,10 +512,11 @@ def test_unsupported_runs_are_refused_naming_what_is_unsupported(
 
 
 def test_unsupported_policies_are_refused_naming_the_part(tmp_path: Path) -> None:
-    from frictiongym.agents.export.policy import spec_from_sb3
     from sb3_contrib import RecurrentPPO
     from stable_baselines3 import PPO
     from stable_baselines3.common.torch_layers import FlattenExtractor
+
+    from frictiongym.agents.export.policy import spec_from_sb3
 
     class MyExtractor(FlattenExtractor):
         pass

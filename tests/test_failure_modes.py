@@ -8,6 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from train_helpers import ROLLOUT, write_tiny_hyperparams
+
+from frictiongym import cli
 from frictiongym.agents.sb3_loader import algorithm_class
 from frictiongym.envs.make import make_vec
 from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv
@@ -15,9 +18,6 @@ from frictiongym.envs.scenario import Scenario
 from frictiongym.train import trainer
 from frictiongym.train.config import resolve_config
 from frictiongym.train.run_dir import RunDir
-from train_helpers import ROLLOUT, write_tiny_hyperparams
-
-from frictiongym import cli
 
 ENV = "frictiongym/FrictionDamperIdeal-v0"
 

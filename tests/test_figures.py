@@ -14,6 +14,7 @@ pytestmark = pytest.mark.slow  # renders every figure with matplotlib
 
 pytest.importorskip("matplotlib")
 
+import frictiongym  # noqa: E402,F401
 from frictiongym.agents.adapters import as_agent  # noqa: E402
 from frictiongym.envs import rendering  # noqa: E402
 from frictiongym.envs.core.params import paper_params  # noqa: E402
@@ -21,8 +22,6 @@ from frictiongym.envs.scenario import Scenario  # noqa: E402
 from frictiongym.eval import figures, paper  # noqa: E402
 from frictiongym.eval.evaluate import EvalSettings, evaluate  # noqa: E402
 from frictiongym.eval.paper_data import paper_table  # noqa: E402
-
-import frictiongym  # noqa: E402,F401
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 

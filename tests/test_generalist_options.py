@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+import frictiongym  # noqa: F401  (registers the ids)
 from frictiongym.envs.core.analytic import best_viscous_damper, power_bound
 from frictiongym.envs.friction_damper import FrictionDamperEnv
 from frictiongym.envs.make import make_env, make_vec
@@ -28,8 +30,6 @@ from frictiongym.envs.spaces import (
     obs_names,
     reference_displacement,
 )
-
-import frictiongym  # noqa: F401  (registers the ids)
 
 GENERALIST = {
     "obs_range": "adaptive",
@@ -304,12 +304,13 @@ def test_gymnasium_check_env_is_clean_with_the_options_on() -> None:
 @pytest.mark.slow
 def test_options_travel_with_a_saved_model_into_its_evaluation(tmp_path: Path) -> None:
     pytest.importorskip("stable_baselines3")
+    from train_helpers import ROLLOUT, write_tiny_hyperparams
+
     from frictiongym.agents.base import AgentDoesNotFit
     from frictiongym.agents.registry import make_agent
     from frictiongym.eval.evaluate import EvalSettings, evaluate_agent
     from frictiongym.train.config import resolve_config
     from frictiongym.train.trainer import train
-    from train_helpers import ROLLOUT, write_tiny_hyperparams
 
     scenario = Scenario.from_env_id(
         "frictiongym/FrictionDamperIdeal-v0",
@@ -349,9 +350,10 @@ def test_options_travel_with_a_saved_model_into_its_evaluation(tmp_path: Path) -
 # ---------------------------------------------------------------------- the frequency suite
 def test_the_frequency_suite_trains_its_generalists_with_the_options_and_ppo_generalist(tmp_path: Path) -> None:
     pytest.importorskip("stable_baselines3")
+    from train_helpers import write_tiny_hyperparams
+
     from frictiongym.eval.suites import load_suite, suite_from_dict
     from frictiongym.train.suite_compare import suite_training_configs
-    from train_helpers import write_tiny_hyperparams
 
     suite = load_suite("frequency")
     assert suite.hyperparams_for("ppo") == "ppo_generalist.yml" and suite.hyperparams_for("sac") is None

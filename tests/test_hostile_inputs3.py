@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import frictiongym
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import frictiongym
 from frictiongym.envs.make import make_vec
 from frictiongym.envs.scenario import Scenario
 

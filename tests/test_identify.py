@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from frictiongym.cli import main
 from frictiongym.envs.core import paper_params
 from frictiongym.envs.core.kernel import advance_schedule_batch, new_state
 from frictiongym.envs.core.layout import N_OUT, N_STATE, P_AMPLITUDE
@@ -19,8 +21,6 @@ from frictiongym.envs.core.record import N_REC, R_X, record_batch
 from frictiongym.envs.scenario import Scenario
 from frictiongym.eval.identification import identify
 from frictiongym.eval.recording import read_recording, synthesize, write_recording
-
-from frictiongym.cli import main
 
 #: Start of the fits: every free parameter off the truth (SI).
 START = {"mass": 0.5, "stiffness": 16000.0, "damping": 44.0, "mu_c": 0.5, "sigma0": 7.5e4, "v_s": 0.023}
@@ -342,6 +342,7 @@ def test_bootstrap_over_segments(tmp_path: Path, capsys: pytest.CaptureFixture[s
 def test_identified_scenario_is_a_compare_scenario(tmp_path: Path) -> None:
     """``compare --scenarios FILE`` trains on the scenario file as it is (its config, no training here)."""
     import yaml
+
     from frictiongym.train.compare import is_scenario_file, training_config
 
     sc = Scenario.from_kwargs(preset="paper", params={"mass": 0.3, "damping": 12.0}, name="identified")

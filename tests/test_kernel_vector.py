@@ -14,6 +14,8 @@ import re
 
 import numpy as np
 import pytest
+from numba import njit
+
 from frictiongym.envs.core import ideal_params, paper_params
 from frictiongym.envs.core.kernel import (
     _LANES,
@@ -25,7 +27,6 @@ from frictiongym.envs.core.kernel import (
     new_state,
 )
 from frictiongym.envs.core.layout import N_OUT, O_N_NEWTON_FAIL, O_N_NO_FRICTION
-from numba import njit
 
 
 def _compiled_run_substeps() -> tuple[str, str]:

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from frictiongym.envs.core.certificates import passive_ceiling, scenario_bounds
 from frictiongym.envs.core.kernel import advance, new_state
 from frictiongym.envs.core.layout import N_OUT, O_D_FRIC, P_DT, S_FF, S_FN, S_X, S_Z

@@ -12,6 +12,9 @@ pytest.importorskip("stable_baselines3")
 pytest.importorskip("sb3_contrib")
 torch = pytest.importorskip("torch")
 
+from stable_baselines3.common.vec_env import VecFrameStack  # noqa: E402
+from train_helpers import ROLLOUT, TINY_PPO, cut_at_first_checkpoint, write_tiny_hyperparams  # noqa: E402
+
 from frictiongym.agents.frame_stack import stack_observations  # noqa: E402
 from frictiongym.agents.registry import make_agent  # noqa: E402
 from frictiongym.envs.rollout import run_episodes  # noqa: E402
@@ -19,8 +22,6 @@ from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv  # noqa: E402
 from frictiongym.envs.scenario import Scenario  # noqa: E402
 from frictiongym.train import callbacks, trainer  # noqa: E402
 from frictiongym.train.config import resolve_config  # noqa: E402
-from stable_baselines3.common.vec_env import VecFrameStack  # noqa: E402
-from train_helpers import ROLLOUT, TINY_PPO, cut_at_first_checkpoint, write_tiny_hyperparams  # noqa: E402
 
 ENV = "frictiongym/FrictionDamperIdeal-v0"
 SHORT = {"episode_duration": 0.01}  # 20 control steps: episode ends inside every test

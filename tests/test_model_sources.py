@@ -14,6 +14,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import yaml
+
 from frictiongym.envs.scenario import Scenario
 
 pytest.importorskip("stable_baselines3")

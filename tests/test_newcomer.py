@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from frictiongym.agents.adapters import as_agent
 from frictiongym.cli import build_parser, main
 from frictiongym.envs.scenario import Scenario

@@ -9,6 +9,7 @@ import json
 import numpy as np
 import pytest
 import yaml
+
 from frictiongym.agents.base import AgentDoesNotFit
 from frictiongym.agents.best_constant import (
     QUICK_SWEEP,
@@ -21,10 +22,9 @@ from frictiongym.agents.constant import ConstantAgent
 from frictiongym.agents.registry import TUNABLE, make_agent
 from frictiongym.agents.tunable import TunableLaw
 from frictiongym.agents.tuning import Axis, TuningSetup, realization_setup
+from frictiongym.cli import main
 from frictiongym.envs.scenario import Scenario
 from frictiongym.eval.evaluate import EvalSettings, evaluate, evaluate_agent, realization_setup_of
-
-from frictiongym.cli import main
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 BAND = {"kind": "band", "centre": 45.0, "bandwidth": 20.0, "rms": 40.0}

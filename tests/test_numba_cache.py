@@ -170,8 +170,9 @@ def test_two_processes_compiling_into_one_empty_cache_at_once(runs: dict) -> Non
 
 
 def test_guard_is_installed_and_idempotent() -> None:
-    from frictiongym.envs.core.numba_cache import guard_numba_cache
     from numba.core import caching
+
+    from frictiongym.envs.core.numba_cache import guard_numba_cache
 
     before = caching.IndexDataCacheFile._load_index
     assert guard_numba_cache() is True
@@ -224,9 +225,10 @@ def test_digest_covers_the_modules_whose_constants_the_kernels_capture(tmp_path:
 def test_a_kernel_stamp_covers_the_modules_it_inlines(tmp_path: Path) -> None:
     """The env step (envs/step_kernel.py) inlines envs/core/kernel.py: its cache stamp holds the
     digest of every jitted module, so an edit of kernel.py recompiles it (numba issue #6845)."""
+    from numba import njit
+
     from frictiongym.envs import step_kernel
     from frictiongym.envs.core.numba_cache import jitted_sources_digest, stamp_with_jitted_siblings
-    from numba import njit
 
     assert stamp_with_jitted_siblings() is True  # installed at import, not twice
     stamp = step_kernel.env_step._cache._impl.locator.get_source_stamp()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from frictiongym.envs.excitation import Sweep
 from frictiongym.envs.scenario import Scenario
 from frictiongym.eval.evaluate import EvalSettings, evaluate_agent, evaluation_duration

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+
 from frictiongym.agents import optimum as opt
 from frictiongym.agents.cache import TuningCache, cache_key
 from frictiongym.agents.optimum import BestKnownSettings, find_best_known
@@ -238,6 +239,7 @@ def test_the_best_known_agent_plays_its_programmes_at_any_steps_per_period(frequ
     # (reset option phase) and measured over the finder's whole-grid-period window, the agent
     # scores what the finder scored for that phase's programme, within 0.3 %
     import gymnasium as gym
+
     from frictiongym.agents.optimum import BestKnownAgent, start_phase
 
     sc = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", frequency=frequency)

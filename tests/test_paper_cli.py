@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+
 from frictiongym.cli import main
 from frictiongym.cli.commands.paper import DEFAULT_FIT_NAMES
 from frictiongym.envs.core.analytic import max_dissipated_power

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from frictiongym.eval.paper_data import MeasuredTable, load_table, paper_table, parse_table, read_table
 
 

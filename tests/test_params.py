@@ -11,6 +11,7 @@ import re
 
 import numpy as np
 import pytest
+
 from frictiongym.envs.core import DamperParams, ideal_params, make_params, paper_params
 from frictiongym.envs.core.layout import N_PARAMS, P_DT, P_FN_GAIN, P_FN_OFFSET, P_MODEL, P_OMEGA
 from frictiongym.envs.core.params import (

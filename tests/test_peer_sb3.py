@@ -32,8 +32,9 @@ import pytest
 import frictiongym
 
 pytest.importorskip("stable_baselines3")
-from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv  # noqa: E402
 from stable_baselines3.common.vec_env import DummyVecEnv, VecFrameStack, VecMonitor, VecNormalize  # noqa: E402
+
+from frictiongym.envs.sb3_vec_env import FrictionDamperSB3VecEnv  # noqa: E402
 
 IDS = frictiongym.ENV_IDS
 N_ENVS = 3

@@ -12,6 +12,7 @@ import zipfile
 from collections.abc import Iterator
 
 import pytest
+
 from frictiongym.agents.pretrained import (
     CARD_KEYS,
     available,

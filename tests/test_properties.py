@@ -24,12 +24,12 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
-from frictiongym.envs.core.params import DEFAULT_DT, DamperParams, default_sigma1, make_params
-from frictiongym.envs.friction_damper import FrictionDamperEnv
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import frictiongym  # noqa: F401  (registers the ids)
+from frictiongym.envs.core.params import DEFAULT_DT, DamperParams, default_sigma1, make_params
+from frictiongym.envs.friction_damper import FrictionDamperEnv
 
 PROPERTY_SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 #: The issue's closure target: the ledger may leave 1e-6 of the energy moved unaccounted for.

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from frictiongym.envs.make import make_vec
 from frictiongym.envs.rollout import run_episodes
 from frictiongym.envs.scenario import Scenario

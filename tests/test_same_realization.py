@@ -15,10 +15,11 @@ from __future__ import annotations
 
 from typing import Any
 
-import frictiongym  # noqa: F401
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import frictiongym  # noqa: F401
 from frictiongym.agents.registry import make_agent
 from frictiongym.agents.tuning import TuningSetup, score_candidates
 from frictiongym.envs.make import make_env, make_vec

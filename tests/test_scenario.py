@@ -6,11 +6,12 @@ from __future__ import annotations
 import json
 import warnings
 
-import frictiongym  # noqa: F401
 import gymnasium as gym
 import numpy as np
 import pytest
 import yaml
+
+import frictiongym  # noqa: F401
 from frictiongym.agents import cache as cache_mod
 from frictiongym.agents.cache import TuningCache, cache_key
 from frictiongym.agents.tuning import QUICK_SETUP, cached, tuning_scenario

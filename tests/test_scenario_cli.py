@@ -9,6 +9,7 @@ import warnings
 
 import pytest
 import yaml
+
 from frictiongym.cli import build_parser, main
 from frictiongym.cli.commands.evaluate import scenarios_from_args
 from frictiongym.cli.commands.options import parse_key_values, preset_physics, scenario_from_cli

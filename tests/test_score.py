@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 import pytest
+
 from frictiongym.agents.clipped_optimal import LuGreClippedOptimalAgent
 from frictiongym.envs.core.certificates import tone_window_ceiling
 from frictiongym.envs.make import make_vec

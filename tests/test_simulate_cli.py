@@ -10,11 +10,11 @@ import json
 import math
 
 import pytest
+
+from frictiongym.cli import main
 from frictiongym.envs.core import ideal_params, paper_params
 from frictiongym.envs.core.analytic import analytic_optimum
 from frictiongym.envs.core.steady_state import steady_state
-
-from frictiongym.cli import main
 
 #: The steady-state figures of Tables 2 and 3 the issue asks for, plus the scenario.
 DOCUMENTED_KEYS = {

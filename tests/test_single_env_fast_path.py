@@ -9,6 +9,7 @@ import pickle
 
 import numpy as np
 import pytest
+
 from frictiongym.envs.friction_damper import FrictionDamperEnv
 from frictiongym.envs.info_schema import (
     I_U_CMD,

@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
+import frictiongym  # noqa: F401  (registers the ids)
 from frictiongym.envs import info_schema
 from frictiongym.envs.friction_damper import FrictionDamperEnv
 from frictiongym.envs.info_schema import INFO_FIELDS, INFO_NAMES, LEDGER_NAMES
 from frictiongym.envs.vector import FrictionDamperVectorEnv
-
-import frictiongym  # noqa: F401  (registers the ids)
 
 SCHEMA = set(INFO_NAMES) | {"ledger"}
 KWARGS = {"preset": "paper", "obs_noise": 0.02, "start": "random"}

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 import yaml
-from frictiongym.eval.suites import load_suite, suite_from_dict
 
 from frictiongym.cli import main
+from frictiongym.eval.suites import load_suite, suite_from_dict
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 PAPER = "frictiongym/FrictionDamper-v0"

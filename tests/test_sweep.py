@@ -13,11 +13,12 @@ from pathlib import Path
 
 import pytest
 import yaml
+from train_helpers import TINY_PPO
+
 from frictiongym.cli import main
 from frictiongym.envs.scenario import Scenario
 from frictiongym.train.config import resolve_config
 from frictiongym.train.sweep import load_study, study_from_dict, write_best_hyperparams, zoo_entry
-from train_helpers import TINY_PPO
 
 IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 needs_ray = pytest.mark.skipif(

@@ -7,14 +7,16 @@ import csv
 from pathlib import Path
 
 import pytest
+
 from frictiongym.envs.scenario import Scenario
 
 pytest.importorskip("stable_baselines3")
 event_accumulator = pytest.importorskip("tensorboard.backend.event_processing.event_accumulator")
 
+from train_helpers import ROLLOUT, write_tiny_hyperparams  # noqa: E402
+
 from frictiongym.train import trainer  # noqa: E402
 from frictiongym.train.config import resolve_config  # noqa: E402
-from train_helpers import ROLLOUT, write_tiny_hyperparams  # noqa: E402
 
 pytestmark = pytest.mark.slow  # trains with TensorBoard logging
 

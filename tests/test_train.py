@@ -10,6 +10,10 @@ import numpy as np
 import pytest
 import torch
 import yaml
+from stable_baselines3.common.vec_env import VecNormalize
+from train_helpers import ROLLOUT, cut_at_first_checkpoint, write_tiny_hyperparams
+
+import frictiongym
 from frictiongym.agents.sb3_loader import algorithm_class
 from frictiongym.envs.scenario import Scenario
 from frictiongym.train import callbacks, trainer
@@ -24,10 +28,6 @@ from frictiongym.train.config import (
     resolve_config,
 )
 from frictiongym.train.run_dir import RunDir, atomic_write_text
-from stable_baselines3.common.vec_env import VecNormalize
-from train_helpers import ROLLOUT, cut_at_first_checkpoint, write_tiny_hyperparams
-
-import frictiongym
 
 pytestmark = pytest.mark.slow  # trains PPO/SAC models
 

@@ -11,10 +11,11 @@ import time
 from pathlib import Path
 
 import pytest
+from train_helpers import ROLLOUT, write_tiny_hyperparams
+
 from frictiongym.cli import main
 from frictiongym.train.run_dir import RunDir
 from frictiongym.train.trainer import load_run
-from train_helpers import ROLLOUT, write_tiny_hyperparams
 
 pytestmark = pytest.mark.slow  # trains models through the CLI, in subprocesses
 
@@ -132,6 +133,7 @@ def test_a_scenario_file_without_env_id_trains_under_its_presets_id(tmp_path: Pa
     ``env_id``; training takes the id of its preset (which keys the hyperparameter file), and
     ``--env-kwargs`` takes YAML's ``true`` as the scenario files do."""
     import yaml
+
     from frictiongym.cli import build_parser
     from frictiongym.cli.commands.train import config_from_args
     from frictiongym.envs.scenario import Scenario
