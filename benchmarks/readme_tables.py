@@ -149,38 +149,71 @@ def _suite_label(scenario: str) -> str:
     return f"{preset} {freq[:-2]} Hz" + (" (resonance)" if scenario == "ideal-44Hz" else "")
 
 
+def _is_03(rec: dict[str, Any]) -> bool:
+    """Whether a record holds 0.3's score and best known (the scripts write ``best_known_w`` since)."""
+    return "best_known_w" in json.dumps(rec["result"])
+
+
 def suite_frequency() -> str:
+    """Per scenario of the frequency suite: each agent's score / best known ("-" where not evaluated)."""
     rec = load("suite_frequency")
+    if not _is_03(rec):
+        return _suite_frequency_02(rec)
     by = _agent_rows(rec)
     ppo = next(a for (_, a) in by if a.startswith("ppo"))
     rows = []
     for sc in rec["result"]["scenarios"]:
-        s, ref = sc["scenario"], sc["best_constant_w"]
-        cells = [_suite_label(s), f"{ref:.2f}" if s.startswith("ideal") else f"{ref:.3f}"]
+        s, ref, known = sc["scenario"], sc["best_constant_w"], sc.get("best_known_w")
+        digits = 2 if s.startswith("ideal") else 3
+        cells = [_suite_label(s), f"{ref:.{digits}f}", "-" if known is None else f"{known:.{digits}f}"]
+        cells.append("-" if known is None else f"{ref / known:.3f}")
         for agent in ("switching", "clipped-optimal", ppo):
             r = by.get((s, agent))
-            ok = r is not None and r.get("ratio_best_constant") is not None
-            cells.append(f"{r['ratio_best_constant']:.3f}" if ok else "-")  # type: ignore[index]
+            ok = r is not None and r.get("ratio_best_known") is not None
+            cells.append(f"{r['ratio_best_known']:.3f}" if ok else "-")  # type: ignore[index]
         rows.append(cells)
-    header = ["scenario", "best constant (W)", "switching", "clipped-optimal", "Random-id PPO"]
-    return table(header, rows) + "\n\n" + source("suite_frequency", rec, f"PPO: `{ppo}`.")
+    header = ["scenario", "best constant (W)", "best known (W)"]
+    header += [f"{a} / best known" for a in ("best constant", "switching", "clipped-optimal", "Random-id PPO")]
+    extra = f"PPO: `{ppo}`." + _suite_frequency_runs(rec)
+    return table(header, rows) + "\n\n" + source("suite_frequency", rec, extra)
+
+
+def _suite_frequency_runs(rec: dict[str, Any]) -> str:
+    """The training and evaluation commands and the wall times of the suite_frequency record."""
+    r = rec["result"]
+    parts = []
+    if r.get("train_command"):
+        parts.append(f"Trained with `{r['train_command']}`")
+        status = (r.get("policy") or {}).get("status") or {}
+        wall, frames = status.get("wall_s"), status.get("timesteps")
+        if wall is not None and frames is not None:
+            parts[-1] += f" ({frames / 1e6:.2f}M frames in {wall:.0f} s)"
+    if r.get("eval_command"):
+        wall = r.get("eval_wall_s")
+        parts.append(f"evaluated with `{r['eval_command']}`" + ("" if wall is None else f" ({wall:.0f} s)"))
+    return (" " + "; ".join(parts) + ".") if parts else ""
 
 
 def suite_frequency_aggregate() -> str:
     rec = load("suite_frequency")
+    if not _is_03(rec):
+        return _suite_frequency_aggregate_02(rec)
     agg = rec["result"]["suite"]["aggregates"]
-    by = {(a["agent"], a["reference"]): a for a in agg}
+    by = {(a["agent"], "best_known" if a["reference"] == "optimum" else a["reference"]): a for a in agg}
     agents = [a for a in dict.fromkeys(a["agent"] for a in agg) if a != "best-constant"]
+    refs = [r for r in ("best_known", "best_constant", "best_classical") if any(k[1] == r for k in by)]
+    names = {"best_known": "best known", "best_constant": "best constant", "best_classical": "best classical law"}
     rows = []
     for agent in agents:
         cells = ["Random-id PPO" if agent.startswith("ppo") else agent]
-        for ref in ("best_constant", "best_classical"):
+        for ref in refs:
             a = by[agent, ref]
             cells.append(f"{a['iqm']:.3f} [{a['iqm_low']:.3f}, {a['iqm_high']:.3f}]")
             cells.append(f"{a['worst']:.3f} ({_suite_label(a['worst_scenario']).replace(' (resonance)', '')})")
         rows.append(cells)
-    header = ["agent", "IQM / best constant", "worst / best constant"]
-    header += ["IQM / best classical law", "worst / best classical law"]
+    header = ["agent"]
+    for ref in refs:
+        header += [f"IQM / {names[ref]}", f"worst / {names[ref]}"]
     return table(header, rows) + "\n\n" + source("suite_frequency", rec, "`suite.json` of the run.")
 
 
@@ -418,23 +451,30 @@ def broadband() -> str:
 
 def generalist() -> str:
     rec = load("generalist")
+    if not _is_03(rec):
+        return _generalist_02(rec)
     r = rec["result"]
     labels = [x["label"] for x in r["policies"]]
     baselines = [
         a for a in ("switching", "clipped-optimal") if any(a in sc["agents"] for sc in r["scenarios"].values())
     ]
-    header = ["scenario", "best constant", "optimum", *baselines, "generalist / best constant", "generalist / optimum"]
+    header = ["scenario", "best constant", "best known", *baselines]
+    header += ["generalist score", "generalist / best constant", "generalist / best known"]
     rows = []
     for name, sc in r["scenarios"].items():
         pol = next((sc["agents"][x] for x in labels if x in sc["agents"]), None)
-        cells = [name, f"{sc['best_constant_w']:.3f} W", f"{sc['optimum_w']:.3f} W"]
+        cells = [name, f"{sc['best_constant_w']:.3f} W", f"{_best_known_w(sc):.3f} W"]
         cells += [f"{sc['agents'][a]['ratio_best_constant']:.3f}" for a in baselines]
-        cells += ["-", "-"] if pol is None else [f"{pol['ratio_best_constant']:.3f}", f"{pol['ratio_optimum']:.3f}"]
+        if pol is None:
+            cells += ["-", "-", "-"]
+        else:
+            score = pol.get("score_w", pol.get("p_dis_w"))
+            cells += [f"{score:.3f} W", f"{pol['ratio_best_constant']:.3f}", f"{_ratio_best_known(pol):.3f}"]
         rows.append(cells)
     agg_rows = [
         [
             a["agent"],
-            a["reference"].replace("_", " "),
+            a["reference"].replace("optimum", "best_known").replace("_", " "),
             f"{a['iqm']:.3f} [{a['iqm_low']:.3f}, {a['iqm_high']:.3f}]",
             f"{a['worst']:.3f} ({a['worst_scenario']})",
             str(a["n_scenarios"]),
@@ -455,22 +495,41 @@ def generalist() -> str:
     return table(header, rows) + "\n\n" + aggregate + "\n\n" + line
 
 
+def _best_known_w(row: dict[str, Any]) -> float:
+    """A row's best known power (W); ``optimum_w`` is its name in results written before 0.3."""
+    return row["best_known_w"] if "best_known_w" in row else row["optimum_w"]
+
+
+def _ratio_best_known(row: dict[str, Any]) -> float:
+    """A row's ratio to the best known programme; ``ratio_optimum`` is its name before 0.3."""
+    return row["ratio_best_known"] if "ratio_best_known" in row else row["ratio_optimum"]
+
+
 def specialists() -> str:
     rec = load("specialists")
+    if not _is_03(rec):
+        return _specialists_02(rec)
     r = rec["result"]
+
+    def ratio(v: dict[str, Any], key: str) -> str:  # records before 0.3 have no best known
+        return "-" if v.get(key) is None else f"{v[key]:.3f}"
+
     rows = [
         [
             v["variant"],
             f"{v['frames'] / 1e6:.1f}M",
             f"{v['training_wall_s']:.0f} s",
-            f"{v['p_dis_w']:.3f} W",
+            f"{v.get('score_w', v['p_dis_w']):.3f} W",  # 0.2's records hold the raw power as p_dis_w
             f"{v['ratio_best_constant']:.3f}",
+            ratio(v, "ratio_best_known"),
             f"{v['best_constant_agent_ratio']:.3f}",
+            ratio(v, "best_constant_agent_ratio_best_known"),
             f"{v['f_n_mean_n']:.1f} N",
         ]
         for v in r["variants"]
     ]
-    header = ["specialist", "frames", "training", "P_dis", "/ best constant", "best-constant agent", "mean F_N"]
+    header = ["specialist", "frames", "training", "score", "/ best constant", "/ best known"]
+    header += ["best-constant agent / best constant", "best-constant agent / best known", "mean F_N"]
     return table(header, rows) + "\n\n" + f"Base file `{r['base_file']}`. {source('specialists', rec)}"
 
 
@@ -558,6 +617,98 @@ def best_known_check() -> str:
         f" {rec['result']['wall_time_s']:.0f} s."
     )
     return table(header, rows) + "\n\n" + source("best_known_check", rec, extra)
+
+
+# --- records written before 0.3 (raw P_dis, 0.2's "optimum"), rendered as they were -----------
+
+
+def _suite_frequency_02(rec: dict[str, Any]) -> str:
+    by = _agent_rows(rec)
+    ppo = next(a for (_, a) in by if a.startswith("ppo"))
+    rows = []
+    for sc in rec["result"]["scenarios"]:
+        s, ref = sc["scenario"], sc["best_constant_w"]
+        cells = [_suite_label(s), f"{ref:.2f}" if s.startswith("ideal") else f"{ref:.3f}"]
+        for agent in ("switching", "clipped-optimal", ppo):
+            r = by.get((s, agent))
+            ok = r is not None and r.get("ratio_best_constant") is not None
+            cells.append(f"{r['ratio_best_constant']:.3f}" if ok else "-")  # type: ignore[index]
+        rows.append(cells)
+    header = ["scenario", "best constant (W)", "switching", "clipped-optimal", "Random-id PPO"]
+    return table(header, rows) + "\n\n" + source("suite_frequency", rec, f"PPO: `{ppo}`.")
+
+
+def _suite_frequency_aggregate_02(rec: dict[str, Any]) -> str:
+    agg = rec["result"]["suite"]["aggregates"]
+    by = {(a["agent"], a["reference"]): a for a in agg}
+    agents = [a for a in dict.fromkeys(a["agent"] for a in agg) if a != "best-constant"]
+    rows = []
+    for agent in agents:
+        cells = ["Random-id PPO" if agent.startswith("ppo") else agent]
+        for ref in ("best_constant", "best_classical"):
+            a = by[agent, ref]
+            cells.append(f"{a['iqm']:.3f} [{a['iqm_low']:.3f}, {a['iqm_high']:.3f}]")
+            cells.append(f"{a['worst']:.3f} ({_suite_label(a['worst_scenario']).replace(' (resonance)', '')})")
+        rows.append(cells)
+    header = ["agent", "IQM / best constant", "worst / best constant"]
+    header += ["IQM / best classical law", "worst / best classical law"]
+    return table(header, rows) + "\n\n" + source("suite_frequency", rec, "`suite.json` of the run.")
+
+
+def _generalist_02(rec: dict[str, Any]) -> str:
+    r = rec["result"]
+    labels = [x["label"] for x in r["policies"]]
+    baselines = [
+        a for a in ("switching", "clipped-optimal") if any(a in sc["agents"] for sc in r["scenarios"].values())
+    ]
+    header = ["scenario", "best constant", "optimum", *baselines, "generalist / best constant", "generalist / optimum"]
+    rows = []
+    for name, sc in r["scenarios"].items():
+        pol = next((sc["agents"][x] for x in labels if x in sc["agents"]), None)
+        cells = [name, f"{sc['best_constant_w']:.3f} W", f"{sc['optimum_w']:.3f} W"]
+        cells += [f"{sc['agents'][a]['ratio_best_constant']:.3f}" for a in baselines]
+        cells += ["-", "-"] if pol is None else [f"{pol['ratio_best_constant']:.3f}", f"{pol['ratio_optimum']:.3f}"]
+        rows.append(cells)
+    agg_rows = [
+        [
+            a["agent"],
+            a["reference"].replace("_", " "),
+            f"{a['iqm']:.3f} [{a['iqm_low']:.3f}, {a['iqm_high']:.3f}]",
+            f"{a['worst']:.3f} ({a['worst_scenario']})",
+            str(a["n_scenarios"]),
+        ]
+        for a in r["aggregates"]
+        if a["agent"] in labels or a["agent"] in baselines
+    ]
+    cost = "; ".join(
+        f"{x['label']} (trained on {x['training_scenario']['env_id'].split('/')[-1]}) {x['frames'] / 1e6:.2f}M frames in"
+        f" {x['training_wall_s']:.0f} s"
+        for x in r["policies"]
+    )
+    line = (
+        f"Generalists: {cost}. The run: `{r['command']} --out {Path(r['folder']).parent}"
+        f" --name {Path(r['folder']).name}`. {source('generalist', rec)}"
+    )
+    aggregate = table(["agent", "ratio to", "IQM [95 % CI]", "worst (scenario)", "scenarios"], agg_rows)
+    return table(header, rows) + "\n\n" + aggregate + "\n\n" + line
+
+
+def _specialists_02(rec: dict[str, Any]) -> str:
+    r = rec["result"]
+    rows = [
+        [
+            v["variant"],
+            f"{v['frames'] / 1e6:.1f}M",
+            f"{v['training_wall_s']:.0f} s",
+            f"{v['p_dis_w']:.3f} W",
+            f"{v['ratio_best_constant']:.3f}",
+            f"{v['best_constant_agent_ratio']:.3f}",
+            f"{v['f_n_mean_n']:.1f} N",
+        ]
+        for v in r["variants"]
+    ]
+    header = ["specialist", "frames", "training", "P_dis", "/ best constant", "best-constant agent", "mean F_N"]
+    return table(header, rows) + "\n\n" + f"Base file `{r['base_file']}`. {source('specialists', rec)}"
 
 
 #: Block name -> renderer.

@@ -2,12 +2,15 @@
 
 Trains one PPO policy per variant on one fixed scenario with the frequency suite's observation
 and reward options (``ppo_long_horizon.yml`` with the variant's changes), and evaluates each as
-``frictiongym eval`` does (3 seeds x 2 episodes of 0.5 s from rest, the first 0.1 s not
-measured) against the best constant, with the best-constant agent measured the same way.
+``frictiongym eval --optimum`` does on the ``frequency`` suite's scenario (3 seeds x 2 episodes
+of 0.5 s from rest, the first 0.1 s not measured): its score (the dissipated power less any drop
+of stored energy over the measured window, :func:`frictiongym.envs.rollout.window_score`)
+against the best constant and the best known programme (the packaged table), with the
+best-constant agent measured the same way.
 
 - **Ideal preset at 44 Hz** (the undamped resonance of Table 1 is 44.1 Hz), the discount
   horizon and the episode length. There the best constant is within a few 0.1 % of the
-  achievable optimum, so a policy below 1.0x has not learnt to let the mode ring up: lowering
+  best known programme, so a policy below 1.0x has not learnt to let the mode ring up: lowering
   the normal force pays only after the amplitude has grown, over the ring-up of the lightly
   damped mode (``2m/c`` = 64 ms, Table 1; the best-constant agent is still 1 % short of its
   steady power after 0.1 s), which gamma 0.995 at 2 kHz (a 0.1 s horizon) discounts.
@@ -53,10 +56,11 @@ def run_variant(
 ) -> dict[str, Any]:
     from frictiongym.envs.scenario import Scenario
     from frictiongym.eval.evaluate import EvalSettings, evaluate
+    from frictiongym.eval.suites import load_suite
     from frictiongym.train.config import resolve_config, resolve_hyperparams_file
     from frictiongym.train.trainer import train
 
-    scenario = Scenario.from_env_id(env_id, frequency=frequency, episode_duration=episode_s, **OPTIONS)
+    scenario = Scenario.from_env_id(env_id, params={"frequency": frequency}, episode_duration=episode_s, **OPTIONS)
     config = resolve_config(
         "ppo",
         scenario,
@@ -70,14 +74,18 @@ def run_variant(
     t0 = time.perf_counter()
     train(config, out=folder, name=name, quiet=True)
     wall = time.perf_counter() - t0
-    target = Scenario.from_env_id(env_id, frequency=frequency)
+    # the frequency suite's scenario (its best known programme is packaged)
+    (target,) = [
+        sc for sc in load_suite("frequency").scenarios if sc.env_id == env_id and sc.params.frequency == frequency
+    ]
     # the best-constant agent measured as the policy is: from rest, after the same 0.1 s
-    result = evaluate(["best-constant", f"ppo:{folder / name}"], [target], EvalSettings())
+    result = evaluate(["best-constant", f"ppo:{folder / name}"], [target], EvalSettings(optimum=True))
     (row,) = result.scenarios
     constant, agent = row.agents
     ratio = agent.ratio_best_constant.mean
     print(
-        f"{label:34s} {agent.power.mean:8.3f} W  {ratio:.3f}x the best constant (the best-constant agent "
+        f"{label:34s} {agent.power.mean:8.3f} W  {ratio:.3f}x the best constant, "
+        f"{agent.ratio_optimum.mean:.3f}x the best known (the best-constant agent "
         f"{constant.ratio_best_constant.mean:.3f}x)  ({wall:.0f} s training)",
         flush=True,
     )
@@ -89,10 +97,15 @@ def run_variant(
         "training_episode_s": episode_s,
         "frames": frames,
         "training_wall_s": wall,
-        "p_dis_w": agent.power.mean,
+        "scenario": target.label,
+        "score_w": agent.power.mean,  # the score (window_score); p_dis_w is the raw dissipated power
+        "p_dis_w": float(agent.p_dis.mean()),
         "best_constant_w": row.best_constant["power"],
+        "best_known_w": float(row.optimum["power"]),
         "ratio_best_constant": ratio,
+        "ratio_best_known": agent.ratio_optimum.mean,
         "best_constant_agent_ratio": constant.ratio_best_constant.mean,
+        "best_constant_agent_ratio_best_known": constant.ratio_optimum.mean,
         "f_n_mean_n": float(agent.f_n_mean.mean()),
     }
 
