@@ -10,8 +10,9 @@ policy variant (plain PPO, PPO on stacked frames, RecurrentPPO), e.g.::
 
 and writes, per scenario (one per excitation family), the in-sample references of its
 evaluation (best constant, best classical law, clairvoyant best found, the ceiling no
-controller exceeds; :func:`frictiongym.eval.evaluate.broadband_reference`) and the mean power
-of each variant with its ratios, plus each variant's training cost (frames and wall time) to
+controller exceeds; :func:`frictiongym.eval.evaluate.broadband_reference`) and the mean score
+of each variant (the dissipated power less any drop of stored energy over the measured window,
+:func:`frictiongym.envs.rollout.window_score`; the raw power beside it) with its ratios, plus each variant's training cost (frames and wall time) to
 ``benchmarks/results/broadband.json``. Every folder must have been evaluated on the same
 episodes (the same evaluation settings): the references are then identical, and a mismatch
 is an error rather than a silently mixed table.
@@ -33,8 +34,9 @@ from _results import result_path, start, write
 SAME_REFERENCE = 1e-9
 
 
-def _power(agent: dict[str, Any]) -> dict[str, float]:
-    score = agent["score_w"] if "score_w" in agent else agent["p_dis_w"]  # results written before 0.3
+def _score(agent: dict[str, Any]) -> dict[str, float]:
+    """The agent's score (mean and half-width, W); before 0.3 ``p_dis_w`` held the raw power so."""
+    score = agent["score_w"] if "score_w" in agent else agent["p_dis_w"]
     return {k: score[k] for k in ("mean", "half_width")}
 
 
@@ -83,7 +85,8 @@ def collect(folders: list[Path]) -> dict[str, Any]:
                     raise ValueError(f"{folder}: {sc['label']} has {key} {refs[key]} against {row[key]} before")
             (agent,) = [a for a in sc["agents"] if a["agent"] == label]
             row["policies"][label] = {
-                "p_dis_w": _power(agent),
+                "score_w": _score(agent),
+                "p_dis_w": agent["p_dis_w"] if not isinstance(agent["p_dis_w"], dict) else None,
                 "ratio_best_constant": agent["ratio_best_constant"]["mean"],
                 "ratio_best_classical": agent["ratio_best_classical"]["mean"],
                 "ratio_clairvoyant": agent["ratio_clairvoyant"]["mean"],
@@ -107,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     for name, row in data["scenarios"].items():
         law = f"{row['best_classical']} {row['best_classical_w']:.2f}"
-        cells = " ".join(f"{row['policies'][x]['p_dis_w']['mean']:12.3f}" for x in labels)
+        cells = " ".join(f"{row['policies'][x]['score_w']['mean']:12.3f}" for x in labels)
         print(f"{name:24s} {row['best_constant_w']:10.3f} {law:>24s} {cells}  {row['clairvoyant_w']:.3f}")
     for v in data["variants"]:
         print(

@@ -435,7 +435,8 @@ def broadband() -> str:
         cells = [name, f"{bc:.2f} W", f"{row['best_classical']} {row['best_classical_w']:.2f} W"]
         for label in labels:
             pol = row["policies"][label]
-            cells.append(f"{pol['p_dis_w']['mean']:.2f} W ({pol['ratio_best_constant']:.2f}x)")
+            score = pol["score_w"] if "score_w" in pol else pol["p_dis_w"]  # p_dis_w: records before 0.3
+            cells.append(f"{score['mean']:.2f} W ({pol['ratio_best_constant']:.2f}x)")
         cells += [f"{row['clairvoyant_w']:.2f} W ({row['clairvoyant_w'] / bc:.2f}x)", f"{row['ceiling_w']:.1f} W"]
         rows.append(cells)
     cost = "; ".join(
