@@ -459,13 +459,13 @@ def generalist() -> str:
     baselines = [
         a for a in ("switching", "clipped-optimal") if any(a in sc["agents"] for sc in r["scenarios"].values())
     ]
-    header = ["scenario", "best constant", "best known", *baselines]
+    header = ["scenario", "best constant", "best known", *(f"{a} / best known" for a in baselines)]
     header += ["generalist score", "generalist / best constant", "generalist / best known"]
     rows = []
     for name, sc in r["scenarios"].items():
         pol = next((sc["agents"][x] for x in labels if x in sc["agents"]), None)
         cells = [name, f"{sc['best_constant_w']:.3f} W", f"{_best_known_w(sc):.3f} W"]
-        cells += [f"{sc['agents'][a]['ratio_best_constant']:.3f}" for a in baselines]
+        cells += [f"{_ratio_best_known(sc['agents'][a]):.3f}" for a in baselines]
         if pol is None:
             cells += ["-", "-", "-"]
         else:
