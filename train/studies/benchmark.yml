@@ -1,4 +1,4 @@
-# frictiongym benchmark study (issue 26, item 1): every algorithm, seeds 0-4, one command.
+# frictiongym benchmark study: every algorithm, seeds 0-4, one command.
 #
 #   frictiongym sweep train/studies/benchmark.yml --dry-run   # the trial list and the estimate
 #   frictiongym sweep train/studies/benchmark.yml             # run (or resume) on embedded Ray
