@@ -312,7 +312,10 @@ def _damaged_run(
 
 def _damaged_argv(run: Path, command: str) -> list[str]:
     if command.startswith("resume"):
-        return ["train", "--resume", str(run), "--timesteps", "4096", "--quiet"]  # small, in case it wrongly runs
+        # a few frames past the last checkpoint, whatever frame the interrupt hit: a target at or
+        # below it is "nothing to resume" (exit 0) and would load no file; small, in case it wrongly runs
+        trained = max(int(p.name.split("_")[-2]) for p in (run / "checkpoints").glob("*_steps.*"))
+        return ["train", "--resume", str(run), "--timesteps", str(trained + 512), "--quiet"]
     algo = "sac" if command == "eval_as_sac" else "ppo"
     return ["eval", "--env", IDEAL, "--out", str(run.parent / "eval"), *EVAL_FLAGS, f"{algo}:{run}"]
 
