@@ -7,7 +7,7 @@ seeds (0.4 s at 10 kHz: a multisine excitation and voltage steps, the default se
 16-bit quantization), each fitted from a start 15 % off the truth in every free parameter.
 Written to ``benchmarks/results/identify_coverage.json``. Usage::
 
-    python benchmarks/identify_coverage.py            # 3 sets x 8 seeds = 24 data sets
+    python benchmarks/identify_coverage.py            # 3 sets x 14 seeds = 42 data sets
     python benchmarks/identify_coverage.py --seeds 2  # a quick look
 """
 
@@ -45,11 +45,19 @@ def truth_value(p: object, name: str) -> float:
     return float(getattr(p, name))
 
 
+def case_seed(set_name: str, seed: int) -> int:
+    """The seed of data set ``seed`` of ``set_name``: distinct for every (set, seed), so that the
+    sets see independent noise (with one seed shared by the three sets, one unlucky draw of the
+    load-cell noise would count as three misses of the same interval)."""
+    return 100_000 * list(SETS).index(set_name) + 100 * seed + 7
+
+
 def fit_case(set_name: str, truth: DamperParams, seed: int, duration: float) -> dict[str, Any]:
     """One synthetic recording of ``truth`` (``duration`` s) identified from a start
     :data:`START_OFFSET` off: its estimates against the truth (SI), printed as a line."""
-    rec = synthesize(truth, duration=duration, command="steps", excitation="multisine", seed=100 * seed + 7)
-    sign = np.where(np.random.default_rng(seed).random(12) < 0.5, -1.0, 1.0)
+    noise_seed = case_seed(set_name, seed)
+    rec = synthesize(truth, duration=duration, command="steps", excitation="multisine", seed=noise_seed)
+    sign = np.where(np.random.default_rng(noise_seed).random(12) < 0.5, -1.0, 1.0)
     free = ("mass", "stiffness", "damping", "mu_c", "mu_s", "v_s", "sigma0", "sigma2", "pad_force_loss")
     start_vals = {n: truth_value(truth, n) * (1.0 + START_OFFSET * sign[i]) for i, n in enumerate(free) if n != "mu_s"}
     start_vals["mu_s"] = start_vals["mu_c"] * truth.mu_s / truth.mu_c
@@ -80,6 +88,7 @@ def fit_case(set_name: str, truth: DamperParams, seed: int, duration: float) -> 
     return {
         "set": set_name,
         "seed": seed,
+        "noise_seed": noise_seed,
         "converged": res.converged,
         "residual_variance": res.residual_variance,
         "wall_s": res.wall_s,
@@ -98,6 +107,11 @@ def summarize(cases: list[dict[str, Any]], t0: float) -> dict[str, Any]:
         n: float(max(r["relative_half_width"] for c in cases for r in c["estimates"] if r["name"] == n)) for n in names
     }
     overall = float(np.mean([r["covered"] for c in cases for r in c["estimates"]]))
+    # the share's own 95 % interval: a bootstrap over data sets (the intervals of one data set
+    # miss together when their parameters are correlated, so they are not independent trials)
+    hits = np.array([[sum(r["covered"] for r in c["estimates"]), len(c["estimates"])] for c in cases], dtype=float)
+    pick = np.random.default_rng(0).integers(0, len(cases), size=(2000, len(cases)))
+    boot = hits[pick, 0].sum(axis=1) / hits[pick, 1].sum(axis=1)
     per_set = {s: float(np.mean([r["covered"] for c in cases if c["set"] == s for r in c["estimates"]])) for s in SETS}
     widths_ok = {n: max_width[n] <= WIDTH_MAXIMA[n] for n in WIDTH_MAXIMA if n in max_width}
     # the fits without identify's POOR FIT warning (s^2 above 1.5 times the stated noise)
@@ -110,6 +124,9 @@ def summarize(cases: list[dict[str, Any]], t0: float) -> dict[str, Any]:
         "data_sets": len(cases),
         "converged": sum(c["converged"] for c in cases),
         "coverage_overall": overall,
+        "coverage_overall_interval_95": [float(np.quantile(boot, 0.025)), float(np.quantile(boot, 0.975))],
+        "intervals": int(hits[:, 1].sum()),
+        "intervals_missing_truth": int(hits[:, 1].sum() - hits[:, 0].sum()),
         "coverage_per_parameter": per_param,
         "coverage_per_set": per_set,
         "poor_fits": len(cases) - len(good),
@@ -125,7 +142,7 @@ def summarize(cases: list[dict[str, Any]], t0: float) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, default=8, help="noise seeds per parameter set (default 8)")
+    ap.add_argument("--seeds", type=int, default=14, help="noise seeds per parameter set (default 14)")
     ap.add_argument("--duration", type=float, default=0.4, help="record length in s (default 0.4)")
     args = ap.parse_args(argv)
     run = start("identify_coverage", None if argv is None else [sys.argv[0], *argv])

@@ -709,9 +709,8 @@ def identify(
     free = list(free)
     if fit_actuator and base.actuator == "piezo":
         base = _with_actuator_map(recs, base, free, log)
-    vals, states = _starting_values(recs, base, free, start, log)
-    vals, vals_linear = _structured_stages(recs, base, free, vals, states, max_nfev, log)
-    prob, res, stated = _final_stage(recs, base, free, vals, vals_linear, states, max_nfev, fit_x0, log)
+    starts, states = _starting_values(recs, base, free, start, log)
+    prob, res, stated = _multistart(recs, base, free, starts, states, max_nfev, fit_x0, log)
     converged = _convergence_messages(prob, res, max_nfev, log)
     q = res.x
     before = prob.n_eval
@@ -805,9 +804,10 @@ def _starting_values(
     free: Sequence[str],
     start: Mapping[str, float] | None,
     log: _FitLog,
-) -> tuple[dict[str, float], list[tuple[float, float]]]:
-    """Stage 2: the starting values (the base's or the equation-error ones, whichever simulates
-    closer) and each recording's initial state (m, m/s) from its data."""
+) -> tuple[list[tuple[str, dict[str, float]]], list[tuple[float, float]]]:
+    """Stage 2: the starting values, labelled, the one that simulates closer first (the base's
+    or the equation-error ones; the other is :func:`_multistart`'s second start), and each
+    recording's initial state (m, m/s) from its data."""
     vals = {n: param_value(base, n) for n in FITTABLE}
     eq_vals = dict(vals)
     eq = equation_error_start(recs, base)
@@ -824,14 +824,54 @@ def _starting_values(
     costs = _costs(recs, base, [vals, eq_vals], states)
     log.n_eval += len(recs)
     log.stages.append(("start: base / equation error", float(min(costs))))
+    starts = [("the base values", vals), ("the equation-error values", eq_vals)]
     if costs[1] <= costs[0]:
-        vals = eq_vals
+        starts.reverse()
     else:
         log.messages.append(
             f"the equation-error start (cost {costs[1]:.4g}) is worse than the base values ({costs[0]:.4g}): "
             "the fit starts from the base"
         )
-    return vals, states
+    if eq_vals == vals:
+        starts = starts[:1]
+    return starts, states
+
+
+def _multistart(
+    recs: Sequence[Recording],
+    base: DamperParams,
+    free: Sequence[str],
+    starts: Sequence[tuple[str, dict[str, float]]],
+    states: list[tuple[float, float]],
+    max_nfev: int,
+    fit_x0: bool,
+    log: _FitLog,
+) -> tuple[_Problem, Any, bool]:
+    """Stages 3 to 5 from each start in turn while the residual variance stays above
+    :data:`S2_RETRY` times the stated noise (a local minimum: the closer-simulating start can
+    lie in the wrong basin, e.g. an equation-error start on soft bristles); the lowest cost kept."""
+    best: tuple[_Problem, Any, bool] | None = None
+    for k, (label, vals) in enumerate(starts):
+        if k > 0:
+            assert best is not None
+            log.messages.append(
+                f"the staged fit ended at s^2 = {_s2(best[0], best[1]):.3g} (stated noise: 1): rerun from {label}"
+            )
+        vals_k, vals_linear = _structured_stages(recs, base, free, dict(vals), states, max_nfev, log)
+        prob, res, stated = _final_stage(recs, base, free, vals_k, vals_linear, states, max_nfev, fit_x0, log)
+        if best is None or res.cost < best[1].cost:
+            best = (prob, res, stated)
+        if not stated or _s2(*best[:2]) <= S2_RETRY:
+            break
+    assert best is not None
+    if len(starts) > 1 and k > 0:
+        log.messages.append(f"kept the fit with s^2 = {_s2(best[0], best[1]):.3g}")
+    return best
+
+
+def _s2(prob: _Problem, res: Any) -> float:
+    """Weighted residual sum of squares per degree of freedom of a least-squares result."""
+    return 2.0 * float(res.cost) / max(1, prob.n_obs() - res.x.size)
 
 
 def _structured_stages(
@@ -894,7 +934,7 @@ def _final_stage(
     log.n_eval += prob.n_eval
     log.stages.append(("all free", float(2.0 * res.cost)))
     stated = all(m.rec.stated_std(col) is not None for m in prob.models for _, _, _, col in m.targets)
-    if stated and 2.0 * res.cost / max(1, prob.n_obs() - res.x.size) > S2_RETRY:
+    if stated and _s2(prob, res) > S2_RETRY:
         # well above the stated noise: a local minimum is likely; restart from the linear stage's
         # values and from the result, each with the initial states of the data, keep the best
         fitted = prob.values_of(res.x)
