@@ -2,7 +2,8 @@
 :mod:`frictiongym.eval.joint_tables` from the paper preset, its residuals per voltage (% of each
 table's largest measured value), the leave-one-voltage-out prediction errors, and the same fit
 with Table 1's mass and damping as a prior (relative sd 10 % and 20 %). Written to
-``benchmarks/results/joint_tables.json``. Usage::
+``benchmarks/results/joint_tables.json``. The command line runs the same fit and writes the tables'
+scenarios: ``frictiongym calibrate --joint --loo`` (``--prior`` for Table 1's). Usage::
 
     python benchmarks/joint_tables.py           # 1-4 minutes on 2 cores
     python benchmarks/joint_tables.py --no-loo  # the two fits only
@@ -17,11 +18,12 @@ import sys
 from _results import start, write
 
 from frictiongym.envs.core import paper_params
-from frictiongym.eval.joint_tables import TABLE1, format_joint, joint_fit
+from frictiongym.eval.joint_tables import TABLE1, TABLE1_PRIOR_SD, format_joint, joint_fit
 from frictiongym.eval.paper_data import paper_table
 
-#: Table 1's mass and damping as a stated prior: relative standard deviations.
-PRIOR_SD = {"mass": 0.10, "damping": 0.20}
+#: Table 1's mass and damping as a stated prior: relative standard deviations (those of
+#: ``frictiongym calibrate --joint --prior``).
+PRIOR_SD = TABLE1_PRIOR_SD
 
 
 def main(argv: list[str] | None = None) -> int:

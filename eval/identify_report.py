@@ -81,18 +81,28 @@ def scenario_of(result: IdentificationResult, recs: Sequence[Recording], control
         if share >= TONE_SHARE:
             fr, amp = min(max(f_r, 1.0), 1000.0), a_r
             break
+    return scenario_for(p, fr, amp, "identified", control_rate)
+
+
+def scenario_for(
+    p: DamperParams, frequency: float, amplitude: float, name: str, control_rate: float | None = None
+) -> Scenario:
+    """The scenario of fitted physics ``p`` (its :data:`SCENARIO_FIELDS` stated on the paper or
+    ideal preset) excited at ``frequency`` (Hz) and ``amplitude`` (N)."""
     overrides: dict[str, Any] = {}
-    for name in SCENARIO_FIELDS:
-        if p.actuator == "ideal" and name in ("preload", "k_e", "pad_force_loss"):
+    for field_name in SCENARIO_FIELDS:
+        if p.actuator == "ideal" and field_name in ("preload", "k_e", "pad_force_loss"):
             continue
-        overrides[name] = float(getattr(p, name))
-    if p.actuator == "piezo" and math.isfinite(p.amp_bandwidth):
-        overrides["amp_bandwidth"] = float(p.amp_bandwidth)
-    overrides["frequency"] = round(fr, 6)
-    overrides["amplitude"] = round(amp, 6)
+        overrides[field_name] = float(getattr(p, field_name))
+    if p.actuator == "piezo":
+        for amp_field in ("amp_bandwidth", "amp_slew_rate"):
+            if math.isfinite(getattr(p, amp_field)):
+                overrides[amp_field] = float(getattr(p, amp_field))
+    overrides["frequency"] = round(frequency, 6)
+    overrides["amplitude"] = round(amplitude, 6)
     overrides["friction_model"] = "lugre"
     preset = "ideal" if p.actuator == "ideal" else "paper"
-    kw: dict[str, Any] = {"preset": preset, "params": overrides, "name": "identified"}
+    kw: dict[str, Any] = {"preset": preset, "params": overrides, "name": name}
     if control_rate is not None:
         kw["control_rate"] = control_rate
     return Scenario.from_kwargs(**kw)

@@ -18,17 +18,22 @@ prediction error of points the fit has not seen.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..envs.core.params import DAMPING_N_S_PER_M, MASS_KG, STIFFNESS_N_PER_M, DamperParams
 from ..envs.core.steady_state import steady_state_batch
+from ..envs.io import atomic_write_text
 from .calibration import FIT_MEASURE_CYCLES, FIT_SETTLE_TIME, apply_values, fit_actuator_map
+from .identify_report import scenario_for
+from .paper import write_json
 from .paper_data import MeasuredTable
 
 SHARED = ("mass", "damping", "mu_c", "sigma0")
@@ -36,6 +41,9 @@ PER_TABLE = ("amplitude", "pad_force_loss")
 #: Parameters fitted in log coordinates (the pad-force loss in N/10, linear, >= 0).
 _LOG = {"mass", "damping", "mu_c", "sigma0", "amplitude", "v_s"}
 TABLE1 = {"mass": MASS_KG, "damping": DAMPING_N_S_PER_M, "stiffness": STIFFNESS_N_PER_M}
+#: Table 1's mass and damping as a stated prior: relative standard deviations (the weighed mass
+#: is known to about 10 %, the free-vibration damping, as a loss model, to about 20 %).
+TABLE1_PRIOR_SD = {"mass": 0.10, "damping": 0.20}
 #: Residual of every entry for a trial point outside the admissible parameters.
 INVALID = 1.0
 JAC_STEP = 1e-3
@@ -59,6 +67,7 @@ class JointResult:
     n_obs: int
     loo: dict[str, Any] = field(default_factory=dict)
     best_voltage: dict[str, tuple[float, float]] = field(default_factory=dict)
+    prior_sd: dict[str, float] = field(default_factory=dict)
 
 
 class _Joint:
@@ -219,6 +228,7 @@ def joint_fit(
         wall_s=0.0,
         n_obs=int(r.size),
         best_voltage=best,
+        prior_sd=dict(prior_sd or {}),
     )
     if leave_one_out:
         out.loo = _leave_one_out(tables, base, shared, per_table, targets, prior_sd, vals, max_nfev)
@@ -316,17 +326,86 @@ def _leave_one_out(
 
 
 def format_joint(res: JointResult) -> str:
-    """The residual table per voltage (% of each table's peak) and the fitted values."""
+    """The residual table per voltage (% of each table's peak; the leave-one-voltage-out
+    prediction errors beside them where computed), the fitted values and the best voltages."""
+    prior = f"; Table 1 prior (relative sd) {res.prior_sd}" if res.prior_sd else ""
     lines = [
         "joint fit of " + " + ".join(res.voltages) + f": cost {res.cost:.4g}, {res.n_obs} residuals, "
-        f"{'converged' if res.converged else 'NOT CONVERGED'} ({res.message}), wall {res.wall_s:.0f} s"
+        f"{'converged' if res.converged else 'NOT CONVERGED'} ({res.message}), wall {res.wall_s:.0f} s{prior}",
+        "  fitted values (SI) and 95 % intervals (Jacobian, Student t):",
     ]
     for name, (lo, hi) in res.intervals.items():
         lines.append(f"  {name:28s} {res.values[name]:12.5g}  [{lo:.5g}, {hi:.5g}]")
+    for n, v in TABLE1.items():
+        fit = f"{res.values[n]:.4g}" if n in res.values else "pinned"
+        lines.append(f"  Table 1 {n}: {v:.4g}, the fit: {fit}")
+    loo = {(e["table"], e["voltage"]): e for e in res.loo.get("points", [])}
     for t, u in res.voltages.items():
-        lines.append(f"  table {t}: residual % of peak (U_N V: P_dis / x_rms)")
+        head = "U_N V: P_dis / x_rms" + ("; left out: P_dis / x_rms" if loo else "")
+        lines.append(f"  table {t}: residual % of peak ({head})")
         for i, v in enumerate(u):
             pd = res.residuals[t].get("p_dis", [math.nan] * len(u))[i] * 100
             xr = res.residuals[t].get("x_rms", [math.nan] * len(u))[i] * 100
-            lines.append(f"    {v:+7.0f}  {pd:+6.1f}  {xr:+6.1f}")
+            row = f"    {v:+7.0f}  {pd:+6.1f}  {xr:+6.1f}"
+            if (t, float(v)) in loo:
+                e = loo[(t, float(v))]
+                row += f"   {100 * e.get('p_dis', math.nan):+6.1f}  {100 * e.get('x_rms', math.nan):+6.1f}"
+            lines.append(row)
+        if t in res.best_voltage:
+            sim, meas = res.best_voltage[t]
+            lines.append(f"    best voltage: simulated {sim:+.0f} V, measured {meas:+.0f} V")
+    lines.append(
+        "  largest |residual| at U_N >= 0: "
+        + ", ".join(f"{k} {100 * v:.1f} %" for k, v in res.max_residual_nonneg.items())
+    )
+    if res.loo:
+        lines.append(
+            "  leave one voltage out, at U_N >= 0: largest "
+            + ", ".join(f"{k} {100 * v:.1f} %" for k, v in res.loo["max_abs_nonneg"].items())
+            + "; rms "
+            + ", ".join(f"{k} {100 * v:.1f} %" for k, v in res.loo["rms_nonneg"].items())
+        )
     return "\n".join(lines)
+
+
+def table_physics(res: JointResult, tables: Sequence[MeasuredTable], base: DamperParams) -> list[DamperParams]:
+    """The fitted physics of each table (its actuator map, amplitude and pad-force loss, the
+    shared rig): what each table's scenario runs."""
+    shared = [n for n in res.values if "@" not in n]
+    per_table = list(dict.fromkeys(n.split("@")[0] for n in res.values if "@" in n))
+    out = _Joint(tables, base, shared, per_table, ("p_dis",), None, set()).params_of(res.values)
+    for t, p in zip(tables, out, strict=True):
+        if p is None:
+            raise ValueError(f"the joint fit's values for table {t.name} are not admissible DamperParams")
+    return [p for p in out if p is not None]
+
+
+def write_joint(
+    res: JointResult, tables: Sequence[MeasuredTable], base: DamperParams, out: Path, command: str
+) -> list[Path]:
+    """``out/scenario_table<NAME>.yml`` per table (the scenario of that table's operating point
+    with the joint fit's values, their intervals, the residuals and the leave-one-out errors as
+    comments; ``--scenario FILE`` of train, eval, compare and optimum), ``out/report.txt``
+    (:func:`format_joint`) and ``out/joint.json`` (the result as data)."""
+    import yaml
+
+    out.mkdir(parents=True, exist_ok=True)
+    report = format_joint(res)
+    written = []
+    for t, p in zip(tables, table_physics(res, tables, base), strict=True):
+        sc = scenario_for(p, t.frequency, p.amplitude, f"joint-table{t.name}")
+        head = [
+            f"# Scenario of table {t.name} ({t.frequency:g} Hz) from the joint steady-state fit of tables "
+            + " + ".join(x.name for x in tables)
+            + " (frictiongym.eval.joint_tables.joint_fit): one rig, per table only the amplitude and the "
+            "pad-force loss, Eq. 24 from the table's normal force.",
+            f"# command: {command}",
+            *[f"# {line}" for line in report.splitlines()],
+        ]
+        path = out / f"scenario_table{t.name}.yml"
+        atomic_write_text(path, "\n".join(head) + "\n" + yaml.safe_dump(sc.to_dict(), sort_keys=False))
+        written.append(path)
+    atomic_write_text(out / "report.txt", report + "\n")
+    written.append(out / "report.txt")
+    written.append(write_json(out / "joint.json", {"command": command, **dataclasses.asdict(res)}))
+    return written

@@ -353,3 +353,32 @@ def test_identified_scenario_is_a_compare_scenario(tmp_path: Path) -> None:
     assert cfg.scenario.params == sc.params
     with pytest.raises(ValueError, match="or a scenario file"):
         training_config(str(tmp_path / "missing.yml"), True, 0, None, None, None, "cpu")
+
+
+def test_calibrate_joint_writes_scenarios_and_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``frictiongym calibrate --joint`` fits Tables 2 and 3 with one rig (a one-evaluation budget
+    here) and writes one scenario per table that reads back with the fitted shared values, the
+    report with a residual row per voltage, and the same figures as JSON."""
+    import json
+
+    out = tmp_path / "joint"
+    rc = main(["calibrate", "--joint", "--max-evaluations", "1", "--out", str(out)])
+    printed = capsys.readouterr().out
+    assert rc == 1 and "NOT CONVERGED" in printed  # one evaluation meets no tolerance, and says so
+    summary = json.loads((out / "joint.json").read_text())
+    assert summary["command"].startswith("frictiongym") or summary["command"] == "calibrate --joint"
+    s2 = Scenario.from_file(out / "scenario_table2.yml")
+    s3 = Scenario.from_file(out / "scenario_table3.yml")
+    for name in ("mass", "damping", "mu_c", "sigma0"):
+        assert getattr(s2.params, name) == pytest.approx(summary["values"][name], rel=1e-9)
+        assert getattr(s3.params, name) == getattr(s2.params, name)
+    assert s2.params.amplitude == pytest.approx(summary["values"]["amplitude@2"], rel=1e-5)
+    assert s3.params.pad_force_loss == pytest.approx(summary["values"]["pad_force_loss@3"], rel=1e-9)
+    assert s2.params.preload != s3.params.preload  # each table's own Eq. 24 map
+    report = (out / "report.txt").read_text()
+    for u, r in zip(summary["voltages"]["3"], summary["residuals"]["3"]["p_dis"], strict=True):
+        assert f"{u:+7.0f}  {100 * r:+6.1f}" in report
+    assert "best voltage" in report and "[" in report  # intervals
+    assert main(["calibrate", "--joint", "paper:2", "--out", str(out)]) == 2
+    assert main(["calibrate", "--joint", "--prior", "mass=-1", "--out", str(out)]) == 2
+    assert main(["calibrate", "--loo", "--out", str(out)]) == 2

@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .options import figures_possible, param_flag, preset_physics
+from .options import figures_possible, param_flag, parse_key_values, preset_physics
 
 if TYPE_CHECKING:  # pragma: no cover
     from ...eval.calibration import CalibrationResult
@@ -81,6 +81,24 @@ def register(sub: argparse._SubParsersAction) -> None:
         "friction_force_rms (default: p_dis,x_rms and p_inj where the table has it)",
     )
     c.add_argument("--max-evaluations", type=int, default=None, help="simulator-in-the-loop iterations (default 40)")
+    c.add_argument(
+        "--joint",
+        nargs="*",
+        default=None,
+        metavar="TABLE",
+        help="fit these tables jointly with one rig (default with no TABLE: paper:2 paper:3): shared mass, "
+        "damping, mu_c, sigma0, per table the amplitude and the pad-force loss; writes "
+        "scenario_table<NAME>.yml per table, report.txt and joint.json to --out (docs/identification.md)",
+    )
+    c.add_argument(
+        "--prior",
+        nargs="*",
+        default=None,
+        metavar="KEY=SD",
+        help="with --joint: Table 1's mass and/or damping as a prior of relative sd SD (--prior alone: "
+        "mass=0.1 damping=0.2)",
+    )
+    c.add_argument("--loo", action="store_true", help="with --joint: also the leave-one-voltage-out prediction errors")
     c.add_argument("--out", default="runs/calibrate", help="output folder (default runs/calibrate)")
     c.add_argument("--json", action="store_true", help="print the result as one JSON object")
     _add_budget(c)
@@ -149,6 +167,10 @@ def format_calibration(res: CalibrationResult) -> str:
 def run_calibrate(args: argparse.Namespace) -> int:
     from ...eval.paper import jsonable, write_csv, write_json
 
+    if args.joint is not None:
+        return run_joint(args)
+    if args.prior is not None or args.loo:
+        raise ValueError("--prior and --loo belong to --joint")
     settle, cycles = _budget(args)
     res = _calibrate(args, args.table, settle, cycles)
     out = Path(args.out)
@@ -174,6 +196,46 @@ def run_calibrate(args: argparse.Namespace) -> int:
         print(format_calibration(res))
         print(f"wrote calibration.json, calibration_residuals.csv{', calibration.png' if plotted else ''} to {out}")
     return 0
+
+
+def _joint_prior(items: list[str] | None) -> dict[str, float] | None:
+    """``--prior KEY=SD ...``: Table 1's mass and damping as a prior (relative sd in (0, 10])."""
+    from ...eval.joint_tables import TABLE1_PRIOR_SD
+
+    if items is None:
+        return None
+    prior = parse_key_values(items, "--prior") if items else dict(TABLE1_PRIOR_SD)
+    for k, v in prior.items():
+        if k not in TABLE1_PRIOR_SD or isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v <= 10:
+            raise ValueError(f"--prior {k}={v!r}: give mass=SD and/or damping=SD with SD in (0, 10] (relative)")
+    return {k: float(v) for k, v in prior.items()}
+
+
+def run_joint(args: argparse.Namespace) -> int:
+    """``calibrate --joint``: one parameter set for several constant-voltage tables."""
+    import shlex
+    import sys
+
+    from ...eval.joint_tables import format_joint, joint_fit, write_joint
+    from ...eval.paper_data import load_table
+
+    specs = args.joint or ["paper:2", "paper:3"]
+    if len(specs) < 2:
+        raise ValueError(f"--joint needs two or more tables, got {specs}")
+    tables = [load_table(t) for t in specs]
+    base = preset_physics("paper", args.param)
+    max_eval = args.max_evaluations if args.max_evaluations is not None else (QUICK_EVALUATIONS if args.quick else 60)
+    if not 1 <= max_eval <= 10_000:
+        raise ValueError(f"--max-evaluations must lie in [1, 10000], got {max_eval}")
+    res = joint_fit(tables, base, prior_sd=_joint_prior(args.prior), max_nfev=max_eval, leave_one_out=args.loo)
+    command = "frictiongym " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "calibrate --joint"
+    written = write_joint(res, tables, base, Path(args.out), command)
+    if args.json:
+        print(json.dumps(json.loads(written[-1].read_text()), allow_nan=False))
+    else:
+        print(format_joint(res))
+        print(f"wrote {', '.join(p.name for p in written)} to {args.out}")
+    return 0 if res.converged else 1
 
 
 def _plot_calibration(res: CalibrationResult, path: Path) -> None:
