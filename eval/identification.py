@@ -87,6 +87,7 @@ FITTABLE: dict[str, tuple[str, float]] = {
     "preload": ("lin", 10.0),
     "actuator_gain": ("log", 1.0),
     "amp_bandwidth": ("log", 1.0),
+    "amp_slew_rate": ("log", 1.0),
 }
 UNITS = {
     "mass": "kg",
@@ -102,7 +103,11 @@ UNITS = {
     "preload": "N",
     "actuator_gain": "N/V",
     "amp_bandwidth": "Hz",
+    "amp_slew_rate": "V/s",
 }
+#: The amplifier's parameters (kernel: a first-order lag, then a rate limit): fitted only from
+#: recordings with both U_N and F_N, from a finite start (the presets' amplifier is ideal, inf).
+AMPLIFIER = ("amp_bandwidth", "amp_slew_rate")
 LINEAR = ("mass", "stiffness", "damping", "mu_c")
 DEFAULT_FREE = ("mass", "stiffness", "damping", "mu_c", "mu_s", "v_s", "sigma0", "sigma2")
 #: Scales of the per-recording initial state (fit coordinates x0 / 1e-4 m, v0 / 1e-2 m/s).
@@ -401,6 +406,7 @@ class _Problem:
             a[P_FN_OFFSET] = vals["preload"] - vals["pad_force_loss"]
             a[P_FN_GAIN] = vals["actuator_gain"]
             a[P_AMP_BANDWIDTH] = vals["amp_bandwidth"]
+            a[P_AMP_SLEW] = vals["amp_slew_rate"]
         return a
 
     # ---- simulation
@@ -767,14 +773,16 @@ def _free_parameters(
     for name in free:
         if name not in FITTABLE:
             raise ValueError(f"cannot fit {name!r}; the fittable parameters are {', '.join(FITTABLE)}")
-    if "amp_bandwidth" in free:
-        bw = float((start or {}).get("amp_bandwidth", base.amp_bandwidth))
+    for name in AMPLIFIER:
+        if name not in free:
+            continue
+        value = float((start or {}).get(name, getattr(base, name)))
         if base.actuator != "piezo" or not all(r.u_n is not None and r.f_n is not None for r in recs):
-            raise ValueError("amp_bandwidth can be fitted only from recordings with both U_N and F_N (piezo actuator)")
-        if not (math.isfinite(bw) and bw > 0):
+            raise ValueError(f"{name} can be fitted only from recordings with both U_N and F_N (piezo actuator)")
+        if not (math.isfinite(value) and value > 0):
             raise ValueError(
-                f"amp_bandwidth needs a finite starting value in (0, inf) Hz (start={{'amp_bandwidth': ...}} or "
-                f"--start amp_bandwidth=...), got {bw!r}"
+                f"{name} needs a finite starting value in (0, inf) {UNITS[name]} (start={{'{name}': ...}} or "
+                f"--start {name}=...), got {value!r}"
             )
     if base.friction_model != "lugre":
         raise ValueError("identify fits the LuGre model (friction_model='lugre'); the Coulomb law has no bristle state")
@@ -793,7 +801,7 @@ def _with_actuator_map(recs: Sequence[Recording], base: DamperParams, free: list
     log.messages.append(
         f"actuator map (Eq. 24) by linear least squares: F0 = {f0:.3f} N, gain = {gain:.5f} N/V "
         f"(residual {s_fn:.3g} N), refined with the rest"
-        + ("" if "amp_bandwidth" in free else "; amplifier lag and slew rate kept from the base")
+        + "".join(f"; {n} kept from the base" for n in AMPLIFIER if n not in free)
     )
     return base
 

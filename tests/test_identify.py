@@ -308,18 +308,45 @@ def test_simulate_record_errors_are_one_line(tmp_path: Path, capsys: pytest.Capt
         assert needle in err[0], err
 
 
-def test_amplifier_bandwidth_is_identified_from_the_load_cells() -> None:
-    """With U_N and F_N recorded, the amplifier's first-order lag (300 Hz here) is one more free
-    parameter, recovered within its interval from a start at half of it."""
-    truth = paper_params(amp_bandwidth=300.0)
+def test_amplifier_lag_and_slew_are_identified_from_the_load_cells() -> None:
+    """With U_N and F_N recorded, the amplifier's first-order lag (300 Hz) and slew limit
+    (2e4 V/s: a 100 V step ramps over 50 samples) are two more free parameters, recovered within
+    their intervals from starts a factor 2 off; both need a finite start."""
+    truth = paper_params(amp_bandwidth=300.0, amp_slew_rate=2.0e4)
     rec = synthesize(truth, duration=0.25, command="steps", excitation="multisine", seed=2)
-    free = ["mass", "stiffness", "damping", "mu_c", "pad_force_loss", "amp_bandwidth"]
-    res = identify([rec], paper_params(), free=free, start={"amp_bandwidth": 150.0})
-    est = res.estimate("amp_bandwidth")
-    assert res.converged and est.determined
-    assert est.low <= 300.0 <= est.high and est.relative_half_width < 0.05
-    with pytest.raises(ValueError, match="amp_bandwidth needs a finite starting value"):
-        identify([rec], paper_params(), free=free)
+    free = ["mass", "stiffness", "damping", "mu_c", "pad_force_loss", "amp_bandwidth", "amp_slew_rate"]
+    res = identify([rec], paper_params(), free=free, start={"amp_bandwidth": 150.0, "amp_slew_rate": 4.0e4})
+    assert res.converged
+    for name, value in (("amp_bandwidth", 300.0), ("amp_slew_rate", 2.0e4)):
+        est = res.estimate(name)
+        assert est.determined and est.low <= value <= est.high and est.relative_half_width < 0.05, est
+    for name in ("amp_bandwidth", "amp_slew_rate"):
+        with pytest.raises(ValueError, match=f"{name} needs a finite starting value"):
+            identify(
+                [rec], paper_params(), free=free, start={n: 1e3 for n in free if n.startswith("amp_") and n != name}
+            )
+
+
+def test_shipped_recordings_do_not_determine_the_amplifier() -> None:
+    """The shipped recordings come from the presets' ideal amplifier (no lag, no slew limit): a
+    fit of both from finite starts says that the data do not determine them."""
+    from frictiongym.eval.identification import segments
+
+    root = Path(__file__).resolve().parents[1]
+    rec = segments(read_recording(root / "examples" / "data" / "paper_multisine_steps.csv"), 2)[0]
+    assert rec.provenance["true_params"]["amp_bandwidth"] == "inf"
+    free = ["mass", "stiffness", "damping", "mu_c", "pad_force_loss", "amp_bandwidth", "amp_slew_rate"]
+    res = identify([rec], paper_params(), free=free, start={"amp_bandwidth": 300.0, "amp_slew_rate": 2.0e4})
+    for name in ("amp_bandwidth", "amp_slew_rate"):
+        assert not res.estimate(name).determined
+        assert any(u.startswith(f"{name} is not determined") for u in res.undetermined)
+    # the fit runs the bandwidth past what the 10 kHz sampling resolves (a time constant below
+    # one sample period, 1/(2 pi 0.1 ms) = 1.6 kHz), where the data no longer see it
+    assert res.estimate("amp_bandwidth").value > 1.0 / (2.0 * math.pi * rec.sample_period)
+    # the rest is still recovered (the true values are the paper preset's)
+    for name in ("mass", "stiffness", "damping", "mu_c"):
+        e = res.estimate(name)
+        assert e.low <= getattr(paper_params(), name) <= e.high, e
 
 
 def test_bootstrap_over_segments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

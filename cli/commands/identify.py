@@ -48,7 +48,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         help="comma-separated parameters to fit (default: mass,stiffness,damping,mu_c,mu_s,v_s,sigma0,sigma2, "
         "plus pad_force_loss, preload, actuator_gain where F_N and U_N are recorded; also sigma1, and "
-        "amp_bandwidth with --start amp_bandwidth=HZ)",
+        "amp_bandwidth and amp_slew_rate with --start amp_bandwidth=HZ amp_slew_rate=V_PER_S)",
     )
     p.add_argument("--start", nargs="*", default=None, metavar="KEY=VALUE", help="starting values (SI), e.g. mass=0.3")
     p.add_argument(
