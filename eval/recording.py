@@ -185,8 +185,13 @@ def _parse_header(names: Sequence[str], where: str) -> tuple[list[str], dict[str
 
 def _read_csv(path: Path) -> tuple[list[str], dict[str, str], np.ndarray]:
     where = f"recording {str(path)!r}"
-    with path.open(newline="") as fh:
-        rows = list(csv.reader(fh))
+    try:
+        with path.open(newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{where} is not a text CSV file (byte {exc.start} is not UTF-8)") from None
+    except csv.Error as exc:
+        raise ValueError(f"{where} is not a readable CSV file: {exc}") from None
     rows = [r for r in rows if r and not (len(r) == 1 and not r[0].strip()) and not r[0].lstrip().startswith("#")]
     if not rows:
         raise ValueError(f"{where} is empty (a header line naming the columns is needed)")
@@ -241,6 +246,11 @@ def read_recording(path: str | Path) -> Recording:
     side_units = side.get("units") or {}
     if not isinstance(side_units, dict):
         raise ValueError(f"side file of {where}: 'units' must be a mapping column -> unit")
+    for name in side_units:
+        if name not in COLUMNS:
+            raise ValueError(
+                f"side file {str(_side_file(p))!r}: units[{name!r}] names no column; the columns are {', '.join(COLUMNS)}"
+            )
     for name in ("time", "F_exc"):
         if name not in cols:
             raise ValueError(f"{where}: column {name!r} is missing (the columns are {', '.join(cols)})")
@@ -255,11 +265,14 @@ def read_recording(path: str | Path) -> Recording:
         unit = str(side_units.get(name, units.get(name, SI_UNITS[name])))
         factors = UNIT_FACTORS[name]
         if unit not in factors:
-            raise ValueError(f"{where}: column {name!r} has unit {unit!r}; admissible: {', '.join(factors)}")
+            origin = f" (side file {str(_side_file(p))!r})" if name in side_units else ""
+            raise ValueError(f"{where}: column {name!r} has unit {unit!r}{origin}; admissible: {', '.join(factors)}")
         col = data[:, j] * factors[unit]
         bad = np.flatnonzero(~np.isfinite(col))
         if bad.size:
-            raise ValueError(f"{where}: row {bad[0] + first_row}, column {name!r}: {data[bad[0], j]!r} is not finite")
+            raise ValueError(
+                f"{where}: row {bad[0] + first_row}, column {name!r}: {float(data[bad[0], j])!r} is not finite"
+            )
         values[name] = col
     t = values["time"]
     dt = np.diff(t)
@@ -273,6 +286,7 @@ def read_recording(path: str | Path) -> Recording:
             f"{where}: row {bad[0] + 1 + first_row}, column 'time': sampling interval {dt[bad[0]]:g} s departs from "
             f"the mean {mean:g} s by more than {MAX_JITTER:.0%} (the fit needs uniform sampling)"
         )
+    _check_sample_rate(side, 1.0 / mean, p)
     noise = _si_mapping(side.get("noise"), "noise", where)
     quant = _si_mapping(side.get("quantization"), "quantization", where)
     prov = side.get("provenance") or {}
@@ -290,6 +304,22 @@ def read_recording(path: str | Path) -> Recording:
         quantization=quant,
         provenance=prov,
     )
+
+
+def _check_sample_rate(side: Mapping[str, Any], rate: float, path: Path) -> None:
+    """The side file's ``sample_rate`` (Hz), where stated, must be the time column's (within
+    :data:`MAX_JITTER`): a mismatch is a wrong time unit or a wrong file."""
+    if "sample_rate" not in side:
+        return
+    where = f"side file {str(_side_file(path))!r}"
+    stated = side["sample_rate"]
+    if isinstance(stated, bool) or not isinstance(stated, (int, float)) or not 0.0 < stated < math.inf:
+        raise ValueError(f"{where}: sample_rate must be a number in (0, inf) Hz, got {stated!r}")
+    if abs(rate - stated) > MAX_JITTER * stated:
+        raise ValueError(
+            f"{where}: sample_rate {stated:g} Hz, but column 'time' of {str(path)!r} is sampled at {rate:g} Hz "
+            "(a wrong time unit?)"
+        )
 
 
 def _si_mapping(data: Any, key: str, where: str) -> dict[str, float]:

@@ -257,6 +257,70 @@ def test_cli_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert rc == 2 and "bogus" in capsys.readouterr().err
 
 
+def _set_row(i: int, text: str) -> object:
+    return lambda rows: rows.__setitem__(i, text)
+
+
+@pytest.mark.parametrize(
+    ("case", "header", "mutate", "side", "expected"),
+    [
+        ("nan", "time,x,F_exc,U_N", _set_row(30, "0.003,nan,1,0"), None, ["row 32", "'x'", "nan is not finite"]),
+        ("empty", "", None, None, ["is empty"]),
+        ("missing column", "time,x,U_N", None, None, ["'F_exc' is missing"]),
+        ("misspelt column", "time,x,F_exe,U_N", None, None, ["column 3", "'F_exe'"]),
+        ("zero step", "time,x,F_exc,U_N", _set_row(50, "0.0049,1e-6,1,0"), None, ["row 52", "'time'", "increase"]),
+        (
+            "non-monotonic",
+            "time,x,F_exc,U_N",
+            _set_row(50, "0.0048,1e-6,1,0"),
+            None,
+            ["row 52", "'time'", "does not increase"],
+        ),
+        ("side unit", "time,x,F_exc,U_N", None, "units: {x: inch}\n", ["bad.yml", "'x'", "'inch'", "um"]),
+        ("side column", "time,x,F_exc,U_N", None, "units: {X: m}\n", ["bad.yml", "units['X']", "names no column"]),
+        (
+            "side time unit",
+            "time,x,F_exc,U_N",
+            None,
+            "units: {time: ms}\nsample_rate: 10000\n",
+            ["bad.yml", "sample_rate 10000 Hz", "'time'", "1e+07 Hz"],
+        ),
+        ("binary", None, None, None, ["not a text CSV file"]),
+    ],
+)
+def test_identify_refuses_hostile_inputs_in_one_line(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    case: str,
+    header: str | None,
+    mutate: object,
+    side: str | None,
+    expected: list[str],
+) -> None:
+    """Malformed recordings and side files: exit 2 and one line naming the file (and the column
+    and row where there is one), no traceback, before any fit."""
+    p = tmp_path / "bad.csv"
+    if header is None:
+        p.write_bytes(bytes(range(256)) * 4)
+    elif header == "":
+        p.write_text("")
+    else:
+        ncol = len(header.split(","))
+        rows = [",".join(r.split(",")[:ncol]) for r in _good_rows()]
+        if mutate is not None:
+            mutate(rows)
+        p.write_text("\n".join([header, *rows]) + "\n")
+    if side is not None:
+        (tmp_path / "bad.yml").write_text(side)
+    rc = main(["identify", str(p), "--out", str(tmp_path / "o"), "--no-figures"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1, (case, err)
+    assert err[0].startswith("frictiongym identify: error:") and ("bad.csv" in err[0] or "bad.yml" in err[0]), err
+    for text in expected:
+        assert text in err[0], (case, text, err[0])
+    assert not (tmp_path / "o").exists()
+
+
 # ---------------------------------------------------------------------------- shipped example
 @pytest.mark.slow
 def test_shipped_example_gives_a_scenario_optimum_takes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
