@@ -323,19 +323,37 @@ def test_identify_refuses_hostile_inputs_in_one_line(
 
 # ---------------------------------------------------------------------------- shipped example
 @pytest.mark.slow
-def test_shipped_example_gives_a_scenario_optimum_takes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """``frictiongym identify examples/data/...`` writes the scenario and the report, and
-    ``optimum --scenario`` runs on it as it is."""
+def test_shipped_example_gives_a_scenario_every_command_takes(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Issue 27's Done-when, as a new user: ``frictiongym identify examples/data/...`` writes the
+    scenario and the report, and ``train``, ``eval``, ``compare`` and ``optimum`` run on it as it
+    is with ``--scenario FILE`` (tiny budgets)."""
+    import json
+
     root = Path(__file__).resolve().parents[1]
     data = root / "examples" / "data" / "paper_tone80_random.csv"
     out = tmp_path / "id"
     assert main(["identify", str(data), "--out", str(out), "--no-figures"]) == 0
     assert (out / "scenario.yml").is_file() and (out / "report.txt").is_file()
-    sc = Scenario.from_file(out / "scenario.yml")
+    scenario = str(out / "scenario.yml")
+    sc = Scenario.from_file(scenario)
     assert sc.params.frequency == pytest.approx(80.0, rel=1e-3)
     capsys.readouterr()
-    assert main(["optimum", "--scenario", str(out / "scenario.yml"), "--quick", "--json"]) == 0
+    assert main(["optimum", "--scenario", scenario, "--quick", "--json"]) == 0
     assert '"power' in capsys.readouterr().out
+    runs = tmp_path / "runs"
+    assert main(["train", "--scenario", scenario, "--timesteps", "256", "--n-envs", "2", "--out", str(runs)]) == 0
+    assert any(runs.iterdir())
+    ev = tmp_path / "eval"
+    args = ["eval", "--scenario", scenario, "--agents", "best-constant", "--quick", "--out", str(ev), "--no-figures"]
+    assert main(args) == 0
+    assert any(ev.glob("*.json"))
+    cmp_out = tmp_path / "compare"
+    assert main(["compare", "--scenario", scenario, "--quick", "--timesteps", "256", "--out", str(cmp_out)]) == 0
+    report = next(cmp_out.glob("*/report.md")).read_text()
+    assert "identified" in report
+    json.loads(next(cmp_out.glob("*/*.json")).read_text())
 
 
 # ---------------------------------------------------------------------------- joint tables
