@@ -16,14 +16,17 @@ Stages:
 
 1. *Actuator map* (recordings with both ``U_N`` and ``F_N``): ``F_N = F0 + G U_N`` (Eq. 24) by
    linear least squares, with intervals; ``G`` gives ``k_e`` (Eq. 23) at the scenario's stack
-   constants. The amplifier lag and slew rate are kept from the base scenario.
+   constants. The amplifier's lag and slew rate are kept from the base scenario unless freed
+   (:data:`AMPLIFIER`, from finite starts; the load cells' response to the command fits them).
 2. *Starting values*: equation error ``F_exc = m a + c v + k x + mu_c F_pad sgn(v)`` on
    Savitzky-Golay derivatives of ``x`` (a linear regression), kept only where positive.
 3. *Linear structure with friction modelled*: output error over ``m, k, c, mu_c`` (and the
    initial state of each recording), the other friction parameters at their base values.
 4. *All free parameters* (default: ``m, k, c, mu_c, mu_s, v_s, sigma0, sigma2`` and the
    pad-force loss where ``F_N`` is measured), several recordings jointly (shared physics,
-   the excitation of each recording its own measured input).
+   the excitation of each recording its own measured input). Where the residual variance still
+   ends above :data:`S2_RETRY` times the stated noise, stages 3 and 4 rerun from the other
+   start of stage 2 (:func:`_multistart`), the lower cost kept.
 
 Uncertainty: the covariance ``s^2 (J^T J)^-1`` at the optimum, ``J`` the Jacobian of the
 weighted residuals in the fit coordinates (logarithms of the positive parameters), ``s^2`` the
