@@ -152,6 +152,30 @@ def test_recovery_within_intervals(recording: object) -> None:
     assert np.allclose(np.diag(res.correlation), 1.0)
 
 
+@pytest.mark.slow
+def test_a_start_in_the_wrong_basin_is_left_by_the_second_start() -> None:
+    """Strongly pre-sliding bristles (sigma0 = 1e4 /m, 54 um): the equation-error start simulates
+    closer than the base but leads to a local minimum (s^2 = 208, v_s run away); the staged fit
+    then reruns from the base, 15 % off in every parameter, and ends at the noise level, its
+    intervals holding the truth (the data set of the first coverage study that missed)."""
+    truth = paper_params(sigma0=1.0e4)
+    rec = synthesize(truth, duration=0.4, command="steps", excitation="multisine", seed=7)
+    sign = np.where(np.random.default_rng(0).random(12) < 0.5, -1.0, 1.0)
+    names = ("mass", "stiffness", "damping", "mu_c", "mu_s", "v_s", "sigma0", "sigma2", "pad_force_loss")
+    base = {n: getattr(truth, n) * (1.0 + 0.15 * sign[i]) for i, n in enumerate(names) if n != "mu_s"}
+    base["mu_s"] = base["mu_c"] * truth.mu_s / truth.mu_c
+    res = identify([rec], truth.replace(**base))
+    assert any("rerun from the base values" in m for m in res.message), res.message
+    assert res.converged and res.residual_variance < 1.5
+    covered = 0
+    for e in res.estimates:
+        tv = truth.actuator_gain if e.name == "actuator_gain" else getattr(truth, e.name)
+        covered += e.covers(tv)
+        # within two half-widths (about 4 standard errors); in the local minimum v_s was 2e9 off
+        assert abs(e.value - tv) <= (e.high - e.low), (e, tv)
+    assert covered >= len(res.estimates) - 1  # 95 % intervals: one miss in 11 is ordinary (mass here)
+
+
 def test_undetermined_parameters_are_named() -> None:
     """A pure 80 Hz tone at -200 V (low normal force, gross sliding, no stick) cannot resolve the
     stiction level, the bristle damping or split the viscous damping between c and sigma2: the
