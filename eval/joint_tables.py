@@ -337,7 +337,7 @@ def format_joint(res: JointResult) -> str:
     for name, (lo, hi) in res.intervals.items():
         lines.append(f"  {name:28s} {res.values[name]:12.5g}  [{lo:.5g}, {hi:.5g}]")
     for n, v in TABLE1.items():
-        fit = f"{res.values[n]:.4g}" if n in res.values else "pinned"
+        fit = f"{res.values[n]:.4g}" if n in res.values else "not fitted"
         lines.append(f"  Table 1 {n}: {v:.4g}, the fit: {fit}")
     loo = {(e["table"], e["voltage"]): e for e in res.loo.get("points", [])}
     for t, u in res.voltages.items():
