@@ -472,10 +472,18 @@ def generalist() -> str:
             score = pol.get("score_w", pol.get("p_dis_w"))
             cells += [f"{score:.3f} W", f"{pol['ratio_best_constant']:.3f}", f"{_ratio_best_known(pol):.3f}"]
         rows.append(cells)
+    return table(header, rows) + "\n\n" + _generalist_tail(rec, labels, baselines, "optimum", "best_known")
+
+
+def _generalist_tail(rec: dict[str, Any], labels: list[str], baselines: list[str], *rename: str) -> str:
+    """The generalist block below its per-scenario table: the suite aggregate of the generalists
+    and ``baselines``, and the line of training cost and command. ``rename`` (old, new) renames
+    a reference (0.3 calls the optimum the best known; a 0.2 record keeps its own names)."""
+    r = rec["result"]
     agg_rows = [
         [
             a["agent"],
-            a["reference"].replace("optimum", "best_known").replace("_", " "),
+            (a["reference"].replace(*rename) if rename else a["reference"]).replace("_", " "),
             f"{a['iqm']:.3f} [{a['iqm_low']:.3f}, {a['iqm_high']:.3f}]",
             f"{a['worst']:.3f} ({a['worst_scenario']})",
             str(a["n_scenarios"]),
@@ -493,7 +501,7 @@ def generalist() -> str:
         f" --name {Path(r['folder']).name}`. {source('generalist', rec)}"
     )
     aggregate = table(["agent", "ratio to", "IQM [95 % CI]", "worst (scenario)", "scenarios"], agg_rows)
-    return table(header, rows) + "\n\n" + aggregate + "\n\n" + line
+    return aggregate + "\n\n" + line
 
 
 def _best_known_w(row: dict[str, Any]) -> float:
@@ -697,28 +705,7 @@ def _generalist_02(rec: dict[str, Any]) -> str:
         cells += [f"{sc['agents'][a]['ratio_best_constant']:.3f}" for a in baselines]
         cells += ["-", "-"] if pol is None else [f"{pol['ratio_best_constant']:.3f}", f"{pol['ratio_optimum']:.3f}"]
         rows.append(cells)
-    agg_rows = [
-        [
-            a["agent"],
-            a["reference"].replace("_", " "),
-            f"{a['iqm']:.3f} [{a['iqm_low']:.3f}, {a['iqm_high']:.3f}]",
-            f"{a['worst']:.3f} ({a['worst_scenario']})",
-            str(a["n_scenarios"]),
-        ]
-        for a in r["aggregates"]
-        if a["agent"] in labels or a["agent"] in baselines
-    ]
-    cost = "; ".join(
-        f"{x['label']} (trained on {x['training_scenario']['env_id'].split('/')[-1]}) {x['frames'] / 1e6:.2f}M frames in"
-        f" {x['training_wall_s']:.0f} s"
-        for x in r["policies"]
-    )
-    line = (
-        f"Generalists: {cost}. The run: `{r['command']} --out {Path(r['folder']).parent}"
-        f" --name {Path(r['folder']).name}`. {source('generalist', rec)}"
-    )
-    aggregate = table(["agent", "ratio to", "IQM [95 % CI]", "worst (scenario)", "scenarios"], agg_rows)
-    return table(header, rows) + "\n\n" + aggregate + "\n\n" + line
+    return table(header, rows) + "\n\n" + _generalist_tail(rec, labels, baselines)
 
 
 def _specialists_02(rec: dict[str, Any]) -> str:
