@@ -101,31 +101,11 @@ LEDGER_NAMES: tuple[str, ...] = tuple(f.name for f in LEDGER_FIELDS)
 assert len(INFO_FIELDS) == N_INFO and len(LEDGER_FIELDS) == N_LEDGER  # the column constants above
 
 
-def info_row_dict(row: list[float]) -> dict[str, float | int | bool]:
-    """One info row (as a list of floats) as the dict of typed scalars the single env returns.
-
-    Spelled out field by field: the single env builds this dict every step, and a dict literal
-    costs less than a loop over :data:`INFO_FIELDS` (``tests/test_step_core.py`` checks that it
-    follows the fields, their order and their types)."""
-    p_dis, p_fric, p_inj, p_visc, f_n, u_n, u_cmd, f_fric, saturated, time, newton_fail, no_friction = row
-    return {
-        "p_dis": p_dis,
-        "p_fric": p_fric,
-        "p_inj": p_inj,
-        "p_visc": p_visc,
-        "f_n": f_n,
-        "u_n": u_n,
-        "u_cmd": u_cmd,
-        "f_fric": f_fric,
-        "action_saturated": saturated != 0.0,
-        "time": time,
-        "newton_failures": int(newton_fail),
-        "coulomb_no_friction": int(no_friction),
-    }
-
-
 def ledger_row_dict(row: list[float]) -> dict[str, float]:
-    """One ledger row (as a list of floats) as a dict of floats (J), field by field as above."""
+    """One ledger row (as a list of floats) as a dict of floats (J): the SB3 adapter's per-copy
+    ``ledger`` and the single env's :attr:`ledger`. Spelled out field by field: a dict literal
+    costs less than a loop over :data:`LEDGER_FIELDS` (``tests/test_step_core.py`` checks that
+    it follows the fields and their order)."""
     w_exc, w_visc, w_fric, d_fric, e0, e, residual = row
     return {
         "w_exc": w_exc,
@@ -140,10 +120,14 @@ def ledger_row_dict(row: list[float]) -> dict[str, float]:
 
 def step_info_dict(row: list[float]) -> dict[str, Any]:
     """An info row followed by its ledger row (one list of ``N_INFO + N_LEDGER`` floats) as the
-    single env's step ``info``: :func:`info_row_dict` with ``"ledger"``, :func:`ledger_row_dict`.
+    single env's step ``info``: the :data:`INFO_FIELDS` as typed scalars, then ``"ledger"``,
+    :func:`ledger_row_dict` of the ledger row.
 
-    One function and two dict literals: the single env's step builds it every step
-    (``tests/test_step_core.py`` checks that it equals the two functions above)."""
+    The one builder of the typed info dict. Spelled out field by field, the ledger too (not a
+    call of :func:`ledger_row_dict`): the single env builds it every step, and one dict literal
+    costs less than a loop over :data:`INFO_FIELDS` (about 3x) or a second call (about 0.6 us, 5 %
+    of a step) (``tests/test_step_core.py`` and ``tests/test_single_env_fast_path.py`` check it
+    against the fields, their order and types, and :func:`ledger_row_dict`)."""
     (
         p_dis,
         p_fric,
@@ -198,7 +182,6 @@ __all__ = [
     "N_INFO",
     "N_LEDGER",
     "InfoField",
-    "info_row_dict",
     "ledger_row_dict",
     "step_info_dict",
 ]

@@ -26,7 +26,6 @@ from .info_schema import (
     LEDGER_NAMES,
     N_INFO,
     N_LEDGER,
-    info_row_dict,
     ledger_row_dict,
     step_info_dict,
 )
@@ -189,9 +188,7 @@ class StepCore:
         """Row ``i``'s step info as typed scalars, with its cumulative ``ledger`` (J)."""
         if i == 0 and self.n == 1:
             return step_info_dict(self._info_ledger0.tolist())
-        info: dict[str, Any] = info_row_dict(self.info[i].tolist())
-        info["ledger"] = ledger_row_dict(self.ledger[i].tolist())
-        return info
+        return step_info_dict(self.info[i].tolist() + self.ledger[i].tolist())
 
     def info_columns(self) -> dict[str, Any]:
         """The step info of every row as arrays (one value per row), with the ledger as a dict of arrays (J)."""

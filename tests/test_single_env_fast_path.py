@@ -17,7 +17,6 @@ from frictiongym.envs.info_schema import (
     LEDGER_FIELDS,
     N_INFO,
     N_LEDGER,
-    info_row_dict,
     ledger_row_dict,
     step_info_dict,
 )
@@ -33,8 +32,8 @@ def test_step_info_dict_is_the_info_row_and_the_ledger_row() -> None:
     row = [float(j) + 0.5 for j in range(N_INFO + N_LEDGER)]
     row[8] = 0.0  # action_saturated False; the counts are 10.5 -> 10 and 11.5 -> 11
     info = step_info_dict(row)
-    ref = {**info_row_dict(row[:N_INFO]), "ledger": ledger_row_dict(row[N_INFO:])}
-    assert info == ref
+    ref = {f.name: f.kind(row[j]) for j, f in enumerate(INFO_FIELDS)}
+    assert info == {**ref, "ledger": ledger_row_dict(row[N_INFO:])}
     assert list(info) == [f.name for f in INFO_FIELDS] + ["ledger"]
     assert list(info["ledger"]) == [f.name for f in LEDGER_FIELDS]
     for field in INFO_FIELDS:
@@ -77,6 +76,15 @@ def test_a_many_row_core_keeps_contiguous_blocks() -> None:
     assert (core.p == env.scenario.params.to_array()).all()
 
 
+def test_a_many_row_core_gives_each_rows_info_as_the_sb3_dicts_do() -> None:
+    core = StepCore(FrictionDamperEnv().scenario, 3)
+    for i in range(3):
+        core.start_episode(i, np.random.Generator(np.random.PCG64(i)), None)
+    core.step(np.array([0.3, -1.4, 2.0]), np.zeros(3, dtype=np.int64))
+    for i, ref in enumerate(core.info_dicts()):
+        assert core.info_one(i) == ref, i
+
+
 def _pair(**kwargs: object) -> tuple[FrictionDamperEnv, StepCore]:
     # the single env and a one-row core stepped through the batched path, started alike
     env = FrictionDamperEnv(**kwargs)
@@ -90,7 +98,9 @@ def _pair(**kwargs: object) -> tuple[FrictionDamperEnv, StepCore]:
     return env, core
 
 
-@pytest.mark.parametrize("kwargs", [{}, {"preset": "ideal", "excitation": BAND}, {"friction_model": "coulomb"}])
+@pytest.mark.parametrize(
+    "kwargs", [{}, {"preset": "ideal", "excitation": BAND}, {"params": {"friction_model": "coulomb"}}]
+)
 def test_one_call_step_equals_the_batched_step_bit_for_bit(kwargs: dict) -> None:
     env, core = _pair(**kwargs)
     for k in range(40):
@@ -99,7 +109,10 @@ def test_one_call_step_equals_the_batched_step_bit_for_bit(kwargs: dict) -> None
         ref_reward = core.step(np.array([float(np.float32(a))]), np.array([k]))
         assert reward == ref_reward[0], k
         np.testing.assert_array_equal(obs, core.obs[0])
-        assert info == {**info_row_dict(core.info[0].tolist()), "ledger": ledger_row_dict(core.ledger[0].tolist())}
+        assert info == {
+            **{f.name: f.kind(core.info[0, j]) for j, f in enumerate(INFO_FIELDS)},
+            "ledger": ledger_row_dict(core.ledger[0].tolist()),
+        }
         assert info["action_saturated"] == (abs(a) > 1.0)
 
 

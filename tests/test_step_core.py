@@ -84,11 +84,11 @@ def test_schema_is_documented_in_the_module_and_the_env_docstring() -> None:
 
 
 def test_the_row_dicts_follow_the_schema_fields_in_order() -> None:
-    from frictiongym.envs.info_schema import LEDGER_FIELDS, info_row_dict, ledger_row_dict
+    from frictiongym.envs.info_schema import LEDGER_FIELDS, ledger_row_dict, step_info_dict
 
     row = [float(j) + 0.5 for j in range(len(INFO_FIELDS))]
-    info = info_row_dict(row)
-    assert list(info) == list(INFO_NAMES)
+    info = step_info_dict(row + [0.0] * len(LEDGER_FIELDS))
+    assert list(info) == [*INFO_NAMES, "ledger"]
     for j, field in enumerate(INFO_FIELDS):
         assert type(info[field.name]) is field.kind and info[field.name] == field.kind(row[j]), field.name
     led = ledger_row_dict([float(j) for j in range(len(LEDGER_FIELDS))])
