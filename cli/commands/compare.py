@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .options import add_cache_arguments, cache_announcement, cache_dir_from_args
+from .options import add_cache_arguments, add_flag, cache_announcement, cache_dir_from_args
 from .train import DEFAULT_OUT, positive_int, seed_value
 
 
@@ -27,7 +27,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="NAME",
         help="ideal and/or paper (default: both; --quick: ideal)",
     )
-    _add_scenario_files(p)
+    add_flag(
+        p,
+        "--scenario",
+        "scenario files (YAML/JSON, Scenario.to_dict form) to train and evaluate on, instead of --scenarios",
+        nargs="+",
+    )
     p.add_argument(
         "--suite",
         default=None,
@@ -41,11 +46,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         default="ppo",
         help="with --suite: the algorithm of the trained policies, ppo or ppo_lstm (default: ppo)",
     )
-    p.add_argument(
+    add_flag(
+        p,
         "--frame-stack",
-        default=None,
-        metavar="N",
-        help="with --suite: stack the last N observations for the policy (default: the hyperparameter file's, else 1)",
+        "with --suite: stack the last N observations for the policy (default: the hyperparameter file's, else 1)",
     )
     p.add_argument(
         "--agents",
@@ -57,26 +61,23 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--quick", action="store_true", help="tiny training and evaluation budget (a smoke test, well under a minute)"
     )
-    p.add_argument(
+    add_flag(
+        p,
         "--timesteps",
-        default=None,
-        help="PPO training frames per scenario (default: the hyperparameter file's), rounded up to whole "
+        "PPO training frames per scenario (default: the hyperparameter file's), rounded up to whole "
         "rollouts of n_steps x n-envs frames (said when it rounds)",
     )
-    p.add_argument("--n-envs", default=None, help="parallel env copies (default: the hyperparameter file's)")
-    p.add_argument("--seed", default=0, help="training seed (default: 0)")
-    p.add_argument(
+    add_flag(p, "--n-envs", "parallel env copies (default: the hyperparameter file's)")
+    add_flag(p, "--seed", "training seed (default: 0)")
+    add_flag(
+        p,
         "--hyperparams",
-        default=None,
-        metavar="FILE.yml",
-        help="rl-zoo format PPO hyperparameters (default: with --suite the suite's hyperparams file, "
+        "rl-zoo format PPO hyperparameters (default: with --suite the suite's hyperparams file, "
         "e.g. ppo_generalist.yml for frequency; else packaged)",
     )
-    p.add_argument("--device", default="cpu", help="torch device: cpu or auto (default: cpu)")
-    p.add_argument(
-        "--out", default=DEFAULT_OUT, metavar="DIR", help="parent folder of the comparison folder (default: runs/)"
-    )
-    p.add_argument("--name", default=None, help="comparison folder name (default: compare_<time>)")
+    add_flag(p, "--device")
+    add_flag(p, "--out", "parent folder of the comparison folder (default: runs/)", default=DEFAULT_OUT)
+    add_flag(p, "--name", "comparison folder name (default: compare_<time>)")
     p.add_argument(
         "--resume",
         action="store_true",
@@ -85,18 +86,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_cache_arguments(p)
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    p.add_argument("--quiet", action="store_true", help="no progress output; print only the table")
+    add_flag(p, "--quiet", "no progress output; print only the table")
     p.set_defaults(func=run)
-
-
-def _add_scenario_files(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--scenario",
-        nargs="+",
-        default=None,
-        metavar="FILE",
-        help="scenario files (YAML/JSON, Scenario.to_dict form) to train and evaluate on, instead of --scenarios",
-    )
 
 
 def run(args: argparse.Namespace) -> int:

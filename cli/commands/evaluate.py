@@ -7,7 +7,15 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .options import add_cache_arguments, cache_announcement, cache_dir_from_args, figures_possible, parse_key_values
+from .options import (
+    add_cache_arguments,
+    add_env_arguments,
+    add_flag,
+    cache_announcement,
+    cache_dir_from_args,
+    figures_possible,
+    parse_key_values,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -51,26 +59,13 @@ def _add_scenario_arguments(p: argparse.ArgumentParser) -> None:
     """The scenarios: ``--env``/``--scenario``/``--suite``, the grid flags, the references."""
     from ...eval.defaults import DEFAULT_ENV_IDS
 
-    p.add_argument(
-        "--env",
-        nargs="+",
-        default=None,
-        metavar="ID",
-        help=f"env ids (default: {' '.join(DEFAULT_ENV_IDS)})",
-    )
-    p.add_argument(
-        "--env-kwargs",
-        nargs="*",
-        default=None,
-        metavar="KEY=VALUE",
-        help="keyword arguments of every env, e.g. params.amplitude=60 params.friction_model=coulomb obs_noise=0.05",
-    )
-    p.add_argument(
-        "--scenario",
-        nargs="+",
-        default=None,
-        metavar="FILE",
-        help="scenario files (YAML/JSON, Scenario.to_dict form) instead of --env; --env-kwargs apply on top",
+    add_env_arguments(
+        p,
+        env_help=f"env ids (default: {' '.join(DEFAULT_ENV_IDS)})",
+        env_kwargs_help="keyword arguments of every env, e.g. params.amplitude=60 params.friction_model=coulomb "
+        "obs_noise=0.05",
+        scenario_help="scenario files (YAML/JSON, Scenario.to_dict form) instead of --env; --env-kwargs apply on top",
+        many=True,
     )
     p.add_argument(
         "--suite",
@@ -182,7 +177,7 @@ def _add_output_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--quick", action="store_true", help="tiny budget: one seed of two 0.25 s episodes, cheap tuning")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--device", default="cpu", help="torch device of trained models (default: cpu)")
+    add_flag(p, "--device", "torch device of trained models (default: cpu)")
     p.add_argument(
         "--vecnormalize",
         default=None,

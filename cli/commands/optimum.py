@@ -9,7 +9,8 @@ import sys
 import time
 from typing import TYPE_CHECKING, Any
 
-from .options import parse_key_values
+from .options import add_env_arguments, add_flag, parse_key_values
+from .train import non_negative_int
 
 if TYPE_CHECKING:  # pragma: no cover
     from ...agents.optimum import BestKnownResult
@@ -26,24 +27,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "on the optimum), the proved upper bound (F^2/8c; for the Coulomb model the harmonic bound) and their "
         "ratio, the settle and measure windows and the wall time.",
     )
-    p.add_argument(
-        "--env",
-        default="frictiongym/FrictionDamperIdeal-v0",
-        metavar="ID",
-        help="env id (default: frictiongym/FrictionDamperIdeal-v0)",
-    )
-    p.add_argument(
-        "--env-kwargs",
-        nargs="*",
-        default=None,
-        metavar="KEY=VALUE",
-        help="env keyword arguments, e.g. params.frequency=45 params.friction_model=coulomb",
-    )
-    p.add_argument(
-        "--scenario",
-        default=None,
-        metavar="FILE",
-        help="a scenario file (YAML/JSON, e.g. from frictiongym identify) instead of --env; --env-kwargs apply on top",
+    add_env_arguments(
+        p,
+        env_help="env id (default: frictiongym/FrictionDamperIdeal-v0)",
+        env_kwargs_help="env keyword arguments, e.g. params.frequency=45 params.friction_model=coulomb",
+        scenario_help="a scenario file (YAML/JSON, e.g. from frictiongym identify) instead of --env; --env-kwargs apply "
+        "on top",
     )
     p.add_argument(
         "--control-rate",
@@ -52,20 +41,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="deprecated (kept for this release): write --env-kwargs control_rate=HZ, the scenario's one spelling",
     )
     p.add_argument("--quick", action="store_true", help="small budget and short windows (a smoke test, a few seconds)")
-    p.add_argument("--seed", default="0", metavar="N", help="CMA-ES seed (default: 0)")
+    add_flag(p, "--seed", "CMA-ES seed (default: 0)", metavar="N")
     p.add_argument("--start", default="bang-bang", metavar="NAME", help="CMA-ES start: bang-bang (default) or constant")
     p.add_argument("--json", action="store_true", help="print one JSON object (power in W)")
     p.set_defaults(func=run)
-
-
-def _seed(value: str) -> int:
-    try:
-        number = int(value)
-    except ValueError:
-        raise ValueError(f"--seed expects an integer >= 0, got {value!r}") from None
-    if number < 0:
-        raise ValueError(f"--seed expects an integer >= 0, got {value!r}")
-    return number
 
 
 def _rate(value: str | None) -> float | None:
@@ -97,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     from ...envs.core.certificates import scenario_bounds
     from .options import scenario_from_cli
 
-    seed = _seed(args.seed)
+    seed = non_negative_int(args.seed, "--seed") or 0
     rate_arg = _rate(args.control_rate)
     if args.start not in STARTS:
         raise ValueError(f"--start must be one of {', '.join(STARTS)}, got {args.start!r}")

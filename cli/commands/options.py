@@ -45,6 +45,47 @@ def parse_key_values(items: list[str] | None, flag: str = "--env-kwargs", nested
     return result
 
 
+#: The env id of ``train`` and ``optimum`` without ``--env``.
+DEFAULT_ENV_ID = "frictiongym/FrictionDamperIdeal-v0"
+
+#: The one definition (metavar, nargs, default) of each flag that several commands take; each
+#: command words its help for what the flag means there (:func:`add_flag`).
+SHARED_FLAGS: dict[str, dict[str, Any]] = {
+    "--env": {"default": DEFAULT_ENV_ID, "metavar": "ID"},
+    "--env-kwargs": {"nargs": "*", "default": None, "metavar": "KEY=VALUE"},
+    "--scenario": {"default": None, "metavar": "FILE"},
+    "--n-envs": {"default": None},
+    "--timesteps": {"default": None},
+    "--seed": {"default": 0},  # read by train.seed_value / non_negative_int: one-line errors
+    "--hyperparams": {"default": None, "metavar": "FILE.yml"},
+    "--frame-stack": {"default": None, "metavar": "N"},
+    "--device": {"default": "cpu", "help": "torch device: cpu or auto (default: cpu)"},
+    "--out": {"default": "runs", "metavar": "DIR"},
+    "--name": {"default": None},
+    "--quiet": {"action": "store_true"},
+}
+
+
+def add_flag(parser: argparse.ArgumentParser | Any, flag: str, help: str | None = None, **overrides: Any) -> None:
+    """``flag`` of :data:`SHARED_FLAGS` on ``parser`` (or an argument group), with this command's
+    ``help`` (default: the shared one) and ``overrides`` of its definition."""
+    spec = {**SHARED_FLAGS[flag], **overrides}
+    if help is not None:
+        spec["help"] = help
+    parser.add_argument(flag, **spec)
+
+
+def add_env_arguments(
+    parser: argparse.ArgumentParser, env_help: str, env_kwargs_help: str, scenario_help: str, many: bool = False
+) -> None:
+    """``--env ID``, ``--env-kwargs KEY=VALUE ...`` and ``--scenario FILE``, the flags that
+    :func:`scenario_from_cli` reads; ``many``: several env ids or files, no default env (``eval``)."""
+    several: dict[str, Any] = {"nargs": "+", "default": None} if many else {}
+    add_flag(parser, "--env", env_help, **several)
+    add_flag(parser, "--env-kwargs", env_kwargs_help)
+    add_flag(parser, "--scenario", scenario_help, **several)
+
+
 def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
     """The scenario flags of ``simulate``: a preset or a scenario file, and the physics flags,
     DamperParams fields that :func:`scenario_from_flags` puts in the scenario's ``params``."""

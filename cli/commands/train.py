@@ -7,7 +7,7 @@ import math
 import sys
 from typing import TYPE_CHECKING
 
-from .options import scenario_from_cli
+from .options import add_env_arguments, add_flag, scenario_from_cli
 
 if TYPE_CHECKING:
     from ...train.config import TrainConfig
@@ -58,52 +58,32 @@ def seed_value(value: str | int | None) -> int:
     return number
 
 
-def add_training_arguments(p: argparse.ArgumentParser, with_env: bool = True) -> None:
-    """Flags shared by ``train`` and ``compare`` (validated later, with one-line errors)."""
-    if with_env:
-        p.add_argument(
-            "--env",
-            default="frictiongym/FrictionDamperIdeal-v0",
-            metavar="ID",
-            help="registered env id (default: %(default)s)",
-        )
-        p.add_argument(
-            "--env-kwargs",
-            nargs="*",
-            default=None,
-            metavar="KEY=VALUE",
-            help="env keyword arguments, e.g. frequency=100 reward_normalization=analytic",
-        )
-        p.add_argument(
-            "--scenario",
-            default=None,
-            metavar="FILE",
-            help="a scenario file (YAML/JSON, Scenario.to_dict form) instead of --env; --env-kwargs apply on top",
-        )
-    p.add_argument("--n-envs", default=None, help="parallel env copies (default: the hyperparameter file's n_envs)")
-    p.add_argument(
+def add_training_arguments(p: argparse.ArgumentParser) -> None:
+    """The flags of ``train`` (validated later, with one-line errors)."""
+    add_env_arguments(
+        p,
+        env_help="registered env id (default: %(default)s)",
+        env_kwargs_help="env keyword arguments, e.g. params.frequency=100 reward_normalization=analytic",
+        scenario_help="a scenario file (YAML/JSON, Scenario.to_dict form) instead of --env; --env-kwargs apply on top",
+    )
+    add_flag(p, "--n-envs", "parallel env copies (default: the hyperparameter file's n_envs)")
+    add_flag(
+        p,
         "--timesteps",
-        default=None,
-        help="training frames over all copies (default: the file's n_timesteps); on-policy algorithms "
+        "training frames over all copies (default: the file's n_timesteps); on-policy algorithms "
         "(ppo, a2c, ppo_lstm) train whole rollouts of n_steps x n-envs frames, and a budget that rounds up says so",
     )
-    p.add_argument("--seed", default=0, help="random seed (default: 0)")
-    p.add_argument(
-        "--hyperparams",
-        default=None,
-        metavar="FILE.yml",
-        help="rl-zoo format hyperparameter file (default: the packaged tuned file)",
-    )
-    p.add_argument(
+    add_flag(p, "--seed", "random seed (default: 0)")
+    add_flag(p, "--hyperparams", "rl-zoo format hyperparameter file (default: the packaged tuned file)")
+    add_flag(
+        p,
         "--frame-stack",
-        default=None,
-        metavar="N",
-        help="stack the last N observations for the policy (rl-zoo frame_stack; default: the file's, else 1)",
+        "stack the last N observations for the policy (rl-zoo frame_stack; default: the file's, else 1)",
     )
-    p.add_argument("--device", default="cpu", help="torch device: cpu or auto (default: cpu)")
+    add_flag(p, "--device")
     p.add_argument("--eval-freq", default=None, help="frames between held-out evaluations (0: none; default 50000)")
     p.add_argument("--checkpoint-freq", default=None, help="frames between checkpoints (0: final only; default 100000)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    add_flag(p, "--quiet", "no progress bar or summary")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -117,8 +97,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--algo", default="ppo", help="ppo, sac, td3 or ppo_lstm (sb3-contrib RecurrentPPO) (default: ppo)")
     add_training_arguments(p)
-    p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="folder of the run folders (default: runs/)")
-    p.add_argument("--name", default=None, help="run folder name (default: <algo>_<env>_s<seed>_<time>)")
+    add_flag(p, "--out", "folder of the run folders (default: runs/)", default=DEFAULT_OUT)
+    add_flag(p, "--name", "run folder name (default: <algo>_<env>_s<seed>_<time>)")
     p.add_argument("--resume", default=None, metavar="RUN", help="continue the run folder RUN from its last checkpoint")
     p.set_defaults(func=run)
 
