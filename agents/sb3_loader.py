@@ -51,6 +51,7 @@ from typing import Any
 
 import numpy as np
 
+from ..envs.config_files import TRAIN_CONFIG, load_config
 from ..envs.scenario import Scenario
 from ..envs.userfiles import load_user_data
 from .base import Agent, AgentDoesNotFit
@@ -104,8 +105,9 @@ class ModelSource:
 
 # ---------------------------------------------------------------------------- configs
 def _safe_yaml(path: Path) -> Any:
-    """YAML with the safe loader plus rl-zoo3's ``!!python/object/apply:collections.OrderedDict``
-    (read as a plain dict; no other unsafe tag)."""
+    """An rl-zoo3 run file (``args.yml``, ``config.yml``): YAML with the safe loader plus
+    rl-zoo3's ``!!python/object/apply:collections.OrderedDict`` (read as a plain dict; no other
+    unsafe tag)."""
     import yaml
 
     class Loader(yaml.SafeLoader):
@@ -133,9 +135,9 @@ def _normalizes_obs(value: Any) -> bool:
 
 
 def _read_frictiongym_config(source: ModelSource, path: Path) -> None:
-    data = _safe_yaml(path)
-    if not isinstance(data, dict):
-        raise ValueError(f"{str(path)!r} is not a training config (expected a mapping)")
+    # the one reader of a run's config.yaml (keys and types, errors naming file, line and key), as
+    # resume reads it (TrainConfig.from_yaml); rl-zoo3's own files keep _safe_yaml
+    data = load_config(path, TRAIN_CONFIG).data
     source.layout, source.config = "frictiongym", path
     source.algo = str(data["algo"]).lower() if data.get("algo") else None
     scenario = data.get("scenario")

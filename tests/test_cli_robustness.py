@@ -67,7 +67,22 @@ def files(tmp_path: Path) -> dict[str, Path]:
     bad_yaml.write_text("frictiongym/FrictionDamperIdeal-v0: [1, 2\n")
     not_a_run = tmp_path / "not_a_run"
     not_a_run.mkdir()
-    return {"a_file": a_file, "binary": binary, "bad_yaml": bad_yaml, "not_a_run": not_a_run, "tmp": tmp_path}
+    # run folders whose config.yaml is damaged (read before the model is: the model may be junk)
+    bad_config = tmp_path / "bad_config_run"
+    list_config = tmp_path / "list_config_run"
+    for run, config in ((bad_config, "algo: ppo\nframe_stack: many\n"), (list_config, "- ppo\n- 1\n")):
+        run.mkdir()
+        (run / "model.zip").write_bytes(b"not a zip")
+        (run / "config.yaml").write_text(config)
+    return {
+        "a_file": a_file,
+        "binary": binary,
+        "bad_yaml": bad_yaml,
+        "not_a_run": not_a_run,
+        "bad_config_run": bad_config,
+        "list_config_run": list_config,
+        "tmp": tmp_path,
+    }
 
 
 #: (argv with {placeholders} from the ``files`` fixture, needle the error line must contain)
@@ -101,6 +116,9 @@ BAD_INPUT = {
     "eval_env_kwargs_no_equals": (["eval", "--env-kwargs", "amplitude", *EVAL_FLAGS, "constant:0"], "--env-kwargs"),
     "eval_env_kwargs_unknown_key": (["eval", "--env-kwargs", "foo=1", *EVAL_FLAGS, "constant:0"], "foo"),
     "eval_missing_model": (["eval", *EVAL_FLAGS, "ppo:{tmp}/missing_run"], "missing_run"),
+    # a run's config.yaml is read by the one config loader: file, line and key named
+    "eval_run_config_bad_type": (["eval", *EVAL_FLAGS, "ppo:{bad_config_run}"], "line 2, key 'frame_stack'"),
+    "eval_run_config_not_a_mapping": (["eval", *EVAL_FLAGS, "sb3:{list_config_run}"], "must hold a mapping"),
     "eval_out_is_a_file": (["eval", "--out", "{a_file}", *EVAL_FLAGS, "constant:0"], "a_file"),
     "eval_out_under_a_file": (["eval", "--out", "{a_file}/eval", *EVAL_FLAGS, "constant:0"], "a_file"),
     "compare_unknown_scenario": (["compare", "--quick", "--scenarios", "nosuch"], "nosuch"),
