@@ -11,6 +11,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+from scenario_helpers import scenario_of
 
 from frictiongym.agents.analytic import AnalyticOptimumAgent
 from frictiongym.agents.base import CommandAgent
@@ -35,7 +36,7 @@ IDEAL = "frictiongym/FrictionDamperIdeal-v0"
 
 def S(p: DamperParams, control_rate: float = 2000.0) -> Scenario:
     """The scenario of parameters ``p`` (every field kept) at ``control_rate``."""
-    return Scenario.from_kwargs(params=p, control_rate=control_rate)
+    return scenario_of(p, control_rate=control_rate)
 
 
 TINY = EvalSettings(seeds=(0,), episodes=2, episode_duration=0.2, transient=0.1)

@@ -107,7 +107,7 @@ def test_json_files_are_read_too_with_lines(tmp_path: Path) -> None:
     path.write_text(json.dumps({"env_id": IDEAL, "params": 3}, indent=2))
     with pytest.raises(ValueError, match=r"sc\.json', line 3, key 'params': must be a mapping"):
         Scenario.from_file(path)
-    path.write_text(json.dumps({"env_id": IDEAL, "frequency": 50}))
+    path.write_text(json.dumps({"env_id": IDEAL, "params": {"frequency": 50}}))
     assert Scenario.from_file(path).params.frequency == 50
 
 

@@ -100,7 +100,9 @@ def test_rollout_of_a_constant_matches_the_core_steady_state() -> None:
 
 
 def test_make_scenarios_is_the_product_and_labels_them() -> None:
-    scen = make_scenarios([IDEAL, PAPER], frequencies=[60.0, 80.0], preloads=[100.0], env_kwargs={"amplitude": 70.0})
+    scen = make_scenarios(
+        [IDEAL, PAPER], frequencies=[60.0, 80.0], preloads=[100.0], env_kwargs={"params": {"amplitude": 70.0}}
+    )
     assert len(scen) == 4
     assert dict(scen[0].overrides) == {"amplitude": 70.0, "frequency": 60.0, "preload": 100.0}
     labels = [s.label for s in scen]

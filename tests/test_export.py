@@ -419,7 +419,7 @@ def test_the_cli_closed_loop_check_on_another_scenario(
     if fmt == "onnx" and not HAS_ORT:
         pytest.skip(NO_ORT)
     scenario = tmp_path / "scenario.json"
-    scenario.write_text(json.dumps({"env_id": "frictiongym/FrictionDamperIdeal-v0", "frequency": 100.0}))
+    scenario.write_text(json.dumps({"env_id": "frictiongym/FrictionDamperIdeal-v0", "params": {"frequency": 100.0}}))
     argv = ["export", str(nominal["run"]), "--format", fmt, "--out", str(tmp_path / fmt), "--check"]
     assert main([*argv, "--scenario", str(scenario), "--seeds", "2", "--duration", "0.1"]) == 0
     line = capsys.readouterr().out.strip().splitlines()[-1]

@@ -184,7 +184,7 @@ def test_sb3_adapter_honours_indices():
 def test_fallback_counters_are_in_info_and_zero_at_the_default_step(env_id, model):
     import gymnasium as gym
 
-    env = gym.make(env_id, friction_model=model)
+    env = gym.make(env_id, params={"friction_model": model})
     env.reset(seed=0)
     totals = {"newton_failures": 0, "coulomb_no_friction": 0}
     for j in range(400):

@@ -75,8 +75,8 @@ def _rollout(scenario: Scenario, action: float, seed: int = 0) -> tuple[np.ndarr
             "randomize_resonance",
         ),
         ({"reward_normalization": "passive"}, ValueError, "reward_normalization"),
-        ({"obs_range": "adaptive", "amplitude": 0.0}, ValueError, "obs_range"),
-        ({"reward_normalization": "viscous", "amplitude": 0.0}, ValueError, "reward_normalization"),
+        ({"obs_range": "adaptive", "params": {"amplitude": 0.0}}, ValueError, "obs_range"),
+        ({"reward_normalization": "viscous", "params": {"amplitude": 0.0}}, ValueError, "reward_normalization"),
         # both ends of a randomized range are checked at construction, not mid-training
         ({"obs_range": "adaptive", "randomize": {"amplitude": [0.0, 80.0]}}, ValueError, "obs_range"),
         ({"obs_range": "adaptive", "excitation": BAND}, ValueError, "obs_range"),
@@ -106,9 +106,11 @@ def test_a_baseline_refuses_the_adaptive_range_it_cannot_read() -> None:
 def test_layout_and_size_of_every_option_combination(full_state: bool, obs_frequency: bool) -> None:
     names = obs_names(full_state, obs_frequency)
     assert len(names) == 7 + 2 * full_state + obs_frequency
-    env = FrictionDamperEnv(preset="ideal", frequency=60.0, full_state=full_state, obs_frequency=obs_frequency)
+    env = FrictionDamperEnv(
+        preset="ideal", params={"frequency": 60.0}, full_state=full_state, obs_frequency=obs_frequency
+    )
     assert env.observation_space.shape == (len(names),)
-    plain = FrictionDamperEnv(preset="ideal", frequency=60.0, full_state=full_state)
+    plain = FrictionDamperEnv(preset="ideal", params={"frequency": 60.0}, full_state=full_state)
     o, _ = env.reset(seed=4)
     o0, _ = plain.reset(seed=4)
     for _ in range(30):
@@ -132,7 +134,7 @@ def test_adaptive_range_does_not_clip_at_resonance_where_the_fixed_range_clips()
     action = -0.8
     clipped = {}
     for obs_range in ("fixed", "adaptive"):
-        sc = Scenario.from_kwargs(preset="ideal", frequency=44.0, episode_duration=0.5, obs_range=obs_range)
+        sc = Scenario.from_kwargs(preset="ideal", params={"frequency": 44.0}, episode_duration=0.5, obs_range=obs_range)
         obs, _, _ = _rollout(sc, action)
         clipped[obs_range] = (np.abs(obs[:, :3]) >= OBS_BOUND).mean(axis=0)
         if obs_range == "adaptive":
@@ -151,7 +153,7 @@ def test_adaptive_range_keeps_x_v_a_of_order_one_across_the_suite(preset: str) -
     rms_fixed, rms_adaptive = [], []
     for f in (20.0, 80.0, 200.0):
         for obs_range, out in (("fixed", rms_fixed), ("adaptive", rms_adaptive)):
-            sc = Scenario.from_kwargs(preset=preset, frequency=f, episode_duration=0.5, obs_range=obs_range)
+            sc = Scenario.from_kwargs(preset=preset, params={"frequency": f}, episode_duration=0.5, obs_range=obs_range)
             p = sc.params
             a = float(command_to_action(analytic_optimum(p).command, p.u_min, p.u_max))
             obs, _, _ = _rollout(sc, a)
@@ -179,7 +181,7 @@ def test_adaptive_scales_follow_each_episode_of_a_randomized_scenario() -> None:
 @pytest.mark.parametrize("full_state", [False, True])
 def test_frequency_entry_is_log10_of_f_over_80_hz(full_state: bool) -> None:
     for f in (20.0, 44.0, 80.0, 200.0):
-        sc = Scenario.from_kwargs(preset="paper", frequency=f, obs_frequency=True, full_state=full_state)
+        sc = Scenario.from_kwargs(preset="paper", params={"frequency": f}, obs_frequency=True, full_state=full_state)
         obs, _, _ = _rollout(sc.replace(episode_duration=0.005), 0.0)
         assert np.allclose(obs[:, -1], math.log10(f / 80.0), rtol=0.0, atol=1e-6)  # float32 of the value
         assert frequency_feature(f) == pytest.approx(math.log10(f / 80.0), rel=1e-14)
@@ -198,7 +200,9 @@ def test_frequency_entry_is_log10_of_f_over_80_hz(full_state: bool) -> None:
 def test_viscous_reward_is_the_friction_power_over_the_best_viscous_damper() -> None:
     divisors = []
     for f in SUITE_FREQUENCIES:
-        sc = Scenario.from_kwargs(preset="ideal", frequency=f, reward_normalization="viscous", episode_duration=0.01)
+        sc = Scenario.from_kwargs(
+            preset="ideal", params={"frequency": f}, reward_normalization="viscous", episode_duration=0.01
+        )
         p = sc.params
         divisor = best_viscous_damper(p.amplitude, p.omega, p.mass, p.stiffness, p.damping)[1]
         assert divisor <= power_bound(p.amplitude, p.damping)  # the passive ceiling F^2/(8c)
@@ -209,7 +213,8 @@ def test_viscous_reward_is_the_friction_power_over_the_best_viscous_damper() -> 
     from frictiongym.envs.core.analytic import analytic_optimum
 
     analytic = [
-        analytic_optimum(Scenario.from_kwargs(preset="ideal", frequency=f).params).power for f in SUITE_FREQUENCIES
+        analytic_optimum(Scenario.from_kwargs(preset="ideal", params={"frequency": f}).params).power
+        for f in SUITE_FREQUENCIES
     ]
     assert max(divisors) / min(divisors) < 25.0 < max(analytic) / min(analytic)
 
@@ -219,7 +224,9 @@ def test_viscous_rewards_of_a_good_constant_are_of_order_one_at_every_frequency(
     # [0.5, 1.5] everywhere, while in watts the same rewards span more than 10x
     watts, ratios = [], []
     for f in (20.0, 44.0, 200.0):
-        sc = Scenario.from_kwargs(preset="ideal", frequency=f, reward_normalization="viscous", episode_duration=0.5)
+        sc = Scenario.from_kwargs(
+            preset="ideal", params={"frequency": f}, reward_normalization="viscous", episode_duration=0.5
+        )
         best = max(_rollout(sc, a)[1][500:].mean() for a in (-0.9, -0.8, -0.5, 0.0, 0.5))
         ratios.append(best)
         watts.append(best * sc.reward_divisor(sc.params))
@@ -332,7 +339,7 @@ def test_options_travel_with_a_saved_model_into_its_evaluation(tmp_path: Path) -
     assert agent.observation_options() == {"obs_range": "adaptive", "obs_frequency": True}
     assert agent.obs_dim == 8
     # a plain suite scenario: the model acts on it as it was trained to observe
-    suite_scenario = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", frequency=44.0)
+    suite_scenario = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", params={"frequency": 44.0})
     agent.check_scenario(suite_scenario)
     settings = EvalSettings(seeds=(0,), episodes=1, episode_duration=0.05, transient=0.01, quick=True)
     res = evaluate_agent(agent, suite_scenario, settings, reference_power=(1.0, 1.0))

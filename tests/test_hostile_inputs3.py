@@ -153,7 +153,7 @@ def test_unhashable_friction_model_and_actuator_name_the_field() -> None:
     with pytest.raises(ValueError, match="actuator must be one of"):
         DamperParams(actuator={})  # type: ignore[arg-type]
     with pytest.raises((ValueError, TypeError), match="friction_model"):
-        gym.make(IDEAL, friction_model=[1])
+        gym.make(IDEAL, params={"friction_model": [1]})
 
 
 # ---------------------------------------------------------------------- records

@@ -103,7 +103,7 @@ def test_record_ceiling_of_a_sampled_tone_is_the_passive_ceiling() -> None:
     50 Hz and 2 kHz); stored energy and a shorter window raise it as the bound says."""
     from frictiongym.envs.core.certificates import passive_ceiling, record_ceiling
 
-    sc = Scenario.from_env_id(IDEAL, frequency=50.0)
+    sc = Scenario.from_env_id(IDEAL, params={"frequency": 50.0})
     p = sc.params
     t = np.arange(2001) / 2000.0
     f = p.amplitude * np.cos(2 * np.pi * 50.0 * t)

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from scenario_helpers import scenario_of
 
 from frictiongym.agents import optimum as opt
 from frictiongym.agents.cache import TuningCache, cache_key
@@ -28,7 +29,7 @@ pytestmark = pytest.mark.slow  # the search (CMA-ES) and its certificates
 
 def S(p: DamperParams, control_rate: float = 2000.0) -> Scenario:
     """The scenario of parameters ``p`` at ``control_rate``."""
-    return Scenario.from_kwargs(params=p, control_rate=control_rate)
+    return scenario_of(p, control_rate=control_rate)
 
 
 #: A small budget for the tests.
@@ -191,8 +192,8 @@ def test_cli_optimum_json(capsys):
         [
             "optimum",
             "--env-kwargs",
-            "frequency=80",
-            "friction_model='coulomb'",
+            "params.frequency=80",
+            "params.friction_model='coulomb'",
             "params={'u_max': 10.0}",
             "--quick",
             "--json",
@@ -242,7 +243,7 @@ def test_the_best_known_agent_plays_its_programmes_at_any_steps_per_period(frequ
 
     from frictiongym.agents.optimum import BestKnownAgent, start_phase
 
-    sc = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", frequency=frequency)
+    sc = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", params={"frequency": frequency})
     agent = BestKnownAgent(sc, cache=TuningCache(), quick=True)
     r = agent.result
     lay = opt._layout(sc, opt.QUICK_SETTINGS)
@@ -274,7 +275,7 @@ def test_the_best_known_agent_in_eval_and_the_old_name():
     from frictiongym.agents.optimum import BestKnownAgent
     from frictiongym.eval.evaluate import EvalSettings, evaluate
 
-    sc = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", frequency=80.0)
+    sc = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", params={"frequency": 80.0})
     cache = TuningCache()
     agent = BestKnownAgent(sc, cache=cache, quick=True)
     settings = EvalSettings(seeds=(0, 1), episodes=2, episode_duration=0.5, transient=0.3, quick=True, optimum=True)

@@ -142,7 +142,7 @@ def test_spec_max_episode_steps_from_the_resolved_scenario(env_id: str) -> None:
 @pytest.mark.parametrize("env_id", IDS)
 def test_make_from_spec(env_id: str) -> None:
     """``gym.make(env.spec)`` makes the same env again (Gymnasium's ``test_make_with_spec``)."""
-    env = gym.make(env_id, frequency=60.0, episode_duration=0.1)
+    env = gym.make(env_id, params={"frequency": 60.0}, episode_duration=0.1)
     again = gym.make(env.spec)
     assert again.unwrapped.scenario.key == env.unwrapped.scenario.key
     assert data_equivalence(env.reset(seed=2), again.reset(seed=2))

@@ -38,7 +38,7 @@ def local_ray():
 def test_registered_env_is_the_scenarios_env() -> None:
     from frictiongym.train.rllib import make_env
 
-    scenario = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", frequency=60.0)
+    scenario = Scenario.from_env_id("frictiongym/FrictionDamperIdeal-v0", params={"frequency": 60.0})
     env = make_env({"scenario": scenario.to_dict()})
     obs, _ = env.reset(seed=0)
     assert env.observation_space.contains(obs)

@@ -19,7 +19,9 @@ def _policy(obs: np.ndarray, state: object, start: np.ndarray) -> tuple[np.ndarr
 
 @pytest.mark.parametrize("model", ["lugre", "coulomb"])
 def test_substep_replay_meets_the_control_rate_samples(model: str) -> None:
-    scenario = Scenario.from_env_id("frictiongym/FrictionDamper-v0", friction_model=model, episode_duration=0.05)
+    scenario = Scenario.from_env_id(
+        "frictiongym/FrictionDamper-v0", params={"friction_model": model}, episode_duration=0.05
+    )
     venv = make_vec(scenario, 3)
     steps, n_sub = scenario.episode_steps, scenario.n_sub
     res = run_episodes(venv, _policy, steps, steps // 2, seeds=[4, 5, 6], trace_rows=[0, 2])

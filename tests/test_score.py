@@ -49,7 +49,7 @@ def test_window_score_charges_a_drop_and_credits_no_rise():
 
 @pytest.mark.parametrize("frequency", [44.0, 45.0])
 def test_store_then_release_scores_below_the_ceiling(frequency):
-    sc = Scenario.from_env_id(IDEAL, frequency=frequency, full_state=False)
+    sc = Scenario.from_env_id(IDEAL, params={"frequency": frequency}, full_state=False)
     law = LuGreClippedOptimalAgent(sc, tune=False)  # the matched gains
     duration, transient = 0.5, 0.1
     steps, skip = episode_steps(duration, transient, sc.control_rate)
@@ -78,7 +78,7 @@ def test_store_then_release_through_evaluate():
     from frictiongym.agents.base import CommandAgent
     from frictiongym.eval.evaluate import EvalSettings, evaluate
 
-    sc = Scenario.from_env_id(IDEAL, frequency=44.0)
+    sc = Scenario.from_env_id(IDEAL, params={"frequency": 44.0})
 
     class StoreThenRelease(CommandAgent):
         name = "store-then-release"
@@ -105,7 +105,7 @@ def test_store_then_release_through_evaluate():
 @pytest.mark.parametrize("frequency", [44.0, 80.0])
 def test_a_score_maximizing_search_stays_below_the_ceiling(frequency):
     # cross-entropy search over open-loop action sequences (blocks of 5 steps) for the highest score
-    sc = Scenario.from_env_id(IDEAL, frequency=frequency)
+    sc = Scenario.from_env_id(IDEAL, params={"frequency": frequency})
     duration, transient = 0.1, 0.04
     steps, skip = episode_steps(duration, transient, sc.control_rate)
     blocks, pop, elite = steps // 5, 24, 6
@@ -136,7 +136,7 @@ def test_the_score_is_p_dis_in_a_steady_state():
     # is the dissipated power up to the one-sided end-point fluctuation
     from frictiongym.eval.evaluate import EvalSettings, evaluate
 
-    sc = Scenario.from_env_id(IDEAL, frequency=80.0)
+    sc = Scenario.from_env_id(IDEAL, params={"frequency": 80.0})
     res = evaluate(["constant:60"], [sc], EvalSettings(seeds=(0, 1), episodes=2)).scenarios[0].agents[0]
     assert np.allclose(res.score, res.p_dis, rtol=2e-3)
     assert np.all(res.score <= res.p_dis)

@@ -67,7 +67,9 @@ def test_packaged_hyperparams_cover_every_id_in_zoo_format(algo: str) -> None:
 
 
 def test_command_line_overrides_the_file() -> None:
-    config = resolve_config("ppo", Scenario.from_env_id(ENV, frequency=90.0), n_envs=3, timesteps=1234, seed=7)
+    config = resolve_config(
+        "ppo", Scenario.from_env_id(ENV, params={"frequency": 90.0}), n_envs=3, timesteps=1234, seed=7
+    )
     assert (config.n_envs, config.total_timesteps, config.seed) == (3, 1234, 7)
     assert config.scenario.params.frequency == 90.0 and config.env_id == ENV
 

@@ -38,7 +38,7 @@ def one_line_error(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
         (["--env-kwargs", "frequency"], "--env-kwargs expects key=value pairs"),
         (["--env-kwargs", "2x=1"], "--env-kwargs expects key=value pairs"),
         (["--env-kwargs", "bogus=1"], "--env-kwargs: "),
-        (["--env-kwargs", "frequency=-5"], "frequency must lie in"),
+        (["--env-kwargs", "params.frequency=-5"], "frequency must lie in"),
         (["--resume", "/nonexistent/run"], "--resume expects a run folder"),
         (["--timesteps", "abc"], "--timesteps expects a positive integer, got 'abc'"),
         (["--timesteps", "0"], "--timesteps expects a positive integer"),
@@ -141,7 +141,7 @@ def test_a_scenario_file_without_env_id_trains_under_its_presets_id(tmp_path: Pa
 
     hp = write_tiny_hyperparams(tmp_path)
     for preset, env_id in (("paper", "frictiongym/FrictionDamper-v0"), ("ideal", "frictiongym/FrictionDamperIdeal-v0")):
-        data = Scenario.from_kwargs(preset=preset, frequency=30.0).to_dict()
+        data = Scenario.from_kwargs(preset=preset, params={"frequency": 30.0}).to_dict()
         assert "env_id" not in data
         path = tmp_path / f"{preset}.yml"
         path.write_text(yaml.safe_dump(data))
