@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pickle
 import sys
 import traceback
@@ -142,7 +143,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _dispatch(args: argparse.Namespace) -> int:
     try:
-        return int(args.func(args) or 0)
+        rc = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe (| head) is reported here, not at the interpreter's exit
+        return rc
+    except BrokenPipeError:
+        return _stdout_closed()
     except ModuleNotFoundError as exc:
         if (exc.name or "").split(".")[0] not in OPTIONAL_MODULES:
             raise
@@ -186,6 +191,18 @@ def _dispatch(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
+
+
+def _stdout_closed() -> int:
+    """The reader of stdout went away (``frictiongym models | head -1``): no error line, and
+    stdout pointed at the null device so that the interpreter's last flush does not fail too;
+    141 (128 + SIGPIPE) is what the shell reports for a program a closed pipe stopped."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # no file descriptor (a captured stdout)
+        pass
+    return 141
 
 
 def _one_line(exc: BaseException) -> str:

@@ -190,6 +190,17 @@ def _fits(value: Any, types: Types) -> bool:
     return any(t is not None and isinstance(value, t) for t in types)
 
 
+def _number_hint(value: Any, types: Types) -> str:
+    """Why a number written ``1e6`` was refused: YAML 1.1 reads it as text (``1.0e+6`` is a number)."""
+    if not (isinstance(value, str) and (int in types or float in types)):
+        return ""
+    try:
+        float(value)
+    except ValueError:
+        return ""
+    return f" (YAML reads {value} as text; a number needs a dot and a signed exponent, 1.0e+6, or digits, 1000000)"
+
+
 def check_config(
     data: Any, schema: Schema, source: str = "<dict>", lines: Mapping[tuple[Any, ...], int] | None = None
 ) -> None:
@@ -207,7 +218,7 @@ def check_config(
             raise ValueError(f"{where}: unknown key; the keys are {', '.join(schema.keys)}")
         types = schema.keys[key]
         if not _fits(value, types):
-            raise ValueError(f"{where}: must be {_type_names(types)}, got {short(value)}")
+            raise ValueError(f"{where}: must be {_type_names(types)}, got {short(value)}{_number_hint(value, types)}")
 
 
 def _line_map(node: Any, prefix: tuple[Any, ...], out: dict[tuple[Any, ...], int]) -> None:

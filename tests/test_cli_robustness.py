@@ -130,7 +130,118 @@ BAD_INPUT = {
         "bogus",
     ),
     "simulate_unknown_param": (["simulate", "--param", "bogus=1"], "bogus"),
+    "eval_env_kwargs_nan": (["eval", "--env-kwargs", "params.frequency=nan", *EVAL_FLAGS, "constant:0"], "frequency"),
+    "eval_env_kwargs_bool_param": (["eval", "--env-kwargs", "params.mass=True", *EVAL_FLAGS, "constant:0"], "mass"),
+    "eval_env_kwargs_params_int": (["eval", "--env-kwargs", "params=5", *EVAL_FLAGS, "constant:0"], "params"),
+    "eval_env_kwargs_three_dots": (["eval", "--env-kwargs", "a.b.c=1", *EVAL_FLAGS, "constant:0"], "--env-kwargs"),
+    "eval_env_kwargs_empty_field": (["eval", "--env-kwargs", "params.=1", *EVAL_FLAGS, "constant:0"], "--env-kwargs"),
+    "eval_env_kwargs_twice": (
+        ["eval", "--env-kwargs", "params.mass=1", "params.mass=2", *EVAL_FLAGS, "constant:0"],
+        "params.mass given twice",
+    ),
+    "eval_env_kwargs_excitation_int": (
+        ["eval", "--env-kwargs", "excitation=5", *EVAL_FLAGS, "constant:0"],
+        "excitation",
+    ),
+    "eval_env_kwargs_bool_not_int": (["eval", "--env-kwargs", "full_state=2", *EVAL_FLAGS, "constant:0"], "full_state"),
+    "eval_env_kwargs_phase": (["eval", "--env-kwargs", "params.phase=1", *EVAL_FLAGS, "constant:0"], "phase"),
+    "eval_env_kwargs_complex": (
+        ["eval", "--env-kwargs", "params.frequency=8e1j", *EVAL_FLAGS, "constant:0"],
+        "frequency",
+    ),
+    # the shipped policies: a wrong, empty or path-like name is refused by name, never read as a path
+    "eval_pretrained_unknown": (["eval", *EVAL_FLAGS, "pretrained:nosuch"], "unknown pretrained policy 'nosuch'"),
+    "eval_pretrained_empty": (["eval", *EVAL_FLAGS, "pretrained:"], "needs a name"),
+    "eval_pretrained_bare": (["eval", *EVAL_FLAGS, "pretrained"], "needs a name"),
+    "eval_pretrained_path": (["eval", *EVAL_FLAGS, "pretrained:../ppo-ideal-80hz"], "unknown pretrained policy"),
+    "eval_pretrained_case": (["eval", *EVAL_FLAGS, "pretrained:PPO-IDEAL-80HZ"], "unknown pretrained policy"),
+    "eval_pretrained_options": (["eval", *EVAL_FLAGS, "pretrained:ppo-ideal-80hz:x=1"], "unknown pretrained policy"),
+    "eval_pretrained_wrong_actuator": (
+        ["eval", "--env", "frictiongym/FrictionDamper-v0", *EVAL_FLAGS, "pretrained:ppo-ideal-80hz"],
+        "cannot act",
+    ),
+    "models_unknown": (["models", "nosuch"], "unknown pretrained policy 'nosuch'"),
+    "models_empty": (["models", ""], "unknown pretrained policy ''"),
+    "models_path": (["models", "../../etc"], "unknown pretrained policy"),
+    "models_json_unknown": (["models", "--json", "nosuch"], "unknown pretrained policy 'nosuch'"),
 }
+
+#: ``sweep STUDY --dry-run`` on malformed study files: (file text, needle of the error line).
+#: The dry run reads and checks the whole study (Ray is not needed); nothing is trained.
+_STUDY = "name: x\nscenarios: [frictiongym/FrictionDamperIdeal-v0]\nalgos: [ppo]\nseeds: [0]\n"
+BAD_STUDIES = {
+    "empty": ("", "give scenarios"),
+    "a_list": ("- a\n- b\n", "must hold a mapping"),
+    "a_number": ("3\n", "must hold a mapping"),
+    "no_scenarios": ("name: x\nalgos: [ppo]\nseeds: [0]\n", "give scenarios"),
+    "unknown_key": (_STUDY + "bogus: 1\n", "key 'bogus'"),
+    "seeds_text": (_STUDY.replace("seeds: [0]", "seeds: zero"), "key 'seeds'"),
+    "seeds_negative": (_STUDY.replace("seeds: [0]", "seeds: [-1]"), "seeds"),
+    "seeds_empty": (_STUDY.replace("seeds: [0]", "seeds: []"), "seeds"),
+    "algos_empty": (_STUDY.replace("algos: [ppo]", "algos: []"), "algos"),
+    "algo_unknown": (_STUDY.replace("algos: [ppo]", "algos: [dqn]"), "dqn"),
+    "scenarios_a_number": (_STUDY.replace("[frictiongym/FrictionDamperIdeal-v0]", "3"), "scenarios"),
+    "scenario_unknown": (_STUDY.replace("frictiongym/FrictionDamperIdeal-v0", "nosuch/Env-v0"), "nosuch/Env-v0"),
+    "timesteps_negative": (_STUDY + "timesteps: -5\n", "timesteps"),
+    "timesteps_zero": (_STUDY + "timesteps: 0\n", "timesteps"),
+    "timesteps_fraction": (_STUDY + "timesteps: 1.5\n", "timesteps"),
+    "timesteps_nan": (_STUDY + "timesteps: .nan\n", "timesteps"),
+    "timesteps_inf": (_STUDY + "timesteps: .inf\n", "timesteps"),
+    "timesteps_bool": (_STUDY + "timesteps: true\n", "timesteps"),
+    "timesteps_yaml_text": (_STUDY + "timesteps: 1e6\n", "YAML reads 1e6 as text"),
+    "timesteps_per_algo_negative": (_STUDY + "timesteps: {ppo: -100}\n", "ppo"),
+    "timesteps_per_unknown_algo": (_STUDY + "timesteps: {dqn: 100}\n", "dqn"),
+    "n_envs_negative": (_STUDY + "n_envs: -2\n", "n_envs"),
+    "eval_freq_negative": (_STUDY + "eval_freq: -2\n", "eval_freq"),
+    "eval_episodes_negative": (_STUDY + "eval_episodes: -2\n", "eval_episodes"),
+    "frames_per_s_negative": (_STUDY + "frames_per_s: {ppo: -1}\n", "frames_per_s"),
+    "grid_not_lists": (_STUDY + "grid: {learning_rate: 3}\n", "grid"),
+    "search_unknown_key": (_STUDY + "search: {trials: -1}\n", "trials"),
+    "hyperparams_missing": (_STUDY + "hyperparams: nosuch.yml\n", "nosuch.yml"),
+    "name_a_path": (_STUDY.replace("name: x", "name: ../../x"), "name"),
+    "evaluate_seeds_negative": (_STUDY + "evaluate: {seeds: -1}\n", "evaluate.seeds"),
+    "entries_a_mapping": ("name: x\nentries: {algos: [ppo]}\n", "key 'entries'"),
+    "entries_empty": ("name: x\nentries: []\n", "entries"),
+    "entries_a_number": ("name: x\nentries: [3]\n", "entries[0]"),
+    "entry_unknown_key": ("name: x\nentries:\n  - {algos: [ppo], suite: frequency, bogus: 1}\n", "bogus"),
+    "entry_unknown_algo": ("name: x\nentries:\n  - {algos: [dqn], suite: frequency}\n", "dqn"),
+    "entry_unknown_suite": ("name: x\nentries:\n  - {algos: [ppo], suite: nosuch}\n", "nosuch"),
+    "entry_suite_a_folder": ("name: x\nentries:\n  - {algos: [ppo], suite: /etc}\n", "/etc"),
+    "entry_no_scenarios": ("name: x\nentries:\n  - {algos: [ppo]}\n", "entries[0]"),
+    "entry_both": (
+        "name: x\nentries:\n  - {algos: [ppo], suite: frequency, scenarios: [frictiongym/FrictionDamperIdeal-v0]}\n",
+        "entries[0]",
+    ),
+    "entry_timesteps_negative": (
+        "name: x\nentries:\n  - {algos: [ppo], suite: frequency, timesteps: -10}\n",
+        "timesteps",
+    ),
+    "entry_seeds_negative": ("name: x\nentries:\n  - {algos: [ppo], suite: frequency, seeds: [-1]}\n", "seeds"),
+    "entry_train_unknown": ("name: x\nentries:\n  - {algos: [ppo], suite: frequency, train: bogus}\n", "train"),
+    "entries_and_scenarios": (
+        "name: x\nentries:\n  - {algos: [ppo], suite: frequency}\nscenarios: [frictiongym/FrictionDamperIdeal-v0]\n",
+        "one of them",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_STUDIES))
+def test_malformed_study_files_give_one_line_and_exit_2(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, case: str
+) -> None:
+    text, needle = BAD_STUDIES[case]
+    study = tmp_path / "study.yml"
+    study.write_text(text)
+    rc, err = _in_process(capsys, ["sweep", str(study), "--dry-run"])
+    _assert_one_line_error(rc, err, "sweep", needle)
+
+
+def test_a_missing_study_file_is_named(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    rc, err = _in_process(capsys, ["sweep", str(tmp_path / "nosuch.yml"), "--dry-run"])
+    _assert_one_line_error(rc, err, "sweep", "nosuch.yml")
+    # a folder where the study file should be: refused in one line too
+    rc, err = _in_process(capsys, ["sweep", str(tmp_path), "--dry-run"])
+    _assert_one_line_error(rc, err, "sweep", str(tmp_path))
 
 
 def _argv(template: list[str], files: dict[str, Path]) -> list[str]:
@@ -348,6 +459,20 @@ def test_damaged_run_files_give_one_line_and_exit_2(
     argv = _damaged_argv(run, command)
     rc, err = _in_process(capsys, argv)
     _assert_one_line_error(rc, err, argv[0], "")
+
+
+@pytest.mark.slow  # a fresh process
+def test_a_closed_stdout_pipe_is_no_error() -> None:
+    """``frictiongym models | head -1``: the reader went away; no error line, exit 141 (128 + SIGPIPE)."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "frictiongym", "models", "ppo-ideal-80hz"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()  # before the command writes: its first flush meets a closed pipe
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 141 and err == "", err
 
 
 # ---------------------------------------------------------------------------- atomic writes
