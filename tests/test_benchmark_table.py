@@ -167,3 +167,85 @@ def test_a_sweep_folder_gives_the_same_table_as_compare_folders(results: Path, t
         "learning_curve_ppo_nominal_ideal-80Hz.png",
         "learning_curve_ppo_nominal_paper-80Hz.png",
     ]
+
+
+# ---------------------------------------------------------------------- benchmarks/tuned_vs_default.py
+_TVD_SPEC = importlib.util.spec_from_file_location(
+    "frictiongym_benchmarks_tuned_vs_default", ROOT / "benchmarks" / "tuned_vs_default.py"
+)
+assert _TVD_SPEC is not None and _TVD_SPEC.loader is not None
+tvd_script = importlib.util.module_from_spec(_TVD_SPEC)
+sys.modules[_TVD_SPEC.name] = tvd_script
+_TVD_SPEC.loader.exec_module(tvd_script)
+
+
+def write_side(folder: Path, fraction: dict[int, float]) -> Path:
+    """Comparison folders of seeds 0 and 1 whose PPO scores are ``fraction[seed]`` x best known."""
+    for seed in SCORES:
+        root = folder / f"compare_s{seed}"
+        write_compare(root, seed)
+        data = json.loads((root / "eval" / "results.json").read_text())
+        for sc in data["scenarios"]:
+            sc["agents"][-1]["score_w"]["mean"] = fraction[seed] * BEST_KNOWN[sc["label"]]
+        (root / "eval" / "results.json").write_text(json.dumps(data))
+    return folder
+
+
+def test_tuned_versus_default_verdicts(tmp_path: Path) -> None:
+    """Intervals of both sides over seeds x scenarios; "beats" needs separated IQM intervals."""
+    low = tvd_script._runs(write_side(tmp_path / "low", {0: 0.95, 1: 0.96}))
+    high = tvd_script._runs(write_side(tmp_path / "high", {0: 0.99, 1: 0.995}))
+    result = tvd_script.compare_sides(low, high, reps=300)
+    assert result["scenarios"] == ["ideal-80Hz", "paper-80Hz"]
+    assert result["best_known"]["tuned"]["iqm"]["estimate"] == pytest.approx((0.99 + 0.995) / 2)
+    assert result["best_known"]["default"]["mean"]["estimate"] == pytest.approx(0.955)
+    assert result["best_known"]["probability_tuned_improves"]["estimate"] == pytest.approx(1.0)
+    assert result["best_known"]["tuned"]["per_scenario_iqm"]["ideal-80Hz"]["estimate"] == pytest.approx(0.9925)
+    assert result["verdict"] == "tuned beats default"
+    assert tvd_script.compare_sides(high, low, reps=300)["verdict"] == "default beats tuned"
+    assert tvd_script.compare_sides(low, low, reps=300)["verdict"] == "no clear difference"
+
+
+def test_tuned_versus_default_writes_its_result_and_table(tmp_path: Path) -> None:
+    write_side(tmp_path / "a", {0: 0.95, 1: 0.96})
+    write_side(tmp_path / "b", {0: 0.96, 1: 0.95})
+    out = tmp_path / "out"
+    argv = ["compare", str(tmp_path / "a"), str(tmp_path / "b"), "--reps", "100", "--out", str(out)]
+    assert tvd_script.main(argv) == 0
+    record = json.loads((out / "tuned_vs_default.json").read_text())
+    assert record["command"].startswith("python benchmarks/tuned_vs_default.py compare")
+    assert record["result"]["verdict"] == "no clear difference"
+    assert record["result"]["best_known"]["probability_tuned_improves"]["estimate"] == pytest.approx(0.5)
+    assert "| tuned | 0, 1 |" in (out / "tuned_vs_default.md").read_text()
+
+
+def test_tuning_summary_picks_the_best_finished_trial(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A trial the scheduler stopped early is never the best, whatever its score; the held-out
+    study of the best one loads as a study and carries its entry on both scenarios."""
+    import yaml
+
+    from frictiongym.train.sweep import study_from_dict
+
+    trials = [
+        {"trial_id": "a", "status": "finished", "score_w": 38.0, "overrides": '{"gamma": 0.98}', "run": "a/run"},
+        {"trial_id": "b", "status": "stopped", "score_w": 39.0, "overrides": '{"gamma": 0.9}', "run": "b/run"},
+        {"trial_id": "c", "status": "finished", "score_w": 38.5, "overrides": '{"gamma": 0.99}', "run": "c/run"},
+    ]
+    for t in trials:
+        t.update(scenario="ideal-80Hz", timesteps=150000, wall_s=10.0)
+    study = {"name": "tune_ppo", "search": {"num_samples": 3}, "timesteps": 150000, "seeds": [100]}
+    (tmp_path / "sweep.json").write_text(json.dumps({"study": study, "trials": trials, "wall_s": 30.0}))
+    entry = {"n_envs": 32, "policy": "MlpPolicy", "gamma": 0.99, "learning_rate": 0.001}
+    monkeypatch.setattr(tvd_script, "best_entry", lambda run: dict(entry, run=str(run)))
+    summary = tvd_script.tuning_summary(tmp_path, {"ideal-80Hz": 40.0})
+    assert summary["best"]["trial_id"] == "c" and summary["status_counts"] == {"finished": 2, "stopped": 1}
+    assert summary["best_hyperparams"]["run"] == str(tmp_path / "c" / "run")
+    assert summary["trials"][1]["ratio_best_known"] == pytest.approx(39.0 / 40.0)
+    text = tvd_script.heldout_study_text(entry, "test")
+    held = study_from_dict(yaml.safe_load(text))
+    assert held.name == "heldout_ppo_tuned" and held.seeds == (0, 1, 2, 3, 4) and len(held.trials()) == 10
+    assert {e: z["gamma"] for e, z in held.zoo["ppo"].items()} == {
+        "frictiongym/FrictionDamperIdeal-v0": 0.99,
+        "frictiongym/FrictionDamper-v0": 0.99,
+    }
+    assert [t.frames for t in held.trials()] == [500000] * 10

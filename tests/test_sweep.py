@@ -431,3 +431,69 @@ def test_entries_sweep_trains_a_suite_generalist_and_resume_skips_finished_trial
     assert {e: (t["status"], t["wall_s"], t["score_w"]) for e, t in again.items()} == {
         e: (t["status"], t["wall_s"], t["score_w"]) for e, t in trials.items()
     }
+
+
+# ---------------------------------------------------------------------- the tuning studies
+STUDIES = BENCHMARK.parent
+
+
+@pytest.mark.parametrize(
+    ("name", "algo", "samples", "frames"),
+    [
+        ("tune_ppo", "ppo", 32, 150_000),
+        ("tune_sac", "sac", 20, 50_000),
+        ("tune_td3", "td3", 20, 50_000),
+    ],
+)
+def test_tuning_studies_search_one_seed_outside_the_benchmark(
+    name: str,
+    algo: str,
+    samples: int,
+    frames: int,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture,
+) -> None:
+    """Each committed tuning study loads (by file and by name), is an ASHA search of one training
+    on the ideal preset at 80 Hz with a seed neither the benchmark's (0-4) nor the held-out
+    comparison's (10-14), and resolves with any value of its space (no training)."""
+    from frictiongym.train.sweep import trial_settings, trial_train_config
+
+    study = load_study(STUDIES / f"{name}.yml")
+    assert load_study(name) == study
+    assert study.search is not None and study.search.scheduler == "asha" and study.n_trials == samples
+    (trial,) = study.trials()
+    assert (trial.algo, trial.frames, trial.scenario.env_id) == (algo, frames, IDEAL)
+    assert trial.seed not in range(5) and trial.seed not in range(10, 15)
+    for end in (0, -1):  # the first and the last value of every distribution
+        overrides = {k: next(iter(d.values()))[end] for k, d in study.search.space.items()}
+        config = trial_train_config(
+            trial_settings({"trial": trial.as_config(), "overrides": overrides}), tmp_path / f"{end}"
+        )
+        assert {k: config.hyperparams[k] for k in overrides} == overrides
+        assert config.total_timesteps == frames and config.seed == trial.seed
+    monkeypatch.setitem(sys.modules, "ray", None)  # the plan needs no Ray
+    assert main(["sweep", name, "--dry-run", "--workers", "1"]) == 0
+    assert f"study {name}: {samples} trials" in capsys.readouterr().out
+
+
+def test_a_search_space_name_the_algorithm_does_not_take_is_refused(tmp_path: Path) -> None:
+    path = tiny_study(tmp_path, seeds=[0], search={"space": {"learning_rat": {"loguniform": [1e-4, 1e-3]}}})
+    with pytest.raises(ValueError, match=r"search.space: unknown hyperparameter\(s\) .*learning_rat"):
+        load_study(path)
+
+
+def test_offpolicy_nominal_study_trains_the_benchmark_nominal_trials() -> None:
+    """nominal_offpolicy.yml's trials are the benchmark study's nominal TD3 and SAC trials (same
+    scenario, seed, frames, zoo entries, evaluation period and evaluation), every TD3 one first."""
+    benchmark = load_study(BENCHMARK)
+    study = load_study(STUDIES / "nominal_offpolicy.yml")
+
+    def key(t: object) -> str:
+        return json.dumps({k: v for k, v in t.as_config().items() if k != "entry"}, sort_keys=True)  # type: ignore[attr-defined]
+
+    want = [t for t in benchmark.trials() if t.entry == "nominal" and t.algo in ("td3", "sac")]
+    assert sorted(map(key, study.trials())) == sorted(map(key, want))
+    assert [t.algo for t in study.trials()] == ["td3"] * 10 + ["sac"] * 10
+    assert {t.suite for t in study.trials()} == {"nominal"}
+    assert study.evaluate == benchmark.evaluate and study.eval_episodes == benchmark.eval_episodes

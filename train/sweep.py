@@ -651,6 +651,9 @@ def study_from_dict(
     for a in sorted({a for e in entries for a in e.algos} | set(algos)):
         check_hyperparameter_names(a, [str(k) for k in grid], f"{source}: grid")
     search = None if data.get("search") is None else _search(data["search"], source)
+    if search is not None:  # a misspelt name would fail every trial of the search
+        for a in sorted({a for e in entries for a in e.algos} | set(algos)):
+            check_hyperparameter_names(a, list(search.space), f"{source}: search.space")
     study = Study(
         name=name,
         scenarios=scenarios,

@@ -1,0 +1,277 @@
+"""A hyperparameter search and its held-out check: the tuning study's trials, then tuned versus default.
+
+    python benchmarks/tuned_vs_default.py tune runs/sweeps/tune_ppo [--write-study train/studies/heldout_ppo_tuned.yml]
+    python benchmarks/tuned_vs_default.py compare DEFAULT_FOLDER TUNED_FOLDER
+
+``tune`` reads the experiment folder of a search study (``frictiongym sweep
+train/studies/tune_ppo.yml``: ``sweep.json`` and each trial's ``run/config.yaml``) and writes
+``benchmarks/results/<study name>.json``: every trial's sampled values, status (finished, or
+stopped early by the scheduler), frames, held-out score in W and over the scenario's best known
+programme (``benchmarks/results/best_known.json``), and the best finished trial (trained to the
+study's full budget; a trial stopped early is never chosen). ``--write-study`` also writes the
+held-out study of that trial (:data:`HELDOUT_STUDY`): the benchmark's PPO nominal specialists
+(the nominal pair, seeds 0-4, 500k frames, evaluated as ``frictiongym compare`` evaluates) with
+the best trial's resolved hyperparameters (``best_hyperparams.yml``'s entry, less its
+``n_timesteps``) as the zoo entry of both scenarios. Seeds 0-4 are held out from the tuning
+(seed 100), and the default side is then the benchmark table's PPO rows themselves (``frictiongym
+compare --seed N``, the packaged ppo.yml): the two sides share their training seeds.
+
+``compare`` reads the two sides (comparison folders of ``frictiongym compare`` or sweep
+experiment folders, each holding the same scenarios and seeds) through :mod:`benchmark_table`'s
+reader, and writes
+``benchmarks/results/tuned_vs_default.json`` and prints a Markdown table: per side the IQM and
+mean of score / best known and score / best constant over seeds x scenarios with 95 %
+stratified bootstrap intervals (:mod:`frictiongym.eval.intervals`), the same per scenario, and
+the probability that tuned improves on default with its interval. The verdict: tuned *beats*
+default when the lower end of its IQM / best known interval lies above the upper end of the
+default's, and the probability of improvement's interval lies above 0.5; otherwise the default
+stays (the packaged ppo.yml is not changed by this script).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from _results import RESULTS_DIR, start, write  # noqa: E402
+from benchmark_table import Run, read_runs  # noqa: E402
+
+from frictiongym.eval.intervals import interval_estimates, probability_of_improvement  # noqa: E402
+
+REFERENCES = ("best_known", "best_constant")
+#: The held-out study ``--write-study`` writes, less its hyperparameters: the benchmark's PPO
+#: nominal specialists (train/studies/benchmark.yml's nominal entry; ``frictiongym compare``'s
+#: held-out evaluation period, 65536 frames, and its evaluation).
+HELDOUT_STUDY: dict[str, Any] = {
+    "name": "heldout_ppo_tuned",
+    "scenarios": ["frictiongym/FrictionDamperIdeal-v0", "frictiongym/FrictionDamper-v0"],
+    "algos": ["ppo"],
+    "seeds": [0, 1, 2, 3, 4],
+    "timesteps": 500000,
+    "eval_freq": 65536,
+    "eval_episodes": 8,
+    "evaluate": {
+        "agents": ["best-constant", "switching", "clipped-optimal", "clipped-optimal-lugre"],
+        "seeds": [0, 1, 2],
+        "episodes": 2,
+        "quick": False,
+        "optimum": True,
+        "shared_cache": True,
+    },
+}
+
+
+# ---------------------------------------------------------------------------- tune
+def best_known_w(path: Path = RESULTS_DIR / "best_known.json") -> dict[str, float]:
+    """Best known programme (W) by scenario label, from benchmarks/results/best_known.json."""
+    rows = json.loads(path.read_text())["result"]["rows"]
+    return {str(r["scenario"]): float(r["best_known_w"]) for r in rows if r.get("best_known_w")}
+
+
+def tuning_summary(experiment: Path, known: dict[str, float]) -> dict[str, Any]:
+    """The trials of a search study's experiment folder and its best finished trial."""
+    sweep = json.loads((experiment / "sweep.json").read_text())
+    trials = []
+    for t in sweep["trials"]:
+        score = t.get("score_w")
+        ref = known.get(str(t.get("scenario")))
+        trials.append(
+            {
+                "trial_id": t["trial_id"],
+                "status": t["status"],
+                "timesteps": t["timesteps"],
+                "wall_s": t["wall_s"],
+                "overrides": json.loads(t.get("overrides") or "{}"),
+                "score_w": score,
+                "ratio_best_known": None if score is None or ref is None else score / ref,
+                "run": t.get("run") or "",
+            }
+        )
+    finished = [t for t in trials if t["status"] == "finished" and t["score_w"] is not None]
+    best = max(finished, key=lambda t: t["score_w"]) if finished else None
+    scenario = sweep["trials"][0]["scenario"] if sweep["trials"] else None
+    return {
+        "study": sweep["study"]["name"],
+        "search": sweep["study"]["search"],
+        "timesteps": sweep["study"]["timesteps"],
+        "seeds": sweep["study"]["seeds"],
+        "scenario": scenario,
+        "best_known_w": known.get(str(scenario)),
+        "metric": "held-out score (W) of the trial's last evaluation, maximized",
+        "n_trials": len(trials),
+        "status_counts": {s: sum(t["status"] == s for t in trials) for s in sorted({t["status"] for t in trials})},
+        "sweep_wall_s": sweep.get("wall_s"),
+        "trials": trials,
+        "best": best,
+        "best_hyperparams": None if best is None else best_entry(experiment / best["run"]),
+    }
+
+
+def best_entry(run: Path) -> dict[str, Any]:
+    """The resolved zoo entry of a trial's run folder (``best_hyperparams.yml``'s), less ``n_timesteps``."""
+    from frictiongym.train.config import TrainConfig
+    from frictiongym.train.sweep import zoo_entry
+
+    entry = zoo_entry(TrainConfig.from_yaml(run / "config.yaml"))
+    entry.pop("n_timesteps", None)
+    return entry
+
+
+def heldout_study_text(entry: dict[str, Any], source: str) -> str:
+    """:data:`HELDOUT_STUDY` with ``entry`` as the zoo entry of each of its scenarios."""
+    data = json.loads(json.dumps(HELDOUT_STUDY))
+    data["hyperparams"] = {str(sc): dict(entry) for sc in data["scenarios"]}
+    header = (
+        "# frictiongym study: the benchmark's PPO nominal specialists (seeds 0-4, 500k frames, evaluated as\n"
+        "# frictiongym compare evaluates) with the tuning study's best trial (tune_ppo.yml) in place of the\n"
+        f"# packaged settings; the tuned side of benchmarks/tuned_vs_default.py (written by {source}).\n"
+        "# Its resolved hyperparameters, the same on both scenarios:\n"
+        + "".join(f"#   {k}: {v}\n" for k, v in entry.items())
+        + "#\n#   nice -n 10 frictiongym sweep train/studies/heldout_ppo_tuned.yml --workers 1\n"
+    )
+    return header + yaml.safe_dump(data, sort_keys=False, width=120)
+
+
+# ---------------------------------------------------------------------------- compare
+def _runs(folder: Path, algorithm: str = "ppo") -> list[Run]:
+    """The runs of ``algorithm`` under ``folder`` (comparison folders or a sweep), by seed."""
+    runs = sorted((r for r in read_runs([folder]) if r.algorithm == algorithm), key=lambda r: str(r.seed))
+    if not runs:
+        raise ValueError(f"{folder}: no finished {algorithm} run (summary.json or sweep.json, and the results)")
+    return runs
+
+
+def _matrix(runs: list[Run], tasks: list[str], reference: str) -> np.ndarray:
+    return np.array([[r.score[t] / float(getattr(r, reference)[t]) for t in tasks] for r in runs])
+
+
+def compare_sides(default: list[Run], tuned: list[Run], reps: int, seed: int = 0) -> dict[str, Any]:
+    """Interval estimates of both sides over the scenarios every run of both has, and the verdict."""
+    tasks = sorted(set.intersection(*(set(r.score) for r in default + tuned)))
+    if not tasks:
+        raise ValueError("the two sides share no scenario that every run scored")
+    out: dict[str, Any] = {
+        "scenarios": tasks,
+        "seeds": {"default": [r.seed for r in default], "tuned": [r.seed for r in tuned]},
+        "frames_per_run": {"default": [r.frames for r in default], "tuned": [r.frames for r in tuned]},
+        "training_wall_s": {"default": sum(r.wall_s for r in default), "tuned": sum(r.wall_s for r in tuned)},
+    }
+    for ref in REFERENCES:
+        sides = {"default": _matrix(default, tasks, ref), "tuned": _matrix(tuned, tasks, ref)}
+        block: dict[str, Any] = {}
+        for name, m in sides.items():
+            est = interval_estimates(m, reps=reps, seed=seed)
+            block[name] = {
+                "iqm": est["iqm"].as_dict(),
+                "mean": est["mean"].as_dict(),
+                "per_scenario_iqm": {
+                    t: interval_estimates(m[:, [j]], reps=reps, seed=seed)["iqm"].as_dict() for j, t in enumerate(tasks)
+                },
+                "scores": m.tolist(),
+            }
+        block["probability_tuned_improves"] = probability_of_improvement(
+            sides["tuned"], sides["default"], reps=reps, seed=seed
+        ).as_dict()
+        out[ref] = block
+    bk = out["best_known"]
+    beats = bk["tuned"]["iqm"]["low"] > bk["default"]["iqm"]["high"] and bk["probability_tuned_improves"]["low"] > 0.5
+    worse = bk["tuned"]["iqm"]["high"] < bk["default"]["iqm"]["low"] and bk["probability_tuned_improves"]["high"] < 0.5
+    out["verdict"] = "tuned beats default" if beats else ("default beats tuned" if worse else "no clear difference")
+    return out
+
+
+def _hyperparams(folder: Path) -> Any:
+    """A side's hyperparameters: a sweep's zoo entries, or the source of a comparison's."""
+    sweeps = sorted(folder.rglob("sweep.json"))
+    if sweeps:
+        return json.loads(sweeps[0].read_text())["study"].get("zoo") or "packaged train/hyperparams/ppo.yml"
+    configs = sorted(folder.rglob("train/*/config.yaml"))
+    return sorted({str(yaml.safe_load(c.read_text()).get("hyperparams_source")) for c in configs})
+
+
+def _ci(d: dict[str, Any]) -> str:
+    return f"{d['estimate']:.4f} [{d['low']:.4f}, {d['high']:.4f}]"
+
+
+def markdown(result: dict[str, Any], command: str) -> str:
+    """The comparison as Markdown (README-ready)."""
+    bk, bc = result["best_known"], result["best_constant"]
+    lines = [
+        "| PPO settings | seeds | IQM / best known | mean / best known | IQM / best constant | "
+        + " | ".join(f"IQM / BK, {t}" for t in result["scenarios"])
+        + " |",
+        "|---|---|---|---|---|" + "---|" * len(result["scenarios"]),
+    ]
+    for side in ("default", "tuned"):
+        per = " | ".join(_ci(bk[side]["per_scenario_iqm"][t]) for t in result["scenarios"])
+        lines.append(
+            f"| {side} | {', '.join(map(str, result['seeds'][side]))} | {_ci(bk[side]['iqm'])} | "
+            f"{_ci(bk[side]['mean'])} | {_ci(bc[side]['iqm'])} | {per} |"
+        )
+    lines += [
+        "",
+        f"P(tuned > default), score / best known: {_ci(bk['probability_tuned_improves'])}. "
+        f"Verdict: {result['verdict']}.",
+        "",
+        f"IQM and mean over seeds x scenarios, 95 % stratified bootstrap intervals ({result['reps']} replications); "
+        "best known: not certified optimal.",
+        "",
+        "Made by:",
+        "",
+        "```",
+        command,
+        "```",
+    ]
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------- main
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    t = sub.add_parser("tune", help="the trials of a search study's experiment folder")
+    t.add_argument("experiment", type=Path)
+    t.add_argument("--write-study", type=Path, help="also write the held-out study of its best trial here")
+    c = sub.add_parser("compare", help="tuned versus default on held-out seeds")
+    c.add_argument("default", type=Path, help="folder of the default settings' runs (compare folders or a sweep)")
+    c.add_argument("tuned", type=Path, help="folder of the tuned settings' runs (compare folders or a sweep)")
+    c.add_argument("--reps", type=int, default=2000, help="bootstrap replications (default 2000)")
+    for q in (t, c):
+        q.add_argument(
+            "--out", type=Path, default=RESULTS_DIR, help="folder of the result file (default benchmarks/results)"
+        )
+    args = p.parse_args(argv)
+    argv_full = None if argv is None else ["benchmarks/tuned_vs_default.py", *argv]
+    if args.command == "tune":
+        summary = tuning_summary(args.experiment, best_known_w())
+        run = start(summary["study"], argv_full)
+        write(run, summary, path=args.out / f"{summary['study']}.json")
+        if args.write_study is not None and summary["best_hyperparams"] is not None:
+            args.write_study.write_text(heldout_study_text(summary["best_hyperparams"], run.command))
+        best = summary["best"]
+        print(json.dumps({k: summary[k] for k in ("study", "n_trials", "status_counts")}))
+        print("best:", json.dumps(best))
+        return 0
+    run = start("tuned_vs_default", argv_full)
+    result = compare_sides(_runs(args.default), _runs(args.tuned), args.reps)
+    result.update(reps=args.reps, default=str(args.default), tuned=str(args.tuned))
+    for side in ("default", "tuned"):
+        result[f"{side}_hyperparams"] = _hyperparams(getattr(args, side))
+    write(run, result, path=args.out / "tuned_vs_default.json")
+    text = markdown(result, run.command)
+    (args.out / "tuned_vs_default.md").write_text(text + "\n")
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
