@@ -252,15 +252,25 @@ def group_runs(runs: list[Run]) -> tuple[dict[tuple[str, str], list[Run]], list[
 
 
 def missing_entries(groups: dict[tuple[str, str], list[Run]]) -> list[str]:
-    """What the study lacks: whole entries, and seeds 0-4 of the entries that exist."""
+    """What the study lacks: whole entries, seeds 0-4 of the entries that exist, and the
+    scenarios of a suite (those any algorithm has a score on) an entry's seed has no score on."""
     out = []
+    suite_scenarios: dict[str, set[str]] = {}
+    for (_, suite), runs in groups.items():
+        suite_scenarios.setdefault(suite, set()).update(*(r.score for r in runs))
     for key in EXPECTED:
-        have = {r.seed for r in groups.get(key, [])}
+        runs = groups.get(key, [])
+        have = {r.seed for r in runs}
         lacking = [s for s in EXPECTED_SEEDS if s not in have]
         if not have:
             out.append(f"{key[0]} on {key[1]}: no result")
-        elif lacking:
+            continue
+        if lacking:
             out.append(f"{key[0]} on {key[1]}: seeds {', '.join(map(str, lacking))} missing")
+        for scenario in sorted(suite_scenarios.get(key[1], set())):
+            without = [str(r.seed) for r in runs if scenario not in r.score]
+            if without:
+                out.append(f"{key[0]} on {key[1]}: {scenario} missing for seeds {', '.join(without)}")
     return out
 
 

@@ -249,3 +249,19 @@ def test_tuning_summary_picks_the_best_finished_trial(tmp_path: Path, monkeypatc
         "frictiongym/FrictionDamper-v0": 0.99,
     }
     assert [t.frames for t in held.trials()] == [500000] * 10
+
+
+def test_missing_names_the_scenarios_an_entry_lacks(results: Path, tmp_path: Path) -> None:
+    """An entry scored on part of its suite (TD3 on the ideal preset only) has those cells missing."""
+    runs = table_script.read_runs([results])
+    td3 = []
+    for run in runs:
+        copy = table_script.Run("td3", run.suite, run.seed, run.source, {}, {}, {}, {}, run.frames, run.wall_s)
+        for attr in ("score", "best_constant", "best_known", "best_classical"):
+            getattr(copy, attr)["ideal-80Hz"] = getattr(run, attr)["ideal-80Hz"]
+        td3.append(copy)
+    groups, _ = table_script.group_runs(runs + td3)
+    missing = table_script.missing_entries(groups)
+    assert "td3 on nominal: seeds 2, 3, 4 missing" in missing
+    assert "td3 on nominal: paper-80Hz missing for seeds 0, 1" in missing
+    assert not any(m.startswith("ppo on nominal: ") and "80Hz" in m for m in missing)
