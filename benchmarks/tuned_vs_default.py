@@ -7,8 +7,9 @@
 train/studies/tune_ppo.yml``: ``sweep.json`` and each trial's ``run/config.yaml``) and writes
 ``benchmarks/results/<study name>.json``: every trial's sampled values, status (finished, or
 stopped early by the scheduler), frames, held-out score in W and over the scenario's best known
-programme (``benchmarks/results/best_known.json``), and the best finished trial (trained to the
-study's full budget; a trial stopped early is never chosen). ``--write-study`` also writes the
+programme (``benchmarks/results/best_known.json``), and the best trial of those trained to the
+study's full budget (a trial the scheduler stopped early is never chosen; ASHA also marks a trial
+"stopped" when it reaches the budget, so the frames decide, not the status). ``--write-study`` also writes the
 held-out study of that trial (:data:`HELDOUT_STUDY`): the benchmark's PPO nominal specialists
 (the nominal pair, seeds 0-4, 500k frames, evaluated as ``frictiongym compare`` evaluates) with
 the best trial's resolved hyperparameters (``best_hyperparams.yml``'s entry, less its
@@ -96,8 +97,10 @@ def tuning_summary(experiment: Path, known: dict[str, float]) -> dict[str, Any]:
                 "run": t.get("run") or "",
             }
         )
-    finished = [t for t in trials if t["status"] == "finished" and t["score_w"] is not None]
-    best = max(finished, key=lambda t: t["score_w"]) if finished else None
+    # trained to the full budget: ASHA stops a trial at its max_t too (status "stopped" then)
+    budget = int(sweep["study"]["timesteps"] or 0)
+    full = [t for t in trials if t["status"] != "error" and t["timesteps"] >= budget and t["score_w"] is not None]
+    best = max(full, key=lambda t: t["score_w"]) if full else None
     scenario = sweep["trials"][0]["scenario"] if sweep["trials"] else None
     return {
         "study": sweep["study"]["name"],
@@ -109,6 +112,7 @@ def tuning_summary(experiment: Path, known: dict[str, float]) -> dict[str, Any]:
         "metric": "held-out score (W) of the trial's last evaluation, maximized",
         "n_trials": len(trials),
         "status_counts": {s: sum(t["status"] == s for t in trials) for s in sorted({t["status"] for t in trials})},
+        "trained_to_budget": len(full),
         "sweep_wall_s": sweep.get("wall_s"),
         "trials": trials,
         "best": best,

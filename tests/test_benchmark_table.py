@@ -220,7 +220,8 @@ def test_tuned_versus_default_writes_its_result_and_table(tmp_path: Path) -> Non
 
 
 def test_tuning_summary_picks_the_best_finished_trial(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """A trial the scheduler stopped early is never the best, whatever its score; the held-out
+    """A trial the scheduler stopped early is never the best, whatever its score (one stopped at
+    the budget is, ASHA's stop at max_t); the held-out
     study of the best one loads as a study and carries its entry on both scenarios."""
     import yaml
 
@@ -229,16 +230,18 @@ def test_tuning_summary_picks_the_best_finished_trial(tmp_path: Path, monkeypatc
     trials = [
         {"trial_id": "a", "status": "finished", "score_w": 38.0, "overrides": '{"gamma": 0.98}', "run": "a/run"},
         {"trial_id": "b", "status": "stopped", "score_w": 39.0, "overrides": '{"gamma": 0.9}', "run": "b/run"},
-        {"trial_id": "c", "status": "finished", "score_w": 38.5, "overrides": '{"gamma": 0.99}', "run": "c/run"},
+        {"trial_id": "c", "status": "stopped", "score_w": 38.5, "overrides": '{"gamma": 0.99}', "run": "c/run"},
+        {"trial_id": "d", "status": "error", "score_w": None, "overrides": '{"gamma": 0.95}', "run": ""},
     ]
-    for t in trials:
-        t.update(scenario="ideal-80Hz", timesteps=150000, wall_s=10.0)
+    for t, frames in zip(trials, (150000, 50000, 151552, 0), strict=True):
+        t.update(scenario="ideal-80Hz", timesteps=frames, wall_s=10.0)
     study = {"name": "tune_ppo", "search": {"num_samples": 3}, "timesteps": 150000, "seeds": [100]}
     (tmp_path / "sweep.json").write_text(json.dumps({"study": study, "trials": trials, "wall_s": 30.0}))
     entry = {"n_envs": 32, "policy": "MlpPolicy", "gamma": 0.99, "learning_rate": 0.001}
     monkeypatch.setattr(tvd_script, "best_entry", lambda run: dict(entry, run=str(run)))
     summary = tvd_script.tuning_summary(tmp_path, {"ideal-80Hz": 40.0})
-    assert summary["best"]["trial_id"] == "c" and summary["status_counts"] == {"finished": 2, "stopped": 1}
+    assert summary["best"]["trial_id"] == "c" and summary["trained_to_budget"] == 2
+    assert summary["status_counts"] == {"error": 1, "finished": 1, "stopped": 2}
     assert summary["best_hyperparams"]["run"] == str(tmp_path / "c" / "run")
     assert summary["trials"][1]["ratio_best_known"] == pytest.approx(39.0 / 40.0)
     text = tvd_script.heldout_study_text(entry, "test")
