@@ -1,4 +1,4 @@
-# frictiongym tuning study: PPO on the ideal preset at 80 Hz (issue 26, item 2).
+# frictiongym tuning study: PPO on the ideal preset at 80 Hz.
 #
 #   frictiongym sweep train/studies/tune_ppo.yml --dry-run       # the plan and the estimate
 #   nice -n 10 frictiongym sweep train/studies/tune_ppo.yml --workers 1

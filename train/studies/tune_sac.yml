@@ -1,4 +1,4 @@
-# frictiongym tuning study: SAC on the ideal preset at 80 Hz (issue 26, item 3).
+# frictiongym tuning study: SAC on the ideal preset at 80 Hz.
 #
 #   frictiongym sweep train/studies/tune_sac.yml --dry-run
 #   nice -n 10 frictiongym sweep train/studies/tune_sac.yml --workers 1

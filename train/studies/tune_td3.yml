@@ -1,4 +1,4 @@
-# frictiongym tuning study: TD3 on the ideal preset at 80 Hz (issue 26, item 3).
+# frictiongym tuning study: TD3 on the ideal preset at 80 Hz.
 #
 #   frictiongym sweep train/studies/tune_td3.yml --dry-run
 #   nice -n 10 frictiongym sweep train/studies/tune_td3.yml --workers 1
