@@ -3,7 +3,7 @@
     python benchmarks/code_metrics.py [ROOT] [--json]
 
 Counts physical lines of every ``.py`` file of the package folders (envs, agents, eval, train,
-frictiongym), the longest functions by line span (decorators excluded), and the test functions
+cli, and frictiongym of checkouts before 0.3), the longest functions by line span (decorators excluded), and the test functions
 under ``tests/`` (a parametrized test counts once; ``pytest --collect-only -q`` gives the
 expanded count). Pure ``ast``: nothing is imported, so it measures any checkout, e.g. an older
 commit in a ``git worktree``.
@@ -17,7 +17,7 @@ import json
 import sys
 from pathlib import Path
 
-PACKAGE_DIRS = ("envs", "agents", "eval", "train", "frictiongym")
+PACKAGE_DIRS = ("envs", "agents", "eval", "train", "cli", "frictiongym")
 
 
 def functions(path: Path) -> list[tuple[int, str]]:
