@@ -77,7 +77,7 @@ def main() -> None:
         split = args.split or (args.split_nominal and repr(sc.params) in nominal)
         keys.setdefault(repr(sc.params), (sc.params, split, args.max_substeps))
     with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        solved = dict(zip(keys, pool.map(_certify, keys.values())))
+        solved = dict(zip(keys, pool.map(_certify, keys.values()), strict=True))
     rows = []
     print(f"{'suite':<9} {'scenario':<14} {'bound W':>9} {'best W':>9} {'gap':>6} {'wall s':>7}  bound")
     for suite, sc in cases:

@@ -202,62 +202,30 @@ def _substep_forms(params: DamperParams, i: int) -> dict[str, np.ndarray]:
     return {"vb": vb, "v1": v + h * dv, "z0": z0, "dz": dz}
 
 
-#: Speed bins (m/s) of the pieces beyond the Stribeck split v_a (experimental).
-_BINS: tuple[float, ...] = ()
-_MERGE_CROSS = False
-_REFINED = True
-#: Speed cuts (m/s) of the unloading pieces of the split certificate beyond v_a.
-_UNLOAD_BINS: tuple[float, ...] = (0.25, 0.5)
-_E8 = False
-_DIAG = ""
+#: Speed cuts (m/s) of the unloading pieces of the split certificate beyond ``v_a`` (step 6).
+UNLOAD_CUTS: tuple[float, ...] = (0.25, 0.5)
+Piece = tuple[int, int, float, int, float, float]
 
 
-def _edges(env: Envelope) -> list[tuple[float, float]]:
-    """Speed intervals ``[lo, hi]`` of ``|vb|``: ``[0, v_a]`` then the bins of ``_BINS``."""
-    cuts = sorted({0.0, env.speed_split, *_BINS}) + [math.inf]
-    return list(zip(cuts[:-1], cuts[1:]))
-
-
-def _pieces(split: bool, orient: bool = False, env: Envelope | None = None) -> list[tuple[Any, ...]]:
+def _pieces(env: Envelope, split: bool) -> list[Piece]:
     """(storage class of substep i, of substep i + 1, sign of vb, kind, lo, hi) of every piece:
-    kind 0 semi-active with ``S_{i+1} >= S_i``, 2 semi-active with ``S_{i+1} <= S_i``, 3
-    release, each over a speed interval ``lo <= |vb| <= hi`` (module docstring, step 4)."""
-    assert env is not None
-    bins = _edges(env)
-    if _DIAG == "cap":
-        return [(0, 0, sg, 5, 0.0, math.inf) for sg in (1.0, -1.0)]
-    if _DIAG == "slide":
-        return [(0, 0, sg, 5, lo, hi) for sg in (1.0, -1.0) for lo, hi in bins]
-    if _DIAG == "slidesplit":
-        sgs = [(0, 0, 1.0), (1, 1, -1.0), (0, 1, 1.0), (0, 1, -1.0), (1, 0, 1.0), (1, 0, -1.0)]
-        return [(a, b, sg, 5, lo, hi) for (a, b, sg) in sgs for lo, hi in bins]
-    if split and _REFINED:
-        load = [0.0, env.speed_split, env.speed_overshoot, math.inf]
-        unload = sorted({0.0, env.speed_split, *_UNLOAD_BINS}) + [math.inf]
-        kinds = [(0, lo, hi) for lo, hi in zip(load[:-1], load[1:])]
-        kinds += [(2, lo, hi) for lo, hi in zip(unload[:-1], unload[1:])] + [(3, 0.0, math.inf)]
-        cross = [(0, 0.0, math.inf), (2, 0.0, math.inf), (3, 0.0, math.inf)]
-        out = [(a, b, sg, *kd) for (a, b, sg) in ((0, 0, 1.0), (1, 1, -1.0)) for kd in kinds]
-        sgs = [(0, 1, 1.0), (0, 1, -1.0), (1, 0, 1.0), (1, 0, -1.0)]
-        return out + [(a, b, sg, *kd) for (a, b, sg) in sgs for kd in cross]
-    if _BINS:
-        kinds = [(0, lo, hi) for lo, hi in bins] + [(2, 0.0, math.inf), (3, 0.0, math.inf)]
-    else:
-        kinds = [(0, *bins[0]), (0, *bins[1]), (2, 0.0, math.inf), (3, 0.0, math.inf)]
-    if orient:
-        out = []
-        for sg, own in ((1.0, 0), (-1.0, 1)):
-            other = 1 - own
-            out += [(own, own, sg, *kd) for kd in kinds if kd[0] != 3]
-            out += [(other, other, sg, *kd) for kd in kinds if kd[0] != 0]
-            out += [(other, own, sg, *kd) for kd in kinds]
-        return out
-    signs = [(0, 0, 1.0), (1, 1, -1.0), (0, 1, 1.0), (0, 1, -1.0), (1, 0, 1.0), (1, 0, -1.0)]
-    base = signs if split else [(0, 0, 1.0), (0, 0, -1.0)]
-    if split and _MERGE_CROSS:
-        out = [(a, b, sg, *kd) for (a, b, sg) in base[:2] for kd in kinds]
-        return out + [(a, b, sg, 4, 0.0, math.inf) for (a, b, sg) in base[2:]]
-    return [(a, b, sg, *kd) for (a, b, sg) in base for kd in kinds]
+    kind 0 semi-active with ``S_{i+1} >= S_i`` (loading), 2 semi-active with ``S_{i+1} <= S_i``
+    (unloading), 3 release, each over the speeds ``lo <= |vb| <= hi`` (module docstring, steps
+    4 and 6). Without ``split`` one storage class; with it the class is the sign of ``v``, and
+    the pieces that keep it are cut by speed (loading at ``v_a`` and ``v_o``, unloading at
+    ``v_a`` and :data:`UNLOAD_CUTS`)."""
+    inf = math.inf
+    if not split:
+        kinds = [(0, 0.0, env.speed_split), (0, env.speed_split, inf), (2, 0.0, inf), (3, 0.0, inf)]
+        return [(0, 0, sg, *kd) for sg in (1.0, -1.0) for kd in kinds]
+    load = [0.0, env.speed_split, env.speed_overshoot, inf]
+    unload = [*sorted({0.0, env.speed_split, *UNLOAD_CUTS}), inf]
+    kinds = [(0, lo, hi) for lo, hi in zip(load[:-1], load[1:], strict=True)]
+    kinds += [(2, lo, hi) for lo, hi in zip(unload[:-1], unload[1:], strict=True)] + [(3, 0.0, inf)]
+    cross = [(0, 0.0, inf), (2, 0.0, inf), (3, 0.0, inf)]  # a reversal of v: uncut
+    out: list[Piece] = [(a, b, sg, *kd) for (a, b, sg) in ((0, 0, 1.0), (1, 1, -1.0)) for kd in kinds]
+    flips = ((0, 1, 1.0), (0, 1, -1.0), (1, 0, 1.0), (1, 0, -1.0))
+    return out + [(a, b, sg, *kd) for (a, b, sg) in flips for kd in cross]
 
 
 def _stribeck(params: DamperParams, speed: float) -> float:
@@ -275,47 +243,8 @@ def _load_cap(params: DamperParams, lo: float, hi: float) -> float:
     return params.normal_force_max * force * force / (2.0 * params.sigma0)
 
 
-def _visc1(params: DamperParams, lo: float, hi: float) -> float:
-    """``N_max max sigma1(v) |v|`` over ``lo <= |v| <= hi`` (N)."""
-    if not math.isfinite(params.v_d):
-        return params.normal_force_max * params.sigma1 * hi
-    peak = params.v_d / math.sqrt(2.0)
-    v = min(max(peak, lo), hi)
-    return params.normal_force_max * params.sigma1 * v * math.exp(-((v / params.v_d) ** 2))
-
-
-def _energy_caps(
-    params: DamperParams, forms: dict[str, np.ndarray], sg: float, kind: int, lo: float, hi: float
-) -> list[np.ndarray]:
-    """(E8): the bristle part of the force is at most the mean of ``sqrt(2 sigma0 N_max S)`` at
-    the two ends, each bounded by its tangent at ``S_r`` (linear rows ``l >= 0``)."""
-    _, _, f, s0, s1, one = np.eye(6) * _SCALES
-    vb = forms["vb"]
-    c = 2.0 * params.sigma0 * params.normal_force_max
-    rows = []
-    d1 = _visc1(params, lo, hi)
-    if not math.isfinite(d1):
-        return rows
-    for s_ref in _tangents(params):
-        t0, t1 = 0.5 * math.sqrt(c * s_ref), 0.5 * math.sqrt(c / s_ref)
-        bristle = t0 * one + 0.5 * t1 * (s0 + s1)
-        if kind == 3:
-            rows.append(bristle + sg * f)
-        else:
-            rows.append(bristle + d1 * one + params.sigma2 * params.normal_force_max * sg * vb - sg * f)
-    return rows
-
-
-def _tangents(params: DamperParams) -> list[float]:
-    """The tangent points ``S_r`` (J) of (E8): the bristle energies of the sliding force
-    ``mu_c N_max`` and of the stiction force ``mu_s N_max``, and their mean."""
-    lo = params.normal_force_max * params.mu_c**2 / (2.0 * params.sigma0)
-    hi = params.normal_force_max * params.mu_s**2 / (2.0 * params.sigma0)
-    return [lo, 0.5 * (lo + hi), hi]
-
-
 def _piece_linear(
-    env: Envelope, forms: dict[str, np.ndarray], piece: tuple[Any, ...], split: bool, params: DamperParams
+    env: Envelope, forms: dict[str, np.ndarray], piece: Piece, split: bool, params: DamperParams
 ) -> list[np.ndarray]:
     """The piece's linear constraints ``l(y) >= 0`` (module docstring, steps 4-5), normalized."""
     _, v, f, s0, s1, one = np.eye(6) * _SCALES
@@ -325,12 +254,7 @@ def _piece_linear(
     lin = [sg * vb - lo * one] if lo > 0 else [sg * vb]
     if math.isfinite(hi):
         lin.append(hi * one - sg * vb)
-    if kind == 5:  # diagnostic: semi-active, force cap N_max s(lo) + B |vb| (lo = 0: A)
-        cap = params.normal_force_max * _stribeck(params, lo)
-        lin += [cap * one + b_cap * sg * vb - sg * f, sg * f]
-    elif kind == 4:  # a velocity reversal: any admissible force, no order of S
-        lin += [a_cap * one + b_cap * sg * vb - sg * f, sg * f + a_cap * one]
-    elif kind == 3:
+    if kind == 3:
         lin += [-sg * f, sg * f + a_cap * one, s0 - s1]
     elif kind == 2:
         lin += [a_cap * one + b_cap * sg * vb - sg * f, sg * f, s0 - s1]
@@ -344,8 +268,6 @@ def _piece_linear(
             load = _load_cap(params, lo, hi)
             if load < smax:
                 lin.append(load * one - s1)
-    if _E8 and kind in (0, 2, 3):
-        lin += _energy_caps(params, forms, sg, kind, lo, hi)
     if split:
         lin = [(1.0 if a_cls == 0 else -1.0) * v, (1.0 if b_cls == 0 else -1.0) * forms["v1"], *lin]
     lin += [one, s0, smax * one - s0, s1, smax * one - s1]
@@ -356,7 +278,7 @@ def _piece_terms(
     params: DamperParams,
     env: Envelope,
     forms: dict[str, np.ndarray],
-    piece: tuple[Any, ...],
+    piece: Piece,
     split: bool,
     index: tuple[int, int],
     next_var: int,
@@ -406,7 +328,7 @@ def _storage_var(i: int, sign_class: int, t: int) -> int:
     return 1 + (2 * i + sign_class) * _N_STORE + t
 
 
-def _assemble(params: DamperParams, substeps: int, split: bool, orient: bool = False) -> tuple[Any, ...]:
+def _assemble(params: DamperParams, substeps: int, split: bool) -> tuple[Any, ...]:
     """The certificate SDP in Clarabel's form ``A u + s = b``: ``(A, b, cones, multipliers)``,
     the last the indices of the non-negative multipliers."""
     import clarabel
@@ -421,7 +343,7 @@ def _assemble(params: DamperParams, substeps: int, split: bool, orient: bool = F
     n_var, nonneg = 1 + 2 * substeps * _N_STORE, []
     for i in range(substeps):
         forms = _substep_forms(params, i)
-        for piece in _pieces(split, orient, env):
+        for piece in _pieces(env, split):
             terms, const, new = _piece_terms(params, env, forms, piece, split, (i, (i + 1) % substeps), n_var)
             n_var += len(new)
             nonneg += new
