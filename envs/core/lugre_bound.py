@@ -46,7 +46,14 @@ Proof
    and best-known programmes in ``tests/test_lugre_bound.py``. Reseating
    keeps (K) (``|z|`` falls or ``z`` is zeroed). The zb of a substep lies between ``z_i`` and
    ``g``, so ``|sigma0 zb| <= mu_s`` as well.
-4. *Envelope* (every substep; ``A = mu_s N_max``, ``B = sigma2 N_max``, ``sg = sgn(vb)``):
+4. *Envelope* (every substep; ``A = mu_s N_max``, ``B = sigma2 N_max``, ``sg = sgn(vb)``,
+   ``w = sigma0 z sg`` and ``u = sigma0 zb sg / s(vb)``, dimensionless):
+   (E0) ``kappa >= 0``, i.e. ``sigma1(v) |v| <= s(v)`` at every speed, so that
+   ``sg f_i = N (u s kappa + (sigma1 + sigma2) |vb|)`` with ``0 <= kappa <= 1``. It is a property
+   of the parameters, not of the kernel: :class:`DamperParams` admits ``sigma1(v) |v|`` up to
+   ``4 mu_c``, so it is checked (:func:`sliding_margin`, ``min_v s(v) - sigma1(v) |v|``: 0.49 on
+   both presets, ``sigma1 v_d / sqrt(2 e) = 0.096`` ideal) and where it fails no certificate is
+   returned. (E2), (E3) and (E5)-(E7) use it.
    (E1) ``h f_i vb >= S_{i+1} - S_i``: the discrete dissipation
    ``h N (s |vb| u^2 - sigma1 vb^2 u + (sigma1 + sigma2) vb^2)`` (``u = sigma0 zb sg / s``) is a
    quadratic in ``u`` that is non-negative since ``sigma1(v)^2 |v| <= 4 s(v) (sigma1(v) + sigma2)``
@@ -57,8 +64,8 @@ Proof
    (E4) ``0 <= S_i <= S_max = N_max mu_s^2 / (2 sigma0)`` by (K).
    (E5) *Sliding caps.* With ``u = sigma0 zb sg / s(vb)``, ``sg f_i - N (s(vb) + sigma2 |vb|) =
    N (u - 1) (s - sigma1(vb) |vb|)`` and, at fixed ``N``, ``S_{i+1} - S~_i = -h N s |vb| u (u - 1)``
-   (``S~_i <= S_i`` the energy after reseating). Since ``sigma1(v) |v| < mu_c <= s``: if
-   ``S_{i+1} >= S_i`` then ``u <= 1`` and ``sg f_i <= N_max (s(vb) + sigma2 |vb|)``, which for
+   (``S~_i <= S_i`` the energy after reseating). By (E0) ``s - sigma1(vb) |vb| >= 0``: if
+   ``S_{i+1} >= S_i`` (so ``S_{i+1} >= S~_i``) then ``0 <= u <= 1`` and ``sg f_i <= N_max (s(vb) + sigma2 |vb|)``, which for
    ``|vb| >= v_a = 2 v_s`` is ``<= N_max (s(v_a) + sigma2 |vb|)`` (``s`` falls with ``|v|``); in all
    cases ``f_i vb <= N_max (mu_c |vb| + sigma2 vb^2) + (mu_s - mu_c) N_max v_s / sqrt(2 e) +
    max(0, S_i - S_{i+1}) / h`` (``|v| exp(-(v/v_s)^2) <= v_s / sqrt(2 e)``): a sliding contact
@@ -80,11 +87,55 @@ Proof
    (E4), the sign of ``S_{i+1} - S_i``) and, on the unloading piece, a multiple of the cap of (E5)
    is a positive-semidefinite quadratic form in
    ``(x_i, v_i, f_i, S_i, S_{i+1}, 1)``; with ``split`` the storage also depends on the sign of
-   ``v_i`` (pieces over the sign pair of ``v_i``, ``v_{i+1}``). The smallest such ``p`` is a
+   ``v_i`` and the pieces are refined (step 6). The smallest such ``p`` is a
    semidefinite programme, solved here with Clarabel (Goulart & Chen, arXiv:2405.12762). The
    programme is solved with every matrix ``>= 1e-6 I`` (W) and :attr:`LugreBound.residual_w` is the
    smallest eigenvalue of the returned certificate's matrices (multipliers clipped at 0): where it
    is ``>= 0`` the returned ``p`` is certified up to the round-off of that eigenvalue check.
+6. *Split certificate* (``split=True``; the benchmark's nominal pair). Each substep boundary has
+   a storage class, the sign of ``v_i`` (class 0 ``v_i >= 0``, class 1 ``v_i <= 0``; at
+   ``v_i = 0`` either, the same one for the substep ending there and the one starting there, so
+   the sum still telescopes), each class its own ``P_i``; a piece carries the rows
+   ``+-v_i >= 0`` and ``+-v_{i+1} >= 0`` of its two classes (``v_{i+1}`` affine, step 1). A
+   substep that *keeps* its class has ``sg`` equal to it (``v_i, v_{i+1} >= 0`` give
+   ``vb >= 0``), and its pieces of step 4 are cut by the midpoint speed ``|vb|`` into bins
+   ``lo <= |vb| <= hi``: loading (``S_{i+1} >= S_i``) over ``[0, v_a]``, ``[v_a, v_o]`` and
+   ``[v_o, inf)``, with ``v_o = 2 mu_c / (sigma0 h)`` (:attr:`Envelope.speed_overshoot`: 1.0 m/s
+   ideal, 0.83 m/s paper), unloading semi-active (``S_{i+1} <= S_i``, ``sg f_i >= 0``) over
+   ``[0, v_a]``, ``[v_a, 0.25]``, ``[0.25, 0.5]`` and ``[0.5, inf)`` m/s (``v_a`` and
+   :data:`UNLOAD_CUTS`, sorted), release uncut. A substep that *changes* class (a reversal of
+   ``v``) has the loading, unloading and release pieces of step 4 for either sign of ``vb``,
+   each uncut (``lo = 0``, ``hi = inf``), so the loading one with ``lo = 0`` caps ``sg f_i`` at
+   ``A + B |vb|``. Bins and pieces cover every substep (each speed lies in a bin, each substep
+   is loading, unloading semi-active or release, step 4). On a bin with ``lo > 0`` the piece
+   also has (every substep; N (N), S (J), h (s), speeds (m/s)):
+   (E5') loading: ``sg f_i <= N_max s(lo) + B |vb|``: (E5) with ``0 <= u <= 1`` gives
+   ``sg f_i <= N (s(vb) + sigma2 |vb|)``, and ``s(vb) <= s(lo)`` (``s`` falls with ``|v|``),
+   ``N <= N_max``. No (K).
+   (E6) *Sliding excess paid by the bristles*, unloading:
+   ``sg f_i <= N_max s(lo) + B |vb| + (S_i - S_{i+1}) / (h lo)``, and the cap of (E5) at the bin's
+   Stribeck force, ``f_i vb <= N_max (s(lo) |vb| + sigma2 vb^2) + (S_i - S_{i+1}) / h``. If
+   ``u >= 1``, (E5)'s identities give ``N (u - 1) = (S~_i - S_{i+1}) / (h s |vb| u) >= 0`` and so
+   ``sg f_i - N (s + sigma2 |vb|) = (S~_i - S_{i+1}) (s - sigma1 |vb|) / (h s |vb| u) <=
+   (S~_i - S_{i+1}) / (h |vb|) <= (S_i - S_{i+1}) / (h lo)`` (by (E0) ``0 <= s - sigma1 |vb| <= s``;
+   ``u >= 1``; ``S~_i <= S_i``; ``|vb| >= lo``); if ``u < 1``, ``sg f_i <= N (s + sigma2 |vb|)``
+   by (E0), and ``S_i - S_{i+1} >= 0`` on the piece. With ``s(vb) <= s(lo)``, ``N <= N_max``
+   the linear row follows, and multiplying the middle bound by ``|vb|`` instead of ``lo`` the
+   cap. No (K).
+   (E7) *Loading cap*, loading with ``hi`` finite: ``S_{i+1} <= N_max F^2 / (2 sigma0)``,
+   ``F = s(lo) (1 + q) + q mu_s``, ``q = max(0, (a - 1) / (a + 1))``,
+   ``a = h hi sigma0 / (2 s(hi))`` (:func:`_load_cap`; imposed where it is below ``S_max``). Step
+   3's update is ``w_{i+1} = s + r (w~_i - s)`` (``w~_i`` after reseating), with
+   ``r = (1 - a') / (1 + a')``, ``a' = h |vb| sigma0 / (2 s(vb)) <= a`` (``a'`` grows with
+   ``|vb|``). If ``r >= 0``, ``w_{i+1}`` lies between ``w~_i`` and ``s``, and loading
+   (``|w_{i+1}| >= |w~_i|`` at the substep's ``N``; ``r < 1`` as ``|vb| >= lo > 0``) leaves
+   ``|w_{i+1}| <= s(vb) <= s(lo)``, no (K) used; if ``r < 0``, ``|r| <= q`` and
+   ``|w_{i+1}| <= s (1 + |r|) + |r| |w~_i| <= F`` by (K). Then
+   ``S_{i+1} = N w_{i+1}^2 / (2 sigma0)``. The bins that get it are ``[v_a, v_o]``, where
+   ``a <= mu_c / s(v_o) <= 1``, ``q = 0`` and the cap is ``N_max s(v_a)^2 / (2 sigma0)``
+   (0.45 ``S_max`` ideal): a contact loading faster than ``v_a`` cannot store the stiction-level
+   energy; above ``v_o`` the bristle update may overshoot and ``F >= mu_s``: no cap.
+   The S-procedure of step 5 then uses, per piece, these rows with those of step 4 and (E4).
 
 What makes it loose (measured on the ideal preset, 200 Hz, K = 250, no split; best known 12.42 W):
 the certificate gives 22.8 W; an earlier variant (23.2 W: storage without ``S`` cross terms, no
@@ -167,6 +218,18 @@ def passivity_margin(params: DamperParams, samples: int = 20001) -> float:
     s = params.mu_c + (params.mu_s - params.mu_c) * np.exp(-((v / params.v_s) ** 2))
     s1 = params.sigma1 * (np.exp(-((v / params.v_d) ** 2)) if math.isfinite(params.v_d) else np.ones_like(v))
     return float(np.min(4.0 * s * (s1 + params.sigma2) - s1 * s1 * v))
+
+
+def sliding_margin(params: DamperParams, samples: int = 20001) -> float:
+    """``min_v s(v) - sigma1(v) |v|`` per unit normal force (-), over ``|v| <= max(50 v_s, 10 v_d)``
+    and beyond: >= 0 means (E0), ``kappa >= 0`` at every speed (beyond ``10 v_d``
+    ``sigma1(v) |v|`` vanishes to round-off; a constant ``sigma1 > 0`` (``v_d = inf``) fails)."""
+    _check_lugre(params)
+    if not math.isfinite(params.v_d):
+        return -math.inf if params.sigma1 > 0.0 else params.mu_c
+    v = np.linspace(0.0, max(50.0 * params.v_s, 10.0 * params.v_d), samples)
+    s = params.mu_c + (params.mu_s - params.mu_c) * np.exp(-((v / params.v_s) ** 2))
+    return float(np.min(s - params.sigma1 * np.exp(-((v / params.v_d) ** 2)) * v))
 
 
 def _check_lugre(params: DamperParams) -> None:
@@ -410,8 +473,8 @@ def lugre_storage_bound(
     params: DamperParams, split: bool = False, max_substeps: int = DEFAULT_MAX_SUBSTEPS
 ) -> LugreBound | None:
     """The bound of the module docstring for a LuGre scenario, or None where no steady state
-    repeats within ``max_substeps`` substeps (``MAX_PERIODS`` periods) or the solver fails.
-    Results are cached per ``(params, split, max_substeps)`` within the process."""
+    repeats within ``max_substeps`` substeps (``MAX_PERIODS`` periods), the envelope's
+    conditions (E0) or (E1) fail for the parameters, or the solver fails. Results are cached per ``(params, split, max_substeps)`` within the process."""
     _check_lugre(params)
     if not (isinstance(max_substeps, int) and not isinstance(max_substeps, bool) and max_substeps >= 8):
         raise ValueError(f"max_substeps must be an integer >= 8, got {max_substeps!r}")
@@ -425,6 +488,8 @@ def _solve(params: DamperParams, split: bool, max_substeps: int) -> LugreBound |
 
     if passivity_margin(params) < 0.0:
         return None  # (E1) fails: the kernel's contact is not passive with storage S
+    if sliding_margin(params) < 0.0:
+        return None  # (E0) fails: kappa < 0 at some speed, the force caps (E2), (E3), (E5)-(E7) do not hold
     grid = periodic_substeps(params)
     if grid is None or grid[0] > max_substeps:
         return None
@@ -460,5 +525,6 @@ __all__ = [
     "envelope",
     "lugre_storage_bound",
     "passivity_margin",
+    "sliding_margin",
     "periodic_substeps",
 ]
