@@ -65,8 +65,8 @@ Proof
    (E5) *Sliding caps.* With ``u = sigma0 zb sg / s(vb)``, ``sg f_i - N (s(vb) + sigma2 |vb|) =
    N (u - 1) (s - sigma1(vb) |vb|)`` and, at fixed ``N``, ``S_{i+1} - S~_i = -h N s |vb| u (u - 1)``
    (``S~_i <= S_i`` the energy after reseating). By (E0) ``s - sigma1(vb) |vb| >= 0``: if
-   ``S_{i+1} >= S_i`` (so ``S_{i+1} >= S~_i``) then ``0 <= u <= 1`` and ``sg f_i <= N_max (s(vb) + sigma2 |vb|)``, which for
-   ``|vb| >= v_a = 2 v_s`` is ``<= N_max (s(v_a) + sigma2 |vb|)`` (``s`` falls with ``|v|``); in all
+   ``S_{i+1} >= S_i`` (so ``S_{i+1} >= S~_i``) then ``0 <= u <= 1`` and
+   ``sg f_i <= N_max (s(vb) + sigma2 |vb|)``, which for ``|vb| >= v_a = 2 v_s`` is ``<= N_max (s(v_a) + sigma2 |vb|)`` (``s`` falls with ``|v|``); in all
    cases ``f_i vb <= N_max (mu_c |vb| + sigma2 vb^2) + (mu_s - mu_c) N_max v_s / sqrt(2 e) +
    max(0, S_i - S_{i+1}) / h`` (``|v| exp(-(v/v_s)^2) <= v_s / sqrt(2 e)``): a sliding contact
    exceeds its Stribeck force only with energy its bristles give up.
@@ -127,9 +127,10 @@ Proof
    ``a = h hi sigma0 / (2 s(hi))`` (:func:`_load_cap`; imposed where it is below ``S_max``). Step
    3's update is ``w_{i+1} = s + r (w~_i - s)`` (``w~_i`` after reseating), with
    ``r = (1 - a') / (1 + a')``, ``a' = h |vb| sigma0 / (2 s(vb)) <= a`` (``a'`` grows with
-   ``|vb|``). If ``r >= 0``, ``w_{i+1}`` lies between ``w~_i`` and ``s``, and loading
-   (``|w_{i+1}| >= |w~_i|`` at the substep's ``N``; ``r < 1`` as ``|vb| >= lo > 0``) leaves
-   ``|w_{i+1}| <= s(vb) <= s(lo)``, no (K) used; if ``r < 0``, ``|r| <= q`` and
+   ``|vb|``). If ``r >= 0``, ``w_{i+1}`` lies between ``w~_i`` and ``s`` and, as ``r < 1``
+   (``|vb| >= lo > 0``), ``|w_{i+1}| < |w~_i|`` wherever ``|w~_i| > s``: loading
+   (``|w_{i+1}| >= |w~_i|`` at the substep's ``N``) leaves ``|w_{i+1}| <= s(vb) <= s(lo)``, no
+   (K) used; if ``r < 0``, ``|r| <= q`` and
    ``|w_{i+1}| <= s (1 + |r|) + |r| |w~_i| <= F`` by (K). Then
    ``S_{i+1} = N w_{i+1}^2 / (2 sigma0)``. The bins that get it are ``[v_a, v_o]``, where
    ``a <= mu_c / s(v_o) <= 1``, ``q = 0`` and the cap is ``N_max s(v_a)^2 / (2 sigma0)``
@@ -138,16 +139,22 @@ Proof
    The S-procedure of step 5 then uses, per piece, these rows with those of step 4 and (E4).
 
 What makes it loose (measured on the ideal preset, 200 Hz, K = 250, no split; best known 12.42 W):
-the certificate gives 22.8 W; an earlier variant (23.2 W: storage without ``S`` cross terms, no
+the certificate gives 22.82 W; an earlier variant (23.2 W: storage without ``S`` cross terms, no
 speed split) gives 17.1 W with ``mu_s`` lowered to ``mu_c`` and 16.0 W with ``sigma2 = 0`` as
-well, so most of the gap comes with the stiction-level force cap ``A`` (a clamp may hold ``mu_s
-N_max``; the unloading piece keeps ``A`` at every speed, its Stribeck cap (E5) entering only
-through one multiplier. Splitting the storage by the sign of ``v`` (the Coulomb recipe) gains
-about 2 % at five times the cost; on the Coulomb model (``mu_s = mu_c``, ``sigma2 = 0``) a
-prototype of the same construction with the split gives 37.0 W at ideal 80 Hz against a known 36.4
-W. Further: the storage is quadratic in ``(x, v, S)`` on each piece; the release piece may be used
-at any substep with stored energy (real LuGre releases only after a velocity reversal, over at
-most ``2 mu_s / sigma0`` of travel); ``N`` is free at every substep (the 2 kHz hold is not used).
+well, so most of the gap comes with the stiction-level force cap ``A`` (a clamp may hold
+``mu_s N_max``); without the split the unloading piece keeps ``A`` at every speed, its Stribeck
+cap (E5) entering only through one multiplier. The split certificate (step 6), whose speed bins
+bring the Stribeck force into the loading (E5', E7) and unloading (E6) rows above ``v_a``, gives
+58.59 W at ideal 80 Hz (K = 625; 1.481 x the best known 39.57 W) against 60.82 W unsplit
+(1.537 x), and 5.541 W against 5.626 W on the paper preset (1.496 x against 1.519 x), 3.7 % and
+1.5 % lower, at 8 x and 5.5 x the solve time (234 s against 29 s and 176 s against 32 s, one
+run of ``benchmarks/lugre_bound.py --split-nominal`` on 2 shared cores; residuals 1.0e-6 W, so
+certified). ``A`` stays on the pieces below ``v_a`` and on those of a velocity reversal, uncut.
+On the Coulomb model (``mu_s = mu_c``, ``sigma2 = 0``) a prototype of the same construction with
+the sign split gives 37.0 W at ideal 80 Hz against a known 36.4 W. Further: the storage is
+quadratic in ``(x, v, S)`` on each piece; the release piece may be used at any substep with
+stored energy (real LuGre releases only after a velocity reversal, over at most
+``2 mu_s / sigma0`` of travel); ``N`` is free at every substep (the 2 kHz hold is not used).
 """
 
 from __future__ import annotations
