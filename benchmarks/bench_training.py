@@ -15,7 +15,7 @@ Targets (PPO with the packaged hyperparameters, ``train/hyperparams/ppo.yml``):
 
 Every evaluation goes through :func:`frictiongym.eval.evaluate.evaluate` (0.5 s episodes from
 rest, the first 0.1 s not measured, 3 seeds x 2 episodes). The time to 2.0x is read from the
-held-out evaluations logged during training (every ``--eval-freq`` frames; held-out power over
+held-out evaluations logged during training (every ``--eval-freq`` frames; held-out score over
 the second half of 0.25 s episodes divided by the evaluation's best-constant power), training
 time only (the held-out evaluations themselves are subtracted).
 
@@ -119,9 +119,12 @@ def eval_settings(quick: bool) -> Any:
 
 
 def time_to_ratio(evaluations: list[dict[str, float]], reference_w: float, ratio: float) -> float | None:
-    """Training seconds (held-out evaluation time excluded) until held-out P_dis >= ratio * reference."""
+    """Training seconds (held-out evaluation time excluded) until the held-out score >= ratio * reference
+    (``p_dis_mean_w`` for evaluation logs written before the score existed)."""
+    from frictiongym.train.callbacks import selection_score
+
     for row in evaluations:
-        if row["p_dis_mean_w"] >= ratio * reference_w:
+        if selection_score(row) >= ratio * reference_w:
             return row["wall_s"] - row.get("eval_s", 0.0)
     return None
 
