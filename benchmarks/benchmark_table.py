@@ -1,6 +1,6 @@
 """The benchmark table: every (algorithm, suite) over seeds x scenarios, with intervals.
 
-    python benchmarks/benchmark_table.py RESULTS_DIR [RESULTS_DIR ...] [--curves] [--reps N]
+    python benchmarks/benchmark_table.py RESULTS_DIR [RESULTS_DIR ...] [--curves] [--reps N] [--archive DIR]
 
 Reads every training result under the folders: the comparison folders that ``frictiongym
 compare`` (the nominal pair, suite ``nominal``) and ``frictiongym compare --suite NAME`` write,
@@ -403,13 +403,53 @@ def draw_curves(folders: Sequence[Path], out: Path) -> list[Path]:
     return paths
 
 
+def archive(folders: Sequence[Path], dest: Path) -> list[Path]:
+    """Copy what :func:`read_runs` and :func:`draw_curves` read (and nothing else: no model) from
+    every comparison and sweep folder under ``folders`` into ``dest``, keeping each folder's
+    layout, so that the table and its figures rebuild from ``dest`` alone (a committed archive)."""
+    import shutil
+
+    copied: list[Path] = []
+
+    def keep(root: Path, rel: str) -> None:
+        src = root / rel
+        if src.is_file():
+            target = dest / root.name / rel
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, target)
+            copied.append(target)
+
+    for root in sorted({p.parent for f in folders for p in Path(f).rglob("summary.json")}):
+        for rel in ("summary.json", "eval/results.json"):
+            keep(root, rel)
+        for cfg in sorted((root / "train").glob("*/config.yaml")):
+            for name in ("config.yaml", "evaluations.csv"):
+                keep(root, str((cfg.parent / name).relative_to(root)))
+    for root in sorted({p.parent for f in folders for p in Path(f).rglob("sweep.json")}):
+        for rel in ("sweep.json", "results.json"):
+            keep(root, rel)
+        for t in json.loads((root / "sweep.json").read_text()).get("trials", []):
+            if t.get("run"):
+                for name in ("config.yaml", "evaluations.csv"):
+                    keep(root, f"{t['run']}/{name}")
+    return copied
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("folders", nargs="+", type=Path, help="folders holding comparison folders")
     p.add_argument("--reps", type=int, default=2000, help="bootstrap replications (default 2000)")
     p.add_argument("--curves", action="store_true", help="also draw the learning curves")
     p.add_argument("--out", type=Path, default=RESULTS_DIR, help="folder of the outputs (default benchmarks/results)")
+    p.add_argument(
+        "--archive",
+        type=Path,
+        default=None,
+        help="also copy the files the table reads (results, configs, learning curves; no model) into this folder",
+    )
     args = p.parse_args(argv)
+    if args.archive is not None:
+        print(f"archived {len(archive(args.folders, args.archive))} files into {args.archive}")
     run = start("benchmark_table", None if argv is None else ["benchmarks/benchmark_table.py", *argv])
     table = build_table(args.folders, args.reps)
     if args.curves:

@@ -268,3 +268,21 @@ def test_missing_names_the_scenarios_an_entry_lacks(results: Path, tmp_path: Pat
     assert "td3 on nominal: seeds 2, 3, 4 missing" in missing
     assert "td3 on nominal: paper-80Hz missing for seeds 0, 1" in missing
     assert not any(m.startswith("ppo on nominal: ") and "80Hz" in m for m in missing)
+
+
+def test_the_archive_rebuilds_the_same_table_without_the_models(results: Path, tmp_path: Path) -> None:
+    write_sweep(tmp_path / "sweeps" / "benchmark")
+    for root in (results / "compare_s0", tmp_path / "sweeps" / "benchmark"):
+        (root / "model.zip").write_bytes(b"not archived")
+    folders = [results, tmp_path / "sweeps"]
+    copied = table_script.archive(folders, tmp_path / "archive")
+    assert copied and not any(p.name == "model.zip" for p in copied)
+    original = table_script.build_table(folders, reps=200)
+    rebuilt = table_script.build_table([tmp_path / "archive"], reps=200)
+    assert rebuilt["entries"] and [e["best_known"]["scores"] for e in rebuilt["entries"]] == [
+        e["best_known"]["scores"] for e in original["entries"]
+    ]
+    assert rebuilt["missing"] == original["missing"]
+    assert len(table_script.draw_curves([tmp_path / "archive"], tmp_path / "fig")) == len(
+        table_script.draw_curves(folders, tmp_path / "fig0")
+    )
