@@ -387,7 +387,7 @@ def learning_curve_figure(curves: Sequence[tuple[np.ndarray, np.ndarray]], path:
 
 
 def draw_curves(folders: Sequence[Path], out: Path) -> list[Path]:
-    """One learning-curve figure per (algorithm, suite, training scenario) found."""
+    """One learning-curve figure per (algorithm, suite, training scenario) with two seeds or more."""
     groups, _ = group_runs(read_runs(folders))
     paths = []
     for (algo, suite), runs in sorted(groups.items()):
@@ -398,6 +398,8 @@ def draw_curves(folders: Sequence[Path], out: Path) -> list[Path]:
                 if c is not None:
                     by_name.setdefault(run.train_names.get(str(d), d.name), []).append(c)
         for name, curves in sorted(by_name.items()):
+            if len(curves) < 2:
+                continue  # a band across seeds needs seeds: one run's curve is in its own folder
             file = out / f"learning_curve_{algo}_{suite}_{name}.png"
             paths.append(learning_curve_figure(curves, file, f"{algo} on {suite}: {name}"))
     return paths

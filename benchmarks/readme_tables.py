@@ -514,6 +514,142 @@ def _ratio_best_known(row: dict[str, Any]) -> float:
     return row["ratio_best_known"] if "ratio_best_known" in row else row["ratio_optimum"]
 
 
+def _spread_text(sp: dict[str, Any], fmt: str = ".3f", unit: str = "") -> str:
+    """``mean +- std (min-max)`` of a :func:`bench_training.spread` record."""
+    if sp.get("mean") is None:
+        return "never reached"
+    text = f"{sp['mean']:{fmt}}{unit}"
+    if sp.get("std") is not None:
+        text += f" +- {sp['std']:{fmt}}{unit} ({sp['min']:{fmt}}-{sp['max']:{fmt}}, {sp['n']} seeds)"
+    return text
+
+
+def bench_training() -> str:
+    rec = load("bench_training")
+    r = rec["result"]
+    targets = r["targets"]
+
+    def verdict(key: str) -> str:
+        met = targets.get(key, {}).get("met")
+        return "-" if met is None else ("met" if met else "**not met**")
+
+    rows = []
+    if "ideal" in r:
+        s = r["ideal"]["summary"]
+        classical = sorted({run["best_classical"] for run in r["ideal"]["runs"]})
+        known = next(
+            row["best_known_w"] for row in load("best_known")["result"]["rows"] if row["scenario"] == "ideal-80Hz"
+        )
+        laws = [run["best_classical_p_dis_w"] for run in r["ideal"]["runs"]]
+        law_w = sum(laws) / len(laws)
+        rows += [
+            [
+                "ideal 80 Hz: PPO / best constant",
+                _spread_text(s["ratio_best_constant"]),
+                ">= 2.0",
+                verdict("ideal_ratio_best_constant"),
+            ],
+            [
+                f"ideal 80 Hz: PPO / best classical law ({', '.join(classical)})",
+                _spread_text(s["ratio_best_classical"]),
+                f">= 1.05 (withdrawn: the best known programme itself is {known / law_w:.3f}x this law)",
+                "-",
+            ],
+            [
+                "ideal 80 Hz: PPO / optimized open-loop schedule",
+                _spread_text(s["ratio_open_loop"]),
+                ">= 0.9",
+                verdict("ideal_ratio_open_loop"),
+            ],
+            [
+                "ideal 80 Hz: training time to 2.0x the best constant",
+                _spread_text(s["time_to_2x_s"], ".1f", " s"),
+                "<= 120 s",
+                verdict("ideal_time_to_2x_s"),
+            ],
+        ]
+    if "paper" in r:
+        s = r["paper"]["summary"]
+        rows.append(
+            [
+                "paper 80 Hz: PPO / best constant",
+                _spread_text(s["ratio_best_constant"]),
+                ">= 1.1",
+                verdict("paper_ratio_best_constant"),
+            ]
+        )
+    if "random" in r:
+        s = r["random"]["summary"]
+        rows.append(
+            [
+                "Random id, one policy, mean / best constant over 30-120 Hz",
+                _spread_text(s["mean_ratio_best_constant"]),
+                ">= 1.3",
+                verdict("random_mean_ratio_best_constant"),
+            ]
+        )
+    if "fps" in r:
+        f = r["fps"]
+        rows.append(
+            [
+                "PPO frames/s, native batched VecEnv / DummyVecEnv",
+                "; ".join(
+                    f"{v['n_envs']} copies {v['ppo_ratio']['mean']:.2f}x"
+                    f" ({v['ppo_native_frames_per_s']['mean'] / 1e3:.1f}k vs {v['ppo_dummy_frames_per_s']['mean'] / 1e3:.1f}k),"
+                    f" env stepping alone {v['env_ratio']['mean']:.1f}x"
+                    for k, v in f.items()
+                    if k.startswith("n_envs_")
+                ),
+                ">= 2 (at the packaged copies)",
+                verdict("fps_ratio_native_over_dummy"),
+            ]
+        )
+    extra = f"{len(r['seeds'])} seeds, {r['wall_s'] / 60:.0f} min in all."
+    return (
+        table(["target", "measured (mean +- std over seeds)", "goal", "verdict"], rows)
+        + "\n\n"
+        + source("bench_training", rec, extra)
+    )
+
+
+def _script(name: str) -> Any:
+    """The module of ``benchmarks/<name>.py`` (a script, not a package module)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(f"frictiongym_benchmarks_{name}", ROOT / "benchmarks" / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def tuned_vs_default() -> str:
+    study = load("tune_ppo")
+    t = study["result"]
+    best = t["best"]
+    errors = int(t["status_counts"].get("error", 0))
+    early = t["n_trials"] - errors - t["trained_to_budget"]
+    search = (
+        f"The search (`{study['command']}`, `benchmarks/results/tune_ppo.json`): {t['n_trials']} trials,"
+        f" {t['trained_to_budget']} trained to the budget, {early} stopped early by ASHA, {errors} failed,"
+        f" PPO on {t['scenario']} at {t['timesteps'] // 1000}k frames, seed {', '.join(map(str, t['seeds']))},"
+        f" {t['sweep_wall_s'] / 60:.0f} min on 2 cores; best trial {best['score_w']:.2f} W"
+        f" = {best['ratio_best_known']:.4f} x best known. Then both settings on held-out seeds:"
+    )
+    rec = load("tuned_vs_default")
+    body = _script("tuned_vs_default").markdown(rec["result"], rec["command"]).split("\nMade by:")[0].rstrip()
+    return search + "\n\n" + body + "\n\n" + source("tuned_vs_default", rec)
+
+
+def benchmark_table() -> str:
+    rec = load("benchmark_table")
+    text = _script("benchmark_table").markdown(rec["result"], rec["command"]).split("\nMade by:")[0]
+    text = text.replace("# Benchmark table\n\n", "").replace("## Missing\n", "Missing from the study:\n")
+    text = text.replace("## Notes\n", "Notes:\n")
+    return text.rstrip() + "\n\n" + source("benchmark_table", rec)
+
+
 def specialists() -> str:
     rec = load("specialists")
     if not _is_03(rec):
@@ -747,6 +883,9 @@ TABLES: dict[str, Callable[[], str]] = {
     "broadband": broadband,
     "generalist": generalist,
     "specialists": specialists,
+    "bench_training": bench_training,
+    "tuned_vs_default": tuned_vs_default,
+    "benchmark_table": benchmark_table,
 }
 
 

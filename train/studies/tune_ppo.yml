@@ -8,11 +8,11 @@
 # values in place of its own (n_envs 32, ReLU, the observation and reward normalization stay).
 # Early stopping: ASHA (reduction factor 2) on the held-out score, first cut after 50k frames.
 #
-# Objective: the held-out mean dissipated power of the trial's last evaluation (8 episodes,
-# the held-out evaluation seed, every 25k frames), maximized; over the ideal 80 Hz best known
+# Objective: the held-out mean score (dissipated power less any drop of stored energy) of the
+# trial's last evaluation (8 episodes, the held-out evaluation seed, every 25k frames), maximized; over the ideal 80 Hz best known
 # programme (39.57 W, benchmarks/results/best_known.json; best known, not certified) it is the
-# ratio "P_dis / best known", the same ranking. Tuned on training seed 100 only: seeds 0-4 (the
-# benchmark) and 10-14 (benchmarks/tuned_vs_default.py's held-out comparison) are not seen here.
+# ratio "score / best known", the same ranking. Tuned on training seed 100 only: seeds 0-4 (the
+# benchmark's, on which benchmarks/tuned_vs_default.py compares tuned and default) are not seen here.
 #
 # Budget: 150k frames per trial (the default reaches 2.0x the best constant near 65k-130k
 # frames, ppo.yml's header): the search ranks how fast a setting learns, which the held-out

@@ -10,7 +10,7 @@
 # values in place of its own. Objective: the held-out mean dissipated power of the last
 # evaluation (8 episodes, every 10k frames), maximized; over the ideal 80 Hz best known
 # programme (39.57 W, benchmarks/results/best_known.json; not certified) it is "P_dis / best
-# known". Training seed 100 (not the benchmark's 0-4, nor the held-out 10-14).
+# known". Training seed 100 (not the benchmark's 0-4, the held-out seeds of the comparison).
 #
 # Budget: 50k frames per trial, 20 trials (the packaged settings reach about 2x the best constant
 # after 40k frames, td3.yml's header); TD3 trains about 1.3k frames/s on an idle core, so the
