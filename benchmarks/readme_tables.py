@@ -529,87 +529,64 @@ def bench_training() -> str:
     r = rec["result"]
     targets = r["targets"]
 
-    def verdict(key: str) -> str:
-        met = targets.get(key, {}).get("met")
-        return "-" if met is None else ("met" if met else "**not met**")
+    def row(label: str, sp: dict[str, Any], goal: str, key: str | None, fmt: str = ".3f", unit: str = "") -> list[str]:
+        met = targets.get(key, {}).get("met") if key else None
+        return [label, _spread_text(sp, fmt, unit), goal, "-" if met is None else ("met" if met else "**not met**")]
 
     rows = []
     if "ideal" in r:
         s = r["ideal"]["summary"]
-        classical = sorted({run["best_classical"] for run in r["ideal"]["runs"]})
+        classical = ", ".join(sorted({run["best_classical"] for run in r["ideal"]["runs"]}))
         known = next(
             row["best_known_w"] for row in load("best_known")["result"]["rows"] if row["scenario"] == "ideal-80Hz"
         )
         laws = [run["best_classical_p_dis_w"] for run in r["ideal"]["runs"]]
-        law_w = sum(laws) / len(laws)
+        withdrawn = (
+            f">= 1.05 (withdrawn: the best known programme itself is {known / (sum(laws) / len(laws)):.3f}x this law)"
+        )
         rows += [
-            [
-                "ideal 80 Hz: PPO / best constant",
-                _spread_text(s["ratio_best_constant"]),
-                ">= 2.0",
-                verdict("ideal_ratio_best_constant"),
-            ],
-            [
-                f"ideal 80 Hz: PPO / best classical law ({', '.join(classical)})",
-                _spread_text(s["ratio_best_classical"]),
-                f">= 1.05 (withdrawn: the best known programme itself is {known / law_w:.3f}x this law)",
-                "-",
-            ],
-            [
+            row("ideal 80 Hz: PPO / best constant", s["ratio_best_constant"], ">= 2.0", "ideal_ratio_best_constant"),
+            row(f"ideal 80 Hz: PPO / best classical law ({classical})", s["ratio_best_classical"], withdrawn, None),
+            row(
                 "ideal 80 Hz: PPO / optimized open-loop schedule",
-                _spread_text(s["ratio_open_loop"]),
+                s["ratio_open_loop"],
                 ">= 0.9",
-                verdict("ideal_ratio_open_loop"),
-            ],
-            [
+                "ideal_ratio_open_loop",
+            ),
+            row(
                 "ideal 80 Hz: training time to 2.0x the best constant",
-                _spread_text(s["time_to_2x_s"], ".1f", " s"),
+                s["time_to_2x_s"],
                 "<= 120 s",
-                verdict("ideal_time_to_2x_s"),
-            ],
+                "ideal_time_to_2x_s",
+                ".1f",
+                " s",
+            ),
         ]
     if "paper" in r:
         s = r["paper"]["summary"]
         rows.append(
-            [
-                "paper 80 Hz: PPO / best constant",
-                _spread_text(s["ratio_best_constant"]),
-                ">= 1.1",
-                verdict("paper_ratio_best_constant"),
-            ]
+            row("paper 80 Hz: PPO / best constant", s["ratio_best_constant"], ">= 1.1", "paper_ratio_best_constant")
         )
     if "random" in r:
-        s = r["random"]["summary"]
-        rows.append(
-            [
-                "Random id, one policy, mean / best constant over 30-120 Hz",
-                _spread_text(s["mean_ratio_best_constant"]),
-                ">= 1.3",
-                verdict("random_mean_ratio_best_constant"),
-            ]
-        )
+        label = "Random id, one policy, mean / best constant over 30-120 Hz"
+        sp = r["random"]["summary"]["mean_ratio_best_constant"]
+        rows.append(row(label, sp, ">= 1.3", "random_mean_ratio_best_constant"))
     if "fps" in r:
-        f = r["fps"]
-        rows.append(
-            [
-                "PPO frames/s, native batched VecEnv / DummyVecEnv",
-                "; ".join(
-                    f"{v['n_envs']} copies {v['ppo_ratio']['mean']:.2f}x"
-                    f" ({v['ppo_native_frames_per_s']['mean'] / 1e3:.1f}k vs {v['ppo_dummy_frames_per_s']['mean'] / 1e3:.1f}k),"
-                    f" env stepping alone {v['env_ratio']['mean']:.1f}x"
-                    for k, v in f.items()
-                    if k.startswith("n_envs_")
-                ),
-                ">= 2 (at the packaged copies)",
-                verdict("fps_ratio_native_over_dummy"),
-            ]
+        fps = "; ".join(
+            f"{v['n_envs']} copies {v['ppo_ratio']['mean']:.2f}x"
+            f" ({v['ppo_native_frames_per_s']['mean'] / 1e3:.1f}k vs {v['ppo_dummy_frames_per_s']['mean'] / 1e3:.1f}k),"
+            f" env stepping alone {v['env_ratio']['mean']:.1f}x"
+            for k, v in r["fps"].items()
+            if k.startswith("n_envs_")
         )
+        met = targets.get("fps_ratio_native_over_dummy", {}).get("met")
+        verdict = "-" if met is None else ("met" if met else "**not met**")
+        rows.append(
+            ["PPO frames/s, native batched VecEnv / DummyVecEnv", fps, ">= 2 (at the packaged copies)", verdict]
+        )
+    header = ["target", "measured (mean +- std over seeds)", "goal", "verdict"]
     extra = f"{len(r['seeds'])} seeds, {r['wall_s'] / 60:.0f} min in all."
-    return (
-        table(["target", "measured (mean +- std over seeds)", "goal", "verdict"], rows)
-        + "\n\n"
-        + source("bench_training", rec, extra)
-    )
+    return table(header, rows) + "\n\n" + source("bench_training", rec, extra)
 
 
 def _script(name: str) -> Any:
