@@ -100,8 +100,11 @@ def test_optimizer_state_is_stripped(name: str) -> None:
     import torch
 
     with zipfile.ZipFile(policy_dir(name) / "model.zip") as zf:
-        state = torch.load(io.BytesIO(zf.read("policy.optimizer.pth")), weights_only=True)
-    assert state["state"] == {}, "the shipped model carries optimizer moments"
+        # PPO saves policy.optimizer.pth; TD3 and SAC one per network (actor, critic, entropy)
+        files = [f for f in zf.namelist() if f.endswith("optimizer.pth")]
+        states = [torch.load(io.BytesIO(zf.read(f)), weights_only=True) for f in files]
+    assert files, "the model holds no optimizer file to check"
+    assert all(state["state"] == {} for state in states), "the shipped model carries optimizer moments"
     card = load_card(name)
     assert card["files"]["model_bytes"] < card["files"]["trained_model_bytes"]
 
