@@ -91,6 +91,16 @@ def score_text(card: dict[str, Any]) -> str:
     return f"{s['mean_w']:.4g} W" + ("" if half is None else f" +- {half:.2g}") + f" (95 %, {s['episodes']} episodes)"
 
 
+def _trained_on(scenario: dict[str, Any]) -> str:
+    """``env_id`` and what is drawn per episode (``frequency 14-280 Hz``) of a training scenario dict."""
+    drawn = ", ".join(
+        f"{k} {v[0]:g}-{v[1]:g}" + (" Hz" if k == "frequency" else "")
+        for k, v in (scenario.get("randomize") or {}).items()
+        if isinstance(v, (list, tuple)) and len(v) == 2
+    )
+    return f"{scenario.get('env_id', '-')}" + (f", {drawn} drawn per episode" if drawn else "")
+
+
 def render_card(card: dict[str, Any]) -> str:
     """The model card as Markdown (``card.md``)."""
     p, s, t = card["protocol"], card["score"], card.get("training", {})
@@ -103,6 +113,13 @@ def render_card(card: dict[str, Any]) -> str:
         "|---|---|",
         f"| algorithm | {card['algorithm']} |",
         f"| scenario | {card['scenario'].get('name') or card['scenario'].get('env_id')} (full dict below) |",
+        *(
+            [
+                f"| trained on | {_trained_on(card['training_scenario'])} (a distribution; the score is on the scenario above) |"
+            ]
+            if "training_scenario" in card
+            else []
+        ),
         f"| seed | {card['seed']} |",
         f"| frames | {card['frames']} |",
         f"| training wall time | {_fmt(t.get('wall_s'), '.0f')} s on {t.get('machine', '-')} |",
@@ -140,6 +157,11 @@ def render_card(card: dict[str, Any]) -> str:
         json.dumps(card["scenario"], indent=2),
         "```",
         "",
+        *(
+            ["## Training scenario", "", "```json", json.dumps(card["training_scenario"], indent=2), "```", ""]
+            if "training_scenario" in card
+            else []
+        ),
         "Trust what you load: the model file and the statistics are pickles, which run code when loaded.",
         "",
     ]

@@ -135,18 +135,37 @@ def measure(algo: str, dest: Path, scenario: Any) -> tuple[dict[str, Any], dict[
     return score, protocol, wall
 
 
-def build_card(name: str, run: Path, description: str, train_commit: str | None, files: dict) -> dict[str, Any]:
+def suite_scenario(spec: str) -> Any:
+    """The scenario ``LABEL`` of suite ``SUITE`` from ``SUITE:LABEL`` (e.g. ``frequency:ideal-80Hz``)."""
+    from frictiongym.eval.suites import load_suite
+
+    suite, sep, label = spec.partition(":")
+    if not sep:
+        raise SystemExit(f"--score-on expects SUITE:SCENARIO, e.g. frequency:ideal-80Hz, got {spec!r}")
+    scenarios = {sc.label: sc for sc in load_suite(suite).scenarios}
+    if label not in scenarios:
+        raise SystemExit(f"suite {suite!r} has no scenario {label!r}; it has {', '.join(scenarios)}")
+    return scenarios[label]
+
+
+def build_card(
+    name: str, run: Path, description: str, train_commit: str | None, files: dict, score_on: Any = None
+) -> dict[str, Any]:
+    """The card of the policy shipped as ``name`` from ``run``, scored on its training scenario or,
+    for a policy trained over a distribution (a generalist), on ``score_on``."""
     from frictiongym.eval.defaults import SCORE_DEFINITION
     from frictiongym.train.config import TrainConfig
 
     config = TrainConfig.from_yaml(run / "config.yaml")
     status = json.loads((run / "status.json").read_text())
-    score, protocol, eval_wall = measure(config.algo, PRETRAINED_DIR / name, config.scenario)
+    scenario = config.scenario if score_on is None else score_on
+    score, protocol, eval_wall = measure(config.algo, PRETRAINED_DIR / name, scenario)
     return {
         "name": name,
         "description": description,
         "algorithm": config.algo,
-        "scenario": config.scenario.to_dict(),
+        "scenario": scenario.to_dict(),
+        **({} if score_on is None else {"training_scenario": config.scenario.to_dict()}),
         "hyperparameters": {
             "n_envs": config.n_envs,
             "policy": config.policy,
@@ -171,9 +190,9 @@ def build_card(name: str, run: Path, description: str, train_commit: str | None,
         "score_definition": SCORE_DEFINITION.split(" Best known:")[0],
         "protocol": protocol,
         "eval_wall_s": eval_wall,
-        "eval_command": f"frictiongym eval --optimum --env {config.scenario.env_id} "
+        "eval_command": f"frictiongym eval --optimum --env {scenario.env_id} "
         f"--agents pretrained:{name} best-constant my_agent.py:MyAgent"
-        + ("" if not config.scenario.overrides else " --scenario SCENARIO.yml"),
+        + ("" if not scenario.overrides else " --scenario SCENARIO.yml"),
         "files": files,
         "made_by": "python " + " ".join(shlex.quote(a) for a in sys.argv),
     }
@@ -185,7 +204,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("name")
     p.add_argument("--description", default="")
     p.add_argument("--train-commit", default=None, help="the commit the run was trained at")
+    p.add_argument(
+        "--score-on",
+        default=None,
+        metavar="SUITE:SCENARIO",
+        help="score the card on this suite scenario (a policy trained over a distribution, e.g. a generalist)",
+    )
     args = p.parse_args(argv)
+    score_on = None if args.score_on is None else suite_scenario(args.score_on)
     import torch
 
     torch.set_num_threads(1)  # as in training: more threads spin-wait on a busy machine
@@ -199,7 +225,7 @@ def main(argv: list[str] | None = None) -> int:
     for f in COPIED:
         if (args.run / f).is_file():
             shutil.copyfile(args.run / f, dest / f)
-    card = build_card(args.name, args.run, args.description, args.train_commit, files)
+    card = build_card(args.name, args.run, args.description, args.train_commit, files, score_on)
     atomic_write_json(dest / CARD_FILE, card)
     atomic_write_text(dest / CARD_MARKDOWN, render_card(card))
     print(json.dumps({k: card[k] for k in ("name", "frames", "score", "files")}, indent=1))
