@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -130,13 +131,19 @@ def read_root(root: Path) -> list[Run]:
     else:
         return []
     seed = _seed_of(root)
-    runs = []
+    # one run per entry: the generalists of one suite (ppo-generalist-0 for one actuator,
+    # ppo-generalist-1 for the other) together cover its scenarios; a variant (ppo-stack8) is
+    # an entry of its own
+    entries: dict[str, list[str]] = {}
     for label in dict.fromkeys(labels):
-        run = Run(label.split("-stack")[0], suite, seed, root, {}, {}, {}, {}, frames, wall)
-        run.algorithm = label  # the variant (ppo-stack8) is its own entry
+        entries.setdefault(re.sub(r"-generalist-\d+$", "", label), []).append(label)
+    runs = []
+    for entry, members in entries.items():
+        run = Run(entry.split("-stack")[0], suite, seed, root, {}, {}, {}, {}, frames, wall)
+        run.algorithm = entry
         run.train_dirs = sorted(p.parent for p in (root / "train").glob("*/evaluations.csv"))
         for sc in results["scenarios"]:
-            agent = next((a for a in sc["agents"] if a["agent"] == label), None)
+            agent = next((a for a in sc["agents"] if a["agent"] in members), None)
             if agent is not None:
                 _add_score(run, sc, agent)
         runs.append(run)

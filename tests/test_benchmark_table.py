@@ -286,3 +286,33 @@ def test_the_archive_rebuilds_the_same_table_without_the_models(results: Path, t
     assert len(table_script.draw_curves([tmp_path / "archive"], tmp_path / "fig")) == len(
         table_script.draw_curves(folders, tmp_path / "fig0")
     )
+
+
+def test_the_generalists_of_one_suite_form_one_entry(tmp_path: Path) -> None:
+    """``compare --suite``: one generalist per actuator, each scored on its actuator's scenarios."""
+    root = tmp_path / "runs" / "gen_s1"
+    members = {"ppo-generalist-0": ["ideal-80Hz", "ideal-120Hz"], "ppo-generalist-1": ["paper-80Hz"]}
+    scenarios = [
+        {
+            "label": label,
+            "best_constant": {"power": 10.0},
+            "best_known": {"power": 20.0},
+            "best_classical": None,
+            "agents": [_agent("clipped-optimal", "clipped-optimal", 18.0), _agent(name, "ppo", 19.0)],
+        }
+        for name, labels in members.items()
+        for label in labels
+    ]
+    (root / "eval").mkdir(parents=True)
+    (root / "eval" / "results.json").write_text(json.dumps({"scenarios": scenarios}))
+    policies = [{"label": name, "frames": 4_005_888, "training_wall_s": 500.0} for name in members]
+    (root / "summary.json").write_text(json.dumps({"suite": "frequency", "rows": [], "policies": policies}))
+    for i, name in enumerate(members):
+        (root / "train" / f"{i}_run").mkdir(parents=True)
+        (root / "train" / f"{i}_run" / "config.yaml").write_text("algo: ppo\nseed: 1\n")
+    table = table_script.build_table([tmp_path / "runs"], reps=50)
+    (entry,) = table["entries"]
+    assert (entry["algorithm"], entry["suite"], entry["seeds"]) == ("ppo", "frequency", [1])
+    assert sorted(entry["scenarios"]) == ["ideal-120Hz", "ideal-80Hz", "paper-80Hz"]
+    assert entry["best_known"]["mean"]["estimate"] == pytest.approx(19.0 / 20.0)
+    assert "ppo on frequency: seeds 0, 2, 3, 4 missing" in table["missing"]
