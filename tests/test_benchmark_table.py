@@ -307,7 +307,7 @@ def test_the_generalists_of_one_suite_form_one_entry(tmp_path: Path) -> None:
     (root / "eval" / "results.json").write_text(json.dumps({"scenarios": scenarios}))
     policies = [{"label": name, "frames": 4_005_888, "training_wall_s": 500.0} for name in members]
     (root / "summary.json").write_text(json.dumps({"suite": "frequency", "rows": [], "policies": policies}))
-    for i, name in enumerate(members):
+    for i in range(len(members)):
         (root / "train" / f"{i}_run").mkdir(parents=True)
         (root / "train" / f"{i}_run" / "config.yaml").write_text("algo: ppo\nseed: 1\n")
     table = table_script.build_table([tmp_path / "runs"], reps=50)
