@@ -36,7 +36,7 @@ eval_seed: 10000
 checkpoint_freq: 10000
 torch_threads: 1
 numba_threads: 1
-hyperparams_source: /tmp/ray/session_2026-12-22_09-17-58_000841_5046/artifacts/2026-12-22_09-19-02/nominal_offpolicy/working_dirs/ba403_00017_nominal-sac_sac_s2/hyperparams.yml[frictiongym/FrictionDamper-v0]
+hyperparams_source: /tmp/ray/session_2026-12-22_10-57-57_788980_27019/artifacts/2026-12-22_09-19-02/nominal_offpolicy/driver_artifacts/ba403_00017_nominal-sac_sac_s2/hyperparams.yml[frictiongym/FrictionDamper-v0]
 versions:
   frictiongym: 0.3.0.dev0
   stable_baselines3: 2.9.2
