@@ -457,6 +457,9 @@ def main(argv: list[str] | None = None) -> int:
         help="also copy the files the table reads (results, configs, learning curves; no model) into this folder",
     )
     args = p.parse_args(argv)
+    absent = [str(f) for f in args.folders if not f.is_dir()]
+    if absent:
+        raise SystemExit(f"benchmark_table: no such folder: {', '.join(absent)}")
     if args.archive is not None:
         print(f"archived {len(archive(args.folders, args.archive))} files into {args.archive}")
     run = start("benchmark_table", None if argv is None else ["benchmarks/benchmark_table.py", *argv])

@@ -142,7 +142,10 @@ def suite_scenario(spec: str) -> Any:
     suite, sep, label = spec.partition(":")
     if not sep:
         raise SystemExit(f"--score-on expects SUITE:SCENARIO, e.g. frequency:ideal-80Hz, got {spec!r}")
-    scenarios = {sc.label: sc for sc in load_suite(suite).scenarios}
+    try:
+        scenarios = {sc.label: sc for sc in load_suite(suite).scenarios}
+    except ValueError as exc:
+        raise SystemExit(f"--score-on: {exc}") from None
     if label not in scenarios:
         raise SystemExit(f"suite {suite!r} has no scenario {label!r}; it has {', '.join(scenarios)}")
     return scenarios[label]
@@ -212,6 +215,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = p.parse_args(argv)
     score_on = None if args.score_on is None else suite_scenario(args.score_on)
+    if not (args.run / "config.yaml").is_file() or not (args.run / "model.zip").is_file():
+        raise SystemExit(f"{args.run} is not a frictiongym train run folder (no config.yaml and model.zip)")
     import torch
 
     torch.set_num_threads(1)  # as in training: more threads spin-wait on a busy machine

@@ -316,3 +316,9 @@ def test_the_generalists_of_one_suite_form_one_entry(tmp_path: Path) -> None:
     assert sorted(entry["scenarios"]) == ["ideal-120Hz", "ideal-80Hz", "paper-80Hz"]
     assert entry["best_known"]["mean"]["estimate"] == pytest.approx(19.0 / 20.0)
     assert "ppo on frequency: seeds 0, 2, 3, 4 missing" in table["missing"]
+
+
+def test_a_folder_that_does_not_exist_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(SystemExit, match="no such folder"):
+        table_script.main([str(tmp_path / "nope"), "--out", str(tmp_path / "out")])
+    assert not (tmp_path / "out").exists()
