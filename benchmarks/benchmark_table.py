@@ -90,6 +90,8 @@ class Run:
     train_dirs: list[Path] = field(default_factory=list)
     #: the learning curve's name of a training folder (default: the folder's name)
     train_names: dict[str, str] = field(default_factory=dict)
+    #: the physical ceiling F^2/(8c) (W) of each harmonic scenario (None under any other excitation)
+    ceiling: dict[str, float | None] = field(default_factory=dict)
 
 
 # ---------------------------------------------------------------------------- reading
@@ -158,6 +160,13 @@ def _add_score(run: Run, sc: dict[str, Any], agent: dict[str, Any]) -> None:
     known = sc.get("best_known") or sc.get("optimum")
     run.best_known[name] = None if not known else float(known["power"])
     run.best_classical[name] = _classical(sc)
+    harmonic = not (sc.get("scenario") or {}).get("excitation")
+    params = sc.get("params") or {}
+    run.ceiling[name] = (
+        float(params["amplitude"]) ** 2 / (8.0 * float(params["damping"]))
+        if harmonic and params.get("amplitude") and params.get("damping")
+        else None
+    )
 
 
 def read_sweep(root: Path) -> list[Run]:
@@ -281,6 +290,85 @@ def missing_entries(groups: dict[tuple[str, str], list[Run]]) -> list[str]:
     return out
 
 
+# ---------------------------------------------------------------------------- targets
+#: The study's targets for PPO (benchmark figures, not tests). Frequency suite, every seed of the
+#: generalists at every scenario: score >= 0.99 x the best constant (>= 1.00 x where the best
+#: constant is below 0.95 F^2/(8c), so that a time-varying force has room) and >= 0.97 x the best
+#: known; IQM over seeds x scenarios >= 0.99 x best known. Nominal pair: every seed >= 0.99 x best known.
+FREQUENCY_MIN_BC, FREQUENCY_MIN_BC_ROOM, ROOM_BELOW = 0.99, 1.00, 0.95
+FREQUENCY_MIN_BK, FREQUENCY_IQM_BK, NOMINAL_MIN_BK = 0.97, 0.99, 0.99
+
+
+def target_checks(
+    groups: dict[tuple[str, str], list[Run]], table_entries: list[dict[str, Any]]
+) -> list[dict[str, Any]]:
+    """Each PPO target: its threshold, whether it is met, and every (seed, scenario) that misses,
+    by how much (ratio and threshold). Targets of an entry with no result are left out."""
+    out: list[dict[str, Any]] = []
+
+    def per_pair(runs: list[Run], name: str, ref: str, threshold: Any) -> dict[str, Any]:
+        misses, worst = [], None
+        for run in runs:
+            for task in sorted(run.score):
+                den = getattr(run, ref).get(task)
+                if den is None or not den > 0:
+                    continue
+                ratio, need = run.score[task] / den, threshold(run, task)
+                worst = ratio if worst is None else min(worst, ratio)
+                if ratio < need:
+                    misses.append({"seed": run.seed, "scenario": task, "ratio": ratio, "threshold": need})
+        return {"target": name, "met": not misses, "worst": worst, "misses": misses, "seeds": [r.seed for r in runs]}
+
+    def room(run: Run, task: str) -> float:
+        ceiling = run.ceiling.get(task)
+        little = ceiling is not None and run.best_constant[task] < ROOM_BELOW * ceiling
+        return FREQUENCY_MIN_BC_ROOM if little else FREQUENCY_MIN_BC
+
+    frequency = groups.get(("ppo", "frequency"))
+    if frequency:
+        out.append(
+            per_pair(
+                frequency,
+                f"PPO generalists, every (seed, scenario): >= {FREQUENCY_MIN_BC:.2f} x best constant "
+                f"(>= {FREQUENCY_MIN_BC_ROOM:.2f} x where it is below {ROOM_BELOW:.2f} F^2/(8c))",
+                "best_constant",
+                room,
+            )
+        )
+        out.append(
+            per_pair(
+                frequency,
+                f"PPO generalists, every (seed, scenario): >= {FREQUENCY_MIN_BK:.2f} x best known",
+                "best_known",
+                lambda run, task: FREQUENCY_MIN_BK,
+            )
+        )
+        entry = next(e for e in table_entries if (e["algorithm"], e["suite"]) == ("ppo", "frequency"))
+        bk = entry.get("best_known")
+        if bk:
+            iqm = float(bk["iqm"]["estimate"])
+            out.append(
+                {
+                    "target": f"PPO generalists, IQM over seeds x scenarios: >= {FREQUENCY_IQM_BK:.2f} x best known",
+                    "met": iqm >= FREQUENCY_IQM_BK,
+                    "worst": iqm,
+                    "misses": [] if iqm >= FREQUENCY_IQM_BK else [{"iqm": iqm, "threshold": FREQUENCY_IQM_BK}],
+                    "seeds": entry["seeds"],
+                }
+            )
+    nominal = groups.get(("ppo", "nominal"))
+    if nominal:
+        out.append(
+            per_pair(
+                nominal,
+                f"PPO specialists on the nominal pair, every seed: >= {NOMINAL_MIN_BK:.2f} x best known",
+                "best_known",
+                lambda run, task: NOMINAL_MIN_BK,
+            )
+        )
+    return out
+
+
 def build_table(folders: Sequence[Path], reps: int) -> dict[str, Any]:
     """The whole table (JSON-able)."""
     groups, notes = group_runs(read_runs(folders))
@@ -300,6 +388,7 @@ def build_table(folders: Sequence[Path], reps: int) -> dict[str, Any]:
         "confidence": 0.95,
         "entries": entries,
         "missing": missing_entries(groups),
+        "targets": target_checks(groups, entries),
         "notes": notes,
     }
 
@@ -346,6 +435,15 @@ def markdown(table: dict[str, Any], command: str) -> str:
         "",
     ]
     lines += [f"- {m}" for m in table["missing"]] or ["- nothing: every entry of the study has seeds 0-4"]
+    if table.get("targets"):
+        lines += ["", "## Targets", ""]
+        for t in table["targets"]:
+            seeds = ", ".join(map(str, t["seeds"]))
+            verdict = "met" if t["met"] else f"missed ({len(t['misses'])})"
+            lines.append(f"- {t['target']} (seeds {seeds}): **{verdict}**; worst {t['worst']:.3f}")
+            for m in t["misses"]:
+                if "scenario" in m:
+                    lines.append(f"  - seed {m['seed']}, {m['scenario']}: {m['ratio']:.3f} < {m['threshold']:.2f}")
     if table["notes"]:
         lines += ["", "## Notes", "", *(f"- {n}" for n in table["notes"])]
     lines += ["", "Made by:", "", "```", command, "```", ""]

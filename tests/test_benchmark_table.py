@@ -322,3 +322,33 @@ def test_a_folder_that_does_not_exist_is_refused(tmp_path: Path) -> None:
     with pytest.raises(SystemExit, match="no such folder"):
         table_script.main([str(tmp_path / "nope"), "--out", str(tmp_path / "out")])
     assert not (tmp_path / "out").exists()
+
+
+def test_the_targets_name_every_pair_that_misses(results: Path) -> None:
+    """The PPO targets on a known set: the per-pair thresholds (0.99 x best constant, 1.00 x where
+    it is below 0.95 F^2/(8c)), the IQM target and the nominal one, with every miss listed."""
+
+    def run(seed: int, scores: dict[str, float]) -> object:
+        r = table_script.Run("ppo", "frequency", seed, Path("x"), dict(scores), {}, {}, {}, 1, 1.0)
+        r.best_constant.update({"lo": 10.0, "hi": 20.0})  # ceilings 100 W and 20.5 W
+        r.best_known.update({"lo": 20.0, "hi": 20.2})
+        r.ceiling.update({"lo": 100.0, "hi": 20.5})
+        return r
+
+    # seed 0: lo 19.9/10 passes 1.00 and 19.9/20 = 0.995 >= 0.97; hi 19.9/20 = 0.995 >= 0.99
+    # seed 1: lo 9.95/10 = 0.995 < 1.00 (room: 10 < 95) and 0.4975 < 0.97; hi 19.7/20 = 0.985 < 0.99
+    runs = [run(0, {"lo": 19.9, "hi": 19.9}), run(1, {"lo": 9.95, "hi": 19.7})]
+    groups, _ = table_script.group_runs(runs + table_script.read_runs([results]))
+    entries = [{"algorithm": "ppo", "suite": "frequency", "seeds": [0, 1], "best_known": {"iqm": {"estimate": 0.97}}}]
+    bc, bk, iqm, nominal = table_script.target_checks(groups, entries)
+    assert not bc["met"] and [(m["seed"], m["scenario"], m["threshold"]) for m in bc["misses"]] == [
+        (1, "hi", 0.99),
+        (1, "lo", 1.00),
+    ]
+    assert bc["worst"] == pytest.approx(0.985)
+    assert [(m["seed"], m["scenario"]) for m in bk["misses"]] == [(1, "lo")] and bk["worst"] == pytest.approx(0.4975)
+    assert not iqm["met"] and iqm["worst"] == pytest.approx(0.97)
+    # the fixture's nominal PPO: 39/40, 3.6/4, 38/40, 3.7/4, all below 0.99
+    assert not nominal["met"] and len(nominal["misses"]) == 4 and nominal["worst"] == pytest.approx(0.9)
+    text = table_script.markdown({**table_script.build_table([results], reps=20)}, "cmd")
+    assert "## Targets" in text and "seed 0, paper-80Hz: 0.900 < 0.99" in text

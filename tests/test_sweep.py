@@ -441,8 +441,8 @@ STUDIES = BENCHMARK.parent
     ("name", "algo", "samples", "frames"),
     [
         ("tune_ppo", "ppo", 32, 150_000),
-        ("tune_sac", "sac", 20, 50_000),
-        ("tune_td3", "td3", 20, 50_000),
+        ("tune_sac", "sac", 30, 50_000),
+        ("tune_td3", "td3", 30, 50_000),
     ],
 )
 def test_tuning_studies_search_one_seed_outside_the_benchmark(
@@ -496,4 +496,27 @@ def test_offpolicy_nominal_study_trains_the_benchmark_nominal_trials() -> None:
     assert sorted(map(key, study.trials())) == sorted(map(key, want))
     assert [t.algo for t in study.trials()] == ["td3"] * 10 + ["sac"] * 10
     assert {t.suite for t in study.trials()} == {"nominal"}
+    assert study.evaluate == benchmark.evaluate and study.eval_episodes == benchmark.eval_episodes
+
+
+def test_the_second_benchmark_part_trains_only_benchmark_trials() -> None:
+    """benchmark_part2.yml's trials are benchmark study trials (same suite, algorithm, seed,
+    scenario, frames, zoo entries and evaluation), none twice, in the order its header gives."""
+    benchmark = load_study(BENCHMARK)
+    study = load_study(STUDIES / "benchmark_part2.yml")
+
+    def key(t: object) -> str:
+        return json.dumps({k: v for k, v in t.as_config().items() if k != "entry"}, sort_keys=True)  # type: ignore[attr-defined]
+
+    whole = {key(t) for t in benchmark.trials()}
+    part = [key(t) for t in study.trials()]
+    assert len(set(part)) == len(part) == 36 and set(part) <= whole
+    assert [t.entry for t in study.trials()] == (
+        ["frequency-ppo"] * 8
+        + ["nominal-lstm"] * 10
+        + ["broadband-td3"] * 8
+        + ["broadband-sac"] * 8
+        + ["frequency-lstm"] * 2
+    )
+    assert sorted({t.seed for t in study.trials() if t.entry == "frequency-ppo"}) == [0, 2, 3, 4]
     assert study.evaluate == benchmark.evaluate and study.eval_episodes == benchmark.eval_episodes

@@ -12,9 +12,9 @@
 # programme (39.57 W, benchmarks/results/best_known.json; not certified) it is "P_dis / best
 # known". Training seed 100 (not the benchmark's 0-4, the held-out seeds of the comparison).
 #
-# Budget: 50k frames per trial, 20 trials (the packaged settings reach about 2x the best constant
-# after 40k frames, sac.yml's header); SAC trains about 0.7k frames/s on an idle core, so the
-# study is at most 1M frames. Ranges around the packaged values:
+# Budget: 50k frames per trial, 30 trials (the packaged settings reach about 2x the best
+# constant after 40k frames, sac.yml's header); SAC trains about 0.7k frames/s on an idle
+# core, so the study is at most 1.5M frames. Ranges around the packaged values:
 #   learning_rate  loguniform [1e-4, 3e-3]         (packaged 1e-3)
 #   gamma          choice 0.95, 0.98, 0.99         (0.98)
 #   batch_size     choice 128, 256, 512            (256)
@@ -30,7 +30,7 @@ timesteps: 50000
 eval_freq: 10000
 eval_episodes: 8
 search:
-  num_samples: 20
+  num_samples: 30
   scheduler: asha
   grace_period: 20000
   seed: 0
