@@ -133,6 +133,7 @@ def read_root(root: Path) -> list[Run]:
     else:
         return []
     seed = _seed_of(root)
+    names = _training_names(root, summary)
     # one run per entry: the generalists of one suite (ppo-generalist-0 for one actuator,
     # ppo-generalist-1 for the other) together cover its scenarios; a variant (ppo-stack8) is
     # an entry of its own
@@ -144,12 +145,29 @@ def read_root(root: Path) -> list[Run]:
         run = Run(entry.split("-stack")[0], suite, seed, root, {}, {}, {}, {}, frames, wall)
         run.algorithm = entry
         run.train_dirs = sorted(p.parent for p in (root / "train").glob("*/evaluations.csv"))
+        run.train_names = {str(d): names[d.name] for d in run.train_dirs if d.name in names}
         for sc in results["scenarios"]:
             agent = next((a for a in sc["agents"] if a["agent"] in members), None)
             if agent is not None:
                 _add_score(run, sc, agent)
         runs.append(run)
     return runs
+
+
+def _training_names(root: Path, summary: dict[str, Any]) -> dict[str, str]:
+    """Training folder name -> its training scenario's label (``ideal-80Hz``, a generalist's
+    ``ideal-random-80Hz``), the names a sweep's trials carry, so that the learning curves of one
+    training scenario join across comparison and sweep folders."""
+    from frictiongym.envs.scenario import Scenario
+
+    out = {}
+    for s in summary.get("scenarios", []):  # compare: the nominal pair
+        if s.get("run") and s.get("scenario"):
+            out[Path(str(s["run"])).name] = str(s["scenario"])
+    for policy in summary.get("policies", []):  # compare --suite
+        if policy.get("run") and policy.get("training_scenario"):
+            out[Path(str(policy["run"])).name] = Scenario.from_dict(policy["training_scenario"]).label
+    return out
 
 
 def _add_score(run: Run, sc: dict[str, Any], agent: dict[str, Any]) -> None:
@@ -491,22 +509,79 @@ def learning_curve_figure(curves: Sequence[tuple[np.ndarray, np.ndarray]], path:
     return path
 
 
+Curves = list[tuple[np.ndarray, np.ndarray]]
+
+
+def _curves_by_name(runs: list[Run]) -> dict[str, Curves]:
+    """Training scenario label -> the held-out curves of its seeds."""
+    by_name: dict[str, Curves] = {}
+    for run in runs:
+        for d in run.train_dirs:
+            c = _curve(d)
+            if c is not None:
+                by_name.setdefault(run.train_names.get(str(d), d.name), []).append(c)
+    return by_name
+
+
+def suite_curves_figure(suite: str, curves: dict[str, dict[str, Curves]], path: Path) -> Path:
+    """One panel per training scenario of ``suite``, in each the median and interquartile band
+    across seeds of every algorithm's held-out curve (``curves``: algorithm -> scenario -> curves)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panels = sorted({name for by_name in curves.values() for name in by_name})
+    if not panels:
+        raise ValueError("curves must hold at least one (timesteps, score) curve")
+    cols = min(len(panels), 4)
+    rows = -(-len(panels) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 2.9 * rows), squeeze=False)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, name in zip(axes.flat, panels, strict=False):
+        for k, (algo, by_name) in enumerate(sorted(curves.items())):
+            if name not in by_name:
+                continue
+            runs = by_name[name]
+            grid = min((c[0] for c in runs), key=lambda t: t[-1])
+            ys = np.array([np.interp(grid, t, y) for t, y in runs])
+            q25, med, q75 = np.percentile(ys, [25, 50, 75], axis=0)
+            colour = colours[k % len(colours)]
+            ax.fill_between(grid, q25, q75, alpha=0.25, color=colour, linewidth=0)
+            ax.plot(grid, med, color=colour, label=f"{algo} ({len(runs)} seed{'s' if len(runs) > 1 else ''})")
+        # a generalist's label holds its training options: the actuator says which panel it is
+        ax.set_title(f"{name.split('-random')[0]} generalist" if "-random" in name else name, fontsize=9)
+        ax.set_xlabel("training frames", fontsize=8)
+        ax.set_ylabel("held-out score (W)", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[len(panels) :]:
+        ax.axis("off")
+    fig.suptitle(f"{suite}: held-out learning curves, median and interquartile band across seeds", fontsize=10)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def draw_curves(folders: Sequence[Path], out: Path) -> list[Path]:
-    """One learning-curve figure per (algorithm, suite, training scenario) with two seeds or more."""
+    """One learning-curve figure per (algorithm, suite, training scenario) with two seeds or more,
+    and one per suite with every algorithm (``learning_curves_<suite>.png``)."""
     groups, _ = group_runs(read_runs(folders))
     paths = []
+    by_suite: dict[str, dict[str, dict[str, Curves]]] = {}
     for (algo, suite), runs in sorted(groups.items()):
-        by_name: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
-        for run in runs:
-            for d in run.train_dirs:
-                c = _curve(d)
-                if c is not None:
-                    by_name.setdefault(run.train_names.get(str(d), d.name), []).append(c)
+        by_name = _curves_by_name(runs)
+        if by_name:
+            by_suite.setdefault(suite, {})[algo] = by_name
         for name, curves in sorted(by_name.items()):
             if len(curves) < 2:
                 continue  # a band across seeds needs seeds: one run's curve is in its own folder
             file = out / f"learning_curve_{algo}_{suite}_{name}.png"
             paths.append(learning_curve_figure(curves, file, f"{algo} on {suite}: {name}"))
+    for suite, curves in sorted(by_suite.items()):
+        paths.append(suite_curves_figure(suite, curves, out / f"learning_curves_{suite}.png"))
     return paths
 
 

@@ -49,7 +49,13 @@ def write_compare(folder: Path, seed: int) -> None:
         )
     (folder / "eval").mkdir(parents=True)
     (folder / "eval" / "results.json").write_text(json.dumps({"scenarios": scenarios}))
-    summary = {"scenarios": [{"training_frames": 507904, "training_wall_s": 100.0 + seed} for _ in SCORES[seed]]}
+    summary = {
+        "scenarios": [
+            {"scenario": label, "run": f"/elsewhere/train/{label.split('-')[0]}"}
+            | {"training_frames": 507904, "training_wall_s": 100.0 + seed}
+            for label in SCORES[seed]
+        ]
+    }
     (folder / "summary.json").write_text(json.dumps(summary))
     for name in ("ideal", "paper"):
         train = folder / "train" / name
@@ -99,8 +105,9 @@ def test_markdown_and_curves(results: Path, tmp_path: Path) -> None:
     pytest.importorskip("matplotlib")
     paths = table_script.draw_curves([results], tmp_path / "figures")
     assert sorted(p.name for p in paths) == [
-        "learning_curve_ppo_nominal_ideal.png",
-        "learning_curve_ppo_nominal_paper.png",
+        "learning_curve_ppo_nominal_ideal-80Hz.png",  # named by the training scenario, as a sweep's
+        "learning_curve_ppo_nominal_paper-80Hz.png",
+        "learning_curves_nominal.png",  # every algorithm of the suite, one panel per training scenario
     ]
     assert all(p.stat().st_size > 1000 for p in paths)
 
@@ -166,7 +173,22 @@ def test_a_sweep_folder_gives_the_same_table_as_compare_folders(results: Path, t
     assert sorted(p.name for p in paths) == [
         "learning_curve_ppo_nominal_ideal-80Hz.png",
         "learning_curve_ppo_nominal_paper-80Hz.png",
+        "learning_curves_nominal.png",
     ]
+    # a compare seed and a sweep seed of one training scenario join in one band
+    mixed = tmp_path / "mixed"
+    import shutil
+
+    shutil.copytree(results / "compare_s0", mixed / "compare_s0")
+    shutil.copytree(tmp_path / "sweeps" / "benchmark", mixed / "sweep")
+    sweep = json.loads((mixed / "sweep" / "sweep.json").read_text())
+    for t in sweep["trials"]:
+        t["seed"] = 5 if t.get("seed") == 0 else t.get("seed")
+    (mixed / "sweep" / "sweep.json").write_text(json.dumps(sweep))
+    (run,) = table_script.group_runs(table_script.read_runs([mixed]))[0].values()
+    assert sorted(map(str, (r.seed for r in run))) == ["0", "1", "5"]
+    by_name = table_script._curves_by_name(run)
+    assert {k: len(v) for k, v in by_name.items()} == {"ideal-80Hz": 3, "paper-80Hz": 3}
 
 
 # ---------------------------------------------------------------------- benchmarks/tuned_vs_default.py
