@@ -21,7 +21,10 @@
 #   learning_starts choice 1000, 5000, 10000       (5000)
 #   gradient_steps choice 1, 2, 4                  (2, per 8-frame step of the 8 envs)
 #   policy_kwargs  choice [64, 64], [128, 128], [256, 256] with ReLU  ([64, 64])
-#   ent_coef       choice auto, auto_0.1           (auto: SB3 default, initial value 1)
+#   ent_coef       choice auto, auto_0.1, 0.01, 0.001   (auto: SB3 default, initial value 1;
+#                  fixed small values because the packaged SAC never drives the force within
+#                  1 % of its bounds, where TD3 and the best known programme spend over 90 % of
+#                  the steady steps: benchmarks/action_saturation.py, results/action_saturation.json)
 name: tune_sac
 scenarios: [frictiongym/FrictionDamperIdeal-v0]
 algos: [sac]
@@ -45,4 +48,4 @@ search:
         - "dict(net_arch=[64, 64], activation_fn=nn.ReLU)"
         - "dict(net_arch=[128, 128], activation_fn=nn.ReLU)"
         - "dict(net_arch=[256, 256], activation_fn=nn.ReLU)"
-    ent_coef: {choice: ["auto", "auto_0.1"]}
+    ent_coef: {choice: ["auto", "auto_0.1", 0.01, 0.001]}
