@@ -273,6 +273,29 @@ def entry_statistics(runs: list[Run], reps: int, seed: int = 0) -> dict[str, Any
     return out
 
 
+def per_scenario(runs: list[Run]) -> list[dict[str, Any]]:
+    """Per scenario of an entry: its references (W) and the mean and the smallest over seeds of
+    the score / best constant and / best known (None where a reference is missing)."""
+    rows = []
+    for task in sorted(set.intersection(*(set(r.score) for r in runs)), key=_scenario_order):
+        row: dict[str, Any] = {"scenario": task, "seeds": len(runs)}
+        for ref in REFERENCES:
+            dens = [getattr(r, ref).get(task) for r in runs]
+            ok = all(d is not None and d > 0 for d in dens)
+            ratios = [r.score[task] / d for r, d in zip(runs, dens, strict=True)] if ok else None
+            row[f"{ref}_w"] = float(dens[0]) if ok else None  # type: ignore[arg-type]
+            row[f"mean_{ref}"] = float(np.mean(ratios)) if ratios else None
+            row[f"min_{ref}"] = float(np.min(ratios)) if ratios else None
+        rows.append(row)
+    return rows
+
+
+def _scenario_order(label: str) -> tuple[str, float, str]:
+    """``ideal-44Hz`` before ``ideal-100Hz``: by the text before the frequency, then the frequency."""
+    m = re.match(r"^(.*?)-(\d+(?:\.\d+)?)Hz$", label)
+    return (m.group(1), float(m.group(2)), "") if m else (label, 0.0, label)
+
+
 def group_runs(runs: list[Run]) -> tuple[dict[tuple[str, str], list[Run]], list[str]]:
     """Runs by (algorithm, suite), one per seed (the last found of a repeated seed, said in the notes)."""
     groups: dict[tuple[str, str], dict[Any, Run]] = {}
@@ -391,7 +414,7 @@ def build_table(folders: Sequence[Path], reps: int) -> dict[str, Any]:
     """The whole table (JSON-able)."""
     groups, notes = group_runs(read_runs(folders))
     entries = [
-        {"algorithm": algo, "suite": suite, **entry_statistics(runs, reps)}
+        {"algorithm": algo, "suite": suite, **entry_statistics(runs, reps), "per_scenario": per_scenario(runs)}
         for (algo, suite), runs in sorted(groups.items())
     ]
     import os
@@ -453,6 +476,27 @@ def markdown(table: dict[str, Any], command: str) -> str:
         "",
     ]
     lines += [f"- {m}" for m in table["missing"]] or ["- nothing: every entry of the study has seeds 0-4"]
+    several = [e for e in table["entries"] if len(e["seeds"]) > 1 and e.get("per_scenario")]
+    if several:
+        lines += ["", "## Per scenario", ""]
+        lines.append(
+            "Mean and smallest over seeds of the score / best constant (BC) and / best known (BK); "
+            "the references in W. Entries with two seeds or more."
+        )
+    for e in several:
+        lines += [
+            "",
+            f"{e['algorithm']} on {e['suite']}, seeds {', '.join(map(str, e['seeds']))}:",
+            "",
+            "| scenario | BC (W) | BK (W) | mean / BC | min / BC | mean / BK | min / BK |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for row in e["per_scenario"]:
+            cells = [row["scenario"]]
+            cells += ["-" if row[f"{r}_w"] is None else f"{row[f'{r}_w']:.3f}" for r in REFERENCES]
+            for r in REFERENCES:
+                cells += ["-" if row[f"{k}_{r}"] is None else f"{row[f'{k}_{r}']:.3f}" for k in ("mean", "min")]
+            lines.append("| " + " | ".join(cells) + " |")
     if table.get("targets"):
         lines += ["", "## Targets", ""]
         for t in table["targets"]:

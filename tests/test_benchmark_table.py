@@ -96,12 +96,18 @@ def test_table_of_a_known_set(results: Path) -> None:
     assert entry["training_wall_s_total"] == pytest.approx(2 * 100.0 + 2 * 101.0)
     assert "ppo on nominal: seeds 2, 3, 4 missing" in table["missing"]
     assert "sac on nominal: no result" in table["missing"]
+    ideal, paper = entry["per_scenario"]
+    assert (ideal["scenario"], ideal["best_known_w"], ideal["best_constant_w"]) == ("ideal-80Hz", 40.0, 20.0)
+    assert ideal["mean_best_known"] == pytest.approx(38.5 / 40) and ideal["min_best_known"] == pytest.approx(0.95)
+    assert paper["min_best_constant"] == pytest.approx(3.6 / 2) and paper["seeds"] == 2
+    assert table_script._scenario_order("ideal-44Hz") < table_script._scenario_order("ideal-100Hz")
 
 
 def test_markdown_and_curves(results: Path, tmp_path: Path) -> None:
     table = table_script.build_table([results], reps=100)
     text = table_script.markdown(table, "python benchmarks/benchmark_table.py runs")
     assert "| ppo | nominal | 2 | 2 |" in text and "## Missing" in text
+    assert "| ideal-80Hz | 20.000 | 40.000 | 1.925 | 1.900 | 0.962 | 0.950 |" in text  # per scenario
     pytest.importorskip("matplotlib")
     paths = table_script.draw_curves([results], tmp_path / "figures")
     assert sorted(p.name for p in paths) == [
