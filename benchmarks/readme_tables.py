@@ -624,6 +624,7 @@ def benchmark_table() -> str:
     text = _script("benchmark_table").markdown(rec["result"], rec["command"]).split("\nMade by:")[0]
     text = text.replace("# Benchmark table\n\n", "").replace("## Missing\n", "Missing from the study:\n")
     text = text.replace("## Notes\n", "Notes:\n").replace("## Targets\n", "Targets (benchmark figures, not tests):\n")
+    text = text.replace("## Per scenario\n", "Per scenario:\n")
     return text.rstrip() + "\n\n" + source("benchmark_table", rec)
 
 
