@@ -92,6 +92,8 @@ class Run:
     train_names: dict[str, str] = field(default_factory=dict)
     #: the physical ceiling F^2/(8c) (W) of each harmonic scenario (None under any other excitation)
     ceiling: dict[str, float | None] = field(default_factory=dict)
+    #: scenarios whose best constant is its steady-state power (no best-constant agent was evaluated)
+    steady_best_constant: set[str] = field(default_factory=set)
 
 
 # ---------------------------------------------------------------------------- reading
@@ -174,7 +176,14 @@ def _add_score(run: Run, sc: dict[str, Any], agent: dict[str, Any]) -> None:
     """``agent``'s score on the scenario ``sc`` of a results.json, with its references."""
     name = str(sc["label"])
     run.score[name] = float(agent["score_w"]["mean"])
-    run.best_constant[name] = float(sc["best_constant"]["power"])
+    # the best constant measured as the agents are (the same episodes and window: from rest, a
+    # transient left out), where the evaluation ran the best-constant agent; else its steady state
+    measured = next((a for a in sc["agents"] if a.get("kind") == "best-constant"), None)
+    run.best_constant[name] = (
+        float(measured["score_w"]["mean"]) if measured is not None else float(sc["best_constant"]["power"])
+    )
+    if measured is None:
+        run.steady_best_constant.add(name)
     known = sc.get("best_known") or sc.get("optimum")
     run.best_known[name] = None if not known else float(known["power"])
     run.best_classical[name] = _classical(sc)
@@ -249,6 +258,7 @@ def entry_statistics(runs: list[Run], reps: int, seed: int = 0) -> dict[str, Any
         "training_wall_s_per_seed": [r.wall_s for r in runs],
         "training_wall_s_total": float(sum(r.wall_s for r in runs)),
         "sources": [str(r.source) for r in runs],
+        "best_constant_steady_state_on": sorted(set().union(*(r.steady_best_constant for r in runs)) & set(tasks)),
     }
     if not tasks:
         return out
@@ -283,7 +293,7 @@ def per_scenario(runs: list[Run]) -> list[dict[str, Any]]:
             dens = [getattr(r, ref).get(task) for r in runs]
             ok = all(d is not None and d > 0 for d in dens)
             ratios = [r.score[task] / d for r, d in zip(runs, dens, strict=True)] if ok else None
-            row[f"{ref}_w"] = float(dens[0]) if ok else None  # type: ignore[arg-type]
+            row[f"{ref}_w"] = float(np.mean(dens)) if ok else None  # type: ignore[arg-type]
             row[f"mean_{ref}"] = float(np.mean(ratios)) if ratios else None
             row[f"min_{ref}"] = float(np.min(ratios)) if ratios else None
         rows.append(row)
@@ -417,6 +427,12 @@ def build_table(folders: Sequence[Path], reps: int) -> dict[str, Any]:
         {"algorithm": algo, "suite": suite, **entry_statistics(runs, reps), "per_scenario": per_scenario(runs)}
         for (algo, suite), runs in sorted(groups.items())
     ]
+    for e in entries:
+        if e.get("best_constant_steady_state_on"):
+            notes.append(
+                f"{e['algorithm']}/{e['suite']}: no best-constant agent was evaluated on "
+                f"{', '.join(e['best_constant_steady_state_on'])}; / BC there is over its steady-state power"
+            )
     import os
 
     from _results import cpu_model
@@ -449,7 +465,8 @@ def markdown(table: dict[str, Any], command: str) -> str:
         "# Benchmark table",
         "",
         "IQM and mean over seeds x scenarios with 95 % stratified bootstrap intervals "
-        f"({table['bootstrap_reps']} replications), of the measured score over each scenario's best constant (/ BC) "
+        f"({table['bootstrap_reps']} replications), of the measured score over each scenario's best constant (/ BC: "
+        "the best-constant agent's score, measured as the agents are) "
         "and best known programme (/ BK); P(> classical): probability of improvement over the best classical "
         "law of each scenario; worst: the smallest score / BK and its (seed, scenario).",
         "",

@@ -380,3 +380,19 @@ def test_the_targets_name_every_pair_that_misses(results: Path) -> None:
     assert not nominal["met"] and len(nominal["misses"]) == 4 and nominal["worst"] == pytest.approx(0.9)
     text = table_script.markdown({**table_script.build_table([results], reps=20)}, "cmd")
     assert "## Targets" in text and "seed 0, paper-80Hz: 0.900 < 0.99" in text
+
+
+def test_the_best_constant_is_measured_as_the_agents_are(results: Path) -> None:
+    """Where the evaluation ran the best-constant agent, / BC is over its measured score (the
+    agents' episodes and window); without one, over the steady-state power, said in the notes."""
+    path = results / "compare_s0" / "eval" / "results.json"
+    data = json.loads(path.read_text())
+    for sc in data["scenarios"]:
+        sc["agents"].append(_agent("best-constant", "best-constant", BEST_CONSTANT[sc["label"]] * 0.98))
+    path.write_text(json.dumps(data))
+    runs = {r.seed: r for r in table_script.read_runs([results])}
+    assert runs[0].best_constant == {k: pytest.approx(v * 0.98) for k, v in BEST_CONSTANT.items()}
+    assert runs[1].best_constant == BEST_CONSTANT and runs[1].steady_best_constant == set(BEST_CONSTANT)
+    table = table_script.build_table([results], reps=20)
+    assert table["entries"][0]["best_constant"]["scores"][0][0] == pytest.approx(39.0 / (20.0 * 0.98))
+    assert any("no best-constant agent was evaluated" in n for n in table["notes"])
