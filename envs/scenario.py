@@ -405,6 +405,15 @@ class Scenario:
         record are indexed by time: their scenario is evaluated over its own ``episode_duration``."""
         return not isinstance(self.excitation, (Sweep, Transient, Record))
 
+    @property
+    def is_event(self) -> bool:
+        """True for an *event*, the ``transient`` excitation family (a pulse or a burst, then free
+        decay): its energy arrives in the first tens of ms, so it is measured whole from t = 0,
+        never after a settle window (which would measure only the tail of the decay and score
+        a policy that damps the event fast at nothing). The evaluation and the held-out
+        evaluation during training both read it."""
+        return isinstance(self.excitation, Transient)
+
     def _tone_off(self, params: DamperParams) -> DamperParams:
         return params if self.is_tone or params.amplitude == 0.0 else params.replace(amplitude=0.0)
 

@@ -69,7 +69,6 @@ from ..envs.core.analytic import analytic_optimum, sticking_normal_force
 from ..envs.core.certificates import passive_ceiling
 from ..envs.core.params import DamperParams
 from ..envs.core.steady_state import steady_state_batch
-from ..envs.excitation import Transient
 from ..envs.make import make_vec
 from ..envs.rollout import RolloutResult, episode_steps, run_episodes
 from ..envs.scenario import Scenario
@@ -161,7 +160,7 @@ def unmeasured_start(settings: EvalSettings, scenario: Scenario) -> float:
     first tens of ms, and a settle window would measure only the tail of the decay, so a policy
     that damps the event fast would score nothing (in the first broadband run, PPO dissipated
     the 4 ms pulse before 0.1 s and scored 0 W in a window from 0.1 s)."""
-    return 0.0 if isinstance(scenario.excitation, Transient) else settings.transient
+    return 0.0 if scenario.is_event else settings.transient
 
 
 def evaluation_duration(settings: EvalSettings, scenario: Scenario) -> float:

@@ -149,3 +149,19 @@ def test_evaluations_are_ranked_by_the_score():
     # a row whose P_dis was bought with stored energy ranks by what it scored
     assert selection_score({"score_mean_w": 30.0, "p_dis_mean_w": 40.0}) == 30.0
     assert selection_score({"p_dis_mean_w": 40.0}) == 40.0  # an evaluations.csv written before 0.3
+
+
+def test_held_out_evaluations_measure_an_event_whole_as_the_evaluation_does() -> None:
+    """The held-out evaluation during training leaves out the first half of an episode, except
+    on an event (pulse, burst), which it measures from t = 0, as the evaluation does: on every
+    broadband scenario the two agree on whether the start is measured."""
+    from frictiongym.eval.evaluate import EvalSettings, unmeasured_start
+    from frictiongym.eval.suites import load_suite
+    from frictiongym.train.trainer import held_out_unmeasured_steps
+
+    scenarios = load_suite("broadband").scenarios
+    assert {s.label for s in scenarios if s.is_event} == {"pulse-400N-4ms", "burst-45Hz-5cycles"}
+    for s in scenarios:
+        whole = unmeasured_start(EvalSettings(), s) == 0.0
+        assert (held_out_unmeasured_steps(s) == 0) == whole
+        assert held_out_unmeasured_steps(s) in (0, s.episode_steps // 2)

@@ -6,7 +6,8 @@
   ``eval_freq`` frames, the deterministic policy runs on
   a separate vector env with fixed held-out seeds through the evaluation rollout
   (:func:`frictiongym.envs.rollout.run_episodes`); the mean contact dissipation over the
-  second half of the episode (the first half is the start-up transient) goes to TensorBoard
+  second half of the episode (the first half is the start-up transient; an event's whole
+  episode, ``Scenario.is_event``) goes to TensorBoard
   and ``evaluations.csv``, and the best model is kept as ``best_model.zip``.
 * :class:`CheckpointCallback`: every ``checkpoint_freq`` frames, at the start of a rollout,
   the model, its VecNormalize statistics and the resume state (:mod:`.resume_state`).
