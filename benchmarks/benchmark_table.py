@@ -360,7 +360,7 @@ def target_checks(
     def per_pair(runs: list[Run], name: str, ref: str, threshold: Any) -> dict[str, Any]:
         misses, worst = [], None
         for run in runs:
-            for task in sorted(run.score):
+            for task in sorted(run.score, key=_scenario_order):
                 den = getattr(run, ref).get(task)
                 if den is None or not den > 0:
                     continue
@@ -520,9 +520,19 @@ def markdown(table: dict[str, Any], command: str) -> str:
             seeds = ", ".join(map(str, t["seeds"]))
             verdict = "met" if t["met"] else f"missed ({len(t['misses'])})"
             lines.append(f"- {t['target']} (seeds {seeds}): **{verdict}**; worst {t['worst']:.3f}")
+            by_scenario: dict[str, list[dict[str, Any]]] = {}
             for m in t["misses"]:
                 if "scenario" in m:
-                    lines.append(f"  - seed {m['seed']}, {m['scenario']}: {m['ratio']:.3f} < {m['threshold']:.2f}")
+                    by_scenario.setdefault(m["scenario"], []).append(m)
+            for scenario in sorted(by_scenario, key=_scenario_order):
+                ms = by_scenario[scenario]
+                low, high = min(m["ratio"] for m in ms), max(m["ratio"] for m in ms)
+                span = f"{low:.3f}" if len(ms) == 1 else f"{low:.3f}-{high:.3f}"
+                seeds_missing = ", ".join(str(m["seed"]) for m in ms)
+                lines.append(
+                    f"  - {scenario}: seed{'s' if len(ms) > 1 else ''} {seeds_missing} of {len(t['seeds'])} "
+                    f"at {span} (< {ms[0]['threshold']:.2f})"
+                )
     if table["notes"]:
         lines += ["", "## Notes", "", *(f"- {n}" for n in table["notes"])]
     lines += ["", "Made by:", "", "```", command, "```", ""]
@@ -573,6 +583,12 @@ def learning_curve_figure(curves: Sequence[tuple[np.ndarray, np.ndarray]], path:
 Curves = list[tuple[np.ndarray, np.ndarray]]
 
 
+def _short(name: str) -> str:
+    """A training scenario's label for a title or a file name: a generalist's label holds its
+    training options, so its actuator (``ideal-generalist``) names it."""
+    return f"{name.split('-random')[0]}-generalist" if "-random" in name else name
+
+
 def _curves_by_name(runs: list[Run]) -> dict[str, Curves]:
     """Training scenario label -> the held-out curves of its seeds."""
     by_name: dict[str, Curves] = {}
@@ -610,8 +626,7 @@ def suite_curves_figure(suite: str, curves: dict[str, dict[str, Curves]], path: 
             colour = colours[k % len(colours)]
             ax.fill_between(grid, q25, q75, alpha=0.25, color=colour, linewidth=0)
             ax.plot(grid, med, color=colour, label=f"{algo} ({len(runs)} seed{'s' if len(runs) > 1 else ''})")
-        # a generalist's label holds its training options: the actuator says which panel it is
-        ax.set_title(f"{name.split('-random')[0]} generalist" if "-random" in name else name, fontsize=9)
+        ax.set_title(_short(name).replace("-generalist", " generalist"), fontsize=9)
         ax.set_xlabel("training frames", fontsize=8)
         ax.set_ylabel("held-out score (W)", fontsize=8)
         ax.tick_params(labelsize=7)
@@ -639,8 +654,8 @@ def draw_curves(folders: Sequence[Path], out: Path) -> list[Path]:
         for name, curves in sorted(by_name.items()):
             if len(curves) < 2:
                 continue  # a band across seeds needs seeds: one run's curve is in its own folder
-            file = out / f"learning_curve_{algo}_{suite}_{name}.png"
-            paths.append(learning_curve_figure(curves, file, f"{algo} on {suite}: {name}"))
+            file = out / f"learning_curve_{algo}_{suite}_{_short(name)}.png"
+            paths.append(learning_curve_figure(curves, file, f"{algo} on {suite}: {_short(name)}"))
     for suite, curves in sorted(by_suite.items()):
         paths.append(suite_curves_figure(suite, curves, out / f"learning_curves_{suite}.png"))
     return paths
@@ -658,8 +673,9 @@ def archive(folders: Sequence[Path], dest: Path) -> list[Path]:
         src = root / rel
         if src.is_file():
             target = dest / root.name / rel
-            target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, target)
+            if target.resolve() != src.resolve():  # a folder of the archive itself is kept as it is
+                target.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(src, target)
             copied.append(target)
 
     for root in sorted({p.parent for f in folders for p in Path(f).rglob("summary.json")}):

@@ -314,6 +314,10 @@ def test_the_archive_rebuilds_the_same_table_without_the_models(results: Path, t
     assert len(table_script.draw_curves([tmp_path / "archive"], tmp_path / "fig")) == len(
         table_script.draw_curves(folders, tmp_path / "fig0")
     )
+    # the archive named among the folders it is archived into (adding new runs to it) keeps its files
+    again = table_script.archive([tmp_path / "archive", results], tmp_path / "archive")
+    assert set(again) >= set(copied)
+    assert table_script.build_table([tmp_path / "archive"], reps=200)["entries"] == rebuilt["entries"]
 
 
 def test_the_generalists_of_one_suite_form_one_entry(tmp_path: Path) -> None:
@@ -379,7 +383,7 @@ def test_the_targets_name_every_pair_that_misses(results: Path) -> None:
     # the fixture's nominal PPO: 39/40, 3.6/4, 38/40, 3.7/4, all below 0.99
     assert not nominal["met"] and len(nominal["misses"]) == 4 and nominal["worst"] == pytest.approx(0.9)
     text = table_script.markdown({**table_script.build_table([results], reps=20)}, "cmd")
-    assert "## Targets" in text and "seed 0, paper-80Hz: 0.900 < 0.99" in text
+    assert "## Targets" in text and "  - paper-80Hz: seeds 0, 1 of 2 at 0.900-0.925 (< 0.99)" in text
 
 
 def test_the_best_constant_is_measured_as_the_agents_are(results: Path) -> None:
