@@ -1,7 +1,7 @@
 """A hyperparameter search and its held-out check: the tuning study's trials, then tuned versus default.
 
     python benchmarks/tuned_vs_default.py tune runs/sweeps/tune_ppo [--write-study train/studies/heldout_ppo_tuned.yml]
-    python benchmarks/tuned_vs_default.py compare DEFAULT_FOLDER TUNED_FOLDER
+    python benchmarks/tuned_vs_default.py compare DEFAULT_FOLDER TUNED_FOLDER [--algo sac]
 
 ``tune`` reads the experiment folder of a search study (``frictiongym sweep
 train/studies/tune_ppo.yml``: ``sweep.json`` and each trial's ``run/config.yaml``) and writes
@@ -10,12 +10,14 @@ stopped early by the scheduler), frames, held-out score in W and over the scenar
 programme (``benchmarks/results/best_known.json``), and the best trial of those trained to the
 study's full budget (a trial the scheduler stopped early is never chosen; ASHA also marks a trial
 "stopped" when it reaches the budget, so the frames decide, not the status). ``--write-study`` also writes the
-held-out study of that trial (:data:`HELDOUT_STUDY`): the benchmark's PPO nominal specialists
-(the nominal pair, seeds 0-4, 500k frames, evaluated as ``frictiongym compare`` evaluates) with
+held-out study of that trial (:func:`heldout_study`): the benchmark's nominal specialists of the
+study's algorithm (the nominal pair, seeds 0-4, the benchmark's frames, e.g. 500k for PPO and
+200k for SAC and TD3, evaluated as the benchmark evaluates) with
 the best trial's resolved hyperparameters (``best_hyperparams.yml``'s entry, less its
 ``n_timesteps``) as the zoo entry of both scenarios. Seeds 0-4 are held out from the tuning
 (seed 100), and the default side is then the benchmark table's PPO rows themselves (``frictiongym
-compare --seed N``, the packaged ppo.yml): the two sides share their training seeds.
+compare --seed N``, the packaged ppo.yml; for SAC and TD3 the benchmark's nominal trials,
+``train/studies/nominal_offpolicy.yml``): the two sides share their training seeds.
 
 ``compare`` reads the two sides (comparison folders of ``frictiongym compare`` or sweep
 experiment folders, each holding the same scenarios and seeds) through :mod:`benchmark_table`'s
@@ -49,16 +51,12 @@ from benchmark_table import Run, read_runs  # noqa: E402
 from frictiongym.eval.intervals import interval_estimates, probability_of_improvement  # noqa: E402
 
 REFERENCES = ("best_known", "best_constant")
-#: The held-out study ``--write-study`` writes, less its hyperparameters: the benchmark's PPO
-#: nominal specialists (train/studies/benchmark.yml's nominal entry; ``frictiongym compare``'s
-#: held-out evaluation period, 65536 frames, and its evaluation).
+#: The held-out study ``--write-study`` writes, less its algorithm, budget and hyperparameters:
+#: the benchmark's nominal specialists (train/studies/benchmark.yml's nominal entry: the nominal
+#: pair, seeds 0-4, its frames and held-out evaluations, and its evaluation).
 HELDOUT_STUDY: dict[str, Any] = {
-    "name": "heldout_ppo_tuned",
     "scenarios": ["frictiongym/FrictionDamperIdeal-v0", "frictiongym/FrictionDamper-v0"],
-    "algos": ["ppo"],
     "seeds": [0, 1, 2, 3, 4],
-    "timesteps": 500000,
-    "eval_freq": 65536,
     "eval_episodes": 8,
     "evaluate": {
         "agents": ["best-constant", "switching", "clipped-optimal", "clipped-optimal-lugre"],
@@ -69,6 +67,28 @@ HELDOUT_STUDY: dict[str, Any] = {
         "shared_cache": True,
     },
 }
+#: PPO's default side is ``frictiongym compare``'s runs, whose held-out evaluations come every
+#: 65536 frames; the other algorithms' default side is the benchmark's own nominal trials.
+COMPARE_EVAL_FREQ = 65536
+
+
+def heldout_study(algo: str) -> dict[str, Any]:
+    """The held-out study of ``algo``: :data:`HELDOUT_STUDY` with the benchmark study's nominal
+    frames for it and its held-out evaluation period (compare's for PPO)."""
+    from frictiongym.train.sweep import frames_of, load_study
+
+    benchmark = load_study("benchmark")
+    nominal = next(e for e in benchmark.entries if e.name == "nominal")
+    if algo not in nominal.algos:
+        raise ValueError(f"algo must be one of the benchmark's nominal algorithms {list(nominal.algos)}, got {algo!r}")
+    data = json.loads(json.dumps(HELDOUT_STUDY))
+    data.update(
+        name=f"heldout_{algo}_tuned",
+        algos=[algo],
+        timesteps=frames_of(nominal.timesteps, algo),
+        eval_freq=COMPARE_EVAL_FREQ if algo == "ppo" else frames_of(benchmark.eval_freq, algo),
+    )
+    return data
 
 
 # ---------------------------------------------------------------------------- tune
@@ -104,6 +124,7 @@ def tuning_summary(experiment: Path, known: dict[str, float]) -> dict[str, Any]:
     scenario = sweep["trials"][0]["scenario"] if sweep["trials"] else None
     return {
         "study": sweep["study"]["name"],
+        "algo": (sweep["study"].get("algos") or ["ppo"])[0],
         "search": sweep["study"]["search"],
         "timesteps": sweep["study"]["timesteps"],
         "seeds": sweep["study"]["seeds"],
@@ -130,17 +151,18 @@ def best_entry(run: Path) -> dict[str, Any]:
     return entry
 
 
-def heldout_study_text(entry: dict[str, Any], source: str) -> str:
-    """:data:`HELDOUT_STUDY` with ``entry`` as the zoo entry of each of its scenarios."""
-    data = json.loads(json.dumps(HELDOUT_STUDY))
+def heldout_study_text(entry: dict[str, Any], source: str, algo: str = "ppo") -> str:
+    """:func:`heldout_study` of ``algo`` with ``entry`` as the zoo entry of each of its scenarios."""
+    data = heldout_study(algo)
     data["hyperparams"] = {str(sc): dict(entry) for sc in data["scenarios"]}
     header = (
-        "# frictiongym study: the benchmark's PPO nominal specialists (seeds 0-4, 500k frames, evaluated as\n"
-        "# frictiongym compare evaluates) with the tuning study's best trial (tune_ppo.yml) in place of the\n"
+        f"# frictiongym study: the benchmark's {algo.upper()} nominal specialists (seeds 0-4, "
+        f"{data['timesteps'] // 1000}k frames, evaluated as\n"
+        f"# the benchmark evaluates) with the tuning study's best trial (tune_{algo}.yml) in place of the\n"
         f"# packaged settings; the tuned side of benchmarks/tuned_vs_default.py (written by {source}).\n"
         "# Its resolved hyperparameters, the same on both scenarios:\n"
         + "".join(f"#   {k}: {v}\n" for k, v in entry.items())
-        + "#\n#   nice -n 10 frictiongym sweep train/studies/heldout_ppo_tuned.yml --workers 1\n"
+        + f"#\n#   nice -n 10 frictiongym sweep train/studies/{data['name']}.yml --workers 1\n"
     )
     return header + yaml.safe_dump(data, sort_keys=False, width=120)
 
@@ -193,11 +215,12 @@ def compare_sides(default: list[Run], tuned: list[Run], reps: int, seed: int = 0
     return out
 
 
-def _hyperparams(folder: Path) -> Any:
+def _hyperparams(folder: Path, algo: str = "ppo") -> Any:
     """A side's hyperparameters: a sweep's zoo entries, or the source of a comparison's."""
     sweeps = sorted(folder.rglob("sweep.json"))
     if sweeps:
-        return json.loads(sweeps[0].read_text())["study"].get("zoo") or "packaged train/hyperparams/ppo.yml"
+        zoo = json.loads(sweeps[0].read_text())["study"].get("zoo") or {}
+        return zoo.get(algo) or f"packaged train/hyperparams/{algo}.yml"
     configs = sorted(folder.rglob("train/*/config.yaml"))
     return sorted({str(yaml.safe_load(c.read_text()).get("hyperparams_source")) for c in configs})
 
@@ -210,7 +233,7 @@ def markdown(result: dict[str, Any], command: str) -> str:
     """The comparison as Markdown (README-ready)."""
     bk, bc = result["best_known"], result["best_constant"]
     lines = [
-        "| PPO settings | seeds | IQM / best known | mean / best known | IQM / best constant | "
+        f"| {str(result.get('algo', 'ppo')).upper()} settings | seeds | IQM / best known | mean / best known | IQM / best constant | "
         + " | ".join(f"IQM / BK, {t}" for t in result["scenarios"])
         + " |",
         "|---|---|---|---|---|" + "---|" * len(result["scenarios"]),
@@ -249,6 +272,11 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("default", type=Path, help="folder of the default settings' runs (compare folders or a sweep)")
     c.add_argument("tuned", type=Path, help="folder of the tuned settings' runs (compare folders or a sweep)")
     c.add_argument("--reps", type=int, default=2000, help="bootstrap replications (default 2000)")
+    c.add_argument(
+        "--algo",
+        default="ppo",
+        help="the algorithm compared (default ppo; writes tuned_vs_default.json, else tuned_vs_default_<algo>.json)",
+    )
     for q in (t, c):
         q.add_argument(
             "--out", type=Path, default=RESULTS_DIR, help="folder of the result file (default benchmarks/results)"
@@ -260,19 +288,24 @@ def main(argv: list[str] | None = None) -> int:
         run = start(summary["study"], argv_full)
         write(run, summary, path=args.out / f"{summary['study']}.json")
         if args.write_study is not None and summary["best_hyperparams"] is not None:
-            args.write_study.write_text(heldout_study_text(summary["best_hyperparams"], run.command))
+            text = heldout_study_text(summary["best_hyperparams"], run.command, summary["algo"])
+            args.write_study.write_text(text)
         best = summary["best"]
         print(json.dumps({k: summary[k] for k in ("study", "n_trials", "status_counts")}))
         print("best:", json.dumps(best))
         return 0
-    run = start("tuned_vs_default", argv_full)
-    result = compare_sides(_runs(args.default), _runs(args.tuned), args.reps)
-    result.update(reps=args.reps, default=str(args.default), tuned=str(args.tuned))
+    name = "tuned_vs_default" if args.algo == "ppo" else f"tuned_vs_default_{args.algo}"
+    run = start(name, argv_full)
+    try:
+        result = compare_sides(_runs(args.default, args.algo), _runs(args.tuned, args.algo), args.reps)
+    except ValueError as exc:
+        raise SystemExit(f"tuned_vs_default: {exc}") from None
+    result.update(algo=args.algo, reps=args.reps, default=str(args.default), tuned=str(args.tuned))
     for side in ("default", "tuned"):
-        result[f"{side}_hyperparams"] = _hyperparams(getattr(args, side))
-    write(run, result, path=args.out / "tuned_vs_default.json")
+        result[f"{side}_hyperparams"] = _hyperparams(getattr(args, side), args.algo)
+    write(run, result, path=args.out / f"{name}.json")
     text = markdown(result, run.command)
-    (args.out / "tuned_vs_default.md").write_text(text + "\n")
+    (args.out / f"{name}.md").write_text(text + "\n")
     print(text)
     return 0
 

@@ -280,6 +280,12 @@ def test_tuning_summary_picks_the_best_finished_trial(tmp_path: Path, monkeypatc
         "frictiongym/FrictionDamper-v0": 0.99,
     }
     assert [t.frames for t in held.trials()] == [500000] * 10
+    # an off-policy search's held-out study: the benchmark's nominal budget and evaluation period
+    sac = study_from_dict(yaml.safe_load(tvd_script.heldout_study_text(entry, "test", "sac")))
+    assert sac.name == "heldout_sac_tuned" and [t.frames for t in sac.trials()] == [200000] * 10
+    assert {t.algo for t in sac.trials()} == {"sac"} and sac.eval_freq == 10000
+    with pytest.raises(ValueError, match="algo must be one of"):
+        tvd_script.heldout_study("a2c")
 
 
 def test_missing_names_the_scenarios_an_entry_lacks(results: Path, tmp_path: Path) -> None:
