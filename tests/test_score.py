@@ -157,7 +157,7 @@ def test_held_out_evaluations_measure_an_event_whole_as_the_evaluation_does() ->
     broadband scenario the two agree on whether the start is measured."""
     from frictiongym.eval.evaluate import EvalSettings, unmeasured_start
     from frictiongym.eval.suites import load_suite
-    from frictiongym.train.trainer import held_out_unmeasured_steps
+    from frictiongym.train.callbacks import held_out_unmeasured_steps
 
     scenarios = load_suite("broadband").scenarios
     assert {s.label for s in scenarios if s.is_event} == {"pulse-400N-4ms", "burst-45Hz-5cycles"}

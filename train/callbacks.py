@@ -28,6 +28,7 @@ from stable_baselines3.common.logger import TensorBoardOutputFormat
 from stable_baselines3.common.vec_env import VecNormalize
 
 from ..envs.make import make_vec
+from ..envs.scenario import Scenario
 from . import resume_state
 from .config import TrainConfig
 from .run_dir import RunDir, atomic_write
@@ -129,8 +130,16 @@ class ProgressCallback(BaseCallback):
             self._bar = None
 
 
+def held_out_unmeasured_steps(scenario: Scenario) -> int:
+    """Control steps at the start of a held-out episode that are not measured: the first half
+    of the episode (the start-up transient), except for an event, which is measured whole as the
+    evaluation measures it (:attr:`~frictiongym.envs.scenario.Scenario.is_event`)."""
+    return 0 if scenario.is_event else scenario.episode_steps // 2
+
+
 class HeldOutEvalCallback(BaseCallback):
-    """Deterministic evaluation on held-out seeds every ``config.eval_freq`` frames."""
+    """Deterministic evaluation on held-out seeds every ``config.eval_freq`` frames: episodes of
+    the training scenario's length, measured after :func:`held_out_unmeasured_steps`."""
 
     #: ``wall_s``: seconds since training started (over all resumed calls, evaluations included);
     #: ``eval_s``: the part of it spent in these evaluations (so ``wall_s - eval_s`` is training time).
@@ -151,8 +160,6 @@ class HeldOutEvalCallback(BaseCallback):
         self,
         config: TrainConfig,
         run: RunDir,
-        steps: int,
-        transient_steps: int,
         on_evaluation: Callable[[dict[str, float]], None] | None = None,
     ) -> None:
         super().__init__()
@@ -160,8 +167,8 @@ class HeldOutEvalCallback(BaseCallback):
         #: called with every new row (after it is written), e.g. to report it to Ray Tune
         self.on_evaluation = on_evaluation
         self.run = run
-        self.steps = int(steps)
-        self.transient_steps = int(transient_steps)
+        self.steps = int(config.scenario.episode_steps)
+        self.transient_steps = held_out_unmeasured_steps(config.scenario)
         self.seeds = [config.eval_seed + i for i in range(config.eval_episodes)]
         self.best = -math.inf
         self._next = 0

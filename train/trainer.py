@@ -28,7 +28,6 @@ from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecMonitor, 
 
 from ..agents.sb3_loader import algorithm_class, load_sb3_model
 from ..envs.sb3_vec_env import FrictionDamperSB3VecEnv
-from ..envs.scenario import Scenario
 from . import resume_state
 from .callbacks import (
     CheckpointCallback,
@@ -255,13 +254,6 @@ def resume(
         return _learn(model, config, run, quiet, resumed=True, on_evaluation=on_evaluation)
 
 
-def held_out_unmeasured_steps(scenario: Scenario) -> int:
-    """Control steps at the start of a held-out episode that are not measured: the first half
-    of the episode (the start-up transient), except for an event, which is measured whole as the
-    evaluation measures it (:attr:`~frictiongym.envs.scenario.Scenario.is_event`)."""
-    return 0 if scenario.is_event else scenario.episode_steps // 2
-
-
 def _learn(
     model: BaseAlgorithm,
     config: TrainConfig,
@@ -270,14 +262,7 @@ def _learn(
     resumed: bool,
     on_evaluation: EvaluationHook | None = None,
 ) -> TrainResult:
-    steps = config.scenario.episode_steps
-    evaluator = HeldOutEvalCallback(
-        config,
-        run,
-        steps=steps,
-        transient_steps=held_out_unmeasured_steps(config.scenario),
-        on_evaluation=on_evaluation,
-    )
+    evaluator = HeldOutEvalCallback(config, run, on_evaluation=on_evaluation)
     checkpointer = CheckpointCallback(config, run)
     callbacks = [ProgressCallback(config.total_timesteps, disable=quiet), checkpointer]
     if config.eval_freq:
