@@ -601,22 +601,48 @@ def _script(name: str) -> Any:
     return module
 
 
-def tuned_vs_default() -> str:
-    study = load("tune_ppo")
+def _search_summary(name: str) -> str:
+    """One sentence on a tuning study's search from its record (``tuned_vs_default.py tune``)."""
+    study = load(name)
     t = study["result"]
     best = t["best"]
     errors = int(t["status_counts"].get("error", 0))
     early = t["n_trials"] - errors - t["trained_to_budget"]
-    search = (
-        f"The search (`{study['command']}`, `benchmarks/results/tune_ppo.json`): {t['n_trials']} trials,"
-        f" {t['trained_to_budget']} trained to the budget, {early} stopped early by ASHA, {errors} failed,"
-        f" PPO on {t['scenario']} at {t['timesteps'] // 1000}k frames, seed {', '.join(map(str, t['seeds']))},"
-        f" {t['sweep_wall_s'] / 60:.0f} min on 2 cores; best trial {best['score_w']:.2f} W"
-        f" = {best['ratio_best_known']:.4f} x best known. Then both settings on held-out seeds:"
+    algo = str(t.get("algo", "ppo")).upper()
+    best_text = (
+        "no trial trained to the budget"
+        if best is None
+        else (f"best trial {best['score_w']:.2f} W = {best['ratio_best_known']:.4f} x best known")
     )
-    rec = load("tuned_vs_default")
+    return (
+        f"The search (`{study['command']}`, `benchmarks/results/{name}.json`): {t['n_trials']} trials,"
+        f" {t['trained_to_budget']} trained to the budget, {early} stopped early by ASHA, {errors} failed,"
+        f" {algo} on {t['scenario']} at {t['timesteps'] // 1000}k frames, seed {', '.join(map(str, t['seeds']))},"
+        f" {t['sweep_wall_s'] / 60:.0f} min on 2 cores; {best_text}."
+    )
+
+
+def _held_out(name: str) -> str:
+    rec = load(name)
     body = _script("tuned_vs_default").markdown(rec["result"], rec["command"]).split("\nMade by:")[0].rstrip()
-    return search + "\n\n" + body + "\n\n" + source("tuned_vs_default", rec)
+    return body + "\n\n" + source(name, rec)
+
+
+def tuned_vs_default() -> str:
+    return _search_summary("tune_ppo") + " Then both settings on held-out seeds:\n\n" + _held_out("tuned_vs_default")
+
+
+def tuning_sac() -> str:
+    best = load("tune_sac")["result"]["best"]
+    text = _search_summary("tune_sac")
+    if best is not None:
+        text += " Its values: " + ", ".join(f"`{k}` {v}" for k, v in sorted(best["overrides"].items())) + "."
+    if (RESULTS / "tuned_vs_default_sac.json").is_file():
+        return text + " Then both settings on held-out seeds:\n\n" + _held_out("tuned_vs_default_sac")
+    return (
+        text + " The held-out comparison of its best trial against the packaged sac.yml (seeds 0-4 on the"
+        " nominal pair, `train/studies/heldout_sac_tuned.yml`) is not run yet, so `sac.yml` is unchanged."
+    )
 
 
 def benchmark_table() -> str:
@@ -864,6 +890,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "bench_training": bench_training,
     "tuned_vs_default": tuned_vs_default,
     "benchmark_table": benchmark_table,
+    "tuning_sac": tuning_sac,
 }
 
 

@@ -520,3 +520,19 @@ def test_the_second_benchmark_part_trains_only_benchmark_trials() -> None:
     )
     assert sorted({t.seed for t in study.trials() if t.entry == "frequency-ppo"}) == [0, 2, 3, 4]
     assert study.evaluate == benchmark.evaluate and study.eval_episodes == benchmark.eval_episodes
+
+
+def test_the_sac_held_out_study_is_the_benchmark_nominal_sac_with_the_tuned_entry() -> None:
+    """heldout_sac_tuned.yml (written by tuned_vs_default.py tune): the benchmark's nominal SAC
+    trials (scenarios, seeds 0-4, frames, evaluation period, evaluation) with one zoo entry."""
+    benchmark = load_study(BENCHMARK)
+    held = load_study(STUDIES / "heldout_sac_tuned.yml")
+    want = [t for t in benchmark.trials() if t.entry == "nominal" and t.algo == "sac"]
+    got = held.trials()
+    assert sorted((t.seed, t.scenario.label, t.frames) for t in got) == sorted(
+        (t.seed, t.scenario.label, t.frames) for t in want
+    )
+    assert {t.eval_freq or held.eval_freq for t in got} == {t.eval_freq for t in want} == {10000}
+    assert held.evaluate == benchmark.evaluate
+    entries = list(held.zoo["sac"].values())
+    assert len(entries) == 2 and entries[0] == entries[1] and entries[0]["ent_coef"] == 0.001
