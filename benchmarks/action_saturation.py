@@ -30,38 +30,42 @@ NEAR = (0.01, 0.02, 0.05)
 
 
 def measure(spec: str, env_id: str, episodes: int, skip: int) -> dict[str, object]:
-    """The fractions near the bounds, the histogram and the mean score of one agent."""
-    import gymnasium as gym
-
+    """The fractions near the bounds, the histogram and the mean score of one agent, from the
+    shared batched rollout (:func:`frictiongym.envs.rollout.run_episodes`: one copy per episode,
+    every copy traced, so the command after saturation and the power of each control step)."""
     import frictiongym  # noqa: F401  (registers the ids)
     from frictiongym.agents.registry import make_agent
+    from frictiongym.envs.make import make_vec
+    from frictiongym.envs.rollout import run_episodes
+    from frictiongym.envs.scenario import Scenario
+    from frictiongym.eval.evaluate import scenario_seen_by
 
-    env = gym.make(env_id)
-    agent = make_agent(spec, env=env, quick=True)
-    lo, hi = float(env.action_space.low[0]), float(env.action_space.high[0])
-    fractions, scores = [], []
-    for episode in range(episodes):
-        obs, _ = env.reset(seed=1000 + episode)
-        state, commands, powers, done = None, [], [], False
-        while not done:
-            action, state = agent.predict(obs, state=state, deterministic=True)
-            obs, _, terminated, truncated, info = env.step(action)
-            commands.append(float(np.clip(np.asarray(action, dtype=float).ravel()[0], lo, hi)))
-            powers.append(float(info["p_dis"]))
-            done = terminated or truncated
-        if len(commands) <= skip:
-            raise ValueError(f"the episode has {len(commands)} control steps, not more than --skip {skip}")
-        fractions.append((np.array(commands[skip:]) - lo) / (hi - lo))
-        scores.append(float(np.mean(powers[skip:])))
-    u = np.concatenate(fractions)
+    scenario = Scenario.from_env_id(env_id)
+    steps = scenario.episode_steps
+    if steps <= skip:
+        raise ValueError(f"the episode has {steps} control steps, not more than --skip {skip}")
+    agent = make_agent(spec, scenario, quick=True)
+    venv = make_vec(scenario_seen_by(agent, scenario, scenario.episode_duration), episodes)
+    try:
+        r = run_episodes(
+            venv,
+            lambda o, st, e: agent.predict(o, st, e, deterministic=True),
+            steps,
+            skip,
+            seeds=[1000 + e for e in range(episodes)],
+            trace_rows=range(episodes),
+        )
+    finally:
+        venv.close()
+    lo, hi = scenario.params.u_min, scenario.params.u_max
+    u = ((r.trace["u_cmd"][skip:] - lo) / (hi - lo)).ravel()
     edge = np.minimum(u, 1.0 - u)
-    env.close()
     return {
         "agent": spec,
         "steps": int(u.size),
         "near_bound": {f"{d:g}": float(np.mean(edge <= d)) for d in NEAR},
         "histogram": np.histogram(u, bins=10, range=(0.0, 1.0))[0].tolist(),
-        "p_dis_steady_w": float(np.mean(scores)),
+        "p_dis_steady_w": float(np.mean(r.p_dis)),
     }
 
 

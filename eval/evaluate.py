@@ -488,11 +488,7 @@ def _roll_out(agent: Agent, scenario: Scenario, s: EvalSettings) -> tuple[Rollou
     duration = evaluation_duration(s, scenario)
     steps, skip = episode_steps(duration, unmeasured_start(s, scenario), scenario.control_rate)
     seeds = episode_seeds(s)
-    # the agent's observation (a trained model's options, e.g. obs_frequency) on this scenario's physics
-    observe = getattr(agent, "observation_options", None)
-    obs_kw = observe() if callable(observe) else {}
-    same = not obs_kw and duration == scenario.episode_duration
-    venv = make_vec(scenario if same else scenario.replace(episode_duration=duration, **obs_kw), len(seeds))
+    venv = make_vec(scenario_seen_by(agent, scenario, duration), len(seeds))
     t0 = time.perf_counter()
     try:
         r = run_episodes(
@@ -506,6 +502,16 @@ def _roll_out(agent: Agent, scenario: Scenario, s: EvalSettings) -> tuple[Rollou
     finally:
         venv.close()
     return r, time.perf_counter() - t0
+
+
+def scenario_seen_by(agent: Agent, scenario: Scenario, duration: float) -> Scenario:
+    """``scenario`` with episodes of ``duration`` s and the observation ``agent`` was trained on
+    (a trained model's options, e.g. ``obs_frequency``): the physics unchanged."""
+    observe = getattr(agent, "observation_options", None)
+    obs_kw = observe() if callable(observe) else {}
+    if not obs_kw and duration == scenario.episode_duration:
+        return scenario
+    return scenario.replace(episode_duration=duration, **obs_kw)
 
 
 def _ratio(power: MeanCI, reference: float | None) -> MeanCI | None:

@@ -489,14 +489,16 @@ def test_offpolicy_nominal_study_trains_the_benchmark_nominal_trials() -> None:
     benchmark = load_study(BENCHMARK)
     study = load_study(STUDIES / "nominal_offpolicy.yml")
 
-    def key(t: object) -> str:
-        return json.dumps({k: v for k, v in t.as_config().items() if k != "entry"}, sort_keys=True)  # type: ignore[attr-defined]
-
     want = [t for t in benchmark.trials() if t.entry == "nominal" and t.algo in ("td3", "sac")]
-    assert sorted(map(key, study.trials())) == sorted(map(key, want))
+    assert sorted(map(trial_key, study.trials())) == sorted(map(trial_key, want))
     assert [t.algo for t in study.trials()] == ["td3"] * 10 + ["sac"] * 10
     assert {t.suite for t in study.trials()} == {"nominal"}
     assert study.evaluate == benchmark.evaluate and study.eval_episodes == benchmark.eval_episodes
+
+
+def trial_key(t: object) -> str:
+    """A trial's config less its entry name: equal for the same training and evaluation."""
+    return json.dumps({k: v for k, v in t.as_config().items() if k != "entry"}, sort_keys=True)  # type: ignore[attr-defined]
 
 
 def test_the_second_benchmark_part_trains_only_benchmark_trials() -> None:
@@ -505,11 +507,8 @@ def test_the_second_benchmark_part_trains_only_benchmark_trials() -> None:
     benchmark = load_study(BENCHMARK)
     study = load_study(STUDIES / "benchmark_part2.yml")
 
-    def key(t: object) -> str:
-        return json.dumps({k: v for k, v in t.as_config().items() if k != "entry"}, sort_keys=True)  # type: ignore[attr-defined]
-
-    whole = {key(t) for t in benchmark.trials()}
-    part = [key(t) for t in study.trials()]
+    whole = {trial_key(t) for t in benchmark.trials()}
+    part = [trial_key(t) for t in study.trials()]
     assert len(set(part)) == len(part) == 36 and set(part) <= whole
     assert [t.entry for t in study.trials()] == (
         ["frequency-ppo"] * 8
@@ -519,6 +518,33 @@ def test_the_second_benchmark_part_trains_only_benchmark_trials() -> None:
         + ["frequency-lstm"] * 2
     )
     assert sorted({t.seed for t in study.trials() if t.entry == "frequency-ppo"}) == [0, 2, 3, 4]
+    assert study.evaluate == benchmark.evaluate and study.eval_episodes == benchmark.eval_episodes
+
+
+def test_the_third_benchmark_part_trains_the_rest_of_the_benchmark() -> None:
+    """benchmark_part3.yml's trials are benchmark study trials, none in part 2 and none twice, in
+    the order its header gives; parts 2 and 3 hold every broadband and RecurrentPPO generalist
+    trial of the benchmark (what the archive's compare runs do not)."""
+    benchmark = load_study(BENCHMARK)
+    part2 = load_study(STUDIES / "benchmark_part2.yml")
+    study = load_study(STUDIES / "benchmark_part3.yml")
+
+    whole = {trial_key(t) for t in benchmark.trials()}
+    part = [trial_key(t) for t in study.trials()]
+    assert len(set(part)) == len(part) == 152 and set(part) <= whole
+    assert not set(part) & {trial_key(t) for t in part2.trials()}
+    assert [t.entry for t in study.trials()] == (
+        ["broadband-ppo"] * 40
+        + ["broadband-td3"] * 32
+        + ["broadband-sac"] * 32
+        + ["broadband-lstm"] * 40
+        + ["frequency-lstm"] * 8
+    )
+    rest = [
+        t for t in [*part2.trials(), *study.trials()] if t.entry.startswith("broadband") or t.entry == "frequency-lstm"
+    ]
+    wanted = [t for t in benchmark.trials() if t.entry == "broadband" or (t.entry, t.algo) == ("frequency", "ppo_lstm")]
+    assert sorted(trial_key(t) for t in rest) == sorted(trial_key(t) for t in wanted)
     assert study.evaluate == benchmark.evaluate and study.eval_episodes == benchmark.eval_episodes
 
 
