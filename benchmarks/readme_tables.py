@@ -632,17 +632,26 @@ def tuned_vs_default() -> str:
     return _search_summary("tune_ppo") + " Then both settings on held-out seeds:\n\n" + _held_out("tuned_vs_default")
 
 
-def tuning_sac() -> str:
-    best = load("tune_sac")["result"]["best"]
-    text = _search_summary("tune_sac")
+def _tuning_offpolicy(algo: str) -> str:
+    """The search of ``algo`` (``tune_<algo>.json``) and, once run, its held-out comparison."""
+    best = load(f"tune_{algo}")["result"]["best"]
+    text = _search_summary(f"tune_{algo}")
     if best is not None:
         text += " Its values: " + ", ".join(f"`{k}` {v}" for k, v in sorted(best["overrides"].items())) + "."
-    if (RESULTS / "tuned_vs_default_sac.json").is_file():
-        return text + " Then both settings on held-out seeds:\n\n" + _held_out("tuned_vs_default_sac")
+    if (RESULTS / f"tuned_vs_default_{algo}.json").is_file():
+        return text + " Then both settings on held-out seeds:\n\n" + _held_out(f"tuned_vs_default_{algo}")
     return (
-        text + " The held-out comparison of its best trial against the packaged sac.yml (seeds 0-4 on the"
-        " nominal pair, `train/studies/heldout_sac_tuned.yml`) is not run yet, so `sac.yml` is unchanged."
+        text + f" The held-out comparison of its best trial against the packaged {algo}.yml (seeds 0-4 on the"
+        f" nominal pair, `train/studies/heldout_{algo}_tuned.yml`) is not run yet, so `{algo}.yml` is unchanged."
     )
+
+
+def tuning_sac() -> str:
+    return _tuning_offpolicy("sac")
+
+
+def tuning_td3() -> str:
+    return _tuning_offpolicy("td3")
 
 
 def benchmark_table() -> str:

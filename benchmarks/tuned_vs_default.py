@@ -185,8 +185,14 @@ def compare_sides(default: list[Run], tuned: list[Run], reps: int, seed: int = 0
     tasks = sorted(set.intersection(*(set(r.score) for r in default + tuned)))
     if not tasks:
         raise ValueError("the two sides share no scenario that every run scored")
+    # a scenario some run lacks (a study not finished) is left out, and said so with the runs
+    left_out = {
+        t: {side: [r.seed for r in runs if t not in r.score] for side, runs in (("default", default), ("tuned", tuned))}
+        for t in sorted(set.union(*(set(r.score) for r in default + tuned)) - set(tasks))
+    }
     out: dict[str, Any] = {
         "scenarios": tasks,
+        "scenarios_left_out": left_out,
         "seeds": {"default": [r.seed for r in default], "tuned": [r.seed for r in tuned]},
         "frames_per_run": {"default": [r.frames for r in default], "tuned": [r.frames for r in tuned]},
         "training_wall_s": {"default": sum(r.wall_s for r in default), "tuned": sum(r.wall_s for r in tuned)},
@@ -229,6 +235,23 @@ def _ci(d: dict[str, Any]) -> str:
     return f"{d['estimate']:.4f} [{d['low']:.4f}, {d['high']:.4f}]"
 
 
+def _left_out_lines(left_out: dict[str, dict[str, list[Any]]]) -> list[str]:
+    """A sentence per scenario left out of the comparison, with the seeds that lack it."""
+    return (
+        [
+            "",
+            *(
+                f"Left out: {t}, not scored by "
+                + "; ".join(f"the {side} seeds {', '.join(map(str, seeds))}" for side, seeds in sides.items() if seeds)
+                + "."
+                for t, sides in left_out.items()
+            ),
+        ]
+        if left_out
+        else []
+    )
+
+
 def markdown(result: dict[str, Any], command: str) -> str:
     """The comparison as Markdown (README-ready)."""
     bk, bc = result["best_known"], result["best_constant"]
@@ -248,6 +271,7 @@ def markdown(result: dict[str, Any], command: str) -> str:
         "",
         f"P(tuned > default), score / best known: {_ci(bk['probability_tuned_improves'])}. "
         f"Verdict: {result['verdict']}.",
+        *_left_out_lines(result.get("scenarios_left_out", {})),
         "",
         f"IQM and mean over seeds x scenarios, 95 % stratified bootstrap intervals ({result['reps']} replications); "
         "best known: not certified optimal.",

@@ -234,6 +234,20 @@ def test_tuned_versus_default_verdicts(tmp_path: Path) -> None:
     assert tvd_script.compare_sides(low, low, reps=300)["verdict"] == "no clear difference"
 
 
+def test_tuned_versus_default_says_what_an_unfinished_side_leaves_out(tmp_path: Path) -> None:
+    """A tuned seed not yet scored on the paper preset: the comparison runs on the ideal preset
+    alone and names the scenario left out and the seed that lacks it."""
+    low = tvd_script._runs(write_side(tmp_path / "low", {0: 0.95, 1: 0.96}))
+    high = tvd_script._runs(write_side(tmp_path / "high", {0: 0.99, 1: 0.995}))
+    for attr in ("score", "best_constant", "best_known", "best_classical"):
+        getattr(high[1], attr).pop("paper-80Hz")
+    result = tvd_script.compare_sides(low, high, reps=100)
+    assert result["scenarios"] == ["ideal-80Hz"]
+    assert result["scenarios_left_out"] == {"paper-80Hz": {"default": [], "tuned": [high[1].seed]}}
+    text = tvd_script.markdown(dict(result, reps=100), "cmd")
+    assert f"Left out: paper-80Hz, not scored by the tuned seeds {high[1].seed}." in text
+
+
 def test_tuned_versus_default_writes_its_result_and_table(tmp_path: Path) -> None:
     write_side(tmp_path / "a", {0: 0.95, 1: 0.96})
     write_side(tmp_path / "b", {0: 0.96, 1: 0.95})
