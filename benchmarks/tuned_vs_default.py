@@ -193,6 +193,14 @@ def compare_sides(default: list[Run], tuned: list[Run], reps: int, seed: int = 0
     out: dict[str, Any] = {
         "scenarios": tasks,
         "scenarios_left_out": left_out,
+        # every run's score / best known on every scenario it has, those left out included
+        "per_run_best_known": {
+            side: [
+                {"seed": r.seed, **{t: r.score[t] / r.best_known[t] for t in sorted(r.score) if r.best_known.get(t)}}
+                for r in runs
+            ]
+            for side, runs in (("default", default), ("tuned", tuned))
+        },
         "seeds": {"default": [r.seed for r in default], "tuned": [r.seed for r in tuned]},
         "frames_per_run": {"default": [r.frames for r in default], "tuned": [r.frames for r in tuned]},
         "training_wall_s": {"default": sum(r.wall_s for r in default), "tuned": sum(r.wall_s for r in tuned)},

@@ -244,6 +244,8 @@ def test_tuned_versus_default_says_what_an_unfinished_side_leaves_out(tmp_path: 
     result = tvd_script.compare_sides(low, high, reps=100)
     assert result["scenarios"] == ["ideal-80Hz"]
     assert result["scenarios_left_out"] == {"paper-80Hz": {"default": [], "tuned": [high[1].seed]}}
+    assert result["per_run_best_known"]["tuned"][1] == {"seed": high[1].seed, "ideal-80Hz": pytest.approx(0.995)}
+    assert result["per_run_best_known"]["tuned"][0]["paper-80Hz"] == pytest.approx(0.99)
     text = tvd_script.markdown(dict(result, reps=100), "cmd")
     assert f"Left out: paper-80Hz, not scored by the tuned seeds {high[1].seed}." in text
 
